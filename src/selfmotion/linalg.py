@@ -1,0 +1,142 @@
+"""Linear algebra of redundancy: pseudoinverse, null space, oriented null vector.
+
+All functions accept a single matrix ``(m, n)`` or a stack ``(..., m, n)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import RedundancyError, SingularConfigurationError
+
+Array = NDArray[np.float64]
+
+#: Default relative tolerance on singular values: ``s_i <= RANK_TOLERANCE * s_max`` counts as zero.
+RANK_TOLERANCE = 1e-10
+
+
+@dataclass(frozen=True)
+class JacobianDecomposition:
+    """SVD-based facts about a task Jacobian ``J`` (m x n).
+
+    Attributes:
+        pseudoinverse: Moore-Penrose pseudoinverse ``J+`` (n x m), singular
+            values below the tolerance treated as zero.
+        null_basis: orthonormal basis ``N`` (n x (n - rank)) of the null space of ``J``.
+        rank: numerical rank of ``J``.
+        singular_values: singular values of ``J``, descending.
+    """
+
+    pseudoinverse: Array
+    null_basis: Array
+    rank: int
+    singular_values: Array
+
+    @property
+    def projector(self) -> Array:
+        """Null-space projector ``I - J+ J = N N^T`` (n x n)."""
+        return self.null_basis @ self.null_basis.T
+
+
+def decompose(jacobian: ArrayLike, tolerance: float = RANK_TOLERANCE) -> JacobianDecomposition:
+    """Pseudoinverse, null-space basis and rank of one Jacobian, from one SVD.
+
+    ``tolerance`` is relative to the largest singular value.
+    """
+    J = np.asarray(jacobian, dtype=float)
+    m, n = J.shape
+    U, s, Vt = np.linalg.svd(J, full_matrices=True)
+    cutoff = tolerance * (s[0] if s.size else 0.0)
+    rank = int(np.sum(s > cutoff))
+    inverse_s = np.zeros_like(s)
+    inverse_s[:rank] = 1.0 / s[:rank]
+    pinv = (Vt[: s.size].T * inverse_s) @ U.T
+    return JacobianDecomposition(pseudoinverse=pinv, null_basis=Vt[rank:].T.copy(), rank=rank, singular_values=s)
+
+
+def pseudoinverse(matrix: ArrayLike, tolerance: float = RANK_TOLERANCE) -> Array:
+    """Moore-Penrose pseudoinverse with an explicit relative rank tolerance (batched)."""
+    return np.linalg.pinv(np.asarray(matrix, dtype=float), rcond=tolerance)
+
+
+def null_space(jacobian: ArrayLike, tolerance: float = RANK_TOLERANCE) -> Array:
+    """Orthonormal basis ``N`` (n x r) of the null space of ``J``."""
+    return decompose(jacobian, tolerance).null_basis
+
+
+def null_projector(jacobian: ArrayLike, tolerance: float = RANK_TOLERANCE) -> Array:
+    """``I - J+ J`` (n x n), Hermitian and idempotent."""
+    return decompose(jacobian, tolerance).projector
+
+
+def generalized_cross_product(jacobian: ArrayLike) -> Array:
+    """``w_i = (-1)^(i+1) det(J with column i deleted)`` (i from 1), batched.
+
+    For an m x (m + 1) Jacobian ``J w = 0`` and ``|w| = sqrt(det(J J^T))``: ``w``
+    is smooth in ``q`` and vanishes exactly where ``J`` loses rank. For a 2 x 3
+    Jacobian it is the cross product of the two rows.
+    """
+    J = np.asarray(jacobian, dtype=float)
+    m, n = J.shape[-2:]
+    if n != m + 1:
+        raise RedundancyError(
+            f"the oriented null vector needs exactly one degree of redundancy; this task has m={m}, n={n} (r={n - m})"
+        )
+    if m == 2:  # closed form of the 2 x 3 case (the paper's arm), no determinant calls
+        a, b = J[..., 0, :], J[..., 1, :]
+        return np.cross(a, b)
+    minors = np.stack([np.linalg.det(np.delete(J, i, axis=-1)) for i in range(n)], axis=-1)
+    signs = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    return minors * signs
+
+
+def singularity_measure(jacobian: ArrayLike) -> Array:
+    """``sqrt(det(J J^T)) / prod_i |J_i|`` in [0, 1] (Hadamard): 0 exactly at a singularity.
+
+    Dimensionless and scale-free, so one tolerance serves every arm.
+    """
+    J = np.asarray(jacobian, dtype=float)
+    gram = np.einsum("...ik,...jk->...ij", J, J)
+    volume = np.sqrt(np.clip(np.linalg.det(gram), 0.0, None))
+    rows = np.prod(np.linalg.norm(J, axis=-1), axis=-1)
+    return np.divide(volume, rows, out=np.zeros_like(volume), where=rows > 0)
+
+
+def oriented_null_vector(jacobian: ArrayLike, tolerance: float = 1e-9) -> Array:
+    """The unit null vector ``u`` for r = 1, oriented by :func:`generalized_cross_product`.
+
+    "+" along a self-motion curve always means along this ``u``.
+    Raises :class:`SingularConfigurationError` where ``J`` has lost rank
+    (singularity measure below ``tolerance``); batched input reports the first such index.
+    """
+    J = np.asarray(jacobian, dtype=float)
+    w = generalized_cross_product(J)
+    measure = singularity_measure(J)
+    singular = measure <= tolerance
+    if np.any(singular):
+        index = np.argwhere(np.atleast_1d(singular))[0]
+        where = "" if J.ndim == 2 else f" (batch index {tuple(int(i) for i in index)})"
+        rank = int(np.linalg.matrix_rank(J[tuple(index)] if J.ndim > 2 else J))
+        raise SingularConfigurationError(
+            f"the task Jacobian is singular{where}: rank {rank} < {J.shape[-2]}, no unique self-motion direction;"
+            " move the arm away from the singular configuration",
+            rank=rank,
+        )
+    return w / np.linalg.norm(w, axis=-1, keepdims=True)
+
+
+def torque_minimizing_inverse(inertia: ArrayLike, null_basis: ArrayLike) -> Array:
+    """Exact ``[H (I - J+ J)]+ = N (N^T H^2 N)^-1 N^T H`` (beyond the paper; (22) for r = 1).
+
+    From the full-rank factorization ``H N N^T = (H N)(N^T)``. A plain ``pinv``
+    of the rank-r matrix ``H N N^T`` would invert its round-off singular values.
+    Batched over leading axes of ``inertia`` and ``null_basis``.
+    """
+    H = np.asarray(inertia, dtype=float)
+    N = np.asarray(null_basis, dtype=float)
+    HN = H @ N
+    gram = np.swapaxes(HN, -1, -2) @ HN  # N^T H^2 N, r x r, SPD
+    return N @ np.linalg.solve(gram, np.swapaxes(HN, -1, -2))

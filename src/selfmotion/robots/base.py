@@ -1,0 +1,153 @@
+"""The arm protocol: what every analysis in selfmotion asks of a robot model.
+
+An arm maps joint angles ``q`` (rad, or m for prismatic joints) to task
+coordinates ``x(q)`` and supplies the terms of the joint-space dynamics
+
+    tau = H(q) qdd + c(q, qd) + g(q)                                   (7)
+
+Conventions, shared by every model:
+
+* ``jacobian(q)`` is the m x n task Jacobian ``J`` with ``xd = J qd`` (1).
+  For pose tasks the rows are ``[v; w]``: linear velocity of the tip frame
+  origin then angular velocity, both expressed in the world frame.
+* ``bias_acceleration(q, qd)`` is ``Jdot qd``, the *classical* task
+  acceleration at zero joint acceleration, so that ``xdd = J qdd + Jdot qd`` (5).
+* ``coriolis(q, qd)`` is the Coriolis/centrifugal torque vector ``c`` (8),
+  quadratic in ``qd``.  ``gravity(q)`` is ``g``: the torque that holds the arm
+  still against gravity has the sign of ``+g``.
+* ``task_error(q, target)`` is the task-space correction ``e`` (``target``
+  minus current, in the Jacobian's frame) for which ``J dq = e`` moves toward
+  the target to first order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import InvalidInputError
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class JointLimits:
+    """Joint limits; any field may be ``None`` (no such limit).
+
+    Attributes:
+        lower: lowest joint position, rad (n,).
+        upper: highest joint position, rad (n,).
+        velocity: largest joint speed ``|qd_i|``, rad/s (n,).
+        effort: largest joint torque ``|tau_i|``, N m (n,).
+    """
+
+    lower: Array | None = None
+    upper: Array | None = None
+    velocity: Array | None = None
+    effort: Array | None = None
+
+    @classmethod
+    def create(
+        cls,
+        n: int,
+        lower: ArrayLike | None = None,
+        upper: ArrayLike | None = None,
+        velocity: ArrayLike | float | None = None,
+        effort: ArrayLike | float | None = None,
+    ) -> "JointLimits":
+        """Validated limits for an ``n``-joint arm; scalars broadcast to every joint."""
+
+        def vector(value: Any, name: str, positive: bool) -> Array | None:
+            if value is None:
+                return None
+            array = np.asarray(value, dtype=float)
+            if array.ndim == 0:
+                array = np.full(n, float(array))
+            if array.shape != (n,):
+                raise InvalidInputError(f"{name} limits need {n} values (one per joint), got {array.size}")
+            if np.any(np.isnan(array)):
+                raise InvalidInputError(f"{name} limits contain NaN")
+            if positive and np.any(array <= 0):
+                raise InvalidInputError(f"{name} limits must be positive, got {array.tolist()}")
+            return array
+
+        limits = cls(
+            lower=vector(lower, "lower position", False),
+            upper=vector(upper, "upper position", False),
+            velocity=vector(velocity, "velocity", True),
+            effort=vector(effort, "effort (torque)", True),
+        )
+        if limits.lower is not None and limits.upper is not None and np.any(limits.lower > limits.upper):
+            raise InvalidInputError("lower position limits must not exceed upper ones")
+        return limits
+
+    def within_position(self, q: ArrayLike) -> NDArray[np.bool_]:
+        """Whether each configuration (last axis = joints) is inside the position limits."""
+        q = np.asarray(q, dtype=float)
+        inside = np.ones(q.shape[:-1], dtype=bool)
+        if self.lower is not None:
+            inside &= np.all(q >= self.lower, axis=-1)
+        if self.upper is not None:
+            inside &= np.all(q <= self.upper, axis=-1)
+        return inside
+
+
+@runtime_checkable
+class Arm(Protocol):
+    """A robot arm with a task: kinematics and joint-space dynamics.
+
+    Attributes:
+        name: short human-readable name.
+        n: number of joints.
+        m: task dimension (2 for a planar tip position, 3 for a position, 6 for a pose).
+        limits: the arm's joint limits (fields may be ``None``).
+        revolute: boolean mask (n,) of joints whose coordinate is an angle
+            (self-motion curves close modulo 2 pi in these).
+        joint_names: one name per joint.
+    """
+
+    name: str
+    n: int
+    m: int
+    limits: JointLimits
+    revolute: NDArray[np.bool_]
+    joint_names: tuple[str, ...]
+
+    def task(self, q: ArrayLike) -> Any:
+        """Task coordinates ``x(q)``."""
+
+    def task_error(self, q: ArrayLike, target: Any) -> Array:
+        """Correction ``e`` (m,) from the current task value toward ``target``."""
+
+    def jacobian(self, q: ArrayLike) -> Array:
+        """Task Jacobian ``J(q)``, shape (m, n)."""
+
+    def bias_acceleration(self, q: ArrayLike, qd: ArrayLike) -> Array:
+        """Classical bias acceleration ``Jdot(q, qd) qd``, shape (m,)."""
+
+    def inertia(self, q: ArrayLike) -> Array:
+        """Joint-space inertia matrix ``H(q)``, full and symmetric, shape (n, n), kg m^2."""
+
+    def coriolis(self, q: ArrayLike, qd: ArrayLike) -> Array:
+        """Coriolis/centrifugal torques ``c(q, qd)`` (8), shape (n,), N m."""
+
+    def gravity(self, q: ArrayLike) -> Array:
+        """Gravity torques ``g(q)``, shape (n,), N m."""
+
+
+def inverse_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
+    """Joint torques ``tau = H qdd + c + g`` (7), N m (batched where the arm is)."""
+    q = np.asarray(q, dtype=float)
+    qdd = np.asarray(qdd, dtype=float)
+    inertial = np.einsum("...ij,...j->...i", arm.inertia(q), qdd)
+    return inertial + arm.coriolis(q, qd) + arm.gravity(q)
+
+
+def wrap_angles(dq: ArrayLike, revolute: NDArray[np.bool_]) -> Array:
+    """Differences of joint coordinates with revolute entries wrapped to (-pi, pi]."""
+    dq = np.array(dq, dtype=float, copy=True)
+    wrapped = np.pi - np.mod(np.pi - dq, 2.0 * np.pi)
+    return np.where(revolute, wrapped, dq)
