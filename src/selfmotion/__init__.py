@@ -22,8 +22,6 @@ _PUBLIC = {
     "paper_arm": "selfmotion.robots.planar",
     "UrdfArm": "selfmotion.robots.urdf",
     "JointLimits": "selfmotion.robots.base",
-    "kinetics": "selfmotion.kinetics",
-    "Kinetics": "selfmotion.kinetics",
     "trace": "selfmotion.tracing",
     "SelfMotionCurve": "selfmotion.tracing",
     "simulate": "selfmotion.simulation",
@@ -32,7 +30,11 @@ _PUBLIC = {
     "most_unstable_direction": "selfmotion.directions",
 }
 
-__all__ = sorted(_PUBLIC) + ["__version__"]
+# ``kinetics`` is both a module and its main function: import it eagerly so the
+# package attribute is the function, whatever is imported first.
+from .kinetics import Kinetics, MaxSpeed, kinetics  # noqa: E402
+
+__all__ = sorted([*_PUBLIC, "Kinetics", "MaxSpeed", "kinetics"]) + ["__version__"]
 
 
 def __getattr__(name: str) -> Any:

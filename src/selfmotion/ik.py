@@ -1,0 +1,88 @@
+"""Inverse kinematics: configurations that reach a task target.
+
+Newton iterations ``q <- q + J+ e`` on the task error ``e`` (with a rank
+tolerance, so they pass near singularities), from deterministic seeds. Used
+to start self-motion curves from a target instead of a configuration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import UnreachableTargetError
+from .linalg import decompose
+from .robots.base import Arm
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class IkSolution:
+    """One inverse-kinematics result.
+
+    Attributes:
+        q: configuration (rad).
+        error: norm of the remaining task error (m, or m and rad for poses).
+        converged: whether ``error <= tolerance``.
+        iterations: Newton iterations used.
+    """
+
+    q: Array
+    error: float
+    converged: bool
+    iterations: int
+
+
+def project_to_task(
+    arm: Arm, q: ArrayLike, target: Any, tolerance: float = 1e-12, max_iterations: int = 50, step_limit: float = 0.5
+) -> IkSolution:
+    """Newton-project ``q`` onto ``{q : x(q) = target}`` (minimum-norm corrections).
+
+    Each correction is ``dq = J+ e``, its norm capped at ``step_limit`` rad so
+    that far seeds converge instead of jumping between branches.
+    """
+    q = np.array(q, dtype=float, copy=True)
+    error = arm.task_error(q, target)
+    norm = float(np.linalg.norm(error))
+    for iteration in range(1, max_iterations + 1):
+        if norm <= tolerance:
+            return IkSolution(q, norm, True, iteration - 1)
+        dq = decompose(arm.jacobian(q), 1e-8).pseudoinverse @ error
+        size = float(np.linalg.norm(dq))
+        if size > step_limit:
+            dq *= step_limit / size
+        q = q + dq
+        error = arm.task_error(q, target)
+        new_norm = float(np.linalg.norm(error))
+        if new_norm >= norm and size < 1e-15:
+            break
+        norm = new_norm
+    return IkSolution(q, norm, norm <= tolerance, max_iterations)
+
+
+def seeds(arm: Arm, count: int, rng_seed: int = 0) -> Array:
+    """Deterministic, well-spread start configurations inside the position limits (or [-pi, pi])."""
+    rng = np.random.default_rng(rng_seed)
+    lower = np.full(arm.n, -np.pi) if arm.limits.lower is None else np.maximum(arm.limits.lower, -np.pi)
+    upper = np.full(arm.n, np.pi) if arm.limits.upper is None else np.minimum(arm.limits.upper, np.pi)
+    return lower + (upper - lower) * rng.random((count, arm.n))
+
+
+def solve(arm: Arm, target: Any, count: int = 24, tolerance: float = 1e-12, rng_seed: int = 0) -> list[IkSolution]:
+    """Every converged solution from ``count`` seeds (duplicates included).
+
+    Raises :class:`UnreachableTargetError` when no seed converges.
+    """
+    results = [project_to_task(arm, seed, target, tolerance) for seed in seeds(arm, count, rng_seed)]
+    converged = [r for r in results if r.converged]
+    if not converged:
+        best = min(results, key=lambda r: r.error)
+        raise UnreachableTargetError(
+            f"no configuration of {arm.name} reaches the target (closest task error {best.error:.3g} "
+            f"from {count} starts); choose a target inside the workspace"
+        )
+    return converged

@@ -1,0 +1,235 @@
+"""Kinetics of a pure self-motion at one configuration (Section II, r = 1).
+
+The tip is held still (``xd = xdd = 0``) while the arm self-moves with
+``qd = s u``: ``u`` the oriented unit null vector (THEORY.md, "Orientation
+convention"), ``s`` the signed speed in rad/s. Everything here is *per unit
+speed squared* unless said otherwise, because every velocity-dependent term
+scales with ``s^2``:
+
+* curvature vector (12)/(13): ``kappa = -J+ Jdot(q, u) u`` (rad^-1), the joint
+  acceleration that keeps the tip still at unit speed; ``rho = 1 / |kappa|``
+  is the radius of curvature of the self-motion curve in joint space (rad);
+* sustaining torque (15)-(17): ``t = H kappa + c(q, u)`` (N m per (rad/s)^2),
+  its inertial part ``H kappa`` and Coriolis/centrifugal part ``c(q, u)``;
+  with gravity the torque at speed ``s`` is ``s^2 t + g`` (14);
+* stability indicator (24): ``u^T H t``; torque minimization adds the
+  homogeneous acceleration (18) ``-k s^2 u`` with
+  ``k = u^T H t / |H u|^2`` (1/rad), so the speed obeys ``ds/dt = -k s^2``:
+  travel along ``+u`` slows down where ``k > 0`` and speeds up (unstable,
+  (19)/(20)) where ``k < 0``. ``t``, ``k`` and ``-k u`` do not depend on the
+  sign of ``s`` (nor on the orientation of ``u``: flipping ``u`` flips ``k``).
+
+Batched: for an arm with batched methods (:class:`~selfmotion.robots.PlanarArm`)
+``q`` of shape ``(batch, n)`` gives every field a leading batch axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import RedundancyError
+from .linalg import oriented_null_vector, singularity_measure
+from .robots.base import Arm, JointLimits
+from .validation import as_vector
+
+Array = NDArray[np.float64]
+
+#: Configurations with a singularity measure at or below this are refused (see linalg).
+SINGULARITY_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class MaxSpeed:
+    """Largest sustainable self-motion speed |s| (rad/s) under the arm's limits.
+
+    ``None`` where the arm has no such limit. A batched result holds arrays.
+
+    Attributes:
+        torque: largest |s| with ``|s^2 t_i + g_i| <= tau_max_i`` for all i and
+            for every smaller speed (gravity included); NaN where even holding
+            still exceeds a limit (gravity alone is too much).
+        torque_without_gravity: the same with ``g = 0``: ``min_i sqrt(tau_max_i / |t_i|)``.
+        velocity: largest |s| with ``|s u_i| <= qd_max_i``: ``min_i qd_max_i / |u_i|``.
+        overall: the smaller of ``torque`` and ``velocity`` (those present).
+    """
+
+    torque: Any
+    torque_without_gravity: Any
+    velocity: Any
+    overall: Any
+
+
+@dataclass(frozen=True)
+class Kinetics:
+    """Self-motion kinetics at a configuration, per unit speed squared (see module doc).
+
+    Attributes:
+        q: configuration (rad).
+        null_vector: oriented unit null vector ``u``.
+        curvature: ``kappa = -J+ Jdot(q, u) u`` (1/rad), eq (12)/(13).
+        radius_of_curvature: ``rho = 1/|kappa|`` (rad; inf on a straight stretch).
+        torque_inertial: ``H kappa`` (N m s^2/rad^2), eq (17).
+        torque_coriolis: ``c(q, u)`` (N m s^2/rad^2), eq (16)/(17).
+        torque_gravity: ``g(q)`` (N m), not scaled by speed.
+        sustaining_torque: ``t = H kappa + c(q, u)``; torque at speed s is ``s^2 t + g``.
+        indicator: ``u^T H t`` (eq 24); its sign decides stability.
+        speed_decay_rate: ``k = u^T H t / |H u|^2`` (1/rad): ``d ln|s| / d sigma = -k``
+            when travelling along ``+u`` under torque minimization.
+        gravity_coefficient: ``k_g = u^T H g / |H u|^2`` (rad/s^2): gravity adds
+            ``-k_g u`` to the torque-minimizing acceleration (0 without gravity).
+        homogeneous_acceleration: ``-k u`` (1/rad), the torque-minimizing
+            homogeneous acceleration (18) at unit speed.
+        slowed_direction: "+" (along u) or "-": the direction of travel that torque
+            minimization slows down; the other one is unstable (20).
+        singularity: singularity measure of J in [0, 1] (0 at a singularity).
+        max_speed: largest sustainable speeds under the arm's limits.
+    """
+
+    q: Array
+    null_vector: Array
+    curvature: Array
+    radius_of_curvature: Array
+    torque_inertial: Array
+    torque_coriolis: Array
+    torque_gravity: Array
+    sustaining_torque: Array
+    indicator: Array
+    speed_decay_rate: Array
+    gravity_coefficient: Array
+    homogeneous_acceleration: Array
+    slowed_direction: Any
+    singularity: Array
+    max_speed: MaxSpeed
+
+    def torque_at(self, speed: float) -> Array:
+        """Torque that sustains a self-motion of speed ``speed`` rad/s: ``s^2 t + g`` (14), N m."""
+        return speed**2 * self.sustaining_torque + self.torque_gravity
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict with the JSON field names (arrays kept as arrays)."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        out["max_speed"] = {f.name: getattr(self.max_speed, f.name) for f in fields(self.max_speed)}
+        return out
+
+
+def _is_batched(arm: Arm) -> bool:
+    from .robots.planar import PlanarArm
+
+    return isinstance(arm, PlanarArm)
+
+
+def _matvec(matrix: Array, vector: Array) -> Array:
+    return np.einsum("...ij,...j->...i", matrix, vector)
+
+
+def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
+    """Self-motion kinetics of ``arm`` at ``q`` (r = 1); see :class:`Kinetics`.
+
+    Raises:
+        RedundancyError: the task does not leave exactly one degree of redundancy.
+        SingularConfigurationError: ``J(q)`` has lost rank (no unique self-motion).
+        InvalidInputError: wrong length or non-finite ``q``.
+    """
+    if arm.n - arm.m != 1:
+        raise RedundancyError(
+            f"{arm.name} has n={arm.n} joints and a task of dimension m={arm.m} (redundancy r={arm.n - arm.m}); "
+            "kinetics() needs r = 1: use selfmotion.directional_kinetics for r > 1"
+        )
+    q = as_vector(q, arm.n, "q", batch=True)
+    if q.ndim == 2 and not _is_batched(arm):
+        return stack_kinetics([kinetics(arm, row) for row in q])
+
+    J = arm.jacobian(q)
+    u = oriented_null_vector(J, SINGULARITY_TOLERANCE)
+    H = arm.inertia(q)
+    # kappa = -J+ (Jdot u) u with J+ = J^T (J J^T)^-1 (J has full row rank here).
+    gram = np.einsum("...ik,...jk->...ij", J, J)
+    bias = arm.bias_acceleration(q, u)
+    kappa = -np.einsum("...ji,...j->...i", J, np.linalg.solve(gram, bias[..., None])[..., 0])
+    torque_inertial = _matvec(H, kappa)
+    torque_coriolis = arm.coriolis(q, u)
+    torque_gravity = arm.gravity(q)
+    sustaining = torque_inertial + torque_coriolis
+    Hu = _matvec(H, u)
+    indicator = np.sum(Hu * sustaining, axis=-1)  # u^T H t, H symmetric
+    Hu_squared = np.sum(Hu * Hu, axis=-1)
+    decay = indicator / Hu_squared
+    curvature_norm = np.linalg.norm(kappa, axis=-1)
+    with np.errstate(divide="ignore"):
+        radius = np.where(curvature_norm > 0, 1.0 / np.maximum(curvature_norm, 1e-300), np.inf)
+    slowed = np.where(decay >= 0, "+", "-")
+    return Kinetics(
+        q=q,
+        null_vector=u,
+        curvature=kappa,
+        radius_of_curvature=radius,
+        torque_inertial=torque_inertial,
+        torque_coriolis=torque_coriolis,
+        torque_gravity=torque_gravity,
+        sustaining_torque=sustaining,
+        indicator=indicator,
+        speed_decay_rate=decay,
+        gravity_coefficient=np.sum(Hu * torque_gravity, axis=-1) / Hu_squared,
+        homogeneous_acceleration=-decay[..., None] * u,
+        slowed_direction=slowed if slowed.ndim else str(slowed),
+        singularity=singularity_measure(J),
+        max_speed=max_speed(arm.limits, u, sustaining, torque_gravity),
+    )
+
+
+def max_speed(limits: JointLimits, null_vector: Array, sustaining_torque: Array, gravity_torque: Array) -> MaxSpeed:
+    """Largest sustainable speeds (THEORY.md, "Kinetic limitation"); batched over leading axes."""
+    velocity = torque = torque_no_gravity = None
+    if limits.velocity is not None:
+        with np.errstate(divide="ignore"):
+            velocity = np.min(limits.velocity / np.abs(null_vector), axis=-1)
+    if limits.effort is not None:
+        tau_max = limits.effort
+        t = sustaining_torque
+        with np.errstate(divide="ignore", invalid="ignore"):
+            torque_no_gravity = np.sqrt(np.min(tau_max / np.abs(t), axis=-1))
+            torque = _speed_limit_with_gravity(tau_max, t, gravity_torque)
+    candidates = [value for value in (torque, velocity) if value is not None]
+    overall = np.minimum(*candidates) if len(candidates) == 2 else (candidates[0] if candidates else None)
+    return MaxSpeed(
+        torque=_scalar(torque), torque_without_gravity=_scalar(torque_no_gravity),
+        velocity=_scalar(velocity), overall=_scalar(overall),
+    )
+
+
+def _speed_limit_with_gravity(tau_max: Array, t: Array, g: Array) -> Array:
+    """Largest ``sqrt(w)`` such that every ``w' in [0, w]`` keeps ``|w' t_i + g_i| <= tau_max_i``.
+
+    Each joint allows ``w`` in an interval; holding still (``w = 0``) must be
+    allowed, otherwise no speed is sustainable from rest and the result is NaN.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        upper = np.where(t > 0, (tau_max - g) / t, np.where(t < 0, (-tau_max - g) / t, np.inf))
+    holdable = np.all(np.abs(g) <= tau_max, axis=-1)
+    return np.where(holdable, np.sqrt(np.min(upper, axis=-1)), np.nan)
+
+
+def _scalar(value: Any) -> Any:
+    if value is None:
+        return None
+    array = np.asarray(value, dtype=float)
+    return float(array) if array.ndim == 0 else array
+
+
+def stack_kinetics(items: list[Kinetics]) -> Kinetics:
+    """Stack per-configuration results into one batched :class:`Kinetics`."""
+    if not items:
+        raise ValueError("nothing to stack")
+
+    def stack(values: list[Any]) -> Any:
+        if values[0] is None:
+            return None
+        return np.stack([np.asarray(v) for v in values])
+
+    plain = {f.name: stack([getattr(k, f.name) for k in items]) for f in fields(Kinetics) if f.name != "max_speed"}
+    speeds = MaxSpeed(**{f.name: stack([getattr(k.max_speed, f.name) for k in items]) for f in fields(MaxSpeed)})
+    return Kinetics(**plain, max_speed=speeds)

@@ -1,0 +1,206 @@
+"""The speed law of torque minimization along a self-motion curve (beyond the paper).
+
+With the tip still, r = 1 and no gravity, torque minimization keeps the
+motion on the curve and ``ds/dt = -k(q) s^2`` (THEORY.md). With
+``dsigma/dt = s`` this is ``ds/dsigma = -k s``, so
+
+    |s|(sigma) = |s0| exp(-(Phi(sigma) - Phi(sigma0))),   Phi = integral of k dsigma,
+
+a function of position on the curve, not of time. One lap multiplies the
+speed by ``exp(-loop)`` travelling along ``+u`` and by ``exp(+loop)`` along
+``-u``. With gravity ``w = s^2`` obeys ``dw/dsigma = -2 k w - 2 k_g``,
+``k_g = u^T H g / |H u|^2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import InvalidInputError
+from .tracing import SelfMotionCurve
+
+Array = NDArray[np.float64]
+
+
+def _sign(direction: str) -> float:
+    if direction not in ("+", "-"):
+        raise InvalidInputError(f"direction must be '+' (along u) or '-', got {direction!r}")
+    return 1.0 if direction == "+" else -1.0
+
+
+def _potential(curve: SelfMotionCurve):
+    """Phi as a callable of arc length, periodic (with the loop drift) on closed curves."""
+    from scipy.interpolate import CubicSpline
+
+    if curve.kinetics is None or curve.samples < 4:
+        raise InvalidInputError("the speed law needs a traced curve, not a single point")
+    arcs, decay = curve.arc_length, np.array(curve.kinetics.speed_decay_rate, copy=True)
+    if curve.closed:
+        decay[-1] = decay[0]
+        spline = CubicSpline(arcs, decay, bc_type="periodic").antiderivative()
+    else:
+        spline = CubicSpline(arcs, decay).antiderivative()
+    origin = float(spline(arcs[0]))
+    loop = float(spline(arcs[-1])) - origin
+
+    def phi(sigma: Array) -> Array:
+        sigma = np.asarray(sigma, dtype=float)
+        if not curve.closed:
+            if np.any((sigma < arcs[0] - 1e-12) | (sigma > arcs[-1] + 1e-12)):
+                raise InvalidInputError("arc length outside the traced (open) curve")
+            return spline(sigma) - origin
+        laps, within = np.divmod(sigma - arcs[0], curve.length)
+        return spline(arcs[0] + within) - origin + laps * loop
+
+    return phi, loop
+
+
+def speed_along(curve: SelfMotionCurve, start_arc: float, speed: float, arc: ArrayLike) -> Array:
+    """Speed |s| (rad/s) at arc positions ``arc`` under torque minimization (no gravity).
+
+    ``arc`` may run beyond one lap on a closed curve (sigma grows along +u,
+    decreases along -u); the direction of travel is implied by where ``arc`` lies.
+    """
+    phi, _ = _potential(curve)
+    return abs(float(speed)) * np.exp(-(phi(np.asarray(arc, dtype=float)) - phi(np.asarray(start_arc, dtype=float))))
+
+
+def lap_speed_factors(curve: SelfMotionCurve) -> tuple[float, float]:
+    """Speed factor per lap travelling along ``+u`` and along ``-u``: ``(exp(-loop), exp(+loop))``."""
+    if not curve.closed or curve.loop_integral is None:
+        raise InvalidInputError("lap factors need a closed curve")
+    return float(np.exp(-curve.loop_integral)), float(np.exp(curve.loop_integral))
+
+
+@dataclass(frozen=True)
+class SpeedProfile:
+    """Speed and time along a curve under torque minimization (no gravity).
+
+    Attributes:
+        arc_length: positions sigma visited, in order of travel, rad.
+        speed: |s| at each, rad/s.
+        time: time of arrival, s (inf where the speed has decayed to 0).
+        direction: "+" or "-".
+    """
+
+    arc_length: Array
+    speed: Array
+    time: Array
+    direction: str
+
+
+def speed_profile(curve: SelfMotionCurve, start_arc: float, speed: float, direction: str, distance: float,
+                  samples: int = 2001) -> SpeedProfile:
+    """Speed and arrival time over ``distance`` rad of travel from ``start_arc`` (``dt = dsigma / |s|``)."""
+    from scipy.integrate import cumulative_trapezoid
+
+    sign = _sign(direction)
+    travelled = np.linspace(0.0, float(distance), samples)
+    arcs = start_arc + sign * travelled
+    speeds = speed_along(curve, start_arc, speed, arcs)
+    with np.errstate(divide="ignore"):
+        times = cumulative_trapezoid(1.0 / speeds, travelled, initial=0.0)
+    return SpeedProfile(arcs, speeds, times, direction)
+
+
+def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float, direction: str,
+                          distance: float, samples: int = 2001) -> tuple[Array, Array]:
+    """``w = s^2`` along the curve with gravity: ``dw/dsigma = -2 k w - 2 k_g`` (linear ODE).
+
+    Returns ``(arc positions, w)`` in order of travel; integration stops
+    where ``w`` reaches 0 (the self-motion halts and gravity reverses it).
+    """
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
+    sign = _sign(direction)
+    kin = curve.kinetics
+    if kin is None:
+        raise InvalidInputError("the speed law needs a traced curve, not a single point")
+    arcs = curve.arc_length
+    bc = "periodic" if curve.closed else "not-a-knot"
+    decay = np.array(kin.speed_decay_rate, copy=True)
+    drift = np.array(kin.gravity_coefficient, copy=True)
+    if curve.closed:
+        decay[-1], drift[-1] = decay[0], drift[0]
+    k = CubicSpline(arcs, decay, bc_type=bc)
+    kg = CubicSpline(arcs, drift, bc_type=bc)
+
+    def wrap(sigma: float) -> float:
+        return arcs[0] + np.mod(sigma - arcs[0], curve.length) if curve.closed else sigma
+
+    def rhs(travelled: float, w: Array) -> Array:
+        sigma = wrap(start_arc + sign * travelled)
+        # travelled distance grows as sign * sigma does: dw/dtravelled = sign * dw/dsigma.
+        return np.array([sign * (-2.0 * k(sigma) * w[0] - 2.0 * kg(sigma))])
+
+    stop = lambda travelled, w: w[0]  # noqa: E731
+    stop.terminal = True
+    grid = np.linspace(0.0, float(distance), samples)
+    solution = solve_ivp(rhs, (0.0, float(distance)), [float(speed) ** 2], t_eval=grid, events=stop,
+                         rtol=1e-10, atol=1e-12, method="DOP853")
+    return start_arc + sign * solution.t, np.clip(solution.y[0], 0.0, None)
+
+
+@dataclass(frozen=True)
+class ReduceAdvice:
+    """The paper's "reduce now or wait", for a self-motion at a configuration.
+
+    Attributes:
+        reduce_now: torque minimization slows this motion here (so speed and
+            torque fall together).
+        distance_to_stable: arc length to travel (at constant speed, e.g. with
+            the pseudoinverse scheme) before it does; 0 if ``reduce_now``;
+            None if it never does on this curve.
+        arc_length: where that is (sigma), rad, or None.
+        q: that configuration, or None.
+    """
+
+    reduce_now: bool
+    distance_to_stable: float | None
+    arc_length: float | None
+    q: Array | None
+
+
+def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> ReduceAdvice:
+    """Whether torque minimization reduces a self-motion at ``arc`` moving ``direction``, or how far to wait.
+
+    Moving along ``+u`` the motion slows where ``k > 0``; along ``-u`` where ``k < 0``.
+    """
+    from scipy.interpolate import CubicSpline
+
+    sign = _sign(direction)
+    kin = curve.kinetics
+    if kin is None:
+        raise InvalidInputError("advice needs a traced curve, not a single point")
+    arcs = curve.arc_length
+    decay = np.array(kin.speed_decay_rate, copy=True)
+    if curve.closed:
+        decay[-1] = decay[0]
+    k = CubicSpline(arcs, decay, bc_type="periodic" if curve.closed else "not-a-knot")
+    span = curve.length
+    here = arcs[0] + (np.mod(arc - arcs[0], span) if curve.closed else arc)
+    if sign * float(k(here)) > 0:
+        return ReduceAdvice(True, 0.0, float(here), _configuration(curve, here))
+    # Next point ahead, in the direction of travel, where sign * k turns positive.
+    roots = np.sort(k.roots(extrapolate=False))
+    if curve.closed:
+        roots = np.concatenate([roots - span, roots, roots + span])
+    ahead = roots[roots > here + 1e-12] if sign > 0 else roots[roots < here - 1e-12][::-1]
+    for root in ahead:
+        probe = root + sign * 1e-6
+        probe = arcs[0] + np.mod(probe - arcs[0], span) if curve.closed else probe
+        if sign * float(k(probe)) > 0:
+            at = arcs[0] + np.mod(root - arcs[0], span) if curve.closed else root
+            return ReduceAdvice(False, float(abs(root - here)), float(at), _configuration(curve, at))
+    return ReduceAdvice(False, None, None, None)
+
+
+def _configuration(curve: SelfMotionCurve, sigma: float) -> Array:
+    index = int(np.clip(np.searchsorted(curve.arc_length, sigma), 1, curve.samples - 1))
+    s0, s1 = curve.arc_length[index - 1], curve.arc_length[index]
+    weight = (sigma - s0) / (s1 - s0) if s1 > s0 else 0.0
+    return (1 - weight) * curve.q[index - 1] + weight * curve.q[index]
