@@ -94,15 +94,17 @@ def generalized_cross_product(jacobian: ArrayLike) -> Array:
 
 
 def singularity_measure(jacobian: ArrayLike) -> Array:
-    """``sqrt(det(J J^T)) / prod_i |J_i|`` in [0, 1] (Hadamard): 0 exactly at a singularity.
+    """Inverse condition number ``s_min / s_max`` of ``J`` in [0, 1]: 0 exactly at a singularity.
 
-    Dimensionless and scale-free, so one tolerance serves every arm.
+    Dimensionless and scale-free, so one tolerance serves every arm. From the
+    eigenvalues of the m x m Gram matrix ``J J^T`` (batched).
     """
     J = np.asarray(jacobian, dtype=float)
     gram = np.einsum("...ik,...jk->...ij", J, J)
-    volume = np.sqrt(np.clip(np.linalg.det(gram), 0.0, None))
-    rows = np.prod(np.linalg.norm(J, axis=-1), axis=-1)
-    return np.divide(volume, rows, out=np.zeros_like(volume), where=rows > 0)
+    eigenvalues = np.linalg.eigvalsh(gram)
+    largest = eigenvalues[..., -1]
+    ratio = np.divide(np.clip(eigenvalues[..., 0], 0.0, None), largest, out=np.zeros_like(largest), where=largest > 0)
+    return np.sqrt(ratio)
 
 
 def oriented_null_vector(jacobian: ArrayLike, tolerance: float = 1e-9) -> Array:

@@ -29,6 +29,12 @@ from .validation import as_vector
 Array = NDArray[np.float64]
 
 
+#: A target whose inverse-kinematics solutions all have a singularity measure
+#: below this is on the workspace boundary: its "curve" is a single point.
+#: (Newton stops within sqrt(task tolerance) of the exact singular point.)
+POINT_TOLERANCE = 1e-4
+
+
 @dataclass(frozen=True)
 class SingularPoint:
     """A singular configuration the curve passes through (rank of J drops, rho -> 0).
@@ -125,6 +131,78 @@ class SelfMotionCurve:
     def is_point(self) -> bool:
         return self.stop_reason == "single point"
 
+    def summary(self) -> dict[str, Any]:
+        """The JSON summary (field names are part of the public interface)."""
+        from .speed_law import lap_speed_factors
+
+        def marks(items: list[Landmark]) -> list[dict[str, Any]]:
+            return [{"label": m.label, "kind": m.kind, "arc_length": m.arc_length, "q": m.q, "value": m.value} for m in items]
+
+        out: dict[str, Any] = {
+            "arm": self.arm_name,
+            "target": self.target,
+            "closed": self.closed,
+            "stop_reason": self.stop_reason,
+            "single_point": self.is_point,
+            "length": self.length,
+            "samples": self.samples,
+            "max_task_error": self.max_task_error,
+            "closure_error": self.closure_error,
+            "start": self.q[0],
+            "singular_points": [{"arc_length": p.arc_length, "q": p.q, "singularity": p.singularity} for p in self.singular_points],
+            "limit_crossings": self.limit_crossings(),
+            "within_limits_fraction": float(np.mean(self.within_limits)),
+            "loop_integral": self.loop_integral,
+            "lap_speed_factors": None,
+            "curvature_extrema": marks(self.curvature_extrema),
+            "stable_points": marks(self.stable_points),
+            "unstable_points": marks(self.unstable_points),
+        }
+        kin = self.kinetics
+        if kin is not None:
+            norms = {
+                "curvature": np.linalg.norm(kin.curvature, axis=-1),
+                "sustaining_torque_norm": np.linalg.norm(kin.sustaining_torque, axis=-1),
+                "inertial_torque_norm": np.linalg.norm(kin.torque_inertial, axis=-1),
+                "coriolis_torque_norm": np.linalg.norm(kin.torque_coriolis, axis=-1),
+            }
+            for name, values in norms.items():
+                out[f"{name}_min"] = float(np.min(values))
+                out[f"{name}_max"] = float(np.max(values))
+            fraction = self.unstable_fraction()
+            out["unstable_fraction"] = {"+": fraction[0], "-": fraction[1]}
+            if self.closed and self.loop_integral is not None:
+                plus, minus = lap_speed_factors(self)
+                out["lap_speed_factors"] = {"+": plus, "-": minus}
+        return out
+
+    def unstable_fraction(self) -> tuple[float, float]:
+        """Fraction of arc length where travel along ``+u`` (resp. ``-u``) is unstable under torque minimization."""
+        if self.kinetics is None or self.samples < 2:
+            return (0.0, 0.0)
+        weights = np.diff(self.arc_length)
+        decay = 0.5 * (self.kinetics.speed_decay_rate[1:] + self.kinetics.speed_decay_rate[:-1])
+        total = float(np.sum(weights))
+        return float(np.sum(weights[decay < 0]) / total), float(np.sum(weights[decay > 0]) / total)
+
+    def table(self) -> tuple[list[str], Array]:
+        """Per-sample columns for CSV: arc length, q, and every kinetics quantity."""
+        n = self.q.shape[1]
+        header = ["arc_length"] + [f"q{i + 1}" for i in range(n)]
+        columns = [self.arc_length[:, None], self.q]
+        kin = self.kinetics
+        if kin is not None:
+            for name in ("null_vector", "curvature", "torque_inertial", "torque_coriolis", "torque_gravity",
+                         "sustaining_torque", "homogeneous_acceleration"):
+                header += [f"{name}_{i + 1}" for i in range(n)]
+                columns.append(getattr(kin, name))
+            for name in ("radius_of_curvature", "indicator", "speed_decay_rate", "gravity_coefficient", "singularity"):
+                header.append(name)
+                columns.append(np.asarray(getattr(kin, name), dtype=float)[:, None])
+            header += ["speed_decay_potential", "task_error"]
+            columns += [self.speed_decay_potential[:, None], self.task_error[:, None]]
+        return header, np.hstack(columns)
+
     def limit_crossings(self) -> list[float]:
         """Arc lengths where the curve leaves the joint position limits."""
         inside = self.within_limits.astype(int)
@@ -142,7 +220,6 @@ class _Tracer:
     max_step: float
     max_turn: float
     tolerance: float
-    singular_threshold: float
 
     def direction(self, q: Array, reference: Array) -> Array | None:
         """Unit null vector at ``q`` oriented along ``reference`` (continuity, not the sign convention)."""
@@ -181,6 +258,17 @@ def _validate_options(max_step: float, max_turn: float, max_length: float) -> No
             raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
 
 
+@dataclass(frozen=True)
+class _Samples:
+    points: Array
+    arcs: Array
+    tangents: Array
+    closed: bool
+    reason: str
+    closure: float
+    singular: list[tuple[float, Array]]
+
+
 def _trace_samples(
     arm: Arm,
     q0: Array,
@@ -190,46 +278,39 @@ def _trace_samples(
     max_length: float,
     max_steps: int,
     tolerance: float,
-    singular_threshold: float,
-) -> tuple[Array, Array, bool, str, float, list[tuple[float, Array]]]:
-    tracer = _Tracer(arm, target, max_step, max_turn, tolerance, singular_threshold)
+) -> _Samples:
     from .linalg import oriented_null_vector
 
+    tracer = _Tracer(arm, target, max_step, max_turn, tolerance)
     u0 = oriented_null_vector(arm.jacobian(q0), SINGULARITY_TOLERANCE)
-    points, arcs = [q0], [0.0]
+    points, arcs, tangents = [q0], [0.0], [u0]
+    singular: list[tuple[float, Array]] = []
     tangent, q, sigma, h = u0, q0, 0.0, max_step / 4
     previous_offset = 0.0
-    singular: list[tuple[float, Array]] = []
-    previous_measure = tracer.measure(q0)
+    orientation = 1.0  # sign of (convention u) . (direction of travel)
+
+    def finish(closed: bool, reason: str, closure: float = np.nan) -> _Samples:
+        return _Samples(np.array(points), np.array(arcs), np.array(tangents), closed, reason, closure, singular)
+
     for _ in range(max_steps):
         if sigma >= max_length:
-            return np.array(points), np.array(arcs), False, f"length limit ({max_length:g} rad) reached", np.nan, singular
+            return finish(False, f"length limit ({max_length:g} rad) reached")
         step = tracer.rk4(q, tangent, h)
         if step is None or np.linalg.norm(step[0] - q) > 1.5 * h:
             h *= 0.5
-            if h < 1e-9:
-                return np.array(points), np.array(arcs), False, "step size collapsed (the curve cannot be followed)", np.nan, singular
+            if h < 1e-10:
+                return finish(False, "step size collapsed (the curve cannot be followed)")
             continue
         q_new, tangent_new = step
         turn = float(np.arccos(np.clip(tangent @ tangent_new, -1.0, 1.0)))
-        if turn > max_turn and h > 1e-7:
+        if turn > max_turn and h > 1e-8:
             h *= 0.5
             continue
-        measure = tracer.measure(q_new)
-        if measure < singular_threshold and measure < previous_measure:
-            jump = _jump_singularity(tracer, q_new, tangent_new, measure, previous_measure, h)
-            if jump is None:
-                points.append(q_new)
-                arcs.append(sigma + h)
-                return np.array(points), np.array(arcs), False, "stopped at a singular configuration", np.nan, singular
-            (q_s, distance_s), (q_after, tangent_after, distance) = jump
-            singular.append((sigma + h + distance_s, q_s))
-            points.extend([q_new, q_after])
-            arcs.extend([sigma + h, sigma + h + distance])
-            q, tangent, sigma = q_after, tangent_after, sigma + h + distance
-            previous_measure = tracer.measure(q)
-            previous_offset = float(wrap_angles(q - q0, arm.revolute) @ u0)
-            continue
+        new_orientation = float(np.sign(generalized_cross_product(arm.jacobian(q_new)) @ tangent_new)) or orientation
+        if new_orientation != orientation:
+            # The convention's u flipped against the travel direction: a singular point lies in this step.
+            singular.append(_locate_singularity(tracer, q, q_new, sigma, h))
+            orientation = new_orientation
         offset_vector = wrap_angles(q_new - q0, arm.revolute)
         offset = float(offset_vector @ u0)
         if previous_offset < 0.0 <= offset and np.linalg.norm(offset_vector) < 2.0 * h and sigma > 2 * max_step:
@@ -240,38 +321,27 @@ def _trace_samples(
             closure = float(np.linalg.norm(wrap_angles(end - q0, arm.revolute)))
             points.append(end - wrap_angles(end - q0, arm.revolute))  # the start, unwrapped
             arcs.append(sigma + fraction * h)
-            return np.array(points), np.array(arcs), True, "closed", closure, singular
+            tangents.append(u0)
+            return finish(True, "closed", closure)
         points.append(q_new)
         arcs.append(sigma + h)
-        q, tangent, sigma, previous_offset, previous_measure = q_new, tangent_new, sigma + h, offset, measure
+        tangents.append(tangent_new)
+        q, tangent, sigma, previous_offset = q_new, tangent_new, sigma + h, offset
         if turn < max_turn / 4:
             h = min(max_step, 1.5 * h)
-    return np.array(points), np.array(arcs), False, f"step limit ({max_steps} steps) reached", np.nan, singular
+    return finish(False, f"step limit ({max_steps} steps) reached")
 
 
-def _jump_singularity(
-    tracer: _Tracer, q: Array, tangent: Array, measure: float, previous_measure: float, h: float
-) -> tuple[tuple[Array, float], tuple[Array, Array, float]] | None:
-    """Step over an isolated singular configuration ahead of ``q``.
+def _locate_singularity(tracer: _Tracer, q_a: Array, q_b: Array, sigma: float, h: float) -> tuple[float, Array]:
+    """The singular configuration between two consecutive samples: least singularity measure on the chord."""
+    from scipy.optimize import minimize_scalar
 
-    The singularity measure falls about linearly with distance, so the
-    singular point lies about ``measure / slope`` ahead; jump twice that far
-    along the tangent, project back onto the task, and continue with the
-    tangent that agrees with the one before the jump.
-    """
-    slope = max((previous_measure - measure) / h, 1e-12)
-    distance_to_singular = measure / slope
-    for factor in (2.0, 3.0, 1.5, 4.0):
-        distance = factor * distance_to_singular
-        landed = project_to_task(tracer.arm, q + distance * tangent, tracer.target, tracer.tolerance, max_iterations=20)
-        if not landed.converged:
-            continue
-        after = tracer.direction(landed.q, tangent)
-        if after is None or after @ tangent < 0.9 or tracer.measure(landed.q) < 0.5 * measure:
-            continue
-        singular_q = project_to_task(tracer.arm, q + distance_to_singular * tangent, tracer.target, tracer.tolerance).q
-        return (singular_q, distance_to_singular), (landed.q, after, float(np.linalg.norm(landed.q - q)))
-    return None
+    def measure(fraction: float) -> float:
+        return tracer.measure(q_a + fraction * (q_b - q_a))
+
+    best = minimize_scalar(measure, bounds=(0.0, 1.0), method="bounded", options={"xatol": 1e-10})
+    q_s = project_to_task(tracer.arm, q_a + best.x * (q_b - q_a), tracer.target, tracer.tolerance).q
+    return sigma + float(best.x) * h, q_s
 
 
 # -- analysis along the curve ------------------------------------------------
@@ -339,18 +409,39 @@ def _cumulative_integral(arcs: Array, values: Array, closed: bool) -> tuple[Arra
     return potential, (float(potential[-1]) if closed else None)
 
 
-def _build_curve(arm: Arm, target: Any, points: Array, arcs: Array, closed: bool, reason: str, closure: float,
-                 singular: list[tuple[float, Array]]) -> SelfMotionCurve:
-    keep = np.concatenate([[True], np.diff(arcs) > 1e-12])
-    points, arcs = points[keep], arcs[keep]
+def _along_travel(kin: Kinetics, tangents: Array) -> Kinetics:
+    """Kinetics with ``u`` taken along the direction of travel.
+
+    Equal to the convention's ``u`` except past a singular point, where the
+    convention flips; ``t`` and ``-k u`` are the same either way.
+    """
+    from dataclasses import replace
+
+    orientation = np.where(np.sum(kin.null_vector * tangents, axis=-1) >= 0, 1.0, -1.0)
+    decay = kin.speed_decay_rate * orientation
+    return replace(
+        kin,
+        null_vector=kin.null_vector * orientation[:, None],
+        indicator=kin.indicator * orientation,
+        speed_decay_rate=decay,
+        gravity_coefficient=kin.gravity_coefficient * orientation,
+        slowed_direction=np.where(decay >= 0, "+", "-"),
+    )
+
+
+def _build_curve(arm: Arm, target: Any, samples: _Samples) -> SelfMotionCurve:
+    keep = np.concatenate([[True], np.diff(samples.arcs) > 1e-12])
+    points, arcs, tangents = samples.points[keep], samples.arcs[keep], samples.tangents[keep]
+    closed = samples.closed
     errors = np.array([np.linalg.norm(arm.task_error(p, target)) for p in points])
-    kin = kinetics(arm, points)
-    potential, loop = _cumulative_integral(arcs, kin.speed_decay_rate, closed) if arcs.size > 3 else (np.zeros_like(arcs), None)
-    extrema, stable, unstable = _landmarks(arcs, points, kin, closed, arm, target) if arcs.size > 3 else ([], [], [])
-    points_s = [SingularPoint(float(s), qs, float(singularity_measure(arm.jacobian(qs)))) for s, qs in singular]
+    kin = _along_travel(kinetics(arm, points), tangents)
+    enough = arcs.size > 3
+    potential, loop = _cumulative_integral(arcs, kin.speed_decay_rate, closed) if enough else (np.zeros_like(arcs), None)
+    extrema, stable, unstable = _landmarks(arcs, points, kin, closed, arm, target) if enough else ([], [], [])
+    points_s = [SingularPoint(float(s), qs, float(singularity_measure(arm.jacobian(qs)))) for s, qs in samples.singular]
     return SelfMotionCurve(
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=closed,
-        stop_reason=reason, task_error=errors, closure_error=closure, singular_points=points_s,
+        stop_reason=samples.reason, task_error=errors, closure_error=samples.closure, singular_points=points_s,
         within_limits=arm.limits.within_position(points), kinetics=kin, speed_decay_potential=potential,
         loop_integral=loop, curvature_extrema=extrema, stable_points=stable, unstable_points=unstable,
     )
@@ -377,7 +468,6 @@ def trace(
     max_length: float = 500.0,
     max_steps: int = 200_000,
     tolerance: float = 1e-12,
-    singular_threshold: float = 1e-3,
 ) -> SelfMotionCurve | list[SelfMotionCurve]:
     """Trace the self-motion curve through ``q0``, or every curve that reaches ``target``.
 
@@ -392,8 +482,6 @@ def trace(
         max_length: stop after this much arc length, rad.
         max_steps: stop after this many steps.
         tolerance: Newton tolerance on the task error (m; m and rad for poses).
-        singular_threshold: singularity measure below which the tracer steps
-            over a singular configuration instead of integrating through it.
 
     Returns:
         A :class:`SelfMotionCurve` for ``q0``; for ``target``, the curve, or a
@@ -414,7 +502,7 @@ def trace(
         )
     _validate_options(max_step, max_turn, max_length)
     options = dict(max_step=max_step, max_turn=max_turn, max_length=max_length, max_steps=max_steps,
-                   tolerance=tolerance, singular_threshold=singular_threshold)
+                   tolerance=tolerance)
     if target is not None:
         curves = trace_all(arm, target, **options)
         return curves[0] if len(curves) == 1 else curves
@@ -429,8 +517,7 @@ def _trace_from(arm: Arm, q0: Array, target: Any, **options: Any) -> SelfMotionC
             f"the start configuration {np.round(q0, 6).tolist()} is singular (singularity measure {measure:.2g}); "
             "start from a configuration with a full-rank task Jacobian", rank=int(np.linalg.matrix_rank(arm.jacobian(q0)))
         )
-    samples = _trace_samples(arm, q0, target, **options)
-    return _build_curve(arm, target, *samples)
+    return _build_curve(arm, target, _trace_samples(arm, q0, target, **options))
 
 
 def trace_all(arm: Arm, target: Any, seeds: int = 24, **options: Any) -> list[SelfMotionCurve]:
@@ -445,7 +532,7 @@ def trace_all(arm: Arm, target: Any, seeds: int = 24, **options: Any) -> list[Se
     for solution in sorted(solutions, key=lambda s: float(singularity_measure(arm.jacobian(s.q))), reverse=True):
         if any(_on_curve(arm, solution.q, curve, spacing) for curve in curves):
             continue
-        if float(singularity_measure(arm.jacobian(solution.q))) <= 1e-6:
+        if float(singularity_measure(arm.jacobian(solution.q))) <= POINT_TOLERANCE:
             # Every solution singular: the target is on the workspace boundary.
             if not curves:
                 curves.append(_single_point(arm, solution.q, target))

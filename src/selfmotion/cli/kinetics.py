@@ -1,0 +1,88 @@
+"""``selfmotion kinetics``: self-motion kinetics at one configuration."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..io import to_jsonable
+from .common import add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+
+EXAMPLE = "selfmotion kinetics --robot planar3 --q 0.3 -1.2 1.5 --torque-limit 300 200 100 --json"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "kinetics",
+        help="curvature, sustaining torque and stability of torque minimization at one configuration",
+        description=(
+            "Kinetics of a pure self-motion (tip held still, joints moving along the oriented null vector u) "
+            "at one configuration, per unit speed squared: curvature kappa (1/rad), radius of curvature (rad), "
+            "sustaining torque t = H kappa + c(q, u) and its parts (N m per (rad/s)^2), gravity torque (N m), "
+            "the stability indicator u^T H t (eq. 24), the torque-minimizing homogeneous acceleration -k u, "
+            "which direction torque minimization slows down, and the largest sustainable speed (rad/s) "
+            f"under the given limits. Example: {EXAMPLE}"
+        ),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    add_robot_arguments(parser)
+    add_configuration_argument(parser, required=False)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--list-robots", action="store_true", help="list the catalog's robots and exit")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import kinetics
+    from ..errors import InvalidInputError
+
+    if args.list_robots:
+        from ..robots.catalog import available_robots
+
+        for name, description in available_robots().items():
+            print(f"{name:20s} {description}")
+        return 0
+    arm = load_robot(args)
+    if args.q is None:
+        raise InvalidInputError(f"give the configuration with --q (one value per joint, {arm.n} for {arm.name})")
+    result = kinetics(arm, configuration(args, arm))
+    data = result.to_dict()
+    data = {"robot": arm.name, **data}
+    if args.json:
+        print_json(data)
+        return 0
+    _print_table(data)
+    return 0
+
+
+def _print_table(data: dict) -> None:
+    def fmt(value: object) -> str:
+        value = to_jsonable(value)
+        if isinstance(value, list):
+            return "[" + ", ".join("null" if v is None else f"{v: .6g}" for v in value) + "]"
+        if isinstance(value, float):
+            return f"{value:.6g}"
+        return "none" if value is None else str(value)
+
+    print(f"self-motion kinetics of {data['robot']} at q = {fmt(data['q'])} rad (per unit speed squared)")
+    rows = [
+        ("null vector u", "null_vector", ""),
+        ("curvature kappa", "curvature", "1/rad"),
+        ("radius of curvature", "radius_of_curvature", "rad"),
+        ("inertial torque H kappa", "torque_inertial", "N m s^2/rad^2"),
+        ("Coriolis torque c(q,u)", "torque_coriolis", "N m s^2/rad^2"),
+        ("sustaining torque t", "sustaining_torque", "N m s^2/rad^2"),
+        ("gravity torque g", "torque_gravity", "N m"),
+        ("indicator u^T H t", "indicator", ""),
+        ("speed decay rate k", "speed_decay_rate", "1/rad"),
+        ("homogeneous accel. -k u", "homogeneous_acceleration", "1/rad"),
+        ("slowed direction", "slowed_direction", ""),
+    ]
+    for label, key, unit in rows:
+        print(f"  {label:26s} {fmt(data[key])} {unit}")
+    speeds = data["max_speed"]
+    print("  largest sustainable speed (rad/s):")
+    for key in ("torque", "torque_without_gravity", "velocity", "overall"):
+        value = speeds[key]
+        print(f"    {key:24s} {'no limits given' if value is None else fmt(value)}")

@@ -1,0 +1,121 @@
+"""``selfmotion trace``: trace a self-motion curve and summarize its kinetics."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .common import add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+
+EXAMPLE = "selfmotion trace --robot planar3 --target 2 0 --json --plot fig4.png"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "trace",
+        help="trace a self-motion curve (tip held still) and the kinetics along it",
+        description=(
+            "Follow the self-motion curve through a configuration (--q) or every curve reaching a tip target "
+            "(--target), by arc length in joint space (rad). Reports length, curvature extremes (A..D), the "
+            "stable (E) and unstable (F) points of torque minimization, the loop integral of k and the "
+            "per-lap speed factors, and the range of the sustaining torque (N m at 1 rad/s). "
+            f"Example: {EXAMPLE}"
+        ),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    add_robot_arguments(parser)
+    add_configuration_argument(parser, required=False)
+    parser.add_argument("--target", nargs="+", type=float, metavar="X", default=None,
+                        help="tip target: x y (m) for planar arms, x y z (m) for position tasks, "
+                             "x y z roll pitch yaw (m, rad) for pose tasks")
+    parser.add_argument("--max-step", type=float, default=0.02, help="largest arc-length step, rad")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--csv", metavar="FILE", help="write every sample (arc length, q, kinetics) as CSV")
+    parser.add_argument("--plot", metavar="FILE", help="draw the paper's Fig. 4 panels (PNG, SVG or PDF by suffix)")
+    parser.set_defaults(func=run)
+
+
+def _target(args: argparse.Namespace, arm: Any) -> Any:
+    values = np.asarray(args.target, dtype=float)
+    if not np.all(np.isfinite(values)):
+        raise InvalidInputError("--target contains NaN or infinite values")
+    if arm.m in (2, 3):
+        if values.size != arm.m:
+            raise InvalidInputError(f"--target needs {arm.m} values for {arm.name}'s task, got {values.size}")
+        return values
+    if values.size != 6:
+        raise InvalidInputError("--target for a pose task needs 6 values: x y z roll pitch yaw (m, rad)")
+    from scipy.spatial.transform import Rotation
+
+    pose = np.eye(4)
+    pose[:3, :3] = Rotation.from_euler("xyz", values[3:]).as_matrix()
+    pose[:3, 3] = values[:3]
+    return pose
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import trace
+    from ..io import save_figure, write_csv
+
+    arm = load_robot(args)
+    if (args.q is None) == (args.target is None):
+        raise InvalidInputError("give either --q (a start configuration) or --target (a tip target)")
+    if args.q is not None:
+        curves = [trace(arm, configuration(args, arm), max_step=args.max_step)]
+    else:
+        found = trace(arm, target=_target(args, arm), max_step=args.max_step)
+        curves = found if isinstance(found, list) else [found]
+    summaries = [curve.summary() for curve in curves]
+    if args.csv:
+        for index, curve in enumerate(curves):
+            header, table = curve.table()
+            write_csv(_numbered(args.csv, index, len(curves)), header, table.tolist())
+    if args.plot:
+        from ..plotting.curve import plot_curve_kinetics
+        import matplotlib.pyplot as plt
+
+        for index, curve in enumerate(curves):
+            if curve.kinetics is None:
+                continue
+            figure = plot_curve_kinetics(curve)
+            save_figure(figure, _numbered(args.plot, index, len(curves)), dpi=150, bbox_inches="tight")
+            plt.close(figure)
+    if args.json:
+        print_json(summaries[0] if len(summaries) == 1 else {"curves": summaries})
+        return 0
+    for index, summary in enumerate(summaries):
+        _print_summary(summary, index, len(summaries))
+    return 0
+
+
+def _numbered(path: str, index: int, count: int) -> str:
+    if count == 1:
+        return path
+    from pathlib import Path
+
+    p = Path(path)
+    return str(p.with_name(f"{p.stem}-{index + 1}{p.suffix}"))
+
+
+def _print_summary(summary: dict, index: int, count: int) -> None:
+    head = f"curve {index + 1} of {count}" if count > 1 else "self-motion curve"
+    if summary["single_point"]:
+        print(f"{head}: a single point (the target is on the workspace boundary), q = {np.round(summary['start'], 6).tolist()}")
+        return
+    print(f"{head}: {'closed' if summary['closed'] else 'open (' + summary['stop_reason'] + ')'}, "
+          f"length {summary['length']:.6g} rad, {summary['samples']} samples, max task error {summary['max_task_error']:.2g}")
+    print(f"  curvature |kappa|        {summary['curvature_min']:.4g} .. {summary['curvature_max']:.4g} 1/rad")
+    print(f"  sustaining torque |t|    {summary['sustaining_torque_norm_min']:.4g} .. {summary['sustaining_torque_norm_max']:.4g} N m at 1 rad/s")
+    print(f"  inertial torque |H kappa| {summary['inertial_torque_norm_min']:.4g} .. {summary['inertial_torque_norm_max']:.4g} N m at 1 rad/s")
+    if summary["loop_integral"] is not None:
+        factors = summary["lap_speed_factors"]
+        print(f"  loop integral of k       {summary['loop_integral']:.6g}  (speed x{factors['+']:.4g} per lap along +u, x{factors['-']:.4g} along -u)")
+    for key, name in (("curvature_extrema", "curvature extremes"), ("stable_points", "stable points E"),
+                      ("unstable_points", "unstable points F"), ("singular_points", "singular points")):
+        items = summary[key]
+        if items:
+            listed = ", ".join(f"{item.get('label', 'S')}@{item['arc_length']:.3f}" for item in items)
+            print(f"  {name:24s} {listed}")
