@@ -510,7 +510,11 @@ def trace(
     return _trace_from(arm, q0, arm.task(q0), **options)
 
 
+_DEFAULTS = dict(max_step=0.02, max_turn=0.02, max_length=500.0, max_steps=200_000, tolerance=1e-12)
+
+
 def _trace_from(arm: Arm, q0: Array, target: Any, **options: Any) -> SelfMotionCurve:
+    options = {**_DEFAULTS, **options}
     measure = float(singularity_measure(arm.jacobian(q0)))
     if measure <= SINGULARITY_TOLERANCE:
         raise SingularConfigurationError(

@@ -1,0 +1,17 @@
+"""Shared fixtures: the paper's arm and configurations away from singularities."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import settings
+
+from selfmotion.robots.planar import paper_arm
+
+settings.register_profile("selfmotion", max_examples=40, deadline=None)
+settings.load_profile("selfmotion")
+
+
+@pytest.fixture(scope="session")
+def arm():
+    return paper_arm()

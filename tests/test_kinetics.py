@@ -1,0 +1,150 @@
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+
+from selfmotion import kinetics
+from selfmotion.errors import InvalidInputError, RedundancyError, SingularConfigurationError
+from selfmotion.linalg import null_space, torque_minimizing_inverse
+from selfmotion.robots.planar import PlanarArm, paper_arm, uniform_planar_arm
+
+from helpers import regular_configurations
+
+ARM = paper_arm()
+CONFIGS = regular_configurations(ARM, 60, seed=7)
+
+
+class RowSwappedArm:
+    """The same arm with the task rows swapped: the convention's u flips, the dynamics do not."""
+
+    def __init__(self, arm):
+        self._arm = arm
+        self.name, self.n, self.m, self.limits = "swapped", arm.n, arm.m, arm.limits
+        self.revolute, self.joint_names = arm.revolute, arm.joint_names
+
+    def task(self, q):
+        return self._arm.task(q)[..., ::-1]
+
+    def task_error(self, q, target):
+        return self._arm.task_error(q, np.asarray(target)[::-1])[..., ::-1]
+
+    def jacobian(self, q):
+        return self._arm.jacobian(q)[..., ::-1, :]
+
+    def bias_acceleration(self, q, qd):
+        return self._arm.bias_acceleration(q, qd)[..., ::-1]
+
+    def inertia(self, q):
+        return self._arm.inertia(q)
+
+    def coriolis(self, q, qd):
+        return self._arm.coriolis(q, qd)
+
+    def gravity(self, q):
+        return self._arm.gravity(q)
+
+
+@given(st.integers(0, len(CONFIGS) - 1))
+def test_curvature_keeps_the_tip_still_and_is_normal_to_the_curve(index):
+    q = CONFIGS[index]
+    k = kinetics(ARM, q)
+    J = ARM.jacobian(q)
+    # eq (5) with xdd = 0 at qd = u, qdd = kappa; minimum norm => kappa orthogonal to u.
+    np.testing.assert_allclose(J @ k.curvature + ARM.bias_acceleration(q, k.null_vector), 0.0, atol=1e-12)
+    assert abs(k.curvature @ k.null_vector) < 1e-12
+    np.testing.assert_allclose(J @ k.null_vector, 0.0, atol=1e-12)
+    assert np.isclose(k.radius_of_curvature, 1.0 / np.linalg.norm(k.curvature))
+
+
+@given(st.integers(0, len(CONFIGS) - 1), st.floats(0.1, 5.0))
+def test_sustaining_torque_is_inverse_dynamics_of_the_self_motion(index, speed):
+    q = CONFIGS[index]
+    k = kinetics(ARM, q)
+    qd, qdd = speed * k.null_vector, speed**2 * k.curvature
+    tau = ARM.inertia(q) @ qdd + ARM.coriolis(q, qd) + ARM.gravity(q)  # eq (14)
+    np.testing.assert_allclose(k.torque_at(speed), tau, rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(k.sustaining_torque, k.torque_inertial + k.torque_coriolis, atol=1e-12)
+
+
+@given(st.integers(0, len(CONFIGS) - 1), st.floats(0.2, 3.0), st.sampled_from([1.0, -1.0]))
+def test_indicator_gives_the_sign_of_eq_20(index, speed, sign):
+    q = CONFIGS[index]
+    k = kinetics(ARM, q)
+    s = sign * speed
+    N = null_space(ARM.jacobian(q))
+    tau = k.torque_at(s)  # no gravity
+    qdd_h = -torque_minimizing_inverse(ARM.inertia(q), N) @ tau  # eq (18)
+    power = (s * k.null_vector) @ qdd_h  # eq (19)/(20): unstable when > 0
+    np.testing.assert_allclose(qdd_h, s**2 * k.homogeneous_acceleration, atol=1e-9)
+    np.testing.assert_allclose(power, -k.speed_decay_rate * s**3, rtol=1e-9, atol=1e-12)
+    stable = power <= 0
+    assert stable == ((k.slowed_direction == "+") == (s > 0)) or abs(power) < 1e-12
+
+
+@given(st.integers(0, len(CONFIGS) - 1))
+def test_flipping_u_keeps_torque_and_acceleration_and_flips_the_slowed_direction(index):
+    q = CONFIGS[index]
+    a, b = kinetics(ARM, q), kinetics(RowSwappedArm(ARM), q)
+    np.testing.assert_allclose(b.null_vector, -a.null_vector, atol=1e-14)
+    np.testing.assert_allclose(b.sustaining_torque, a.sustaining_torque, atol=1e-10)
+    np.testing.assert_allclose(b.homogeneous_acceleration, a.homogeneous_acceleration, atol=1e-12)
+    np.testing.assert_allclose(b.speed_decay_rate, -a.speed_decay_rate, atol=1e-12)
+    assert {a.slowed_direction, b.slowed_direction} == {"+", "-"}
+
+
+def test_batched_equals_per_configuration():
+    batch = kinetics(ARM, CONFIGS)
+    for i, q in enumerate(CONFIGS[:20]):
+        single = kinetics(ARM, q)
+        for name in ("null_vector", "curvature", "sustaining_torque", "torque_inertial", "torque_coriolis",
+                     "speed_decay_rate", "indicator", "homogeneous_acceleration", "radius_of_curvature"):
+            np.testing.assert_allclose(getattr(batch, name)[i], getattr(single, name), rtol=1e-12, atol=1e-12)
+        assert batch.slowed_direction[i] == single.slowed_direction
+
+
+def test_max_speed_is_where_a_limit_binds():
+    limits = np.array([300.0, 200.0, 100.0])
+    arm = paper_arm().with_limits(effort=limits, velocity=[2.0, 3.0, 4.0])
+    q = CONFIGS[0]
+    k = kinetics(arm, q)
+    s = k.max_speed.torque
+    assert np.isclose(np.max(np.abs(k.torque_at(s)) / limits), 1.0)
+    assert np.isclose(k.max_speed.torque_without_gravity, s)
+    assert np.max(np.abs(k.torque_at(0.999 * s)) / limits) < 1.0
+    assert np.isclose(np.max(np.abs(k.max_speed.velocity * k.null_vector) / [2.0, 3.0, 4.0]), 1.0)
+    assert k.max_speed.overall == min(k.max_speed.torque, k.max_speed.velocity)
+    assert kinetics(paper_arm(), q).max_speed.torque is None
+
+
+def test_max_speed_with_gravity_matches_a_scan():
+    limits = np.array([900.0, 500.0, 200.0])
+    arm = PlanarArm([1, 1, 1], [10, 10, 10], gravity=9.81).with_limits(effort=limits)
+    rng = np.random.default_rng(3)
+    for q in rng.uniform(-np.pi, np.pi, (10, 3)):
+        k = kinetics(arm, q)
+        speeds = np.linspace(0, 60, 600001)
+        ok = np.all(np.abs(speeds[:, None] ** 2 * k.sustaining_torque + k.torque_gravity) <= limits, axis=1)
+        if not ok[0]:
+            assert np.isnan(k.max_speed.torque)
+            continue
+        first_bad = np.argmin(ok) if not ok.all() else len(speeds) - 1
+        assert abs(k.max_speed.torque - speeds[first_bad]) < 2e-4, (k.max_speed.torque, speeds[first_bad])
+
+
+def test_gravity_coefficient():
+    arm = PlanarArm([1, 1, 1], [10, 10, 10], gravity=9.81)
+    q = CONFIGS[3]
+    k = kinetics(arm, q)
+    Hu = arm.inertia(q) @ k.null_vector
+    assert np.isclose(k.gravity_coefficient, Hu @ arm.gravity(q) / (Hu @ Hu))
+    assert kinetics(ARM, q).gravity_coefficient == 0.0
+
+
+def test_bad_input():
+    with pytest.raises(InvalidInputError):
+        kinetics(ARM, [0.1, 0.2])
+    with pytest.raises(InvalidInputError):
+        kinetics(ARM, [0.1, np.nan, 0.2])
+    with pytest.raises(SingularConfigurationError):
+        kinetics(ARM, [0.0, 0.0, 0.0])
+    with pytest.raises(RedundancyError):
+        kinetics(uniform_planar_arm(4), [0.1, 0.2, 0.3, 0.4])
