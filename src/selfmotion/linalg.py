@@ -86,8 +86,9 @@ def generalized_cross_product(jacobian: ArrayLike) -> Array:
             f"the oriented null vector needs exactly one degree of redundancy; this task has m={m}, n={n} (r={n - m})"
         )
     if m == 2:  # closed form of the 2 x 3 case (the paper's arm), no determinant calls
-        a, b = J[..., 0, :], J[..., 1, :]
-        return np.cross(a, b)
+        a0, a1, a2 = J[..., 0, 0], J[..., 0, 1], J[..., 0, 2]
+        b0, b1, b2 = J[..., 1, 0], J[..., 1, 1], J[..., 1, 2]
+        return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
     minors = np.stack([np.linalg.det(np.delete(J, i, axis=-1)) for i in range(n)], axis=-1)
     signs = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
     return minors * signs

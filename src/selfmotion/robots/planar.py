@@ -39,7 +39,8 @@ from .base import Array, JointLimits
 
 def _suffix_sum(values: Array, axis: int = -1) -> Array:
     """``out[k] = sum_{j >= k} values[j]`` along ``axis``: multiplication by L^T."""
-    return np.flip(np.cumsum(np.flip(values, axis=axis), axis=axis), axis=axis)
+    reverse = (slice(None),) * (values.ndim + axis if axis < 0 else axis) + (slice(None, None, -1),)
+    return np.cumsum(values[reverse], axis=axis)[reverse]
 
 
 def _congruence(matrix: Array) -> Array:
