@@ -148,3 +148,32 @@ def test_bad_input():
         kinetics(ARM, [0.0, 0.0, 0.0])
     with pytest.raises(RedundancyError):
         kinetics(uniform_planar_arm(4), [0.1, 0.2, 0.3, 0.4])
+
+
+def test_panda_kinetics_against_direct_pinocchio_calls():
+    import pinocchio as pin
+
+    from selfmotion.robots.catalog import load
+
+    panda = load("panda")
+    model, data = panda.model, panda.model.createData()
+    frame = panda.tip_frame_id
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q = rng.uniform(panda.limits.lower, panda.limits.upper)
+        k = kinetics(panda, q)
+        J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(J @ k.null_vector, 0.0, atol=1e-12)
+        # The tip's classical acceleration vanishes at (q, u, kappa): the pose is held to second order.
+        pin.forwardKinematics(model, data, q, k.null_vector, k.curvature)
+        pin.updateFramePlacements(model, data)
+        acceleration = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(acceleration.vector, 0.0, atol=1e-10)
+        # t + g = rnea(q, u, kappa); g = rnea(q, 0, 0).
+        gravity = pin.rnea(model, data, q, np.zeros(7), np.zeros(7))
+        np.testing.assert_allclose(k.torque_gravity, gravity, atol=1e-10)
+        np.testing.assert_allclose(k.sustaining_torque + gravity, pin.rnea(model, data, q, k.null_vector, k.curvature),
+                                   atol=1e-9)
+        H = pin.crba(model, data, q)
+        H = np.triu(H) + np.triu(H, 1).T
+        np.testing.assert_allclose(k.torque_inertial, H @ k.curvature, atol=1e-10)

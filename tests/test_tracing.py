@@ -144,3 +144,18 @@ def test_bad_input():
         trace(ARM)
     with pytest.raises(RedundancyError):
         trace(uniform_planar_arm(4), [0.1, 0.2, 0.3, 0.4])
+
+
+def test_panda_self_motion_loop_holds_the_pose():
+    from selfmotion.robots.catalog import load
+
+    panda = load("panda")
+    q0 = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.7])
+    curve = trace(panda, q0)
+    assert curve.closed and curve.max_task_error < 1e-9
+    start = panda.task(q0)
+    for q in curve.q[:: max(1, curve.samples // 40)]:
+        pose = panda.task(q)
+        np.testing.assert_allclose(pose[:3, 3], start[:3, 3], atol=1e-9)
+        np.testing.assert_allclose(pose[:3, :3], start[:3, :3], atol=1e-9)
+    assert curve.stable_points and curve.unstable_points

@@ -1,0 +1,86 @@
+"""The command-line contract of ``kinetics`` and ``trace`` (JSON fields, files, errors)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from selfmotion import kinetics
+from selfmotion.cli import main
+from selfmotion.robots.planar import paper_arm
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_kinetics_json_contract(capsys):
+    code, out, err = run(capsys, "kinetics", "--robot", "planar3", "--q", "0.3", "-1.2", "1.5",
+                         "--torque-limit", "300", "200", "100", "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    for key in ("null_vector", "curvature", "radius_of_curvature", "torque_inertial", "torque_coriolis",
+                "torque_gravity", "sustaining_torque", "indicator", "homogeneous_acceleration", "slowed_direction",
+                "max_speed"):
+        assert key in data
+    assert set(data["max_speed"]) >= {"torque", "torque_without_gravity", "velocity", "overall"}
+    assert data["max_speed"]["velocity"] is None
+    expected = kinetics(paper_arm(), [0.3, -1.2, 1.5])
+    np.testing.assert_allclose(data["sustaining_torque"], expected.sustaining_torque, rtol=1e-12)
+    assert data["slowed_direction"] == expected.slowed_direction
+
+
+def test_kinetics_table_and_degrees(capsys):
+    code, out, _ = run(capsys, "kinetics", "--q", "30", "-60", "90", "--degrees")
+    assert code == 0 and "sustaining torque" in out and "no limits given" in out
+
+
+def test_trace_json_csv_and_plot(capsys, tmp_path):
+    csv_file, png = tmp_path / "curve.csv", tmp_path / "fig4.png"
+    code, out, err = run(capsys, "trace", "--target", "2", "0", "--json", "--csv", str(csv_file), "--plot", str(png))
+    assert code == 0, err
+    data = json.loads(out)
+    for key in ("closed", "length", "samples", "max_task_error", "curvature_min", "curvature_max",
+                "sustaining_torque_norm_min", "sustaining_torque_norm_max", "inertial_torque_norm_min",
+                "inertial_torque_norm_max", "loop_integral", "stable_points", "unstable_points", "curvature_extrema"):
+        assert key in data
+    assert data["closed"] and data["max_task_error"] < 1e-9
+    assert all({"arc_length", "q"} <= set(p) for p in data["stable_points"] + data["unstable_points"])
+    rows = csv_file.read_text().splitlines()
+    assert len(rows) == data["samples"] + 1 and rows[0].startswith("arc_length,q1,q2,q3")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_trace_with_several_curves_lists_them(capsys):
+    code, out, _ = run(capsys, "trace", "--target", "0.5", "0", "--json")
+    assert code == 0
+    assert len(json.loads(out)["curves"]) == 2
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["kinetics", "--robot", "planar3", "--q", "1", "2"], "3 joints"),
+    (["kinetics", "--robot", "no-such-robot", "--q", "1", "2", "3"], "unknown robot"),
+    (["kinetics", "--robot", "planar3", "--q", "0", "0", "0"], "singular"),
+    (["kinetics", "--robot", "planar3", "--q", "nan", "0", "0"], "NaN"),
+    (["trace", "--robot", "planar3", "--target", "3.5", "0"], "reaches the target"),
+    (["trace", "--robot", "planar3", "--q", "0", "0", "0"], "singular"),
+    (["trace", "--robot", "planar3", "--target", "1", "2", "3"], "needs 2 values"),
+    (["kinetics", "--robot", "/no/such/file.urdf", "--q", "1"], "urdf"),
+    (["trace", "--target", "2", "0", "--csv", "/proc/forbidden/x.csv"], "cannot write"),
+])
+def test_bad_input_is_one_line_and_exit_2(capsys, argv, message):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and message.lower() in lines[0].lower(), err
+    assert "Traceback" not in err
+
+
+def test_help_has_units_and_an_example(capsys):
+    for command in ("kinetics", "trace"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        out = capsys.readouterr().out
+        assert "Example: selfmotion" in out and "rad" in out
