@@ -19,8 +19,10 @@ scales with ``s^2``:
   (19)/(20)) where ``k < 0``. ``t``, ``k`` and ``-k u`` do not depend on the
   sign of ``s`` (nor on the orientation of ``u``: flipping ``u`` flips ``k``).
 
-Batched: for an arm with batched methods (:class:`~selfmotion.robots.PlanarArm`)
-``q`` of shape ``(batch, n)`` gives every field a leading batch axis.
+Batched: for a :class:`~selfmotion.robots.PlanarArm` a ``q`` of shape
+``(batch, n)`` gives every field a leading batch axis, computed in closed form
+by :mod:`selfmotion.planar_kinetics` (the fast path); a single ``q`` takes the
+general path, built from the arm's J, Jdot, H, c and g, which is the check.
 """
 
 from __future__ import annotations
@@ -142,6 +144,12 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
     q = as_vector(q, arm.n, "q", batch=True)
     if q.ndim == 2 and not _is_batched(arm):
         return stack_kinetics([kinetics(arm, row) for row in q])
+    if q.ndim == 2:
+        from .planar_kinetics import planar3_kinetics
+
+        fields_ = planar3_kinetics(arm, q, SINGULARITY_TOLERANCE)
+        limits = max_speed(arm.limits, fields_["null_vector"], fields_["sustaining_torque"], fields_["torque_gravity"])
+        return Kinetics(q=q, **fields_, max_speed=limits)
 
     J = arm.jacobian(q)
     u = oriented_null_vector(J, SINGULARITY_TOLERANCE)

@@ -1,0 +1,203 @@
+"""``selfmotion simulate``: run a redundancy resolution scheme in closed loop (the paper's Figs. 6/7)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .common import add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+
+EXAMPLE = "selfmotion simulate --robot planar3 --q -1.047 2.094 -1.047 --speed 1 --direction + --scheme torque-min --duration 5 --json"
+#: Schemes overlaid by a bare ``--compare``.
+DEFAULT_COMPARISON = ("pseudoinverse", "torque-min", "stabilized")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from ..schemes import SCHEMES
+    from ..simulation import DEFAULT_SPEED_CAP, DEFAULT_TORQUE_CAP
+
+    parser = subparsers.add_parser(
+        "simulate",
+        help="simulate a redundancy resolution scheme in closed loop (joint speed and torque over time)",
+        description=(
+            "Start the arm at --q (rad) with a self-motion of joint-velocity norm --speed (rad/s) along the "
+            "oriented null vector (--direction +) or against it (-), hold the tip still, and integrate the joint "
+            "motion chosen by --scheme (DOP853, rtol = atol = 1e-10). Reports the joint-velocity norm |qd| "
+            "(rad/s), the torque norm |tau| (N m) of tau = H qdd + c + g, the tip drift (m) and any joint "
+            "torque-limit exceedances (reported, not clipped). A run that passes --speed-cap or --torque-cap "
+            "stops with status 'diverged' (a result: exit status 0). "
+            f"Example: {EXAMPLE}"
+        ),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    add_robot_arguments(parser)
+    add_configuration_argument(parser, required=True)
+    motion = parser.add_argument_group("initial motion")
+    motion.add_argument("--speed", type=float, default=1.0, metavar="RAD_S",
+                        help="initial self-motion speed |qd0|, rad/s (r = 1 arms)")
+    motion.add_argument("--direction", choices=("+", "-"), default="+",
+                        help="along (+) or against (-) the oriented null vector u")
+    motion.add_argument("--null-direction", nargs="+", type=float, metavar="D", default=None,
+                        help="any r: a joint-space direction whose null-space projection, scaled to --speed, "
+                             "is the initial self-motion (instead of --direction)")
+    motion.add_argument("--qd", nargs="+", type=float, metavar="RAD_S", default=None,
+                        help="initial joint velocities as given, instead of --speed/--direction, rad/s (deg/s with "
+                             "--degrees); a part outside the null space moves the tip, which then drifts")
+    run_group = parser.add_argument_group("simulation")
+    run_group.add_argument("--scheme", choices=SCHEMES, default="torque-min", help="acceleration-level scheme")
+    run_group.add_argument("--compare", nargs="*", choices=SCHEMES, default=None, metavar="SCHEME",
+                           help=f"run several schemes from the same start and overlay them "
+                                f"(bare --compare: {' '.join(DEFAULT_COMPARISON)}; choices: {', '.join(SCHEMES)})")
+    run_group.add_argument("--duration", type=float, default=5.0, metavar="S", help="simulated time, s")
+    run_group.add_argument("--samples", type=int, default=501, help="points of the regular output time grid")
+    run_group.add_argument("--speed-cap", type=float, default=DEFAULT_SPEED_CAP, metavar="RAD_S",
+                           help="stop as diverged when |qd| passes this, rad/s")
+    run_group.add_argument("--torque-cap", type=float, default=DEFAULT_TORQUE_CAP, metavar="NM",
+                           help="stop as diverged when |tau| passes this, N m")
+    run_group.add_argument("--damping", type=float, default=1.0, metavar="PER_S",
+                           help="null-space-damping gain K, 1/s")
+    run_group.add_argument("--progress", action="store_true", help="show a progress bar over simulated time")
+    output = parser.add_argument_group("output")
+    output.add_argument("--json", action="store_true", help="print one JSON object")
+    output.add_argument("--csv", metavar="FILE",
+                        help="write the series (t, q_i, qd_i, tau_i, speed, torque_norm, task_error) as CSV; "
+                             "with --compare one file per scheme, FILE-<scheme>.csv")
+    output.add_argument("--plot", metavar="FILE",
+                        help="draw joint-velocity norm and torque norm against time (PNG, SVG or PDF by suffix)")
+    parser.set_defaults(func=run)
+
+
+def _initial_velocity(args: argparse.Namespace, arm: Any, q0: np.ndarray) -> np.ndarray:
+    from ..simulation import initial_self_motion
+
+    if args.qd is not None:
+        qd = np.asarray(args.qd, dtype=float)
+        if qd.size != arm.n:
+            raise InvalidInputError(f"--qd has {qd.size} value(s) but {arm.name} has {arm.n} joints; give {arm.n} values")
+        if not np.all(np.isfinite(qd)):
+            raise InvalidInputError("--qd contains NaN or infinite values")
+        return np.radians(qd) if args.degrees else qd
+    if not np.isfinite(args.speed) or args.speed < 0:
+        raise InvalidInputError(f"--speed must be a finite non-negative joint-velocity norm (rad/s), got {args.speed}")
+    if args.null_direction is not None:
+        if len(args.null_direction) != arm.n:
+            raise InvalidInputError(f"--null-direction needs {arm.n} values (one per joint), got {len(args.null_direction)}")
+        return initial_self_motion(arm, q0, args.speed, np.asarray(args.null_direction, dtype=float))
+    if arm.n - arm.m != 1:
+        raise InvalidInputError(
+            f"{arm.name} has r={arm.n - arm.m} degrees of redundancy, so '+'/'-' do not name a self-motion; "
+            "give --null-direction D1 .. Dn (projected onto the null space) or --qd"
+        )
+    return initial_self_motion(arm, q0, args.speed, args.direction)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..io import save_figure, write_csv
+    from ..simulation import simulate
+
+    arm = load_robot(args)
+    q0 = configuration(args, arm)
+    qd0 = _initial_velocity(args, arm, q0)
+    names = [args.scheme] if args.compare is None else list(dict.fromkeys(args.compare or DEFAULT_COMPARISON))
+    results = [
+        simulate(arm, q0, qd0, name, args.duration, damping=args.damping, speed_cap=args.speed_cap,
+                 torque_cap=args.torque_cap, samples=args.samples, progress=args.progress)
+        for name in names
+    ]
+    if args.csv:
+        for result in results:
+            path = args.csv if args.compare is None else _suffixed(args.csv, result.scheme)
+            write_csv(path, *_table(arm, result))
+    if args.plot:
+        save_figure(_figure(arm, q0, qd0, results), args.plot, dpi=150, bbox_inches="tight")
+    runs = [_run_summary(arm, result) for result in results]
+    start = {"robot": arm.name, "q0": q0, "qd0": qd0, "initial_speed": float(np.linalg.norm(qd0)),
+             "duration": args.duration}
+    if args.json:
+        print_json({**start, **runs[0]} if args.compare is None else {**start, "runs": runs})
+        return 0
+    print(f"{arm.name}: start q = {np.round(q0, 6).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.6g} rad/s, "
+          f"tip held still, {args.duration:g} s")
+    for summary in runs:
+        _print_run(summary)
+    return 0
+
+
+def _suffixed(path: str, scheme: str) -> str:
+    p = Path(path)
+    return str(p.with_name(f"{p.stem}-{scheme}{p.suffix}"))
+
+
+def _table(arm: Any, result: Any) -> tuple[list[str], list[list[float]]]:
+    n = arm.n
+    header = (["t"] + [f"q{i + 1}" for i in range(n)] + [f"qd{i + 1}" for i in range(n)]
+              + [f"tau{i + 1}" for i in range(n)] + ["speed", "torque_norm", "task_error"])
+    columns = np.column_stack([result.t, result.q, result.qd, result.torque,
+                               result.speed, result.torque_norm, result.task_error])
+    return header, columns.tolist()
+
+
+def _run_summary(arm: Any, result: Any) -> dict[str, Any]:
+    effort = arm.limits.effort
+    violations = [
+        {"time": time, "joint": joint, "name": arm.joint_names[joint], "limit": float(effort[joint])}
+        for time, joint in result.torque_limit_violations
+    ]
+    return {
+        "scheme": result.scheme,
+        "status": result.status,
+        "reason": result.reason,
+        "t": result.t,
+        "speed": result.speed,
+        "torque_norm": result.torque_norm,
+        "task_error": result.task_error,
+        "max_task_error": result.max_task_error,
+        "max_speed": float(result.speed.max()),
+        "max_torque_norm": float(result.torque_norm.max()),
+        "final": {"t": result.final_time, "q": result.q[-1], "qd": result.qd[-1],
+                  "speed": float(result.speed[-1]), "torque_norm": float(result.torque_norm[-1])},
+        "torque_limit_violations": violations,
+        "steps": result.steps,
+        "evaluations": result.evaluations,
+    }
+
+
+def _print_run(summary: dict[str, Any]) -> None:
+    final = summary["final"]
+    state = "completed" if summary["status"] == "completed" else f"DIVERGED: {summary['reason']}"
+    print(f"  {summary['scheme']}: {state}")
+    print(f"    speed |qd|      {summary['speed'][0]:.4g} -> {final['speed']:.4g} rad/s (max {summary['max_speed']:.4g}) at t = {final['t']:.4g} s")
+    print(f"    torque |tau|    {summary['torque_norm'][0]:.4g} -> {final['torque_norm']:.4g} N m (max {summary['max_torque_norm']:.4g})")
+    print(f"    max task error  {summary['max_task_error']:.2g}")
+    for item in summary["torque_limit_violations"]:
+        print(f"    torque limit    {item['name']} passed {item['limit']:g} N m at t = {item['time']:.4g} s")
+
+
+def _figure(arm: Any, q0: np.ndarray, qd0: np.ndarray, results: list[Any]) -> Any:
+    """Two stacked panels like the paper's Figs. 6/7: joint-velocity norm and torque norm against time."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(7.0, 5.5), constrained_layout=True)
+    speed_axis, torque_axis = figure.subplots(2, 1, sharex=True)
+    styles = ("-", "--", ":", "-.")  # runs that coincide (e.g. stabilized = pseudoinverse) stay visible
+    for index, result in enumerate(results):
+        label = result.scheme + ("" if result.status == "completed" else f" (diverged at {result.final_time:.3g} s)")
+        style = {"linewidth": 1.4, "linestyle": styles[index % len(styles)]}
+        (line,) = speed_axis.plot(result.t, result.speed, label=label, **style)
+        torque_axis.plot(result.t, result.torque_norm, color=line.get_color(), **style)
+        if result.diverged:
+            speed_axis.plot(result.t[-1], result.speed[-1], "x", color=line.get_color(), markersize=8)
+            torque_axis.plot(result.t[-1], result.torque_norm[-1], "x", color=line.get_color(), markersize=8)
+    speed_axis.set_ylabel("joint velocity norm (rad/s)")
+    torque_axis.set_ylabel("joint torque norm (N m)")
+    torque_axis.set_xlabel("time (s)")
+    for axis in (speed_axis, torque_axis):
+        axis.set_ylim(bottom=0.0)
+        axis.grid(True, alpha=0.3)
+    speed_axis.legend(loc="best", fontsize=9)
+    figure.suptitle(f"{arm.name}: q0 = {np.round(q0, 3).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.3g} rad/s, tip still")
+    return figure

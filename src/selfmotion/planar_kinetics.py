@@ -1,0 +1,137 @@
+"""Closed-form self-motion kinetics of a planar 3-link arm, batched (the fast path).
+
+A planar arm with a tip-position task (m = 2) has one degree of redundancy
+exactly when it has three joints, so this covers every planar arm that
+:func:`selfmotion.kinetics` accepts. Every quantity of
+:class:`~selfmotion.kinetics.Kinetics` is written out entry by entry on
+arrays of shape ``(batch,)``: no ``(batch, n, n)`` temporaries, no linear
+solvers, no Python loop per configuration. The formulas are those of
+:mod:`selfmotion.robots.planar` (Lagrange in absolute angles) and
+:mod:`selfmotion.kinetics`; the per-configuration path of
+:func:`selfmotion.kinetics` is the independent check.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import SingularConfigurationError
+
+Array = NDArray[np.float64]
+
+
+def planar3_kinetics(arm, q: Array, singular_tolerance: float):
+    """All kinetics fields for ``q`` of shape (B, 3); returns a dict of arrays (see :func:`kinetics`)."""
+    l1, l2, l3 = arm.lengths
+    M = arm._mass_matrix
+    I1, I2, I3 = arm.inertias
+    t1 = q[:, 0]
+    t2 = t1 + q[:, 1]
+    t3 = t2 + q[:, 2]
+    c1, s1, c2, s2, c3, s3 = np.cos(t1), np.sin(t1), np.cos(t2), np.sin(t2), np.cos(t3), np.sin(t3)
+
+    # Jacobian rows (x, y), columns 1..3: suffix sums of l_i (-sin, cos).
+    jx3, jy3 = -l3 * s3, l3 * c3
+    jx2, jy2 = jx3 - l2 * s2, jy3 + l2 * c2
+    jx1, jy1 = jx2 - l1 * s1, jy2 + l1 * c1
+
+    # Oriented null vector: cross product of the rows.
+    w1 = jx2 * jy3 - jx3 * jy2
+    w2 = jx3 * jy1 - jx1 * jy3
+    w3 = jx1 * jy2 - jx2 * jy1
+    gram_xx = jx1 * jx1 + jx2 * jx2 + jx3 * jx3
+    gram_xy = jx1 * jy1 + jx2 * jy2 + jx3 * jy3
+    gram_yy = jy1 * jy1 + jy2 * jy2 + jy3 * jy3
+    det = w1 * w1 + w2 * w2 + w3 * w3  # = det(J J^T)
+    half_trace = 0.5 * (gram_xx + gram_yy)
+    spread = np.sqrt(0.25 * (gram_xx - gram_yy) ** 2 + gram_xy * gram_xy)
+    largest = half_trace + spread
+    measure = np.sqrt(np.clip(det / (largest * largest), 0.0, None))  # s_min / s_max = sqrt(l_min / l_max)
+    singular = ~(measure > singular_tolerance)
+    if np.any(singular):
+        index = int(np.argmax(singular))
+        raise SingularConfigurationError(
+            f"the task Jacobian is singular (batch index {index}, q = {np.round(q[index], 6).tolist()}): "
+            "no unique self-motion direction; move the arm away from the singular configuration",
+            rank=1,
+        )
+    norm = np.sqrt(det)
+    u1, u2, u3 = w1 / norm, w2 / norm, w3 / norm
+
+    # Bias acceleration at qd = u, then kappa = -J^T (J J^T)^-1 (Jdot u) u.
+    o1 = u1
+    o2 = o1 + u2
+    o3 = o2 + u3
+    e1, e2, e3 = l1 * o1 * o1, l2 * o2 * o2, l3 * o3 * o3
+    bx = -(e1 * c1 + e2 * c2 + e3 * c3)
+    by = -(e1 * s1 + e2 * s2 + e3 * s3)
+    yx = (gram_yy * bx - gram_xy * by) / det
+    yy = (gram_xx * by - gram_xy * bx) / det
+    k1 = -(jx1 * yx + jy1 * yy)
+    k2 = -(jx2 * yx + jy2 * yy)
+    k3 = -(jx3 * yx + jy3 * yy)
+
+    # Inertia H = L^T (M cos(theta_j - theta_b) + diag(I)) L, entry by entry.
+    cos12, cos13, cos23 = c1 * c2 + s1 * s2, c1 * c3 + s1 * s3, c2 * c3 + s2 * s3
+    sin12, sin13, sin23 = s1 * c2 - c1 * s2, s1 * c3 - c1 * s3, s2 * c3 - c2 * s3
+    a11, a22, a33 = M[0, 0] + I1, M[1, 1] + I2, M[2, 2] + I3
+    a12, a13, a23 = M[0, 1] * cos12, M[0, 2] * cos13, M[1, 2] * cos23
+    h33 = np.full_like(t1, a33)
+    h23 = a23 + a33
+    h22 = a22 + 2.0 * a23 + a33
+    h13 = a13 + h23
+    h12 = a12 + a13 + h22
+    h11 = a11 + 2.0 * (a12 + a13) + h22
+
+    # Coriolis/centrifugal torque c(q, u) = L^T (M sin(theta_j - theta_b)) w^2.
+    o1s, o2s, o3s = o1 * o1, o2 * o2, o3 * o3
+    m12, m13, m23 = M[0, 1] * sin12, M[0, 2] * sin13, M[1, 2] * sin23
+    ct1 = m12 * o2s + m13 * o3s
+    ct2 = -m12 * o1s + m23 * o3s
+    ct3 = -m13 * o1s - m23 * o2s
+    cc3 = ct3
+    cc2 = ct2 + ct3
+    cc1 = ct1 + cc2
+
+    g0 = arm.gravity_acceleration
+    mu = arm._gravity_moment
+    gt3 = g0 * mu[2] * c3
+    g3 = gt3
+    g2 = g0 * mu[1] * c2 + g3
+    g1 = g0 * mu[0] * c1 + g2
+
+    hk1 = h11 * k1 + h12 * k2 + h13 * k3
+    hk2 = h12 * k1 + h22 * k2 + h23 * k3
+    hk3 = h13 * k1 + h23 * k2 + h33 * k3
+    t1_, t2_, t3_ = hk1 + cc1, hk2 + cc2, hk3 + cc3
+    hu1 = h11 * u1 + h12 * u2 + h13 * u3
+    hu2 = h12 * u1 + h22 * u2 + h23 * u3
+    hu3 = h13 * u1 + h23 * u2 + h33 * u3
+    hu_squared = hu1 * hu1 + hu2 * hu2 + hu3 * hu3
+    indicator = hu1 * t1_ + hu2 * t2_ + hu3 * t3_
+    decay = indicator / hu_squared
+    curvature_norm = np.sqrt(k1 * k1 + k2 * k2 + k3 * k3)
+    with np.errstate(divide="ignore"):
+        radius = 1.0 / curvature_norm
+
+    def column(a, b, c):
+        return np.stack([a, b, c], axis=-1)
+
+    u = column(u1, u2, u3)
+    gravity = column(g1, g2, g3) if g0 != 0.0 else np.zeros_like(u)
+    return dict(
+        null_vector=u,
+        curvature=column(k1, k2, k3),
+        radius_of_curvature=radius,
+        torque_inertial=column(hk1, hk2, hk3),
+        torque_coriolis=column(cc1, cc2, cc3),
+        torque_gravity=gravity,
+        sustaining_torque=column(t1_, t2_, t3_),
+        indicator=indicator,
+        speed_decay_rate=decay,
+        gravity_coefficient=(hu1 * g1 + hu2 * g2 + hu3 * g3) / hu_squared if g0 != 0.0 else np.zeros_like(decay),
+        homogeneous_acceleration=-decay[:, None] * u,
+        slowed_direction=np.where(decay >= 0, "+", "-"),
+        singularity=measure,
+    )

@@ -1,0 +1,411 @@
+"""Closed-loop simulation of a redundant arm under an acceleration-level scheme.
+
+The state is ``(q, qd)`` plus the arc length ``sigma``; at every instant the
+scheme (see :mod:`selfmotion.schemes`) chooses the joint acceleration ``qdd``
+that performs the commanded task acceleration, and the arm is assumed to
+deliver exactly the torque ``tau = H qdd + c + g`` (7) that this needs. The
+torque is recorded, never clipped: torque limits and caps are *reported*.
+
+Task: by default the end effector is held still at its initial position
+(``xd = xdd = 0``, the paper's Section IV); or a trajectory ``t -> (x, xd, xdd)``.
+Optional task-space feedback ``xdd_cmd = xdd + Kd (xd - J qd) + Kp e``, with
+``e = task_error(q, x)``, corrects drift; without it the drift is only reported.
+
+Integration is adaptive and high order (SciPy's DOP853 by default, with
+``rtol = atol = 1e-10``), stepped here rather than through ``solve_ivp`` so
+that a run that blows up, reaches a singularity or makes the integrator fail
+still returns its partial series, with a sentence saying why it stopped.
+Divergence caps on the joint speed and torque norms stop a run with status
+``"diverged"`` at the interpolated crossing time (like terminal events).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, NamedTuple, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import integrate, optimize
+
+from .errors import InvalidInputError, RedundancyError, SelfMotionError, SingularConfigurationError
+from .linalg import decompose, oriented_null_vector
+from .schemes import SCHEMES, AccelerationSolution, acceleration_scheme
+from .validation import as_positive, as_vector
+
+Array = NDArray[np.float64]
+
+__all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
+           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS"]
+
+#: Default divergence cap on the joint-velocity norm ``|qd|``, rad/s (generous: 100x the paper's 1 rad/s).
+DEFAULT_SPEED_CAP = 100.0
+#: Default divergence cap on the torque norm ``|tau|``, N m (far beyond any real actuator of the paper's arm).
+DEFAULT_TORQUE_CAP = 1e6
+
+#: SciPy integrators accepted by ``method``.
+METHODS = {
+    "DOP853": integrate.DOP853, "RK45": integrate.RK45, "RK23": integrate.RK23,
+    "Radau": integrate.Radau, "BDF": integrate.BDF, "LSODA": integrate.LSODA,
+}
+
+TaskTrajectory = Callable[[float], tuple[Any, ArrayLike, ArrayLike]]
+
+
+class TorqueLimitViolation(NamedTuple):
+    """The first time ``|tau_joint|`` exceeded ``arm.limits.effort[joint]`` (s; joint index from 0)."""
+
+    time: float
+    joint: int
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Time series of one simulated run, on a regular time grid.
+
+    Attributes:
+        scheme: name of the acceleration scheme.
+        status: ``"completed"`` (reached ``duration``) or ``"diverged"``.
+        reason: ``None``, or a sentence saying why and when the run stopped.
+        t: sample times (s), shape (T,); a diverged run ends at its stop time.
+        q: joint positions (T, n), rad.
+        qd: joint velocities (T, n), rad/s.
+        qdd: joint accelerations chosen by the scheme (T, n), rad/s^2.
+        torque: ``tau = H qdd + c + g`` of that acceleration (T, n), N m.
+        speed: joint-velocity norm ``|qd|`` (T,), rad/s.
+        torque_norm: ``|tau|`` (T,), N m.
+        task_error: ``|task_error(q, x(t))|`` (T,), task units (m for positions):
+            the tip's drift from its commanded value.
+        arc_length: ``sigma`` (T,), rad: for r = 1 the signed arc length along
+            the oriented null vector, ``dsigma/dt = u(q) . qd``; otherwise the
+            joint-space path length, ``dsigma/dt = |qd|``.
+        torque_limit_violations: first exceedance of each joint's effort limit
+            (reported, not clipped); empty without effort limits.
+        steps: accepted integrator steps.
+        evaluations: scheme evaluations by the integrator.
+    """
+
+    scheme: str
+    status: str
+    reason: str | None
+    t: Array
+    q: Array
+    qd: Array
+    qdd: Array
+    torque: Array
+    speed: Array
+    torque_norm: Array
+    task_error: Array
+    arc_length: Array
+    torque_limit_violations: tuple[TorqueLimitViolation, ...]
+    steps: int
+    evaluations: int
+
+    @property
+    def diverged(self) -> bool:
+        return self.status == "diverged"
+
+    @property
+    def final_time(self) -> float:
+        return float(self.t[-1])
+
+    @property
+    def max_task_error(self) -> float:
+        return float(np.max(self.task_error))
+
+
+def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | ArrayLike = "+") -> Array:
+    """A pure self-motion velocity ``qd0`` of norm ``speed`` (rad/s) at ``q0``.
+
+    ``direction`` "+" or "-" gives ``qd0 = +-speed * u``, ``u`` the oriented unit
+    null vector (r = 1 only: see THEORY.md, orientation convention). For any
+    r, ``direction`` may instead be a joint-space vector (n,): its null-space
+    projection ``(I - J+ J) d`` is scaled to norm ``speed``.
+    """
+    q0 = as_vector(q0, arm.n, "q0")
+    speed = float(speed)
+    if not np.isfinite(speed) or speed < 0.0:
+        raise InvalidInputError(f"speed must be a finite non-negative joint-velocity norm (rad/s), got {speed!r}")
+    J = arm.jacobian(q0)
+    if isinstance(direction, str):
+        if direction not in ("+", "-"):
+            raise InvalidInputError(f"direction must be '+' or '-', got {direction!r}")
+        if arm.n - arm.m != 1:
+            raise RedundancyError(
+                f"'+'/'-' directions need one degree of redundancy, {arm.name} has r={arm.n - arm.m};"
+                " give the direction as a joint-space vector instead"
+            )
+        sign = 1.0 if direction == "+" else -1.0
+        return sign * speed * oriented_null_vector(J)
+    vector = as_vector(direction, arm.n, "direction")
+    decomposition = decompose(J)
+    if decomposition.rank < arm.m:
+        raise SingularConfigurationError(
+            f"the task Jacobian is singular at q0 (rank {decomposition.rank} < {arm.m}): no well-defined null space;"
+            " start away from the singular configuration", rank=decomposition.rank)
+    homogeneous = decomposition.projector @ vector
+    norm = float(np.linalg.norm(homogeneous))
+    if norm <= 1e-12 * max(float(np.linalg.norm(vector)), 1e-300):
+        raise InvalidInputError("the direction has no null-space component: it would move the task, not self-move")
+    return speed * homogeneous / norm
+
+
+class _Stop(Exception):
+    """Raised inside the loop to end a run as diverged (carries the reason)."""
+
+
+def _feedback(gains: Sequence[ArrayLike] | None, m: int) -> tuple[Array, Array] | None:
+    if gains is None:
+        return None
+    if len(gains) != 2:
+        raise InvalidInputError("feedback_gains must be a pair (Kp in 1/s^2, Kd in 1/s), scalars or one per task row")
+    result = []
+    for value, name in zip(gains, ("Kp", "Kd")):
+        array = np.asarray(value, dtype=float)
+        array = np.full(m, float(array)) if array.ndim == 0 else array
+        if array.shape != (m,) or not np.all(np.isfinite(array)) or np.any(array < 0):
+            raise InvalidInputError(f"feedback gain {name} must be a non-negative scalar or {m} values")
+        result.append(array)
+    return result[0], result[1]
+
+
+def simulate(
+    arm: Any,
+    q0: ArrayLike,
+    qd0: ArrayLike,
+    scheme: str = "torque-min",
+    duration: float = 5.0,
+    *,
+    task: TaskTrajectory | None = None,
+    feedback_gains: Sequence[ArrayLike] | None = None,
+    damping: float = 1.0,
+    speed_cap: float = DEFAULT_SPEED_CAP,
+    torque_cap: float = DEFAULT_TORQUE_CAP,
+    samples: int = 501,
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+    max_step: float = np.inf,
+    method: str = "DOP853",
+    progress: bool = False,
+) -> SimulationResult:
+    """Simulate the arm from ``(q0, qd0)`` for ``duration`` s under ``scheme``.
+
+    Args:
+        arm: the arm model.
+        q0: initial joints (n,), rad.
+        qd0: initial joint velocities (n,), rad/s (see :func:`initial_self_motion`).
+        scheme: one of :data:`selfmotion.schemes.SCHEMES`.
+        duration: simulated time, s.
+        task: ``t -> (x, xd, xdd)``, the commanded task trajectory (``x`` in the
+            arm's task representation, for ``task_error``); default: the tip
+            held still at ``arm.task(q0)``.
+        feedback_gains: ``(Kp, Kd)`` (1/s^2, 1/s; scalars or one per task row)
+            of the task-space feedback; default ``None`` = pure feedforward.
+        damping: gain of the "null-space-damping" scheme, 1/s.
+        speed_cap: the run stops as diverged when ``|qd|`` passes it, rad/s.
+        torque_cap: ... when ``|tau|`` passes it, N m.
+        samples: number of points of the regular output grid on ``[0, duration]``.
+        rtol, atol: integrator tolerances (on ``q``, ``qd`` and ``sigma``).
+        max_step: largest integrator step, s.
+        method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
+        progress: show a tqdm bar over simulated time.
+
+    Returns:
+        a :class:`SimulationResult`. A run that passes a cap, reaches a
+        singular configuration, produces non-finite values or makes the
+        integrator fail is returned with ``status="diverged"`` and its partial
+        series; invalid input (including a singular start) raises.
+    """
+    q0 = as_vector(q0, arm.n, "q0")
+    qd0 = as_vector(qd0, arm.n, "qd0")
+    duration = as_positive(duration, "duration")
+    speed_cap = as_positive(speed_cap, "speed_cap")
+    torque_cap = as_positive(torque_cap, "torque_cap")
+    rtol, atol = as_positive(rtol, "rtol"), as_positive(atol, "atol")
+    if not (float(max_step) > 0.0):  # inf (no limit) is allowed
+        raise InvalidInputError(f"max_step must be a positive time step (s) or inf, got {max_step!r}")
+    if int(samples) < 2:
+        raise InvalidInputError(f"samples must be at least 2, got {samples!r}")
+    samples = int(samples)
+    if method not in METHODS:
+        raise InvalidInputError(f"unknown integrator {method!r}; choose one of: {', '.join(METHODS)}")
+    if scheme not in SCHEMES:
+        raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(SCHEMES)}")
+    loop = _ClosedLoop(arm, acceleration_scheme(scheme, damping=damping), _commanded_task(arm, q0, task),
+                       _feedback(feedback_gains, arm.m), speed_cap, torque_cap)
+    # The start is the user's input: a singular start or an over-cap start raises.
+    y0 = np.concatenate([q0, qd0, [0.0]])
+    start = loop.solve(0.0, y0)
+    if loop.signed_arc:
+        oriented_null_vector(arm.jacobian(q0))
+    if np.linalg.norm(qd0) > speed_cap:
+        raise InvalidInputError(
+            f"the initial joint speed {np.linalg.norm(qd0):.6g} rad/s is above speed_cap={speed_cap:g}; raise the cap")
+    if np.linalg.norm(start.torque) > torque_cap:
+        raise InvalidInputError(
+            f"the initial torque norm {np.linalg.norm(start.torque):.6g} N m is above torque_cap={torque_cap:g};"
+            " raise the cap"
+        )
+    if loop.effort is not None:
+        loop.violations.update({int(joint): 0.0 for joint in np.flatnonzero(np.abs(start.torque) > loop.effort)})
+    solver = METHODS[method](loop.rate, 0.0, y0, duration, rtol=rtol, atol=atol, max_step=max_step)
+    t, y, status, reason, steps = _integrate(loop, solver, np.linspace(0.0, duration, samples), progress)
+
+    n = arm.n
+    solutions = [loop.solve(time, state) for time, state in zip(t, y)]
+    q, qd = y[:, :n], y[:, n:2 * n]
+    torque = np.array([solution.torque for solution in solutions])
+    error = np.array([np.linalg.norm(arm.task_error(qi, loop.commanded(ti)[0])) for ti, qi in zip(t, q)])
+    violations = tuple(TorqueLimitViolation(float(when), joint)
+                       for joint, when in sorted(loop.violations.items(), key=lambda item: (item[1], item[0])))
+    return SimulationResult(
+        scheme=scheme, status=status, reason=reason, t=t, q=q, qd=qd,
+        qdd=np.array([solution.acceleration for solution in solutions]), torque=torque,
+        speed=np.linalg.norm(qd, axis=1), torque_norm=np.linalg.norm(torque, axis=1), task_error=error,
+        arc_length=y[:, 2 * n], torque_limit_violations=violations, steps=steps, evaluations=int(solver.nfev),
+    )
+
+
+def _commanded_task(arm: Any, q0: Array, task: TaskTrajectory | None) -> Callable[[float], tuple[Any, Array, Array]]:
+    """``t -> (x, xd, xdd)``: the user's trajectory (checked), or the tip held at ``x(q0)``."""
+    m = arm.m
+    if task is None:
+        hold, still = arm.task(q0), np.zeros(m)
+        return lambda t: (hold, still, still)
+
+    def commanded(t: float) -> tuple[Any, Array, Array]:
+        x, xd, xdd = task(t)
+        return x, as_vector(xd, m, "task velocity xd"), as_vector(xdd, m, "task acceleration xdd")
+
+    return commanded
+
+
+@dataclass(eq=False)
+class _ClosedLoop:
+    """The closed-loop model: state ``y = (q, qd, sigma)``, its rate, and the per-step checks."""
+
+    arm: Any
+    scheme: Callable[..., AccelerationSolution]
+    commanded: Callable[[float], tuple[Any, Array, Array]]
+    gains: tuple[Array, Array] | None
+    speed_cap: float
+    torque_cap: float
+    violations: dict[int, float] = field(default_factory=dict)  # joint -> first exceedance time, s
+
+    @property
+    def signed_arc(self) -> bool:
+        return self.arm.n - self.arm.m == 1
+
+    @property
+    def effort(self) -> Array | None:
+        return self.arm.limits.effort
+
+    def solve(self, t: float, y: Array) -> AccelerationSolution:
+        n = self.arm.n
+        q, qd = y[:n], y[n:2 * n]
+        x, xd, xdd = self.commanded(t)
+        if self.gains is not None:  # xdd_cmd = xdd + Kd (xd - J qd) + Kp e
+            kp, kd = self.gains
+            xdd = xdd + kd * (xd - self.arm.jacobian(q) @ qd) + kp * self.arm.task_error(q, x)
+        return self.scheme(self.arm, q, qd, xdd)
+
+    def rate(self, t: float, y: Array) -> Array:
+        n = self.arm.n
+        q, qd = y[:n], y[n:2 * n]
+        arc = oriented_null_vector(self.arm.jacobian(q)) @ qd if self.signed_arc else np.linalg.norm(qd)
+        return np.concatenate([qd, self.solve(t, y).acceleration, [arc]])
+
+    def check_step(self, dense: Any, t_old: float, t_new: float, y_new: Array) -> tuple[float, str | None]:
+        """Caps (terminal events) and first torque-limit exceedances in one accepted step.
+
+        Returns the time the series continues to (``t_new``, the earliest cap
+        crossing, or ``t_old`` if the new state has no finite torque) and the
+        stop reason (``None``: go on). Crossings are located on the step's dense output.
+        """
+        n = self.arm.n
+
+        def torque(s: float) -> Array:
+            return self.solve(s, dense(s)).torque
+
+        tau_new = self.solve(t_new, y_new).torque
+        if not np.all(np.isfinite(tau_new)):
+            return t_old, f"non-finite torque at t={t_new:.6g} s"
+        crossings = []
+        if np.linalg.norm(y_new[n:2 * n]) > self.speed_cap:
+            when = _crossing(lambda s: np.linalg.norm(dense(s)[n:2 * n]) - self.speed_cap, t_old, t_new)
+            crossings.append((when, f"speed cap {self.speed_cap:g} rad/s passed at t={when:.6g} s"))
+        if np.linalg.norm(tau_new) > self.torque_cap:
+            when = _crossing(lambda s: np.linalg.norm(torque(s)) - self.torque_cap, t_old, t_new)
+            crossings.append((when, f"torque cap {self.torque_cap:g} N m passed at t={when:.6g} s"))
+        stop_time, stop_reason = min(crossings) if crossings else (t_new, None)
+        effort = self.effort
+        if effort is not None:
+            for joint in map(int, np.flatnonzero(np.abs(tau_new) > effort)):
+                if joint not in self.violations:
+                    when = _crossing(lambda s: abs(torque(s)[joint]) - effort[joint], t_old, t_new)
+                    if when <= stop_time:
+                        self.violations[joint] = when
+        return stop_time, stop_reason
+
+
+def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> tuple[Array, Array, str, str | None, int]:
+    """Step ``solver`` to the end (or a stop); returns the grid samples ``t``, ``y``, status, reason, steps."""
+    kept_t: list[float] = [float(solver.t)]
+    kept_y: list[Array] = [solver.y.copy()]
+    status, reason, steps = "completed", None, 0
+    bar = _progress_bar(float(grid[-1]), progress)
+    try:
+        while solver.status == "running":
+            t_old = solver.t
+            try:
+                message = solver.step()
+            except (SelfMotionError, np.linalg.LinAlgError) as exc:
+                raise _Stop(f"the scheme failed near t={t_old:.6g} s: {exc}") from exc
+            if solver.status == "failed":
+                raise _Stop(f"integrator failed at t={solver.t:.6g} s: {message}")
+            steps += 1
+            t_new, y_new = solver.t, solver.y
+            if not np.all(np.isfinite(y_new)):
+                raise _Stop(f"non-finite state at t={t_new:.6g} s")
+            dense = solver.dense_output()
+            try:
+                stop_time, stop_reason = loop.check_step(dense, t_old, t_new, y_new)
+            except (SelfMotionError, np.linalg.LinAlgError) as exc:
+                raise _Stop(f"the scheme failed near t={t_new:.6g} s: {exc}") from exc
+            for time in grid[(grid > kept_t[-1]) & (grid <= stop_time)]:
+                kept_t.append(float(time))
+                kept_y.append(dense(time))
+            if stop_reason is not None and stop_time > kept_t[-1]:  # a diverged series ends at its stop time
+                kept_t.append(float(stop_time))
+                kept_y.append(dense(stop_time))
+            bar.update(t_new - t_old)
+            if stop_reason is not None:
+                raise _Stop(stop_reason)
+    except _Stop as stop:
+        status, reason = "diverged", str(stop)
+    finally:
+        bar.close()
+    return np.asarray(kept_t), np.asarray(kept_y), status, reason, steps
+
+
+def _crossing(function: Callable[[float], float], lower: float, upper: float) -> float:
+    """The first root of ``function`` in ``[lower, upper]`` (negative at ``lower``, positive at ``upper``)."""
+    if function(lower) >= 0.0:
+        return float(lower)
+    return float(optimize.brentq(function, lower, upper, xtol=1e-12, rtol=4 * np.finfo(float).eps))
+
+
+class _NoBar:
+    def update(self, _: float) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _progress_bar(duration: float, enabled: bool) -> Any:
+    if not enabled:
+        return _NoBar()
+    from tqdm.auto import tqdm
+
+    return tqdm(total=duration, unit="s", desc="simulating", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s")

@@ -1,0 +1,128 @@
+"""``selfmotion simulate``: JSON, CSV and PNG outputs, comparison runs, exit codes."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from selfmotion.cli import main
+from selfmotion.robots.planar import paper_arm
+
+START = ["--q", "-1.047", "2.094", "-1.047"]  # tip at (2, 0) m
+UNSTABLE = ["--q", "0.3", "1.2", "-0.9"]  # torque minimization speeds this self-motion up
+
+
+def run_json(capsys, *argv: str) -> dict:
+    assert main(["simulate", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_json_run(capsys):
+    data = run_json(capsys, *START, "--speed", "1", "--direction", "+", "--scheme", "pseudoinverse",
+                    "--duration", "1", "--samples", "51")
+    assert data["scheme"] == "pseudoinverse" and data["status"] == "completed" and data["reason"] is None
+    assert data["robot"] == "planar3"
+    assert len(data["t"]) == len(data["speed"]) == len(data["torque_norm"]) == 51
+    np.testing.assert_allclose(data["t"], np.linspace(0.0, 1.0, 51))
+    np.testing.assert_allclose(data["speed"], 1.0, rtol=1e-8)  # (12) keeps the speed
+    assert data["max_task_error"] < 1e-8
+    final = data["final"]
+    assert set(final) >= {"t", "q", "qd", "speed", "torque_norm"} and final["t"] == pytest.approx(1.0)
+    arm = paper_arm()
+    np.testing.assert_allclose(arm.task(final["q"]), arm.task([-1.047, 2.094, -1.047]), atol=1e-8)
+    assert data["torque_limit_violations"] == []
+    # "+" is along the oriented null vector u = row1 x row2 of J.
+    J = arm.jacobian([-1.047, 2.094, -1.047])
+    u = np.cross(J[0], J[1])
+    assert np.dot(data["qd0"], u) > 0
+
+
+def test_direction_minus_reverses_the_start(capsys):
+    plus = run_json(capsys, *START, "--direction", "+", "--duration", "0.1", "--samples", "3")
+    minus = run_json(capsys, *START, "--direction", "-", "--duration", "0.1", "--samples", "3")
+    np.testing.assert_allclose(plus["qd0"], -np.asarray(minus["qd0"]), atol=1e-15)
+    assert plus["scheme"] == "torque-min"  # the default scheme
+
+
+def test_diverged_run_writes_partial_outputs_and_exits_0(capsys, tmp_path):
+    table, figure = tmp_path / "run.csv", tmp_path / "run.png"
+    data = run_json(capsys, *UNSTABLE, "--scheme", "torque-min", "--duration", "5", "--speed-cap", "3",
+                    "--torque-limit", "20", "--csv", str(table), "--plot", str(figure))
+    assert data["status"] == "diverged"
+    assert "speed cap 3 rad/s passed at t=" in data["reason"]
+    assert data["final"]["t"] < 5.0 and data["final"]["speed"] == pytest.approx(3.0, rel=1e-6)
+    violations = data["torque_limit_violations"]
+    assert violations and {"time", "joint", "name", "limit"} <= set(violations[0])
+    assert all(item["limit"] == 20.0 and item["time"] <= data["final"]["t"] for item in violations)
+    with table.open() as stream:
+        rows = list(csv.reader(stream))
+    assert rows[0] == ["t", "q1", "q2", "q3", "qd1", "qd2", "qd3", "tau1", "tau2", "tau3",
+                       "speed", "torque_norm", "task_error"]
+    body = np.array(rows[1:], dtype=float)
+    assert body.shape == (len(data["t"]), 13)
+    np.testing.assert_allclose(body[:, 0], data["t"])
+    np.testing.assert_allclose(body[:, 10], np.linalg.norm(body[:, 4:7], axis=1), rtol=1e-12)
+    np.testing.assert_allclose(body[:, 11], np.linalg.norm(body[:, 7:10], axis=1), rtol=1e-12)
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_compare_overlays_the_default_schemes(capsys, tmp_path):
+    figure = tmp_path / "compare.png"
+    data = run_json(capsys, *START, "--duration", "1", "--samples", "21", "--compare", "--plot", str(figure),
+                    "--csv", str(tmp_path / "series.csv"))
+    schemes = [run["scheme"] for run in data["runs"]]
+    assert schemes == ["pseudoinverse", "torque-min", "stabilized"]
+    assert all(run["status"] == "completed" for run in data["runs"])
+    # Same start for all; torque minimization needs less torque there than the pseudoinverse.
+    first = {run["scheme"]: run["torque_norm"][0] for run in data["runs"]}
+    assert first["torque-min"] < first["pseudoinverse"]
+    assert figure.stat().st_size > 1000
+    for name in schemes:
+        assert (tmp_path / f"series-{name}.csv").exists()
+
+
+def test_compare_chosen_schemes_with_damping(capsys):
+    data = run_json(capsys, *START, "--duration", "1", "--samples", "11", "--compare", "pseudoinverse",
+                    "null-space-damping", "--damping", "4")
+    pseudo, damped = data["runs"]
+    assert damped["scheme"] == "null-space-damping"
+    assert damped["final"]["speed"] < 0.2 * pseudo["final"]["speed"]
+
+
+def test_readable_summary(capsys):
+    assert main(["simulate", *START, "--duration", "0.5", "--samples", "11", "--scheme", "stabilized"]) == 0
+    out = capsys.readouterr().out
+    assert "stabilized: completed" in out and "rad/s" in out and "N m" in out
+
+
+def test_redundancy_two_needs_a_null_direction(capsys):
+    argv = ["simulate", "--robot", "planar4", "--q", "0.3", "0.9", "-0.6", "0.8", "--duration", "0.5", "--samples", "6"]
+    assert main(argv) == 2
+    assert "--null-direction" in capsys.readouterr().err
+    data = run_json(capsys, *argv[1:], "--null-direction", "1", "-1", "0.5", "0", "--speed", "0.5")
+    assert data["initial_speed"] == pytest.approx(0.5) and data["max_task_error"] < 1e-8
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--q", "0.1", "0.2"], "3 joint values"),
+    (["--q", "0", "0", "0"], "singular"),
+    ([*START, "--qd", "1", "2"], "--qd"),
+    ([*START, "--speed", "-1"], "--speed"),
+    ([*START, "--duration", "0"], "duration"),
+    ([*START, "--speed", "5", "--speed-cap", "3"], "speed_cap"),
+])
+def test_bad_input_exits_2_with_one_line(capsys, argv, message):
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and err.startswith("selfmotion simulate: error:")
+
+
+def test_help_says_what_units_and_example(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["simulate", "--help"])
+    assert exit_info.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())  # argparse wraps lines
+    assert "rad/s" in text and "N m" in text and "Example: selfmotion simulate" in text
