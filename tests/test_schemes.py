@@ -178,8 +178,9 @@ def test_stabilized_never_accelerates_the_self_motion(state):
     torque_min = schemes.torque_minimizing_acceleration(arm, q, qd, xdd)
     pseudo = schemes.minimum_norm_acceleration(arm, q, qd, xdd)
     power = (projector @ qd) @ torque_min.homogeneous_acceleration  # (19)/(20)
-    chosen = torque_min if power <= 0.0 else pseudo
-    np.testing.assert_allclose(stabilized.acceleration, chosen.acceleration, rtol=1e-12, atol=1e-12)
+    tie = abs(power) <= 1e-12 * (1 + np.linalg.norm(qd) * np.linalg.norm(torque_min.homogeneous_acceleration))
+    candidates = (torque_min, pseudo) if tie else ((torque_min,) if power <= 0.0 else (pseudo,))
+    assert any(np.allclose(stabilized.acceleration, c.acceleration, rtol=1e-12, atol=1e-12) for c in candidates)
     assert (projector @ qd) @ stabilized.homogeneous_acceleration <= 1e-12 * (1 + abs(power))
 
 
