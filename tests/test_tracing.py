@@ -74,6 +74,8 @@ def test_the_x1_curve_passes_through_the_three_singular_configurations():
 
 
 def test_curvature_is_the_second_derivative_of_the_curve(curve2):
+    # Finite differences need closely spaced samples: trace the same curve finely.
+    curve2 = trace(ARM, curve2.q[0], max_step=0.01, max_turn=0.01)
     s, q = curve2.arc_length, curve2.q
     # Non-uniform three-point second derivative at interior samples.
     h1, h2 = np.diff(s)[:-1], np.diff(s)[1:]

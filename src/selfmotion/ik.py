@@ -51,7 +51,7 @@ def project_to_task(
     for iteration in range(1, max_iterations + 1):
         if norm <= tolerance:
             return IkSolution(q, norm, True, iteration - 1)
-        dq = decompose(arm.jacobian(q), 1e-8).pseudoinverse @ error
+        dq = _minimum_norm_step(arm.jacobian(q), error)
         size = float(np.linalg.norm(dq))
         if size > step_limit:
             dq *= step_limit / size
@@ -62,6 +62,17 @@ def project_to_task(
             break
         norm = new_norm
     return IkSolution(q, norm, norm <= tolerance, max_iterations)
+
+
+def _minimum_norm_step(J: Array, error: Array) -> Array:
+    """``J+ e``: through the m x m Gram matrix when J is well conditioned, else a rank-aware SVD."""
+    gram = J @ J.T
+    try:
+        if np.linalg.cond(gram) < 1e8:
+            return J.T @ np.linalg.solve(gram, error)
+    except np.linalg.LinAlgError:
+        pass
+    return decompose(J, 1e-8).pseudoinverse @ error
 
 
 def seeds(arm: Arm, count: int, rng_seed: int = 0) -> Array:

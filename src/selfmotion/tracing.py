@@ -230,10 +230,23 @@ class _Tracer:
         w = w / norm
         return w if w @ reference >= 0 else -w
 
+    def oriented_direction(self, q: Array, reference: Array) -> tuple[Array, float] | None:
+        """As :meth:`direction`, and the sign of the convention's u against it (+1 or -1)."""
+        w = generalized_cross_product(self.arm.jacobian(q))
+        norm = np.linalg.norm(w)
+        if norm == 0.0 or not np.isfinite(norm):
+            return None
+        w = w / norm
+        return (w, 1.0) if w @ reference >= 0 else (-w, -1.0)
+
     def measure(self, q: Array) -> float:
         return float(singularity_measure(self.arm.jacobian(q)))
 
-    def rk4(self, q: Array, tangent: Array, h: float) -> tuple[Array, Array] | None:
+    def rk4(self, q: Array, tangent: Array, h: float) -> tuple[Array, Array, float] | None:
+        """One predictor (classical Runge-Kutta along u) and corrector (Newton onto the task) step.
+
+        Returns the new point, its tangent, and the sign of the convention's u along that tangent.
+        """
         k1 = tangent
         k2 = self.direction(q + 0.5 * h * k1, k1)
         if k2 is None:
@@ -246,10 +259,10 @@ class _Tracer:
             return None
         predicted = q + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
         corrected = project_to_task(self.arm, predicted, self.target, self.tolerance, max_iterations=8).q
-        new_tangent = self.direction(corrected, k4)
-        if new_tangent is None:
+        oriented = self.oriented_direction(corrected, k4)
+        if oriented is None:
             return None
-        return corrected, new_tangent
+        return corrected, oriented[0], oriented[1]
 
 
 def _validate_options(max_step: float, max_turn: float, max_length: float) -> None:
@@ -301,12 +314,11 @@ def _trace_samples(
             if h < 1e-10:
                 return finish(False, "step size collapsed (the curve cannot be followed)")
             continue
-        q_new, tangent_new = step
+        q_new, tangent_new, new_orientation = step
         turn = float(np.arccos(np.clip(tangent @ tangent_new, -1.0, 1.0)))
         if turn > max_turn and h > 1e-8:
             h *= 0.5
             continue
-        new_orientation = float(np.sign(generalized_cross_product(arm.jacobian(q_new)) @ tangent_new)) or orientation
         if new_orientation != orientation:
             # The convention's u flipped against the travel direction: a singular point lies in this step.
             singular.append(_locate_singularity(tracer, q, q_new, sigma, h))
@@ -463,8 +475,8 @@ def trace(
     q0: ArrayLike | None = None,
     *,
     target: Any = None,
-    max_step: float = 0.02,
-    max_turn: float = 0.02,
+    max_step: float = 0.04,
+    max_turn: float = 0.04,
     max_length: float = 500.0,
     max_steps: int = 200_000,
     tolerance: float = 1e-12,
@@ -510,7 +522,7 @@ def trace(
     return _trace_from(arm, q0, arm.task(q0), **options)
 
 
-_DEFAULTS = dict(max_step=0.02, max_turn=0.02, max_length=500.0, max_steps=200_000, tolerance=1e-12)
+_DEFAULTS = dict(max_step=0.04, max_turn=0.04, max_length=500.0, max_steps=200_000, tolerance=1e-12)
 
 
 def _trace_from(arm: Arm, q0: Array, target: Any, **options: Any) -> SelfMotionCurve:
@@ -532,7 +544,7 @@ def trace_all(arm: Arm, target: Any, seeds: int = 24, **options: Any) -> list[Se
         target = as_vector(target, arm.m, "target")
     solutions = solve(arm, target, count=seeds)
     curves: list[SelfMotionCurve] = []
-    spacing = 4.0 * options.get("max_step", 0.02)
+    spacing = 4.0 * options.get("max_step", _DEFAULTS["max_step"])
     for solution in sorted(solutions, key=lambda s: float(singularity_measure(arm.jacobian(s.q))), reverse=True):
         if any(_on_curve(arm, solution.q, curve, spacing) for curve in curves):
             continue

@@ -31,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--target", nargs="+", type=float, metavar="X", default=None,
                         help="tip target: x y (m) for planar arms, x y z (m) for position tasks, "
                              "x y z roll pitch yaw (m, rad) for pose tasks")
-    parser.add_argument("--max-step", type=float, default=0.02, help="largest arc-length step, rad")
+    parser.add_argument("--max-step", type=float, default=0.04, help="largest arc-length step, rad")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--csv", metavar="FILE", help="write every sample (arc length, q, kinetics) as CSV")
     parser.add_argument("--plot", metavar="FILE", help="draw the paper's Fig. 4 panels (PNG, SVG or PDF by suffix)")
