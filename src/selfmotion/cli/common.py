@@ -26,7 +26,8 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--velocity-limit", nargs="+", type=float, metavar="RAD_S", default=None,
                        help="joint velocity limits |qd_i| <= RAD_S, rad/s (one value, or one per joint)")
     group.add_argument("--gravity", type=float, default=None, metavar="M_S2",
-                       help="planar arms: gravity along -y, m/s^2 (default 0: horizontal plane, as in the paper)")
+                       help="gravity, m/s^2: along -y for planar arms (default 0: a horizontal plane, as in the paper), "
+                            "along -z for URDF arms (default: the model's, 9.81; 0 turns it off)")
 
 
 def add_configuration_argument(parser: argparse.ArgumentParser, required: bool = True, flag: str = "--q") -> None:
@@ -67,8 +68,6 @@ def load_robot(args: argparse.Namespace) -> Any:
         options["task"] = args.task
     arm = catalog.load(args.robot, **options)
     if args.gravity is not None:
-        if not hasattr(arm, "with_gravity"):
-            raise InvalidInputError("--gravity applies to planar arms; URDF arms use the model's gravity")
         arm = arm.with_gravity(args.gravity)
     torque = _limit(args.torque_limit, arm, "--torque-limit")
     velocity = _limit(args.velocity_limit, arm, "--velocity-limit")

@@ -1,0 +1,698 @@
+"""Any serial arm described by a URDF, through Pinocchio.
+
+The model is the chain of joints from the base to a tip frame; every other
+joint (grippers, a second arm, a head, a torso you name in ``locked_joints``)
+is *locked* with ``pinocchio.buildReducedModel``, which fixes it at a
+configuration and merges the bodies it carries into their parent body, so
+their mass still loads the arm.
+
+Conventions (those of :mod:`selfmotion.robots.base`):
+
+* Task ``"pose"`` (m = 6): ``x`` is the tip frame's placement; ``J`` is the
+  frame Jacobian in ``LOCAL_WORLD_ALIGNED``, rows ``[v; w]`` = velocity of
+  the tip-frame origin and angular velocity, both in world axes. Task
+  ``"position"`` (m = 3): the first three rows.
+* ``bias_acceleration(q, qd) = Jdot qd`` is the *classical* acceleration of
+  the tip frame at ``qdd = 0``, so ``xdd = J qdd + Jdot qd`` (5).
+* ``task_error`` is ``[p* - p; log3(R* R^T)]`` (world axes, like ``J``), so
+  the Newton step ``dq = J+ e`` converges to the target.
+* ``tau = H qdd + c + g`` (7): ``H`` from CRBA (full symmetric), ``c`` the
+  nonlinear effects without gravity, ``g`` the generalized gravity.
+* Continuous (unbounded revolute) joints, which Pinocchio stores as
+  ``(cos q, sin q)``, are plain angles here: ``q`` always has ``n`` entries.
+
+Units: rad and m, rad/s, N m and N, kg m^2.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import difflib
+import math
+import os
+import tempfile
+import warnings
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Any, Iterator, Literal, Mapping, Sequence
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import InvalidInputError, UnknownFrameError, UrdfError
+from ..validation import as_vector
+from .base import Array, JointLimits
+
+TaskKind = Literal["pose", "position"]
+
+#: Limits at or beyond this magnitude are "unlimited" placeholders, not limits.
+PLACEHOLDER_LIMIT = 1e6
+#: A moving total mass below this (kg) means the URDF has no usable inertial data.
+MIN_TOTAL_MASS = 1e-9
+
+_REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+_CONTINUOUS = {"JointModelRUBX", "JointModelRUBY", "JointModelRUBZ", "JointModelRevoluteUnboundedUnaligned"}
+_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
+_WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_FLOAT = np.dtype(np.float64)
+_isfinite = math.isfinite
+
+
+class UrdfWarning(UserWarning):
+    """The URDF loads, but something in it will make results doubtful (missing limits, bad inertias)."""
+
+
+# -- reading -------------------------------------------------------------------
+def _read_source(urdf: str | os.PathLike[str]) -> tuple[str, str]:
+    """The URDF text and a label for messages; a ``str`` starting with ``<`` is the text itself."""
+    if isinstance(urdf, str) and urdf.lstrip().startswith("<"):
+        return urdf, "the URDF text"
+    if not isinstance(urdf, (str, os.PathLike)):
+        raise UrdfError(f"a URDF is given as a file path or as XML text, got {type(urdf).__name__}")
+    path = Path(urdf)
+    try:
+        return path.read_text(encoding="utf-8"), str(path)
+    except FileNotFoundError:
+        raise UrdfError(f"URDF file not found: {path}; check the path") from None
+    except IsADirectoryError:
+        raise UrdfError(f"{path} is a directory, not a URDF file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UrdfError(f"cannot read URDF file {path}: {exc}") from None
+
+
+def _parse_xml(text: str, origin: str) -> ET.Element:
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise UrdfError(f"{origin} is not well-formed XML ({exc}); fix the XML syntax") from None
+    if root.tag != "robot":
+        raise UrdfError(f"{origin} is not a URDF: the root element is <{root.tag}>, expected <robot>")
+    return root
+
+
+@contextlib.contextmanager
+def _native_stderr() -> Iterator[list[str]]:
+    """Collect what C++ code (urdfdom) prints on file descriptor 2, to put it in our messages."""
+    captured: list[str] = []
+    try:
+        saved = os.dup(2)
+    except OSError:  # no stderr at all: nothing to capture
+        yield captured
+        return
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield captured
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            captured.extend(line.strip() for line in sink.read().decode(errors="replace").splitlines() if line.strip())
+
+
+def _build_model(text: str, origin: str) -> pin.Model:
+    with _native_stderr() as log:
+        try:
+            model = pin.buildModelFromXML(text)
+        except Exception as exc:  # Pinocchio raises bare RuntimeError/ValueError from C++
+            failure = exc
+        else:
+            failure = None
+    messages = "; ".join(line for line in log if not line.startswith("at line"))
+    if failure is not None:
+        raise UrdfError(f"Pinocchio cannot build a model from {origin}: {messages or failure}") from None
+    if messages:  # the parser accepted the file but had something to say
+        warnings.warn(f"URDF parser on {origin}: {messages}", UrdfWarning, stacklevel=4)
+    return model
+
+
+def _link_inertias(root: ET.Element) -> dict[str, tuple[float, Array]]:
+    """``link name -> (mass, 3x3 rotational inertia)`` for links with an ``<inertial>``."""
+    result: dict[str, tuple[float, Array]] = {}
+    for link in root.iter("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        try:
+            mass_element = inertial.find("mass")
+            mass = float(mass_element.get("value", "0")) if mass_element is not None else 0.0
+            tensor = inertial.find("inertia")
+            get = (lambda key: float(tensor.get(key, "0"))) if tensor is not None else (lambda key: 0.0)
+            inertia = np.array([
+                [get("ixx"), get("ixy"), get("ixz")],
+                [get("ixy"), get("iyy"), get("iyz")],
+                [get("ixz"), get("iyz"), get("izz")],
+            ])
+        except ValueError as exc:
+            raise UrdfError(f"link {link.get('name')!r} has a non-numeric inertial value: {exc}") from None
+        result[str(link.get("name"))] = (mass, inertia)
+    return result
+
+
+# -- choosing the chain ----------------------------------------------------------
+def _few(names: Sequence[str], limit: int = 15) -> str:
+    shown = ", ".join(names[:limit])
+    return shown + (f", ... ({len(names)} in all)" if len(names) > limit else "")
+
+
+def _find_frame(model: pin.Model, name: str) -> int:
+    """Index of the frame called ``name``, links (BODY frames) first."""
+    matches = [index for index, frame in enumerate(model.frames) if frame.name == name]
+    if not matches:
+        links = [frame.name for frame in model.frames if frame.type == pin.FrameType.BODY]
+        close = difflib.get_close_matches(name, links, n=3)
+        hint = f" Did you mean {', '.join(close)}?" if close else ""
+        raise UnknownFrameError(f"no frame named {name!r} in the URDF.{hint} Links: {_few(links)}")
+    bodies = [index for index in matches if model.frames[index].type == pin.FrameType.BODY]
+    return (bodies or matches)[0]
+
+
+def _frame_depth(model: pin.Model, index: int) -> int:
+    """Number of frames between frame ``index`` and the joint frame that carries it."""
+    depth = 0
+    while model.frames[index].type != pin.FrameType.JOINT and depth < len(model.frames):
+        parent = model.frames[index].parentFrame
+        if parent == index:
+            break
+        index, depth = parent, depth + 1
+    return depth
+
+
+def _default_tip(model: pin.Model) -> int:
+    """The deepest link rigidly attached to the last joint before the kinematic tree first branches."""
+    children: list[list[int]] = [[] for _ in range(model.njoints)]
+    for joint in range(1, model.njoints):
+        children[model.parents[joint]].append(joint)
+    joint = 0
+    while len(children[joint]) == 1:
+        joint = children[joint][0]
+    if joint == 0:
+        if not children[0]:
+            raise UrdfError("the URDF has no movable joints: nothing to analyse")
+        leaves = [
+            frame.name for frame in model.frames
+            if frame.type == pin.FrameType.BODY and frame.parentJoint > 0 and not children[frame.parentJoint]
+        ]
+        branches = ", ".join(model.names[child] for child in children[0])
+        raise UrdfError(
+            f"cannot choose a default tip: the kinematic tree branches at the base (into {branches});"
+            f" pass tip=<link name>, for example one of: {_few(leaves, 10)}"
+        )
+    carried = [
+        index for index, frame in enumerate(model.frames)
+        if frame.parentJoint == joint and frame.type == pin.FrameType.BODY
+    ]
+    return max(carried, key=lambda index: _frame_depth(model, index))
+
+
+def _lock_configuration(model: pin.Model, locked: Mapping[int, Any]) -> Array:
+    """Neutral configuration clipped into the position limits, with the user's values for ``locked``."""
+    q = np.array(pin.neutral(model), dtype=float)
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    for joint in range(1, model.njoints):
+        jm = model.joints[joint]
+        start, nq = jm.idx_q, jm.nq
+        if nq == 1 and np.isfinite(lower[start]) and np.isfinite(upper[start]) and lower[start] <= upper[start]:
+            q[start] = np.clip(q[start], lower[start], upper[start])
+        if joint not in locked:
+            continue
+        name = model.names[joint]
+        try:
+            value = np.atleast_1d(np.asarray(locked[joint], dtype=float)).ravel()
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"locked_joints[{name!r}] must be a number, got {locked[joint]!r}") from None
+        if not np.all(np.isfinite(value)):
+            raise InvalidInputError(f"locked_joints[{name!r}] must be finite, got {value.tolist()}")
+        if jm.shortname() in _CONTINUOUS and value.size == 1:
+            value = np.array([np.cos(value[0]), np.sin(value[0])])
+        if value.size != nq:
+            raise InvalidInputError(
+                f"locked_joints[{name!r}] needs {1 if jm.nv == 1 else nq} value(s), got {value.size}"
+            )
+        q[start:start + nq] = value
+    return q
+
+
+class UrdfArm:
+    """A serial arm from a URDF, its dynamics computed by Pinocchio.
+
+    Args:
+        urdf: path to a ``.urdf`` file, or the URDF XML text itself.
+        tip: name of the tip frame (a link, or any frame of the model). Default:
+            follow the kinematic tree from the base while it does not branch,
+            and take the deepest link rigidly attached to the last joint before
+            the first branching (Franka Panda: ``panda_hand_tcp``, the tool
+            centre point, with the fingers locked).
+        task: ``"pose"`` (6D, default) or ``"position"`` (3D) of the tip frame.
+        locked_joints: joint name -> value (rad or m; continuous joints: an
+            angle) at which to lock joints *on* the chain (a torso, say); they
+            are removed from the arm. Joints off the chain are always locked, at
+            these values if given, else at 0 clipped into their limits.
+        gravity: gravitational acceleration in world axes, m/s^2 (3,); default
+            Pinocchio's ``(0, 0, -9.81)``.
+        name: short name for reports; default the URDF's robot name.
+
+    Raises:
+        UrdfError: unreadable file, malformed XML, a model Pinocchio rejects, no
+            movable joint on the chain, an unsupported joint type on it, or zero
+            total moving mass.
+        UnknownFrameError: ``tip`` is not a frame of the model.
+
+    Warns:
+        UrdfWarning: a link inertia that is not positive definite (a zero
+            tensor with positive mass is a point mass, and fine), a joint-space
+            inertia that is singular at the neutral configuration, joints of
+            the arm without effort (torque) limits, or messages of the URDF parser.
+    """
+
+    def __init__(
+        self,
+        urdf: str | os.PathLike[str],
+        tip: str | None = None,
+        task: TaskKind = "pose",
+        locked_joints: Mapping[str, float | Sequence[float]] | None = None,
+        gravity: ArrayLike | None = None,
+        name: str | None = None,
+    ) -> None:
+        text, origin = _read_source(urdf)
+        self._build(text, origin, tip, task, locked_joints, gravity, name)
+
+    @classmethod
+    def from_xml(cls, text: str, **options: Any) -> "UrdfArm":
+        """An arm from URDF XML text (same keywords as the constructor)."""
+        if not isinstance(text, str):
+            raise UrdfError(f"URDF text must be a str, got {type(text).__name__}")
+        arm = cls.__new__(cls)
+        arm._build(text, "the URDF text", **options)
+        return arm
+
+    # -- construction ----------------------------------------------------------
+    def _build(
+        self,
+        text: str,
+        origin: str,
+        tip: str | None = None,
+        task: TaskKind = "pose",
+        locked_joints: Mapping[str, float | Sequence[float]] | None = None,
+        gravity: ArrayLike | None = None,
+        name: str | None = None,
+    ) -> None:
+        if task not in ("pose", "position"):
+            raise InvalidInputError(f"task must be 'pose' (6D) or 'position' (3D), got {task!r}")
+        if tip is not None and not isinstance(tip, str):
+            raise InvalidInputError(f"tip must be a frame name (str), got {type(tip).__name__}")
+        root = _parse_xml(text, origin)
+        full = _build_model(text, origin)
+        if full.nv == 0:
+            raise UrdfError(f"{origin} has no movable joints: nothing to analyse")
+
+        tip_index = _default_tip(full) if tip is None else _find_frame(full, tip)
+        tip_frame = full.frames[tip_index]
+        chain: list[int] = []
+        joint = tip_frame.parentJoint
+        while joint > 0:
+            chain.append(joint)
+            joint = full.parents[joint]
+        if not chain:
+            raise UrdfError(f"the tip frame {tip_frame.name!r} is fixed to the base: no joint moves it")
+
+        requested: dict[int, Any] = {}
+        for joint_name, value in dict(locked_joints or {}).items():
+            if not full.existJointName(joint_name):
+                raise InvalidInputError(
+                    f"locked_joints names an unknown joint {joint_name!r}; joints: {_few(list(full.names)[1:])}"
+                )
+            requested[full.getJointId(joint_name)] = value
+        locked = sorted(set(range(1, full.njoints)) - set(chain) | set(requested))
+        q_lock = _lock_configuration(full, requested)
+        try:
+            with _native_stderr():
+                model = pin.buildReducedModel(full, locked, q_lock) if locked else pin.Model(full)
+        except Exception as exc:  # a C++ error from Pinocchio
+            names = _few([full.names[j] for j in locked])
+            raise UrdfError(f"Pinocchio cannot lock the joints {names}: {exc}") from None
+        if model.nv == 0:
+            raise UrdfError(f"every joint moving {tip_frame.name!r} is locked: no joint left to analyse")
+        unsupported = [
+            f"{model.names[j]} ({model.joints[j].shortname()})" for j in range(1, model.njoints)
+            if model.joints[j].shortname() not in _REVOLUTE | _CONTINUOUS | _PRISMATIC
+        ]
+        if unsupported:
+            raise UrdfError(
+                f"unsupported joint type on the chain to {tip_frame.name!r}: {', '.join(unsupported)};"
+                " only revolute, continuous and prismatic joints are supported: lock the others with locked_joints"
+            )
+        moving_mass = sum(model.inertias[j].mass for j in range(1, model.njoints))
+        if moving_mass < MIN_TOTAL_MASS:
+            raise UrdfError(
+                f"the links moved by the arm's joints have total mass {moving_mass:g} kg: the URDF lacks"
+                " <inertial> data, so there are no dynamics to analyse; add <mass> and <inertia> to the links"
+            )
+
+        if gravity is None:
+            gravity_vector = np.array(model.gravity.linear, dtype=float)
+        else:
+            gravity_vector = as_vector(gravity, 3, "gravity")
+        model.gravity = pin.Motion(gravity_vector, np.zeros(3))
+
+        self._text = text
+        self._origin = origin
+        self._options = {"tip": tip_frame.name, "task": task, "locked_joints": dict(locked_joints or {}), "name": name}
+        self._task_kind: TaskKind = task
+        self._pose = task == "pose"
+        self._model = model
+        self._tip_name = tip_frame.name
+        self._tip_id = int(model.getFrameId(tip_frame.name, tip_frame.type))
+        self._gravity_vector = gravity_vector
+        self._name = name or root.get("name") or (Path(origin).stem if origin != "the URDF text" else "urdf")
+        self._locked_names = tuple(full.names[j] for j in locked)
+        self._set_joint_maps()
+        self._limits = self._model_limits()
+        self._make_workspaces()
+        self._check_quality(root)
+
+    def _set_joint_maps(self) -> None:
+        """Index maps between user angles ``q`` (n,) and Pinocchio configurations (nq,)."""
+        model = self._model
+        plain_q, plain_v, round_q, round_v, revolute = [], [], [], [], []
+        for joint in range(1, model.njoints):
+            jm = model.joints[joint]
+            kind = jm.shortname()
+            if kind in _CONTINUOUS:
+                round_q.append(jm.idx_q)
+                round_v.append(jm.idx_v)
+            else:
+                plain_q.append(jm.idx_q)
+                plain_v.append(jm.idx_v)
+            revolute.append(kind not in _PRISMATIC)
+        self._plain_q, self._plain_v = np.array(plain_q, dtype=int), np.array(plain_v, dtype=int)
+        self._round_q, self._round_v = np.array(round_q, dtype=int), np.array(round_v, dtype=int)
+        self._identity_map = not round_q and model.nq == model.nv and np.array_equal(self._plain_q, self._plain_v)
+        self._revolute = np.array(revolute, dtype=bool)
+        self._revolute.setflags(write=False)
+        self._continuous = np.zeros(model.nv, dtype=bool)
+        self._continuous[self._round_v] = True
+
+    def _model_limits(self) -> JointLimits:
+        """Limits from the URDF; placeholders (0, huge, infinite) become "no limit"."""
+        model, n = self._model, self._model.nv
+        lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
+        for q_index, v_index in zip(self._plain_q, self._plain_v):
+            low, high = model.lowerPositionLimit[q_index], model.upperPositionLimit[q_index]
+            if not low < high:  # urdfdom reads an omitted lower/upper as 0: no usable range
+                continue
+            if abs(low) < PLACEHOLDER_LIMIT:
+                lower[v_index] = low
+            if abs(high) < PLACEHOLDER_LIMIT:
+                upper[v_index] = high
+
+        def rate(values: ArrayLike) -> Array | None:
+            values = np.array(values, dtype=float)
+            values[~np.isfinite(values) | (values <= 0) | (values >= PLACEHOLDER_LIMIT)] = np.inf
+            return None if np.all(np.isinf(values)) else values
+
+        return JointLimits.create(
+            n,
+            lower=None if np.all(np.isinf(lower)) else lower,
+            upper=None if np.all(np.isinf(upper)) else upper,
+            velocity=rate(model.velocityLimit),
+            effort=rate(model.effortLimit),
+        )
+
+    def _make_workspaces(self) -> None:
+        """One ``pin.Data`` per model, reused by every call; a gravity-free twin for ``c``."""
+        self._data = self._model.createData()
+        self._inertial_model = pin.Model(self._model)
+        self._inertial_model.gravity = pin.Motion.Zero()
+        self._inertial_data = self._inertial_model.createData()
+        self._zero_v = np.zeros(self._model.nv)
+        self._shape = (self._model.nv,)
+        # Pinocchio's Python crba returns the full matrix; symmetrize only if this build does not.
+        probe = pin.crba(self._model, self._data, pin.neutral(self._model))
+        self._symmetric_crba = self._model.nv < 2 or bool(np.any(np.tril(probe, -1) != 0.0))
+        self._neutral_inertia = np.triu(probe) + np.triu(probe, 1).T
+
+    def _check_quality(self, root: ET.Element) -> None:
+        model = self._model
+        inertias = _link_inertias(root)
+        moving_links = [
+            frame.name for frame in model.frames
+            if frame.type == pin.FrameType.BODY and frame.parentJoint > 0 and frame.name in inertias
+        ]
+        # A zero tensor is a point mass (a common idiom for sensor and tool frames): a valid body.
+        not_definite = [
+            link for link in moving_links
+            if inertias[link][0] < 0 or (
+                np.any(inertias[link][1] != 0.0) and np.linalg.eigvalsh(inertias[link][1]).min() <= 0.0
+            )
+        ]
+        if not_definite:
+            warnings.warn(
+                f"{self._name}: the inertia of link(s) {', '.join(not_definite)} is not positive definite"
+                " (negative mass, or a singular or indefinite rotational inertia); dynamics may be unphysical:"
+                " fix their <inertial> elements",
+                UrdfWarning, stacklevel=4,
+            )
+        eigenvalues = np.linalg.eigvalsh(self._neutral_inertia)
+        if eigenvalues[0] <= 1e-12 * max(1.0, eigenvalues[-1]):
+            warnings.warn(
+                f"{self._name}: the joint-space inertia H is singular at the neutral configuration"
+                f" (smallest eigenvalue {eigenvalues[0]:.3g}): some joint moves no inertia;"
+                " check the links' <inertial>",
+                UrdfWarning, stacklevel=4,
+            )
+        effort = model.effortLimit
+        no_effort = [
+            model.names[j] for j in range(1, model.njoints)
+            if not (0.0 < effort[model.joints[j].idx_v] < PLACEHOLDER_LIMIT)
+        ]
+        if no_effort:
+            warnings.warn(
+                f"{self._name}: joint(s) {', '.join(no_effort)} have no (or zero) effort limit in the URDF, so torque"
+                " limits are unknown; give them with arm.with_limits(effort=...)",
+                UrdfWarning, stacklevel=4,
+            )
+
+    # -- pickling and copies ---------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        return {"text": self._text, "origin": self._origin, "options": self._options,
+                "gravity": self._gravity_vector, "limits": self._limits}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        with warnings.catch_warnings():  # warned already when first loaded
+            warnings.simplefilter("ignore", UrdfWarning)
+            self._build(state["text"], state["origin"], gravity=state["gravity"], **state["options"])
+        self._limits = state["limits"]
+
+    def __copy__(self) -> "UrdfArm":
+        """A copy sharing the (never modified) model, with its own workspaces; no re-parsing."""
+        clone = object.__new__(type(self))
+        clone.__dict__.update(self.__dict__)
+        clone._make_workspaces()
+        return clone
+
+    def with_limits(self, **limits: ArrayLike | float | None) -> "UrdfArm":
+        """A copy with new limits (keywords of :meth:`JointLimits.create`); ``None`` keeps a field."""
+        merged = {
+            "lower": self._limits.lower, "upper": self._limits.upper,
+            "velocity": self._limits.velocity, "effort": self._limits.effort,
+        }
+        merged.update({key: value for key, value in limits.items() if value is not None})
+        clone = copy.copy(self)
+        clone._limits = JointLimits.create(self.n, **merged)
+        return clone
+
+    def with_gravity(self, gravity: ArrayLike | float) -> "UrdfArm":
+        """A copy with gravity ``gravity``: a world vector (3,) in m/s^2, or a magnitude along -z."""
+        try:
+            vector = np.asarray(gravity, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"gravity is a number or a 3-vector in m/s^2, got {gravity!r}") from None
+        if vector.ndim == 0:
+            vector = np.array([0.0, 0.0, -float(vector)]) + 0.0  # + 0.0: no negative zero
+        vector = as_vector(vector, 3, "gravity")
+        clone = copy.copy(self)
+        clone._model = pin.Model(self._model)
+        clone._model.gravity = pin.Motion(vector, np.zeros(3))
+        clone._gravity_vector = vector
+        clone._make_workspaces()  # again: the new model needs its own Data
+        return clone
+
+    # -- description -----------------------------------------------------------
+    @property
+    def name(self) -> str:
+        return self._name
+
+    @property
+    def n(self) -> int:
+        return int(self._model.nv)
+
+    @property
+    def m(self) -> int:
+        return 6 if self._task_kind == "pose" else 3
+
+    @property
+    def task_kind(self) -> TaskKind:
+        """``"pose"`` or ``"position"``."""
+        return self._task_kind
+
+    @property
+    def limits(self) -> JointLimits:
+        return self._limits
+
+    @property
+    def revolute(self) -> NDArray[np.bool_]:
+        """True for revolute and continuous joints, False for prismatic ones."""
+        return self._revolute
+
+    @property
+    def continuous(self) -> NDArray[np.bool_]:
+        """True for continuous (unbounded revolute) joints."""
+        return self._continuous.copy()
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(self._model.names[1:])
+
+    @property
+    def locked_joint_names(self) -> tuple[str, ...]:
+        """Joints of the URDF that were locked (not part of the arm)."""
+        return self._locked_names
+
+    @property
+    def model(self) -> pin.Model:
+        """The reduced Pinocchio model (do not modify it: use :meth:`with_gravity`)."""
+        return self._model
+
+    @property
+    def tip_frame(self) -> str:
+        """Name of the tip frame."""
+        return self._tip_name
+
+    @property
+    def tip_frame_id(self) -> int:
+        """Index of the tip frame in :attr:`model`."""
+        return self._tip_id
+
+    @property
+    def gravity_vector(self) -> Array:
+        """Gravitational acceleration in world axes, m/s^2."""
+        return self._gravity_vector.copy()
+
+    def __repr__(self) -> str:
+        return f"UrdfArm(name={self._name!r}, n={self.n}, tip={self._tip_name!r}, task={self._task_kind!r})"
+
+    # -- configurations ----------------------------------------------------------
+    def to_pinocchio(self, q: ArrayLike) -> Array:
+        """Pinocchio configuration (nq,) of the joint angles ``q`` (n,): continuous joints as (cos, sin)."""
+        return self._configuration(as_vector(q, self.n, "q"))
+
+    def from_pinocchio(self, configuration: ArrayLike) -> Array:
+        """Joint angles ``q`` (n,) of a Pinocchio configuration (nq,)."""
+        configuration = as_vector(configuration, self._model.nq, "configuration")
+        if self._identity_map:
+            return configuration.copy()
+        q = np.empty(self.n)
+        q[self._plain_v] = configuration[self._plain_q]
+        q[self._round_v] = np.arctan2(configuration[self._round_q + 1], configuration[self._round_q])
+        return q
+
+    def _configuration(self, q: Array) -> Array:
+        if self._identity_map:
+            return q
+        configuration = np.empty(self._model.nq)
+        configuration[self._plain_q] = q[self._plain_v]
+        angles = q[self._round_v]
+        configuration[self._round_q] = np.cos(angles)
+        configuration[self._round_q + 1] = np.sin(angles)
+        return configuration
+
+    # Per-call validation is the Python overhead over bare Pinocchio. The fast paths accept float64
+    # arrays of the right shape whose dot product is finite: a NaN or inf in either factor makes
+    # a.b non-finite (inf * 0 is NaN too). Anything else goes through as_vector, which converts
+    # lists or raises InvalidInputError naming the culprit.
+    def _is_plain(self, value: Any) -> bool:
+        return value.__class__ is np.ndarray and value.dtype is _FLOAT and value.shape == self._shape
+
+    def _q(self, q: ArrayLike) -> Array:
+        if not (self._is_plain(q) and _isfinite(q.dot(q))):
+            q = as_vector(q, self._shape[0], "q")
+        return q if self._identity_map else self._configuration(q)
+
+    def _state(self, q: ArrayLike, qd: ArrayLike) -> tuple[Array, Array]:
+        """Pinocchio configuration and velocity, checked with one dot product."""
+        if not (self._is_plain(q) and self._is_plain(qd) and _isfinite(q.dot(qd))):
+            q, qd = as_vector(q, self._shape[0], "q"), as_vector(qd, self._shape[0], "qd")
+        return (q if self._identity_map else self._configuration(q)), qd
+
+    # -- kinematics ----------------------------------------------------------------
+    def _placement(self, q: ArrayLike) -> pin.SE3:
+        pin.forwardKinematics(self._model, self._data, self._q(q))
+        return pin.updateFramePlacement(self._model, self._data, self._tip_id)
+
+    def task(self, q: ArrayLike) -> Array:
+        """Tip position (3,), m, for the position task; its 4x4 homogeneous placement for the pose task."""
+        placement = self._placement(q)
+        return placement.homogeneous if self._pose else placement.translation.copy()
+
+    def task_error(self, q: ArrayLike, target: ArrayLike | pin.SE3) -> Array:
+        """``p* - p`` (position), or ``[p* - p; log3(R* R^T)]`` (pose), in world axes: m and rad."""
+        placement = self._placement(q)
+        if self._task_kind == "position":
+            return as_vector(target, 3, "target") - placement.translation
+        if isinstance(target, pin.SE3):
+            rotation, position = target.rotation, target.translation
+        else:
+            matrix = np.asarray(target, dtype=float)
+            if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
+                raise InvalidInputError(
+                    f"a pose target is a finite 4x4 homogeneous matrix (or pinocchio.SE3), got shape {matrix.shape}"
+                )
+            rotation, position = matrix[:3, :3], matrix[:3, 3]
+        if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-6) or np.linalg.det(rotation) < 0:
+            raise InvalidInputError("the target's rotation block is not a rotation matrix (orthonormal, det +1)")
+        return np.concatenate([position - placement.translation, pin.log3(rotation @ placement.rotation.T)])
+
+    def jacobian(self, q: ArrayLike) -> Array:
+        """Frame Jacobian in ``LOCAL_WORLD_ALIGNED``: rows ``[v; w]`` (pose) or ``v`` (position), (m, n)."""
+        J = pin.computeFrameJacobian(self._model, self._data, self._q(q), self._tip_id, _WORLD)
+        return J if self._pose else J[:3]
+
+    def bias_acceleration(self, q: ArrayLike, qd: ArrayLike) -> Array:
+        """``Jdot qd``: classical acceleration of the tip frame at ``qdd = 0``, world axes (m,)."""
+        configuration, qd = self._state(q, qd)
+        pin.forwardKinematics(self._model, self._data, configuration, qd, self._zero_v)
+        acceleration = pin.getFrameClassicalAcceleration(self._model, self._data, self._tip_id, _WORLD)
+        return acceleration.vector if self._pose else acceleration.linear
+
+    # -- dynamics ------------------------------------------------------------------
+    def inertia(self, q: ArrayLike) -> Array:
+        """Joint-space inertia ``H(q)`` (CRBA), full and symmetric, (n, n)."""
+        H = pin.crba(self._model, self._data, self._q(q))
+        if not self._symmetric_crba:
+            lower = np.tril_indices(self.n, -1)
+            H[lower] = H.T[lower]
+        return H
+
+    def coriolis(self, q: ArrayLike, qd: ArrayLike) -> Array:
+        """Coriolis/centrifugal torques ``c(q, qd)`` (8): the nonlinear effects without gravity, (n,)."""
+        configuration, qd = self._state(q, qd)
+        return pin.nonLinearEffects(self._inertial_model, self._inertial_data, configuration, qd)
+
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> Array:
+        """Pinocchio's Coriolis matrix ``C`` with ``c = C qd`` and ``Hdot - 2C`` skew-symmetric, (n, n)."""
+        configuration, qd = self._state(q, qd)
+        return pin.computeCoriolisMatrix(self._model, self._data, configuration, qd)
+
+    def gravity(self, q: ArrayLike) -> Array:
+        """Gravity torques ``g(q)``, (n,): holding the arm still takes ``tau = +g``."""
+        return pin.computeGeneralizedGravity(self._model, self._data, self._q(q))
+
+    def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
+        """Inverse dynamics ``tau = H qdd + c + g`` (7) by the recursive Newton-Euler algorithm, (n,)."""
+        configuration, qd = self._state(q, qd)
+        if not (self._is_plain(qdd) and _isfinite(qdd.dot(qdd))):
+            qdd = as_vector(qdd, self._shape[0], "qdd")
+        return pin.rnea(self._model, self._data, configuration, qd, qdd)
