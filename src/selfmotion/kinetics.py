@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import RedundancyError
-from .linalg import oriented_null_vector, singularity_measure
+from .linalg import oriented_null_vector_and_measure
 from .robots.base import Arm, JointLimits
 from .validation import as_vector
 
@@ -124,10 +124,6 @@ def _is_batched(arm: Arm) -> bool:
     return isinstance(arm, PlanarArm)
 
 
-def _matvec(matrix: Array, vector: Array) -> Array:
-    return np.einsum("...ij,...j->...i", matrix, vector)
-
-
 def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
     """Self-motion kinetics of ``arm`` at ``q`` (r = 1); see :class:`Kinetics`.
 
@@ -151,62 +147,56 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
         limits = max_speed(arm.limits, fields_["null_vector"], fields_["sustaining_torque"], fields_["torque_gravity"])
         return Kinetics(q=q, **fields_, max_speed=limits)
 
+    # The general path, one configuration: only the arm's own J, Jdot, H, c, g.
     J = arm.jacobian(q)
-    u = oriented_null_vector(J, SINGULARITY_TOLERANCE)
+    u, measure = oriented_null_vector_and_measure(J, SINGULARITY_TOLERANCE)
     H = arm.inertia(q)
     # kappa = -J+ (Jdot u) u with J+ = J^T (J J^T)^-1 (J has full row rank here).
-    gram = np.einsum("...ik,...jk->...ij", J, J)
-    bias = arm.bias_acceleration(q, u)
-    kappa = -np.einsum("...ji,...j->...i", J, np.linalg.solve(gram, bias[..., None])[..., 0])
-    torque_inertial = _matvec(H, kappa)
+    kappa = -J.T @ np.linalg.solve(J @ J.T, arm.bias_acceleration(q, u))
+    torque_inertial = H @ kappa
     torque_coriolis = arm.coriolis(q, u)
     torque_gravity = arm.gravity(q)
     sustaining = torque_inertial + torque_coriolis
-    Hu = _matvec(H, u)
-    indicator = np.sum(Hu * sustaining, axis=-1)  # u^T H t, H symmetric
-    Hu_squared = np.sum(Hu * Hu, axis=-1)
+    Hu = H @ u
+    Hu_squared = float(Hu @ Hu)
+    indicator = float(Hu @ sustaining)  # u^T H t, H symmetric
     decay = indicator / Hu_squared
-    curvature_norm = np.linalg.norm(kappa, axis=-1)
-    with np.errstate(divide="ignore"):
-        radius = np.where(curvature_norm > 0, 1.0 / np.maximum(curvature_norm, 1e-300), np.inf)
-    slowed = np.where(decay >= 0, "+", "-")
+    curvature_norm = float(np.sqrt(kappa @ kappa))
     return Kinetics(
         q=q,
         null_vector=u,
         curvature=kappa,
-        radius_of_curvature=radius,
+        radius_of_curvature=1.0 / curvature_norm if curvature_norm > 0 else np.inf,
         torque_inertial=torque_inertial,
         torque_coriolis=torque_coriolis,
         torque_gravity=torque_gravity,
         sustaining_torque=sustaining,
         indicator=indicator,
         speed_decay_rate=decay,
-        gravity_coefficient=np.sum(Hu * torque_gravity, axis=-1) / Hu_squared,
-        homogeneous_acceleration=-decay[..., None] * u,
-        slowed_direction=slowed if slowed.ndim else str(slowed),
-        singularity=singularity_measure(J),
+        gravity_coefficient=float(Hu @ torque_gravity) / Hu_squared,
+        homogeneous_acceleration=-decay * u,
+        slowed_direction="+" if decay >= 0 else "-",
+        singularity=float(measure),
         max_speed=max_speed(arm.limits, u, sustaining, torque_gravity),
     )
 
 
 def max_speed(limits: JointLimits, null_vector: Array, sustaining_torque: Array, gravity_torque: Array) -> MaxSpeed:
     """Largest sustainable speeds (THEORY.md, "Kinetic limitation"); batched over leading axes."""
+    if limits.velocity is None and limits.effort is None:
+        return MaxSpeed(None, None, None, None)
     velocity = torque = torque_no_gravity = None
-    if limits.velocity is not None:
-        with np.errstate(divide="ignore"):
-            velocity = np.min(limits.velocity / np.abs(null_vector), axis=-1)
-    if limits.effort is not None:
-        tau_max = limits.effort
-        t = sustaining_torque
-        with np.errstate(divide="ignore", invalid="ignore"):
-            torque_no_gravity = np.sqrt(np.min(tau_max / np.abs(t), axis=-1))
-            torque = _speed_limit_with_gravity(tau_max, t, gravity_torque)
-    candidates = [value for value in (torque, velocity) if value is not None]
-    overall = np.minimum(*candidates) if len(candidates) == 2 else (candidates[0] if candidates else None)
-    return MaxSpeed(
-        torque=_scalar(torque), torque_without_gravity=_scalar(torque_no_gravity),
-        velocity=_scalar(velocity), overall=_scalar(overall),
-    )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if limits.velocity is not None:
+            velocity = _scalar((limits.velocity / np.abs(null_vector)).min(axis=-1))
+        if limits.effort is not None:
+            torque_no_gravity = _scalar(np.sqrt((limits.effort / np.abs(sustaining_torque)).min(axis=-1)))
+            torque = _scalar(_speed_limit_with_gravity(limits.effort, sustaining_torque, gravity_torque))
+    if torque is not None and velocity is not None:
+        overall = np.minimum(torque, velocity)
+    else:
+        overall = torque if torque is not None else velocity
+    return MaxSpeed(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=_scalar(overall))
 
 
 def _speed_limit_with_gravity(tau_max: Array, t: Array, g: Array) -> Array:
@@ -214,18 +204,18 @@ def _speed_limit_with_gravity(tau_max: Array, t: Array, g: Array) -> Array:
 
     Each joint allows ``w`` in an interval; holding still (``w = 0``) must be
     allowed, otherwise no speed is sustainable from rest and the result is NaN.
+    The bound of joint i is ``(sign(t_i) tau_max_i - g_i) / t_i`` (inf where ``t_i = 0``).
     """
-    with np.errstate(divide="ignore", invalid="ignore"):
-        upper = np.where(t > 0, (tau_max - g) / t, np.where(t < 0, (-tau_max - g) / t, np.inf))
-    holdable = np.all(np.abs(g) <= tau_max, axis=-1)
-    return np.where(holdable, np.sqrt(np.min(upper, axis=-1)), np.nan)
+    upper = (np.copysign(tau_max, t) - g) / t
+    upper[t == 0] = np.inf
+    holdable = (np.abs(g) <= tau_max).all(axis=-1)
+    return np.where(holdable, np.sqrt(upper.min(axis=-1)), np.nan)
 
 
 def _scalar(value: Any) -> Any:
     if value is None:
         return None
-    array = np.asarray(value, dtype=float)
-    return float(array) if array.ndim == 0 else array
+    return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
 
 
 def stack_kinetics(items: list[Kinetics]) -> Kinetics:

@@ -108,27 +108,69 @@ def singularity_measure(jacobian: ArrayLike) -> Array:
     return np.sqrt(ratio)
 
 
-def oriented_null_vector(jacobian: ArrayLike, tolerance: float = 1e-9) -> Array:
-    """The unit null vector ``u`` for r = 1, oriented by :func:`generalized_cross_product`.
+def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-9) -> tuple[Array, Array]:
+    """The oriented unit null vector ``u`` (r = 1) and the singularity measure of ``J``, batched.
 
-    "+" along a self-motion curve always means along this ``u``.
-    Raises :class:`SingularConfigurationError` where ``J`` has lost rank
-    (singularity measure below ``tolerance``); batched input reports the first such index.
+    ``u`` is the unit vector along :func:`generalized_cross_product`. For a
+    2 x 3 Jacobian it is computed as that cross product; otherwise from one
+    SVD (the last right singular vector), its sign fixed by
+    ``det([J; u^T]) > 0``, which holds for the generalized cross product
+    since ``det([J; w^T]) = |w|^2``. The SVD also gives the measure.
+
+    Raises :class:`SingularConfigurationError` where the measure is at or below ``tolerance``.
     """
     J = np.asarray(jacobian, dtype=float)
-    w = generalized_cross_product(J)
-    measure = singularity_measure(J)
-    singular = measure <= tolerance
+    m, n = J.shape[-2:]
+    if n != m + 1:
+        raise RedundancyError(
+            f"the oriented null vector needs exactly one degree of redundancy; this task has m={m}, n={n} (r={n - m})"
+        )
+    if J.ndim == 2 and m != 2:
+        # One configuration: the SVD's last right singular vector is already unit length.
+        _, singular_values, vt = np.linalg.svd(J)
+        measure = singular_values[-1] / singular_values[0]
+        if not measure > tolerance:
+            rank = int(np.sum(singular_values > tolerance * singular_values[0]))
+            raise SingularConfigurationError(
+                f"the task Jacobian is singular: rank {rank} < {m}, no unique self-motion direction;"
+                " move the arm away from the singular configuration",
+                rank=rank,
+            )
+        u = vt[-1]
+        augmented = np.empty((n, n))
+        augmented[:m] = J
+        augmented[m] = u
+        return (u if np.linalg.det(augmented) > 0 else -u), measure
+    if m == 2:
+        w = generalized_cross_product(J)
+        measure = singularity_measure(J)
+    else:
+        _, singular_values, vt = np.linalg.svd(J, full_matrices=True)
+        measure = singular_values[..., -1] / singular_values[..., 0]
+        w = vt[..., -1, :]
+        augmented = np.concatenate([J, w[..., None, :]], axis=-2)
+        w = w * np.sign(np.linalg.det(augmented))[..., None]
+    singular = ~(measure > tolerance)
     if np.any(singular):
         index = np.argwhere(np.atleast_1d(singular))[0]
         where = "" if J.ndim == 2 else f" (batch index {tuple(int(i) for i in index)})"
         rank = int(np.linalg.matrix_rank(J[tuple(index)] if J.ndim > 2 else J))
         raise SingularConfigurationError(
-            f"the task Jacobian is singular{where}: rank {rank} < {J.shape[-2]}, no unique self-motion direction;"
+            f"the task Jacobian is singular{where}: rank {rank} < {m}, no unique self-motion direction;"
             " move the arm away from the singular configuration",
             rank=rank,
         )
-    return w / np.linalg.norm(w, axis=-1, keepdims=True)
+    return w / np.linalg.norm(w, axis=-1, keepdims=True), measure
+
+
+def oriented_null_vector(jacobian: ArrayLike, tolerance: float = 1e-9) -> Array:
+    """The unit null vector ``u`` for r = 1, oriented by :func:`generalized_cross_product`.
+
+    "+" along a self-motion curve always means along this ``u``.
+    Raises :class:`SingularConfigurationError` where ``J`` has lost rank
+    (singularity measure at or below ``tolerance``); batched input reports the first such index.
+    """
+    return oriented_null_vector_and_measure(jacobian, tolerance)[0]
 
 
 def torque_minimizing_inverse(inertia: ArrayLike, null_basis: ArrayLike) -> Array:
