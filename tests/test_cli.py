@@ -84,3 +84,16 @@ def test_help_has_units_and_an_example(capsys):
             main([command, "--help"])
         out = capsys.readouterr().out
         assert "Example: selfmotion" in out and "rad" in out
+
+
+def test_kinetics_for_redundancy_two_reports_the_most_unstable_direction(capsys):
+    from selfmotion.directions import most_unstable_direction
+    from selfmotion.robots.planar import uniform_planar_arm
+
+    code, out, err = run(capsys, "kinetics", "--robot", "planar4", "--q", "0.4", "-0.9", "1.1", "0.7", "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["redundancy"] == 2
+    expected = most_unstable_direction(uniform_planar_arm(4), [0.4, -0.9, 1.1, 0.7])
+    assert np.isclose(data["most_unstable"]["growth_rate"], expected.rate, rtol=1e-10)
+    assert np.isclose(data["most_stable"]["growth_rate"], -expected.rate, rtol=1e-10)

@@ -12,6 +12,15 @@ from ..errors import InvalidInputError
 from ..io import dumps_json
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows defaults, except the uninformative ``None`` and ``False``."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default in (None, False) or action.default is argparse.SUPPRESS:
+            return action.help
+        return super()._get_help_string(action)
+
+
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     """``--robot``, ``--tip``, ``--task``, limits and gravity options."""
     group = parser.add_argument_group("robot")

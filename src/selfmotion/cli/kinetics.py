@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..io import to_jsonable
-from .common import add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
 EXAMPLE = "selfmotion kinetics --robot planar3 --q 0.3 -1.2 1.5 --torque-limit 300 200 100 --json"
 
@@ -22,9 +22,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "sustaining torque t = H kappa + c(q, u) and its parts (N m per (rad/s)^2), gravity torque (N m), "
             "the stability indicator u^T H t (eq. 24), the torque-minimizing homogeneous acceleration -k u, "
             "which direction torque minimization slows down, and the largest sustainable speed (rad/s) "
-            f"under the given limits. Example: {EXAMPLE}"
+            "under the given limits. For arms with redundancy r > 1 (e.g. planar4) it reports the most "
+            "unstable null-space direction of torque minimization and the torque along it. "
+            f"Example: {EXAMPLE}"
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
     )
     add_robot_arguments(parser)
     add_configuration_argument(parser, required=False)
@@ -46,13 +48,43 @@ def run(args: argparse.Namespace) -> int:
     arm = load_robot(args)
     if args.q is None:
         raise InvalidInputError(f"give the configuration with --q (one value per joint, {arm.n} for {arm.name})")
-    result = kinetics(arm, configuration(args, arm))
-    data = result.to_dict()
-    data = {"robot": arm.name, **data}
+    q = configuration(args, arm)
+    if arm.n - arm.m > 1:
+        return _run_redundant(arm, q, args.json)
+    data = {"robot": arm.name, **kinetics(arm, q).to_dict()}
     if args.json:
         print_json(data)
         return 0
     _print_table(data)
+    return 0
+
+
+def _run_redundant(arm, q: np.ndarray, as_json: bool) -> int:
+    """r > 1: the most unstable null-space direction of torque minimization and the kinetics along it."""
+    from ..directions import directional_kinetics, most_unstable_direction
+
+    worst = most_unstable_direction(arm, q)
+    along = directional_kinetics(arm, q, worst.direction, worst.null_basis)
+    data = {
+        "robot": arm.name,
+        "q": q,
+        "redundancy": arm.n - arm.m,
+        "null_basis": worst.null_basis,
+        "most_unstable": {"direction": worst.direction, "velocity": worst.velocity, "growth_rate": worst.rate},
+        "most_stable": {"direction": worst.stable_direction, "velocity": worst.stable_velocity,
+                        "growth_rate": worst.stable_rate},
+        "sustaining_torque": along.sustaining_torque,
+        "torque_inertial": along.torque_inertial,
+        "torque_coriolis": along.torque_coriolis,
+        "torque_gravity": along.torque_gravity,
+    }
+    if as_json:
+        print_json(data)
+        return 0
+    print(f"{arm.name} at q = {np.round(q, 6).tolist()} rad: redundancy r = {data['redundancy']}")
+    print(f"  most unstable self-motion (joint velocity per unit speed) {np.round(worst.velocity, 6).tolist()}")
+    print(f"  its growth rate under torque minimization {worst.rate:.6g} per (rad/s)^2; the mirror direction decays as fast")
+    print(f"  sustaining torque along it {np.round(along.sustaining_torque, 6).tolist()} N m per (rad/s)^2")
     return 0
 
 

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
-from .common import add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
 EXAMPLE = "selfmotion simulate --robot planar3 --q -1.047 2.094 -1.047 --speed 1 --direction + --scheme torque-min --duration 5 --json"
 #: Schemes overlaid by a bare ``--compare``.
@@ -32,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "stops with status 'diverged' (a result: exit status 0). "
             f"Example: {EXAMPLE}"
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
     )
     add_robot_arguments(parser)
     add_configuration_argument(parser, required=True)

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
-from .common import add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
 EXAMPLE = "selfmotion trace --robot planar3 --target 2 0 --json --plot fig4.png"
 
@@ -24,7 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "per-lap speed factors, and the range of the sustaining torque (N m at 1 rad/s). "
             f"Example: {EXAMPLE}"
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
     )
     add_robot_arguments(parser)
     add_configuration_argument(parser, required=False)
