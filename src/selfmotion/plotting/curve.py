@@ -14,7 +14,9 @@ def plot_curve_kinetics(curve: SelfMotionCurve, speed: float = 1.0, title: str |
 
     Acceleration norm ``s^2 |kappa|`` (rad/s^2; = 1/rho at 1 rad/s), inertial
     torque norm ``s^2 |H kappa|`` and total torque norm ``|s^2 t + g|`` (N m),
-    with the curvature extremes (A..D) marked. Returns the Matplotlib figure.
+    with the curvature extremes (A..D) marked; the inertial torque is repeated
+    faintly under the total, to show the part the Coriolis/centrifugal torque
+    cancels. Returns the Matplotlib figure.
     """
     import matplotlib.pyplot as plt
 
@@ -29,6 +31,8 @@ def plot_curve_kinetics(curve: SelfMotionCurve, speed: float = 1.0, title: str |
         ("total torque norm\n(N m)", np.linalg.norm(s2 * kin.sustaining_torque + kin.torque_gravity, axis=-1)),
     ]
     figure, axes = plt.subplots(3, 1, sharex=True, figsize=(7.0, 6.5), constrained_layout=True)
+    # The inertial torque, faint under the total, shows how much the Coriolis/centrifugal part cancels.
+    axes[-1].plot(arc, panels[1][1], color="0.65", linewidth=1.0, linestyle="--", label="inertial part alone")
     for axis, (label, values) in zip(axes, panels):
         axis.plot(arc, values, color="black", linewidth=1.4)
         axis.set_ylabel(label)
@@ -36,6 +40,8 @@ def plot_curve_kinetics(curve: SelfMotionCurve, speed: float = 1.0, title: str |
         axis.grid(True, alpha=0.3)
         for mark in curve.curvature_extrema:
             axis.axvline(mark.arc_length, color="0.6", linewidth=0.8, linestyle="--")
+    axes[-1].set_ylim(top=1.12 * float(max(np.max(panels[1][1]), np.max(panels[2][1]))))
+    axes[-1].legend(loc="upper right", fontsize=8, frameon=False)
     top = axes[0]
     for mark in curve.curvature_extrema:
         top.annotate(mark.label, (mark.arc_length, 1.0), xycoords=("data", "axes fraction"),
