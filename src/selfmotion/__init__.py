@@ -26,6 +26,7 @@ _PUBLIC = {
     "SelfMotionCurve": "selfmotion.tracing",
     "simulate": "selfmotion.simulation",
     "SimulationResult": "selfmotion.simulation",
+    "reproduce": "selfmotion.paper",
     "directional_kinetics": "selfmotion.directions",
     "most_unstable_direction": "selfmotion.directions",
 }
