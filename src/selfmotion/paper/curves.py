@@ -1,0 +1,109 @@
+"""The curve family of Figs. 2-5 and operations on its curves."""
+
+
+from __future__ import annotations
+
+from dataclasses import fields, replace
+from typing import Any, Callable, Iterable
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..kinetics import Kinetics, MaxSpeed, kinetics
+from ..robots.base import wrap_angles
+from ..robots.planar import PlanarArm
+from ..tracing import Landmark, SelfMotionCurve, trace
+from .settings import Array
+
+
+def trace_family(arm: PlanarArm, targets: Iterable[float], advance: Callable[[str], None] | None = None
+                 ) -> dict[float, tuple[SelfMotionCurve, ...]]:
+    """Every self-motion curve of each tip target ``(x, 0)``, by x."""
+    family: dict[float, tuple[SelfMotionCurve, ...]] = {}
+    for x in targets:
+        found = trace(arm, target=[float(x), 0.0])
+        family[float(x)] = tuple(found if isinstance(found, list) else [found])
+        if advance:
+            advance(f"traced x = {x:.2f} m")
+    return family
+
+
+def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: Array) -> dict[str, Array]:
+    """The singular configurations the curves pass through, distinct modulo 2 pi, labelled S1, S2, ...
+
+    Sorted by their wrapped coordinates, so the labels do not depend on where tracing started.
+    """
+    found: list[Array] = []
+    for curve in curves:
+        for point in curve.singular_points:
+            q = wrap_angles(point.q, revolute)
+            q = np.where(np.abs(q + np.pi) < 1e-9, np.pi, q)  # -pi and pi are one angle: keep +pi
+            if not any(np.linalg.norm(wrap_angles(q - other, revolute)) < 1e-6 for other in found):
+                found.append(q)
+    found.sort(key=lambda q: tuple(np.round(q, 6)))
+    return {f"S{i + 1}": q for i, q in enumerate(found)}
+
+
+def _take(value: Any, order: Array, size: int) -> Any:
+    if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == size:
+        return value[order]
+    return value
+
+
+def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
+    """The closed ``curve`` restarted at its sample nearest ``start_arc``, arc length measured from ``start_arc``.
+
+    Nothing is interpolated: the samples are reordered (the last one repeats
+    the first, one lap on), arc lengths and landmark positions shifted by
+    ``start_arc`` (so the first sample is within half a step of 0), and the
+    speed-decay potential re-based to 0 at ``start_arc``.
+    """
+    if not curve.closed or curve.is_point or curve.kinetics is None:
+        raise InvalidInputError("only a traced closed curve can be restarted elsewhere")
+    size, length = curve.samples, curve.length
+    start = int(np.argmin(np.abs(curve.arc_length[:-1] - start_arc)))
+    order = np.r_[np.arange(start, size - 1), np.arange(0, start), start]
+    lap = np.r_[np.zeros(size - 1 - start), np.ones(start), 1.0]
+    q = curve.q[order] + lap[:, None] * (curve.q[-1] - curve.q[0])
+    loop = curve.loop_integral or 0.0
+    potential = curve.speed_decay_potential[order] + lap * loop
+    potential = potential - np.interp(start_arc, curve.arc_length, curve.speed_decay_potential)
+    kin = curve.kinetics
+    moved = {f.name: _take(getattr(kin, f.name), order, size) for f in fields(Kinetics) if f.name != "max_speed"}
+    speeds = MaxSpeed(**{f.name: _take(getattr(kin.max_speed, f.name), order, size) for f in fields(MaxSpeed)})
+    moved["q"] = q
+
+    def shift(marks: list[Landmark]) -> list[Landmark]:
+        return sorted((replace(m, arc_length=float(np.mod(m.arc_length - start_arc, length))) for m in marks),
+                      key=lambda m: m.arc_length)
+
+    return replace(
+        curve, q=q, arc_length=curve.arc_length[order] + lap * length - start_arc,
+        task_error=curve.task_error[order], within_limits=curve.within_limits[order],
+        kinetics=Kinetics(**moved, max_speed=speeds), speed_decay_potential=potential,
+        curvature_extrema=shift(curve.curvature_extrema), stable_points=shift(curve.stable_points),
+        unstable_points=shift(curve.unstable_points),
+        singular_points=[replace(p, arc_length=float(np.mod(p.arc_length - start_arc, length)))
+                         for p in curve.singular_points],
+    )
+
+
+def landmark_table(arm: PlanarArm, curve: SelfMotionCurve, origin: float, speed: float) -> list[dict[str, Any]]:
+    """A..D (and their mirror images A'..D') with the kinetics there at ``speed`` rad/s."""
+    rows = []
+    for mark in curve.curvature_extrema:
+        kin = kinetics(arm, mark.q)
+        curvature = float(np.linalg.norm(kin.curvature))
+        rows.append({
+            "label": mark.label, "kind": mark.kind, "arc_length": mark.arc_length,
+            "arc_from_A": float(np.mod(mark.arc_length - origin, curve.length)),
+            "q": mark.q, "q_deg": np.degrees(wrap_angles(mark.q, arm.revolute)),
+            "curvature": curvature, "radius_of_curvature": 1.0 / curvature if curvature > 0 else None,
+            "acceleration_norm": speed**2 * curvature,
+            "inertial_torque_norm": speed**2 * float(np.linalg.norm(kin.torque_inertial)),
+            "coriolis_torque_norm": speed**2 * float(np.linalg.norm(kin.torque_coriolis)),
+            "total_torque_norm": float(np.linalg.norm(kin.torque_at(speed))),
+            "speed_decay_rate": float(kin.speed_decay_rate),
+        })
+    return rows
+

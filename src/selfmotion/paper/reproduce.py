@@ -1,0 +1,147 @@
+"""The whole reproduction: :func:`reproduce`."""
+
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..io import OutputError, write_json, write_text
+from ..robots.planar import paper_arm
+from .claims import (
+    claims_fig2,
+    claims_fig3,
+    claims_fig4,
+    claims_fig5,
+    claims_fig6,
+    claims_fig7,
+)
+from .curves import distinct_singular_points, landmark_table, rolled_curve, trace_family
+from .figures import _Writer, figure_2_and_3, figure_4, figure_5, figure_simulation
+from .points import choose_stable_point, choose_unstable_point
+from .report import _chosen_entry, _curve_entry, _markdown, _outcome_entry
+from .runs import _Job, outcome, run_simulations
+from .settings import DIRECTIONS, PAPER, Claim, PaperReport, PaperSettings
+
+
+class _Progress:
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.bar = None
+        if enabled:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=total, desc="selfmotion paper", unit="step", file=sys.stderr, leave=True)
+
+    def __call__(self, message: str) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(message, refresh=False)
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: PaperSettings | None = None
+              ) -> PaperReport:
+    """Reproduce Figs. 2-7 of the paper into ``out_dir`` (created if needed); see the module doc.
+
+    Args:
+        out_dir: output folder.
+        progress: show a tqdm progress bar on stderr.
+        settings: what to compute (default :class:`PaperSettings`).
+
+    Returns:
+        a :class:`PaperReport` (its ``data`` is what ``report.json`` holds).
+
+    Raises:
+        OutputError: ``out_dir`` cannot be created or written.
+        InvalidInputError: inconsistent ``settings``.
+    """
+    settings = settings or PaperSettings()
+    started = time.perf_counter()
+    out = Path(out_dir)
+    try:  # fail now, not after the computation, if the folder cannot be made
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create the output folder {out}: {exc.strerror or exc}; choose a writable path") from exc
+    arm = paper_arm()
+    targets = tuple(sorted(set(settings.targets) | {settings.singular_target}))
+    if settings.highlight_target not in settings.targets:
+        raise InvalidInputError(f"highlight_target {settings.highlight_target} must be one of targets {settings.targets}")
+    jobs_count = 2 * len(DIRECTIONS) * len(settings.schemes)
+    bar = _Progress(len(targets) + jobs_count + 6, progress)
+    try:
+        family = trace_family(arm, targets, bar)
+        singular = distinct_singular_points(family[settings.singular_target], arm.revolute)
+        highlight = family[settings.highlight_target][0]
+        if not highlight.closed or highlight.kinetics is None:
+            raise InvalidInputError(f"the x = {settings.highlight_target:.2f} m curve did not close: {highlight.stop_reason}")
+        stable = choose_stable_point(highlight, settings.speed, settings.stable_duration, settings.speed_cap)
+        unstable = choose_unstable_point(highlight, settings.speed, settings)
+        jobs = [
+            _Job(point, d, s, chosen.q, settings.speed, chosen.duration, settings.rtol,
+                 int(round(chosen.duration * settings.samples_per_second)) + 1, settings.speed_cap)
+            for point, chosen in (("E", stable), ("F", unstable)) for d in DIRECTIONS for s in settings.schemes
+        ]
+        runs = run_simulations(jobs, bar)
+        outcomes = tuple(outcome(point, chosen, d, s, runs[(point, d, s)], highlight)
+                         for point, chosen in (("E", stable), ("F", unstable)) for d in DIRECTIONS
+                         for s in settings.schemes)
+
+        writer = _Writer(out)
+        figures = figure_2_and_3(writer, family, settings, singular)
+        bar("Figs. 2 and 3")
+        origin = next(m.arc_length for m in highlight.curvature_extrema if m.label == "A")
+        figures["fig4"] = figure_4(writer, rolled_curve(highlight, origin), settings.speed, settings)
+        bar("Fig. 4")
+        figures["fig5"] = figure_5(writer, family, settings)
+        bar("Fig. 5")
+        figures["fig6"] = figure_simulation(
+            writer, "fig6", "E", stable, runs, settings,
+            f"Fig. 6  From the stable point {stable.label} (x = {stable.target_x:.2f} m curve): "
+            f"{settings.speed:g} rad/s of self-motion, tip held still")
+        bar("Fig. 6")
+        figures["fig7"] = figure_simulation(
+            writer, "fig7", "F", unstable, runs, settings,
+            f"Fig. 7  From the unstable point {unstable.label} (x = {unstable.target_x:.2f} m curve): "
+            f"{settings.speed:g} rad/s of self-motion, tip held still")
+        bar("Fig. 7")
+
+        claims = (claims_fig2(arm, family, settings, singular) + claims_fig3(arm, family, settings)
+                  + claims_fig4(highlight, runs) + claims_fig5(family, settings)
+                  + claims_fig6(outcomes, runs, stable) + claims_fig7(outcomes, runs, unstable))
+        figures["report"] = {"markdown": "report.md", "json": "report.json"}
+        data: dict[str, Any] = {
+            "paper": PAPER,
+            "arm": {"name": arm.name, "lengths": arm.lengths, "masses": arm.masses, "gravity": arm.gravity_acceleration},
+            "settings": {f.name: getattr(settings, f.name) for f in fields(PaperSettings)},
+            "curves": [_curve_entry(arm, x, i, c, with_points=x in settings.targets)
+                       for x, curves in sorted(family.items()) for i, c in enumerate(curves)],
+            "singular_configurations": [{"label": label, "q": q, "q_deg": np.degrees(q), "tip": arm.task(q)}
+                                        for label, q in singular.items()],
+            "landmarks": landmark_table(arm, highlight, origin, settings.speed),
+            "simulations": {"stable_point": _chosen_entry(arm, stable), "unstable_point": _chosen_entry(arm, unstable),
+                            "runs": [_outcome_entry(o) for o in outcomes]},
+            "claims": [{f.name: getattr(c, f.name) for f in fields(Claim)} for c in claims],
+            "figures": figures,
+        }
+        data["elapsed_seconds"] = time.perf_counter() - started
+        md = write_text(out / "report.md", _markdown(data))
+        data["files"] = [p.name for p in writer.files] + ["report.md", "report.json"]
+        js = write_json(out / "report.json", data)
+        bar("report")
+    finally:
+        bar.close()
+    return PaperReport(
+        out_dir=out, files=tuple(writer.files + [md, js]), settings=settings, curves=family, singular_points=singular,
+        stable_point=stable, unstable_point=unstable, runs=runs, simulations=outcomes, claims=tuple(claims),
+        data=data, elapsed=time.perf_counter() - started,
+    )
