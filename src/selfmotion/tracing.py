@@ -29,6 +29,16 @@ from .validation import as_vector
 Array = NDArray[np.float64]
 
 
+#: Curvature extremes below this fraction of a curve's largest |kappa| lie on
+#: straight stretches (round-off) and are not reported.
+CURVATURE_FLOOR = 1e-6
+
+#: |kappa| (1/rad) at or below which a stretch of curve counts as straight.
+STRAIGHT_CURVATURE = 1e-9
+
+#: Landmarks closer than this (rad of arc) to a singular point are not reported.
+SINGULAR_EXCLUSION = 0.05
+
 #: A target whose inverse-kinematics solutions all have a singularity measure
 #: below this is on the workspace boundary: its "curve" is a single point.
 #: (Newton stops within sqrt(task tolerance) of the exact singular point.)
@@ -369,8 +379,18 @@ def _spline(arcs: Array, values: Array, periodic: bool):
     return CubicSpline(arcs, values)
 
 
-def _landmarks(curve_arcs: Array, q: Array, kin: Kinetics, closed: bool, arm: Arm, target: Any) -> tuple[list[Landmark], list[Landmark], list[Landmark]]:
+def _landmarks(curve_arcs: Array, q: Array, kin: Kinetics, closed: bool, arm: Arm, target: Any,
+               singular_arcs: Array) -> tuple[list[Landmark], list[Landmark], list[Landmark]]:
     position = _spline(curve_arcs, q - (q[-1] - q[0]) * (curve_arcs / curve_arcs[-1])[:, None] if closed else q, False)
+
+    def near_singularity(sigma: float) -> bool:
+        # Kinetics are not defined at a singular point and are round-off near it.
+        if singular_arcs.size == 0:
+            return False
+        gap = np.abs(singular_arcs - sigma)
+        if closed:
+            gap = np.minimum(gap, curve_arcs[-1] - gap)
+        return bool(np.min(gap) < SINGULAR_EXCLUSION)
 
     def configuration_at(sigma: float) -> Array:
         base = position(sigma)
@@ -380,9 +400,13 @@ def _landmarks(curve_arcs: Array, q: Array, kin: Kinetics, closed: bool, arm: Ar
 
     curvature = np.linalg.norm(kin.curvature, axis=-1)
     curvature_spline = _spline(curve_arcs, curvature, closed)
+    # Where the curve is straight (|kappa| at round-off level) its "extremes" are noise.
+    floor = max(CURVATURE_FLOOR * float(np.max(curvature)), STRAIGHT_CURVATURE)
     extrema: list[Landmark] = []
     for sigma in curvature_spline.derivative().roots(extrapolate=False):
         if closed and sigma >= curve_arcs[-1] - 1e-12:
+            continue
+        if float(curvature_spline(sigma)) <= floor or near_singularity(float(sigma)):
             continue
         second = float(curvature_spline(sigma, 2))
         extrema.append(Landmark("", "curvature-max" if second < 0 else "curvature-min", float(sigma),
@@ -395,7 +419,7 @@ def _landmarks(curve_arcs: Array, q: Array, kin: Kinetics, closed: bool, arm: Ar
         if closed and sigma >= curve_arcs[-1] - 1e-12:
             continue
         slope = float(decay_spline(sigma, 1))
-        if slope == 0.0:
+        if slope == 0.0 or near_singularity(float(sigma)):
             continue
         group = stable if slope > 0 else unstable
         group.append(Landmark(f"{'E' if slope > 0 else 'F'}{len(group) + 1}", "stable" if slope > 0 else "unstable",
@@ -449,7 +473,9 @@ def _build_curve(arm: Arm, target: Any, samples: _Samples) -> SelfMotionCurve:
     kin = _along_travel(kinetics(arm, points), tangents)
     enough = arcs.size > 3
     potential, loop = _cumulative_integral(arcs, kin.speed_decay_rate, closed) if enough else (np.zeros_like(arcs), None)
-    extrema, stable, unstable = _landmarks(arcs, points, kin, closed, arm, target) if enough else ([], [], [])
+    singular_arcs = np.array([sigma for sigma, _ in samples.singular])
+    extrema, stable, unstable = (_landmarks(arcs, points, kin, closed, arm, target, singular_arcs) if enough
+                                 else ([], [], []))
     points_s = [SingularPoint(float(s), qs, float(singularity_measure(arm.jacobian(qs)))) for s, qs in samples.singular]
     return SelfMotionCurve(
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=closed,

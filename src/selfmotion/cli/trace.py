@@ -35,6 +35,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--csv", metavar="FILE", help="write every sample (arc length, q, kinetics) as CSV")
     parser.add_argument("--plot", metavar="FILE", help="draw the paper's Fig. 4 panels (PNG, SVG or PDF by suffix)")
+    parser.add_argument("--html", metavar="FILE",
+                        help="write an interactive, self-contained HTML report (3D joint space, Fig. 4 panels)")
     parser.set_defaults(func=run)
 
 
@@ -83,6 +85,11 @@ def run(args: argparse.Namespace) -> int:
             figure = plot_curve_kinetics(curve)
             save_figure(figure, _numbered(args.plot, index, len(curves)), dpi=150, bbox_inches="tight")
             plt.close(figure)
+    if args.html:
+        from ..report_html import write_html_report
+
+        fig4 = next((curve for curve in curves if curve.kinetics is not None and curve.samples > 1), None)
+        write_html_report(args.html, curves, fig4_curve=fig4, title=f"selfmotion trace: {arm.name}")
     if args.json:
         print_json(summaries[0] if len(summaries) == 1 else {"curves": summaries})
         return 0

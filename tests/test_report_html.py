@@ -1,0 +1,249 @@
+"""The interactive HTML report: self-contained page, marker labels and values, linked panels.
+
+Values in the page are checked against direct, independent evaluations
+(``selfmotion.kinetics`` at the marker's configuration, the curve's own
+samples), not against the report's own helpers.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+
+pytest.importorskip("plotly", reason="the HTML report needs Plotly: pip install plotly")
+
+from selfmotion import kinetics, simulate, trace  # noqa: E402
+from selfmotion.cli import main  # noqa: E402
+from selfmotion.errors import InvalidInputError  # noqa: E402
+from selfmotion.linalg import singularity_measure  # noqa: E402
+from selfmotion.plotting.joint_space import DIRECTION_COLORS  # noqa: E402
+from selfmotion.report_html import (  # noqa: E402
+    LEGEND_TOWARD_MINUS, LEGEND_TOWARD_PLUS, _interpolate, build_html_report, write_html_report,
+)
+from selfmotion.simulation import initial_self_motion  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def far(arm):
+    """The paper's Fig. 4 curve (tip at x = 2 m): A..D', E1..E4, F1..F4, no singular point."""
+    return trace(arm, target=[2.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def through_singular(arm):
+    """The x = 1 m curves: they meet at the three internal singular configurations S1..S3."""
+    return trace(arm, target=[1.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def runs(arm, far):
+    q0 = far.stable_points[0].q
+    return {f"Fig. 6: from E1 ({d}u)": [simulate(arm, q0, initial_self_motion(arm, q0, 1.0, d), scheme,
+                                                  duration=1.0, samples=41)
+                                         for scheme in ("pseudoinverse", "torque-min")] for d in "+-"}
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory, far, through_singular, runs):
+    path = tmp_path_factory.mktemp("report") / "report.html"
+    written = write_html_report(path, [far, *through_singular], fig4_curve=far, simulations=runs, title="test report")
+    assert written == path
+    return path.read_text(encoding="utf-8")
+
+
+def payload(text: str) -> dict:
+    match = re.search(r'<script type="application/json" id="selfmotion-data">(.*?)</script>', text, re.S)
+    assert match, "the page has no data block"
+    return json.loads(match.group(1))
+
+
+def traces(text: str, figure: str = "joint-space") -> list[dict]:
+    return payload(text)["figures"][figure]["data"]
+
+
+def marker_hover(text: str, label: str, curve_name: str | None = None) -> str:
+    for trace_ in traces(text):
+        meta = trace_.get("meta") or {}
+        if meta.get("role") != "markers":
+            continue
+        for name, hover in zip(meta["labels"], trace_["hovertext"]):
+            if name == label and (curve_name is None or curve_name in hover):
+                return hover
+    raise AssertionError(f"no marker {label!r} in the page")
+
+
+def number_after(hover: str, key: str) -> float:
+    match = re.search(re.escape(key) + r"\s*=\s*([-+0-9.eE]+)", hover)
+    assert match, f"{key!r} not in hover text {hover!r}"
+    return float(match.group(1))
+
+
+def wrapped_degrees(q) -> np.ndarray:
+    """Independent of the report: angles to (-180, 180] deg."""
+    d = np.degrees(np.asarray(q, dtype=float))
+    return 180.0 - np.mod(180.0 - d, 360.0)
+
+
+class _Tags(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.references: list[tuple[str, str, str]] = []
+        self.scripts = 0
+
+    def handle_starttag(self, tag, attrs):
+        self.scripts += tag == "script"
+        for name, value in attrs:
+            if name in ("src", "href", "srcset", "data") and value:
+                self.references.append((tag, name, value))
+
+
+def test_page_is_one_self_contained_file(page, tmp_path):
+    tags = _Tags()
+    tags.feed(page)
+    assert tags.references == [], f"the page loads other files: {tags.references}"
+    assert "plotly.js v" in page and len(page) > 3_000_000  # the bundle itself, not a link to it
+    assert re.search(r"<script[^>]*\bsrc\s*=", page) is None
+    assert "Plotly.newPlot" in page
+    assert [p.name for p in tmp_path.iterdir()] == []  # nothing else written (atomic write cleans up)
+
+
+def test_every_landmark_has_a_labelled_marker(page, far, through_singular):
+    data = traces(page)
+    labels = {label for t in data if (t.get("meta") or {}).get("role") == "markers" for label in t["meta"]["labels"]}
+    expected = {m.label for m in far.curvature_extrema + far.stable_points + far.unstable_points}
+    assert expected <= labels
+    assert {"A", "B", "C", "D", "A'", "D'", "E1", "E4", "F1", "F4"} <= expected
+    assert {"S1", "S2", "S3"} <= labels and "S4" not in labels
+    names = {t["name"] for t in data}
+    assert LEGEND_TOWARD_PLUS in names and LEGEND_TOWARD_MINUS in names
+
+
+def test_marker_hover_shows_q_arc_length_and_the_kinetics_there(page, arm, far):
+    for mark in far.curvature_extrema + far.stable_points + far.unstable_points:
+        hover = marker_hover(page, mark.label, "(2, 0) m")
+        assert f"<b>{mark.label}</b>" in hover
+        degrees = ", ".join(f"{v:.2f}°" for v in wrapped_degrees(mark.q) + 0.0)
+        assert f"q = ({degrees})" in hover.replace("-0.00°", "0.00°")
+        radians = [float(v) for v in re.search(r"q = \(([^)]*)\) rad", hover).group(1).split(",")]
+        np.testing.assert_allclose(radians, np.radians(wrapped_degrees(mark.q)), atol=6e-5)
+        assert number_after(hover, "σ") == pytest.approx(mark.arc_length, abs=6e-5)
+        direct = kinetics(arm, mark.q)  # no singular point on this curve: u along travel = the convention's u
+        kappa = float(np.linalg.norm(direct.curvature))
+        assert number_after(hover, "|κ|") == pytest.approx(kappa, rel=1e-3)
+        assert number_after(hover, "ρ") == pytest.approx(1.0 / kappa, rel=1e-3)
+        assert number_after(hover, "|t|") == pytest.approx(float(np.linalg.norm(direct.sustaining_torque)), rel=1e-3)
+        assert number_after(hover, "k") == pytest.approx(float(direct.speed_decay_rate), rel=1e-3, abs=1e-5)
+        if abs(direct.speed_decay_rate) > 1e-3:
+            assert f"slowed direction: {direct.slowed_direction}u" in hover
+
+
+def test_singular_points_are_three_distinct_singular_configurations(page, arm):
+    configurations = []
+    for label in ("S1", "S2", "S3"):
+        hover = marker_hover(page, label)
+        q = np.array([float(v) for v in re.search(r"q = \(([^)]*)\) rad", hover).group(1).split(",")])
+        assert singularity_measure(arm.jacobian(q)) < 1e-3
+        np.testing.assert_allclose(arm.task(q), [1.0, 0.0], atol=5e-4)  # q shown to 1e-4 rad
+        assert "ρ → 0" in hover
+        configurations.append(q)
+    for i in range(3):
+        for j in range(i):
+            gap = np.angle(np.exp(1j * (configurations[i] - configurations[j])))
+            assert np.max(np.abs(gap)) > 0.5
+
+
+def test_lines_never_jump_across_the_cube_and_are_coloured_by_the_sign_of_k(arm, tmp_path):
+    wrapping = trace(arm, target=[0.5, 0.0])
+    curves = wrapping if isinstance(wrapping, list) else [wrapping]
+    text = build_html_report(curves)
+    drawn = 0
+    for line in (t for t in traces(text) if (t.get("meta") or {}).get("role") == "curve"):
+        curve = curves[line["meta"]["curve"]]
+        points = np.array([[np.nan if v is None else v for v in axis] for axis in (line["x"], line["y"], line["z"])]).T
+        for a, b, ca, cb in zip(points[:-1], points[1:], line["customdata"][:-1], line["customdata"][1:]):
+            if np.isnan(a).any() or np.isnan(b).any():
+                continue
+            assert np.max(np.abs(b - a)) < 30.0  # neighbouring samples: never a chord across the cube
+            i, j = (int(np.searchsorted(curve.arc_length, c[1])) for c in (ca, cb))
+            assert j == i + 1 and np.isclose(curve.arc_length[i], ca[1])
+            k = curve.kinetics.speed_decay_rate
+            assert line["line"]["color"] == DIRECTION_COLORS[bool(0.5 * (k[i] + k[j]) < 0.0)]
+            np.testing.assert_allclose(a, wrapped_degrees(curve.q[i]), atol=1e-9)
+            drawn += 1
+    jumps = sum(int(np.sum(np.any(np.abs(np.diff(wrapped_degrees(c.q), axis=0)) > 180.0, axis=1))) for c in curves)
+    assert jumps >= 2  # the x = 0.5 m curves do wrap round
+    assert drawn == sum(c.samples - 1 for c in curves) - jumps  # every other segment is drawn, once
+
+
+def test_fig4_panels_hold_the_curve_kinetics_and_the_link_data(page, far):
+    data = payload(page)
+    lines = [t for t in data["figures"]["fig4"]["data"] if t["mode"] == "lines"]
+    kin = far.kinetics
+    expected = [np.linalg.norm(kin.curvature, axis=1), np.linalg.norm(kin.torque_inertial, axis=1),
+                np.linalg.norm(kin.torque_at(1.0), axis=1)]
+    assert len(lines) == 3
+    for line, values in zip(lines, expected):
+        np.testing.assert_allclose(line["x"], far.arc_length, rtol=1e-15)
+        np.testing.assert_allclose(line["y"], values, rtol=1e-12)
+    shapes = data["figures"]["fig4"]["layout"]["shapes"]
+    np.testing.assert_allclose([s["x0"] for s in shapes[:-1]], [m.arc_length for m in far.curvature_extrema])
+    link = data["links"]["fig4"]
+    np.testing.assert_allclose(link["points"], wrapped_degrees(far.q), atol=1e-9)
+    np.testing.assert_allclose(link["arc_length"], far.arc_length)
+
+
+def test_simulation_panels_one_line_per_scheme_with_the_run_series(page, runs):
+    data = payload(page)
+    for number, (name, results) in enumerate(runs.items()):
+        figure = data["figures"][f"simulation-{number + 1}"]
+        assert figure["layout"]["title"]["text"] == name
+        lines = [t for t in figure["data"] if (t.get("meta") or {}).get("role") == "simulation"]
+        assert len(lines) == 2 * len(results)
+        for line in lines:
+            result = results[line["meta"]["run"]]
+            series = result.speed if line["yaxis"] == "y" else result.torque_norm
+            np.testing.assert_allclose(line["x"], result.t)
+            np.testing.assert_allclose(line["y"], series)
+        link = data["links"]["simulations"][number]
+        np.testing.assert_allclose(link["runs"][1]["points"], wrapped_degrees(results[1].q), atol=1e-9)
+
+
+def test_bad_input_is_refused_with_a_clear_error(far, tmp_path, arm):
+    with pytest.raises(InvalidInputError, match="at least one"):
+        write_html_report(tmp_path / "r.html", [])
+    with pytest.raises(InvalidInputError, match="SelfMotionCurve"):
+        write_html_report(tmp_path / "r.html", [np.zeros((3, 3))])
+    with pytest.raises(InvalidInputError, match="joints"):
+        write_html_report(tmp_path / "r.html", far, joints=(0, 1, 1))
+    with pytest.raises(InvalidInputError, match="one per curve"):
+        write_html_report(tmp_path / "r.html", far, curve_names=["a", "b"])
+    with pytest.raises(InvalidInputError, match="SimulationResult"):
+        write_html_report(tmp_path / "r.html", far, simulations={"x": []})
+    boundary = trace(arm, target=[3.0, 0.0])  # full reach: a single point
+    with pytest.raises(InvalidInputError, match="single point"):
+        write_html_report(tmp_path / "r.html", far, fig4_curve=boundary)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_trace_command_writes_the_report(tmp_path, capsys):
+    path = tmp_path / "trace.html"
+    assert main(["trace", "--target", "2", "0", "--html", str(path)]) == 0
+    text = path.read_text(encoding="utf-8")
+    assert "selfmotion trace" in text and "E1" in text
+    assert "fig4" in payload(text)["figures"]
+    assert "curvature extremes" in capsys.readouterr().out  # the usual summary still printed
+
+
+@given(st.lists(st.floats(0.01, 1.0), min_size=4, max_size=12),
+       st.lists(st.floats(-3.0, 3.0), min_size=4, max_size=4), st.floats(0.0, 1.0))
+def test_marker_interpolation_is_exact_for_cubics(steps, coefficients, where):
+    arcs = np.concatenate([[0.0], np.cumsum(steps)])
+    cubic = np.poly1d(coefficients)
+    sigma = where * arcs[-1]
+    scale = 1.0 + np.sum(np.abs(coefficients)) * (1.0 + arcs[-1]) ** 3
+    assert _interpolate(arcs, cubic(arcs), sigma) == pytest.approx(cubic(sigma), abs=1e-9 * scale)
