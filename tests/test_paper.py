@@ -58,11 +58,18 @@ def jacobian(q):
 
 def test_every_promised_file_exists_and_is_not_empty(output, report):
     expected = {f"{name}.{suffix}" for name in FIGURES for suffix in ("png", "svg", "csv")}
-    expected |= {f"{name}_points.csv" for name in WITH_POINTS} | {"report.md", "report.json"}
+    expected |= {f"{name}_points.csv" for name in WITH_POINTS} | {"report.md", "report.json", "report.html"}
     for name in expected:
         assert (output / name).stat().st_size > 0, name
     assert set(report["files"]) == expected
     assert not list(output.glob(".*.part"))  # atomic writes leave no temporaries
+
+
+def test_interactive_report_is_self_contained_and_has_every_figure(output):
+    page = (output / "report.html").read_text()
+    assert "<script src=" not in page  # plotly.js is inside the page
+    for text in ("Fig. 4", "Fig. 6: from E", "Fig. 7: from F", "S1", "x = 2.00 m"):
+        assert text in page, text
 
 
 def test_images_are_real_png_and_svg(output):

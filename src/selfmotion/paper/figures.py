@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -201,3 +202,28 @@ def figure_simulation(writer: _Writer, stem: str, point: str, chosen: ChosenPoin
     names["csv"] = writer.csv(f"{stem}.csv", header, rows)
     return names
 
+
+def interactive_report(writer: _Writer, family: Mapping[float, Sequence[SelfMotionCurve]], fig4_curve: SelfMotionCurve,
+                       stable: ChosenPoint, unstable: ChosenPoint,
+                       runs: Mapping[tuple[str, str, str], SimulationResult], settings: PaperSettings) -> dict[str, str]:
+    """``report.html``: the curves in 3D (rotatable, hoverable landmarks) and the Fig. 4/6/7 panels, self-contained."""
+    from ..report_html import write_html_report
+
+    curves, names = [], []
+    for x, members in sorted(family.items()):
+        for index, curve in enumerate(members):
+            if curve.is_point:
+                continue
+            if curve.singular_points:
+                # Through S the sign of k flips with u, so its E/F (and |kappa| extremes, ~0) are not the paper's.
+                curve = replace(curve, stable_points=[], unstable_points=[], curvature_extrema=[])
+            curves.append(curve)
+            names.append(f"x = {x:.2f} m" + (f" ({index + 1})" if len(members) > 1 else ""))
+    simulations = {
+        f"Fig. {figure}: from {chosen.label} ({direction}u)": [runs[(point, direction, scheme)] for scheme in settings.schemes]
+        for figure, point, chosen in ((6, "E", stable), (7, "F", unstable)) for direction in DIRECTIONS
+    }
+    path = write_html_report(writer.out_dir / "report.html", curves, fig4_curve=fig4_curve, simulations=simulations,
+                             curve_names=names, title="Kinetic limitations on the use of redundancy: interactive figures")
+    writer.files.append(path)
+    return {"html": path.name}

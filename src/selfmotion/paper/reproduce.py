@@ -24,7 +24,7 @@ from .claims import (
     claims_fig7,
 )
 from .curves import distinct_singular_points, landmark_table, rolled_curve, trace_family
-from .figures import _Writer, figure_2_and_3, figure_4, figure_5, figure_simulation
+from .figures import _Writer, figure_2_and_3, figure_4, figure_5, figure_simulation, interactive_report
 from .points import choose_stable_point, choose_unstable_point
 from .report import _chosen_entry, _curve_entry, _markdown, _outcome_entry
 from .runs import _Job, outcome, run_simulations
@@ -77,7 +77,7 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
     if settings.highlight_target not in settings.targets:
         raise InvalidInputError(f"highlight_target {settings.highlight_target} must be one of targets {settings.targets}")
     jobs_count = 2 * len(DIRECTIONS) * len(settings.schemes)
-    bar = _Progress(len(targets) + jobs_count + 6, progress)
+    bar = _Progress(len(targets) + jobs_count + 7, progress)
     try:
         family = trace_family(arm, targets, bar)
         singular = distinct_singular_points(family[settings.singular_target], arm.revolute)
@@ -100,7 +100,8 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
         figures = figure_2_and_3(writer, family, settings, singular)
         bar("Figs. 2 and 3")
         origin = next(m.arc_length for m in highlight.curvature_extrema if m.label == "A")
-        figures["fig4"] = figure_4(writer, rolled_curve(highlight, origin), settings.speed, settings)
+        fig4_curve = rolled_curve(highlight, origin)
+        figures["fig4"] = figure_4(writer, fig4_curve, settings.speed, settings)
         bar("Fig. 4")
         figures["fig5"] = figure_5(writer, family, settings)
         bar("Fig. 5")
@@ -114,6 +115,8 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
             f"Fig. 7  From the unstable point {unstable.label} (x = {unstable.target_x:.2f} m curve): "
             f"{settings.speed:g} rad/s of self-motion, tip held still")
         bar("Fig. 7")
+        figures["interactive"] = interactive_report(writer, family, fig4_curve, stable, unstable, runs, settings)
+        bar("report.html")
 
         claims = (claims_fig2(arm, family, settings, singular) + claims_fig3(arm, family, settings)
                   + claims_fig4(highlight, runs) + claims_fig5(family, settings)
