@@ -103,14 +103,17 @@ class SimulationResult:
 
     @property
     def diverged(self) -> bool:
+        """Whether the run stopped early (a cap passed, or the integrator failed)."""
         return self.status == "diverged"
 
     @property
     def final_time(self) -> float:
+        """Time of the last sample, s."""
         return float(self.t[-1])
 
     @property
     def max_task_error(self) -> float:
+        """Largest task error over the run (m; m and rad for poses)."""
         return float(np.max(self.task_error))
 
 
@@ -205,7 +208,8 @@ def simulate(
         speed_cap: the run stops as diverged when ``|qd|`` passes it, rad/s.
         torque_cap: ... when ``|tau|`` passes it, N m.
         samples: number of points of the regular output grid on ``[0, duration]``.
-        rtol, atol: integrator tolerances (on ``q``, ``qd`` and ``sigma``).
+        rtol: relative tolerance of the integrator (on ``q``, ``qd`` and ``sigma``).
+        atol: absolute tolerance of the integrator (on ``q``, ``qd`` and ``sigma``).
         max_step: largest integrator step, s.
         method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
         progress: show a tqdm bar over simulated time.

@@ -131,14 +131,17 @@ class SelfMotionCurve:
 
     @property
     def samples(self) -> int:
+        """Number of samples S."""
         return int(self.arc_length.size)
 
     @property
     def max_task_error(self) -> float:
+        """Largest task error over the samples (m; m and rad for poses)."""
         return float(np.max(self.task_error)) if self.task_error.size else 0.0
 
     @property
     def is_point(self) -> bool:
+        """Whether the "curve" is a single point (a target on the workspace boundary)."""
         return self.stop_reason == "single point"
 
     def summary(self) -> dict[str, Any]:
@@ -433,6 +436,7 @@ def _letter(index: int) -> str:
 
 
 def replace_label(mark: Landmark, label: str) -> Landmark:
+    """The same landmark with another label."""
     from dataclasses import replace
 
     return replace(mark, label=label)

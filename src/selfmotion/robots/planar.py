@@ -120,18 +120,22 @@ class PlanarArm:
     # -- description ---------------------------------------------------------
     @property
     def n(self) -> int:
+        """Number of joints (= links)."""
         return int(self.lengths.size)
 
     @property
     def m(self) -> int:
+        """Task dimension: the tip position (x, y)."""
         return 2
 
     @property
     def revolute(self) -> NDArray[np.bool_]:
+        """Every joint is revolute."""
         return np.ones(self.n, dtype=bool)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
+        """``joint1`` ... ``jointN``, base to tip."""
         return tuple(f"joint{i + 1}" for i in range(self.n))
 
     @property

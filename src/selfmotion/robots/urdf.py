@@ -523,14 +523,17 @@ class UrdfArm:
     # -- description -----------------------------------------------------------
     @property
     def name(self) -> str:
+        """Short name used in reports (default: the URDF file stem or the catalog name)."""
         return self._name
 
     @property
     def n(self) -> int:
+        """Number of joints of the (reduced) arm."""
         return int(self._model.nv)
 
     @property
     def m(self) -> int:
+        """Task dimension: 6 for the pose task, 3 for the position task."""
         return 6 if self._task_kind == "pose" else 3
 
     @property
@@ -540,6 +543,7 @@ class UrdfArm:
 
     @property
     def limits(self) -> JointLimits:
+        """Joint limits from the URDF (or as set by :meth:`with_limits`)."""
         return self._limits
 
     @property
@@ -554,6 +558,7 @@ class UrdfArm:
 
     @property
     def joint_names(self) -> tuple[str, ...]:
+        """Names of the arm's joints, base to tip."""
         return tuple(self._model.names[1:])
 
     @property
