@@ -177,3 +177,27 @@ def test_panda_kinetics_against_direct_pinocchio_calls():
         H = pin.crba(model, data, q)
         H = np.triu(H) + np.triu(H, 1).T
         np.testing.assert_allclose(k.torque_inertial, H @ k.curvature, atol=1e-10)
+
+
+def test_batched_and_single_speed_limits_agree_with_gravity():
+    arm = PlanarArm([1, 1, 1], [10, 10, 10], gravity=9.81).with_limits(effort=[900, 500, 200], velocity=[2, 3, 4])
+    batch = kinetics(arm, CONFIGS)
+    for i, q in enumerate(CONFIGS):
+        single = kinetics(arm, q)
+        for name in ("torque", "torque_without_gravity", "velocity", "overall"):
+            np.testing.assert_allclose(getattr(batch.max_speed, name)[i], getattr(single.max_speed, name),
+                                       rtol=1e-12, equal_nan=True)
+
+
+def test_large_batches_are_evaluated_in_blocks_with_the_same_result(monkeypatch):
+    import sys
+
+    module = sys.modules["selfmotion.kinetics"]
+
+    arm = paper_arm().with_limits(effort=[300, 200, 100])
+    whole = kinetics(arm, CONFIGS)
+    monkeypatch.setattr(module, "BLOCK", 7)
+    blocks = kinetics(arm, CONFIGS)
+    for name in ("null_vector", "sustaining_torque", "speed_decay_rate", "slowed_direction", "singularity"):
+        np.testing.assert_array_equal(getattr(blocks, name), getattr(whole, name))
+    np.testing.assert_array_equal(blocks.max_speed.torque, whole.max_speed.torque)

@@ -27,6 +27,7 @@ general path, built from the arm's J, Jdot, H, c and g, which is the check.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -39,6 +40,9 @@ from .robots.base import Arm, JointLimits
 from .validation import as_vector
 
 Array = NDArray[np.float64]
+
+#: Batches of planar configurations are evaluated in blocks of this size.
+BLOCK = 65536
 
 #: Configurations with a singularity measure at or below this are refused (see linalg).
 SINGULARITY_TOLERANCE = 1e-9
@@ -140,6 +144,9 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
     q = as_vector(q, arm.n, "q", batch=True)
     if q.ndim == 2 and not _is_batched(arm):
         return stack_kinetics([kinetics(arm, row) for row in q])
+    if q.ndim == 2 and len(q) > BLOCK:
+        # Blocks that stay in cache: one pass over 1e6 configurations is ~3x slower per configuration.
+        return _concatenate([kinetics(arm, q[i:i + BLOCK]) for i in range(0, len(q), BLOCK)])
     if q.ndim == 2:
         from .planar_kinetics import planar3_kinetics
 
@@ -185,18 +192,43 @@ def max_speed(limits: JointLimits, null_vector: Array, sustaining_torque: Array,
     """Largest sustainable speeds (THEORY.md, "Kinetic limitation"); batched over leading axes."""
     if limits.velocity is None and limits.effort is None:
         return MaxSpeed(None, None, None, None)
+    if np.ndim(null_vector) == 1:
+        return _max_speed_one(limits, null_vector, sustaining_torque, gravity_torque)
     velocity = torque = torque_no_gravity = None
     with np.errstate(divide="ignore", invalid="ignore"):
         if limits.velocity is not None:
-            velocity = _scalar((limits.velocity / np.abs(null_vector)).min(axis=-1))
+            velocity = (limits.velocity / np.abs(null_vector)).min(axis=-1)
         if limits.effort is not None:
-            torque_no_gravity = _scalar(np.sqrt((limits.effort / np.abs(sustaining_torque)).min(axis=-1)))
-            torque = _scalar(_speed_limit_with_gravity(limits.effort, sustaining_torque, gravity_torque))
+            torque_no_gravity = np.sqrt((limits.effort / np.abs(sustaining_torque)).min(axis=-1))
+            torque = _speed_limit_with_gravity(limits.effort, sustaining_torque, gravity_torque)
     if torque is not None and velocity is not None:
         overall = np.minimum(torque, velocity)
     else:
         overall = torque if torque is not None else velocity
-    return MaxSpeed(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=_scalar(overall))
+    return MaxSpeed(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
+
+
+def _max_speed_one(limits: JointLimits, u: Array, t: Array, g: Array) -> MaxSpeed:
+    """:func:`max_speed` for one configuration, in plain floats (the per-configuration hot path)."""
+    inf = float("inf")
+    velocity = torque = torque_no_gravity = None
+    if limits.velocity is not None:
+        velocity = min((v / abs(x) if x else inf) for v, x in zip(limits.velocity.tolist(), u.tolist()))
+    if limits.effort is not None:
+        squared_no_gravity = squared = inf
+        holdable = True
+        for tau, ti, gi in zip(limits.effort.tolist(), t.tolist(), g.tolist()):
+            if ti:
+                squared_no_gravity = min(squared_no_gravity, tau / abs(ti))
+                squared = min(squared, (math.copysign(tau, ti) - gi) / ti)
+            holdable = holdable and abs(gi) <= tau
+        torque_no_gravity = math.sqrt(squared_no_gravity)
+        torque = math.sqrt(squared) if holdable else math.nan
+    if torque is not None and velocity is not None:
+        overall = min(torque, velocity) if not math.isnan(torque) else math.nan
+    else:
+        overall = torque if torque is not None else velocity
+    return MaxSpeed(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
 
 
 def _speed_limit_with_gravity(tau_max: Array, t: Array, g: Array) -> Array:
@@ -230,4 +262,15 @@ def stack_kinetics(items: list[Kinetics]) -> Kinetics:
 
     plain = {f.name: stack([getattr(k, f.name) for k in items]) for f in fields(Kinetics) if f.name != "max_speed"}
     speeds = MaxSpeed(**{f.name: stack([getattr(k.max_speed, f.name) for k in items]) for f in fields(MaxSpeed)})
+    return Kinetics(**plain, max_speed=speeds)
+
+
+def _concatenate(blocks: list[Kinetics]) -> Kinetics:
+    """Join batched results along the batch axis."""
+
+    def join(values: list[Any]) -> Any:
+        return None if values[0] is None else np.concatenate(values)
+
+    plain = {f.name: join([getattr(k, f.name) for k in blocks]) for f in fields(Kinetics) if f.name != "max_speed"}
+    speeds = MaxSpeed(**{f.name: join([getattr(k.max_speed, f.name) for k in blocks]) for f in fields(MaxSpeed)})
     return Kinetics(**plain, max_speed=speeds)
