@@ -97,3 +97,32 @@ def test_kinetics_for_redundancy_two_reports_the_most_unstable_direction(capsys)
     expected = most_unstable_direction(uniform_planar_arm(4), [0.4, -0.9, 1.1, 0.7])
     assert np.isclose(data["most_unstable"]["growth_rate"], expected.rate, rtol=1e-10)
     assert np.isclose(data["most_stable"]["growth_rate"], -expected.rate, rtol=1e-10)
+
+
+NO_INERTIA_URDF = """<robot name="r"><link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+<joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="10" velocity="1"/></joint></robot>"""
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["kinetics", "--robot", "pandaa", "--q", "0", "0", "0", "0", "0", "0", "0"], "did you mean panda"),
+    (["kinetics", "--robot", "panda", "--q", "0", "-0.5", "0", "-2", "0", "1.5"], "panda has 7 joints"),
+    (["trace", "--robot", "panda", "--target", "3", "0", "0", "0", "0", "0"], "reaches the target"),
+    (["simulate", "--robot", "planar3", "--q", "0", "0", "0", "--speed", "1"], "singular"),
+    (["paper", "--out", "/proc/selfmotion-no/out"], "choose a writable path"),
+])
+def test_a_new_users_mistakes_get_one_clear_line(capsys, argv, message):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert message in err.lower(), err
+
+
+def test_a_urdf_without_inertias_is_refused_clearly(capsys, tmp_path):
+    path = tmp_path / "no_inertia.urdf"
+    path.write_text(NO_INERTIA_URDF)
+    code, _, err = run(capsys, "kinetics", "--robot", str(path), "--task", "position", "--q", "0.1", "0.2", "0.3")
+    assert code == 2 and "inertial" in err and len(err.strip().splitlines()) == 1
