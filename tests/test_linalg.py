@@ -41,13 +41,14 @@ def test_rank_is_reported_at_a_singularity():
     assert info.value.rank == 1
 
 
-@given(arrays(np.float64, (4, 5), elements=st.floats(-2, 2, allow_nan=False)))
+@given(st.sampled_from([(3, 4), (4, 5), (5, 6)]).flatmap(
+    lambda shape: arrays(np.float64, shape, elements=st.floats(-2, 2, allow_nan=False))))
 def test_generalized_cross_product_is_in_the_null_space_with_determinant_signs(J):
     w = generalized_cross_product(J)
     scale = max(1.0, np.abs(J).max()) ** 4
     np.testing.assert_allclose(J @ w, 0.0, atol=1e-9 * scale)
-    # Orientation: det([J; w^T]) = |w|^2 >= 0 (the generalized cross product's defining property).
-    assert np.linalg.det(np.vstack([J, w])) >= -1e-9 * scale
+    # Orientation: det([w^T; J]) = |w|^2 >= 0 (Laplace expansion along the first row).
+    np.testing.assert_allclose(np.linalg.det(np.vstack([w, J])), w @ w, rtol=1e-7, atol=1e-9 * scale)
     np.testing.assert_allclose(np.linalg.norm(w) ** 2, np.linalg.det(J @ J.T), rtol=1e-7, atol=1e-9 * scale)
 
 
@@ -84,3 +85,16 @@ def test_torque_minimizing_inverse_equals_rank_aware_pseudoinverse(r, seed):
     if r == 1:
         v = N[:, 0]
         np.testing.assert_allclose(closed, np.outer(v, v @ H) / (v @ H @ H @ v), atol=1e-14)  # eq (22)
+
+
+@given(st.integers(3, 6), st.integers(0, 10_000))
+def test_oriented_null_vector_is_the_normalized_generalized_cross_product(m, seed):
+    J = np.random.default_rng(seed).normal(size=(m, m + 1))
+    w = generalized_cross_product(J)
+    single = oriented_null_vector(J)
+    np.testing.assert_allclose(single, w / np.linalg.norm(w), atol=1e-10)
+    batch = oriented_null_vector(np.stack([J, -J, 2 * J]))  # the batched (SVD stack) path
+    np.testing.assert_allclose(batch[0], single, atol=1e-10)
+    np.testing.assert_allclose(batch[2], single, atol=1e-10)
+    # Each minor of -J is (-1)^m times that of J: flipping every row flips u when m is odd.
+    np.testing.assert_allclose(batch[1], (-1) ** m * single, atol=1e-10)

@@ -159,7 +159,7 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
     u, measure = oriented_null_vector_and_measure(J, SINGULARITY_TOLERANCE)
     H = arm.inertia(q)
     # kappa = -J+ (Jdot u) u with J+ = J^T (J J^T)^-1 (J has full row rank here).
-    kappa = -J.T @ np.linalg.solve(J @ J.T, arm.bias_acceleration(q, u))
+    kappa = -J.T @ _solve_gram(J @ J.T, arm.bias_acceleration(q, u))
     torque_inertial = H @ kappa
     torque_coriolis = arm.coriolis(q, u)
     torque_gravity = arm.gravity(q)
@@ -186,6 +186,14 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
         singularity=float(measure),
         max_speed=max_speed(arm.limits, u, sustaining, torque_gravity),
     )
+
+
+def _solve_gram(gram: Array, rhs: Array) -> Array:
+    """``(J J^T)^-1 rhs`` by Cholesky (LAPACK ``dposv`` directly: the Gram matrix is SPD away from singularities)."""
+    from scipy.linalg import lapack
+
+    _, solution, info = lapack.dposv(gram, rhs)
+    return solution if info == 0 else np.linalg.solve(gram, rhs)
 
 
 def max_speed(limits: JointLimits, null_vector: Array, sustaining_torque: Array, gravity_torque: Array) -> MaxSpeed:

@@ -114,8 +114,9 @@ def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-
     ``u`` is the unit vector along :func:`generalized_cross_product`. For a
     2 x 3 Jacobian it is computed as that cross product; otherwise from one
     SVD (the last right singular vector), its sign fixed by
-    ``det([J; u^T]) > 0``, which holds for the generalized cross product
-    since ``det([J; w^T]) = |w|^2``. The SVD also gives the measure.
+    ``det([u^T; J]) > 0``, which holds for the generalized cross product
+    since ``det([w^T; J]) = |w|^2`` (Laplace expansion along the first row).
+    The SVD also gives the measure.
 
     Raises :class:`SingularConfigurationError` where the measure is at or below ``tolerance``.
     """
@@ -126,21 +127,7 @@ def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-
             f"the oriented null vector needs exactly one degree of redundancy; this task has m={m}, n={n} (r={n - m})"
         )
     if J.ndim == 2 and m != 2:
-        # One configuration: the SVD's last right singular vector is already unit length.
-        _, singular_values, vt = np.linalg.svd(J)
-        measure = singular_values[-1] / singular_values[0]
-        if not measure > tolerance:
-            rank = int(np.sum(singular_values > tolerance * singular_values[0]))
-            raise SingularConfigurationError(
-                f"the task Jacobian is singular: rank {rank} < {m}, no unique self-motion direction;"
-                " move the arm away from the singular configuration",
-                rank=rank,
-            )
-        u = vt[-1]
-        augmented = np.empty((n, n))
-        augmented[:m] = J
-        augmented[m] = u
-        return (u if np.linalg.det(augmented) > 0 else -u), measure
+        return _oriented_null_vector_one(J, tolerance)
     if m == 2:
         w = generalized_cross_product(J)
         measure = singularity_measure(J)
@@ -148,7 +135,7 @@ def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-
         _, singular_values, vt = np.linalg.svd(J, full_matrices=True)
         measure = singular_values[..., -1] / singular_values[..., 0]
         w = vt[..., -1, :]
-        augmented = np.concatenate([J, w[..., None, :]], axis=-2)
+        augmented = np.concatenate([w[..., None, :], J], axis=-2)
         w = w * np.sign(np.linalg.det(augmented))[..., None]
     singular = ~(measure > tolerance)
     if np.any(singular):
@@ -161,6 +148,36 @@ def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-
             rank=rank,
         )
     return w / np.linalg.norm(w, axis=-1, keepdims=True), measure
+
+
+def _oriented_null_vector_one(J: Array, tolerance: float) -> tuple[Array, float]:
+    """One m x (m + 1) Jacobian: the SVD's last right singular vector (already unit), signed by det([u^T; J]).
+
+    LAPACK is called directly (``dgesdd``, ``dgetrf``): for one small matrix
+    NumPy's wrappers cost more than the factorizations.
+    """
+    from scipy.linalg import lapack
+
+    m, n = J.shape
+    _, singular_values, vt, info = lapack.dgesdd(J)
+    if info != 0:  # LAPACK did not converge: NumPy's SVD raises a clear LinAlgError instead
+        _, singular_values, vt = np.linalg.svd(J)
+    measure = float(singular_values[-1] / singular_values[0])
+    if not measure > tolerance:
+        rank = int(np.sum(singular_values > tolerance * singular_values[0]))
+        raise SingularConfigurationError(
+            f"the task Jacobian is singular: rank {rank} < {m}, no unique self-motion direction;"
+            " move the arm away from the singular configuration",
+            rank=rank,
+        )
+    u = vt[-1]
+    augmented = np.empty((n, n))
+    augmented[0] = u
+    augmented[1:] = J
+    lu, pivots, _ = lapack.dgetrf(augmented)
+    swaps = int(np.count_nonzero(pivots != np.arange(n)))
+    negative = int(np.count_nonzero(np.diagonal(lu) < 0))
+    return (u if (swaps + negative) % 2 == 0 else -u), measure
 
 
 def oriented_null_vector(jacobian: ArrayLike, tolerance: float = 1e-9) -> Array:
