@@ -65,13 +65,17 @@ def project_to_task(
 
 
 def _minimum_norm_step(J: Array, error: Array) -> Array:
-    """``J+ e``: through the m x m Gram matrix when J is well conditioned, else a rank-aware SVD."""
+    """``J+ e``: by Cholesky of the m x m Gram matrix when it is well conditioned, else a rank-aware SVD."""
+    from scipy.linalg import lapack
+
     gram = J @ J.T
-    try:
-        if np.linalg.cond(gram) < 1e8:
-            return J.T @ np.linalg.solve(gram, error)
-    except np.linalg.LinAlgError:
-        pass
+    factor, info = lapack.dpotrf(gram)
+    if info == 0:
+        diagonal = np.diagonal(factor)
+        # cond(gram) ~ (max/min of the Cholesky diagonal)^2: trust it below 1e8.
+        if diagonal.min() > 1e-4 * diagonal.max():
+            solution, _ = lapack.dpotrs(factor, error)
+            return J.T @ solution
     return decompose(J, 1e-8).pseudoinverse @ error
 
 
