@@ -1,0 +1,88 @@
+"""Chunks of targets: computed together, written whole, read back on resume."""
+
+
+from __future__ import annotations
+
+import io as _io
+import pickle
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..robots.base import Arm
+from .analysis import analyze_target
+from .results import (
+    CHUNK_DIRECTORY,
+    RESULT_COLUMNS,
+    Array,
+    AtlasOptions,
+    TargetResult,
+    _column_dtype,
+)
+
+
+@dataclass(frozen=True)
+class _Chunk:
+    index: int
+    start: int
+    targets: Array
+
+
+def _compute_chunk(arm: Arm, chunk: _Chunk, options: AtlasOptions) -> tuple[TargetResult, ...]:
+    return tuple(analyze_target(arm, target, options, chunk.start + offset)
+                 for offset, target in enumerate(chunk.targets))
+
+
+#: Arms unpickled in this (worker) process, by fingerprint: each chunk ships the arm's bytes,
+#: but a worker rebuilds it (a URDF arm re-parses its model) only once.
+_WORKER_ARMS: dict[str, Arm] = {}
+
+
+def _compute_chunk_remote(
+    arm_key: str, arm_blob: bytes, chunk: _Chunk, options: AtlasOptions
+) -> tuple[TargetResult, ...]:
+    arm = _WORKER_ARMS.get(arm_key)
+    if arm is None:
+        if len(_WORKER_ARMS) >= 4:
+            _WORKER_ARMS.clear()
+        arm = _WORKER_ARMS[arm_key] = pickle.loads(arm_blob)
+    return _compute_chunk(arm, chunk, options)
+
+
+def _chunk_path(out_dir: Path, index: int) -> Path:
+    return out_dir / CHUNK_DIRECTORY / f"chunk-{index:05d}.npz"
+
+
+def _write_chunk(path: Path, fingerprint: str, chunk: _Chunk, results: Sequence[TargetResult]) -> None:
+    from ..io import write_bytes
+
+    columns = {name: np.array([getattr(row, name) for row in results], dtype=_column_dtype(name))
+               for name in RESULT_COLUMNS}
+    buffer = _io.BytesIO()
+    np.savez(buffer, fingerprint=np.array(fingerprint), chunk=np.array(chunk.index), targets=chunk.targets, **columns)
+    write_bytes(path, buffer.getvalue())
+
+
+def _read_chunk(path: Path, fingerprint: str, chunk: _Chunk) -> tuple[TargetResult, ...] | None:
+    """The chunk's results if ``path`` holds this very chunk of this very run, else ``None``."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if str(data["fingerprint"]) != fingerprint or int(data["chunk"]) != chunk.index:
+                return None
+            if data["targets"].shape != chunk.targets.shape or not np.array_equal(data["targets"], chunk.targets):
+                return None
+            columns = {name: data[name] for name in RESULT_COLUMNS}
+    except Exception:  # a missing key, a truncated or foreign file: recompute the chunk
+        return None
+    count = len(chunk.targets)
+    if any(values.shape != (count,) for values in columns.values()):
+        return None
+    return tuple(TargetResult(**{name: _python(columns[name][i]) for name in RESULT_COLUMNS}) for i in range(count))
+
+
+def _python(value: np.generic) -> Any:
+    """NumPy scalar to the Python type a freshly computed row holds (float bits kept)."""
+    return value.item()
+

@@ -1,0 +1,271 @@
+"""Atlas options, per-target results, the table and its files."""
+
+
+from __future__ import annotations
+
+import dataclasses
+import io as _io
+import math
+import os
+import re
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import InvalidInputError, MissingDependencyError
+from .targets import target_coordinates
+
+Array = NDArray[np.float64]
+
+#: Bumped when the chunk file layout or a column's meaning changes (old chunks are then recomputed).
+FORMAT_VERSION = 1
+#: Targets per chunk when not given: small enough to balance two workers on ~100 targets.
+DEFAULT_CHUNK_SIZE = 4
+CHUNK_DIRECTORY = "chunks"
+_CHUNK_NAME = re.compile(r"chunk-(\d{5,})\.npz")
+
+
+
+
+@dataclass(frozen=True)
+class AtlasOptions:
+    """How each target is analysed (part of the fingerprint that resuming checks).
+
+    Attributes:
+        seeds: inverse-kinematics starts per target (deterministic, see :func:`selfmotion.ik.seeds`).
+        max_step: largest arc-length step of the tracer, rad.
+        max_turn: largest turn of the tangent per step, rad.
+        max_length: stop tracing a curve after this arc length, rad.
+        chunk_size: targets per chunk (per submitted job and per chunk file).
+    """
+
+    seeds: int = 24
+    max_step: float = 0.04
+    max_turn: float = 0.04
+    max_length: float = 500.0
+    chunk_size: int = DEFAULT_CHUNK_SIZE
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.seeds, (int, np.integer)) and self.seeds >= 1):
+            raise InvalidInputError(f"seeds must be a positive integer, got {self.seeds!r}")
+        if not (isinstance(self.chunk_size, (int, np.integer)) and self.chunk_size >= 1):
+            raise InvalidInputError(f"chunk_size must be a positive integer, got {self.chunk_size!r}")
+        for name in ("max_step", "max_turn", "max_length"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value) and value > 0):
+                raise InvalidInputError(f"{name} must be a finite positive number, got {value!r}")
+
+    def trace_options(self) -> dict[str, float]:
+        """Keywords for :func:`selfmotion.tracing.trace_all`."""
+        return {"max_step": float(self.max_step), "max_turn": float(self.max_turn),
+                "max_length": float(self.max_length)}
+
+
+@dataclass(frozen=True)
+class TargetResult:
+    """Summary of every self-motion curve reaching one target (see the module doc for the aggregation).
+
+    Attributes:
+        index: position of the target in the atlas's target list.
+        status: "ok", "point", "unreachable", "singular" or "error: <ExceptionClass>".
+        reason: why the status is not "ok" (empty when it is).
+        curves: number of disjoint self-motion curves (a boundary point counts as 1).
+        closed: whether every curve closed on itself.
+        samples: samples over all curves.
+        length: total arc length of the curves, rad.
+        curvature_min: smallest |kappa| over all samples, 1/rad (eq 12/13).
+        curvature_max: largest |kappa| over all samples, 1/rad.
+        sustaining_torque_max: largest |t| = |H kappa + c(q, u)| over all samples,
+            N m at 1 rad/s (eq 15-17; scales with speed squared).
+        stable_points: number of E points (k crosses zero upward along +u).
+        unstable_points: number of F points (k crosses zero downward).
+        singular_points: number of singular configurations the curves pass through.
+        unstable_fraction_plus: fraction of the total arc length where travel along +u is unstable (k < 0).
+        unstable_fraction_minus: the same for travel along -u (k > 0).
+        lap_factor_plus: largest per-lap speed factor exp(-loop integral of k) travelling along +u
+            over the closed curves (NaN if none closed).
+        lap_factor_minus: largest exp(+loop integral of k), travelling along -u.
+        max_speed: largest self-motion speed sustainable along all of every curve under the
+            arm's limits, rad/s (NaN without limits; 0 if gravity alone exceeds a torque limit somewhere).
+        within_limits_fraction: fraction of the samples inside the joint position limits
+            (1 for an arm without them).
+    """
+
+    index: int
+    status: str
+    reason: str
+    curves: int = 0
+    closed: bool = False
+    samples: int = 0
+    length: float = math.nan
+    curvature_min: float = math.nan
+    curvature_max: float = math.nan
+    sustaining_torque_max: float = math.nan
+    stable_points: int = 0
+    unstable_points: int = 0
+    singular_points: int = 0
+    unstable_fraction_plus: float = math.nan
+    unstable_fraction_minus: float = math.nan
+    lap_factor_plus: float = math.nan
+    lap_factor_minus: float = math.nan
+    max_speed: float = math.nan
+    within_limits_fraction: float = math.nan
+
+
+RESULT_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(TargetResult))
+_INTEGER_COLUMNS = {"index", "curves", "samples", "stable_points", "unstable_points", "singular_points"}
+_STRING_COLUMNS = {"status", "reason"}
+_BOOLEAN_COLUMNS = {"closed"}
+
+
+def _column_dtype(name: str) -> Any:
+    if name in _INTEGER_COLUMNS:
+        return np.int64
+    if name in _BOOLEAN_COLUMNS:
+        return np.bool_
+    if name in _STRING_COLUMNS:
+        return np.str_
+    return np.float64
+
+
+@dataclass(frozen=True)
+class AtlasFiles:
+    """Files written by :meth:`Atlas.write`.
+
+    Attributes:
+        csv: the table as CSV.
+        table: the table as Parquet (``table_format == "parquet"``) or NPZ (``"npz"``).
+        table_format: "parquet" (pyarrow installed) or "npz".
+        manifest: the run's parameters and fingerprint (JSON).
+    """
+
+    csv: Path
+    table: Path
+    table_format: str
+    manifest: Path
+
+
+@dataclass(frozen=True, eq=False)
+class Atlas:
+    """The result of :func:`atlas`: one :class:`TargetResult` per target, in target order.
+
+    Attributes:
+        arm_name: the arm's name.
+        task_kind: "planar" (targets (T, 2), m), "position" ((T, 3), m) or "pose" ((T, 4, 4)).
+        targets: the targets, in order.
+        results: one row per target.
+        options: the analysis options.
+        fingerprint: SHA-256 of the arm and options (what resuming checks, with each chunk's targets).
+        resumed: number of targets read back from chunk files instead of computed.
+        files: the files written to ``out_dir`` (``None`` without one).
+    """
+
+    arm_name: str
+    task_kind: str
+    targets: Array
+    results: tuple[TargetResult, ...]
+    options: AtlasOptions
+    fingerprint: str
+    resumed: int = 0
+    files: AtlasFiles | None = None
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    @property
+    def target_columns(self) -> tuple[str, ...]:
+        """Names of the target coordinate columns.
+
+        x, y (m); then z (m) for URDF arms; then roll, pitch, yaw (rad, xyz Euler) for poses.
+        """
+        return {"planar": ("x", "y"), "position": ("x", "y", "z"),
+                "pose": ("x", "y", "z", "roll", "pitch", "yaw")}[self.task_kind]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """Column names of :attr:`table`, in order."""
+        return ("index",) + self.target_columns + RESULT_COLUMNS[1:]
+
+    @property
+    def table(self) -> dict[str, np.ndarray]:
+        """The table column by column: name -> array of length T (see :attr:`columns`)."""
+        out: dict[str, np.ndarray] = {"index": np.arange(len(self.results), dtype=np.int64)}
+        coordinates = target_coordinates(self.targets, self.task_kind)
+        for position, name in enumerate(self.target_columns):
+            out[name] = coordinates[:, position]
+        for name in RESULT_COLUMNS[1:]:
+            out[name] = np.array([getattr(row, name) for row in self.results], dtype=_column_dtype(name))
+        return out
+
+    def column(self, name: str) -> np.ndarray:
+        """One column of :attr:`table`."""
+        if name not in self.columns:
+            raise InvalidInputError(f"the atlas has no column {name!r}; columns: {', '.join(self.columns)}")
+        return self.table[name]
+
+    def status_counts(self) -> dict[str, int]:
+        """How many targets have each status."""
+        counts: dict[str, int] = {}
+        for row in self.results:
+            counts[row.status] = counts.get(row.status, 0) + 1
+        return dict(sorted(counts.items()))
+
+    def write(self, out_dir: str | os.PathLike[str], table_format: str = "auto") -> AtlasFiles:
+        """Write ``atlas.csv``, ``atlas.parquet`` (or ``atlas.npz``) and ``manifest.json`` atomically.
+
+        ``table_format`` is "parquet" (needs pyarrow), "npz", or "auto": Parquet
+        if pyarrow is installed, otherwise NPZ.
+        """
+        from ..io import write_bytes, write_csv, write_json
+
+        folder = Path(out_dir)
+        fmt = _table_format(table_format)
+        table = self.table
+        names = list(self.columns)
+        csv_path = write_csv(folder / "atlas.csv", names, zip(*(table[name].tolist() for name in names)))
+        if fmt == "parquet":
+            table_path = write_bytes(folder / "atlas.parquet", _parquet_bytes(table, names))
+        else:
+            buffer = _io.BytesIO()
+            np.savez(buffer, **table)
+            table_path = write_bytes(folder / "atlas.npz", buffer.getvalue())
+        manifest = write_json(folder / "manifest.json", _manifest(self.arm_name, self.task_kind, len(self.targets),
+                                                                  self.options, self.fingerprint))
+        return AtlasFiles(csv=csv_path, table=table_path, table_format=fmt, manifest=manifest)
+
+
+def _table_format(requested: str) -> str:
+    if requested not in ("auto", "parquet", "npz"):
+        raise InvalidInputError(f"table_format must be 'auto', 'parquet' or 'npz', got {requested!r}")
+    if requested == "npz":
+        return "npz"
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        if requested == "parquet":
+            raise MissingDependencyError(
+                "writing Parquet needs pyarrow: pip install pyarrow (or use table_format='npz')"
+            ) from None
+        return "npz"
+    return "parquet"
+
+
+def _parquet_bytes(table: Mapping[str, np.ndarray], names: Sequence[str]) -> bytes:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    buffer = pa.BufferOutputStream()
+    pq.write_table(pa.table({name: table[name] for name in names}), buffer)
+    return buffer.getvalue().to_pybytes()
+
+
+def _manifest(arm_name: str, task_kind: str, count: int, options: AtlasOptions, fingerprint: str) -> dict[str, Any]:
+    from .. import __version__
+
+    return {"format_version": FORMAT_VERSION, "selfmotion_version": __version__, "arm": arm_name,
+            "task_kind": task_kind, "targets": count, "options": dataclasses.asdict(options),
+            "fingerprint": fingerprint, "chunk_files": f"{CHUNK_DIRECTORY}/chunk-NNNNN.npz"}
+

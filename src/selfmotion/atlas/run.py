@@ -1,0 +1,239 @@
+"""The atlas itself: :func:`atlas`."""
+
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import dataclasses
+import os
+import pickle
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import InvalidInputError, MissingDependencyError
+from ..robots.base import Arm
+from .analysis import analyze_target
+from .chunks import (
+    _Chunk,
+    _chunk_path,
+    _compute_chunk,
+    _compute_chunk_remote,
+    _read_chunk,
+    _write_chunk,
+)
+from .engines import _engine
+from .fingerprint import fingerprint
+from .results import (
+    _BOOLEAN_COLUMNS,
+    _CHUNK_NAME,
+    _INTEGER_COLUMNS,
+    _STRING_COLUMNS,
+    CHUNK_DIRECTORY,
+    DEFAULT_CHUNK_SIZE,
+    RESULT_COLUMNS,
+    Atlas,
+    AtlasFiles,
+    AtlasOptions,
+    TargetResult,
+    _manifest,
+    _table_format,
+)
+from .targets import (
+    as_targets,
+    grid,
+    poses_at,
+    position_grid,
+    reachable_radii,
+    target_coordinates,
+    task_kind,
+)
+
+ChunkCallback = Callable[[int, tuple[TargetResult, ...]], None]
+
+
+def atlas(
+    arm: Arm,
+    targets: ArrayLike,
+    *,
+    torque_limit: ArrayLike | float | None = None,
+    velocity_limit: ArrayLike | float | None = None,
+    executor: Any = None,
+    scheduler: Any = None,
+    workers: int | None = None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    seeds: int = 24,
+    max_step: float = 0.04,
+    max_turn: float = 0.04,
+    max_length: float = 500.0,
+    out_dir: str | os.PathLike[str] | None = None,
+    resume: bool = True,
+    progress: bool = True,
+    table_format: str = "auto",
+    on_chunk: ChunkCallback | None = None,
+) -> Atlas:
+    """Self-motion kinetics of every target: one :class:`TargetResult` per target (see the module doc).
+
+    Args:
+        arm: an arm with one degree of redundancy (r = 1).
+        targets: tip positions (T, 2) for planar arms (see :func:`grid`), (T, 3) for
+            position tasks, or poses (T, 4, 4) for pose tasks (see :func:`poses_at`), m.
+        torque_limit: joint torque limits |tau_i|, N m (one value or one per joint);
+            ``None`` keeps the arm's own. Needed for ``max_speed``.
+        velocity_limit: joint velocity limits |qd_i|, rad/s; ``None`` keeps the arm's own.
+        executor: ``None`` or ``"process"`` (a local process pool), ``"serial"`` (this
+            process), a Dask scheduler address, or any ``concurrent.futures.Executor``
+            (kept open: the caller owns it).
+        scheduler: a Dask scheduler address (``"tcp://host:port"``), ``LocalCluster`` or
+            ``Client``; the work goes through ``Client.get_executor()``.
+        workers: processes of the local pool (default: every core).
+        chunk_size: targets per submitted job and per chunk file.
+        seeds: inverse-kinematics starts per target (see :class:`AtlasOptions`).
+        max_step: largest arc-length step of the tracer, rad.
+        max_turn: largest turn of the tangent per step, rad.
+        max_length: stop tracing a curve after this arc length, rad.
+        out_dir: folder for chunk files and the final table (``None``: keep in memory).
+        resume: reuse chunk files in ``out_dir`` written by a run with the same arm,
+            targets and options.
+        progress: show a tqdm progress bar (stderr).
+        table_format: of the table written to ``out_dir``: "auto", "parquet" or "npz".
+        on_chunk: called as ``on_chunk(chunk_index, results)`` in this process after each
+            computed chunk has been written; an exception from it stops the atlas
+            (chunks written so far stay for a resume).
+
+    Raises:
+        InvalidInputError: bad targets or options.
+        RedundancyError: the arm's task does not leave exactly one redundant joint.
+        MissingDependencyError: a Dask scheduler without dask.distributed installed.
+    """
+    from ..errors import RedundancyError
+
+    if arm.n - arm.m != 1:
+        raise RedundancyError(
+            f"{arm.name} has redundancy r={arm.n - arm.m}; the atlas traces self-motion curves, which needs r = 1"
+        )
+    if torque_limit is not None or velocity_limit is not None:
+        if not hasattr(arm, "with_limits"):
+            raise InvalidInputError(f"{arm.name} cannot take new limits (no with_limits method)")
+        arm = arm.with_limits(effort=torque_limit, velocity=velocity_limit)
+    kind = task_kind(arm)
+    targets = as_targets(arm, targets)
+    options = AtlasOptions(seeds=seeds, max_step=max_step, max_turn=max_turn, max_length=max_length,
+                           chunk_size=chunk_size)
+    _table_format(table_format)  # fail before the work, not after it
+    key = fingerprint(arm, options)
+    size = int(options.chunk_size)
+    chunks = [_Chunk(i, start, targets[start:start + size]) for i, start in enumerate(range(0, len(targets), size))]
+    folder = Path(out_dir) if out_dir is not None else None
+
+    done: dict[int, tuple[TargetResult, ...]] = {}
+    if folder is not None:
+        from ..io import write_json
+
+        write_json(folder / "manifest.json", _manifest(arm.name, kind, len(targets), options, key))
+        _remove_stale_chunks(folder, len(chunks))
+        if resume:
+            for chunk in chunks:
+                path = _chunk_path(folder, chunk.index)
+                if path.is_file():
+                    rows = _read_chunk(path, key, chunk)
+                    if rows is not None:
+                        done[chunk.index] = rows
+    resumed = sum(len(rows) for rows in done.values())
+    pending = [chunk for chunk in chunks if chunk.index not in done]
+
+    def finished(chunk: _Chunk, rows: tuple[TargetResult, ...]) -> None:
+        if folder is not None:
+            _write_chunk(_chunk_path(folder, chunk.index), key, chunk, rows)
+        done[chunk.index] = rows
+        bar.update(len(rows))
+        if on_chunk is not None:
+            on_chunk(chunk.index, rows)
+
+    from tqdm.auto import tqdm
+
+    with tqdm(total=len(targets), initial=resumed, unit="target", desc=f"atlas {arm.name}",
+              disable=not progress, dynamic_ncols=True) as bar:
+        if pending:
+            engine = _engine(executor, scheduler, workers, len(pending))
+            failed = True
+            try:
+                if engine.executor is None:
+                    for chunk in pending:
+                        finished(chunk, _compute_chunk(arm, chunk, options))
+                else:
+                    blob = pickle.dumps(arm)
+                    submitted = {engine.executor.submit(_compute_chunk_remote, key, blob, chunk, options): chunk
+                                 for chunk in pending}
+                    try:
+                        for future in futures.as_completed(submitted):
+                            finished(submitted[future], future.result())
+                    finally:
+                        for future in submitted:
+                            future.cancel()
+                failed = False
+            finally:
+                engine.close(failed)
+
+    results = tuple(row for index in range(len(chunks)) for row in done[index])
+    result = Atlas(arm_name=arm.name, task_kind=kind, targets=targets, results=results, options=options,
+                   fingerprint=key, resumed=resumed)
+    if folder is not None:
+        result = dataclasses.replace(result, files=result.write(folder, table_format))
+    return result
+
+
+def _remove_stale_chunks(folder: Path, count: int) -> None:
+    """Delete chunk files beyond this run's chunk count (left by a run with other targets)."""
+    directory = folder / CHUNK_DIRECTORY
+    if not directory.is_dir():
+        return
+    for path in directory.iterdir():
+        match = _CHUNK_NAME.fullmatch(path.name)
+        if match and int(match.group(1)) >= count:
+            path.unlink(missing_ok=True)
+
+
+def load_table(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
+    """Read back a table written by :meth:`Atlas.write` (``.parquet``, ``.npz`` or ``.csv``) as columns."""
+    target = Path(path)
+    if not target.is_file():
+        raise InvalidInputError(f"no atlas table at {target}")
+    if target.suffix == ".npz":
+        with np.load(target, allow_pickle=False) as data:
+            return {name: data[name] for name in data.files}
+    if target.suffix == ".parquet":
+        try:
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise MissingDependencyError("reading Parquet needs pyarrow: pip install pyarrow") from None
+        table = pq.read_table(target)
+        return {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+    if target.suffix == ".csv":
+        import csv
+
+        with target.open(newline="", encoding="utf-8") as stream:
+            rows = list(csv.reader(stream))
+        header, body = rows[0], rows[1:]
+        out = {}
+        for position, name in enumerate(header):
+            values = [row[position] for row in body]
+            if name in _STRING_COLUMNS:
+                out[name] = np.array(values, dtype=np.str_)
+            elif name in _BOOLEAN_COLUMNS:
+                out[name] = np.array([value == "True" for value in values])
+            elif name in _INTEGER_COLUMNS:
+                out[name] = np.array([int(value) for value in values], dtype=np.int64)
+            else:
+                out[name] = np.array([float(value) for value in values])
+        return out
+    raise InvalidInputError(f"unknown atlas table format {target.suffix!r}: expected .parquet, .npz or .csv")
+
+
+__all__ = [
+    "Atlas", "AtlasFiles", "AtlasOptions", "TargetResult", "RESULT_COLUMNS", "analyze_target", "as_targets", "atlas",
+    "fingerprint", "grid", "load_table", "position_grid", "poses_at", "reachable_radii", "target_coordinates",
+    "task_kind",
+]
