@@ -19,7 +19,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-import numpy as np
 
 import selfmotion as sm
 from selfmotion.simulation import initial_self_motion

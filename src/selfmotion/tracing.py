@@ -14,7 +14,7 @@ configurations (where ``u`` is undefined and flips sign), reporting them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
