@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import numerical_jacobian
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -101,14 +102,6 @@ def test_continuous_joints_match_revolute_ones(data: st.DataObject) -> None:
 
 
 # -- finite differences ---------------------------------------------------------------------
-def numerical_jacobian(function, q: np.ndarray, step: float = 1e-6) -> np.ndarray:
-    """Central differences of ``function`` (array-valued) with respect to ``q``: last axis = dq_k."""
-    columns = []
-    for k in range(q.size):
-        dq = np.zeros_like(q)
-        dq[k] = step
-        columns.append((np.asarray(function(q + dq)) - np.asarray(function(q - dq))) / (2 * step))
-    return np.stack(columns, axis=-1)
 
 
 def christoffel_coriolis(inertia, q: np.ndarray, qd: np.ndarray) -> np.ndarray:

@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers import numerical_jacobian
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -40,13 +41,6 @@ def in_limits(arm: UrdfArm, rng: np.random.Generator, margin: float = 0.05) -> n
     return rng.uniform(lower + margin * span, upper - margin * span)
 
 
-def numerical_jacobian(function, q: np.ndarray, step: float = 1e-6) -> np.ndarray:
-    columns = []
-    for k in range(q.size):
-        dq = np.zeros_like(q)
-        dq[k] = step
-        columns.append((np.asarray(function(q + dq)) - np.asarray(function(q - dq))) / (2 * step))
-    return np.stack(columns, axis=-1)
 
 
 def numerical_pose_jacobian(arm: UrdfArm, q: np.ndarray, step: float = 1e-6) -> np.ndarray:

@@ -236,12 +236,8 @@ class _Tracer:
 
     def direction(self, q: Array, reference: Array) -> Array | None:
         """Unit null vector at ``q`` oriented along ``reference`` (continuity, not the sign convention)."""
-        w = generalized_cross_product(self.arm.jacobian(q))
-        norm = np.linalg.norm(w)
-        if norm == 0.0 or not np.isfinite(norm):
-            return None
-        w = w / norm
-        return w if w @ reference >= 0 else -w
+        oriented = self.oriented_direction(q, reference)
+        return None if oriented is None else oriented[0]
 
     def oriented_direction(self, q: Array, reference: Array) -> tuple[Array, float] | None:
         """As :meth:`direction`, and the sign of the convention's u against it (+1 or -1)."""
