@@ -262,23 +262,20 @@ def stack_kinetics(items: list[Kinetics]) -> Kinetics:
     """Stack per-configuration results into one batched :class:`Kinetics`."""
     if not items:
         raise ValueError("nothing to stack")
-
-    def stack(values: list[Any]) -> Any:
-        if values[0] is None:
-            return None
-        return np.stack([np.asarray(v) for v in values])
-
-    plain = {f.name: stack([getattr(k, f.name) for k in items]) for f in fields(Kinetics) if f.name != "max_speed"}
-    speeds = MaxSpeed(**{f.name: stack([getattr(k.max_speed, f.name) for k in items]) for f in fields(MaxSpeed)})
-    return Kinetics(**plain, max_speed=speeds)
+    return _join(items, lambda values: np.stack([np.asarray(v) for v in values]))
 
 
 def _concatenate(blocks: list[Kinetics]) -> Kinetics:
     """Join batched results along the batch axis."""
+    return _join(blocks, np.concatenate)
+
+
+def _join(results: list[Kinetics], combine: Any) -> Kinetics:
+    """Combine every field (and every max-speed field) of ``results`` with ``combine``; ``None`` stays ``None``."""
 
     def join(values: list[Any]) -> Any:
-        return None if values[0] is None else np.concatenate(values)
+        return None if values[0] is None else combine(values)
 
-    plain = {f.name: join([getattr(k, f.name) for k in blocks]) for f in fields(Kinetics) if f.name != "max_speed"}
-    speeds = MaxSpeed(**{f.name: join([getattr(k.max_speed, f.name) for k in blocks]) for f in fields(MaxSpeed)})
+    plain = {f.name: join([getattr(k, f.name) for k in results]) for f in fields(Kinetics) if f.name != "max_speed"}
+    speeds = MaxSpeed(**{f.name: join([getattr(k.max_speed, f.name) for k in results]) for f in fields(MaxSpeed)})
     return Kinetics(**plain, max_speed=speeds)
