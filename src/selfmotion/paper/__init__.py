@@ -38,21 +38,13 @@ from .claims import (
     claims_fig6,
     claims_fig7,
 )
-from .curves import distinct_singular_points, landmark_table, rolled_curve, trace_family
+from .curves import curvature_norm, distinct_singular_points, flatness, landmark_table, rolled_curve, trace_family
 from .figures import figure_2_and_3, figure_4, figure_5, figure_simulation
 from .points import choose_stable_point, choose_unstable_point
 from .reproduce import reproduce
 from .runs import outcome, run_simulations
-from .settings import (
-    DIRECTIONS,
-    PAPER,
-    VIEW_321,
-    ChosenPoint,
-    Claim,
-    PaperReport,
-    PaperSettings,
-    SimulationOutcome,
-)
+from .results import ChosenPoint, Claim, PaperReport, SimulationOutcome
+from .settings import DIRECTIONS, PAPER, VIEW_321, PaperSettings
 
 __all__ = [
     "ChosenPoint",
@@ -71,11 +63,13 @@ __all__ = [
     "claims_fig5",
     "claims_fig6",
     "claims_fig7",
+    "curvature_norm",
     "distinct_singular_points",
     "figure_2_and_3",
     "figure_4",
     "figure_5",
     "figure_simulation",
+    "flatness",
     "landmark_table",
     "outcome",
     "reproduce",

@@ -11,14 +11,10 @@ from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
 from ..simulation import SimulationResult
 from ..tracing import Landmark, SelfMotionCurve
-from .settings import (
-    VIEW_321,
-    Array,
-    ChosenPoint,
-    Claim,
-    PaperSettings,
-    SimulationOutcome,
-)
+from ..typing import Array
+from .curves import curvature_norm, flatness
+from .results import ChosenPoint, Claim, SimulationOutcome
+from .settings import VIEW_321, PaperSettings
 
 
 def _verdict(ok: bool, partly: bool = False) -> str:
@@ -33,10 +29,6 @@ def _when(time_s: float | None) -> str:
     return "never" if time_s is None else f"{time_s:.4g} s"
 
 
-def _curvature_norm(curve: SelfMotionCurve) -> Array:
-    return np.linalg.norm(curve.kinetics.curvature, axis=-1)
-
-
 def _geometric_curvature(curve: SelfMotionCurve) -> Array:
     """``|d^2 q / dsigma^2|`` of the traced samples (a periodic spline through them): independent of (12)."""
     from scipy.interpolate import CubicSpline
@@ -44,14 +36,6 @@ def _geometric_curvature(curve: SelfMotionCurve) -> Array:
     drift = (curve.q[-1] - curve.q[0]) * (curve.arc_length / curve.arc_length[-1])[:, None]
     spline = CubicSpline(curve.arc_length, curve.q - drift, bc_type="periodic")
     return np.linalg.norm(spline(curve.arc_length, 2), axis=-1)
-
-
-def _flatness(curve: SelfMotionCurve, normal: Array) -> float:
-    """RMS distance of the samples from the plane through the origin with ``normal`` over their RMS spread in it."""
-    n = normal / np.linalg.norm(normal)
-    off = curve.q @ n
-    inside = curve.q - off[:, None] * n
-    return float(np.sqrt(np.mean(off**2)) / np.sqrt(np.mean(np.sum(inside**2, axis=1))))
 
 
 def _weights(curve: SelfMotionCurve) -> Array:
@@ -81,11 +65,11 @@ def claims_fig2(arm: PlanarArm, family: Mapping[float, Sequence[SelfMotionCurve]
         f"tip at ({settings.singular_target:.2f}, 0) m: {reach_ok}",
     ))
     outer = family[min(settings.targets)][0]
-    kappa = _curvature_norm(outer)
+    kappa = curvature_norm(outer)
     peaks = [m for m in outer.curvature_extrema if m.kind == "curvature-max"]
     distances = [min(float(np.degrees(np.linalg.norm(wrap_angles(m.q - s, arm.revolute)))) for s in singular.values())
                  for m in peaks]
-    max_by_x = {x: float(np.max(_curvature_norm(c[0]))) for x, c in family.items()
+    max_by_x = {x: float(np.max(curvature_norm(c[0]))) for x, c in family.items()
                 if x in settings.targets and c[0].kinetics is not None}
     xs = sorted(max_by_x)
     near_ok = bool(distances) and max(distances) < 15.0 and max_by_x[xs[0]] > 3 * max_by_x[settings.highlight_target]
@@ -99,14 +83,14 @@ def claims_fig2(arm: PlanarArm, family: Mapping[float, Sequence[SelfMotionCurve]
         + ", ".join(f"{x:.2f}: {max_by_x[x]:.3g}" for x in xs),
     ))
     lines = family[settings.singular_target]
-    straight = [float(np.median(_curvature_norm(c))) for c in lines if c.kinetics is not None]
+    straight = [float(np.median(curvature_norm(c))) for c in lines if c.kinetics is not None]
     out.append(Claim(
         "Fig. 2", "away from S1..S3 the x = 1 curve is nearly linear (needs virtually no acceleration)",
         _verdict(bool(straight) and max(straight) < 1e-6),
         f"median |kappa| on the {len(lines)} x = {settings.singular_target:.2f} m curves: "
         + ", ".join(f"{v:.2g}" for v in straight) + " 1/rad (straight lines in joint space)",
     ))
-    ratios = {x: float(np.max(_curvature_norm(c[0])) / np.min(_curvature_norm(c[0])))
+    ratios = {x: float(np.max(curvature_norm(c[0])) / np.min(curvature_norm(c[0])))
               for x, c in family.items() if x in settings.targets and c[0].kinetics is not None}
     out.append(Claim(
         "Fig. 2", "the radius of curvature varies widely along the curves",
@@ -118,7 +102,7 @@ def claims_fig2(arm: PlanarArm, family: Mapping[float, Sequence[SelfMotionCurve]
 
 def claims_fig3(arm: PlanarArm, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings) -> list[Claim]:
     """Fig. 3: the curves nearly lie in planes normal to [3 2 1] (more so at longer reach); J(0) columns 3 : 2 : 1."""
-    flat = {x: _flatness(c[0], VIEW_321) for x, c in sorted(family.items())
+    flat = {x: flatness(c[0], VIEW_321) for x, c in sorted(family.items())
             if x in settings.targets and not c[0].is_point}
     xs = list(flat)
     decreasing = all(flat[a] > flat[b] for a, b in zip(xs, xs[1:]))
@@ -140,7 +124,7 @@ def claims_fig3(arm: PlanarArm, family: Mapping[float, Sequence[SelfMotionCurve]
 def claims_fig4(curve: SelfMotionCurve, runs: Mapping[tuple[str, str, str], SimulationResult]) -> list[Claim]:
     """Fig. 4: |qdd| = 1/rho (vs. the samples' geometry), A..D, inertial vs. Coriolis torque, direction independence."""
     kin = curve.kinetics
-    kappa = _curvature_norm(curve)
+    kappa = curvature_norm(curve)
     geometric = _geometric_curvature(curve)
     error = float(np.max(np.abs(geometric - kappa)) / np.max(kappa))
     inertial = np.linalg.norm(kin.torque_inertial, axis=-1)

@@ -13,7 +13,7 @@ from ..kinetics import Kinetics, MaxSpeed, kinetics
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
 from ..tracing import Landmark, SelfMotionCurve, trace
-from .settings import Array
+from ..typing import Array
 
 
 def trace_family(arm: PlanarArm, targets: Iterable[float], advance: Callable[[str], None] | None = None
@@ -26,6 +26,19 @@ def trace_family(arm: PlanarArm, targets: Iterable[float], advance: Callable[[st
         if advance:
             advance(f"traced x = {x:.2f} m")
     return family
+
+
+def curvature_norm(curve: SelfMotionCurve) -> Array:
+    """``|kappa|`` (1/rad) at every sample of a traced curve: the joint acceleration norm at 1 rad/s, (12)-(13)."""
+    return np.linalg.norm(curve.kinetics.curvature, axis=-1)
+
+
+def flatness(curve: SelfMotionCurve, normal: Array) -> float:
+    """RMS distance of the samples from the plane through the origin with ``normal`` over their RMS spread in it."""
+    n = normal / np.linalg.norm(normal)
+    off = curve.q @ n
+    inside = curve.q - off[:, None] * n
+    return float(np.sqrt(np.mean(off**2)) / np.sqrt(np.mean(np.sum(inside**2, axis=1))))
 
 
 def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: Array) -> dict[str, Array]:

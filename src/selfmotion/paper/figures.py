@@ -12,7 +12,9 @@ import numpy as np
 from ..io import save_figure, write_csv
 from ..simulation import SimulationResult
 from ..tracing import SelfMotionCurve
-from .settings import DIRECTIONS, VIEW_321, Array, ChosenPoint, PaperSettings
+from ..typing import Array
+from .results import ChosenPoint
+from .settings import DIRECTIONS, VIEW_321, PaperSettings
 
 
 def _q_columns(prefix: str = "q") -> list[str]:
@@ -49,7 +51,7 @@ def _point_rows(points: Sequence[tuple[float, int, str, str, float, Array]]) -> 
     return header, rows
 
 
-class _Writer:
+class FigureWriter:
     """Writes files into the output folder and remembers them."""
 
     def __init__(self, out_dir: Path) -> None:
@@ -90,7 +92,7 @@ def _family_members(family: Mapping[float, Sequence[SelfMotionCurve]], settings:
     return members
 
 
-def figure_2_and_3(writer: _Writer, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings,
+def figure_2_and_3(writer: FigureWriter, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings,
                    singular: Mapping[str, Array]) -> dict[str, dict[str, str]]:
     from ..plotting.joint_space import (
         VIEW_OBLIQUE,
@@ -127,7 +129,7 @@ def figure_2_and_3(writer: _Writer, family: Mapping[float, Sequence[SelfMotionCu
     return out
 
 
-def figure_4(writer: _Writer, curve: SelfMotionCurve, speed: float, settings: PaperSettings) -> dict[str, str]:
+def figure_4(writer: FigureWriter, curve: SelfMotionCurve, speed: float, settings: PaperSettings) -> dict[str, str]:
     from ..plotting.curve import plot_curve_kinetics
 
     figure = plot_curve_kinetics(
@@ -148,7 +150,7 @@ def figure_4(writer: _Writer, curve: SelfMotionCurve, speed: float, settings: Pa
     return names
 
 
-def figure_5(writer: _Writer, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings) -> dict[str, str]:
+def figure_5(writer: FigureWriter, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings) -> dict[str, str]:
     from ..plotting.joint_space import (
         PointMark,
         plot_torque_reducing_direction,
@@ -178,7 +180,7 @@ def figure_5(writer: _Writer, family: Mapping[float, Sequence[SelfMotionCurve]],
     return names
 
 
-def figure_simulation(writer: _Writer, stem: str, point: str, chosen: ChosenPoint,
+def figure_simulation(writer: FigureWriter, stem: str, point: str, chosen: ChosenPoint,
                       runs: Mapping[tuple[str, str, str], SimulationResult], settings: PaperSettings,
                       title: str) -> dict[str, str]:
     from ..plotting.simulation import plot_simulation_comparison
@@ -203,7 +205,7 @@ def figure_simulation(writer: _Writer, stem: str, point: str, chosen: ChosenPoin
     return names
 
 
-def interactive_report(writer: _Writer, family: Mapping[float, Sequence[SelfMotionCurve]], fig4_curve: SelfMotionCurve,
+def interactive_report(writer: FigureWriter, family: Mapping[float, Sequence[SelfMotionCurve]], fig4_curve: SelfMotionCurve,
                        stable: ChosenPoint, unstable: ChosenPoint,
                        runs: Mapping[tuple[str, str, str], SimulationResult], settings: PaperSettings) -> dict[str, str]:
     """``report.html``: the curves in 3D (rotatable, hoverable landmarks) and the Fig. 4/6/7 panels, self-contained."""

@@ -10,7 +10,9 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..speed_law import speed_profile
 from ..tracing import SelfMotionCurve
-from .settings import DIRECTIONS, Array, ChosenPoint, PaperSettings
+from ..typing import Array
+from .results import ChosenPoint
+from .settings import DIRECTIONS, PaperSettings
 
 
 def _first_time(profile: Any, condition: Array) -> float | None:

@@ -24,29 +24,12 @@ from .claims import (
     claims_fig7,
 )
 from .curves import distinct_singular_points, landmark_table, rolled_curve, trace_family
-from .figures import _Writer, figure_2_and_3, figure_4, figure_5, figure_simulation, interactive_report
+from .figures import FigureWriter, figure_2_and_3, figure_4, figure_5, figure_simulation, interactive_report
 from .points import choose_stable_point, choose_unstable_point
-from .report import _chosen_entry, _curve_entry, _markdown, _outcome_entry
-from .runs import _Job, outcome, run_simulations
-from .settings import DIRECTIONS, PAPER, Claim, PaperReport, PaperSettings
-
-
-class _Progress:
-    def __init__(self, total: int, enabled: bool) -> None:
-        self.bar = None
-        if enabled:
-            from tqdm.auto import tqdm
-
-            self.bar = tqdm(total=total, desc="selfmotion paper", unit="step", file=sys.stderr, leave=True)
-
-    def __call__(self, message: str) -> None:
-        if self.bar is not None:
-            self.bar.set_postfix_str(message, refresh=False)
-            self.bar.update(1)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+from .report import chosen_entry, curve_entry, markdown_report, outcome_entry
+from .runs import SimulationJob, outcome, run_simulations
+from .results import Claim, PaperReport
+from .settings import DIRECTIONS, PAPER, PaperSettings
 
 
 def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: PaperSettings | None = None
@@ -77,7 +60,15 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
     if settings.highlight_target not in settings.targets:
         raise InvalidInputError(f"highlight_target {settings.highlight_target} must be one of targets {settings.targets}")
     jobs_count = 2 * len(DIRECTIONS) * len(settings.schemes)
-    bar = _Progress(len(targets) + jobs_count + 7, progress)
+    from tqdm.auto import tqdm
+
+    progress_bar = tqdm(total=len(targets) + jobs_count + 7, desc="selfmotion paper", unit="step", file=sys.stderr,
+                        leave=True, disable=not progress)
+
+    def bar(message: str) -> None:
+        progress_bar.set_postfix_str(message, refresh=False)
+        progress_bar.update(1)
+
     try:
         family = trace_family(arm, targets, bar)
         singular = distinct_singular_points(family[settings.singular_target], arm.revolute)
@@ -87,7 +78,7 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
         stable = choose_stable_point(highlight, settings.speed, settings.stable_duration, settings.speed_cap)
         unstable = choose_unstable_point(highlight, settings.speed, settings)
         jobs = [
-            _Job(point, d, s, chosen.q, settings.speed, chosen.duration, settings.rtol,
+            SimulationJob(point, d, s, chosen.q, settings.speed, chosen.duration, settings.rtol,
                  int(round(chosen.duration * settings.samples_per_second)) + 1, settings.speed_cap)
             for point, chosen in (("E", stable), ("F", unstable)) for d in DIRECTIONS for s in settings.schemes
         ]
@@ -96,7 +87,7 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
                          for point, chosen in (("E", stable), ("F", unstable)) for d in DIRECTIONS
                          for s in settings.schemes)
 
-        writer = _Writer(out)
+        writer = FigureWriter(out)
         figures = figure_2_and_3(writer, family, settings, singular)
         bar("Figs. 2 and 3")
         origin = next(m.arc_length for m in highlight.curvature_extrema if m.label == "A")
@@ -126,23 +117,23 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
             "paper": PAPER,
             "arm": {"name": arm.name, "lengths": arm.lengths, "masses": arm.masses, "gravity": arm.gravity_acceleration},
             "settings": {f.name: getattr(settings, f.name) for f in fields(PaperSettings)},
-            "curves": [_curve_entry(arm, x, i, c, with_points=x in settings.targets)
+            "curves": [curve_entry(arm, x, i, c, with_points=x in settings.targets)
                        for x, curves in sorted(family.items()) for i, c in enumerate(curves)],
             "singular_configurations": [{"label": label, "q": q, "q_deg": np.degrees(q), "tip": arm.task(q)}
                                         for label, q in singular.items()],
             "landmarks": landmark_table(arm, highlight, origin, settings.speed),
-            "simulations": {"stable_point": _chosen_entry(arm, stable), "unstable_point": _chosen_entry(arm, unstable),
-                            "runs": [_outcome_entry(o) for o in outcomes]},
+            "simulations": {"stable_point": chosen_entry(arm, stable), "unstable_point": chosen_entry(arm, unstable),
+                            "runs": [outcome_entry(o) for o in outcomes]},
             "claims": [{f.name: getattr(c, f.name) for f in fields(Claim)} for c in claims],
             "figures": figures,
         }
         data["elapsed_seconds"] = time.perf_counter() - started
-        md = write_text(out / "report.md", _markdown(data))
+        md = write_text(out / "report.md", markdown_report(data))
         data["files"] = [p.name for p in writer.files] + ["report.md", "report.json"]
         js = write_json(out / "report.json", data)
         bar("report")
     finally:
-        bar.close()
+        progress_bar.close()
     return PaperReport(
         out_dir=out, files=tuple(writer.files + [md, js]), settings=settings, curves=family, singular_points=singular,
         stable_point=stable, unstable_point=unstable, runs=runs, simulations=outcomes, claims=tuple(claims),

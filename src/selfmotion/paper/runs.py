@@ -12,11 +12,18 @@ from ..robots.planar import paper_arm
 from ..simulation import SimulationResult, initial_self_motion, simulate
 from ..speed_law import speed_along
 from ..tracing import SelfMotionCurve
-from .settings import Array, ChosenPoint, SimulationOutcome
+from ..typing import Array
+from .results import ChosenPoint, SimulationOutcome
 
 
 @dataclass(frozen=True)
-class _Job:
+class SimulationJob:
+    """One simulation of Figs. 6/7: from ``q0`` (rad) at ``speed`` rad/s along ``direction`` ("+"/"-") u.
+
+    ``point`` is "E" or "F"; ``duration`` s, ``rtol`` the integrator tolerance,
+    ``samples`` output samples, ``speed_cap`` the divergence threshold, rad/s.
+    """
+
     point: str
     direction: str
     scheme: str
@@ -28,14 +35,14 @@ class _Job:
     speed_cap: float
 
 
-def _simulate_job(job: _Job) -> SimulationResult:
+def _simulate_job(job: SimulationJob) -> SimulationResult:
     arm = paper_arm()
     qd0 = initial_self_motion(arm, job.q0, job.speed, job.direction)
     return simulate(arm, job.q0, qd0, scheme=job.scheme, duration=job.duration, rtol=job.rtol, atol=job.rtol,
                     samples=job.samples, speed_cap=job.speed_cap)
 
 
-def run_simulations(jobs: Sequence[_Job], advance: Callable[[str], None] | None = None
+def run_simulations(jobs: Sequence[SimulationJob], advance: Callable[[str], None] | None = None
                     ) -> dict[tuple[str, str, str], SimulationResult]:
     """Run the jobs in order; results keyed by (point, direction, scheme)."""
     results: dict[tuple[str, str, str], SimulationResult] = {}

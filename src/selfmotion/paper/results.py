@@ -1,0 +1,136 @@
+"""The result records of the reproduction: chosen start points, simulation outcomes, claims, the report."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..simulation import SimulationResult
+from ..tracing import SelfMotionCurve
+from ..typing import Array
+from .settings import PaperSettings
+
+
+@dataclass(frozen=True)
+class ChosenPoint:
+    """The E or F point a simulation starts from, and why it was chosen.
+
+    Attributes:
+        role: "stable" (E, Fig. 6) or "unstable" (F, Fig. 7).
+        label: the curve's label of the point ("E2", "F1", ...).
+        target_x: the tip x of its curve, m.
+        arc_length: its arc length on the traced curve, rad.
+        q: its configuration, rad.
+        criterion: the selection rule, in words.
+        scores: the rule's value for every candidate, by label.
+        duration: simulated time, s.
+        predicted_divergence: speed-law time (s) at which torque minimization
+            reaches the speed cap, per direction ("+"/"-"); None where it never does.
+    """
+
+    role: str
+    label: str
+    target_x: float
+    arc_length: float
+    q: Array
+    criterion: str
+    scores: dict[str, float | None]
+    duration: float
+    predicted_divergence: dict[str, float | None]
+
+
+@dataclass(frozen=True)
+class SimulationOutcome:
+    """The numbers of one simulated run (see :class:`~selfmotion.simulation.SimulationResult`).
+
+    Attributes:
+        point: "E" or "F" (which figure: 6 or 7).
+        label: the start point's label.
+        direction: "+" or "-" (initial self-motion along +u or -u).
+        scheme: the scheme's name.
+        status: "completed" or "diverged".
+        reason: why it stopped early, or None.
+        duration: requested simulated time, s.
+        final_time: last sample time, s.
+        initial_speed, final_speed, peak_speed: joint-velocity norms, rad/s.
+        peak_speed_time: when the peak speed occurs, s.
+        initial_torque, final_torque, peak_torque, min_torque: torque norms, N m.
+        peak_torque_time: when the peak torque occurs, s.
+        divergence_time: stop time of a diverged run, s (None if completed).
+        max_task_error: largest tip drift, m.
+        speed_law_final_speed: the speed law's prediction of ``final_speed`` at
+            the run's final arc length (torque minimization only), rad/s.
+    """
+
+    point: str
+    label: str
+    direction: str
+    scheme: str
+    status: str
+    reason: str | None
+    duration: float
+    final_time: float
+    initial_speed: float
+    final_speed: float
+    peak_speed: float
+    peak_speed_time: float
+    initial_torque: float
+    final_torque: float
+    peak_torque: float
+    peak_torque_time: float
+    min_torque: float
+    divergence_time: float | None
+    max_task_error: float
+    speed_law_final_speed: float | None
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A statement of the paper tested against our numbers.
+
+    Attributes:
+        figure: "Fig. 2" ... "Fig. 7".
+        statement: what the paper says (paraphrased).
+        verdict: "supported", "partly supported" or "contradicted".
+        evidence: the numbers behind the verdict.
+    """
+
+    figure: str
+    statement: str
+    verdict: str
+    evidence: str
+
+
+@dataclass(frozen=True)
+class PaperReport:
+    """Everything :func:`reproduce` computed and wrote.
+
+    Attributes:
+        out_dir: the output folder.
+        files: every file written, in order.
+        settings: the settings used.
+        curves: traced curves by target x (m); x = 1.00 included.
+        singular_points: the distinct singular configurations S1.. on the
+            x = 1.00 curves, by label (rad).
+        stable_point: the E of Fig. 6.
+        unstable_point: the F of Fig. 7.
+        runs: the simulations, keyed by (point "E"/"F", direction, scheme).
+        simulations: their outcomes.
+        claims: the paper's claims with verdicts.
+        data: the content of report.json.
+        elapsed: wall time, s.
+    """
+
+    out_dir: Path
+    files: tuple[Path, ...]
+    settings: PaperSettings
+    curves: Mapping[float, tuple[SelfMotionCurve, ...]]
+    singular_points: Mapping[str, Array]
+    stable_point: ChosenPoint
+    unstable_point: ChosenPoint
+    runs: Mapping[tuple[str, str, str], SimulationResult]
+    simulations: tuple[SimulationOutcome, ...]
+    claims: tuple[Claim, ...]
+    data: dict[str, Any] = field(repr=False)
+    elapsed: float = 0.0
