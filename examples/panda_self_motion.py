@@ -6,7 +6,6 @@ Run: python examples/panda_self_motion.py
 import numpy as np
 
 import selfmotion as sm
-from selfmotion.speed_law import lap_speed_factors, reduce_or_wait
 
 panda = sm.load("panda")  # 7 joints, fingers locked, task = full 6D pose of the tip
 q = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.7])
@@ -23,12 +22,12 @@ for name in ("torque", "torque_without_gravity", "velocity", "overall"):
     print(f"  {name:24s} {getattr(k.max_speed, name):.4f}")
 
 curve = sm.trace(panda, q)
-plus, minus = lap_speed_factors(curve)
+plus, minus = sm.lap_speed_factors(curve)
 print(f"self-motion loop: length {curve.length:.4f} rad, closed {curve.closed}, pose error {curve.max_task_error:.1e}")
 print(f"  {len(curve.stable_points)} stable (E) and {len(curve.unstable_points)} unstable (F) points; "
       f"{100 * curve.summary()['within_limits_fraction']:.0f}% of the loop is inside the joint limits")
 print(f"  torque minimization multiplies the speed per lap by {plus:.4f} along +u and {minus:.4f} along -u")
-advice = reduce_or_wait(curve, 0.0, "+")
+advice = sm.reduce_or_wait(curve, 0.0, "+")
 if advice.reduce_now:
     print("  moving along +u here: torque minimization can reduce speed and torque now")
 else:

@@ -9,8 +9,7 @@ from pathlib import Path
 import numpy as np
 
 import selfmotion as sm
-from selfmotion.io import save_figure
-from selfmotion.plotting.curve import plot_curve_kinetics
+from selfmotion.plotting import plot_curve_kinetics
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "example-output")
 arm = sm.load("planar3")  # three 1 m, 10 kg rods in a horizontal plane
@@ -26,5 +25,7 @@ print(f"  torque at 1 rad/s: {torque.min():.3f} .. {torque.max():.3f} N m "
       f"(inertial part alone up to {inertial.max():.3f} N m: Coriolis terms partly cancel it)")
 
 figure = plot_curve_kinetics(curve, speed=1.0)
-path = save_figure(figure, out / "fig4.png", dpi=150, bbox_inches="tight")
+out.mkdir(parents=True, exist_ok=True)
+path = out / "fig4.png"
+figure.savefig(path, dpi=150, bbox_inches="tight")
 print(f"wrote {path}")

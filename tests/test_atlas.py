@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from selfmotion import atlas as atlas_module
+from selfmotion.atlas import results as atlas_module
 from selfmotion.atlas import (
     analyze_target,
     as_targets,

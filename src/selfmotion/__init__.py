@@ -24,18 +24,38 @@ _PUBLIC = {
     "JointLimits": "selfmotion.robots.base",
     "trace": "selfmotion.tracing",
     "SelfMotionCurve": "selfmotion.tracing",
+    "Arm": "selfmotion.robots.base",
     "simulate": "selfmotion.simulation",
     "SimulationResult": "selfmotion.simulation",
+    "initial_self_motion": "selfmotion.simulation",
+    "lap_speed_factors": "selfmotion.speed_law",
+    "reduce_or_wait": "selfmotion.speed_law",
     "reproduce": "selfmotion.paper",
+    "PaperSettings": "selfmotion.paper.settings",
+    "PaperReport": "selfmotion.paper.results",
     "directional_kinetics": "selfmotion.directions",
     "most_unstable_direction": "selfmotion.directions",
+    "growth_rate_form": "selfmotion.directions",
+    # errors: every one a SelfMotionError
+    "SelfMotionError": "selfmotion.errors",
+    "InvalidInputError": "selfmotion.errors",
+    "UnknownRobotError": "selfmotion.errors",
+    "UnknownFrameError": "selfmotion.errors",
+    "MissingDependencyError": "selfmotion.errors",
+    "UrdfError": "selfmotion.errors",
+    "SingularConfigurationError": "selfmotion.errors",
+    "UnreachableTargetError": "selfmotion.errors",
+    "RedundancyError": "selfmotion.errors",
+    "OutputError": "selfmotion.io",
 }
 
-# ``kinetics`` is both a module and its main function: import it eagerly so the
-# package attribute is the function, whatever is imported first.
+# ``kinetics`` and ``atlas`` are both a module and its main function: import them
+# eagerly so that the package attribute is the function, whatever is imported first
+# (``from selfmotion.atlas import grid`` still reaches the module).
 from .kinetics import Kinetics, MaxSpeed, kinetics  # noqa: E402
+from .atlas import Atlas, atlas  # noqa: E402
 
-__all__ = sorted([*_PUBLIC, "Kinetics", "MaxSpeed", "kinetics"]) + ["__version__"]
+__all__ = sorted([*_PUBLIC, "Atlas", "Kinetics", "MaxSpeed", "atlas", "kinetics"]) + ["__version__"]
 
 
 def __getattr__(name: str) -> Any:

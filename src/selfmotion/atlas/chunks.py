@@ -12,25 +12,28 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..robots.base import Arm
+from ..typing import Array
 from .analysis import analyze_target
 from .results import (
     CHUNK_DIRECTORY,
     RESULT_COLUMNS,
-    Array,
     AtlasOptions,
     TargetResult,
-    _column_dtype,
+    column_dtype,
 )
 
 
 @dataclass(frozen=True)
-class _Chunk:
+class Chunk:
+    """Consecutive targets computed together: chunk ``index``, whose first target is number ``start``."""
+
     index: int
     start: int
     targets: Array
 
 
-def _compute_chunk(arm: Arm, chunk: _Chunk, options: AtlasOptions) -> tuple[TargetResult, ...]:
+def compute_chunk(arm: Arm, chunk: Chunk, options: AtlasOptions) -> tuple[TargetResult, ...]:
+    """One :class:`TargetResult` per target of the chunk, in order (in this process)."""
     return tuple(analyze_target(arm, target, options, chunk.start + offset)
                  for offset, target in enumerate(chunk.targets))
 
@@ -40,32 +43,35 @@ def _compute_chunk(arm: Arm, chunk: _Chunk, options: AtlasOptions) -> tuple[Targ
 _WORKER_ARMS: dict[str, Arm] = {}
 
 
-def _compute_chunk_remote(
-    arm_key: str, arm_blob: bytes, chunk: _Chunk, options: AtlasOptions
+def compute_chunk_remote(
+    arm_key: str, arm_blob: bytes, chunk: Chunk, options: AtlasOptions
 ) -> tuple[TargetResult, ...]:
+    """:func:`compute_chunk` in a worker process: the arm arrives pickled, unpickled once per ``arm_key``."""
     arm = _WORKER_ARMS.get(arm_key)
     if arm is None:
         if len(_WORKER_ARMS) >= 4:
             _WORKER_ARMS.clear()
         arm = _WORKER_ARMS[arm_key] = pickle.loads(arm_blob)
-    return _compute_chunk(arm, chunk, options)
+    return compute_chunk(arm, chunk, options)
 
 
-def _chunk_path(out_dir: Path, index: int) -> Path:
+def chunk_path(out_dir: Path, index: int) -> Path:
+    """Where chunk ``index`` is written under ``out_dir``."""
     return out_dir / CHUNK_DIRECTORY / f"chunk-{index:05d}.npz"
 
 
-def _write_chunk(path: Path, fingerprint: str, chunk: _Chunk, results: Sequence[TargetResult]) -> None:
+def write_chunk(path: Path, fingerprint: str, chunk: Chunk, results: Sequence[TargetResult]) -> None:
+    """Write a computed chunk with its targets and the run's fingerprint (NPZ, atomically)."""
     from ..io import write_bytes
 
-    columns = {name: np.array([getattr(row, name) for row in results], dtype=_column_dtype(name))
+    columns = {name: np.array([getattr(row, name) for row in results], dtype=column_dtype(name))
                for name in RESULT_COLUMNS}
     buffer = _io.BytesIO()
     np.savez(buffer, fingerprint=np.array(fingerprint), chunk=np.array(chunk.index), targets=chunk.targets, **columns)
     write_bytes(path, buffer.getvalue())
 
 
-def _read_chunk(path: Path, fingerprint: str, chunk: _Chunk) -> tuple[TargetResult, ...] | None:
+def read_chunk(path: Path, fingerprint: str, chunk: Chunk) -> tuple[TargetResult, ...] | None:
     """The chunk's results if ``path`` holds this very chunk of this very run, else ``None``."""
     try:
         with np.load(path, allow_pickle=False) as data:

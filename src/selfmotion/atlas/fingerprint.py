@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import pickle
 from typing import Any, Mapping
 
@@ -51,6 +50,8 @@ def fingerprint(arm: Arm, options: AtlasOptions) -> str:
     Each chunk file also stores its own targets, so a run over more (or other)
     targets still reuses the chunks whose targets are unchanged.
     """
+    import hashlib
+
     from .. import __version__
 
     sink = hashlib.sha256()

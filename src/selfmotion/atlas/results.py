@@ -8,26 +8,24 @@ import io as _io
 import math
 import os
 import re
+from collections import Counter
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..errors import InvalidInputError, MissingDependencyError
+from ..typing import Array
 from .targets import target_coordinates
-
-Array = NDArray[np.float64]
 
 #: Bumped when the chunk file layout or a column's meaning changes (old chunks are then recomputed).
 FORMAT_VERSION = 1
 #: Targets per chunk when not given: small enough to balance two workers on ~100 targets.
 DEFAULT_CHUNK_SIZE = 4
 CHUNK_DIRECTORY = "chunks"
-_CHUNK_NAME = re.compile(r"chunk-(\d{5,})\.npz")
-
-
+#: File names of chunk files inside :data:`CHUNK_DIRECTORY` (group 1: the chunk index).
+CHUNK_NAME = re.compile(r"chunk-(\d{5,})\.npz")
 
 
 @dataclass(frozen=True)
@@ -116,17 +114,19 @@ class TargetResult:
 
 
 RESULT_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(TargetResult))
-_INTEGER_COLUMNS = {"index", "curves", "samples", "stable_points", "unstable_points", "singular_points"}
-_STRING_COLUMNS = {"status", "reason"}
-_BOOLEAN_COLUMNS = {"closed"}
+#: Columns of :class:`TargetResult` that are not floats (in files and tables).
+INTEGER_COLUMNS = {"index", "curves", "samples", "stable_points", "unstable_points", "singular_points"}
+STRING_COLUMNS = {"status", "reason"}
+BOOLEAN_COLUMNS = {"closed"}
 
 
-def _column_dtype(name: str) -> Any:
-    if name in _INTEGER_COLUMNS:
+def column_dtype(name: str) -> Any:
+    """The NumPy dtype of a result column in tables and chunk files."""
+    if name in INTEGER_COLUMNS:
         return np.int64
-    if name in _BOOLEAN_COLUMNS:
+    if name in BOOLEAN_COLUMNS:
         return np.bool_
-    if name in _STRING_COLUMNS:
+    if name in STRING_COLUMNS:
         return np.str_
     return np.float64
 
@@ -197,7 +197,7 @@ class Atlas:
         for position, name in enumerate(self.target_columns):
             out[name] = coordinates[:, position]
         for name in RESULT_COLUMNS[1:]:
-            out[name] = np.array([getattr(row, name) for row in self.results], dtype=_column_dtype(name))
+            out[name] = np.array([getattr(row, name) for row in self.results], dtype=column_dtype(name))
         return out
 
     def column(self, name: str) -> np.ndarray:
@@ -208,10 +208,7 @@ class Atlas:
 
     def status_counts(self) -> dict[str, int]:
         """How many targets have each status."""
-        counts: dict[str, int] = {}
-        for row in self.results:
-            counts[row.status] = counts.get(row.status, 0) + 1
-        return dict(sorted(counts.items()))
+        return dict(sorted(Counter(row.status for row in self.results).items()))
 
     def write(self, out_dir: str | os.PathLike[str], table_format: str = "auto") -> AtlasFiles:
         """Write ``atlas.csv``, ``atlas.parquet`` (or ``atlas.npz``) and ``manifest.json`` atomically.
@@ -222,7 +219,7 @@ class Atlas:
         from ..io import write_bytes, write_csv, write_json
 
         folder = Path(out_dir)
-        fmt = _table_format(table_format)
+        fmt = resolve_table_format(table_format)
         table = self.table
         names = list(self.columns)
         csv_path = write_csv(folder / "atlas.csv", names, zip(*(table[name].tolist() for name in names)))
@@ -232,12 +229,13 @@ class Atlas:
             buffer = _io.BytesIO()
             np.savez(buffer, **table)
             table_path = write_bytes(folder / "atlas.npz", buffer.getvalue())
-        manifest = write_json(folder / "manifest.json", _manifest(self.arm_name, self.task_kind, len(self.targets),
+        manifest = write_json(folder / "manifest.json", manifest_content(self.arm_name, self.task_kind, len(self.targets),
                                                                   self.options, self.fingerprint))
         return AtlasFiles(csv=csv_path, table=table_path, table_format=fmt, manifest=manifest)
 
 
-def _table_format(requested: str) -> str:
+def resolve_table_format(requested: str) -> str:
+    """"parquet" or "npz" for a requested "auto", "parquet" or "npz" (auto: Parquet if pyarrow is installed)."""
     if requested not in ("auto", "parquet", "npz"):
         raise InvalidInputError(f"table_format must be 'auto', 'parquet' or 'npz', got {requested!r}")
     if requested == "npz":
@@ -262,7 +260,8 @@ def _parquet_bytes(table: Mapping[str, np.ndarray], names: Sequence[str]) -> byt
     return buffer.getvalue().to_pybytes()
 
 
-def _manifest(arm_name: str, task_kind: str, count: int, options: AtlasOptions, fingerprint: str) -> dict[str, Any]:
+def manifest_content(arm_name: str, task_kind: str, count: int, options: AtlasOptions, fingerprint: str) -> dict[str, Any]:
+    """What manifest.json holds: format and package versions, the arm, the task kind, options and fingerprint."""
     from .. import __version__
 
     return {"format_version": FORMAT_VERSION, "selfmotion_version": __version__, "arm": arm_name,

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import concurrent.futures as futures
 import dataclasses
 import os
 import pickle
@@ -17,29 +16,29 @@ from ..errors import InvalidInputError, MissingDependencyError
 from ..robots.base import Arm
 from .analysis import analyze_target
 from .chunks import (
-    _Chunk,
-    _chunk_path,
-    _compute_chunk,
-    _compute_chunk_remote,
-    _read_chunk,
-    _write_chunk,
+    Chunk,
+    chunk_path,
+    compute_chunk,
+    compute_chunk_remote,
+    read_chunk,
+    write_chunk,
 )
-from .engines import _engine
+from .engines import open_engine
 from .fingerprint import fingerprint
 from .results import (
-    _BOOLEAN_COLUMNS,
-    _CHUNK_NAME,
-    _INTEGER_COLUMNS,
-    _STRING_COLUMNS,
+    BOOLEAN_COLUMNS,
     CHUNK_DIRECTORY,
+    CHUNK_NAME,
     DEFAULT_CHUNK_SIZE,
+    INTEGER_COLUMNS,
     RESULT_COLUMNS,
+    STRING_COLUMNS,
     Atlas,
     AtlasFiles,
     AtlasOptions,
     TargetResult,
-    _manifest,
-    _table_format,
+    manifest_content,
+    resolve_table_format,
 )
 from .targets import (
     as_targets,
@@ -122,31 +121,31 @@ def atlas(
     targets = as_targets(arm, targets)
     options = AtlasOptions(seeds=seeds, max_step=max_step, max_turn=max_turn, max_length=max_length,
                            chunk_size=chunk_size)
-    _table_format(table_format)  # fail before the work, not after it
+    resolve_table_format(table_format)  # fail before the work, not after it
     key = fingerprint(arm, options)
     size = int(options.chunk_size)
-    chunks = [_Chunk(i, start, targets[start:start + size]) for i, start in enumerate(range(0, len(targets), size))]
+    chunks = [Chunk(i, start, targets[start:start + size]) for i, start in enumerate(range(0, len(targets), size))]
     folder = Path(out_dir) if out_dir is not None else None
 
     done: dict[int, tuple[TargetResult, ...]] = {}
     if folder is not None:
         from ..io import write_json
 
-        write_json(folder / "manifest.json", _manifest(arm.name, kind, len(targets), options, key))
+        write_json(folder / "manifest.json", manifest_content(arm.name, kind, len(targets), options, key))
         _remove_stale_chunks(folder, len(chunks))
         if resume:
             for chunk in chunks:
-                path = _chunk_path(folder, chunk.index)
+                path = chunk_path(folder, chunk.index)
                 if path.is_file():
-                    rows = _read_chunk(path, key, chunk)
+                    rows = read_chunk(path, key, chunk)
                     if rows is not None:
                         done[chunk.index] = rows
     resumed = sum(len(rows) for rows in done.values())
     pending = [chunk for chunk in chunks if chunk.index not in done]
 
-    def finished(chunk: _Chunk, rows: tuple[TargetResult, ...]) -> None:
+    def finished(chunk: Chunk, rows: tuple[TargetResult, ...]) -> None:
         if folder is not None:
-            _write_chunk(_chunk_path(folder, chunk.index), key, chunk, rows)
+            write_chunk(chunk_path(folder, chunk.index), key, chunk, rows)
         done[chunk.index] = rows
         bar.update(len(rows))
         if on_chunk is not None:
@@ -157,15 +156,17 @@ def atlas(
     with tqdm(total=len(targets), initial=resumed, unit="target", desc=f"atlas {arm.name}",
               disable=not progress, dynamic_ncols=True) as bar:
         if pending:
-            engine = _engine(executor, scheduler, workers, len(pending))
+            engine = open_engine(executor, scheduler, workers, len(pending))
             failed = True
             try:
                 if engine.executor is None:
                     for chunk in pending:
-                        finished(chunk, _compute_chunk(arm, chunk, options))
+                        finished(chunk, compute_chunk(arm, chunk, options))
                 else:
+                    import concurrent.futures as futures
+
                     blob = pickle.dumps(arm)
-                    submitted = {engine.executor.submit(_compute_chunk_remote, key, blob, chunk, options): chunk
+                    submitted = {engine.executor.submit(compute_chunk_remote, key, blob, chunk, options): chunk
                                  for chunk in pending}
                     try:
                         for future in futures.as_completed(submitted):
@@ -191,7 +192,7 @@ def _remove_stale_chunks(folder: Path, count: int) -> None:
     if not directory.is_dir():
         return
     for path in directory.iterdir():
-        match = _CHUNK_NAME.fullmatch(path.name)
+        match = CHUNK_NAME.fullmatch(path.name)
         if match and int(match.group(1)) >= count:
             path.unlink(missing_ok=True)
 
@@ -220,11 +221,11 @@ def load_table(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
         out = {}
         for position, name in enumerate(header):
             values = [row[position] for row in body]
-            if name in _STRING_COLUMNS:
+            if name in STRING_COLUMNS:
                 out[name] = np.array(values, dtype=np.str_)
-            elif name in _BOOLEAN_COLUMNS:
+            elif name in BOOLEAN_COLUMNS:
                 out[name] = np.array([value == "True" for value in values])
-            elif name in _INTEGER_COLUMNS:
+            elif name in INTEGER_COLUMNS:
                 out[name] = np.array([int(value) for value in values], dtype=np.int64)
             else:
                 out[name] = np.array([float(value) for value in values])

@@ -7,12 +7,11 @@ import math
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..robots.base import Arm
-
-Array = NDArray[np.float64]
+from ..typing import Array
 
 
 def task_kind(arm: Arm) -> str:

@@ -43,7 +43,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status."""
+    """Entry point; returns the exit status.
+
+    The commands only write figures to files, never open a window: unless
+    ``MPLBACKEND`` says otherwise, Matplotlib's Agg backend is selected (through
+    the environment, so a command that draws nothing does not import Matplotlib).
+    """
+    os.environ.setdefault("MPLBACKEND", "Agg")
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 
 from .common import HelpFormatter
 
@@ -43,9 +44,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"wrote {len(report.files)} files to {report.out_dir} in {report.elapsed:.1f} s")
     stable, unstable = report.stable_point, report.unstable_point
     print(f"  Fig. 6 from {stable.label} and Fig. 7 from {unstable.label} on the x = {stable.target_x:.2f} m curve")
-    counts: dict[str, int] = {}
-    for claim in report.claims:
-        counts[claim.verdict] = counts.get(claim.verdict, 0) + 1
+    counts = Counter(claim.verdict for claim in report.claims)
     print("  claims of the paper: " + ", ".join(f"{count} {verdict}" for verdict, count in sorted(counts.items())))
     for claim in report.claims:
         if claim.verdict != "supported":

@@ -1,0 +1,95 @@
+"""The top-level API (``selfmotion``) and the plotting package's exports."""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import selfmotion
+import selfmotion.plotting
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _modules_after(statement: str) -> set[str]:
+    """The modules loaded by ``statement`` in a fresh interpreter (no MPLBACKEND or other set-up)."""
+    code = f"import sys; {statement}; print('\\n'.join(sorted(sys.modules)))"
+    env = {"PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT / "src")}
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert result.returncode == 0, result.stderr
+    return set(result.stdout.split())
+
+
+def test_importing_selfmotion_imports_neither_matplotlib_nor_pinocchio():
+    loaded = _modules_after("import selfmotion")
+    assert "selfmotion" in loaded and "selfmotion.kinetics" in loaded
+    assert not {name for name in loaded if name.split(".")[0] in ("matplotlib", "pinocchio", "plotly", "scipy")}
+
+
+def test_importing_the_plotting_package_does_not_import_matplotlib():
+    loaded = _modules_after("import selfmotion.plotting")
+    assert "selfmotion.plotting" in loaded and "matplotlib" not in loaded
+    # Asking for a plot function imports it (and Matplotlib only when it draws).
+    loaded = _modules_after("from selfmotion.plotting import plot_curve_kinetics")
+    assert "selfmotion.plotting.curve" in loaded
+
+
+def test_no_module_selects_a_matplotlib_backend_on_import():
+    offenders = [str(path.relative_to(ROOT)) for path in sorted((ROOT / "src").rglob("*.py"))
+                 if re.search(r"^\s*matplotlib\.use\(", path.read_text(), re.M)]
+    assert not offenders
+
+
+@pytest.mark.parametrize("name", [n for n in selfmotion.__all__ if n != "__version__"])
+def test_every_top_level_name_resolves_to_its_defining_module(name):
+    obj = getattr(selfmotion, name)
+    module = selfmotion._PUBLIC.get(name)
+    if module is not None:
+        assert obj is getattr(importlib.import_module(module), name)
+    assert obj.__module__.startswith("selfmotion.")
+    assert name in dir(selfmotion)
+
+
+def test_the_error_classes_are_all_selfmotion_errors():
+    errors = [getattr(selfmotion, n) for n in selfmotion.__all__
+              if inspect.isclass(getattr(selfmotion, n, None)) and n.endswith("Error")]
+    assert len(errors) >= 10
+    assert all(issubclass(error, selfmotion.SelfMotionError) for error in errors)
+
+
+def test_atlas_and_kinetics_are_the_functions_whatever_was_imported_first():
+    import selfmotion.atlas.run  # noqa: F401 - a submodule import must not rebind the top-level names
+    import selfmotion.kinetics  # noqa: F401
+
+    assert selfmotion.atlas is sys.modules["selfmotion.atlas.run"].atlas
+    assert selfmotion.kinetics is sys.modules["selfmotion.kinetics"].kinetics
+
+
+def test_unknown_names_raise_attribute_error():
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        selfmotion.nope  # noqa: B018
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        selfmotion.plotting.nope  # noqa: B018
+
+
+def test_plotting_exports_its_plot_functions():
+    names = [n for n in selfmotion.plotting.__all__ if n.startswith("plot_")]
+    assert set(names) == {"plot_curve_kinetics", "plot_curve_family", "plot_torque_reducing_direction",
+                          "plot_simulation_comparison", "plot_atlas"}
+    for name in selfmotion.plotting.__all__:
+        assert callable(getattr(selfmotion.plotting, name))
+
+
+def test_readme_and_examples_import_only_public_top_level_paths():
+    sources = {"README.md": (ROOT / "README.md").read_text()}
+    sources.update({f"examples/{p.name}": p.read_text() for p in sorted((ROOT / "examples").glob("*.py"))})
+    allowed = {"selfmotion", "selfmotion.plotting"}
+    for name, text in sources.items():
+        used = set(re.findall(r"^\s*(?:from|import)\s+(selfmotion[\w.]*)", text, re.M))
+        assert used and used <= allowed, f"{name} imports {sorted(used - allowed)}"
