@@ -163,3 +163,41 @@ def test_planar_urdf_rejects_bad_arguments() -> None:
         planar_urdf("planar3")  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match="joint_type"):
         planar_urdf(paper_arm(), joint_type="prismatic")  # type: ignore[arg-type]
+
+
+def test_dataclasses_replace_rebuilds_the_closed_form() -> None:
+    import dataclasses
+
+    arm = PlanarArm([1.0, 0.8, 0.6], [10.0, 8.0, 6.0], gravity=9.81, name="three")
+    q, qd = np.array([0.3, -0.7, 1.1]), np.array([0.4, -0.2, 0.9])
+    heavier = dataclasses.replace(arm, masses=np.array([20.0, 8.0, 6.0]))
+    # Built by the constructor: the derived matrices follow the new masses (an independent arm agrees).
+    same = PlanarArm([1.0, 0.8, 0.6], [20.0, 8.0, 6.0], com=arm.com, inertias=arm.inertias, gravity=9.81)
+    for method in ("inertia", "gravity"):
+        np.testing.assert_allclose(getattr(heavier, method)(q), getattr(same, method)(q), rtol=0, atol=TOL)
+    np.testing.assert_allclose(heavier.coriolis(q, qd), same.coriolis(q, qd), rtol=0, atol=TOL)
+    assert not np.allclose(heavier.inertia(q), arm.inertia(q))
+    np.testing.assert_array_equal(heavier.inertias, arm.inertias)  # only the named field changes
+    assert heavier.name == "three" and heavier.gravity_acceleration == 9.81
+    flat = dataclasses.replace(arm, gravity_acceleration=0.0)
+    assert flat.gravity_acceleration == 0.0 and np.all(flat.gravity(q) == 0.0)
+    with pytest.raises(InvalidInputError, match="link lengths must be positive"):
+        dataclasses.replace(arm, lengths=np.array([1.0, -1.0, 1.0]))
+    with pytest.raises(InvalidInputError, match="not both"):
+        PlanarArm([1.0], [1.0], gravity=1.0, gravity_acceleration=2.0)
+
+
+def test_with_limits_and_with_gravity_change_only_what_they_name() -> None:
+    arm = paper_arm().with_limits(effort=[300.0, 200.0, 100.0], lower=-2.0)
+    assert arm.limits.velocity is None and arm.limits.upper is None
+    np.testing.assert_array_equal(arm.limits.lower, [-2.0] * 3)
+    faster = arm.with_limits(velocity=3.0)
+    np.testing.assert_array_equal(faster.limits.effort, [300.0, 200.0, 100.0])  # None keeps a field
+    np.testing.assert_array_equal(faster.limits.velocity, [3.0] * 3)
+    heavy = faster.with_gravity(9.81)
+    assert heavy.gravity_acceleration == 9.81 and heavy.limits is faster.limits
+    assert abs(heavy.gravity(np.zeros(3))[0]) > 0
+    with pytest.raises(InvalidInputError, match="3 values"):
+        arm.with_limits(effort=[1.0, 2.0])
+    with pytest.raises(InvalidInputError, match="must not exceed"):
+        arm.with_limits(upper=-3.0)

@@ -84,6 +84,24 @@ class JointLimits:
             raise InvalidInputError("lower position limits must not exceed upper ones")
         return limits
 
+    def updated(
+        self,
+        n: int,
+        *,
+        lower: ArrayLike | None = None,
+        upper: ArrayLike | None = None,
+        velocity: ArrayLike | float | None = None,
+        effort: ArrayLike | float | None = None,
+    ) -> "JointLimits":
+        """These limits for an ``n``-joint arm with the given fields changed (validated as :meth:`create`).
+
+        ``None`` keeps a field; scalars broadcast to every joint. This is the one
+        way an arm's ``with_limits`` changes its limits.
+        """
+        changes = {"lower": lower, "upper": upper, "velocity": velocity, "effort": effort}
+        merged = {name: getattr(self, name) if value is None else value for name, value in changes.items()}
+        return JointLimits.create(n, **merged)
+
     def within_position(self, q: ArrayLike) -> NDArray[np.bool_]:
         """Whether each configuration (last axis = joints) is inside the position limits."""
         q = np.asarray(q, dtype=float)

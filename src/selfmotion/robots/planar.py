@@ -26,7 +26,7 @@ horizontal plane.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,6 +62,11 @@ class PlanarArm:
             (the arm moves in a horizontal plane, as in the paper).
         limits: joint limits (position, velocity, effort), each optional.
         name: a short name used in reports.
+        gravity_acceleration: the same as ``gravity`` (the attribute's name), so
+            that :func:`dataclasses.replace` works; give one or the other.
+
+    ``dataclasses.replace(arm, masses=...)`` changes only the named fields: the
+    others (``com`` and ``inertias`` too) keep their values.
     """
 
     lengths: Array
@@ -81,7 +86,13 @@ class PlanarArm:
         gravity: float = 0.0,
         limits: JointLimits | None = None,
         name: str | None = None,
+        *,
+        gravity_acceleration: float | None = None,
     ) -> None:
+        if gravity_acceleration is not None:
+            if gravity not in (0.0, gravity_acceleration):
+                raise InvalidInputError("give gravity or gravity_acceleration (the same quantity), not both")
+            gravity = gravity_acceleration
         lengths = np.atleast_1d(np.asarray(lengths, dtype=float))
         n = lengths.size
         if lengths.ndim != 1 or n < 1:
@@ -143,18 +154,12 @@ class PlanarArm:
         return float(self.lengths.sum())
 
     def with_limits(self, **limits: ArrayLike | float | None) -> "PlanarArm":
-        """A copy with new limits (keywords of :meth:`JointLimits.create`)."""
-        merged = {
-            "lower": self.limits.lower, "upper": self.limits.upper,
-            "velocity": self.limits.velocity, "effort": self.limits.effort,
-        }
-        merged.update({key: value for key, value in limits.items() if value is not None})
-        return PlanarArm(self.lengths, self.masses, self.com, self.inertias, self.gravity_acceleration,
-                         JointLimits.create(self.n, **merged), self.name)
+        """A copy with new limits (keywords of :meth:`JointLimits.updated`; ``None`` keeps a field)."""
+        return replace(self, limits=self.limits.updated(self.n, **limits))
 
     def with_gravity(self, gravity: float) -> "PlanarArm":
         """A copy with gravity ``gravity`` m/s^2 along -y."""
-        return PlanarArm(self.lengths, self.masses, self.com, self.inertias, gravity, self.limits, self.name)
+        return replace(self, gravity_acceleration=gravity)
 
     # -- kinematics ----------------------------------------------------------
     def _angles(self, q: ArrayLike) -> tuple[Array, Array, Array]:

@@ -329,14 +329,9 @@ class UrdfArm:
         return clone
 
     def with_limits(self, **limits: ArrayLike | float | None) -> "UrdfArm":
-        """A copy with new limits (keywords of :meth:`JointLimits.create`); ``None`` keeps a field."""
-        merged = {
-            "lower": self._limits.lower, "upper": self._limits.upper,
-            "velocity": self._limits.velocity, "effort": self._limits.effort,
-        }
-        merged.update({key: value for key, value in limits.items() if value is not None})
+        """A copy with new limits (keywords of :meth:`JointLimits.updated`); ``None`` keeps a field."""
         clone = copy.copy(self)
-        clone._limits = JointLimits.create(self.n, **merged)
+        clone._limits = self._limits.updated(self.n, **limits)
         return clone
 
     def with_gravity(self, gravity: ArrayLike | float) -> "UrdfArm":
