@@ -5,7 +5,7 @@
     python benchmarks/run.py --quick    # smaller sizes, one atlas repeat (about a minute)
 
 Every implementation computes the *same* quantities of the self-motion
-kinetics at a configuration (THEORY.md, eqs 12-24): the Jacobian J, the
+kinetics at a configuration (eqs 12-24 of the paper; docs/theory.md): the Jacobian J, the
 oriented unit null vector u, the bias acceleration Jdot u, the inertia H, the
 Coriolis torque c(q, u), the curvature kappa = -J+ Jdot u, the sustaining
 torque t = H kappa + c and k = u^T H t / |H u|^2; their results are checked

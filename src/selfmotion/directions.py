@@ -1,6 +1,6 @@
 """Self-motion along a null-space direction, for any degree of redundancy r >= 1.
 
-Beyond the paper (THEORY.md, "Redundancy greater than one"). With the tip
+Beyond the paper (docs/theory.md, "Redundancy greater than one"). With the tip
 still (``xd = xdd = 0``) and ``N`` an orthonormal n x r basis of the null
 space of ``J``, a unit direction ``a`` (r,) gives the homogeneous velocity
 ``qd_H = N a`` at unit speed. Per unit speed squared:
