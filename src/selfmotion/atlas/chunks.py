@@ -64,7 +64,7 @@ def write_chunk(path: Path, fingerprint: str, chunk: Chunk, results: Sequence[Ta
     """Write a computed chunk with its targets and the run's fingerprint (NPZ, atomically)."""
     from ..io import write_bytes
 
-    columns = {name: np.array([getattr(row, name) for row in results], dtype=column_dtype(name))
+    columns: dict[str, Any] = {name: np.array([getattr(row, name) for row in results], dtype=column_dtype(name))
                for name in RESULT_COLUMNS}
     buffer = _io.BytesIO()
     np.savez(buffer, fingerprint=np.array(fingerprint), chunk=np.array(chunk.index), targets=chunk.targets, **columns)

@@ -227,7 +227,8 @@ class Atlas:
             table_path = write_bytes(folder / "atlas.parquet", _parquet_bytes(table, names))
         else:
             buffer = _io.BytesIO()
-            np.savez(buffer, **table)
+            arrays: dict[str, Any] = table
+            np.savez(buffer, **arrays)
             table_path = write_bytes(folder / "atlas.npz", buffer.getvalue())
         manifest = write_json(folder / "manifest.json", manifest_content(self.arm_name, self.task_kind, len(self.targets),
                                                                   self.options, self.fingerprint))

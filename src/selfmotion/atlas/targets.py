@@ -4,13 +4,13 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..robots.base import Arm
+from ..robots.planar import PlanarArm
 from ..typing import Array
 
 
@@ -65,7 +65,7 @@ def target_coordinates(targets: Array, kind: str) -> Array:
     return np.hstack([targets[:, :3, 3], angles])
 
 
-def grid(arm: Any, resolution: int, *, margin: float = 0.1) -> Array:
+def grid(arm: Arm, resolution: int, *, margin: float = 0.1) -> Array:
     """Tip targets (T, 2), m, on a square lattice over the disc that a planar arm can reach.
 
     The lattice has ``resolution`` points per side over ``[-R', R']^2`` with
@@ -74,8 +74,6 @@ def grid(arm: Any, resolution: int, *, margin: float = 0.1) -> Array:
     ``r_min = max(0, 2 max(l) - sum(l))``) are kept: the atlas records them as
     unreachable.
     """
-    from ..robots.planar import PlanarArm
-
     if not isinstance(arm, PlanarArm):
         raise InvalidInputError(
             f"grid() makes targets for planar arms; for {getattr(arm, 'name', arm)!r} use position_grid() "
@@ -93,7 +91,7 @@ def grid(arm: Any, resolution: int, *, margin: float = 0.1) -> Array:
     return points[keep]
 
 
-def reachable_radii(arm: Any) -> tuple[float, float]:
+def reachable_radii(arm: PlanarArm) -> tuple[float, float]:
     """Inner and outer radius (m) of the annulus a planar arm's tip reaches."""
     lengths = np.asarray(arm.lengths, dtype=float)
     return max(0.0, 2.0 * float(lengths.max()) - float(lengths.sum())), float(lengths.sum())

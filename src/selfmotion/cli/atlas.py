@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..robots.base import Arm
+from ..typing import Array
 from .common import HelpFormatter, add_robot_arguments, load_robot, print_json
 
 EXAMPLE = "selfmotion atlas --robot planar3 --grid 21 --out atlas-planar3 --workers 2 --torque-limit 300 200 100"
@@ -68,7 +70,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _targets(args: argparse.Namespace, arm: Any) -> np.ndarray:
+def _targets(args: argparse.Namespace, arm: Arm) -> Array:
     from ..atlas import grid, position_grid, poses_at, task_kind
 
     if args.grid < 2:
@@ -118,6 +120,7 @@ def run(args: argparse.Namespace) -> int:
     )
     wall_time = time.perf_counter() - start
     written = result.files
+    assert written is not None  # an atlas with out_dir writes its files
     files = {"csv": str(written.csv), "table": str(written.table), "manifest": str(written.manifest)}
     if not args.no_plot:
         import matplotlib.pyplot as plt

@@ -9,7 +9,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..typing import Array
 from ..io import dumps_json
+from ..robots.base import Arm
+from ..robots.catalog import LoadedArm
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -45,7 +48,7 @@ def add_configuration_argument(parser: argparse.ArgumentParser, required: bool =
     parser.add_argument("--degrees", action="store_true", help="joint values given in degrees")
 
 
-def configuration(args: argparse.Namespace, arm: Any, flag: str = "q") -> np.ndarray:
+def configuration(args: argparse.Namespace, arm: Arm, flag: str = "q") -> Array:
     """The joint configuration from ``--q``, checked against the arm's joint count."""
     values = getattr(args, flag)
     q = np.asarray(values, dtype=float)
@@ -58,7 +61,7 @@ def configuration(args: argparse.Namespace, arm: Any, flag: str = "q") -> np.nda
     return np.radians(q) if getattr(args, "degrees", False) else q
 
 
-def _limit(values: list[float] | None, arm: Any, name: str) -> Any:
+def _limit(values: list[float] | None, arm: Arm, name: str) -> float | Array | None:
     if values is None:
         return None
     if len(values) not in (1, arm.n):
@@ -66,7 +69,7 @@ def _limit(values: list[float] | None, arm: Any, name: str) -> Any:
     return values[0] if len(values) == 1 else np.asarray(values)
 
 
-def load_robot(args: argparse.Namespace) -> Any:
+def load_robot(args: argparse.Namespace) -> LoadedArm:
     """Load ``--robot`` and apply ``--tip``, ``--task``, limits and gravity."""
     from ..robots import catalog
 

@@ -4,16 +4,21 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..robots.base import Arm
+from ..typing import Array
 from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
 EXAMPLE = "selfmotion simulate --robot planar3 --q -1.047 2.094 -1.047 --speed 1 --direction + --scheme torque-min --duration 5 --json"
 #: Schemes overlaid by a bare ``--compare``.
 DEFAULT_COMPARISON = ("pseudoinverse", "torque-min", "stabilized")
+
+if TYPE_CHECKING:
+    from ..simulation import SimulationResult
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -71,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _initial_velocity(args: argparse.Namespace, arm: Any, q0: np.ndarray) -> np.ndarray:
+def _initial_velocity(args: argparse.Namespace, arm: Arm, q0: Array) -> Array:
     from ..simulation import initial_self_motion
 
     if args.qd is not None:
@@ -113,7 +118,12 @@ def run(args: argparse.Namespace) -> int:
             path = args.csv if args.compare is None else _suffixed(args.csv, result.scheme)
             write_csv(path, *_table(arm, result))
     if args.plot:
-        save_figure(_figure(arm, q0, qd0, results), args.plot, dpi=150, bbox_inches="tight")
+        import matplotlib.pyplot as plt
+
+        start = args.direction if args.qd is None and args.null_direction is None else "from the given initial velocity"
+        figure = _figure(arm, q0, qd0, start, results)
+        save_figure(figure, args.plot, dpi=150, bbox_inches="tight")
+        plt.close(figure)
     runs = [_run_summary(arm, result) for result in results]
     start = {"robot": arm.name, "q0": q0, "qd0": qd0, "initial_speed": float(np.linalg.norm(qd0)),
              "duration": args.duration}
@@ -132,7 +142,7 @@ def _suffixed(path: str, scheme: str) -> str:
     return str(p.with_name(f"{p.stem}-{scheme}{p.suffix}"))
 
 
-def _table(arm: Any, result: Any) -> tuple[list[str], list[list[float]]]:
+def _table(arm: Arm, result: SimulationResult) -> tuple[list[str], list[list[float]]]:
     n = arm.n
     header = (["t"] + [f"q{i + 1}" for i in range(n)] + [f"qd{i + 1}" for i in range(n)]
               + [f"tau{i + 1}" for i in range(n)] + ["speed", "torque_norm", "task_error"])
@@ -141,12 +151,12 @@ def _table(arm: Any, result: Any) -> tuple[list[str], list[list[float]]]:
     return header, columns.tolist()
 
 
-def _run_summary(arm: Any, result: Any) -> dict[str, Any]:
+def _run_summary(arm: Arm, result: SimulationResult) -> dict[str, Any]:
     effort = arm.limits.effort
-    violations = [
+    violations = [  # violations exist only under effort limits
         {"time": time, "joint": joint, "name": arm.joint_names[joint], "limit": float(effort[joint])}
         for time, joint in result.torque_limit_violations
-    ]
+    ] if effort is not None else []
     return {
         "scheme": result.scheme,
         "status": result.status,
@@ -177,27 +187,10 @@ def _print_run(summary: dict[str, Any]) -> None:
         print(f"    torque limit    {item['name']} passed {item['limit']:g} N m at t = {item['time']:.4g} s")
 
 
-def _figure(arm: Any, q0: np.ndarray, qd0: np.ndarray, results: list[Any]) -> Any:
-    """Two stacked panels like the paper's Figs. 6/7: joint-velocity norm and torque norm against time."""
-    from matplotlib.figure import Figure
+def _figure(arm: Arm, q0: Array, qd0: Array, start: str, results: list[SimulationResult]) -> Any:
+    """The paper's Figs. 6/7 panels (:func:`~selfmotion.plotting.plot_simulation_comparison`), one column: ``start``."""
+    from ..plotting import plot_simulation_comparison
 
-    figure = Figure(figsize=(7.0, 5.5), constrained_layout=True)
-    speed_axis, torque_axis = figure.subplots(2, 1, sharex=True)
-    styles = ("-", "--", ":", "-.")  # runs that coincide (e.g. stabilized = pseudoinverse) stay visible
-    for index, result in enumerate(results):
-        label = result.scheme + ("" if result.status == "completed" else f" (diverged at {result.final_time:.3g} s)")
-        style = {"linewidth": 1.4, "linestyle": styles[index % len(styles)]}
-        (line,) = speed_axis.plot(result.t, result.speed, label=label, **style)
-        torque_axis.plot(result.t, result.torque_norm, color=line.get_color(), **style)
-        if result.diverged:
-            speed_axis.plot(result.t[-1], result.speed[-1], "x", color=line.get_color(), markersize=8)
-            torque_axis.plot(result.t[-1], result.torque_norm[-1], "x", color=line.get_color(), markersize=8)
-    speed_axis.set_ylabel("joint velocity norm (rad/s)")
-    torque_axis.set_ylabel("joint torque norm (N m)")
-    torque_axis.set_xlabel("time (s)")
-    for axis in (speed_axis, torque_axis):
-        axis.set_ylim(bottom=0.0)
-        axis.grid(True, alpha=0.3)
-    speed_axis.legend(loc="best", fontsize=9)
-    figure.suptitle(f"{arm.name}: q0 = {np.round(q0, 3).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.3g} rad/s, tip still")
-    return figure
+    title = f"{arm.name}: q0 = {np.round(q0, 3).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.3g} rad/s, tip still"
+    return plot_simulation_comparison({start: {result.scheme: result for result in results}}, title=title,
+                                      figsize=(7.0, 6.0))

@@ -38,7 +38,7 @@ from .claims import (
     claims_fig6,
     claims_fig7,
 )
-from .curves import curvature_norm, distinct_singular_points, flatness, landmark_table, rolled_curve, trace_family
+from .curves import curvature_norm, curve_kinetics, distinct_singular_points, flatness, landmark_table, rolled_curve, trace_family
 from .figures import figure_2_and_3, figure_4, figure_5, figure_simulation
 from .points import choose_stable_point, choose_unstable_point
 from .reproduce import reproduce
@@ -64,6 +64,7 @@ __all__ = [
     "claims_fig6",
     "claims_fig7",
     "curvature_norm",
+    "curve_kinetics",
     "distinct_singular_points",
     "figure_2_and_3",
     "figure_4",

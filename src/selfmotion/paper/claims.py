@@ -12,7 +12,7 @@ from ..robots.planar import PlanarArm
 from ..simulation import SimulationResult
 from ..tracing import Landmark, SelfMotionCurve
 from ..typing import Array
-from .curves import curvature_norm, flatness
+from .curves import curvature_norm, curve_kinetics, flatness
 from .results import ChosenPoint, Claim, SimulationOutcome
 from .settings import VIEW_321, PaperSettings
 
@@ -123,7 +123,7 @@ def claims_fig3(arm: PlanarArm, family: Mapping[float, Sequence[SelfMotionCurve]
 
 def claims_fig4(curve: SelfMotionCurve, runs: Mapping[tuple[str, str, str], SimulationResult]) -> list[Claim]:
     """Fig. 4: |qdd| = 1/rho (vs. the samples' geometry), A..D, inertial vs. Coriolis torque, direction independence."""
-    kin = curve.kinetics
+    kin = curve_kinetics(curve)
     kappa = curvature_norm(curve)
     geometric = _geometric_curvature(curve)
     error = float(np.max(np.abs(geometric - kappa)) / np.max(kappa))
@@ -166,7 +166,7 @@ def claims_fig4(curve: SelfMotionCurve, runs: Mapping[tuple[str, str, str], Simu
 
 def _signs_around(curve: SelfMotionCurve, mark: Landmark) -> tuple[float, float]:
     """``k`` at the samples just before and just after a landmark."""
-    decay = curve.kinetics.speed_decay_rate
+    decay = curve_kinetics(curve).speed_decay_rate
     i = int(np.searchsorted(curve.arc_length, mark.arc_length))
     return float(decay[max(i - 1, 0)]), float(decay[min(i, curve.samples - 1)])
 
@@ -240,14 +240,14 @@ def claims_fig6(outcomes: Sequence[SimulationOutcome], runs: Mapping[tuple[str, 
               "interior local maxima of |qd| under torque minimization: "
               + ", ".join(f"{d}u: {h}" for d, h in humps.items())),
     ]
-    law = [o for o in outcomes if o.speed_law_final_speed is not None]
+    law = [(o, o.speed_law_final_speed) for o in outcomes if o.speed_law_final_speed is not None]
     if law:
-        worst = max(abs(o.final_speed - o.speed_law_final_speed) / o.speed_law_final_speed for o in law)
+        worst = max(abs(o.final_speed - predicted) / predicted for o, predicted in law)
         out.append(Claim("Fig. 6/7", "(beyond the paper) the speed law |s|(sigma) = |s0| exp(-(Phi(sigma) - Phi(sigma0))) "
                                      "predicts the torque-minimizing self-motion speed without integrating in time",
                          _verdict(worst < 1e-4),
                          "simulated vs speed-law final speed: " + ", ".join(
-                             f"{o.point} {o.direction}u {o.final_speed:.6g} vs {o.speed_law_final_speed:.6g}" for o in law)
+                             f"{o.point} {o.direction}u {o.final_speed:.6g} vs {predicted:.6g}" for o, predicted in law)
                          + f" (largest relative gap {worst:.1e})"))
     return out
 

@@ -7,6 +7,7 @@ from dataclasses import fields, replace
 from typing import Any, Callable, Iterable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
 from ..kinetics import Kinetics, MaxSpeed, kinetics
@@ -28,9 +29,16 @@ def trace_family(arm: PlanarArm, targets: Iterable[float], advance: Callable[[st
     return family
 
 
+def curve_kinetics(curve: SelfMotionCurve) -> Kinetics:
+    """The kinetics along a traced curve (raises for a curve traced without them, or a single point)."""
+    if curve.kinetics is None:
+        raise InvalidInputError("this curve carries no kinetics (a single point, or traced without them)")
+    return curve.kinetics
+
+
 def curvature_norm(curve: SelfMotionCurve) -> Array:
     """``|kappa|`` (1/rad) at every sample of a traced curve: the joint acceleration norm at 1 rad/s, (12)-(13)."""
-    return np.linalg.norm(curve.kinetics.curvature, axis=-1)
+    return np.linalg.norm(curve_kinetics(curve).curvature, axis=-1)
 
 
 def flatness(curve: SelfMotionCurve, normal: Array) -> float:
@@ -41,7 +49,7 @@ def flatness(curve: SelfMotionCurve, normal: Array) -> float:
     return float(np.sqrt(np.mean(off**2)) / np.sqrt(np.mean(np.sum(inside**2, axis=1))))
 
 
-def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: Array) -> dict[str, Array]:
+def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: NDArray[np.bool_]) -> dict[str, Array]:
     """The singular configurations the curves pass through, distinct modulo 2 pi, labelled S1, S2, ...
 
     Sorted by their wrapped coordinates, so the labels do not depend on where tracing started.
@@ -53,7 +61,7 @@ def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: Array)
             q = np.where(np.abs(q + np.pi) < 1e-9, np.pi, q)  # -pi and pi are one angle: keep +pi
             if not any(np.linalg.norm(wrap_angles(q - other, revolute)) < 1e-6 for other in found):
                 found.append(q)
-    found.sort(key=lambda q: tuple(np.round(q, 6)))
+    found.sort(key=lambda q: tuple(np.atleast_1d(np.round(q, 6)).tolist()))
     return {f"S{i + 1}": q for i, q in enumerate(found)}
 
 

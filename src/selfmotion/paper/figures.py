@@ -13,6 +13,7 @@ from ..io import save_figure, write_csv
 from ..simulation import SimulationResult
 from ..tracing import SelfMotionCurve
 from ..typing import Array
+from .curves import curve_kinetics
 from .results import ChosenPoint
 from .settings import DIRECTIONS, VIEW_321, PaperSettings
 
@@ -137,7 +138,7 @@ def figure_4(writer: FigureWriter, curve: SelfMotionCurve, speed: float, setting
                             f"{settings.highlight_target:.2f} m curve")
     figure.axes[-1].set_xlabel("arc length from A along the self-motion curve (rad)")
     names = writer.figure(figure, "fig4")
-    kin = curve.kinetics
+    kin = curve_kinetics(curve)
     s2 = speed**2
     header = (["arc_from_A"] + _q_columns() + ["acceleration_norm", "radius_of_curvature", "inertial_torque_norm",
                                                "coriolis_torque_norm", "total_torque_norm", "speed_decay_rate"])

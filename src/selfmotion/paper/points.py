@@ -5,7 +5,10 @@ from __future__ import annotations
 
 from typing import Any
 
+import math
+
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
 from ..speed_law import speed_profile
@@ -15,7 +18,7 @@ from .results import ChosenPoint
 from .settings import DIRECTIONS, PaperSettings
 
 
-def _first_time(profile: Any, condition: Array) -> float | None:
+def _first_time(profile: Any, condition: NDArray[np.bool_]) -> float | None:
     hits = np.nonzero(condition)[0]
     return float(profile.time[hits[0]]) if hits.size else None
 
@@ -51,7 +54,7 @@ def choose_stable_point(curve: SelfMotionCurve, speed: float, duration: float, c
             returns.append(_first_time(profile, profile.speed > speed * (1.0 + 1e-6)))
         score = min(np.inf if r is None else r for r in returns)
         scores[mark.label] = None if np.isinf(score) else float(score)
-    best = max(curve.stable_points, key=lambda m: np.inf if scores[m.label] is None else scores[m.label])
+    best = max(curve.stable_points, key=lambda m: math.inf if (s := scores[m.label]) is None else s)
     return ChosenPoint(
         role="stable", label=best.label, target_x=float(curve.target[0]), arc_length=best.arc_length, q=best.q,
         criterion=("the E from which torque minimization keeps the self-motion slower than its initial speed the "
@@ -75,14 +78,15 @@ def choose_unstable_point(curve: SelfMotionCurve, speed: float, settings: PaperS
     times = {m.label: {d: _time_to_cap(curve, m.arc_length, d, speed, cap) for d in DIRECTIONS}
              for m in curve.unstable_points}
     scores = {label: min((t for t in per.values() if t is not None), default=None) for label, per in times.items()}
-    diverging = [m for m in curve.unstable_points if scores[m.label] is not None]
+    soonest = {label: t for label, t in scores.items() if t is not None}
+    diverging = [m for m in curve.unstable_points if m.label in soonest]
     if diverging:
-        best = min(diverging, key=lambda m: scores[m.label])
-        duration = float(min(np.ceil(scores[best.label] + 2.0), settings.max_duration))
+        best = min(diverging, key=lambda m: soonest[m.label])
+        duration = float(min(np.ceil(soonest[best.label] + 2.0), settings.max_duration))
         criterion = (f"the F from which torque minimization reaches the {cap:g} rad/s speed cap soonest "
                      "(speed law; score = that time in s, the earlier of +u and -u); simulated until 2 s after it")
     else:
-        peaks = {}
+        peaks: dict[str, float] = {}
         for mark in curve.unstable_points:
             peak = []
             for direction in DIRECTIONS:
@@ -90,7 +94,8 @@ def choose_unstable_point(curve: SelfMotionCurve, speed: float, settings: PaperS
                 peak.append(float(np.max(profile.speed[profile.time <= settings.unstable_duration])))
             peaks[mark.label] = min(peak)
         best = max(curve.unstable_points, key=lambda m: peaks[m.label])
-        scores, duration = peaks, settings.unstable_duration
+        scores = {label: peak for label, peak in peaks.items()}
+        duration = settings.unstable_duration
         criterion = ("the F from which torque minimization speeds the self-motion up the most within the run "
                      "(speed law; score = peak |s| in rad/s, the smaller over +u and -u)")
     return ChosenPoint(role="unstable", label=best.label, target_x=float(curve.target[0]),

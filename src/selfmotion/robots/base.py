@@ -127,12 +127,24 @@ class Arm(Protocol):
         joint_names: one name per joint.
     """
 
-    name: str
-    n: int
-    m: int
-    limits: JointLimits
-    revolute: NDArray[np.bool_]
-    joint_names: tuple[str, ...]
+    # Read-only properties: a model may store them as fields or compute them.
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def n(self) -> int: ...
+
+    @property
+    def m(self) -> int: ...
+
+    @property
+    def limits(self) -> JointLimits: ...
+
+    @property
+    def revolute(self) -> NDArray[np.bool_]: ...
+
+    @property
+    def joint_names(self) -> tuple[str, ...]: ...
 
     def task(self, q: ArrayLike) -> Any:
         """Task coordinates ``x(q)``."""

@@ -28,11 +28,16 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping, Union
 
 from ..errors import InvalidInputError, MissingDependencyError, UnknownRobotError, UrdfError
-from .base import Arm
-from .planar import paper_arm, uniform_planar_arm
+from .planar import PlanarArm, paper_arm, uniform_planar_arm
+
+if TYPE_CHECKING:
+    from .urdf import UrdfArm
+
+#: What the catalog loads: a closed-form planar arm or a URDF arm (both have ``with_limits`` and ``with_gravity``).
+LoadedArm = Union[PlanarArm, "UrdfArm"]
 
 _ROBOT_DATA = "example-robot-data"
 _ROBOTS_DIR = "share/example-robot-data/robots/"
@@ -121,7 +126,7 @@ def _robots_directory() -> Path:
         text = str(file).replace("\\", "/")
         if _ROBOTS_DIR in text:
             prefix = text[: text.index(_ROBOTS_DIR) + len(_ROBOTS_DIR)]
-            return Path(distribution.locate_file(prefix))
+            return Path(str(distribution.locate_file(prefix)))
     raise MissingDependencyError(
         "example-robot-data is installed but ships no robots directory; reinstall it:"
         " pip install --force-reinstall example-robot-data"
@@ -158,7 +163,7 @@ def _check_options(name: str, options: Mapping[str, Any], allowed: tuple[str, ..
         raise InvalidInputError(f"{name} takes the options {', '.join(allowed)}; unknown: {', '.join(unknown)}")
 
 
-def _load_planar(name: str, links: int, options: dict[str, Any]) -> Arm:
+def _load_planar(name: str, links: int, options: dict[str, Any]) -> PlanarArm:
     _check_options(name, options, _PLANAR_OPTIONS)
     task = options.get("task")
     if task not in (None, "position"):
@@ -185,7 +190,7 @@ def _load_planar(name: str, links: int, options: dict[str, Any]) -> Arm:
 
 
 @functools.cache
-def _default_urdf_arm(name: str, path: Path) -> Arm:
+def _default_urdf_arm(name: str, path: Path) -> UrdfArm:
     """The catalog arm with its default options, parsed once per process."""
     from .urdf import UrdfArm  # Pinocchio is imported only when a URDF arm is asked for
 
@@ -193,7 +198,7 @@ def _default_urdf_arm(name: str, path: Path) -> Arm:
     return UrdfArm(path, tip=entry.tip, locked_joints=dict(entry.locked_joints), name=entry.name)
 
 
-def _load_urdf_arm(entry: CatalogArm, options: dict[str, Any]) -> Arm:
+def _load_urdf_arm(entry: CatalogArm, options: dict[str, Any]) -> UrdfArm:
     from .urdf import UrdfArm
 
     _check_options(entry.name, options, _URDF_OPTIONS)
@@ -210,7 +215,7 @@ def _looks_like_path(name: str) -> bool:
     return name.lower().endswith((".urdf", ".xml")) or os.sep in name or "/" in name or Path(name).is_file()
 
 
-def load(name_or_path: str, **options: Any) -> Arm:
+def load(name_or_path: str, **options: Any) -> LoadedArm:
     """The arm called ``name_or_path`` in the catalog, or the URDF arm in that file.
 
     Args:

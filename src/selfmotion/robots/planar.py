@@ -71,11 +71,14 @@ class PlanarArm:
 
     lengths: Array
     masses: Array
-    com: Array | None = None
-    inertias: Array | None = None
+    com: Array
+    inertias: Array
     gravity_acceleration: float = 0.0
     limits: JointLimits = field(default_factory=JointLimits)
     name: str = "planar"
+    # Constant matrices of the closed form, derived in __init__ (not arguments).
+    _mass_matrix: Array = field(init=False, repr=False)
+    _gravity_moment: Array = field(init=False, repr=False)
 
     def __init__(
         self,
