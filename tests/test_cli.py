@@ -35,6 +35,15 @@ def test_kinetics_json_contract(capsys):
 def test_kinetics_table_and_degrees(capsys):
     code, out, _ = run(capsys, "kinetics", "--q", "30", "-60", "90", "--degrees")
     assert code == 0 and "sustaining torque" in out and "no limits given" in out
+    # --degrees converts: the same table as the angles given in rad, and not the table of 30, -60, 90 rad.
+    radians = [repr(float(v)) for v in np.radians([30.0, -60.0, 90.0])]
+    assert run(capsys, "kinetics", "--q", *radians)[1] == out
+    assert run(capsys, "kinetics", "--q", "30", "-60", "90")[1] != out
+    code, out, _ = run(capsys, "kinetics", "--q", "30", "-60", "90", "--degrees", "--json")
+    data = json.loads(out)
+    np.testing.assert_allclose(data["q"], np.radians([30.0, -60.0, 90.0]), rtol=0, atol=1e-15)
+    expected = kinetics(paper_arm(), np.radians([30.0, -60.0, 90.0]))
+    np.testing.assert_allclose(data["sustaining_torque"], expected.sustaining_torque, rtol=1e-12)
 
 
 def test_trace_json_csv_and_plot(capsys, tmp_path):
