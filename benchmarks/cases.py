@@ -1,0 +1,188 @@
+"""The benchmark cases: planar kinetics, Panda kinetics, tracing, the paper, the atlas."""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+import selfmotion as sm
+from harness import CpuUse, Row, Sizes, check, cpu_accounting, loop, median_times, regular_configurations, rows_against, version
+from peers import panda_pinocchio, planar_null_vector, planar_pinocchio, planar_rtb_robots, pose_null_vector, rtb_fastest, rtb_named
+from selfmotion.linalg import singularity_measure
+from selfmotion.robots.planar import paper_arm
+
+PANDA_START = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.7])
+
+
+def bench_planar(sizes: Sizes, notes: list[str]) -> list[Row]:
+    arm = paper_arm()
+    section = "planar3 kinetics (paper's arm)"
+    largest = max(sizes.planar_batches)
+    configurations = regular_configurations(arm, largest, seed=1)
+    sample = configurations[:25]
+    cases: dict[str, Callable[[], Any]] = {}
+    meta: dict[str, tuple[int, float | None, str]] = {}
+    for batch in sizes.planar_batches:
+        block = configurations[:batch]
+        cases[f"selfmotion batched ({batch:.0e} configurations)"] = lambda block=block: sm.kinetics(arm, block)
+        meta[f"selfmotion batched ({batch:.0e} configurations)"] = (batch, 0.0, "one call on (B, 3)")
+    if largest > 100_000:
+        # The same configurations in blocks: shows what the batch size alone costs (memory traffic of temporaries).
+        name = f"selfmotion batched, blocks of 1e5 ({largest:.0e} configurations)"
+        blocks = [configurations[start:start + 100_000] for start in range(0, largest, 100_000)]
+        cases[name] = lambda: [sm.kinetics(arm, block) for block in blocks]
+        meta[name] = (largest, 0.0, "10 calls on (1e5, 3)")
+    pinocchio = planar_pinocchio(arm)
+    deviation = check(pinocchio, arm, sample)
+    cases["bare Pinocchio, loop over configurations"] = loop(pinocchio, configurations[:sizes.planar_pinocchio])
+    meta["bare Pinocchio, loop over configurations"] = (sizes.planar_pinocchio, deviation,
+                                                         "computeFrameJacobian, forwardKinematics + "
+                                                         "getFrameClassicalAcceleration, crba, nonLinearEffects")
+    try:
+        dh, ets = planar_rtb_robots(arm)
+    except ImportError:
+        notes.append("roboticstoolbox-python is not installed: pip install -e '.[bench]' for the rtb rows")
+    else:
+        named = rtb_named(dh, slice(0, 2), planar_null_vector)
+        fastest = rtb_fastest(ets, dh, slice(0, 2), planar_null_vector)
+        cases["rtb DHRobot: jacob0, jacob0_dot, inertia, coriolis"] = loop(
+            named, configurations[:sizes.planar_rtb_coriolis])
+        meta["rtb DHRobot: jacob0, jacob0_dot, inertia, coriolis"] = (
+            sizes.planar_rtb_coriolis, check(named, arm, sample[:5]), "coriolis() builds the n x n matrix C")
+        cases["rtb fastest: ETS jacob0/jacob0_dot + DH inertia/rne"] = loop(fastest, configurations[:sizes.planar_rtb])
+        meta["rtb fastest: ETS jacob0/jacob0_dot + DH inertia/rne"] = (
+            sizes.planar_rtb, check(fastest, arm, sample), "c = rne(q, u, 0) without gravity (C extension)")
+        notes.append("rtb's ETS Robot.coriolis() fails on this chain in roboticstoolbox-python "
+                     f"{version('roboticstoolbox-python')} (its rne looks links up in a copy); its Python rne and "
+                     "inertia are ~50x slower than the DHRobot's C ones, hence the mix in 'rtb fastest'")
+    times = median_times(cases, sizes.repeats)
+    return rows_against(section, times, meta, reference=next(iter(cases)))
+
+
+def bench_panda(sizes: Sizes, notes: list[str]) -> list[Row]:
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    section = "panda kinetics (per configuration)"
+    lower, upper = arm.limits.lower, arm.limits.upper
+    rng = np.random.default_rng(2)
+    configurations = np.array([q for q in lower + (upper - lower) * rng.random((4 * sizes.panda_loop, 7))
+                               if singularity_measure(arm.jacobian(q)) > 1e-3][:sizes.panda_loop])
+    cases: dict[str, Callable[[], Any]] = {}
+    meta: dict[str, tuple[int, float | None, str]] = {}
+    cases["selfmotion.kinetics(panda, q), loop"] = loop(lambda q: sm.kinetics(arm, q), configurations)
+    meta["selfmotion.kinetics(panda, q), loop"] = (len(configurations), 0.0, "validation, u, kappa, t, k, g, max speed")
+    bare = panda_pinocchio(arm)
+    cases["bare Pinocchio calls (lower bound), loop"] = loop(bare, configurations)
+    meta["bare Pinocchio calls (lower bound), loop"] = (len(configurations), check(bare, arm, configurations[:25]),
+                                                        "same model; J, u, Jdot u, H, c, g, kappa, t, k")
+    try:
+        import roboticstoolbox as rtb
+    except ImportError:
+        notes.append("roboticstoolbox-python is not installed: no rtb Panda rows")
+    else:
+        dh = rtb.models.DH.Panda()
+        ets = rtb.models.Panda()  # URDF model: kinematics only (its links carry no inertia)
+        named = rtb_named(dh, slice(0, 6), pose_null_vector)
+        fastest = rtb_fastest(ets, dh, slice(0, 6), pose_null_vector)
+        cases["rtb DH Panda: jacob0, jacob0_dot, inertia, coriolis"] = loop(
+            named, configurations[:sizes.panda_rtb_coriolis])
+        meta["rtb DH Panda: jacob0, jacob0_dot, inertia, coriolis"] = (
+            sizes.panda_rtb_coriolis, None, "rtb's own Panda model: timing only")
+        cases["rtb fastest: URDF Panda jacob0/jacob0_dot + DH inertia/rne"] = loop(
+            fastest, configurations[:sizes.panda_rtb])
+        meta["rtb fastest: URDF Panda jacob0/jacob0_dot + DH inertia/rne"] = (
+            sizes.panda_rtb, None, "rtb's own Panda models: timing only")
+        notes.append("rtb's Panda models are its own (DH parameters and inertias of rtb.models.DH.Panda; the URDF "
+                     "model has no inertias), not example-robot-data's: their rows time the same computations on a "
+                     "comparable 7-joint arm, their numbers are not comparable")
+    times = median_times(cases, sizes.repeats)
+    return rows_against(section, times, meta, reference=next(iter(cases)))
+
+
+# -- tracing, paper, atlas ----------------------------------------------------------------------
+
+
+def bench_tracing(sizes: Sizes, notes: list[str]) -> list[Row]:
+    from selfmotion.robots.catalog import load
+
+    planar = paper_arm()
+    panda = load("panda")
+    planar_curve = sm.trace(planar, target=[2.0, 0.0])
+    panda_curve = sm.trace(panda, PANDA_START)
+    cases = {
+        "selfmotion.trace(planar3, target=[2, 0])": lambda: sm.trace(planar, target=[2.0, 0.0]),
+        "selfmotion.trace(panda, q0)": lambda: sm.trace(panda, PANDA_START),
+    }
+    times = median_times(cases, sizes.trace_repeats)
+    return [
+        Row("tracing (one curve)", "selfmotion.trace(planar3, target=[2, 0])", 1,
+            times["selfmotion.trace(planar3, target=[2, 0])"],
+            note=f"x = 2.00 curve: {planar_curve.samples} samples, length {planar_curve.length:.4f} rad, "
+                 f"{'closed' if planar_curve.closed else planar_curve.stop_reason}; IK from 24 seeds included"),
+        Row("tracing (one curve)", "selfmotion.trace(panda, q0)", 1, times["selfmotion.trace(panda, q0)"],
+            note=f"q0 = {PANDA_START.tolist()}: {panda_curve.samples} samples, length {panda_curve.length:.4f} rad, "
+                 f"{'closed' if panda_curve.closed else panda_curve.stop_reason}"),
+    ]
+
+
+def bench_paper(notes: list[str]) -> list[Row]:
+    command = [sys.executable, "-m", "selfmotion", "paper"]
+    probe = subprocess.run(command + ["--help"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        notes.append("`selfmotion paper` is not available in this checkout: no paper row")
+        return []
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        done = subprocess.run(command + ["--out", os.path.join(folder, "paper-output")], capture_output=True,
+                              text=True, cwd=folder)
+        seconds = time.perf_counter() - start
+    if done.returncode != 0:
+        notes.append(f"`selfmotion paper` failed (exit {done.returncode}): {done.stderr.strip()[-300:]}")
+        return []
+    return [Row("selfmotion paper (all figures)", "python -m selfmotion paper --out DIR", 1, seconds,
+                note="one run, in a subprocess (includes interpreter start and imports)")]
+
+
+def bench_atlas(sizes: Sizes, notes: list[str]) -> list[Row]:
+    from selfmotion.atlas import atlas, grid
+
+    arm = paper_arm()
+    targets = grid(arm, 18)[:sizes.atlas_targets]
+    uses: dict[int, list[CpuUse]] = {1: [], 2: []}
+    tables: dict[int, Any] = {}
+    for _ in range(sizes.atlas_repeats):
+        for workers in (1, 2):
+            with cpu_accounting() as accounting:
+                tables[workers] = atlas(arm, targets, workers=workers, progress=False)
+            uses[workers].append(accounting.use)
+    one, two = tables[1].table, tables[2].table
+    identical = all(one[name].tobytes() == two[name].tobytes() for name in one)
+    counts = tables[1].status_counts()
+    medians = {workers: statistics.median(use.wall for use in uses[workers]) for workers in uses}
+    best = {workers: min(use.wall for use in uses[workers]) for workers in uses}
+    rows = []
+    for workers in (1, 2):
+        seconds = medians[workers]
+        mine = statistics.median(use.ours for use in uses[workers])
+        others = [use.others for use in uses[workers] if use.others is not None]
+        cpu = (f"CPU s used by the atlas {mine:.1f}, by other processes meanwhile "
+               f"{statistics.median(others):.1f}" if others else f"CPU s used by the atlas {mine:.1f}")
+        head = (f"speed-up x{medians[1] / seconds:.2f} (medians), x{best[1] / best[2]:.2f} (best of "
+                f"{sizes.atlas_repeats}); tables bit-identical: {'yes' if identical else 'NO'}"
+                if workers == 2 else ", ".join(f"{k} {v}" for k, v in counts.items()))
+        rows.append(Row(f"planar3 atlas ({len(targets)} targets)", f"process pool, {workers} worker{'s' * (workers > 1)}",
+                        len(targets), seconds, ratio=seconds / medians[1], note=f"{head}; {cpu}"))
+    if not identical:
+        notes.append("the 1- and 2-worker atlas tables differ: a bug (they must be bit-identical)")
+    if any(use.others and use.others > 0.2 * use.wall for runs in uses.values() for use in runs):
+        notes.append("other processes used the CPUs during the atlas runs: the 2-worker speed-up is then lower "
+                     "than on an idle machine (it needs both cores)")
+    return rows
