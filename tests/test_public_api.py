@@ -93,3 +93,11 @@ def test_readme_and_examples_import_only_public_top_level_paths():
     for name, text in sources.items():
         used = set(re.findall(r"^\s*(?:from|import)\s+(selfmotion[\w.]*)", text, re.M))
         assert used and used <= allowed, f"{name} imports {sorted(used - allowed)}"
+
+
+def test_the_package_declares_its_type_hints():
+    from importlib.resources import files
+
+    assert files("selfmotion").joinpath("py.typed").is_file()
+    pyproject = (ROOT / "pyproject.toml").read_text()
+    assert re.search(r'\[tool\.setuptools\.package-data\]\s*selfmotion = \[[^\]]*"py\.typed"', pyproject)
