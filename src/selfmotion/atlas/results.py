@@ -24,7 +24,7 @@ FORMAT_VERSION = 1
 #: Targets per chunk when not given: small enough to balance two workers on ~100 targets.
 DEFAULT_CHUNK_SIZE = 4
 CHUNK_DIRECTORY = "chunks"
-#: File names of chunk files inside :data:`CHUNK_DIRECTORY` (group 1: the chunk index).
+#: File names of chunk files inside the ``chunks`` folder (group 1: the chunk index).
 CHUNK_NAME = re.compile(r"chunk-(\d{5,})\.npz")
 
 

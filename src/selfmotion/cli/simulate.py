@@ -188,7 +188,7 @@ def _print_run(summary: dict[str, Any]) -> None:
 
 
 def _figure(arm: Arm, q0: Array, qd0: Array, start: str, results: list[SimulationResult]) -> Any:
-    """The paper's Figs. 6/7 panels (:func:`~selfmotion.plotting.plot_simulation_comparison`), one column: ``start``."""
+    """The paper's Figs. 6/7 panels (:func:`~selfmotion.plotting.simulation.plot_simulation_comparison`), one column: ``start``."""
     from ..plotting import plot_simulation_comparison
 
     title = f"{arm.name}: q0 = {np.round(q0, 3).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.3g} rad/s, tip still"
