@@ -108,6 +108,7 @@ def test_rotating_the_target_about_the_base_changes_nothing(limited_arm):
         assert getattr(first, name) == pytest.approx(getattr(second, name), rel=1e-3), name
 
 
+@pytest.mark.slow
 def test_process_pool_and_dask_give_the_serial_table(serial, limited_arm):
     targets = _targets(limited_arm)
     pooled = atlas(limited_arm, targets, workers=2, progress=False, chunk_size=3, **FAST)
@@ -124,6 +125,7 @@ class Interrupted(Exception):
     pass
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("executor", ["serial", "process"])
 def test_interrupted_atlas_resumes_to_the_same_table(serial, limited_arm, tmp_path, executor):
     targets = _targets(limited_arm)

@@ -44,6 +44,7 @@ def _api_html(site: Path) -> str:
     return "\n".join(path.read_text(encoding="utf-8") for path in sorted((site / "api").rglob("*.html")))
 
 
+@pytest.mark.slow
 def test_every_public_name_is_in_the_api_reference(site: Path) -> None:
     html = _api_html(site)
     overview = (site / "api" / "index.html").read_text(encoding="utf-8")
@@ -63,6 +64,7 @@ def test_every_public_name_is_in_the_api_reference(site: Path) -> None:
     assert not unlinked, f"public names not linked from the API overview: {unlinked}"
 
 
+@pytest.mark.slow
 def test_every_module_has_an_api_section(site: Path) -> None:
     html = _api_html(site)
     modules = [
@@ -75,6 +77,7 @@ def test_every_module_has_an_api_section(site: Path) -> None:
     assert not undocumented, f"modules without a section in docs/api/: {undocumented}"
 
 
+@pytest.mark.slow
 def test_sphinx_roles_became_links(site: Path) -> None:
     html = _api_html(site)
     # The Griffe extension of docs/hooks rewrites :func:`x` and friends; none may reach the page.
@@ -87,6 +90,7 @@ def test_sphinx_roles_became_links(site: Path) -> None:
     assert "Configurations with a singularity measure at or below this are refused" in kinetics_page
 
 
+@pytest.mark.slow
 def test_pages_load_nothing_from_the_network(site: Path) -> None:
     external = re.compile(r"<(?:script|link|img|iframe|source)\b[^>]*\b(?:src|href)=[\"'](?:https?:)?//", re.IGNORECASE)
     offenders = [
@@ -96,6 +100,7 @@ def test_pages_load_nothing_from_the_network(site: Path) -> None:
     assert not offenders, f"pages that fetch scripts, styles or images from the network: {offenders}"
 
 
+@pytest.mark.slow
 def test_command_line_page_has_the_parser_help_of_every_command(site: Path) -> None:
     from selfmotion.cli import build_parser
 
@@ -167,6 +172,7 @@ def _same(stated: str, printed: str) -> bool:
                for a, b in zip(numbers[0], numbers[1]))
 
 
+@pytest.mark.slow
 def test_which_scheme_page_states_what_its_script_prints() -> None:
     run = subprocess.run([sys.executable, str(SCRIPT)], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr

@@ -9,6 +9,7 @@ import pytest
 EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("*.py"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.stem)
 def test_example_runs(script, tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(sys, "argv", [str(script), str(tmp_path)])
@@ -18,6 +19,7 @@ def test_example_runs(script, tmp_path, capsys, monkeypatch):
     assert "nan" not in out.lower().split()
 
 
+@pytest.mark.slow
 def test_fig4_example_writes_its_figure(tmp_path, monkeypatch, capsys):
     script = next(p for p in EXAMPLES if p.stem == "reproduce_fig4")
     monkeypatch.setattr(sys, "argv", [str(script), str(tmp_path)])

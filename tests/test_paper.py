@@ -56,6 +56,7 @@ def jacobian(q):
 # -- files ---------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_every_promised_file_exists_and_is_not_empty(output, report):
     expected = {f"{name}.{suffix}" for name in FIGURES for suffix in ("png", "svg", "csv")}
     expected |= {f"{name}_points.csv" for name in WITH_POINTS} | {"report.md", "report.json", "report.html"}
@@ -65,6 +66,7 @@ def test_every_promised_file_exists_and_is_not_empty(output, report):
     assert not list(output.glob(".*.part"))  # atomic writes leave no temporaries
 
 
+@pytest.mark.slow
 def test_interactive_report_is_self_contained_and_has_every_figure(output):
     page = (output / "report.html").read_text()
     assert "<script src=" not in page  # plotly.js is inside the page
@@ -72,6 +74,7 @@ def test_interactive_report_is_self_contained_and_has_every_figure(output):
         assert text in page, text
 
 
+@pytest.mark.slow
 def test_images_are_real_png_and_svg(output):
     for name in FIGURES:
         assert (output / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -79,6 +82,7 @@ def test_images_are_real_png_and_svg(output):
         assert root.tag.endswith("svg")
 
 
+@pytest.mark.slow
 def test_report_json_has_the_promised_keys(report):
     for key in ("paper", "arm", "settings", "curves", "singular_configurations", "landmarks", "simulations",
                 "claims", "figures", "files", "elapsed_seconds"):
@@ -89,6 +93,7 @@ def test_report_json_has_the_promised_keys(report):
     assert 0 < report["elapsed_seconds"] < 120
 
 
+@pytest.mark.slow
 def test_report_md_names_every_figure_and_the_start_points(output, report):
     text = (output / "report.md").read_text()
     for name in FIGURES:
@@ -120,6 +125,7 @@ def curve_entries(report, x):
     return [c for c in report["curves"] if abs(c["target_x"] - x) < 1e-9]
 
 
+@pytest.mark.slow
 def test_the_family_closes_and_full_reach_is_a_point(report):
     for x in SETTINGS.targets:
         entries = curve_entries(report, x)
@@ -137,6 +143,7 @@ def test_the_family_closes_and_full_reach_is_a_point(report):
             np.testing.assert_allclose(tip(np.array(mark["q"])), [entry["target_x"], 0.0], atol=1e-9)
 
 
+@pytest.mark.slow
 def test_the_x_1_curves_meet_at_three_singular_configurations(report):
     assert len(curve_entries(report, 1.0)) == 3
     singular = report["singular_configurations"]
@@ -150,6 +157,7 @@ def test_the_x_1_curves_meet_at_three_singular_configurations(report):
     assert got == [(0.0, 0.0, 180.0), (0.0, 180.0, 180.0), (180.0, 180.0, 0.0)]
 
 
+@pytest.mark.slow
 def test_landmarks_a_to_d_have_consistent_geometry_and_torques(report):
     marks = {m["label"]: m for m in report["landmarks"]}
     assert {"A", "B", "C", "D"} <= set(marks)
@@ -163,6 +171,7 @@ def test_landmarks_a_to_d_have_consistent_geometry_and_torques(report):
     assert min(maxima) > max(minima)
 
 
+@pytest.mark.slow
 def test_fig4_csv_starts_at_a_and_its_acceleration_is_the_curvature_of_its_samples(output, report):
     rows = read_csv(output / "fig4.csv")
     arc = np.array([float(r["arc_from_A"]) for r in rows])
@@ -181,6 +190,7 @@ def test_fig4_csv_starts_at_a_and_its_acceleration_is_the_curvature_of_its_sampl
     assert acceleration[0] == pytest.approx(np.max(acceleration), rel=1e-3)
 
 
+@pytest.mark.slow
 def test_fig2_csv_holds_wrapped_angles_of_the_same_configurations(output):
     rows = read_csv(output / "fig2.csv")
     q = np.array([[float(r[f"q{i}"]) for i in (1, 2, 3)] for r in rows])
@@ -193,6 +203,7 @@ def test_fig2_csv_holds_wrapped_angles_of_the_same_configurations(output):
     assert set(np.round(targets, 2)) == set(SETTINGS.targets) | {1.0}
 
 
+@pytest.mark.slow
 def test_fig5_points_are_every_e_and_f_of_the_report(output, report):
     points = read_csv(output / "fig5_points.csv")
     listed = {(round(float(p["target_x"]), 2), p["label"]) for p in points}
@@ -208,6 +219,7 @@ def runs(report, point):
     return {(o["direction"], o["scheme"]): o for o in report["simulations"]["runs"] if o["point"] == point}
 
 
+@pytest.mark.slow
 def test_twelve_runs_from_an_e_and_an_f_of_the_x2_curve(report):
     sims = report["simulations"]
     assert len(sims["runs"]) == 12
@@ -223,6 +235,7 @@ def test_twelve_runs_from_an_e_and_an_f_of_the_x2_curve(report):
         assert o["max_task_error"] < 1e-5
 
 
+@pytest.mark.slow
 def test_pseudoinverse_keeps_the_speed_and_torque_min_shapes_it_as_the_paper_says(report):
     e, f = runs(report, "E"), runs(report, "F")
     for d in ("+", "-"):
@@ -240,6 +253,7 @@ def test_pseudoinverse_keeps_the_speed_and_torque_min_shapes_it_as_the_paper_say
     assert max(final.values()) > f[("+", "pseudoinverse")]["final_speed"]
 
 
+@pytest.mark.slow
 def test_the_diverging_run_stops_when_the_speed_law_says(report, output):
     f = report["simulations"]["unstable_point"]
     table = runs(report, "F")
@@ -255,12 +269,14 @@ def test_the_diverging_run_stops_when_the_speed_law_says(report, output):
     assert float(rows[-1]["t"]) == pytest.approx(diverged[0]["divergence_time"])
 
 
+@pytest.mark.slow
 def test_torque_min_speed_follows_the_speed_law(report):
     for o in report["simulations"]["runs"]:
         if o["scheme"] == "torque-min":
             assert o["final_speed"] == pytest.approx(o["speed_law_final_speed"], rel=1e-3)
 
 
+@pytest.mark.slow
 def test_simulation_csv_norms_match_their_columns(output):
     rows = read_csv(output / "fig6.csv")
     assert {(r["direction"], r["scheme"]) for r in rows} == {(d, s) for d in ("+u", "-u") for s in SCHEMES}
@@ -270,6 +286,7 @@ def test_simulation_csv_norms_match_their_columns(output):
     assert np.max(np.abs(tip(q) - tip(q[:1]))) < 1e-5  # the tip stays where it started
 
 
+@pytest.mark.slow
 def test_every_claim_has_a_verdict_and_evidence(report):
     figures = {c["figure"] for c in report["claims"]}
     assert {"Fig. 2", "Fig. 3", "Fig. 4", "Fig. 5", "Fig. 6", "Fig. 7"} <= figures

@@ -21,6 +21,7 @@ def test_readme_starts_with_exactly_the_two_commands():
     assert first_block[1] in ci
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("snippet", SNIPPETS, ids=[f"snippet{i}" for i in range(len(SNIPPETS))])
 def test_readme_python_runs(snippet, tmp_path):
     result = subprocess.run([sys.executable, "-c", snippet], capture_output=True, text=True, cwd=tmp_path, timeout=300)
