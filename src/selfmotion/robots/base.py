@@ -29,8 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
-
-Array = NDArray[np.float64]
+from ..typing import Array  # noqa: F401 - re-exported: the robot modules import it from here
 
 
 @dataclass(frozen=True, eq=False)

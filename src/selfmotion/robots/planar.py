@@ -33,7 +33,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
 from ..validation import as_vector
-from .base import Array, JointLimits
+from ..typing import Array
+from .base import JointLimits
 
 
 def _suffix_sum(values: Array, axis: int = -1) -> Array:
