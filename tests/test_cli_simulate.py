@@ -126,3 +126,22 @@ def test_help_says_what_units_and_example(capsys):
     assert exit_info.value.code == 0
     text = " ".join(capsys.readouterr().out.split())  # argparse wraps lines
     assert "rad/s" in text and "N m" in text and "Example: selfmotion simulate" in text
+
+
+def test_plot_is_the_plotting_modules_comparison_figure(capsys, tmp_path, monkeypatch):
+    import selfmotion.plotting.simulation as plotting
+
+    drawn = []
+    original = plotting.plot_simulation_comparison
+
+    def recording(runs, **options):
+        drawn.append({direction: list(by_scheme) for direction, by_scheme in runs.items()})
+        return original(runs, **options)
+
+    monkeypatch.setattr(plotting, "plot_simulation_comparison", recording)
+    figure = tmp_path / "compare.png"
+    data = run_json(capsys, *START, "--duration", "0.5", "--samples", "11", "--direction", "-",
+                    "--compare", "pseudoinverse", "torque-min", "--plot", str(figure))
+    assert drawn == [{"-": ["pseudoinverse", "torque-min"]}]
+    assert [run["scheme"] for run in data["runs"]] == ["pseudoinverse", "torque-min"]
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
-from ..typing import Array  # noqa: F401 - re-exported: the robot modules import it from here
+from ..typing import Array
 
 
 @dataclass(frozen=True, eq=False)
