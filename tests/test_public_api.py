@@ -101,3 +101,15 @@ def test_the_package_declares_its_type_hints():
     assert files("selfmotion").joinpath("py.typed").is_file()
     pyproject = (ROOT / "pyproject.toml").read_text()
     assert re.search(r'\[tool\.setuptools\.package-data\]\s*selfmotion = \[[^\]]*"py\.typed"', pyproject)
+
+
+def test_no_module_imports_a_private_name_of_another():
+    import ast
+
+    offenders = []
+    for path in sorted((ROOT / "src" / "selfmotion").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module != "__future__":
+                offenders += [f"{path.relative_to(ROOT)}:{node.lineno}: {alias.name}" for alias in node.names
+                              if alias.name.startswith("_") and not alias.name.startswith("__")]
+    assert not offenders, offenders
