@@ -32,7 +32,7 @@ import os
 import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Any, Literal, Mapping, Sequence
+from typing import Any, Literal, Mapping, Sequence, TypeGuard
 
 import numpy as np
 import pinocchio as pin
@@ -448,7 +448,7 @@ class UrdfArm:
     # arrays of the right shape whose dot product is finite: a NaN or inf in either factor makes
     # a.b non-finite (inf * 0 is NaN too). Anything else goes through as_vector, which converts
     # lists or raises InvalidInputError naming the culprit.
-    def _is_plain(self, value: Any) -> bool:
+    def _is_plain(self, value: Any) -> TypeGuard[Array]:
         return value.__class__ is np.ndarray and value.dtype is _FLOAT and value.shape == self._shape
 
     def _q(self, q: ArrayLike) -> Array:

@@ -78,6 +78,7 @@ def native_stderr() -> Iterator[list[str]]:
 
 
 def build_model(text: str, origin: str) -> pin.Model:
+    failure: Exception | None
     with native_stderr() as log:
         try:
             model = pin.buildModelFromXML(text)
