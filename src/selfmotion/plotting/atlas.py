@@ -115,7 +115,7 @@ def plot_atlas(atlas: Atlas, arm: Any = None, title: str | None = None) -> Any:
             top = int(finite.max()) if finite.size else 1
             # From a light tint, not white: a zero count must not look like an empty cell.
             cmap = colors.ListedColormap(plt.get_cmap(panel.cmap)(np.linspace(0.15, 1.0, top + 1)))
-            norm = colors.BoundaryNorm(np.arange(-0.5, top + 1.0), cmap.N)
+            norm: colors.Normalize = colors.BoundaryNorm(np.arange(-0.5, top + 1.0), cmap.N)
         elif panel.scale == "log" and finite.size and finite.max() > 20 * max(finite.min(), 0.0):
             # Three decades at most: a rigid rotation (kappa ~ 1e-12) must not flatten the rest of the map.
             floor = max(float(finite.min()), 1e-3 * float(finite.max()))
@@ -127,7 +127,7 @@ def plot_atlas(atlas: Atlas, arm: Any = None, title: str | None = None) -> Any:
         mesh = draw(axis, values, cmap, norm)
         bar = figure.colorbar(mesh, ax=axis, shrink=0.85, pad=0.02, extend=extend)
         if panel.scale == "count":
-            bar.set_ticks(np.arange(0, top + 1, max(1, (top + 1) // 6)))
+            bar.set_ticks(list(range(0, top + 1, max(1, (top + 1) // 6))))
         axis.set_title(panel.title, fontsize=11)
 
     status_axis = axes.flat[-1]
