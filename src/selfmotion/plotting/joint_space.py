@@ -20,20 +20,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
+from ..styles import DIRECTION_COLORS, VIEW_321, VIEW_OBLIQUE, segment_toward_plus, wrap_degrees, wrap_jumps
 from ..tracing import SelfMotionCurve
 from .labels import place_labels, text_size
 
 Array = NDArray[np.float64]
 
-#: The paper's Fig. 3 line of sight: normal of the plane the far-reach curves nearly lie in.
-VIEW_321 = (3.0, 2.0, 1.0)
-#: An oblique line of sight for the paper's Fig. 2 (the paper does not state its view):
-#: elevation 30 deg, azimuth -20 deg, about 51 deg away from [3 2 1], so the loops show their depth.
-VIEW_OBLIQUE = (float(np.cos(np.radians(30)) * np.cos(np.radians(-20))),
-                float(np.cos(np.radians(30)) * np.sin(np.radians(-20))), float(np.sin(np.radians(30))))
-
-#: Angles this close to -180 deg are drawn at +180 deg, so round-off cannot flip a point between faces.
-WRAP_TOLERANCE_DEG = 1e-6
 #: A piece of curve (or a point) this close to a +-180 deg face lies on both copies of that face.
 FACE_TOLERANCE_DEG = 1e-4
 
@@ -91,13 +83,6 @@ def view_plane_coordinates(points_deg: ArrayLike, view: ViewAngles) -> Array:
     return np.stack([points @ view.right, points @ view.up], axis=-1)
 
 
-def wrap_degrees(q: ArrayLike) -> Array:
-    """Joint angles (rad) to degrees wrapped to (-180, 180]."""
-    degrees = np.degrees(np.asarray(q, dtype=float))
-    wrapped = np.mod(degrees + 180.0, 360.0) - 180.0  # [-180, 180)
-    return np.where(wrapped <= -180.0 + WRAP_TOLERANCE_DEG, wrapped + 360.0, wrapped)
-
-
 def display_segments(q: ArrayLike) -> list[Array]:
     """Wrapped-degree polylines (each (k, n)) of the samples ``q`` (S, n), rad, cut at every wrap jump.
 
@@ -110,7 +95,7 @@ def display_segments(q: ArrayLike) -> list[Array]:
         raise InvalidInputError(f"q must be (samples, joints), got shape {points.shape}")
     if len(points) < 2:
         return [points]
-    jumps = np.nonzero(np.any(np.abs(np.diff(points, axis=0)) > 180.0, axis=1))[0] + 1
+    jumps = np.nonzero(wrap_jumps(points))[0] + 1
     pieces = [piece for piece in np.split(points, jumps) if len(piece) > 0]
     return [image for piece in pieces for image in face_images(piece)]
 
@@ -353,14 +338,10 @@ def direction_segments(curve: SelfMotionCurve) -> tuple[list[Array], list[bool]]
     if curve.kinetics is None or curve.samples < 2:
         return [], []
     points = wrap_degrees(curve.q)
-    decay = np.asarray(curve.kinetics.speed_decay_rate, dtype=float)
-    segments, toward_plus = [], []
-    for i in range(len(points) - 1):
-        if np.any(np.abs(points[i + 1] - points[i]) > 180.0):
-            continue
-        segments.append(points[i:i + 2])
-        toward_plus.append(bool(0.5 * (decay[i] + decay[i + 1]) < 0.0))
-    return segments, toward_plus
+    keep = ~wrap_jumps(points)
+    flags = segment_toward_plus(curve.kinetics.speed_decay_rate)
+    segments = [points[i:i + 2] for i in np.nonzero(keep)[0]]
+    return segments, [bool(flag) for flag in flags[keep]]
 
 
 def merge_runs(segments: Sequence[Array], flags: Sequence[bool]) -> tuple[list[Array], list[bool]]:
@@ -374,10 +355,6 @@ def merge_runs(segments: Sequence[Array], flags: Sequence[bool]) -> tuple[list[A
             lines.append(np.array(segment))
             kinds.append(flag)
     return lines, kinds
-
-
-#: Colors of Fig. 5 by the direction of the torque-reducing acceleration.
-DIRECTION_COLORS = {True: "#1f77b4", False: "#d95f02"}
 
 
 def plot_torque_reducing_direction(curves: Sequence[SelfMotionCurve], *, direction: ArrayLike = VIEW_321,

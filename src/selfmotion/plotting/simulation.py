@@ -15,12 +15,13 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..simulation import SimulationResult
+from ..styles import SCHEME_STYLES as SHARED_SCHEME_STYLES
 
-#: Line styles by scheme name; other schemes get matplotlib's cycle.
+#: Line styles by scheme name (Matplotlib keywords, from :data:`selfmotion.styles.SCHEME_STYLES`);
+#: other schemes get Matplotlib's cycle.
 SCHEME_STYLES: dict[str, dict[str, Any]] = {
-    "pseudoinverse": dict(color="0.25", linestyle="--", linewidth=1.4, label="pseudoinverse (12)"),
-    "torque-min": dict(color="#c0392b", linestyle="-", linewidth=1.6, label="torque minimization (10)/(18)"),
-    "stabilized": dict(color="#2471a3", linestyle="-.", linewidth=1.4, label="stabilized torque minimization"),
+    name: dict(color=style.color, linestyle=style.matplotlib_linestyle, linewidth=style.width, label=style.label)
+    for name, style in SHARED_SCHEME_STYLES.items()
 }
 
 DIRECTION_TITLES = {"+": "initial self-motion along $+u$", "-": "initial self-motion along $-u$"}
