@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from selfmotion import simulate, trace
-from selfmotion.plotting.joint_space import DIRECTION_COLORS
+from selfmotion.styles import DIRECTION_COLORS
 from selfmotion.simulation import initial_self_motion
 
 REQUIRED = os.environ.get("SELFMOTION_REQUIRE_BROWSER") == "1"
@@ -110,7 +110,7 @@ def curves(arm):
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory, arm, curves):
-    from selfmotion.report_html import write_html_report
+    from selfmotion.report import write_html_report
 
     far, through_singular = curves
     q0 = far.stable_points[0].q

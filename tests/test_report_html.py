@@ -7,8 +7,11 @@ samples), not against the report's own helpers.
 
 from __future__ import annotations
 
+import base64
 import json
 import re
+import subprocess
+import sys
 from html.parser import HTMLParser
 
 import numpy as np
@@ -21,10 +24,10 @@ from selfmotion import kinetics, simulate, trace  # noqa: E402
 from selfmotion.cli import main  # noqa: E402
 from selfmotion.errors import InvalidInputError  # noqa: E402
 from selfmotion.linalg import singularity_measure  # noqa: E402
-from selfmotion.plotting.joint_space import DIRECTION_COLORS  # noqa: E402
-from selfmotion.report_html import (  # noqa: E402
-    LEGEND_TOWARD_MINUS, LEGEND_TOWARD_PLUS, _interpolate, build_html_report, write_html_report,
+from selfmotion.report import (  # noqa: E402
+    LEGEND_TOWARD_MINUS, LEGEND_TOWARD_PLUS, build_html_report, report_markers, series_at, write_html_report,
 )
+from selfmotion.styles import DIRECTION_COLORS  # noqa: E402
 from selfmotion.simulation import initial_self_motion  # noqa: E402
 
 
@@ -62,8 +65,32 @@ def payload(text: str) -> dict:
     return json.loads(match.group(1))
 
 
+def decoded(value):
+    """Plotly's JSON with its base64 typed arrays ({"dtype", "bdata"[, "shape"]}) turned back into lists."""
+    if isinstance(value, dict) and set(value) >= {"dtype", "bdata"}:
+        array = np.frombuffer(base64.b64decode(value["bdata"]), dtype=np.dtype(value["dtype"]))
+        if "shape" in value:
+            array = array.reshape([int(v) for v in str(value["shape"]).split(",")])
+        return array.tolist()
+    if isinstance(value, dict):
+        return {key: decoded(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [decoded(item) for item in value]
+    return value
+
+
+def figures(text: str) -> dict[str, dict]:
+    """Every figure the page draws: the data and layout of each ``Plotly.newPlot("id", data, layout, ...)`` call."""
+    found, decoder = {}, json.JSONDecoder()
+    for match in re.finditer(r'Plotly\.newPlot\(\s*"([-\w]+)",\s*', text):
+        data, end = decoder.raw_decode(text, match.end())
+        layout, _ = decoder.raw_decode(text, end + re.match(r"\s*,\s*", text[end:]).end())
+        found[match.group(1)] = {"data": decoded(data), "layout": decoded(layout)}
+    return found
+
+
 def traces(text: str, figure: str = "joint-space") -> list[dict]:
-    return payload(text)["figures"][figure]["data"]
+    return figures(text)[figure]["data"]
 
 
 def marker_hover(text: str, label: str, curve_name: str | None = None) -> str:
@@ -109,6 +136,9 @@ def test_page_is_one_self_contained_file(page, tmp_path):
     assert "plotly.js v" in page and len(page) > 3_000_000  # the bundle itself, not a link to it
     assert re.search(r"<script[^>]*\bsrc\s*=", page) is None
     assert "Plotly.newPlot" in page
+    assert len(re.findall(r"plotly\.js v\d", page)) == 1  # one copy of the bundle, however many figures
+    assert set(figures(page)) == {"joint-space", "fig4", "simulation-1", "simulation-2"}
+    assert payload(page)["figures"] == ["joint-space", "fig4", "simulation-1", "simulation-2"]
     assert [p.name for p in tmp_path.iterdir()] == []  # nothing else written (atomic write cleans up)
 
 
@@ -182,7 +212,8 @@ def test_lines_never_jump_across_the_cube_and_are_coloured_by_the_sign_of_k(arm,
 
 def test_fig4_panels_hold_the_curve_kinetics_and_the_link_data(page, far):
     data = payload(page)
-    lines = [t for t in data["figures"]["fig4"]["data"] if t["mode"] == "lines"]
+    fig4 = figures(page)["fig4"]
+    lines = [t for t in fig4["data"] if t["mode"] == "lines"]
     kin = far.kinetics
     expected = [np.linalg.norm(kin.curvature, axis=1), np.linalg.norm(kin.torque_inertial, axis=1),
                 np.linalg.norm(kin.torque_at(1.0), axis=1)]
@@ -190,7 +221,7 @@ def test_fig4_panels_hold_the_curve_kinetics_and_the_link_data(page, far):
     for line, values in zip(lines, expected):
         np.testing.assert_allclose(line["x"], far.arc_length, rtol=1e-15)
         np.testing.assert_allclose(line["y"], values, rtol=1e-12)
-    shapes = data["figures"]["fig4"]["layout"]["shapes"]
+    shapes = fig4["layout"]["shapes"]
     np.testing.assert_allclose([s["x0"] for s in shapes[:-1]], [m.arc_length for m in far.curvature_extrema])
     link = data["links"]["fig4"]
     np.testing.assert_allclose(link["points"], wrapped_degrees(far.q), atol=1e-9)
@@ -198,9 +229,9 @@ def test_fig4_panels_hold_the_curve_kinetics_and_the_link_data(page, far):
 
 
 def test_simulation_panels_one_line_per_scheme_with_the_run_series(page, runs):
-    data = payload(page)
+    data, drawn = payload(page), figures(page)
     for number, (name, results) in enumerate(runs.items()):
-        figure = data["figures"][f"simulation-{number + 1}"]
+        figure = drawn[f"simulation-{number + 1}"]
         assert figure["layout"]["title"]["text"] == name
         lines = [t for t in figure["data"] if (t.get("meta") or {}).get("role") == "simulation"]
         assert len(lines) == 2 * len(results)
@@ -235,15 +266,50 @@ def test_trace_command_writes_the_report(tmp_path, capsys):
     assert main(["trace", "--target", "2", "0", "--html", str(path)]) == 0
     text = path.read_text(encoding="utf-8")
     assert "selfmotion trace" in text and "E1" in text
-    assert "fig4" in payload(text)["figures"]
+    assert "fig4" in figures(text) and "fig4" in payload(text)["figures"]
     assert "curvature extremes" in capsys.readouterr().out  # the usual summary still printed
 
 
-@given(st.lists(st.floats(0.01, 1.0), min_size=4, max_size=12),
-       st.lists(st.floats(-3.0, 3.0), min_size=4, max_size=4), st.floats(0.0, 1.0))
-def test_marker_interpolation_is_exact_for_cubics(steps, coefficients, where):
-    arcs = np.concatenate([[0.0], np.cumsum(steps)])
-    cubic = np.poly1d(coefficients)
-    sigma = where * arcs[-1]
-    scale = 1.0 + np.sum(np.abs(coefficients)) * (1.0 + arcs[-1]) ** 3
-    assert _interpolate(arcs, cubic(arcs), sigma) == pytest.approx(cubic(sigma), abs=1e-9 * scale)
+def test_marker_values_come_from_the_curve_spline(far, arm):
+    markers = {m.label: m for m in report_markers(far)}
+    for mark in far.curvature_extrema:
+        shown = markers[mark.label]
+        assert shown.curvature_norm == mark.value  # the tracer's refined extreme, not a resampled one
+        kappa = series_at(far, np.linalg.norm(far.kinetics.curvature, axis=1), mark.arc_length)
+        assert float(kappa) == pytest.approx(mark.value, rel=1e-10)  # the same spline the landmark is a root of
+    for mark in far.stable_points + far.unstable_points:
+        shown = markers[mark.label]
+        assert shown.speed_decay_rate == 0.0 and shown.slowed_direction == ""  # E/F are the roots of k
+        assert abs(float(series_at(far, far.kinetics.speed_decay_rate, mark.arc_length))) < 1e-9
+        assert shown.value == mark.value  # dk/dsigma there
+        direct = kinetics(arm, mark.q)
+        assert shown.curvature_norm == pytest.approx(float(np.linalg.norm(direct.curvature)), rel=1e-4)
+        assert shown.sustaining_torque_norm == pytest.approx(float(np.linalg.norm(direct.sustaining_torque)), rel=1e-4)
+
+
+@given(st.floats(0.0, 1.0), st.integers(1, 3))
+def test_series_spline_is_periodic_and_exact_for_a_periodic_series(far, where, harmonic):
+    # A closed curve: the spline of a smooth periodic series is periodic, and close to it in between samples.
+    assert far.closed
+    phase = 2 * np.pi * harmonic * far.arc_length / far.length
+    sigma = where * far.length
+    np.testing.assert_allclose(series_at(far, np.cos(phase), far.arc_length), np.cos(phase), atol=1e-12)
+    assert float(series_at(far, np.cos(phase), sigma)) == pytest.approx(
+        np.cos(2 * np.pi * harmonic * sigma / far.length), abs=1e-5)
+    assert float(series_at(far, np.sin(phase), 0.0)) == pytest.approx(float(series_at(far, np.sin(phase), far.length)),
+                                                                      abs=1e-12)
+
+
+def test_importing_the_report_does_not_import_matplotlib():
+    code = ("import sys, selfmotion.report, selfmotion.styles; "
+            "assert 'matplotlib' not in sys.modules, sorted(m for m in sys.modules if m.startswith('matplotlib'))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+def test_page_assets_are_package_data():
+    from importlib import resources
+
+    folder = resources.files("selfmotion.report").joinpath("assets")
+    for name in ("page.html", "report.css", "report.js", "links.js"):
+        assert folder.joinpath(name).read_text(encoding="utf-8").strip()

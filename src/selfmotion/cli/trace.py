@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
             save_figure(figure, _numbered(args.plot, index, len(curves)), dpi=150, bbox_inches="tight")
             plt.close(figure)
     if args.html:
-        from ..report_html import write_html_report
+        from ..report import write_html_report
 
         fig4 = next((curve for curve in curves if curve.kinetics is not None and curve.samples > 1), None)
         write_html_report(args.html, curves, fig4_curve=fig4, title=f"selfmotion trace: {arm.name}")

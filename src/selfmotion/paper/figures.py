@@ -207,7 +207,7 @@ def interactive_report(writer: _Writer, family: Mapping[float, Sequence[SelfMoti
                        stable: ChosenPoint, unstable: ChosenPoint,
                        runs: Mapping[tuple[str, str, str], SimulationResult], settings: PaperSettings) -> dict[str, str]:
     """``report.html``: the curves in 3D (rotatable, hoverable landmarks) and the Fig. 4/6/7 panels, self-contained."""
-    from ..report_html import write_html_report
+    from ..report import write_html_report
 
     curves, names = [], []
     for x, members in sorted(family.items()):
