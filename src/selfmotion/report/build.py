@@ -48,9 +48,9 @@ def _check_simulations(simulations: Mapping[str, Sequence[SimulationResult]] | N
         return {}
     if not isinstance(simulations, Mapping):
         raise InvalidInputError("simulations must map a panel name to a list of SimulationResult (one per scheme)")
-    checked = {}
+    checked: dict[str, list[SimulationResult]] = {}
     for name, results in simulations.items():
-        items = [results] if isinstance(results, SimulationResult) else list(results)
+        items: list[SimulationResult] = [results] if isinstance(results, SimulationResult) else list(results)
         if not items or not all(isinstance(r, SimulationResult) for r in items):
             raise InvalidInputError(
                 f"simulations[{name!r}] must be a non-empty list of SimulationResult (from selfmotion.simulate)")
