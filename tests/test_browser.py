@@ -267,3 +267,26 @@ def test_hovering_a_simulation_moves_the_3d_cursor(loaded, report):
     assert min(np.max(np.abs(c - cursor)) for c in candidates) < 1e-6
     assert np.min([np.max(np.abs(wrapped_degrees(r.q[i]) - cursor)) for r in results
                    for i in np.nonzero(np.abs(r.t - 0.5) < 0.06)[0]]) < 1e-6  # at t = 0.5 s
+
+
+def test_a_page_with_another_figure_and_script_runs_it_once_everything_is_drawn(chromium, tmp_path):
+    """The page assembly is open to more figures and scripts (as a robot view will need)."""
+    import plotly.graph_objects as go
+
+    from selfmotion.report import PageFigure, Section, render_page
+
+    extra = ("window.selfmotionReport.onReady(function (spec) { window.seen = spec.figures.map(function (id) {"
+             " return document.getElementById(id).data.length; }); });")
+    figures = (PageFigure("one", go.Figure(go.Scatter(x=[0, 1], y=[0, 1]))),
+               PageFigure("two", go.Figure([go.Scatter3d(x=[0], y=[0], z=[0]), go.Scatter3d(x=[1], y=[1], z=[1])])))
+    path = tmp_path / "page.html"
+    path.write_text(render_page("extension", [Section("figures", "", figures)], {}, scripts=(extra,)), encoding="utf-8")
+    context = chromium.new_context()
+    page = context.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    page.goto(path.resolve().as_uri())
+    page.wait_for_function("window.selfmotionReport && window.selfmotionReport.ready", timeout=30_000)
+    assert page.evaluate("window.seen") == [1, 2]
+    assert errors == [] and page.evaluate("window.selfmotionReport.errors") == []
+    context.close()

@@ -313,3 +313,22 @@ def test_page_assets_are_package_data():
     folder = resources.files("selfmotion.report").joinpath("assets")
     for name in ("page.html", "report.css", "report.js", "links.js"):
         assert folder.joinpath(name).read_text(encoding="utf-8").strip()
+
+
+def test_page_assembly_takes_more_figures_and_scripts():
+    import plotly.graph_objects as go
+
+    from selfmotion.report import PageFigure, Section, render_page
+
+    first = PageFigure("first", go.Figure(go.Scatter(x=[0.0, 1.0], y=[2.0, 3.0])))
+    second = PageFigure("second", go.Figure(go.Bar(x=["a"], y=[1.0])))
+    text = render_page("a <page>", [Section("one & two", "<p>intro</p>", (first,)), Section(figures=(second,))],
+                       {"extra": [1, 2]}, scripts=("window.extraScript = 1;",))
+    assert "<title>a &lt;page&gt;</title>" in text and "<h2>one &amp; two</h2>" in text
+    assert payload(text) == {"extra": [1, 2], "figures": ["first", "second"]}
+    drawn = figures(text)
+    assert drawn["first"]["data"][0]["y"] == [2.0, 3.0] and drawn["second"]["data"][0]["type"] == "bar"
+    assert len(re.findall(r"plotly\.js v\d", text)) == 1
+    assert text.index("window.selfmotionReport = report") < text.index("window.extraScript = 1;") < text.index("Plotly.newPlot")
+    with pytest.raises(ValueError, match="unique"):
+        render_page("t", [Section(figures=(first, first))], {})
