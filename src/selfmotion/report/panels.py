@@ -72,19 +72,18 @@ def fig4_figure(curve: SelfMotionCurve, name: str, markers: Sequence[ReportMarke
                 marker=dict(size=8, color=["black" if m.kind == "curvature-max" else "white" for m in extremes],
                             line=dict(color="black", width=1.5)), meta=dict(role="fig4"),
                 hovertemplate=f"<b>%{{text}}</b><br>σ = %{{x:.4f}} rad<br>{label} = %{{y:.4g}} {unit}<extra></extra>"))
-    for m in extremes:
-        figure.add_shape(type="line", xref="x", yref="paper", x0=m.arc_length, x1=m.arc_length, y0=0, y1=1,
-                         line=dict(color="#999", width=1, dash="dash"), layer="below")
-        figure.add_annotation(x=m.arc_length, y=1.0, xref="x", yref="paper", text=f"<b>{plotly_label(m.label)}</b>",
-                              showarrow=False, yanchor="bottom", font=dict(size=13))
+    shapes = [dict(type="line", xref="x", yref="paper", x0=m.arc_length, x1=m.arc_length, y0=0, y1=1,
+                   line=dict(color="#999", width=1, dash="dash"), layer="below") for m in extremes]
     # The cursor line driven from the 3D plot (the last shape; hidden until used).
-    figure.add_shape(type="line", xref="x", yref="paper", x0=float(arcs[0]), x1=float(arcs[0]), y0=0, y1=1,
-                     visible=False, line=dict(color="#c99700", width=2))
+    shapes.append(dict(type="line", xref="x", yref="paper", x0=float(arcs[0]), x1=float(arcs[0]), y0=0, y1=1,
+                       visible=False, line=dict(color="#c99700", width=2)))
+    annotations = [dict(x=m.arc_length, y=1.0, xref="x", yref="paper", text=f"<b>{plotly_label(m.label)}</b>",
+                        showarrow=False, yanchor="bottom", font=dict(size=13)) for m in extremes]
     figure.update_layout(
         title=dict(text=f"Fig. 4: sustaining a self-motion of 1 rad/s along {plotly_label(name)}", x=0.01,
                    font=dict(size=15)),
         height=620, margin=dict(l=90, r=20, t=70, b=55), font=FONT, hovermode="x", showlegend=False,
-        paper_bgcolor="white", plot_bgcolor="white", template="none", **axes)
+        shapes=shapes, annotations=annotations, paper_bgcolor="white", plot_bgcolor="white", template="none", **axes)
     return figure
 
 
