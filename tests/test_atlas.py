@@ -81,8 +81,13 @@ def test_rows_aggregate_the_traced_curves(serial, limited_arm):
         assert row.unstable_points == sum(len(c.unstable_points) for c in curves)
         torque = np.concatenate([c.kinetics.sustaining_torque for c in curves])
         kappa = np.concatenate([c.kinetics.curvature for c in curves])
-        assert row.sustaining_torque_max == pytest.approx(np.max(np.linalg.norm(torque, axis=1)), rel=1e-12)
-        assert row.curvature_max == pytest.approx(np.max(np.linalg.norm(kappa, axis=1)), rel=1e-12)
+        # The curves' refined extremes (see test_curve.py), at or beyond the sample extremes.
+        assert row.sustaining_torque_max == max(c.sustaining_torque_range.maximum for c in curves)
+        assert row.curvature_max == max(c.curvature_range.maximum for c in curves)
+        assert row.curvature_min == min(c.curvature_range.minimum for c in curves)
+        sampled_torque, sampled_kappa = np.max(np.linalg.norm(torque, axis=1)), np.max(np.linalg.norm(kappa, axis=1))
+        assert sampled_torque <= row.sustaining_torque_max <= sampled_torque * (1 + 1e-2)
+        assert sampled_kappa <= row.curvature_max <= sampled_kappa * (1 + 1e-2)
         # Largest |s| with |s^2 t_i| <= tau_i at every sample (no gravity here).
         expected_speed = np.min(np.sqrt(np.min(np.array(TORQUE) / np.abs(torque), axis=1)))
         assert row.max_speed == pytest.approx(expected_speed, rel=1e-12)

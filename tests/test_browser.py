@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from selfmotion import simulate, trace
+from selfmotion import simulate, trace, trace_all
 from selfmotion.plotting.joint_space import DIRECTION_COLORS
 from selfmotion.simulation import initial_self_motion
 
@@ -105,7 +105,7 @@ def chromium():
 @pytest.fixture(scope="module")
 def curves(arm):
     far = trace(arm, target=[2.0, 0.0])
-    return far, trace(arm, target=[1.0, 0.0])
+    return far, trace_all(arm, [1.0, 0.0])
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 import pytest
 
-from selfmotion import trace
+from selfmotion import trace, trace_all
 from selfmotion.cli import build_parser, main
 from selfmotion.kinetics import kinetics
 from selfmotion.paper import PaperSettings, distinct_singular_points, rolled_curve
@@ -306,7 +306,7 @@ def test_rolled_curve_reorders_samples_without_changing_them():
 
 
 def test_distinct_singular_points_deduplicate_modulo_two_pi():
-    curves = trace(ARM, target=[1.0, 0.0])
+    curves = trace_all(ARM, [1.0, 0.0])
     points = distinct_singular_points(curves, ARM.revolute)
     assert list(points) == ["S1", "S2", "S3"]
     again = distinct_singular_points(list(curves) * 2, ARM.revolute)

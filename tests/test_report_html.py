@@ -17,7 +17,7 @@ from hypothesis import given, strategies as st
 
 pytest.importorskip("plotly", reason="the HTML report needs Plotly: pip install plotly")
 
-from selfmotion import kinetics, simulate, trace  # noqa: E402
+from selfmotion import kinetics, simulate, trace, trace_all  # noqa: E402
 from selfmotion.cli import main  # noqa: E402
 from selfmotion.errors import InvalidInputError  # noqa: E402
 from selfmotion.linalg import singularity_measure  # noqa: E402
@@ -37,7 +37,7 @@ def far(arm):
 @pytest.fixture(scope="module")
 def through_singular(arm):
     """The x = 1 m curves: they meet at the three internal singular configurations S1..S3."""
-    return trace(arm, target=[1.0, 0.0])
+    return trace_all(arm, [1.0, 0.0])
 
 
 @pytest.fixture(scope="module")
@@ -158,8 +158,7 @@ def test_singular_points_are_three_distinct_singular_configurations(page, arm):
 
 
 def test_lines_never_jump_across_the_cube_and_are_coloured_by_the_sign_of_k(arm, tmp_path):
-    wrapping = trace(arm, target=[0.5, 0.0])
-    curves = wrapping if isinstance(wrapping, list) else [wrapping]
+    curves = trace_all(arm, [0.5, 0.0])
     text = build_html_report(curves)
     drawn = 0
     for line in (t for t in traces(text) if (t.get("meta") or {}).get("role") == "curve"):

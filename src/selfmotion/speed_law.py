@@ -1,7 +1,7 @@
 """The speed law of torque minimization along a self-motion curve (beyond the paper).
 
 With the tip still, r = 1 and no gravity, torque minimization keeps the
-motion on the curve and ``ds/dt = -k(q) s^2`` (THEORY.md). With
+motion on the curve and ``ds/dt = -k(q) s^2`` (docs/theory.md, "The speed law"). With
 ``dsigma/dt = s`` this is ``ds/dsigma = -k s``, so
 
     |s|(sigma) = |s0| exp(-(Phi(sigma) - Phi(sigma0))),   Phi = integral of k dsigma,
@@ -10,6 +10,11 @@ a function of position on the curve, not of time. One lap multiplies the
 speed by ``exp(-loop)`` travelling along ``+u`` and by ``exp(+loop)`` along
 ``-u``. With gravity ``w = s^2`` obeys ``dw/dsigma = -2 k w - 2 k_g``,
 ``k_g = u^T H g / |H u|^2``.
+
+Every function here reads ``k`` and ``k_g`` from the curve's own splines
+(:attr:`~selfmotion.curve.SelfMotionCurve.decay_rate_spline`, periodic on a
+closed curve) and points between samples from
+:meth:`~selfmotion.curve.SelfMotionCurve.configuration_at`.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import InvalidInputError
-from .tracing import SelfMotionCurve
+from .curve import SelfMotionCurve
 
 Array = NDArray[np.float64]
 
@@ -31,31 +36,9 @@ def _sign(direction: str) -> float:
     return 1.0 if direction == "+" else -1.0
 
 
-def _potential(curve: SelfMotionCurve):
-    """Phi as a callable of arc length, periodic (with the loop drift) on closed curves."""
-    from scipy.interpolate import CubicSpline
-
+def _require_traced(curve: SelfMotionCurve, what: str = "the speed law") -> None:
     if curve.kinetics is None or curve.samples < 4:
-        raise InvalidInputError("the speed law needs a traced curve, not a single point")
-    arcs, decay = curve.arc_length, np.array(curve.kinetics.speed_decay_rate, copy=True)
-    if curve.closed:
-        decay[-1] = decay[0]
-        spline = CubicSpline(arcs, decay, bc_type="periodic").antiderivative()
-    else:
-        spline = CubicSpline(arcs, decay).antiderivative()
-    origin = float(spline(arcs[0]))
-    loop = float(spline(arcs[-1])) - origin
-
-    def phi(sigma: Array) -> Array:
-        sigma = np.asarray(sigma, dtype=float)
-        if not curve.closed:
-            if np.any((sigma < arcs[0] - 1e-12) | (sigma > arcs[-1] + 1e-12)):
-                raise InvalidInputError("arc length outside the traced (open) curve")
-            return spline(sigma) - origin
-        laps, within = np.divmod(sigma - arcs[0], curve.length)
-        return spline(arcs[0] + within) - origin + laps * loop
-
-    return phi, loop
+        raise InvalidInputError(f"{what} needs a traced curve, not a single point")
 
 
 def speed_along(curve: SelfMotionCurve, start_arc: float, speed: float, arc: ArrayLike) -> Array:
@@ -64,15 +47,17 @@ def speed_along(curve: SelfMotionCurve, start_arc: float, speed: float, arc: Arr
     ``arc`` may run beyond one lap on a closed curve (sigma grows along +u,
     decreases along -u); the direction of travel is implied by where ``arc`` lies.
     """
-    phi, _ = _potential(curve)
+    _require_traced(curve)
+    phi = curve.potential_at
     return abs(float(speed)) * np.exp(-(phi(np.asarray(arc, dtype=float)) - phi(np.asarray(start_arc, dtype=float))))
 
 
 def lap_speed_factors(curve: SelfMotionCurve) -> tuple[float, float]:
     """Speed factor per lap travelling along ``+u`` and along ``-u``: ``(exp(-loop), exp(+loop))``."""
-    if not curve.closed or curve.loop_integral is None:
+    factors = curve.lap_speed_factors
+    if factors is None:
         raise InvalidInputError("lap factors need a closed curve")
-    return float(np.exp(-curve.loop_integral)), float(np.exp(curve.loop_integral))
+    return factors
 
 
 @dataclass(frozen=True)
@@ -114,26 +99,13 @@ def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float
     where ``w`` reaches 0 (the self-motion halts and gravity reverses it).
     """
     from scipy.integrate import solve_ivp
-    from scipy.interpolate import CubicSpline
 
     sign = _sign(direction)
-    kin = curve.kinetics
-    if kin is None:
-        raise InvalidInputError("the speed law needs a traced curve, not a single point")
-    arcs = curve.arc_length
-    bc = "periodic" if curve.closed else "not-a-knot"
-    decay = np.array(kin.speed_decay_rate, copy=True)
-    drift = np.array(kin.gravity_coefficient, copy=True)
-    if curve.closed:
-        decay[-1], drift[-1] = decay[0], drift[0]
-    k = CubicSpline(arcs, decay, bc_type=bc)
-    kg = CubicSpline(arcs, drift, bc_type=bc)
-
-    def wrap(sigma: float) -> float:
-        return arcs[0] + np.mod(sigma - arcs[0], curve.length) if curve.closed else sigma
+    _require_traced(curve)
+    k, kg = curve.decay_rate_spline, curve.gravity_coefficient_spline
 
     def rhs(travelled: float, w: Array) -> Array:
-        sigma = wrap(start_arc + sign * travelled)
+        sigma = float(curve.wrap_arc(start_arc + sign * travelled))
         # travelled distance grows as sign * sigma does: dw/dtravelled = sign * dw/dsigma.
         return np.array([sign * (-2.0 * k(sigma) * w[0] - 2.0 * kg(sigma))])
 
@@ -170,37 +142,22 @@ def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> Reduce
 
     Moving along ``+u`` the motion slows where ``k > 0``; along ``-u`` where ``k < 0``.
     """
-    from scipy.interpolate import CubicSpline
-
     sign = _sign(direction)
-    kin = curve.kinetics
-    if kin is None:
-        raise InvalidInputError("advice needs a traced curve, not a single point")
-    arcs = curve.arc_length
-    decay = np.array(kin.speed_decay_rate, copy=True)
-    if curve.closed:
-        decay[-1] = decay[0]
-    k = CubicSpline(arcs, decay, bc_type="periodic" if curve.closed else "not-a-knot")
+    _require_traced(curve, "advice")
+    k = curve.decay_rate_spline
     span = curve.length
-    here = arcs[0] + (np.mod(arc - arcs[0], span) if curve.closed else arc)
+    here = float(curve.wrap_arc(arc))
     if sign * float(k(here)) > 0:
-        return ReduceAdvice(True, 0.0, float(here), _configuration(curve, here))
+        return ReduceAdvice(True, 0.0, float(here), curve.configuration_at(here))
     # Next point ahead, in the direction of travel, where sign * k turns positive.
     roots = np.sort(k.roots(extrapolate=False))
     if curve.closed:
         roots = np.concatenate([roots - span, roots, roots + span])
     ahead = roots[roots > here + 1e-12] if sign > 0 else roots[roots < here - 1e-12][::-1]
     for root in ahead:
-        probe = root + sign * 1e-6
-        probe = arcs[0] + np.mod(probe - arcs[0], span) if curve.closed else probe
+        probe = float(curve.wrap_arc(root + sign * 1e-6))
         if sign * float(k(probe)) > 0:
-            at = arcs[0] + np.mod(root - arcs[0], span) if curve.closed else root
-            return ReduceAdvice(False, float(abs(root - here)), float(at), _configuration(curve, at))
+            at = float(curve.wrap_arc(root))
+            return ReduceAdvice(False, float(abs(root - here)), float(at), curve.configuration_at(at))
     return ReduceAdvice(False, None, None, None)
 
-
-def _configuration(curve: SelfMotionCurve, sigma: float) -> Array:
-    index = int(np.clip(np.searchsorted(curve.arc_length, sigma), 1, curve.samples - 1))
-    s0, s1 = curve.arc_length[index - 1], curve.arc_length[index]
-    weight = (sigma - s0) / (s1 - s0) if s1 > s0 else 0.0
-    return (1 - weight) * curve.q[index - 1] + weight * curve.q[index]

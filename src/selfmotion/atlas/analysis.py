@@ -8,18 +8,18 @@ from typing import Any
 
 import numpy as np
 
+from ..curve import KineticsRange, SelfMotionCurve
 from ..errors import SingularConfigurationError, UnreachableTargetError
 from ..robots.base import Arm
+from ..tracing import trace_all
 from .results import AtlasOptions, TargetResult
 
 
 def analyze_target(arm: Arm, target: Any, options: AtlasOptions = AtlasOptions(), index: int = 0) -> TargetResult:
     """Trace every self-motion curve reaching ``target`` and summarize them (never raises for a bad target)."""
-    from ..tracing import trace_all
-
     try:
-        curves = trace_all(arm, target, seeds=int(options.seeds), **options.trace_options())
-        return _summarize(arm, curves, index)
+        curves = trace_all(arm, target, options=options.trace_options())
+        return _summarize(curves, index)
     except UnreachableTargetError as exc:
         return TargetResult(index, "unreachable", str(exc))
     except SingularConfigurationError as exc:
@@ -28,7 +28,7 @@ def analyze_target(arm: Arm, target: Any, options: AtlasOptions = AtlasOptions()
         return TargetResult(index, f"error: {type(exc).__name__}", str(exc) or type(exc).__name__)
 
 
-def _summarize(arm: Arm, curves: list[Any], index: int) -> TargetResult:
+def _summarize(curves: list[SelfMotionCurve], index: int) -> TargetResult:
     if not curves:
         return TargetResult(index, "unreachable", "inverse kinematics found no configuration")
     traced = [curve for curve in curves if not curve.is_point]
@@ -37,41 +37,48 @@ def _summarize(arm: Arm, curves: list[Any], index: int) -> TargetResult:
                             "singular configuration", curves=len(curves), closed=True,
                             samples=sum(c.samples for c in curves), length=0.0,
                             singular_points=sum(len(c.singular_points) for c in curves))
-    summaries = [curve.summary() for curve in traced]
-    lengths = np.array([s["length"] for s in summaries])
+    lengths = np.array([curve.length for curve in traced])
     total = float(np.sum(lengths))
-    fractions = np.array([[s["unstable_fraction"]["+"], s["unstable_fraction"]["-"]] for s in summaries])
+    fractions = np.array([curve.unstable_fraction() for curve in traced])
     # Plain sums, no BLAS call: the same bits whatever the BLAS build or thread count.
     weighted = np.sum(lengths[:, None] * fractions, axis=0) / total if total > 0 else np.full(2, math.nan)
-    laps = np.array([[s["lap_speed_factors"]["+"], s["lap_speed_factors"]["-"]]
-                     for s in summaries if s["lap_speed_factors"] is not None]).reshape(-1, 2)
+    laps = np.array([curve.lap_speed_factors for curve in traced if curve.lap_speed_factors is not None]).reshape(-1, 2)
     lap_plus, lap_minus = (float(v) for v in laps.max(axis=0)) if laps.size else (math.nan, math.nan)
+    curvature = [_range(curve.curvature_range) for curve in traced]
+    sustaining = [_range(curve.sustaining_torque_range) for curve in traced]
+    samples = [curve.samples for curve in traced]
     return TargetResult(
         index=index,
         status="ok",
         reason="",
         curves=len(curves),
-        closed=all(s["closed"] for s in summaries),
-        samples=int(sum(s["samples"] for s in summaries)),
+        closed=all(curve.closed for curve in traced),
+        samples=int(sum(samples)),
         length=total,
-        curvature_min=float(min(s["curvature_min"] for s in summaries)),
-        curvature_max=float(max(s["curvature_max"] for s in summaries)),
-        sustaining_torque_max=float(max(s["sustaining_torque_norm_max"] for s in summaries)),
-        stable_points=int(sum(len(s["stable_points"]) for s in summaries)),
-        unstable_points=int(sum(len(s["unstable_points"]) for s in summaries)),
-        singular_points=int(sum(len(s["singular_points"]) for s in summaries)),
+        curvature_min=float(min(r.minimum for r in curvature)),
+        curvature_max=float(max(r.maximum for r in curvature)),
+        sustaining_torque_max=float(max(r.maximum for r in sustaining)),
+        stable_points=int(sum(len(curve.stable_points) for curve in traced)),
+        unstable_points=int(sum(len(curve.unstable_points) for curve in traced)),
+        singular_points=int(sum(len(curve.singular_points) for curve in traced)),
         unstable_fraction_plus=float(weighted[0]),
         unstable_fraction_minus=float(weighted[1]),
         lap_factor_plus=lap_plus,
         lap_factor_minus=lap_minus,
         max_speed=_max_speed(traced),
-        within_limits_fraction=float(sum(s["within_limits_fraction"] * s["samples"] for s in summaries)
-                                     / sum(s["samples"] for s in summaries)),
+        within_limits_fraction=float(sum(curve.within_limits_fraction * curve.samples for curve in traced)
+                                     / sum(samples)),
     )
 
 
-def _max_speed(curves: list[Any]) -> float:
-    speeds = [curve.kinetics.max_speed.overall for curve in curves]
+def _range(extent: KineticsRange | None) -> KineticsRange:
+    if extent is None:  # only a single point has no kinetics, and those are filtered out above
+        raise AssertionError("a traced curve without kinetics")
+    return extent
+
+
+def _max_speed(curves: list[SelfMotionCurve]) -> float:
+    speeds = [curve.kinetics.max_speed.overall for curve in curves if curve.kinetics is not None]
     if any(speed is None for speed in speeds):
         return math.nan  # the arm has no velocity or torque limits
     values = np.concatenate([np.atleast_1d(np.asarray(speed, dtype=float)) for speed in speeds])

@@ -15,6 +15,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from ..continuation import TraceOptions
 from ..errors import InvalidInputError, MissingDependencyError
 from .targets import target_coordinates
 
@@ -42,10 +43,10 @@ class AtlasOptions:
         chunk_size: targets per chunk (per submitted job and per chunk file).
     """
 
-    seeds: int = 24
-    max_step: float = 0.04
-    max_turn: float = 0.04
-    max_length: float = 500.0
+    seeds: int = TraceOptions.seeds
+    max_step: float = TraceOptions.max_step
+    max_turn: float = TraceOptions.max_turn
+    max_length: float = TraceOptions.max_length
     chunk_size: int = DEFAULT_CHUNK_SIZE
 
     def __post_init__(self) -> None:
@@ -58,10 +59,10 @@ class AtlasOptions:
             if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value) and value > 0):
                 raise InvalidInputError(f"{name} must be a finite positive number, got {value!r}")
 
-    def trace_options(self) -> dict[str, float]:
-        """Keywords for :func:`selfmotion.tracing.trace_all`."""
-        return {"max_step": float(self.max_step), "max_turn": float(self.max_turn),
-                "max_length": float(self.max_length)}
+    def trace_options(self) -> TraceOptions:
+        """The tracer's settings for :func:`selfmotion.tracing.trace_all` (its other defaults kept)."""
+        return TraceOptions(max_step=float(self.max_step), max_turn=float(self.max_turn),
+                            max_length=float(self.max_length), seeds=int(self.seeds))
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..continuation import TraceOptions
 from ..errors import InvalidInputError, MissingDependencyError
 from ..robots.base import Arm
 from .analysis import analyze_target
@@ -64,10 +65,10 @@ def atlas(
     scheduler: Any = None,
     workers: int | None = None,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
-    seeds: int = 24,
-    max_step: float = 0.04,
-    max_turn: float = 0.04,
-    max_length: float = 500.0,
+    seeds: int = TraceOptions.seeds,
+    max_step: float = TraceOptions.max_step,
+    max_turn: float = TraceOptions.max_turn,
+    max_length: float = TraceOptions.max_length,
     out_dir: str | os.PathLike[str] | None = None,
     resume: bool = True,
     progress: bool = True,

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from ..continuation import TraceOptions
 from ..errors import InvalidInputError
 from .common import HelpFormatter, add_robot_arguments, load_robot, print_json
 
@@ -61,9 +62,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            help="second table file: Parquet (needs pyarrow) or NPZ; "
                                 "auto = Parquet if pyarrow is installed")
     tracing = parser.add_argument_group("tracing")
-    tracing.add_argument("--seeds", type=int, default=24, help="inverse-kinematics starts per target")
-    tracing.add_argument("--max-step", type=float, default=0.04, help="largest arc-length step, rad")
-    tracing.add_argument("--max-turn", type=float, default=0.04, help="largest turn of the tangent per step, rad")
+    tracing.add_argument("--seeds", type=int, default=TraceOptions.seeds, help="inverse-kinematics starts per target")
+    tracing.add_argument("--max-step", type=float, default=TraceOptions.max_step, help="largest arc-length step, rad")
+    tracing.add_argument("--max-turn", type=float, default=TraceOptions.max_turn, help="largest turn of the tangent per step, rad")
     parser.add_argument("--json", action="store_true", help="print one JSON object (counts, files, wall time)")
     parser.set_defaults(func=run)
 

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ..continuation import TraceOptions
 from ..errors import InvalidInputError
 from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
@@ -31,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--target", nargs="+", type=float, metavar="X", default=None,
                         help="tip target: x y (m) for planar arms, x y z (m) for position tasks, "
                              "x y z roll pitch yaw (m, rad) for pose tasks")
-    parser.add_argument("--max-step", type=float, default=0.04, help="largest arc-length step, rad")
+    parser.add_argument("--max-step", type=float, default=TraceOptions.max_step, help="largest arc-length step, rad")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--csv", metavar="FILE", help="write every sample (arc length, q, kinetics) as CSV")
     parser.add_argument("--plot", metavar="FILE", help="draw the paper's Fig. 4 panels (PNG, SVG or PDF by suffix)")
@@ -59,17 +60,18 @@ def _target(args: argparse.Namespace, arm: Any) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import trace
     from ..io import save_figure, write_csv
 
     arm = load_robot(args)
     if (args.q is None) == (args.target is None):
         raise InvalidInputError("give either --q (a start configuration) or --target (a tip target)")
+    from ..tracing import trace, trace_all
+
+    options = TraceOptions(max_step=args.max_step)
     if args.q is not None:
-        curves = [trace(arm, configuration(args, arm), max_step=args.max_step)]
+        curves = [trace(arm, configuration(args, arm), options=options)]
     else:
-        found = trace(arm, target=_target(args, arm), max_step=args.max_step)
-        curves = found if isinstance(found, list) else [found]
+        curves = trace_all(arm, _target(args, arm), options=options)
     summaries = [curve.summary() for curve in curves]
     if args.csv:
         for index, curve in enumerate(curves):

@@ -12,7 +12,8 @@ from ..errors import InvalidInputError
 from ..kinetics import Kinetics, MaxSpeed, kinetics
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
-from ..tracing import Landmark, SelfMotionCurve, trace
+from ..curve import Landmark, SelfMotionCurve
+from ..tracing import trace_all
 from .settings import Array
 
 
@@ -21,8 +22,7 @@ def trace_family(arm: PlanarArm, targets: Iterable[float], advance: Callable[[st
     """Every self-motion curve of each tip target ``(x, 0)``, by x."""
     family: dict[float, tuple[SelfMotionCurve, ...]] = {}
     for x in targets:
-        found = trace(arm, target=[float(x), 0.0])
-        family[float(x)] = tuple(found if isinstance(found, list) else [found])
+        family[float(x)] = tuple(trace_all(arm, [float(x), 0.0]))
         if advance:
             advance(f"traced x = {x:.2f} m")
     return family
@@ -56,7 +56,7 @@ def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
     Nothing is interpolated: the samples are reordered (the last one repeats
     the first, one lap on), arc lengths and landmark positions shifted by
     ``start_arc`` (so the first sample is within half a step of 0), and the
-    speed-decay potential re-based to 0 at ``start_arc``.
+    speed-decay potential (from the curve's spline) is 0 at ``start_arc``.
     """
     if not curve.closed or curve.is_point or curve.kinetics is None:
         raise InvalidInputError("only a traced closed curve can be restarted elsewhere")
@@ -65,9 +65,6 @@ def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
     order = np.r_[np.arange(start, size - 1), np.arange(0, start), start]
     lap = np.r_[np.zeros(size - 1 - start), np.ones(start), 1.0]
     q = curve.q[order] + lap[:, None] * (curve.q[-1] - curve.q[0])
-    loop = curve.loop_integral or 0.0
-    potential = curve.speed_decay_potential[order] + lap * loop
-    potential = potential - np.interp(start_arc, curve.arc_length, curve.speed_decay_potential)
     kin = curve.kinetics
     moved = {f.name: _take(getattr(kin, f.name), order, size) for f in fields(Kinetics) if f.name != "max_speed"}
     speeds = MaxSpeed(**{f.name: _take(getattr(kin.max_speed, f.name), order, size) for f in fields(MaxSpeed)})
@@ -80,7 +77,7 @@ def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
     return replace(
         curve, q=q, arc_length=curve.arc_length[order] + lap * length - start_arc,
         task_error=curve.task_error[order], within_limits=curve.within_limits[order],
-        kinetics=Kinetics(**moved, max_speed=speeds), speed_decay_potential=potential,
+        kinetics=Kinetics(**moved, max_speed=speeds),
         curvature_extrema=shift(curve.curvature_extrema), stable_points=shift(curve.stable_points),
         unstable_points=shift(curve.unstable_points),
         singular_points=[replace(p, arc_length=float(np.mod(p.arc_length - start_arc, length)))

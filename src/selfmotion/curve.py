@@ -1,0 +1,414 @@
+"""A traced self-motion curve (r = 1): its samples, kinetics, landmarks and splines.
+
+:class:`SelfMotionCurve` is what :func:`selfmotion.tracing.trace` returns. It
+owns one cubic spline per quantity it interpolates over arc length ``sigma``
+(periodic on a closed curve): ``k(sigma)`` (the speed decay rate), ``k_g(sigma)``
+and ``q(sigma)``, each built once on first use. Everything that integrates
+``k`` (the potential ``Phi``, the loop integral, the lap speed factors and
+:mod:`selfmotion.speed_law`) uses the same spline, and every point between
+samples comes from :meth:`SelfMotionCurve.configuration_at`: the spline of
+``q`` projected back onto the task by Newton steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import CubicSpline
+
+from .arc_splines import arc_spline, refined_extremum
+from .errors import InvalidInputError
+from .ik import project_to_task
+from .kinetics import Kinetics, kinetics
+from .robots.base import Arm
+
+Array = NDArray[np.float64]
+
+#: Points closer than this (rad of arc) to a singular point are not refined or
+#: reported as landmarks: the kinetics are undefined there and round-off near it.
+SINGULAR_EXCLUSION = 0.05
+
+
+@dataclass(frozen=True)
+class SingularPoint:
+    """A singular configuration the curve passes through (rank of J drops, rho -> 0).
+
+    Attributes:
+        arc_length: where along the curve, rad.
+        q: the configuration (rad), Newton-projected onto the task.
+        singularity: singularity measure of J there (0 = exactly singular).
+    """
+
+    arc_length: float
+    q: Array
+    singularity: float
+
+
+@dataclass(frozen=True)
+class Landmark:
+    """A marked point of a curve.
+
+    Attributes:
+        label: "A", "B", ... for curvature extremes; "E1", "F1", ... for the
+            zero crossings of ``k``.
+        kind: "curvature-max", "curvature-min", "stable" (E) or "unstable" (F).
+        arc_length: position along the curve, rad.
+        q: configuration, rad.
+        value: curvature norm ``|kappa|`` (1/rad) for extremes; slope ``dk/dsigma``
+            (1/rad^2) for E/F points.
+    """
+
+    label: str
+    kind: str
+    arc_length: float
+    q: Array
+    value: float
+
+
+@dataclass(frozen=True)
+class KineticsRange:
+    """Smallest and largest value of a norm along a curve, refined between the samples.
+
+    Attributes:
+        minimum: the smallest value (units of the quantity at 1 rad/s).
+        maximum: the largest value.
+    """
+
+    minimum: float
+    maximum: float
+
+
+@dataclass(frozen=True)
+class SelfMotionCurve:
+    """A traced self-motion curve with the kinetics along it (see :mod:`selfmotion.kinetics`).
+
+    Samples are ordered by arc length ``sigma`` along ``+u`` of the start.
+    Joint angles are continuous (not wrapped), so a curve that wraps around
+    ends 2 pi away from where it started in some joints.
+
+    Attributes:
+        arm_name: the arm's name.
+        target: the task value the curve holds.
+        q: samples (S, n), rad.
+        arc_length: sigma at each sample (S,), rad.
+        length: total arc length, rad (0 for a single point).
+        closed: whether the curve returned to its start.
+        stop_reason: "closed", "single point", or why tracing stopped.
+        task_error: task error at each sample (S,).
+        closure_error: distance from the last predicted point to the start (rad), NaN if open.
+        singular_points: singular configurations passed through.
+        within_limits: whether each sample is inside the joint position limits (S,).
+        kinetics: batched :class:`~selfmotion.kinetics.Kinetics` at the samples, ``u``
+            along the direction of travel (``None`` for a single singular point).
+        arm: the arm (for points between the samples; not compared, not shown).
+        curvature_extrema: local maxima and minima of ``|kappa|`` (the paper's A..D).
+        stable_points: E points (``k`` crosses zero upward along +u: a valley).
+        unstable_points: F points (``k`` crosses zero downward: a ridge).
+    """
+
+    arm_name: str
+    target: Any
+    q: Array
+    arc_length: Array
+    length: float
+    closed: bool
+    stop_reason: str
+    task_error: Array
+    closure_error: float
+    singular_points: list[SingularPoint]
+    within_limits: NDArray[np.bool_]
+    kinetics: Kinetics | None
+    arm: Arm = field(repr=False, compare=False)
+    curvature_extrema: list[Landmark] = field(default_factory=list)
+    stable_points: list[Landmark] = field(default_factory=list)
+    unstable_points: list[Landmark] = field(default_factory=list)
+
+    # -- sizes and flags ---------------------------------------------------------
+
+    @property
+    def samples(self) -> int:
+        """Number of samples S."""
+        return int(self.arc_length.size)
+
+    @property
+    def max_task_error(self) -> float:
+        """Largest task error over the samples (m; m and rad for poses)."""
+        return float(np.max(self.task_error)) if self.task_error.size else 0.0
+
+    @property
+    def is_point(self) -> bool:
+        """Whether the "curve" is a single point (a target on the workspace boundary)."""
+        return self.stop_reason == "single point"
+
+    @property
+    def has_splines(self) -> bool:
+        """Whether the curve has kinetics and enough samples (4) for its splines."""
+        return self.kinetics is not None and self.samples > 3
+
+    @property
+    def within_limits_fraction(self) -> float:
+        """Fraction of the samples inside the joint position limits."""
+        return float(np.mean(self.within_limits))
+
+    # -- the splines ------------------------------------------------------------
+
+    def _require_splines(self) -> Kinetics:
+        if self.kinetics is None or self.samples <= 3:
+            raise InvalidInputError("this needs a traced curve (4 samples or more), not a single point")
+        return self.kinetics
+
+    @cached_property
+    def decay_rate_spline(self) -> CubicSpline:
+        """``k(sigma)``, the speed decay rate (1/rad) along the direction of travel: periodic if closed."""
+        return arc_spline(self.arc_length, self._require_splines().speed_decay_rate, self.closed)
+
+    @cached_property
+    def gravity_coefficient_spline(self) -> CubicSpline:
+        """``k_g(sigma) = u^T H g / |H u|^2`` (1/s^2) along the direction of travel: periodic if closed."""
+        return arc_spline(self.arc_length, self._require_splines().gravity_coefficient, self.closed)
+
+    @cached_property
+    def _potential_spline(self) -> CubicSpline:
+        return self.decay_rate_spline.antiderivative()
+
+    @cached_property
+    def _drift(self) -> Array:
+        """How far the last sample is from the first (a multiple of 2 pi per wrapped joint on a closed curve)."""
+        return self.q[-1] - self.q[0] if self.closed else np.zeros(self.q.shape[1])
+
+    @cached_property
+    def position_spline(self) -> CubicSpline:
+        """``q(sigma)`` minus the linear drift of a wrapping closed curve: periodic if closed."""
+        self._require_splines()
+        offset = (self.arc_length - self.arc_length[0]) / max(self.length, 1e-300)
+        return arc_spline(self.arc_length, self.q - offset[:, None] * self._drift[None, :], self.closed)
+
+    def wrap_arc(self, sigma: ArrayLike) -> Array:
+        """``sigma`` moved into the traced lap ``[sigma_0, sigma_0 + length)`` of a closed curve (unchanged if open)."""
+        sigma = np.asarray(sigma, dtype=float)
+        if not self.closed or self.length <= 0:
+            return sigma
+        start = float(self.arc_length[0])
+        return start + np.mod(sigma - start, self.length)
+
+    def configuration_at(self, sigma: float) -> Array:
+        """The configuration at arc length ``sigma`` (rad): the spline of ``q``, Newton-projected onto the task.
+
+        On a closed curve ``sigma`` may lie outside the traced lap; the angles
+        then continue (one lap on adds the curve's 2 pi drift).
+        """
+        sigma = float(sigma)
+        start = float(self.arc_length[0])
+        if not self.closed and not start - 1e-12 <= sigma <= float(self.arc_length[-1]) + 1e-12:
+            raise InvalidInputError(f"arc length {sigma:g} is outside the traced (open) curve "
+                                    f"[{start:g}, {float(self.arc_length[-1]):g}] rad")
+        base = self.position_spline(float(self.wrap_arc(sigma))) + self._drift * ((sigma - start) / self.length)
+        return project_to_task(self.arm, base, self.target).q
+
+    # -- the integral of k --------------------------------------------------------
+
+    def potential_at(self, sigma: ArrayLike) -> Array:
+        """``Phi(sigma) = integral_0^sigma k`` at any arc length (laps add the loop integral on a closed curve).
+
+        Under torque minimization ``|s|(sigma) = |s0| exp(-(Phi(sigma) - Phi(sigma0)))``.
+        """
+        sigma = np.asarray(sigma, dtype=float)
+        spline = self._potential_spline
+        origin = float(spline(0.0))
+        if not self.closed:
+            arcs = self.arc_length
+            if np.any((sigma < arcs[0] - 1e-12) | (sigma > arcs[-1] + 1e-12)):
+                raise InvalidInputError("arc length outside the traced (open) curve")
+            return spline(sigma) - origin
+        start = float(self.arc_length[0])
+        laps, within = np.divmod(sigma - start, self.length)
+        return spline(start + within) - origin + laps * self._loop
+
+    @cached_property
+    def _loop(self) -> float:
+        spline = self._potential_spline
+        return float(spline(self.arc_length[-1]) - spline(self.arc_length[0]))
+
+    @cached_property
+    def speed_decay_potential(self) -> Array:
+        """``Phi`` at the samples (S,) (zeros for a single point or too few samples)."""
+        if not self.has_splines:
+            return np.zeros(self.samples)
+        return self._potential_spline(self.arc_length) - float(self._potential_spline(0.0))
+
+    @cached_property
+    def loop_integral(self) -> float | None:
+        """Closed integral of ``k dsigma`` over one lap along the travel (None if open; 0 for a single point)."""
+        if self.is_point:
+            return 0.0
+        if not self.closed or not self.has_splines:
+            return None
+        return self._loop
+
+    @cached_property
+    def lap_speed_factors(self) -> tuple[float, float] | None:
+        """Speed factor per lap travelling along ``+u`` and along ``-u``: ``(exp(-loop), exp(+loop))``, or None."""
+        loop = self.loop_integral
+        if not self.closed or loop is None or self.kinetics is None:
+            return None
+        return float(np.exp(-loop)), float(np.exp(loop))
+
+    # -- refined extremes of the kinetics -------------------------------------------
+
+    def near_singular_point(self, sigma: float) -> bool:
+        """Whether ``sigma`` is within :data:`SINGULAR_EXCLUSION` of a singular point (periodically if closed)."""
+        if not self.singular_points:
+            return False
+        gap = np.abs(np.array([p.arc_length for p in self.singular_points]) - float(self.wrap_arc(sigma)))
+        if self.closed:
+            gap = np.minimum(gap, self.length - gap)
+        return bool(np.min(gap) < SINGULAR_EXCLUSION)
+
+    def norm_values(self, field_name: str) -> Array:
+        """Norm of a vector field of :class:`~selfmotion.kinetics.Kinetics` at the samples (S,)."""
+        if self.kinetics is None:
+            raise InvalidInputError("a single point has no kinetics along it")
+        return np.linalg.norm(getattr(self.kinetics, field_name), axis=-1)
+
+    def norm_spline(self, field_name: str) -> CubicSpline:
+        """Spline of :meth:`norm_values` over arc length (built once per field)."""
+        cache = self._norm_splines
+        if field_name not in cache:
+            self._require_splines()
+            cache[field_name] = arc_spline(self.arc_length, self.norm_values(field_name), self.closed)
+        return cache[field_name]
+
+    @cached_property
+    def _norm_splines(self) -> dict[str, CubicSpline]:
+        return {}
+
+    def norm_at(self, field_name: str, sigma: float) -> float:
+        """The norm of a kinetics field at ``sigma``, evaluated exactly at :meth:`configuration_at`."""
+        return float(np.linalg.norm(getattr(kinetics(self.arm, self.configuration_at(sigma)), field_name)))
+
+    def norm_range(self, field_name: str) -> KineticsRange | None:
+        """Refined min and max of a kinetics field's norm (None for a single point).
+
+        Each is the spline's extremum, refined by a Brent search of :meth:`norm_at`
+        (kinetics at the projected configuration) within a sample spacing, and
+        never worse than the best sample; not refined within
+        :data:`SINGULAR_EXCLUSION` of a singular point.
+        """
+        if self.kinetics is None:
+            return None
+        values = self.norm_values(field_name)
+        if not self.has_splines:
+            return KineticsRange(float(np.min(values)), float(np.max(values)))
+        spline = self.norm_spline(field_name)
+
+        def evaluate(sigma: float) -> float:
+            return self.norm_at(field_name, sigma)
+
+        def allowed(sigma: float) -> bool:
+            return not self.near_singular_point(sigma)
+
+        low = refined_extremum(spline, self.arc_length, values, self.closed, evaluate, largest=False, allowed=allowed)
+        high = refined_extremum(spline, self.arc_length, values, self.closed, evaluate, largest=True, allowed=allowed)
+        return KineticsRange(low, high)
+
+    @cached_property
+    def curvature_range(self) -> KineticsRange | None:
+        """Refined range of the curvature norm ``|kappa|`` (1/rad); see :meth:`norm_range`."""
+        return self.norm_range("curvature")
+
+    @cached_property
+    def sustaining_torque_range(self) -> KineticsRange | None:
+        """Refined range of the sustaining torque norm ``|t|`` (N m at 1 rad/s)."""
+        return self.norm_range("sustaining_torque")
+
+    @cached_property
+    def inertial_torque_range(self) -> KineticsRange | None:
+        """Refined range of the inertial torque norm ``|H kappa|`` (N m at 1 rad/s)."""
+        return self.norm_range("torque_inertial")
+
+    @cached_property
+    def coriolis_torque_range(self) -> KineticsRange | None:
+        """Refined range of the Coriolis/centrifugal torque norm (N m at 1 rad/s)."""
+        return self.norm_range("torque_coriolis")
+
+    # -- reports ------------------------------------------------------------------
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON summary (field names are part of the public interface); extremes are refined."""
+
+        def marks(items: list[Landmark]) -> list[dict[str, Any]]:
+            return [{"label": m.label, "kind": m.kind, "arc_length": m.arc_length, "q": m.q, "value": m.value}
+                    for m in items]
+
+        out: dict[str, Any] = {
+            "arm": self.arm_name,
+            "target": self.target,
+            "closed": self.closed,
+            "stop_reason": self.stop_reason,
+            "single_point": self.is_point,
+            "length": self.length,
+            "samples": self.samples,
+            "max_task_error": self.max_task_error,
+            "closure_error": self.closure_error,
+            "start": self.q[0],
+            "singular_points": [{"arc_length": p.arc_length, "q": p.q, "singularity": p.singularity}
+                                for p in self.singular_points],
+            "limit_crossings": self.limit_crossings(),
+            "within_limits_fraction": self.within_limits_fraction,
+            "loop_integral": self.loop_integral,
+            "lap_speed_factors": None,
+            "curvature_extrema": marks(self.curvature_extrema),
+            "stable_points": marks(self.stable_points),
+            "unstable_points": marks(self.unstable_points),
+        }
+        if self.kinetics is not None:
+            ranges = {"curvature": self.curvature_range, "sustaining_torque_norm": self.sustaining_torque_range,
+                      "inertial_torque_norm": self.inertial_torque_range,
+                      "coriolis_torque_norm": self.coriolis_torque_range}
+            for name, extent in ranges.items():
+                assert extent is not None
+                out[f"{name}_min"] = extent.minimum
+                out[f"{name}_max"] = extent.maximum
+            fraction = self.unstable_fraction()
+            out["unstable_fraction"] = {"+": fraction[0], "-": fraction[1]}
+            factors = self.lap_speed_factors
+            if factors is not None:
+                out["lap_speed_factors"] = {"+": factors[0], "-": factors[1]}
+        return out
+
+    def unstable_fraction(self) -> tuple[float, float]:
+        """Fraction of arc length where travel along ``+u`` (resp. ``-u``) is unstable under torque minimization."""
+        if self.kinetics is None or self.samples < 2:
+            return (0.0, 0.0)
+        weights = np.diff(self.arc_length)
+        decay = 0.5 * (self.kinetics.speed_decay_rate[1:] + self.kinetics.speed_decay_rate[:-1])
+        total = float(np.sum(weights))
+        return float(np.sum(weights[decay < 0]) / total), float(np.sum(weights[decay > 0]) / total)
+
+    def table(self) -> tuple[list[str], Array]:
+        """Per-sample columns for CSV: arc length, q, and every kinetics quantity."""
+        n = self.q.shape[1]
+        header = ["arc_length"] + [f"q{i + 1}" for i in range(n)]
+        columns = [self.arc_length[:, None], self.q]
+        kin = self.kinetics
+        if kin is not None:
+            for name in ("null_vector", "curvature", "torque_inertial", "torque_coriolis", "torque_gravity",
+                         "sustaining_torque", "homogeneous_acceleration"):
+                header += [f"{name}_{i + 1}" for i in range(n)]
+                columns.append(getattr(kin, name))
+            for name in ("radius_of_curvature", "indicator", "speed_decay_rate", "gravity_coefficient", "singularity"):
+                header.append(name)
+                columns.append(np.asarray(getattr(kin, name), dtype=float)[:, None])
+            header += ["speed_decay_potential", "task_error"]
+            columns += [self.speed_decay_potential[:, None], self.task_error[:, None]]
+        return header, np.hstack(columns)
+
+    def limit_crossings(self) -> list[float]:
+        """Arc lengths where the curve leaves the joint position limits."""
+        inside = self.within_limits.astype(int)
+        leaving = np.nonzero(np.diff(inside) < 0)[0]
+        return [float(self.arc_length[i]) for i in leaving]
