@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .continuation import ContinuationSamples, TraceOptions, follow_curve
-from .curve import Array, Landmark, SelfMotionCurve, SingularPoint
+from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
 from .errors import InvalidInputError, RedundancyError, SingularConfigurationError
 from .ik import solve
 from .kinetics import SINGULARITY_TOLERANCE, Kinetics, kinetics
@@ -27,9 +27,6 @@ from .linalg import singularity_measure
 from .robots.base import Arm, wrap_angles
 from .validation import as_vector
 
-#: ``Landmark``, ``SelfMotionCurve`` and ``SingularPoint`` are re-exported from :mod:`selfmotion.curve`.
-__all__ = ["POINT_TOLERANCE", "Landmark", "SelfMotionCurve", "SeveralCurvesError", "SingularPoint", "TraceOptions",
-           "trace", "trace_all"]
 
 #: A target whose inverse-kinematics solutions all have a singularity measure
 #: below this is on the workspace boundary: its "curve" is a single point.
