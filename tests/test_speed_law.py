@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from selfmotion import trace
+from selfmotion import kinetics, trace
 from selfmotion.linalg import null_space, oriented_null_vector, torque_minimizing_inverse
 from selfmotion.robots.planar import PlanarArm, paper_arm
 from selfmotion.speed_law import gravity_speed_squared, lap_speed_factors, reduce_or_wait, speed_along
@@ -77,3 +77,23 @@ def test_reduce_or_wait_points_to_where_torque_minimization_slows_the_motion(cur
     assert abs(mark.arc_length - advice.arc_length) < 1e-6 and mark.kind == "stable"
     now = reduce_or_wait(curve, curve.arc_length[unstable_plus], "-")
     assert now.reduce_now and now.distance_to_stable == 0.0
+
+
+def test_advice_points_are_on_the_task_and_the_curve(curve):
+    """reduce_or_wait's q is the curve's configuration_at (the spline projected onto the task), not a chord."""
+    for start in np.linspace(0.05, curve.length - 0.05, 7):
+        for direction in "+-":
+            advice = reduce_or_wait(curve, float(start), direction)
+            assert advice.q is not None
+            assert np.linalg.norm(ARM.task_error(advice.q, curve.target)) < 1e-10
+            np.testing.assert_allclose(advice.q, curve.configuration_at(advice.arc_length), atol=1e-12)
+            if not advice.reduce_now:  # an E point (for +) or an F point (for -): k = 0 there
+                assert abs(float(kinetics(ARM, advice.q).speed_decay_rate)) < 1e-6
+
+
+def test_the_law_uses_the_curves_own_spline_of_k(curve):
+    """speed_along integrates the same k spline the curve owns: Phi from the spline's antiderivative."""
+    arcs = np.linspace(0.0, 2.5 * curve.length, 50)
+    expected = 1.5 * np.exp(-(curve.potential_at(arcs) - curve.potential_at(0.0)))
+    np.testing.assert_allclose(speed_along(curve, 0.0, 1.5, arcs), expected, rtol=1e-13)
+    assert curve.decay_rate_spline is curve.decay_rate_spline

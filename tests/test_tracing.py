@@ -5,7 +5,7 @@ from selfmotion import kinetics, trace
 from selfmotion.errors import InvalidInputError, RedundancyError, SingularConfigurationError, UnreachableTargetError
 from selfmotion.robots.base import wrap_angles
 from selfmotion.robots.planar import paper_arm, uniform_planar_arm
-from selfmotion.tracing import trace_all
+from selfmotion.tracing import SeveralCurvesError, trace_all
 
 ARM = paper_arm()
 FIG2_TARGETS = [1.01, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75]
@@ -161,3 +161,24 @@ def test_panda_self_motion_loop_holds_the_pose():
         np.testing.assert_allclose(pose[:3, 3], start[:3, 3], atol=1e-9)
         np.testing.assert_allclose(pose[:3, :3], start[:3, :3], atol=1e-9)
     assert curve.stable_points and curve.unstable_points
+
+
+def test_a_target_with_several_curves_is_refused_by_trace_and_named_trace_all():
+    with pytest.raises(SeveralCurvesError, match="trace_all") as caught:
+        trace(ARM, target=[0.5, 0.0])
+    assert isinstance(caught.value, InvalidInputError)  # the CLI's one-line error, exit 2
+    curves = trace_all(ARM, [0.5, 0.0])
+    assert len(curves) == 2
+    # From a configuration: always that one curve.
+    again = trace(ARM, curves[1].q[0])
+    assert not isinstance(again, list) and again.length == pytest.approx(curves[1].length, rel=1e-9)
+
+
+def test_trace_all_takes_the_same_options_as_trace():
+    from selfmotion import TraceOptions
+
+    coarse = TraceOptions(max_step=0.08, max_turn=0.08, seeds=6)
+    (by_options,) = trace_all(ARM, [2.0, 0.0], options=coarse)
+    (by_keywords,) = trace_all(ARM, [2.0, 0.0], seeds=6, max_step=0.08, max_turn=0.08)
+    np.testing.assert_array_equal(by_options.q, by_keywords.q)
+    assert by_options.samples < trace(ARM, target=[2.0, 0.0]).samples
