@@ -109,8 +109,10 @@ def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float
         # travelled distance grows as sign * sigma does: dw/dtravelled = sign * dw/dsigma.
         return np.array([sign * (-2.0 * k(sigma) * w[0] - 2.0 * kg(sigma))])
 
-    stop = lambda travelled, w: w[0]  # noqa: E731
-    stop.terminal = True
+    def stop(travelled: float, w: Array) -> float:
+        return float(w[0])
+
+    setattr(stop, "terminal", True)  # solve_ivp: end the integration where w reaches 0
     grid = np.linspace(0.0, float(distance), samples)
     solution = solve_ivp(rhs, (0.0, float(distance)), [float(speed) ** 2], t_eval=grid, events=stop,
                          rtol=1e-10, atol=1e-12, method="DOP853")

@@ -84,7 +84,7 @@ def trace(
             f"{arm.name} has redundancy r={arm.n - arm.m}; tracing needs r = 1 (a one-dimensional self-motion curve)"
         )
     chosen = _options(options, settings)
-    if target is not None:
+    if q0 is None:
         curves = trace_all(arm, target, options=chosen)
         if len(curves) > 1:
             raise SeveralCurvesError(

@@ -7,6 +7,7 @@ from dataclasses import fields, replace
 from typing import Any, Callable, Iterable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
 from ..kinetics import Kinetics, MaxSpeed, kinetics
@@ -28,7 +29,7 @@ def trace_family(arm: PlanarArm, targets: Iterable[float], advance: Callable[[st
     return family
 
 
-def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: Array) -> dict[str, Array]:
+def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: NDArray[np.bool_]) -> dict[str, Array]:
     """The singular configurations the curves pass through, distinct modulo 2 pi, labelled S1, S2, ...
 
     Sorted by their wrapped coordinates, so the labels do not depend on where tracing started.
@@ -40,7 +41,7 @@ def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: Array)
             q = np.where(np.abs(q + np.pi) < 1e-9, np.pi, q)  # -pi and pi are one angle: keep +pi
             if not any(np.linalg.norm(wrap_angles(q - other, revolute)) < 1e-6 for other in found):
                 found.append(q)
-    found.sort(key=lambda q: tuple(np.round(q, 6)))
+    found.sort(key=lambda q: [round(float(v), 6) for v in q])
     return {f"S{i + 1}": q for i, q in enumerate(found)}
 
 
