@@ -22,7 +22,11 @@ Array = NDArray[np.float64]
 
 #: Brent's tolerance on the arc length of a refined extremum, rad. The value
 #: error is second order in it, far below 1e-6 relative.
-EXTREMUM_ARC_TOLERANCE = 1e-9
+EXTREMUM_ARC_TOLERANCE = 1e-8
+
+#: Half-width of Brent's bracket around the spline's extremum, in sample spacings
+#: (the spline's extremum is within O(h^4) of the exact one).
+EXTREMUM_BRACKET = 0.25
 
 
 def arc_spline(arcs: Array, values: ArrayLike, closed: bool) -> CubicSpline:
@@ -69,7 +73,7 @@ def refined_extremum(
         allowed: arc lengths at which refining is allowed (not next to a singular point).
 
     The spline's best stationary point is refined by Brent's method on
-    ``evaluate`` within one sample spacing; the result is never worse than
+    ``evaluate`` within :data:`EXTREMUM_BRACKET` sample spacings; the result is never worse than
     the best sample (the samples are on the curve, so that is a valid bound).
     """
     sign = 1.0 if largest else -1.0
@@ -82,7 +86,7 @@ def refined_extremum(
         return best_sample  # the extremum is at a sample (an end of an open curve, or a kink)
     index = int(np.clip(np.searchsorted(arcs, at), 1, arcs.size - 1))
     spacing = float(arcs[index] - arcs[index - 1])
-    low, high = at - spacing, at + spacing
+    low, high = at - EXTREMUM_BRACKET * spacing, at + EXTREMUM_BRACKET * spacing
     if not closed:
         low, high = max(low, float(arcs[0])), min(high, float(arcs[-1]))
     from scipy.optimize import minimize_scalar

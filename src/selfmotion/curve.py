@@ -294,7 +294,7 @@ class SelfMotionCurve:
         """Refined min and max of a kinetics field's norm (None for a single point).
 
         Each is the spline's extremum, refined by a Brent search of :meth:`norm_at`
-        (kinetics at the projected configuration) within a sample spacing, and
+        (kinetics at the projected configuration) around it, and
         never worse than the best sample; not refined within
         :data:`SINGULAR_EXCLUSION` of a singular point.
         """
