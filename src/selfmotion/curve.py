@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
 from .arc_splines import arc_spline, refined_extremum
-from .errors import InvalidInputError
+from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from .kinetics import Kinetics, kinetics
 from .robots.base import Arm
@@ -200,6 +200,10 @@ class SelfMotionCurve:
 
         On a closed curve ``sigma`` may lie outside the traced lap; the angles
         then continue (one lap on adds the curve's 2 pi drift).
+
+        Raises:
+            InvalidInputError: ``sigma`` is off the ends of an open curve.
+            SingularConfigurationError: Newton did not reach the task (next to a singular point).
         """
         sigma = float(sigma)
         start = float(self.arc_length[0])
@@ -207,7 +211,11 @@ class SelfMotionCurve:
             raise InvalidInputError(f"arc length {sigma:g} is outside the traced (open) curve "
                                     f"[{start:g}, {float(self.arc_length[-1]):g}] rad")
         base = self.position_spline(float(self.wrap_arc(sigma))) + self._drift * ((sigma - start) / self.length)
-        return project_to_task(self.arm, base, self.target).q
+        projected = project_to_task(self.arm, base, self.target)
+        if projected.error > 1e-9:  # Newton cannot fail this close to a regular curve
+            raise SingularConfigurationError(f"the point at arc length {sigma:g} rad did not project onto the task "
+                                         f"(error {projected.error:.2g}): a singular configuration is near")
+        return projected.q
 
     # -- the integral of k --------------------------------------------------------
 
