@@ -99,8 +99,8 @@ def test_arc_length_converges_as_the_step_shrinks():
 def test_stable_and_unstable_points_are_a_valley_and_a_ridge(curve2):
     assert curve2.stable_points and curve2.unstable_points
     for mark in curve2.stable_points + curve2.unstable_points:
-        before = kinetics(ARM, _on(curve2, mark.arc_length - 1e-3))
-        after = kinetics(ARM, _on(curve2, mark.arc_length + 1e-3))
+        before = kinetics(ARM, curve2.configuration_at(mark.arc_length - 1e-3))
+        after = kinetics(ARM, curve2.configuration_at(mark.arc_length + 1e-3))
         u = curve2.kinetics.null_vector[np.searchsorted(curve2.arc_length, mark.arc_length)]
         along_before = before.homogeneous_acceleration @ u
         along_after = after.homogeneous_acceleration @ u
@@ -109,14 +109,6 @@ def test_stable_and_unstable_points_are_a_valley_and_a_ridge(curve2):
         else:  # and away from F
             assert along_before < 0 < along_after
         assert abs(kinetics(ARM, mark.q).speed_decay_rate) < 1e-6
-
-
-def _on(curve, sigma):
-    i = int(np.searchsorted(curve.arc_length, sigma))
-    w = (sigma - curve.arc_length[i - 1]) / (curve.arc_length[i] - curve.arc_length[i - 1])
-    from selfmotion.ik import project_to_task
-
-    return project_to_task(ARM, (1 - w) * curve.q[i - 1] + w * curve.q[i], curve.target).q
 
 
 def test_curvature_extrema_are_labelled_in_order(curve2):
