@@ -32,6 +32,11 @@ Array = NDArray[np.float64]
 #: reported as landmarks: the kinetics are undefined there and round-off near it.
 SINGULAR_EXCLUSION = 0.05
 
+#: The norms :meth:`SelfMotionCurve.summary` reports as ``<name>_min`` / ``<name>_max``: summary
+#: name -> the :class:`~selfmotion.kinetics.Kinetics` field it is the norm of.
+SUMMARY_NORMS = {"curvature": "curvature", "sustaining_torque_norm": "sustaining_torque",
+                 "inertial_torque_norm": "torque_inertial", "coriolis_torque_norm": "torque_coriolis"}
+
 
 @dataclass(frozen=True)
 class SingularPoint:
@@ -306,8 +311,16 @@ class SelfMotionCurve:
         never worse than the best sample; not refined within
         :data:`SINGULAR_EXCLUSION` of a singular point.
         """
-        if self.kinetics is None:
-            return None
+        return None if self.kinetics is None else self._norm_range(field_name)
+
+    @cached_property
+    def _norm_ranges(self) -> dict[str, KineticsRange]:
+        return {}
+
+    def _norm_range(self, field_name: str) -> KineticsRange:
+        """:meth:`norm_range` of a curve with kinetics, computed once per field."""
+        if field_name in self._norm_ranges:
+            return self._norm_ranges[field_name]
         values = self.norm_values(field_name)
         if not self.has_splines:
             return KineticsRange(float(np.min(values)), float(np.max(values)))
@@ -321,24 +334,25 @@ class SelfMotionCurve:
 
         low = refined_extremum(spline, self.arc_length, values, self.closed, evaluate, largest=False, allowed=allowed)
         high = refined_extremum(spline, self.arc_length, values, self.closed, evaluate, largest=True, allowed=allowed)
-        return KineticsRange(low, high)
+        self._norm_ranges[field_name] = KineticsRange(low, high)
+        return self._norm_ranges[field_name]
 
-    @cached_property
+    @property
     def curvature_range(self) -> KineticsRange | None:
         """Refined range of the curvature norm ``|kappa|`` (1/rad); see :meth:`norm_range`."""
         return self.norm_range("curvature")
 
-    @cached_property
+    @property
     def sustaining_torque_range(self) -> KineticsRange | None:
         """Refined range of the sustaining torque norm ``|t|`` (N m at 1 rad/s)."""
         return self.norm_range("sustaining_torque")
 
-    @cached_property
+    @property
     def inertial_torque_range(self) -> KineticsRange | None:
         """Refined range of the inertial torque norm ``|H kappa|`` (N m at 1 rad/s)."""
         return self.norm_range("torque_inertial")
 
-    @cached_property
+    @property
     def coriolis_torque_range(self) -> KineticsRange | None:
         """Refined range of the Coriolis/centrifugal torque norm (N m at 1 rad/s)."""
         return self.norm_range("torque_coriolis")
@@ -374,13 +388,9 @@ class SelfMotionCurve:
             "unstable_points": marks(self.unstable_points),
         }
         if self.kinetics is not None:
-            ranges = {"curvature": self.curvature_range, "sustaining_torque_norm": self.sustaining_torque_range,
-                      "inertial_torque_norm": self.inertial_torque_range,
-                      "coriolis_torque_norm": self.coriolis_torque_range}
-            for name, extent in ranges.items():
-                assert extent is not None
-                out[f"{name}_min"] = extent.minimum
-                out[f"{name}_max"] = extent.maximum
+            for name, field_name in SUMMARY_NORMS.items():
+                extent = self._norm_range(field_name)
+                out[f"{name}_min"], out[f"{name}_max"] = extent.minimum, extent.maximum
             fraction = self.unstable_fraction()
             out["unstable_fraction"] = {"+": fraction[0], "-": fraction[1]}
             factors = self.lap_speed_factors
