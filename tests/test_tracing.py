@@ -5,7 +5,7 @@ from selfmotion import kinetics, trace
 from selfmotion.errors import InvalidInputError, RedundancyError, SingularConfigurationError, UnreachableTargetError
 from selfmotion.robots.base import wrap_angles
 from selfmotion.robots.planar import paper_arm, uniform_planar_arm
-from selfmotion.tracing import trace_all
+from selfmotion.tracing import SeveralCurvesError, trace_all
 
 ARM = paper_arm()
 FIG2_TARGETS = [1.01, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75]
@@ -99,8 +99,8 @@ def test_arc_length_converges_as_the_step_shrinks():
 def test_stable_and_unstable_points_are_a_valley_and_a_ridge(curve2):
     assert curve2.stable_points and curve2.unstable_points
     for mark in curve2.stable_points + curve2.unstable_points:
-        before = kinetics(ARM, _on(curve2, mark.arc_length - 1e-3))
-        after = kinetics(ARM, _on(curve2, mark.arc_length + 1e-3))
+        before = kinetics(ARM, curve2.configuration_at(mark.arc_length - 1e-3))
+        after = kinetics(ARM, curve2.configuration_at(mark.arc_length + 1e-3))
         u = curve2.kinetics.null_vector[np.searchsorted(curve2.arc_length, mark.arc_length)]
         along_before = before.homogeneous_acceleration @ u
         along_after = after.homogeneous_acceleration @ u
@@ -109,14 +109,6 @@ def test_stable_and_unstable_points_are_a_valley_and_a_ridge(curve2):
         else:  # and away from F
             assert along_before < 0 < along_after
         assert abs(kinetics(ARM, mark.q).speed_decay_rate) < 1e-6
-
-
-def _on(curve, sigma):
-    i = int(np.searchsorted(curve.arc_length, sigma))
-    w = (sigma - curve.arc_length[i - 1]) / (curve.arc_length[i] - curve.arc_length[i - 1])
-    from selfmotion.ik import project_to_task
-
-    return project_to_task(ARM, (1 - w) * curve.q[i - 1] + w * curve.q[i], curve.target).q
 
 
 def test_curvature_extrema_are_labelled_in_order(curve2):
@@ -161,3 +153,24 @@ def test_panda_self_motion_loop_holds_the_pose():
         np.testing.assert_allclose(pose[:3, 3], start[:3, 3], atol=1e-9)
         np.testing.assert_allclose(pose[:3, :3], start[:3, :3], atol=1e-9)
     assert curve.stable_points and curve.unstable_points
+
+
+def test_a_target_with_several_curves_is_refused_by_trace_and_named_trace_all():
+    with pytest.raises(SeveralCurvesError, match="trace_all") as caught:
+        trace(ARM, target=[0.5, 0.0])
+    assert isinstance(caught.value, InvalidInputError)  # the CLI's one-line error, exit 2
+    curves = trace_all(ARM, [0.5, 0.0])
+    assert len(curves) == 2
+    # From a configuration: always that one curve.
+    again = trace(ARM, curves[1].q[0])
+    assert not isinstance(again, list) and again.length == pytest.approx(curves[1].length, rel=1e-9)
+
+
+def test_trace_all_takes_the_same_options_as_trace():
+    from selfmotion import TraceOptions
+
+    coarse = TraceOptions(max_step=0.08, max_turn=0.08, seeds=6)
+    (by_options,) = trace_all(ARM, [2.0, 0.0], options=coarse)
+    (by_keywords,) = trace_all(ARM, [2.0, 0.0], seeds=6, max_step=0.08, max_turn=0.08)
+    np.testing.assert_array_equal(by_options.q, by_keywords.q)
+    assert by_options.samples < trace(ARM, target=[2.0, 0.0]).samples

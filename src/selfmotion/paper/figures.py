@@ -11,7 +11,7 @@ import numpy as np
 
 from ..io import save_figure, write_csv
 from ..simulation import SimulationResult
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 from ..typing import Array
 from .curves import curve_kinetics
 from .results import ChosenPoint

@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
 from ..speed_law import speed_profile
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 from ..typing import Array
 from .results import ChosenPoint
 from .settings import DIRECTIONS, PaperSettings

@@ -11,7 +11,7 @@ import numpy as np
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
 from ..speed_law import lap_speed_factors
-from ..tracing import Landmark, SelfMotionCurve
+from ..curve import Landmark, SelfMotionCurve
 from .curves import curvature_norm, flatness
 from .results import ChosenPoint, SimulationOutcome
 from .settings import VIEW_321

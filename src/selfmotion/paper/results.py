@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..simulation import SimulationResult
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 from ..typing import Array
 from .settings import PaperSettings
 

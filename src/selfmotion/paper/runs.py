@@ -11,7 +11,7 @@ import numpy as np
 from ..robots.planar import paper_arm
 from ..simulation import SimulationResult, initial_self_motion, simulate
 from ..speed_law import speed_along
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 from ..typing import Array
 from .results import ChosenPoint, SimulationOutcome
 

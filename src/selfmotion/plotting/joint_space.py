@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
 from ..styles import DIRECTION_COLORS, VIEW_321, VIEW_OBLIQUE, segment_toward_plus, wrap_degrees, wrap_jumps
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 from .labels import place_labels, text_size
 
 Array = NDArray[np.float64]

@@ -13,7 +13,7 @@ from ..errors import InvalidInputError
 from ..io import write_text
 from ..simulation import SimulationResult
 from ..styles import wrap_degrees
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 from .joint_space import joint_space_figure
 from .markers import ReportMarker, as_curves, has_kinetics, report_markers
 from .page import PageFigure, Section, render_page

@@ -23,7 +23,7 @@ from scipy.interpolate import CubicSpline
 
 from ..errors import InvalidInputError
 from ..styles import wrap_degrees
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 
 Array = NDArray[np.float64]
 

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from ..simulation import SimulationResult
 from ..styles import scheme_style
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 from .joint_space import FONT
 from .markers import ReportMarker, curve_norms, series_at
 from .text import plotly_label

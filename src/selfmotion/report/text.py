@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
 from ..styles import MARK_DESCRIPTIONS, wrap_degrees
-from ..tracing import SelfMotionCurve
+from ..curve import SelfMotionCurve
 from .markers import ReportMarker
 
 Array = NDArray[np.float64]
