@@ -45,7 +45,6 @@ the same fingerprint.
 
 from __future__ import annotations
 
-from .analysis import analyze_target
 from .fingerprint import fingerprint
 from .results import (
     CHUNK_DIRECTORY,
@@ -90,3 +89,12 @@ __all__ = [
     "target_coordinates",
     "task_kind",
 ]
+
+
+def __getattr__(name: str) -> object:
+    # analyze_target pulls in the curve analysis (SciPy): import it on first use only
+    if name == "analyze_target":
+        from .analysis import analyze_target
+
+        return analyze_target
+    raise AttributeError(f"module 'selfmotion.atlas' has no attribute {name!r}")

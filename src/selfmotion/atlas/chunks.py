@@ -13,7 +13,6 @@ import numpy as np
 
 from ..robots.base import Arm
 from ..typing import Array
-from .analysis import analyze_target
 from .results import (
     CHUNK_DIRECTORY,
     RESULT_COLUMNS,
@@ -34,6 +33,8 @@ class Chunk:
 
 def compute_chunk(arm: Arm, chunk: Chunk, options: AtlasOptions) -> tuple[TargetResult, ...]:
     """One :class:`TargetResult` per target of the chunk, in order (in this process)."""
+    from .analysis import analyze_target  # curve analysis needs SciPy: import it only to compute
+
     return tuple(analyze_target(arm, target, options, chunk.start + offset)
                  for offset, target in enumerate(chunk.targets))
 

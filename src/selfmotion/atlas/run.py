@@ -15,7 +15,6 @@ from numpy.typing import ArrayLike
 from ..continuation import TraceOptions
 from ..errors import InvalidInputError, MissingDependencyError
 from ..robots.base import Arm
-from .analysis import analyze_target
 from .chunks import (
     Chunk,
     chunk_path,
@@ -235,7 +234,7 @@ def load_table(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
 
 
 __all__ = [
-    "Atlas", "AtlasFiles", "AtlasOptions", "TargetResult", "RESULT_COLUMNS", "analyze_target", "as_targets", "atlas",
+    "Atlas", "AtlasFiles", "AtlasOptions", "TargetResult", "RESULT_COLUMNS", "as_targets", "atlas",
     "fingerprint", "grid", "load_table", "position_grid", "poses_at", "reachable_radii", "target_coordinates",
     "task_kind",
 ]
