@@ -417,6 +417,16 @@ class UrdfArm:
         return self._tip_id
 
     @property
+    def urdf_text(self) -> str:
+        """The URDF XML the arm was built from (its visual geometry is drawn by :mod:`selfmotion.robot_view`)."""
+        return self._text
+
+    @property
+    def urdf_source(self) -> str:
+        """Path of the URDF file, or ``"the URDF text"`` for an arm built from XML text."""
+        return self._origin
+
+    @property
     def gravity_vector(self) -> Array:
         """Gravitational acceleration in world axes, m/s^2."""
         return self._gravity_vector.copy()
