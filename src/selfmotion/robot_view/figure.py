@@ -129,12 +129,17 @@ def _tip_offset(frames: MotionFrames) -> Array:
     return np.linalg.solve(frames.body_poses[0, -1], frames.tip_poses[0])
 
 
-def _bounds(frames: MotionFrames, geometry: RobotGeometry) -> tuple[Array, Array]:
-    """A cube holding the arm at every frame: joint origins widened by the largest part radius."""
-    points = np.concatenate([frames.body_poses[:, :, :3, 3].reshape(-1, 3), frames.tip_positions])
-    radius = max(float(np.linalg.norm(part.vertices, axis=1).max()) for part in geometry.parts)
-    low, high = points.min(axis=0) - radius, points.max(axis=0) + radius
-    centre, half = (low + high) / 2.0, float((high - low).max()) / 2.0 * 1.05
+def view_bounds(frames: MotionFrames, geometry: RobotGeometry, checked_frames: int = 40) -> tuple[Array, Array]:
+    """A cube holding every part at (up to ``checked_frames`` evenly spread) frames, with a margin
+    (5 %; 12 % in the plane, where the joint discs stand out of the segments)."""
+    chosen = frame_samples(frames.count, checked_frames) if frames.count > 1 else np.arange(1)
+    low, high = frames.tip_positions.min(axis=0), frames.tip_positions.max(axis=0)
+    for part in geometry.parts:
+        poses = frames.body_poses[chosen, part.body]
+        world = np.einsum("fij,vj->fvi", poses[:, :3, :3], part.vertices) + poses[:, None, :3, 3]
+        low, high = np.minimum(low, world.min(axis=(0, 1))), np.maximum(high, world.max(axis=(0, 1)))
+    margin = 1.12 if geometry.planar else 1.05
+    centre, half = (low + high) / 2.0, max(float((high - low).max()) / 2.0, 1e-3) * margin
     return centre - half, centre + half
 
 
@@ -207,7 +212,7 @@ def robot_view(
     tips = frames.tip_positions
     trace_style = dict(mode="lines+markers", name="tip's trace", hoverinfo="skip",
                        line=dict(color=TIP_TRACE_COLOR, width=3), marker=dict(size=3, color=TIP_TRACE_COLOR))
-    low, high = _bounds(frames, geometry)
+    low, high = view_bounds(frames, geometry)
     offset = _tip_offset(frames)
     if three:
         figure.add_trace(go.Scatter3d(x=tips[:, 0], y=tips[:, 1], z=tips[:, 2], **trace_style))

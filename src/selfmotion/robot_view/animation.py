@@ -1,0 +1,216 @@
+"""The arm's motion as a GIF or MP4 for slides and papers, rendered with Matplotlib.
+
+Frames are spread evenly over the motion: over the time span of ``times`` (s)
+when given (a simulation: the clip plays its real timing, scaled to
+``duration``), else over the rows of ``Q`` (a traced curve: even in sample
+index). Between rows, configurations are interpolated linearly, revolute
+joints along the short way round (so a curve stored wrapped to (-pi, pi] does
+not spin through a full turn).
+
+Planar arms are drawn in their plane (links as thick segments, joints as
+discs); URDF arms in 3D, as their visual meshes decimated to
+``face_budget`` triangles (:mod:`.geometry`, capsules where a mesh is
+missing) over the skeleton of joint origins. The tip's trace is drawn, and
+the current tip in magenta.
+
+GIF frame delays are whole centiseconds (the format's unit), so the clip's
+duration is exact when ``100 / fps`` is an integer (fps = 10, 20, 25, 50);
+otherwise each frame lasts ``100 // fps`` hundredths of a second, rounded
+by Pillow. MP4 goes through ffmpeg, which must be on the PATH.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import InvalidInputError, MissingDependencyError
+from ..robots.base import Array, wrap_angles
+from .figure import JOINT_COLOR, TIP_COLOR, TIP_TRACE_COLOR, view_bounds
+from .frames import MotionFrames, configurations, motion_frames
+from .geometry import DEFAULT_COLOR, RobotGeometry, robot_geometry
+
+#: Clip length when neither ``duration`` nor ``times`` says otherwise, s.
+DEFAULT_DURATION = 5.0
+#: Triangles for a URDF arm's meshes in an animation (Matplotlib sorts every one, every frame).
+ANIMATION_FACE_BUDGET = 2500
+#: Unit direction the light comes from (world axes), and the brightness of a face turned away from it.
+LIGHT = np.array([0.4, -0.5, 0.77]) / np.linalg.norm([0.4, -0.5, 0.77])
+AMBIENT = 0.35
+
+
+def resample(arm: Any, Q: ArrayLike, count: int, times: ArrayLike | None = None) -> Array:
+    """``count`` configurations spread evenly over the motion ``Q`` (in time if ``times`` is given)."""
+    Q = configurations(arm, Q)
+    if count < 1:
+        raise InvalidInputError(f"an animation needs at least one frame, got {count}")
+    if times is None:
+        position = np.linspace(0.0, len(Q) - 1, count)
+    else:
+        t = np.asarray(times, dtype=float).reshape(-1)
+        if t.shape != (len(Q),) or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise InvalidInputError(f"times must be {len(Q)} finite, increasing values (one per configuration)")
+        position = np.interp(np.linspace(t[0], t[-1], count), t, np.arange(len(Q), dtype=float))
+    below = np.clip(np.floor(position).astype(int), 0, len(Q) - 1)
+    above = np.minimum(below + 1, len(Q) - 1)
+    fraction = (position - below)[:, None]
+    return Q[below] + fraction * wrap_angles(Q[above] - Q[below], arm.revolute)
+
+
+def _writer(path: Path, fps: float) -> Any:
+    from matplotlib import animation
+
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        return animation.PillowWriter(fps=fps)
+    if suffix == ".mp4":
+        if shutil.which("ffmpeg") is None:
+            raise MissingDependencyError(
+                f"writing {path.name} needs ffmpeg, which is not on the PATH: install it (apt-get install ffmpeg)"
+                " or write a .gif instead"
+            )
+        return animation.FFMpegWriter(fps=fps)
+    raise InvalidInputError(f"an animation is written as .gif (or .mp4 with ffmpeg), got {path.name!r}")
+
+
+def _planar_artists(axes: Any, frames: MotionFrames) -> Any:
+    skeleton = np.concatenate([np.zeros((frames.count, 1, 3)), frames.joint_positions], axis=1)
+    axes.plot(*frames.tip_positions[:, :2].T, color=TIP_TRACE_COLOR, lw=2, zorder=3)
+    axes.plot([0.0], [0.0], "s", color=JOINT_COLOR, ms=14, zorder=4)
+    (links,) = axes.plot([], [], "-", color=DEFAULT_COLOR, lw=9, solid_capstyle="round", zorder=5)
+    (joints,) = axes.plot([], [], "o", color=JOINT_COLOR, ms=10, mec="white", mew=1.5, zorder=6)
+    (tip,) = axes.plot([], [], "o", color=TIP_COLOR, ms=8, zorder=7)
+
+    def draw(k: int) -> None:
+        links.set_data(skeleton[k, 1:, 0], skeleton[k, 1:, 1])
+        joints.set_data(skeleton[k, 1:-1, 0], skeleton[k, 1:-1, 1])
+        tip.set_data([frames.tip_positions[k, 0]], [frames.tip_positions[k, 1]])
+
+    return draw
+
+
+def shading(triangles: Array) -> Array:
+    """Brightness of each triangle (F, 3, 3) lit from ``LIGHT``: ``AMBIENT + (1 - AMBIENT) |n . l|``.
+
+    The absolute value, because mesh files do not agree on which way their triangles face.
+    """
+    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    lengths = np.linalg.norm(normals, axis=1)
+    cosine = np.abs(normals @ LIGHT) / np.where(lengths > 0, lengths, 1.0)
+    return AMBIENT + (1.0 - AMBIENT) * cosine
+
+
+def _spatial_artists(axes: Any, frames: MotionFrames, geometry: RobotGeometry) -> Any:
+    from matplotlib.colors import to_rgb
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    skeleton = np.concatenate([np.zeros((frames.count, 1, 3)), frames.joint_positions], axis=1)
+    axes.plot(*frames.tip_positions.T, color=TIP_TRACE_COLOR, lw=2)
+    meshes = [part for part in geometry.parts if len(part.faces)]
+    base = np.concatenate([np.tile(to_rgb(part.color), (len(part.faces), 1)) for part in meshes]) if meshes else None
+    surface = Poly3DCollection([], edgecolors="none")
+    axes.add_collection3d(surface)
+    (bones,) = axes.plot([], [], [], "-", color=JOINT_COLOR, lw=1.5)
+    (tip,) = axes.plot([], [], [], "o", color=TIP_COLOR, ms=6)
+
+    def draw(k: int) -> None:
+        triangles = []
+        for part in meshes:
+            pose = frames.body_poses[k, part.body]
+            world = part.vertices @ pose[:3, :3].T + pose[:3, 3]
+            triangles.append(world[part.faces])
+        if triangles:
+            corners = np.concatenate(triangles)
+            surface.set_verts(corners)
+            surface.set_facecolor(np.clip(base * shading(corners)[:, None], 0.0, 1.0))
+        bones.set_data_3d(*skeleton[k].T)
+        tip.set_data_3d(*frames.tip_positions[k:k + 1].T)
+
+    return draw
+
+
+def save_animation(
+    path: str | os.PathLike[str],
+    arm: Any,
+    Q: ArrayLike,
+    *,
+    times: ArrayLike | None = None,
+    fps: float = 20.0,
+    duration: float | None = None,
+    title: str | None = None,
+    face_budget: int = ANIMATION_FACE_BUDGET,
+    size: tuple[float, float] = (6.0, 5.0),
+    dpi: int = 100,
+) -> Path:
+    """Write the animation of ``arm`` along ``Q`` (T, n) to ``path`` (``.gif``, or ``.mp4`` with ffmpeg).
+
+    Args:
+        path: output file; its suffix picks the format.
+        arm: a planar or URDF arm.
+        Q: configurations (rad), one row per sample of the motion.
+        times: the time of each row, s (a simulation); frames are then even in time.
+        fps: frames per second of the clip.
+        duration: clip length, s; default the span of ``times``, else ``DEFAULT_DURATION``.
+            The clip has ``round(duration * fps)`` frames (at least one).
+        title: title above the arm; default its name.
+        face_budget: triangles for a URDF arm's meshes.
+        size: figure size, inches; ``dpi``: its resolution.
+
+    Raises:
+        InvalidInputError: a bad suffix, ``fps``/``duration`` not positive, ``times`` not increasing.
+        MissingDependencyError: ``.mp4`` without ``ffmpeg`` on the PATH.
+    """
+    target = Path(path)
+    if not (np.isfinite(fps) and fps > 0):
+        raise InvalidInputError(f"fps must be a positive number, got {fps}")
+    writer = _writer(target, float(fps))
+    if duration is None:
+        span = float(np.ptp(np.asarray(times, dtype=float))) if times is not None else 0.0
+        duration = span if span > 0 else DEFAULT_DURATION
+    if not (np.isfinite(duration) and duration > 0):
+        raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
+    count = max(1, int(round(duration * fps)))
+    frames = motion_frames(arm, resample(arm, Q, count, times))
+    geometry = robot_geometry(arm, face_budget)
+
+    from matplotlib import animation
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=size, dpi=dpi)
+    FigureCanvasAgg(figure)
+    low, high = view_bounds(frames, geometry)
+    if frames.planar:
+        axes = figure.add_subplot()
+        axes.set_aspect("equal")
+        axes.set_xlim(low[0], high[0])
+        axes.set_ylim(low[1], high[1])
+        axes.set_xlabel("x (m)")
+        axes.set_ylabel("y (m)")
+        axes.grid(alpha=0.3)
+        draw = _planar_artists(axes, frames)
+    else:
+        axes = figure.add_subplot(projection="3d")
+        for name, lo, hi in zip("xyz", low, high):
+            getattr(axes, f"set_{name}lim")(lo, hi)
+            getattr(axes, f"set_{name}label")(f"{name} (m)")
+        axes.set_box_aspect((1.0, 1.0, 1.0))
+        draw = _spatial_artists(axes, frames, geometry)
+    heading = title or arm.name
+    label = figure.suptitle(heading)
+    clock = np.linspace(float(np.min(times)), float(np.max(times)), count) if times is not None else None
+
+    def update(k: int) -> list[Any]:
+        draw(k)
+        label.set_text(f"{heading}   t = {clock[k]:.2f} s" if clock is not None else heading)
+        return []
+
+    clip = animation.FuncAnimation(figure, update, frames=count, interval=1000.0 / fps, blit=False, repeat=False)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    clip.save(str(target), writer=writer, dpi=dpi)
+    return target

@@ -1,0 +1,88 @@
+"""GIF/MP4 export: the number of frames and the duration asked for, frames spread over the motion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import Image, ImageSequence
+
+import selfmotion as sm
+from selfmotion.errors import InvalidInputError, MissingDependencyError
+from selfmotion.robot_view import animation
+from selfmotion.robot_view.animation import resample, save_animation, shading
+
+
+@pytest.fixture(scope="module")
+def curve(arm):
+    found = sm.trace(arm, target=[2.0, 0.0])
+    return found[0] if isinstance(found, list) else found
+
+
+def read_gif(path):
+    with Image.open(path) as image:
+        durations = [frame.info["duration"] for frame in ImageSequence.Iterator(image)]
+        frames = [np.asarray(frame.convert("RGB")) for frame in ImageSequence.Iterator(image)]
+        return image.n_frames, durations, frames
+
+
+@pytest.mark.parametrize("fps, duration", [(20, 1.5), (25, 0.8)])
+def test_planar_gif_has_the_frames_and_duration_asked_for(arm, curve, tmp_path, fps, duration):
+    path = save_animation(tmp_path / "planar.gif", arm, curve.q, fps=fps, duration=duration)
+    count, durations, frames = read_gif(path)
+    assert count == round(fps * duration)
+    assert sum(durations) == pytest.approx(1000 * duration, abs=1e-9)
+    assert set(durations) == {1000 / fps}
+    assert np.mean(np.any(frames[0] != frames[count // 2], axis=-1)) > 0.005  # the arm moved
+
+
+def test_duration_defaults_to_the_span_of_the_times(arm, curve, tmp_path):
+    times = np.linspace(0.0, 1.0, len(curve.q)) ** 2  # uneven in time
+    count, durations, _ = read_gif(save_animation(tmp_path / "timed.gif", arm, curve.q, times=times, fps=10))
+    assert count == 10 and sum(durations) == pytest.approx(1000.0)
+
+
+def test_urdf_gif(tmp_path):
+    panda = sm.load("panda")
+    Q = np.linspace([0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8], [0.8, 0.2, -0.5, -1.5, 0.6, 2.0, 0.0], 7)
+    count, durations, frames = read_gif(save_animation(tmp_path / "panda.gif", panda, Q, fps=10, duration=0.3))
+    assert count == 3 and durations == [100, 100, 100]
+    assert np.mean(np.any(frames[0] != frames[-1], axis=-1)) > 0.005
+
+
+def test_resample_is_even_in_time_and_takes_the_short_way_round(arm):
+    Q = np.array([[0.0, 0.0, 3.0], [1.0, 0.5, -3.0], [3.0, 1.5, -2.0]])
+    times = np.array([0.0, 1.0, 3.0])
+    frames = resample(arm, Q, 7, times)  # t = 0, 0.5, 1, ..., 3
+    np.testing.assert_allclose(frames[:, 0], [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0], atol=1e-12)
+    # joint 3 goes 3.0 -> -3.0 the short way, through +-pi (0.28 rad), not through 0 (6 rad)
+    assert abs(np.cos(frames[1, 2]) - np.cos(3.0 + (2 * np.pi - 6.0) / 2)) < 1e-12 and abs(frames[1, 2]) > 3.0
+    np.testing.assert_array_equal(resample(arm, Q, 3), Q)  # by index: the rows themselves
+
+
+def test_mp4_needs_ffmpeg(arm, curve, tmp_path, monkeypatch):
+    monkeypatch.setattr(animation.shutil, "which", lambda name: None)
+    with pytest.raises(MissingDependencyError, match=r"clip\.mp4 needs ffmpeg, which is not on the PATH.*\.gif"):
+        save_animation(tmp_path / "clip.mp4", arm, curve.q)
+    assert not (tmp_path / "clip.mp4").exists()
+
+
+@pytest.mark.parametrize("name, options, message", [
+    ("clip.avi", {}, r"\.gif"),
+    ("clip.gif", {"fps": 0.0}, "fps"),
+    ("clip.gif", {"duration": -1.0}, "duration"),
+    ("clip.gif", {"times": np.zeros(3)}, "times must be"),
+])
+def test_bad_requests(arm, curve, tmp_path, name, options, message):
+    with pytest.raises(InvalidInputError, match=message):
+        save_animation(tmp_path / name, arm, curve.q, **options)
+
+
+def test_shading_is_brightest_facing_the_light():
+    light = animation.LIGHT
+    a = np.cross(light, [1.0, 0.0, 0.0])
+    a /= np.linalg.norm(a)
+    b = np.cross(light, a)
+    facing = np.array([[np.zeros(3), a, b]])  # its normal is the light direction
+    edge_on = np.array([[np.zeros(3), a, light]])
+    np.testing.assert_allclose(shading(facing), [1.0])
+    np.testing.assert_allclose(shading(edge_on), [animation.AMBIENT], atol=1e-12)
