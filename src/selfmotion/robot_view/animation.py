@@ -67,14 +67,14 @@ def _writer(path: Path, fps: float) -> Any:
 
     suffix = path.suffix.lower()
     if suffix == ".gif":
-        return animation.PillowWriter(fps=fps)
+        return animation.PillowWriter(fps=fps)  # type: ignore[arg-type]  # frame delay 1000 / fps ms
     if suffix == ".mp4":
         if shutil.which("ffmpeg") is None:
             raise MissingDependencyError(
                 f"writing {path.name} needs ffmpeg, which is not on the PATH: install it (apt-get install ffmpeg)"
                 " or write a .gif instead"
             )
-        return animation.FFMpegWriter(fps=fps)
+        return animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]  # ffmpeg takes fractional rates
     raise InvalidInputError(f"an animation is written as .gif (or .mp4 with ffmpeg), got {path.name!r}")
 
 
@@ -124,7 +124,7 @@ def _spatial_artists(axes: Any, frames: MotionFrames, geometry: RobotGeometry) -
             pose = frames.body_poses[k, part.body]
             world = part.vertices @ pose[:3, :3].T + pose[:3, 3]
             triangles.append(world[part.faces])
-        if triangles:
+        if triangles and base is not None:
             corners = np.concatenate(triangles)
             surface.set_verts(corners)
             surface.set_facecolor(np.clip(base * shading(corners)[:, None], 0.0, 1.0))
