@@ -46,6 +46,7 @@ nav:
       - Paper reproduction: api/paper.md
       - Atlas: api/atlas.md
       - Plotting and HTML report: api/plotting.md
+      - Robot view and animations: api/robot_view.md
       - Files and errors: api/io.md
 
 markdown_extensions:

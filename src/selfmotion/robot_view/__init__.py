@@ -1,13 +1,13 @@
 """The robot view: the arm drawn and animated along a motion (self-motion curve or simulation).
 
-* :mod:`.frames`: world placements of the arm's bodies and tip along ``Q`` (T, n).
-* :mod:`.geometry`: what is drawn for each body (planar segments, URDF visual
-  meshes decimated by :mod:`.decimation`, or capsules where a mesh is missing).
-* :mod:`.figure`: the Plotly figure with play/pause and a slider, and its
-  payload for the browser runtime of :mod:`.runtime` (poses the meshes per frame
+* :mod:`~selfmotion.robot_view.frames`: world placements of the arm's bodies and tip along ``Q`` (T, n).
+* :mod:`~selfmotion.robot_view.geometry`: what is drawn for each body (planar segments, URDF visual
+  meshes decimated by :mod:`~selfmotion.robot_view.decimation`, or capsules where a mesh is missing).
+* :mod:`~selfmotion.robot_view.figure`: the Plotly figure with play/pause and a slider, and its
+  payload for the browser runtime of :mod:`~selfmotion.robot_view.runtime` (poses the meshes per frame
   and links the slider to other plots by the ``selfmotion:frame`` event).
-* :mod:`.page`: a standalone HTML page of the robot view.
-* :mod:`.animation`: GIF/MP4 export with Matplotlib, for slides.
+* :mod:`~selfmotion.robot_view.page`: a standalone HTML page of the robot view.
+* :mod:`~selfmotion.robot_view.animation`: GIF/MP4 export with Matplotlib, for slides.
 
 Names are imported on first use, so that Plotly, Matplotlib and Pinocchio load
 only when needed.

@@ -9,7 +9,7 @@ not spin through a full turn).
 
 Planar arms are drawn in their plane (links as thick segments, joints as
 discs); URDF arms in 3D, as their visual meshes decimated to
-``face_budget`` triangles (:mod:`.geometry`, capsules where a mesh is
+``face_budget`` triangles (:mod:`~selfmotion.robot_view.geometry`, capsules where a mesh is
 missing) over the skeleton of joint origins. The tip's trace is drawn, and
 the current tip in magenta.
 

@@ -1,8 +1,8 @@
 """The robot view as a Plotly figure: the arm along a motion, with play/pause, a slider and the tip's trace.
 
-Each part of :mod:`.geometry` is sent once, in its body's frame; at each frame
-the browser runtime (:mod:`.runtime`) moves it by the body's placement from
-:mod:`.frames`. That keeps a page small: per frame only ``12 (n + 1)``
+Each part of :mod:`~selfmotion.robot_view.geometry` is sent once, in its body's frame; at each frame
+the browser runtime (:mod:`~selfmotion.robot_view.runtime`) moves it by the body's placement from
+:mod:`~selfmotion.robot_view.frames`. That keeps a page small: per frame only ``12 (n + 1)``
 numbers travel, against ``3 V`` for Plotly frames carrying moved vertices (a
 Panda at 20k triangles: 10k vertices, 2500 times more). Arrays go to the page
 as base64 float64, so the drawn kinematics are the computed ones bit for bit.

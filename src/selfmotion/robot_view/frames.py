@@ -15,7 +15,7 @@ world axes, m). The tip pose ``oMtip`` is that of the arm's task point.
   rotated by ``theta_n``. Everything lies in the plane z = 0.
 * URDF arms: Pinocchio's forward kinematics over the arm's own (reduced)
   model, ``data.oMi`` for the joints and ``updateFramePlacement`` for the tip
-  frame, i.e. exactly what :meth:`UrdfArm.task` computes.
+  frame, i.e. exactly what :meth:`~selfmotion.robots.urdf.UrdfArm.task` computes.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """What the robot view draws for each body of the arm, in that body's own frame.
 
-Bodies are those of :mod:`.frames` (0 = base, ``i`` = frame of joint ``i``);
+Bodies are those of :mod:`~selfmotion.robot_view.frames` (0 = base, ``i`` = frame of joint ``i``);
 every part is rigid in its body's frame, so a page sends each part once and
 moves it by the body's placement at each frame.
 
@@ -9,13 +9,13 @@ moves it by the body's placement at each frame.
 * URDF arms: the URDF's ``<visual>`` geometry, read by Pinocchio
   (``buildGeomFromUrdfString`` on the full model; coal reads the mesh files
   through assimp; boxes, spheres and cylinders are triangulated here) and
-  decimated (:mod:`.decimation`) to share ``face_budget`` triangles. A part
+  decimated (:mod:`~selfmotion.robot_view.decimation`) to share ``face_budget`` triangles. A part
   attached to a link that the arm locks (fingers, a head, another arm) is
   carried by the body that link is merged into, at the locked configuration:
   its placement is re-expressed through the frame of the same name in the
   arm's reduced model. Meshes that are missing or unreadable are left out,
   and every moving body left with nothing to draw becomes a capsule between
-  its joint and the next joint (or the tip); :attr:`RobotGeometry.messages`
+  its joint and the next joint (or the tip); ``RobotGeometry.messages``
   says which and why, for the page to show.
 """
 

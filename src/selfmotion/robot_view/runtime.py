@@ -28,6 +28,7 @@ from __future__ import annotations
 #: Name of the DOM event that carries the frame index between the robot view and other plots.
 FRAME_EVENT = "selfmotion:frame"
 
+#: The runtime (JavaScript): defines ``window.selfmotionRobotView`` with ``mount(divId, payload)`` and ``views``.
 RUNTIME_JS = r"""
 (function () {
   "use strict";
