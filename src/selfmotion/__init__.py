@@ -29,6 +29,8 @@ _PUBLIC = {
     "reproduce": "selfmotion.paper",
     "directional_kinetics": "selfmotion.directions",
     "most_unstable_direction": "selfmotion.directions",
+    "fastest_self_motion": "selfmotion.fastest",
+    "FastestSelfMotion": "selfmotion.fastest",
 }
 
 # ``kinetics`` is both a module and its main function: import it eagerly so the

@@ -1,0 +1,199 @@
+"""The result of a time-optimal self-motion: the profile, its limits, and the comparisons."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import SelfMotionError
+from .path import SelfMotionPath
+
+Array = NDArray[np.float64]
+
+#: A limit counts as active at a sample where the ratio |value| / limit is at least 1 minus this.
+ACTIVE_TOLERANCE = 1e-3
+
+
+class InfeasibleMotionError(SelfMotionError):
+    """No motion along the path meets the limits (the message says where along the curve)."""
+
+
+@dataclass(frozen=True, eq=False)
+class FastestSelfMotion:
+    """The time-optimal travel along a self-motion curve (tip still) under joint limits.
+
+    The profile is sampled at the ``N + 1`` grid points of the path; between two
+    of them the path acceleration ``s_ddot`` is constant (toppra's discretization),
+    so ``acceleration[i]`` is the one on ``[arc[i], arc[i+1]]`` (the last sample repeats
+    the last interval's). At every sample ``qd = u speed`` and
+    ``qdd = u acceleration + kappa speed^2``, and the torque is
+    ``tau = a acceleration + t speed^2 + g`` (7), ``a = H u``, ``t = H kappa + c(q, u)`` (15).
+
+    Attributes:
+        arm_name: the arm's name.
+        target: the task value held (the tip's position or pose).
+        direction: "+" or "-": the travel along or against the oriented null vector ``u`` at the start.
+        closed_curve: whether the curve is a closed loop.
+        start_arc: the curve's arc-length coordinate of the start (its ``arc_length`` axis), rad.
+        end_arc: the same for the end (modulo the curve's length when closed), rad.
+        distance: arc length travelled, rad (joint space).
+        start_speed: path speed at the start, rad/s (``|qd|``).
+        end_speed: path speed at the end, rad/s.
+        torque_limit: ``tau_max`` (n,), N m, or ``None``.
+        velocity_limit: ``qd_max`` (n,), rad/s, or ``None``.
+        acceleration_limit: ``qdd_max`` (n,), rad/s^2, or ``None``.
+        time: the minimum travel time, s.
+        t: time at each sample (N+1,), s.
+        arc: arc length travelled at each sample (N+1,), rad.
+        speed: path speed ``s_dot = |qd|`` (N+1,), rad/s.
+        acceleration: path acceleration ``s_ddot`` (N+1,), rad/s^2.
+        q: configurations (N+1, n), rad.
+        qd: joint velocities (N+1, n), rad/s.
+        qdd: joint accelerations (N+1, n), rad/s^2.
+        torque: joint torques (N+1, n), N m (gravity included).
+        max_speed_curve: the maximum-velocity curve: the largest path speed at which some path
+            acceleration meets every limit, at each sample (N+1,), rad/s.
+        torque_active: where ``|tau_j| >= (1 - ACTIVE_TOLERANCE) tau_max_j`` (N+1, n), with the path
+            acceleration before or after the sample; all False without torque limits.
+        velocity_active: the same for ``|qd_j|`` against ``qd_max_j`` (N+1, n).
+        acceleration_active: the same for ``|qdd_j|`` against ``qdd_max_j`` (N+1, n).
+        max_torque_ratio: ``max |tau_j| / tau_max_j`` over the samples (both one-sided
+            accelerations) and joints; ``None`` without torque limits.
+        max_velocity_ratio: ``max |qd_j| / qd_max_j``; ``None`` without velocity limits.
+        max_acceleration_ratio: ``max |qdd_j| / qdd_max_j``; ``None`` without acceleration limits.
+        max_task_error: the path's largest task error, at the samples and midway between them (m).
+        constant_speed: the largest speed ``v`` that can be *held* along the whole path
+            (``s_ddot = 0`` and every speed up to ``v`` meet the limits at every point):
+            the smallest :class:`~selfmotion.kinetics.MaxSpeed` ``overall`` along the path
+            (with the acceleration limit ``|kappa_j| v^2 <= qdd_max_j`` too), rad/s.
+        cruise_time: ``distance / constant_speed``, s: the travel at that constant speed if the
+            arm could be at it from the first instant (it cannot from rest).
+        constant_speed_time: the time of the best constant-speed motion with the same ramps:
+            time-optimal acceleration from ``start_speed`` up to ``constant_speed`` under the same
+            limits, cruising at ``constant_speed``, and time-optimal deceleration to ``end_speed``
+            (the same toppra problem with the cap ``s_dot <= constant_speed``), s. ``None`` when a
+            start or end speed is above ``constant_speed``.
+        pseudoinverse_speed: the constant speed of the pseudoinverse self-motion (12) (it keeps
+            ``|qd|`` constant) at the joint velocity limits alone: ``min over the path of
+            min_j qd_max_j / |u_j|``, rad/s; ``None`` without velocity limits.
+        pseudoinverse_time: ``distance / pseudoinverse_speed``, s: a planner's time that ignores
+            torque (and ramps); ``None`` without velocity limits.
+        pseudoinverse_torque_ratio: ``max |v^2 t_j + g_j| / tau_max_j`` along the path at that speed:
+            above 1 where the velocity-only plan asks for more torque than the arm has.
+        path: the geometric path ``q(s)`` (for :func:`execute_computed_torque`).
+    """
+
+    arm_name: str
+    target: Any
+    direction: str
+    closed_curve: bool
+    start_arc: float
+    end_arc: float
+    distance: float
+    start_speed: float
+    end_speed: float
+    torque_limit: Array | None
+    velocity_limit: Array | None
+    acceleration_limit: Array | None
+    time: float
+    t: Array
+    arc: Array
+    speed: Array
+    acceleration: Array
+    q: Array
+    qd: Array
+    qdd: Array
+    torque: Array
+    max_speed_curve: Array
+    torque_active: NDArray[np.bool_]
+    velocity_active: NDArray[np.bool_]
+    acceleration_active: NDArray[np.bool_]
+    max_torque_ratio: float | None
+    max_velocity_ratio: float | None
+    max_acceleration_ratio: float | None
+    max_task_error: float
+    constant_speed: float
+    cruise_time: float
+    constant_speed_time: float | None
+    pseudoinverse_speed: float | None
+    pseudoinverse_time: float | None
+    pseudoinverse_torque_ratio: float | None
+    path: SelfMotionPath
+
+    @property
+    def samples(self) -> int:
+        """Number of samples N + 1."""
+        return int(self.t.size)
+
+    def active_constraints(self) -> list[dict[str, Any]]:
+        """Where each limit is active: ``{"limit", "joint" (from 1), "arc": [[from, to], ...] (rad), "time": [[from, to], ...] (s)}``."""
+        out: list[dict[str, Any]] = []
+        for name, active in (("torque", self.torque_active), ("velocity", self.velocity_active),
+                             ("acceleration", self.acceleration_active)):
+            for joint in range(active.shape[1]):
+                runs = _runs(active[:, joint])
+                if runs:
+                    out.append({
+                        "limit": name, "joint": joint + 1,
+                        "arc": [[float(self.arc[i]), float(self.arc[j])] for i, j in runs],
+                        "time": [[float(self.t[i]), float(self.t[j])] for i, j in runs],
+                    })
+        return out
+
+    def summary(self, profile: bool = True) -> dict[str, Any]:
+        """The JSON record (field names are part of the public interface)."""
+        out: dict[str, Any] = {
+            "arm": self.arm_name,
+            "target": self.target,
+            "direction": self.direction,
+            "closed_curve": self.closed_curve,
+            "start_arc": self.start_arc,
+            "end_arc": self.end_arc,
+            "distance": self.distance,
+            "start": self.q[0],
+            "end": self.q[-1],
+            "start_speed": self.start_speed,
+            "end_speed": self.end_speed,
+            "torque_limit": self.torque_limit,
+            "velocity_limit": self.velocity_limit,
+            "acceleration_limit": self.acceleration_limit,
+            "time": self.time,
+            "constant_speed": self.constant_speed,
+            "cruise_time": self.cruise_time,
+            "constant_speed_time": self.constant_speed_time,
+            "pseudoinverse_speed": self.pseudoinverse_speed,
+            "pseudoinverse_time": self.pseudoinverse_time,
+            "pseudoinverse_torque_ratio": self.pseudoinverse_torque_ratio,
+            "max_torque_ratio": self.max_torque_ratio,
+            "max_velocity_ratio": self.max_velocity_ratio,
+            "max_acceleration_ratio": self.max_acceleration_ratio,
+            "max_task_error": self.max_task_error,
+            "peak_speed": float(np.max(self.speed)),
+            "samples": self.samples,
+            "active_constraints": self.active_constraints(),
+        }
+        if profile:
+            out["profile"] = {"t": self.t, "arc": self.arc, "speed": self.speed, "acceleration": self.acceleration,
+                              "max_speed": self.max_speed_curve, "torque": self.torque}
+        return out
+
+    def table(self) -> tuple[list[str], Array]:
+        """Per-sample columns for CSV: t, arc, speed, acceleration, the maximum-velocity curve, q, qd, qdd, torque."""
+        n = self.q.shape[1]
+        header = ["t", "arc", "speed", "acceleration", "max_speed"]
+        for name in ("q", "qd", "qdd", "torque"):
+            header += [f"{name}{j + 1}" for j in range(n)]
+        columns = [self.t[:, None], self.arc[:, None], self.speed[:, None], self.acceleration[:, None],
+                   self.max_speed_curve[:, None], self.q, self.qd, self.qdd, self.torque]
+        return header, np.hstack(columns)
+
+
+def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """``(first, last)`` index of every run of True in ``mask``."""
+    padded = np.concatenate([[False], mask, [False]]).astype(int)
+    edges = np.diff(padded)
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    return list(zip(starts.tolist(), ends.tolist()))

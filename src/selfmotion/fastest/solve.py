@@ -1,0 +1,407 @@
+"""``fastest_self_motion``: time-optimal travel along a self-motion curve, solved by toppra.
+
+The problem (THEORY.md, "Time-optimal self-motion"): move the arm along its
+self-motion curve (tip still) from a start to an end in the least time, from
+and to given path speeds, under joint torque limits (gravity included), joint
+velocity limits and joint acceleration limits. With ``s`` the arc length along
+the curve, ``u = dq/ds`` and ``kappa = du/ds``, (7) becomes
+
+    tau = (H u) s_ddot + (H kappa + c(q, u)) s_dot^2 + g(q) = a(s) s_ddot + t(s) s_dot^2 + g(s),
+
+``t`` the sustaining torque (15): the constraint form of time-optimal path
+parameterization (Bobrow, Dubowsky & Gibson 1985; Shin & McKay 1985), solved by
+TOPP-RA (Pham & Pham, IEEE T-RO 34(3), 2018) as implemented by the ``toppra``
+package: reachability analysis on a grid of the path, one small linear program
+per grid point (toppra's Seidel solver). Without gravity the problem is
+homogeneous: scaling every torque limit by ``k`` scales the speeds by
+``sqrt(k)`` and the time by ``1 / sqrt(k)``.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize_scalar
+
+from ..errors import InvalidInputError, RedundancyError, SingularConfigurationError
+from ..robots.base import wrap_angles
+from ..validation import as_vector
+from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
+                          velocity_bound)
+from .path import CurveSpline, PathGrid, SelfMotionPath, build_grid
+from .result import ACTIVE_TOLERANCE, FastestSelfMotion, InfeasibleMotionError
+
+Array = NDArray[np.float64]
+
+#: A configuration counts as on the curve within this distance (rad) of it.
+ON_CURVE_TOLERANCE = 1e-5
+#: ... and when its tip is within this of the curve's target (task units: m, and rad for poses).
+ON_TARGET_TOLERANCE = 1e-6
+DIRECTIONS = ("+", "-", "shorter")
+
+
+def fastest_self_motion(
+    arm: Any,
+    curve_or_q: Any,
+    start: ArrayLike | float | None = None,
+    end: ArrayLike | float | None = None,
+    direction: str = "+",
+    *,
+    distance: float | None = None,
+    loop: bool = False,
+    torque_limit: ArrayLike | float | None = None,
+    velocity_limit: ArrayLike | float | None = None,
+    acceleration_limit: ArrayLike | float | None = None,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+    grid_points: int = 1000,
+) -> FastestSelfMotion:
+    """The fastest motion along a self-motion curve between two of its points (tip held still).
+
+    Args:
+        arm: an arm with one degree of redundancy (r = 1).
+        curve_or_q: a traced :class:`~selfmotion.SelfMotionCurve`, or a configuration (n,) to trace it from.
+        start: where the motion starts: a configuration on the curve (rad), or the curve's
+            arc-length coordinate (rad, its ``arc_length`` axis); default the curve's first sample
+            (the configuration given as ``curve_or_q``).
+        end: where it ends: a configuration on the curve, or an arc-length coordinate of the curve.
+            Give exactly one of ``end``, ``distance`` and ``loop``.
+        direction: "+" (along the oriented null vector ``u`` at the start), "-" (against it), or
+            "shorter" (the shorter way to ``end`` round a closed curve).
+        distance: arc length to travel in ``direction`` instead of ``end``, rad (joint space).
+        loop: travel once round the (closed) curve, back to the start.
+        torque_limit: ``|tau_j| <= tau_max_j``, N m (one value or one per joint); default the arm's effort limits.
+        velocity_limit: ``|qd_j| <= qd_max_j``, rad/s; default the arm's velocity limits.
+        acceleration_limit: ``|qdd_j| <= qdd_max_j``, rad/s^2; default none.
+        start_speed: path speed ``|qd|`` at the start, rad/s (default 0: from rest).
+        end_speed: path speed at the end, rad/s (default 0: to rest).
+        grid_points: number of intervals N of the path's grid (the profile has N + 1 samples).
+
+    Returns:
+        a :class:`FastestSelfMotion`: the minimum time, the profile, the active limits and the comparisons.
+
+    Raises:
+        RedundancyError: the arm's redundancy is not 1 (no self-motion *curve*).
+        InvalidInputError: start and end not on one curve, a limit of the wrong length or not
+            positive, no limit at all, a bad direction or speed.
+        SingularConfigurationError: the path passes through a singular configuration.
+        InfeasibleMotionError: the limits cannot be met (e.g. not even holding still against
+            gravity), with where along the curve.
+    """
+    from .. import trace
+
+    if arm.n - arm.m != 1:
+        raise RedundancyError(
+            f"{arm.name} has redundancy r = {arm.n - arm.m}; the fastest self-motion needs r = 1 "
+            "(a one-dimensional self-motion curve to travel along)")
+    if direction not in DIRECTIONS:
+        raise InvalidInputError(f"direction must be one of {', '.join(DIRECTIONS)}; got {direction!r}")
+    if int(grid_points) != grid_points or grid_points < 10:
+        raise InvalidInputError(f"grid_points must be an integer of at least 10, got {grid_points!r}")
+    speeds = [_speed(start_speed, "start_speed"), _speed(end_speed, "end_speed")]
+    limits = {
+        "torque": joint_limit(arm.limits.effort if torque_limit is None else torque_limit, arm.n, "torque", "N m"),
+        "velocity": joint_limit(arm.limits.velocity if velocity_limit is None else velocity_limit, arm.n,
+                                "velocity", "rad/s"),
+        "acceleration": joint_limit(acceleration_limit, arm.n, "acceleration", "rad/s^2"),
+    }
+    if all(value is None for value in limits.values()):
+        raise InvalidInputError(f"{arm.name} has no torque or velocity limits and none were given: the motion could "
+                                "be arbitrarily fast; give torque_limit, velocity_limit or acceleration_limit")
+    if isinstance(curve_or_q, (list, tuple, np.ndarray)):
+        q_first = as_vector(curve_or_q, arm.n, "the start configuration")
+        curve = trace(arm, q_first)
+    else:
+        curve, q_first = curve_or_q, np.asarray(curve_or_q.q[0], dtype=float)
+    if curve.is_point or curve.kinetics is None or curve.samples < 4:
+        raise InvalidInputError("the curve is a single point (a target on the workspace boundary): no self-motion")
+    spline = CurveSpline(curve)
+    start_sigma, start_q = _place(arm, curve, spline, start, "start", default=(0.0, q_first))
+    sign_of_u = _sign_of_u(arm, start_q if start_q is not None else spline(start_sigma), spline(start_sigma, 1))
+    sign, travel, end_q = _travel(arm, curve, spline, start_sigma, sign_of_u, end, direction, distance, loop)
+    _refuse_singular_points(curve, start_sigma, sign, travel)
+    grid = build_grid(arm, curve, spline, start_sigma, sign, travel, int(grid_points), start_q, end_q)
+    return _solve(arm, curve, grid, limits, speeds, start_sigma, "+" if sign == sign_of_u else "-", spline)
+
+
+def _speed(value: float, name: str) -> float:
+    speed = float(value)
+    if not np.isfinite(speed) or speed < 0.0:
+        raise InvalidInputError(f"{name} must be a finite non-negative path speed (rad/s), got {value!r}")
+    return speed
+
+
+def _place(arm: Any, curve: Any, spline: CurveSpline, where: Any, name: str,
+           default: tuple[float, Array | None] | None = None) -> tuple[float, Array | None]:
+    """``(sigma, q or None)`` of a point given as a configuration or as an arc-length coordinate."""
+    if where is None:
+        if default is None:
+            raise InvalidInputError(f"give the {name}")
+        return default
+    if np.ndim(where) == 0:
+        sigma = float(where)
+        if not np.isfinite(sigma):
+            raise InvalidInputError(f"the {name} arc length must be finite, got {where!r}")
+        if curve.closed:
+            return float(np.mod(sigma, curve.length)), None
+        if not 0.0 <= sigma <= curve.length:
+            raise InvalidInputError(f"the {name} arc length {sigma:g} rad is outside the traced curve [0, {curve.length:g}]")
+        return sigma, None
+    q = as_vector(where, arm.n, f"the {name} configuration")
+    error = float(np.linalg.norm(arm.task_error(q, curve.target)))
+    if error > ON_TARGET_TOLERANCE:
+        raise InvalidInputError(
+            f"the {name} configuration puts the tip {error:.3g} (m) away from the curve's target: start and end are "
+            "not on one self-motion curve (the tip would have to move)")
+    nearest = int(np.argmin(np.linalg.norm(wrap_angles(curve.q - q, arm.revolute), axis=1)))
+    arcs = curve.arc_length
+    low, high = arcs[max(nearest - 1, 0)], arcs[min(nearest + 1, arcs.size - 1)]
+
+    def gap(sigma: float) -> float:
+        return float(np.linalg.norm(wrap_angles(spline(np.array([sigma]))[0] - q, arm.revolute)))
+
+    best = minimize_scalar(gap, bounds=(low, high), method="bounded", options={"xatol": 1e-12})
+    if best.fun > ON_CURVE_TOLERANCE:
+        raise InvalidInputError(
+            f"the {name} configuration reaches the curve's target but is {best.fun:.3g} rad from the traced self-motion "
+            "curve: it lies on another curve of the same target; start and end must be on one self-motion curve")
+    sigma = float(best.x)
+    on_curve = spline(np.array([sigma]))[0]
+    unwrapped = on_curve + wrap_angles(q - on_curve, arm.revolute)
+    if curve.closed:
+        shift = np.floor(sigma / curve.length)
+        sigma -= shift * curve.length
+        unwrapped = unwrapped - shift * spline.drift
+    return sigma, unwrapped
+
+
+def _sign_of_u(arm: Any, q: Array, tangent: Array) -> float:
+    """+1 if the curve's increasing arc length runs along the oriented null vector u at ``q``, else -1."""
+    from ..linalg import generalized_cross_product
+
+    return 1.0 if float(generalized_cross_product(arm.jacobian(q)) @ tangent) >= 0.0 else -1.0
+
+
+def _travel(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sign_of_u: float, end: Any,
+            direction: str, distance: float | None, loop: bool) -> tuple[float, float, Array | None]:
+    """``(sign in the curve's arc length, distance travelled, end configuration or None)``."""
+    given = sum([end is not None, distance is not None, bool(loop)])
+    if given != 1:
+        raise InvalidInputError("give exactly one of: an end (configuration or arc length), a distance, or loop=True")
+    if end is None:
+        if direction == "shorter":
+            raise InvalidInputError("direction 'shorter' needs an end to be shorter to; use '+' or '-'")
+        sign = sign_of_u if direction == "+" else -sign_of_u
+        if loop:
+            if not curve.closed:
+                raise InvalidInputError(f"the curve is not closed ({curve.stop_reason}): there is no loop to go round")
+            return sign, curve.length, None
+        travel = float(distance)  # type: ignore[arg-type]
+        if not np.isfinite(travel) or travel <= 0.0:
+            raise InvalidInputError(f"the distance must be a finite positive arc length (rad), got {distance!r}")
+        _check_open_range(curve, start_sigma, sign, travel)
+        return sign, travel, None
+    end_sigma, end_q = _place(arm, curve, spline, end, "end")
+    ahead = end_sigma - start_sigma
+    if curve.closed:
+        ahead = float(np.mod(ahead, curve.length))
+        if min(ahead, curve.length - ahead) <= 1e-9:
+            raise InvalidInputError("the end is the start: use loop=True to go once round, or give another end")
+        options = [(ahead, 1.0), (curve.length - ahead, -1.0)]
+    elif abs(ahead) <= 1e-9:
+        raise InvalidInputError("the end is the start: give another end")
+    else:
+        options = [(abs(ahead), 1.0 if ahead > 0 else -1.0)]
+    if direction == "shorter":
+        travel, sign = min(options)
+    else:
+        wanted = sign_of_u if direction == "+" else -sign_of_u
+        matching = [option for option in options if option[1] == wanted]
+        if not matching:
+            raise InvalidInputError(f"the end cannot be reached in direction {direction!r} on this open curve "
+                                    f"({curve.stop_reason}); use the other direction")
+        travel, sign = matching[0]
+    if end_q is not None:
+        # The end's unwrapped joints as reached by this travel (laps of a closed curve add the drift).
+        reached = start_sigma + sign * travel
+        end_q = end_q + spline.drift * np.round((reached - end_sigma) / curve.length) if curve.closed else end_q
+    return sign, travel, end_q
+
+
+def _check_open_range(curve: Any, start_sigma: float, sign: float, travel: float) -> None:
+    if curve.closed:
+        return
+    reached = start_sigma + sign * travel
+    if not 0.0 <= reached <= curve.length:
+        raise InvalidInputError(f"the curve is open ({curve.stop_reason}) and ends {'before' if sign > 0 else 'behind'} "
+                                f"the requested distance: at most {curve.length - start_sigma if sign > 0 else start_sigma:.6g} rad")
+
+
+def _refuse_singular_points(curve: Any, start_sigma: float, sign: float, travel: float) -> None:
+    for point in curve.singular_points:
+        ahead = sign * (point.arc_length - start_sigma)
+        if curve.closed:
+            ahead = float(np.mod(ahead, curve.length))
+        if -1e-9 <= ahead <= travel + 1e-9:
+            raise SingularConfigurationError(
+                f"the path passes through a singular configuration {ahead:.6g} rad from the start "
+                f"(q = {np.round(point.q, 6).tolist()}): the self-motion must stop there (its direction flips); "
+                "end the motion before it")
+
+
+def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None], speeds: list[float],
+           start_sigma: float, direction: str, spline: CurveSpline) -> FastestSelfMotion:
+    import toppra.algorithm
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+    torque_limit, velocity_limit, acceleration_limit = limits["torque"], limits["velocity"], limits["acceleration"]
+    arc, n = grid.arc, arm.n
+    a, t, g = grid.inertial_coefficient, grid.sustaining_torque, grid.gravity_torque
+    if torque_limit is not None:
+        _refuse_gravity_overload(grid, torque_limit)
+    path = SelfMotionPath(grid)
+    linear: list[tuple[Array, Array, Array, Array, str]] = []
+    if torque_limit is not None:
+        linear.append((a, t, g, torque_limit, "torque"))
+    if acceleration_limit is not None:
+        linear.append((grid.tangent, grid.curvature, np.zeros_like(g), acceleration_limit, "acceleration"))
+    constraints: list[Any] = [PathLinearConstraint(arc, *terms) for terms in linear]
+    squared_speed_bound = velocity_bound(grid.tangent, velocity_limit) if velocity_limit is not None else None
+    if squared_speed_bound is not None:
+        constraints.append(SquaredSpeedBound(arc, squared_speed_bound, n))
+
+    def parameterize(extra: list[Any]) -> tuple[Any, Any, Any, Any]:
+        instance = toppra.algorithm.TOPPRA(constraints + extra, path, gridpoints=arc, solver_wrapper="seidel")
+        sdd, sd, _, controllable = instance.compute_parameterization(speeds[0], speeds[1], return_data=True)
+        return instance, sdd, sd, controllable
+
+    instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=arc, solver_wrapper="seidel")
+    feasible = instance.compute_feasible_sets()
+    _refuse_infeasible(grid, feasible, speeds)
+    _, _, sd, controllable = parameterize([])
+    if sd is None or np.any(~np.isfinite(sd)):
+        raise _uncontrollable(grid, controllable, speeds)
+    profile = _profile(grid, np.asarray(sd, dtype=float), linear)
+    cruise_bound = constant_speed_bound([(b, c, limit) for _, b, c, limit, _ in linear], squared_speed_bound)
+    constant_speed = float(np.sqrt(np.min(cruise_bound)))
+    constant_time = None
+    if np.isfinite(constant_speed) and max(speeds) <= constant_speed:
+        cap = SquaredSpeedBound(arc, np.full(arc.size, constant_speed**2 * (1.0 - 1e-12)), n)
+        _, _, capped, _ = parameterize([cap])
+        if capped is not None and np.all(np.isfinite(capped)):
+            constant_time = _duration(arc, np.asarray(capped, dtype=float))
+    pinv_speed = pinv_time = pinv_ratio = None
+    if squared_speed_bound is not None:
+        pinv_speed = float(np.sqrt(np.min(squared_speed_bound)))
+        pinv_time = float(arc[-1] / pinv_speed)
+        if torque_limit is not None:
+            pinv_ratio = float(np.max(np.abs(pinv_speed**2 * t + g) / torque_limit))
+    middle = path(0.5 * (arc[1:] + arc[:-1]))
+    task_errors = [np.linalg.norm(arm.task_error(row, curve.target)) for row in np.vstack([grid.q, middle])]
+    end_sigma = grid.sigma[-1]
+    return FastestSelfMotion(
+        arm_name=arm.name, target=curve.target, direction=direction, closed_curve=bool(curve.closed),
+        start_arc=float(start_sigma),
+        end_arc=float(np.mod(end_sigma, curve.length) if curve.closed else end_sigma),
+        distance=float(arc[-1]), start_speed=speeds[0], end_speed=speeds[1],
+        torque_limit=torque_limit, velocity_limit=velocity_limit, acceleration_limit=acceleration_limit,
+        time=float(profile["t"][-1]), t=profile["t"], arc=arc, speed=profile["speed"],
+        acceleration=profile["acceleration"], q=grid.q, qd=profile["qd"], qdd=profile["qdd"], torque=profile["torque"],
+        max_speed_curve=np.sqrt(np.maximum(feasible[:, 1], 0.0)),
+        torque_active=profile["active"]["torque"], velocity_active=_velocity_active(profile["qd"], velocity_limit),
+        acceleration_active=profile["active"]["acceleration"],
+        max_torque_ratio=profile["ratio"]["torque"],
+        max_velocity_ratio=None if velocity_limit is None else float(np.max(np.abs(profile["qd"]) / velocity_limit)),
+        max_acceleration_ratio=profile["ratio"]["acceleration"], max_task_error=float(np.max(task_errors)),
+        constant_speed=constant_speed, cruise_time=float(arc[-1] / constant_speed), constant_speed_time=constant_time,
+        pseudoinverse_speed=pinv_speed, pseudoinverse_time=pinv_time, pseudoinverse_torque_ratio=pinv_ratio,
+        path=path,
+    )
+
+
+def _duration(arc: Array, sd: Array) -> float:
+    return float(np.sum(2.0 * np.diff(arc) / (sd[1:] + sd[:-1])))
+
+
+def _profile(grid: PathGrid, sd: Array, linear: list[tuple[Array, Array, Array, Array, str]]) -> dict[str, Any]:
+    """Times, accelerations, joint motion, torques and limit ratios at the samples of toppra's speeds ``sd``."""
+    arc = grid.arc
+    x = sd**2
+    step = np.diff(arc)
+    # s_ddot from the squared speeds (toppra shaves x by up to 0.01 % per step against round-off; this keeps
+    # x_{i+1} = x_i + 2 ds s_ddot_i exact, which is what the times assume).
+    interval_acceleration = np.diff(x) / (2.0 * step)
+    speed_sum = sd[1:] + sd[:-1]
+    if np.any(speed_sum <= 0.0):
+        where = int(np.argmax(speed_sum <= 0.0))
+        raise InfeasibleMotionError(f"the motion would have to stop at arc {arc[where]:.6g} rad from the start: "
+                                    "the limits allow no speed there")
+    t = np.concatenate([[0.0], np.cumsum(2.0 * step / speed_sum)])
+    after = np.append(interval_acceleration, interval_acceleration[-1])
+    before = np.insert(interval_acceleration, 0, interval_acceleration[0])
+    qd = grid.tangent * sd[:, None]
+    qdd = grid.tangent * after[:, None] + grid.curvature * x[:, None]
+    torque = grid.inertial_coefficient * after[:, None] + grid.sustaining_torque * x[:, None] + grid.gravity_torque
+    n = grid.q.shape[1]
+    active = {"torque": np.zeros((arc.size, n), dtype=bool), "acceleration": np.zeros((arc.size, n), dtype=bool)}
+    ratio: dict[str, float | None] = {"torque": None, "acceleration": None}
+    for a, b, c, limit, name in linear:
+        both = np.stack([np.abs(a * acc[:, None] + b * x[:, None] + c) / limit for acc in (before, after)])
+        ratio[name] = float(np.max(both))
+        active[name] = np.max(both, axis=0) >= 1.0 - ACTIVE_TOLERANCE
+    return {"t": t, "speed": sd, "acceleration": after, "qd": qd, "qdd": qdd, "torque": torque,
+            "active": active, "ratio": ratio}
+
+
+def _velocity_active(qd: Array, limit: Array | None) -> NDArray[np.bool_]:
+    if limit is None:
+        return np.zeros(qd.shape, dtype=bool)
+    return np.abs(qd) / limit >= 1.0 - ACTIVE_TOLERANCE
+
+
+def _where(grid: PathGrid, index: int) -> str:
+    return f"at arc {grid.arc[index]:.6g} rad from the start (q = {np.round(grid.q[index], 6).tolist()})"
+
+
+def _refuse_gravity_overload(grid: PathGrid, torque_limit: Array) -> None:
+    over = np.abs(grid.gravity_torque) > torque_limit
+    if np.any(over):
+        index, joint = (int(v) for v in np.argwhere(over)[0])
+        raise InfeasibleMotionError(
+            f"the torque limits cannot be met even at rest: holding still against gravity needs "
+            f"|tau_{joint + 1}| = {abs(grid.gravity_torque[index, joint]):.6g} N m > {torque_limit[joint]:.6g} N m "
+            f"{_where(grid, index)}")
+
+
+def _refuse_infeasible(grid: PathGrid, feasible: Array, speeds: list[float]) -> None:
+    bad = ~np.all(np.isfinite(feasible), axis=1)
+    if np.any(bad):
+        raise InfeasibleMotionError(f"no path speed meets the limits {_where(grid, int(np.argmax(bad)))}")
+    for index, speed, name in ((0, speeds[0], "start"), (-1, speeds[1], "end")):
+        largest = float(np.sqrt(max(feasible[index, 1], 0.0)))
+        if speed > largest * (1.0 + 1e-9):
+            raise InfeasibleMotionError(f"the {name} speed {speed:g} rad/s is above the largest feasible speed there, "
+                                        f"{largest:.6g} rad/s")
+
+
+def _uncontrollable(grid: PathGrid, controllable: Any, speeds: list[float]) -> InfeasibleMotionError:
+    if controllable is not None:
+        bad = ~np.all(np.isfinite(controllable), axis=1)
+        if np.any(bad):
+            index = int(np.flatnonzero(bad)[-1])
+            return InfeasibleMotionError(
+                f"the end speed {speeds[1]:g} rad/s cannot be reached under the limits: the arm cannot slow down "
+                f"(or speed up) enough from {_where(grid, index)} on")
+        low, high = float(controllable[0, 0]), float(controllable[0, 1])
+        if speeds[0] ** 2 < low:
+            return InfeasibleMotionError(
+                f"the end speed {speeds[1]:g} rad/s cannot be reached from the start speed {speeds[0]:g} rad/s under the "
+                f"limits: it needs at least {np.sqrt(low):.6g} rad/s at the start")
+        if speeds[0] ** 2 > high:
+            return InfeasibleMotionError(
+                f"the start speed {speeds[0]:g} rad/s is too high to reach the end at {speeds[1]:g} rad/s under the "
+                f"limits (at most {np.sqrt(high):.6g} rad/s)")
+    return InfeasibleMotionError("toppra found no parameterization that meets the limits")
