@@ -17,7 +17,7 @@ from typing import Sequence
 from ..errors import SelfMotionError
 
 #: Order of sub-commands in ``--help``; modules not named here come after.
-ORDER = ("paper", "kinetics", "trace", "simulate", "atlas")
+ORDER = ("paper", "kinetics", "trace", "fastest", "simulate", "atlas")
 
 
 def build_parser() -> argparse.ArgumentParser:

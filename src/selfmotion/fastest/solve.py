@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
 from ..errors import InvalidInputError, RedundancyError, SingularConfigurationError
+from ..ik import project_to_task
 from ..robots.base import wrap_angles
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
@@ -170,7 +171,8 @@ def _place(arm: Any, curve: Any, spline: CurveSpline, where: Any, name: str,
             "curve: it lies on another curve of the same target; start and end must be on one self-motion curve")
     sigma = float(best.x)
     on_curve = spline(np.array([sigma]))[0]
-    unwrapped = on_curve + wrap_angles(q - on_curve, arm.revolute)
+    # Newton onto the task: a configuration given to a few digits is up to ~1e-8 off the curve.
+    unwrapped = project_to_task(arm, on_curve + wrap_angles(q - on_curve, arm.revolute), curve.target).q
     if curve.closed:
         shift = np.floor(sigma / curve.length)
         sigma -= shift * curve.length
