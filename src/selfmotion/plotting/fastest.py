@@ -16,8 +16,9 @@ def plot_fastest(motion: FastestSelfMotion, title: str | None = None) -> Any:
 
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 6.5), constrained_layout=True)
     ceiling = float(np.max(motion.speed)) * 1.6
-    top.plot(motion.arc, np.minimum(motion.max_speed_curve, ceiling), color="0.55", linewidth=1.2,
-             label="maximum-velocity curve")
+    # Wide and light, under the profile: where the profile rides on it, both stay visible.
+    top.plot(motion.arc, np.minimum(motion.max_speed_curve, ceiling), color="0.75", linewidth=4.0,
+             solid_capstyle="butt", label="maximum-velocity curve")
     top.plot(motion.arc, motion.speed, color="black", linewidth=1.6, label=f"time-optimal ({motion.time:.4g} s)")
     top.axhline(motion.constant_speed, color="tab:blue", linewidth=1.0, linestyle=":",
                 label=f"best constant speed {motion.constant_speed:.3g} rad/s")
