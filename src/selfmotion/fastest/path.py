@@ -79,6 +79,7 @@ class PathGrid:
         arc: arc length travelled from the start, rad (N+1,), ``arc[0] = 0``.
         sigma: the curve's own arc-length coordinate at each point (N+1,).
         q: configurations on the curve (N+1, n), rad.
+        task_error: ``|task_error(q, target)|`` at each point (N+1,), m (m and rad for poses).
         tangent: ``u = dq/ds`` along the travel (N+1, n).
         curvature: ``kappa = du/ds`` (N+1, n), 1/rad.
         inertia: ``H(q)`` (N+1, n, n), kg m^2.
@@ -89,6 +90,7 @@ class PathGrid:
     arc: Array
     sigma: Array
     q: Array
+    task_error: Array
     tangent: Array
     curvature: Array
     inertia: Array
@@ -107,12 +109,14 @@ def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, si
     from .. import kinetics
 
     sigma = start_sigma + sign * distance * np.linspace(0.0, 1.0, points + 1)
-    base = spline(sigma)
-    q = np.array([project_to_task(arm, row, curve.target, max_iterations=8).q for row in base])
-    if start_q is not None:
-        q[0] = start_q
-    if end_q is not None:
-        q[-1] = end_q
+    target = curve.target
+    projected = [project_to_task(arm, row, target, max_iterations=8) for row in spline(sigma)]
+    q = np.array([solution.q for solution in projected])
+    task_error = np.array([solution.error for solution in projected])
+    for index, given in ((0, start_q), (-1, end_q)):
+        if given is not None:
+            q[index] = given
+            task_error[index] = np.linalg.norm(arm.task_error(given, target))
     try:
         kin = kinetics(arm, q)
     except SingularConfigurationError as exc:
@@ -127,7 +131,8 @@ def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, si
     curvature_squared = 0.5 * (np.sum(curvature[1:] ** 2, axis=1) + np.sum(curvature[:-1] ** 2, axis=1))
     arc = np.concatenate([[0.0], np.cumsum(chord * (1.0 + curvature_squared * chord**2 / 24.0))])
     inertia = np.asarray(arm.inertia(q)) if _batched(arm) else np.array([arm.inertia(row) for row in q])
-    return PathGrid(arc=arc, sigma=sigma, q=q, tangent=tangent, curvature=curvature, inertia=inertia,
+    return PathGrid(arc=arc, sigma=sigma, q=q, task_error=task_error, tangent=tangent, curvature=curvature,
+                    inertia=inertia,
                     sustaining_torque=np.asarray(kin.sustaining_torque, dtype=float),
                     gravity_torque=np.asarray(kin.torque_gravity, dtype=float))
 

@@ -275,15 +275,14 @@ def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None]
     if squared_speed_bound is not None:
         constraints.append(SquaredSpeedBound(arc, squared_speed_bound, n))
 
-    def parameterize(extra: list[Any]) -> tuple[Any, Any, Any, Any]:
-        instance = toppra.algorithm.TOPPRA(constraints + extra, path, gridpoints=arc, solver_wrapper="seidel")
-        sdd, sd, _, controllable = instance.compute_parameterization(speeds[0], speeds[1], return_data=True)
-        return instance, sdd, sd, controllable
+    def parameterize(instance: Any) -> tuple[Any, Any]:
+        _, sd, _, controllable = instance.compute_parameterization(speeds[0], speeds[1], return_data=True)
+        return sd, controllable
 
     instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=arc, solver_wrapper="seidel")
     feasible = instance.compute_feasible_sets()
     _refuse_infeasible(grid, feasible, speeds)
-    _, _, sd, controllable = parameterize([])
+    sd, controllable = parameterize(instance)
     if sd is None or np.any(~np.isfinite(sd)):
         raise _uncontrollable(grid, controllable, speeds)
     profile = _profile(grid, np.asarray(sd, dtype=float), linear)
@@ -292,7 +291,8 @@ def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None]
     constant_time = None
     if np.isfinite(constant_speed) and max(speeds) <= constant_speed:
         cap = SquaredSpeedBound(arc, np.full(arc.size, constant_speed**2 * (1.0 - 1e-12)), n)
-        _, _, capped, _ = parameterize([cap])
+        capped, _ = parameterize(toppra.algorithm.TOPPRA(constraints + [cap], path, gridpoints=arc,
+                                                         solver_wrapper="seidel"))
         if capped is not None and np.all(np.isfinite(capped)):
             constant_time = _duration(arc, np.asarray(capped, dtype=float))
     pinv_speed = pinv_time = pinv_ratio = None
@@ -301,8 +301,9 @@ def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None]
         pinv_time = float(arc[-1] / pinv_speed)
         if torque_limit is not None:
             pinv_ratio = float(np.max(np.abs(pinv_speed**2 * t + g) / torque_limit))
+    target = curve.target
     middle = path(0.5 * (arc[1:] + arc[:-1]))
-    task_errors = [np.linalg.norm(arm.task_error(row, curve.target)) for row in np.vstack([grid.q, middle])]
+    task_errors = [np.linalg.norm(arm.task_error(row, target)) for row in middle] + [float(np.max(grid.task_error))]
     end_sigma = grid.sigma[-1]
     return FastestSelfMotion(
         arm_name=arm.name, target=curve.target, direction=direction, closed_curve=bool(curve.closed),
