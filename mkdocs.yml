@@ -33,6 +33,7 @@ nav:
   - Theory: theory.md
   - Conventions: conventions.md
   - Which scheme should I use?: which-scheme.md
+  - Fastest self-motion: fastest.md
   - Command line: cli.md
   - Benchmarks: benchmarks.md
   - API reference:
@@ -43,6 +44,7 @@ nav:
       - Redundancy r > 1: api/directions.md
       - Schemes: api/schemes.md
       - Simulation: api/simulation.md
+      - Fastest self-motion: api/fastest.md
       - Paper reproduction: api/paper.md
       - Atlas: api/atlas.md
       - Plotting and HTML report: api/plotting.md

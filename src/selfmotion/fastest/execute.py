@@ -7,7 +7,7 @@ with ``q_r = q(s(t))``, ``qd_r = q'(s) s_dot``, ``qdd_r = q'(s) s_ddot + q''(s) 
 (``s(t)`` quadratic on each grid interval, the path of
 :mod:`selfmotion.fastest.path`), is applied open loop to the forward dynamics
 ``qdd = H(q)^-1 (tau_ff(t) + tau_fb - c(q, qd) - g(q))``, integrated by the same
-DOP853 integrator as :func:`selfmotion.simulate` one grid interval at a time
+DOP853 integrator as :func:`simulate` one grid interval at a time
 (the path acceleration jumps between intervals). At the grid points
 ``tau_ff`` equals the profile's torque. An optional computed-torque feedback
 ``tau_fb = H(q) (Kp (q_r - q) + Kd (qd_r - qd))`` corrects drift; by default it

@@ -64,7 +64,7 @@ def fastest_self_motion(
 
     Args:
         arm: an arm with one degree of redundancy (r = 1).
-        curve_or_q: a traced :class:`~selfmotion.SelfMotionCurve`, or a configuration (n,) to trace it from.
+        curve_or_q: a traced :class:`SelfMotionCurve`, or a configuration (n,) to trace it from.
         start: where the motion starts: a configuration on the curve (rad), or the curve's
             arc-length coordinate (rad, its ``arc_length`` axis); default the curve's first sample
             (the configuration given as ``curve_or_q``).
