@@ -319,3 +319,30 @@ def test_a_start_speed_above_the_maximum_velocity_curve(paper, curve):
 def test_an_end_speed_that_cannot_be_reached(paper, curve):
     with pytest.raises(InfeasibleMotionError, match="end speed"):
         fastest_self_motion(paper, curve, distance=0.05, end_speed=2.0, torque_limit=PAPER_LIMITS, grid_points=50)
+
+
+# -- invariants (hypothesis) ---------------------------------------------------------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_limits = st.tuples(*[st.floats(5.0, 60.0) for _ in range(3)])
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(start=st.floats(0.0, 14.0), distance=st.floats(0.5, 6.0), limits=_limits, scale=st.floats(0.2, 5.0))
+def test_reversal_and_scaling_invariants(paper, curve, start, distance, limits, scale):
+    """Rest to rest, the reversed motion needs the same torques (c is quadratic in qd): the way back takes as long;
+    without gravity, limits times k give times over sqrt(k)."""
+    limits = np.array(limits)
+    there = fastest_self_motion(paper, curve, start, distance=distance, direction="+", torque_limit=limits,
+                                grid_points=200)
+    back = fastest_self_motion(paper, curve, there.end_arc, distance=there.distance, direction="-",
+                               torque_limit=limits, grid_points=200)
+    assert back.time == pytest.approx(there.time, rel=1e-5)  # the same grid points, in reverse order
+    assert np.linalg.norm(wrap_angles(back.q[-1] - there.q[0], paper.revolute)) < 1e-6
+    faster = fastest_self_motion(paper, curve, start, distance=distance, direction="+", torque_limit=scale * limits,
+                                 grid_points=200)
+    # toppra's absolute round-off guard (1e-8 on s_dot^2) is not scale-free: 1e-5 for slow, short stretches
+    assert faster.time == pytest.approx(there.time / np.sqrt(scale), rel=1e-5)
+    assert there.max_torque_ratio <= 1 + RELATIVE and faster.max_torque_ratio <= 1 + RELATIVE
