@@ -7,6 +7,7 @@ curvature vector ``kappa``) the torque is
 velocity coefficient of a time-optimal path parameterization problem, solved
 here by toppra (TOPP-RA, Pham & Pham 2018).
 
+* :mod:`~selfmotion.fastest.stretch`: which stretch of the curve to travel (start, end, direction);
 * :mod:`~selfmotion.fastest.path`: the curve as a C2 path with exact tangent and curvature at the grid;
 * :mod:`~selfmotion.fastest.constraints`: torque, velocity and acceleration limits as toppra constraints;
 * :mod:`~selfmotion.fastest.solve`: :func:`fastest_self_motion`;

@@ -104,18 +104,19 @@ def velocity_bound(tangent: Array, velocity_limit: Array) -> Array:
         return np.min((velocity_limit / np.abs(tangent)) ** 2, axis=1)
 
 
-def constant_speed_bound(a_terms: list[tuple[Array, Array, Array]], speed_bound: Array | None) -> Array:
-    """Largest ``x`` per grid point with every ``x' in [0, x]`` feasible at ``s_ddot = 0``.
+def constant_speed_bound(points: int, linear_terms: list[tuple[Array, Array, Array]],
+                         squared_speed_bound: Array | None) -> Array:
+    """Largest ``x = s_dot^2`` per grid point with every ``x' in [0, x]`` feasible at ``s_ddot = 0``.
 
-    ``a_terms`` holds ``(b, c, limit)`` of each linear constraint: ``|b x' + c| <= limit``
-    (assumes ``|c| <= limit``, checked before), which bounds ``x`` by
-    ``(sign(b) limit - c) / b`` where ``b != 0``.
+    ``linear_terms`` holds ``(b, c, limit)`` of each linear constraint, ``|b x' + c| <= limit``
+    (``|c| <= limit`` is checked before: holding still is feasible), which bounds ``x`` by
+    ``(sign(b) limit - c) / b`` where ``b != 0``; ``squared_speed_bound`` caps it as well.
     """
-    bound = np.full(a_terms[0][0].shape[0] if a_terms else speed_bound.shape[0], np.inf)  # type: ignore[union-attr]
-    for b, c, limit in a_terms:
+    bound = np.full(points, np.inf)
+    for b, c, limit in linear_terms:
         with np.errstate(divide="ignore", invalid="ignore"):
             joint_bounds = np.where(b != 0.0, (np.copysign(limit, b) - c) / b, np.inf)
         bound = np.minimum(bound, np.min(joint_bounds, axis=1))
-    if speed_bound is not None:
-        bound = np.minimum(bound, speed_bound)
+    if squared_speed_bound is not None:
+        bound = np.minimum(bound, squared_speed_bound)
     return bound
