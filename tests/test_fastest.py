@@ -346,3 +346,21 @@ def test_reversal_and_scaling_invariants(paper, curve, start, distance, limits, 
     # toppra's absolute round-off guard (1e-8 on s_dot^2) is not scale-free: 1e-5 for slow, short stretches
     assert faster.time == pytest.approx(there.time / np.sqrt(scale), rel=1e-5)
     assert there.max_torque_ratio <= 1 + RELATIVE and faster.max_torque_ratio <= 1 + RELATIVE
+
+
+def test_an_open_curve_is_travelled_only_where_it_was_traced(paper, curve):
+    stub = sm.trace(paper, curve.q[0], max_length=3.0)
+    assert not stub.closed
+    ahead = fastest_self_motion(paper, stub, distance=2.0, torque_limit=PAPER_LIMITS, grid_points=100)
+    whole = fastest_self_motion(paper, curve, distance=2.0, torque_limit=PAPER_LIMITS, grid_points=100)
+    assert ahead.time == pytest.approx(whole.time, rel=1e-5)
+    back = fastest_self_motion(paper, stub, 2.5, 0.5, "-", torque_limit=PAPER_LIMITS, grid_points=100)
+    assert back.distance == pytest.approx(2.0, abs=1e-6) and back.direction == "-"
+    with pytest.raises(InvalidInputError, match="open"):
+        fastest_self_motion(paper, stub, distance=1.0, direction="-", torque_limit=PAPER_LIMITS)
+    with pytest.raises(InvalidInputError, match="cannot be reached in direction"):
+        fastest_self_motion(paper, stub, 2.5, 0.5, "+", torque_limit=PAPER_LIMITS)
+    with pytest.raises(InvalidInputError, match="not closed"):
+        fastest_self_motion(paper, stub, loop=True, torque_limit=PAPER_LIMITS)
+    with pytest.raises(InvalidInputError, match="outside the traced curve"):
+        fastest_self_motion(paper, stub, 5.0, distance=0.1, torque_limit=PAPER_LIMITS)
