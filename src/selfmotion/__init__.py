@@ -49,6 +49,8 @@ _PUBLIC = {
     "UnreachableTargetError": "selfmotion.errors",
     "RedundancyError": "selfmotion.errors",
     "OutputError": "selfmotion.io",
+    "fastest_self_motion": "selfmotion.fastest",
+    "FastestSelfMotion": "selfmotion.fastest",
 }
 
 # ``kinetics`` and ``atlas`` are both a module and its main function: import them
