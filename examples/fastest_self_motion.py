@@ -52,11 +52,10 @@ report("Panda, half a self-motion loop from the ready pose", half)
 if folder is not None:
     import matplotlib.pyplot as plt
 
-    from selfmotion.io import save_figure
-    from selfmotion.plotting.fastest import plot_fastest
+    from selfmotion.plotting import plot_fastest
 
     for motion, name in ((swing, "fastest_paper.png"), (half, "fastest_panda.png")):
         figure = plot_fastest(motion)
-        save_figure(figure, folder / name, dpi=120, bbox_inches="tight")
+        figure.savefig(folder / name, dpi=120, bbox_inches="tight")
         plt.close(figure)
     print(f"figures written to {folder}")

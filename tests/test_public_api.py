@@ -80,8 +80,10 @@ def test_unknown_names_raise_attribute_error():
 
 def test_plotting_exports_its_plot_functions():
     names = [n for n in selfmotion.plotting.__all__ if n.startswith("plot_")]
-    assert set(names) == {"plot_curve_kinetics", "plot_curve_family", "plot_torque_reducing_direction",
-                          "plot_simulation_comparison", "plot_atlas"}
+    defined = {m for path in (ROOT / "src" / "selfmotion" / "plotting").glob("*.py")
+               for m in re.findall(r"^def (plot_\w+)", path.read_text(), re.M)}
+    assert set(names) == defined  # every public plot function of the plotting modules, and nothing else
+    assert {"plot_curve_kinetics", "plot_simulation_comparison", "plot_atlas", "plot_fastest"} <= set(names)
     for name in selfmotion.plotting.__all__:
         assert callable(getattr(selfmotion.plotting, name))
 

@@ -20,6 +20,7 @@ _PUBLIC = {
     "PointMark": "selfmotion.plotting.joint_space",
     "plot_simulation_comparison": "selfmotion.plotting.simulation",
     "plot_atlas": "selfmotion.plotting.atlas",
+    "plot_fastest": "selfmotion.plotting.fastest",
 }
 
 __all__ = sorted(_PUBLIC)
