@@ -5,8 +5,9 @@ from hypothesis.extra.numpy import arrays
 
 from selfmotion.errors import RedundancyError, SingularConfigurationError
 from selfmotion.linalg import (
-    decompose, generalized_cross_product, null_projector, null_space, oriented_null_vector,
-    singularity_measure, torque_minimizing_inverse,
+    SINGULARITY_TOLERANCE, decompose, generalized_cross_product, minimum_norm_solve, null_projector, null_space,
+    numerical_rank, oriented_null_vector, oriented_null_vector_and_measure, singularity_measure,
+    torque_minimizing_inverse,
 )
 
 matrices = arrays(np.float64, (3, 5), elements=st.floats(-3, 3, allow_nan=False))
@@ -98,3 +99,44 @@ def test_oriented_null_vector_is_the_normalized_generalized_cross_product(m, see
     np.testing.assert_allclose(batch[2], single, atol=1e-10)
     # Each minor of -J is (-1)^m times that of J: flipping every row flips u when m is odd.
     np.testing.assert_allclose(batch[1], (-1) ** m * single, atol=1e-10)
+
+
+@given(arrays(np.float64, (3, 5), elements=st.floats(-3, 3, allow_nan=False)),
+       arrays(np.float64, (3,), elements=st.floats(-3, 3, allow_nan=False)))
+def test_minimum_norm_solve_is_the_pseudoinverse_solution(J, b):
+    """Cholesky fast path and SVD fallback both give J+ b (NumPy's pinv at the same rank tolerance)."""
+    expected = np.linalg.pinv(J, rcond=1e-10) @ b
+    scale = 1.0 + float(np.linalg.norm(expected))
+    np.testing.assert_allclose(minimum_norm_solve(J, b), expected, atol=1e-6 * scale)
+
+
+def test_minimum_norm_solve_at_and_near_a_singularity():
+    rank_one = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0]])
+    b = np.array([1.0, 2.0])  # in the range: an exact solution of least norm
+    x = minimum_norm_solve(rank_one, b)
+    np.testing.assert_allclose(rank_one @ x, b, atol=1e-12)
+    np.testing.assert_allclose(x, np.linalg.pinv(rank_one) @ b, atol=1e-12)
+    # Ill-conditioned (cond(J J^T) = 1e12 > the Cholesky limit): the SVD path, still exact.
+    J = np.array([[1.0, 0.0, 0.0], [0.0, 1e-6, 0.0]])
+    np.testing.assert_allclose(minimum_norm_solve(J, np.array([1.0, 1e-6])), [1.0, 1.0, 0.0], rtol=1e-12)
+    # A coarse rank tolerance truncates the small direction instead of inverting it.
+    np.testing.assert_allclose(minimum_norm_solve(J, np.array([1.0, 1e-6]), 1e-4), [1.0, 0.0, 0.0], atol=1e-15)
+
+
+def test_numerical_rank_counts_relative_to_the_largest_singular_value():
+    assert numerical_rank([2.0, 1.0, 1e-12]) == 2
+    assert numerical_rank([2.0, 1.0, 1e-12], 1e-13) == 3
+    assert numerical_rank([]) == 0
+
+
+def test_a_nearly_singular_jacobian_is_refused_with_a_consistent_rank():
+    """Measure 5e-10 <= tolerance while NumPy's matrix_rank still says 2: the message must not say "rank 2 < 2"."""
+    J = np.array([[1.0, 0.0, 0.0], [0.0, 5e-10, 0.0]])
+    assert np.linalg.matrix_rank(J) == 2 and singularity_measure(J) <= SINGULARITY_TOLERANCE
+    for jacobian in (J, J[None], np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 5e-10, 0.0]])):
+        with pytest.raises(SingularConfigurationError, match=r"rank (1 < 2|2 < 3)") as info:
+            oriented_null_vector_and_measure(jacobian, arm_name="test arm", q=np.zeros(jacobian.shape[:-2] + (3,)))
+        assert info.value.rank == jacobian.shape[-2] - 1
+        assert "test arm" in str(info.value) and "5e-10 <= 1e-09" in str(info.value)
+    with pytest.raises(SingularConfigurationError, match="at batch index 1"):
+        oriented_null_vector_and_measure(np.stack([np.array([[1.0, 0, 0], [0, 1, 0]]), J]))

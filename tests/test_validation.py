@@ -1,7 +1,11 @@
 import numpy as np
 import pytest
 
-from selfmotion.errors import InvalidInputError
+from selfmotion.errors import (
+    InvalidInputError, RedundancyError, SingularConfigurationError, redundancy_error, require_redundancy,
+    singular_configuration_error,
+)
+from selfmotion.robots.planar import paper_arm, uniform_planar_arm
 from selfmotion.validation import as_positive, as_vector
 
 
@@ -26,3 +30,27 @@ def test_as_vector_rejects_bad_input_clearly(value, message):
 def test_as_positive_rejects(value):
     with pytest.raises(InvalidInputError, match="positive"):
         as_positive(value, "duration")
+
+
+def test_require_redundancy_returns_r_or_raises_one_line():
+    assert require_redundancy(paper_arm(), 1, "kinetics()") == 1
+    assert require_redundancy(uniform_planar_arm(5), 1, "self-motion", at_least=True) == 3
+    with pytest.raises(RedundancyError) as info:
+        require_redundancy(uniform_planar_arm(4), 1, "tracing", hint="use directional_kinetics")
+    message = str(info.value)
+    assert message == ("planar4 has n=4 joints and a task of dimension m=2 (redundancy r = n - m = 2); "
+                       "tracing needs r = 1: use directional_kinetics")
+    with pytest.raises(RedundancyError, match=r"r = n - m = 0\); self-motion needs r >= 1"):
+        require_redundancy(uniform_planar_arm(2), 1, "self-motion", at_least=True)
+    assert "\n" not in str(redundancy_error("this task", 4, 3, 1, "x"))
+
+
+def test_singular_configuration_error_names_the_place_and_never_a_full_rank():
+    error = singular_configuration_error("planar3", [0.0, 1e-9, 0.5], 3e-11, 1e-9, rank=2, task_dimension=2,
+                                         batch_index=4, what="no direction")
+    assert isinstance(error, SingularConfigurationError) and error.rank == 1
+    assert str(error) == ("the task Jacobian of planar3 at batch index 4 at q = [0.0, 0.0, 0.5] is singular "
+                          "(singularity measure 3e-11 <= 1e-09, rank 1 < 2): no direction; "
+                          "move the arm away from the singular configuration")
+    bare = singular_configuration_error(None, None, 0.0, 1e-9)
+    assert str(bare).startswith("the task Jacobian is singular (singularity measure 0 <= 1e-09)") and bare.rank is None

@@ -38,16 +38,12 @@ from itertools import permutations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InvalidInputError, RedundancyError, SingularConfigurationError
-from .linalg import decompose, oriented_null_vector, singularity_measure, torque_minimizing_inverse
+from .errors import InvalidInputError, require_redundancy, singular_configuration_error
+from .linalg import SINGULARITY_TOLERANCE, decompose, numerical_rank, oriented_null_vector, torque_minimizing_inverse
 from .robots.base import Arm
 from .validation import as_vector
 
 Array = NDArray[np.float64]
-
-#: Configurations whose singularity measure (see :func:`selfmotion.linalg.singularity_measure`)
-#: is at or below this value are refused: the null space changes dimension there.
-SINGULARITY_TOLERANCE = 1e-9
 
 #: Tolerance of the checks on a user-supplied null basis (orthonormal, annihilated by ``J``).
 BASIS_TOLERANCE = 1e-8
@@ -162,20 +158,15 @@ def _configuration(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None) -> _Con
     """Validated ``q``, ``H``, ``J+`` and an orthonormal null basis; refuses singular configurations."""
     q = as_vector(q, arm.n, "q")
     J = np.asarray(arm.jacobian(q), dtype=float)
-    m, n = J.shape
-    r = n - m
-    if r < 1:
-        raise RedundancyError(
-            f"self-motion needs a redundant arm (n > m); this task has m={m}, n={n}: use a task of lower dimension"
-        )
-    measure = float(singularity_measure(J))
+    m = J.shape[0]
+    r = require_redundancy(arm, 1, "self-motion", at_least=True, hint="use a task of lower dimension")
     decomposition = decompose(J)
-    if measure <= SINGULARITY_TOLERANCE or decomposition.rank < m:
-        raise SingularConfigurationError(
-            f"the task Jacobian is singular at q={q.tolist()} (rank {min(decomposition.rank, m - 1)} < {m},"
-            f" singularity measure {measure:.3g}): the null space has no fixed dimension there;"
-            " move the arm away from the singular configuration",
-            rank=min(decomposition.rank, m - 1),
+    singular_values = decomposition.singular_values
+    measure = float(singular_values[-1] / singular_values[0]) if singular_values[0] > 0 else 0.0
+    if not measure > SINGULARITY_TOLERANCE:
+        raise singular_configuration_error(
+            arm.name, q.tolist(), measure, SINGULARITY_TOLERANCE, what="the null space has no fixed dimension there",
+            rank=numerical_rank(singular_values, SINGULARITY_TOLERANCE), task_dimension=m,
         )
     if null_basis is None:
         # For r = 1 use the oriented null vector so that direction +1 is "+u" everywhere in the project.

@@ -7,6 +7,8 @@ what is wrong and how to fix it.
 
 from __future__ import annotations
 
+from typing import Protocol, Sequence
+
 
 class SelfMotionError(Exception):
     """Base class of every error selfmotion raises on purpose."""
@@ -52,3 +54,91 @@ class UnreachableTargetError(SelfMotionError):
 
 class RedundancyError(SelfMotionError):
     """The analysis needs a different degree of redundancy than the arm/task has."""
+
+
+class OutputError(SelfMotionError):
+    """An output file or folder cannot be written."""
+
+
+class UrdfWarning(UserWarning):
+    """The URDF loads, but something in it will make results doubtful (missing limits, bad inertias)."""
+
+
+# -- the two messages every analysis shares -------------------------------------------------------
+
+
+class _TaskDimensions(Protocol):
+    """What :func:`require_redundancy` reads of an arm (every :class:`~selfmotion.robots.base.Arm` has it)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def n(self) -> int: ...
+
+    @property
+    def m(self) -> int: ...
+
+
+def redundancy_error(
+    subject: str, n: int, m: int, expected: int, purpose: str, *, at_least: bool = False, hint: str = ""
+) -> RedundancyError:
+    """The one-line :class:`RedundancyError` for a task whose redundancy ``r = n - m`` is not ``expected``.
+
+    ``subject`` names the arm (or "this task"), ``purpose`` what needs the redundancy
+    ("kinetics()", "tracing", ...), ``hint`` what to do instead.
+    """
+    relation = ">=" if at_least else "="
+    message = (
+        f"{subject} has n={n} joints and a task of dimension m={m} (redundancy r = n - m = {n - m}); "
+        f"{purpose} needs r {relation} {expected}"
+    )
+    return RedundancyError(message + (f": {hint}" if hint else ""))
+
+
+def require_redundancy(
+    arm: _TaskDimensions, expected: int, purpose: str, *, at_least: bool = False, hint: str = ""
+) -> int:
+    """Check that ``arm`` leaves ``expected`` (or, with ``at_least``, at least that many) redundant joints.
+
+    Returns ``r = arm.n - arm.m``; raises the :func:`redundancy_error` otherwise.
+    """
+    r = arm.n - arm.m
+    if r == expected or (at_least and r > expected):
+        return r
+    raise redundancy_error(arm.name, arm.n, arm.m, expected, purpose, at_least=at_least, hint=hint)
+
+
+def singular_configuration_error(
+    arm_name: str | None,
+    q: Sequence[float] | None,
+    measure: float,
+    tolerance: float,
+    *,
+    what: str = "there is no unique self-motion direction",
+    rank: int | None = None,
+    task_dimension: int | None = None,
+    batch_index: int | tuple[int, ...] | None = None,
+    remedy: str = "move the arm away from the singular configuration",
+) -> SingularConfigurationError:
+    """The one-line :class:`SingularConfigurationError` for a configuration refused as singular.
+
+    ``measure`` is the singularity measure ``s_min / s_max`` of the task Jacobian
+    (:func:`selfmotion.linalg.singularity_measure`), refused because it is at or
+    below ``tolerance``; ``what`` says what that prevents. ``rank`` (of ``task_dimension``
+    rows) is the numerical rank at the same relative tolerance, so it is always
+    reported below ``task_dimension``: the measure, not a second rank test, decides.
+    """
+    if rank is not None and task_dimension is not None:
+        rank = min(int(rank), task_dimension - 1)
+    place = "" if arm_name is None else f" of {arm_name}"
+    if batch_index is not None:
+        place += f" at batch index {batch_index}"
+    if q is not None:
+        place += f" at q = {[round(float(x), 6) for x in q]}"
+    rank_text = f", rank {rank} < {task_dimension}" if rank is not None and task_dimension is not None else ""
+    return SingularConfigurationError(
+        f"the task Jacobian{place} is singular (singularity measure {measure:.3g} <= {tolerance:.3g}{rank_text}): "
+        f"{what}; {remedy}",
+        rank=rank,
+    )

@@ -14,10 +14,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import UnreachableTargetError
-from .linalg import decompose
+from .linalg import minimum_norm_solve
 from .robots.base import Arm
 
 Array = NDArray[np.float64]
+
+#: Newton steps treat singular values below this fraction of the largest as zero, so that they pass
+#: near singularities instead of jumping far (a regularization, not the singularity test).
+STEP_RANK_TOLERANCE = 1e-8
 
 
 @dataclass(frozen=True)
@@ -51,7 +55,7 @@ def project_to_task(
     for iteration in range(1, max_iterations + 1):
         if norm <= tolerance:
             return IkSolution(q, norm, True, iteration - 1)
-        dq = _minimum_norm_step(arm.jacobian(q), error)
+        dq = minimum_norm_solve(arm.jacobian(q), error, STEP_RANK_TOLERANCE)
         size = float(np.linalg.norm(dq))
         if size > step_limit:
             dq *= step_limit / size
@@ -62,21 +66,6 @@ def project_to_task(
             break
         norm = new_norm
     return IkSolution(q, norm, norm <= tolerance, max_iterations)
-
-
-def _minimum_norm_step(J: Array, error: Array) -> Array:
-    """``J+ e``: by Cholesky of the m x m Gram matrix when it is well conditioned, else a rank-aware SVD."""
-    from scipy.linalg import lapack
-
-    gram = J @ J.T
-    factor, info = lapack.dpotrf(gram)
-    if info == 0:
-        diagonal = np.diagonal(factor)
-        # cond(gram) ~ (max/min of the Cholesky diagonal)^2: trust it below 1e8.
-        if diagonal.min() > 1e-4 * diagonal.max():
-            solution, _ = lapack.dpotrs(factor, error)
-            return J.T @ solution
-    return decompose(J, 1e-8).pseudoinverse @ error
 
 
 def seeds(arm: Arm, count: int, rng_seed: int = 0) -> Array:

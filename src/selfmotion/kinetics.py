@@ -34,8 +34,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import RedundancyError
-from .linalg import oriented_null_vector_and_measure
+from .errors import require_redundancy
+from .linalg import SINGULARITY_TOLERANCE, minimum_norm_solve, oriented_null_vector_and_measure
 from .robots.base import Arm, JointLimits
 from .validation import as_vector
 
@@ -43,9 +43,6 @@ Array = NDArray[np.float64]
 
 #: Batches of planar configurations are evaluated in blocks of this size.
 BLOCK = 65536
-
-#: Configurations with a singularity measure at or below this are refused (see linalg).
-SINGULARITY_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -136,11 +133,7 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
         SingularConfigurationError: ``J(q)`` has lost rank (no unique self-motion).
         InvalidInputError: wrong length or non-finite ``q``.
     """
-    if arm.n - arm.m != 1:
-        raise RedundancyError(
-            f"{arm.name} has n={arm.n} joints and a task of dimension m={arm.m} (redundancy r={arm.n - arm.m}); "
-            "kinetics() needs r = 1: use selfmotion.directional_kinetics for r > 1"
-        )
+    require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
     q = as_vector(q, arm.n, "q", batch=True)
     if q.ndim == 2 and not _is_batched(arm):
         return stack_kinetics([kinetics(arm, row) for row in q])
@@ -156,10 +149,10 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
 
     # The general path, one configuration: only the arm's own J, Jdot, H, c, g.
     J = arm.jacobian(q)
-    u, measure = oriented_null_vector_and_measure(J, SINGULARITY_TOLERANCE)
+    u, measure = oriented_null_vector_and_measure(J, SINGULARITY_TOLERANCE, arm_name=arm.name, q=q)
     H = arm.inertia(q)
     # kappa = -J+ (Jdot u) u with J+ = J^T (J J^T)^-1 (J has full row rank here).
-    kappa = -J.T @ _solve_gram(J @ J.T, arm.bias_acceleration(q, u))
+    kappa = -minimum_norm_solve(J, arm.bias_acceleration(q, u))
     torque_inertial = H @ kappa
     torque_coriolis = arm.coriolis(q, u)
     torque_gravity = arm.gravity(q)
@@ -186,14 +179,6 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
         singularity=float(measure),
         max_speed=max_speed(arm.limits, u, sustaining, torque_gravity),
     )
-
-
-def _solve_gram(gram: Array, rhs: Array) -> Array:
-    """``(J J^T)^-1 rhs`` by Cholesky (LAPACK ``dposv`` directly: the Gram matrix is SPD away from singularities)."""
-    from scipy.linalg import lapack
-
-    _, solution, info = lapack.dposv(gram, rhs)
-    return solution if info == 0 else np.linalg.solve(gram, rhs)
 
 
 def max_speed(limits: JointLimits, null_vector: Array, sustaining_torque: Array, gravity_torque: Array) -> MaxSpeed:

@@ -10,12 +10,20 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import RedundancyError, SingularConfigurationError
+from .errors import SingularConfigurationError, redundancy_error, singular_configuration_error
 
 Array = NDArray[np.float64]
 
-#: Default relative tolerance on singular values: ``s_i <= RANK_TOLERANCE * s_max`` counts as zero.
+#: Default relative tolerance on singular values: ``s_i <= RANK_TOLERANCE * s_max`` counts as zero
+#: when forming ``J+`` and the null basis.
 RANK_TOLERANCE = 1e-10
+
+#: Every analysis refuses a configuration whose singularity measure ``s_min / s_max`` of ``J``
+#: (:func:`singularity_measure`) is at or below this: the null space changes dimension there.
+SINGULARITY_TOLERANCE = 1e-9
+
+#: Above this condition number of ``J J^T`` :func:`minimum_norm_solve` leaves Cholesky for the SVD.
+GRAM_CONDITION_LIMIT = 1e8
 
 
 @dataclass(frozen=True)
@@ -57,6 +65,37 @@ def decompose(jacobian: ArrayLike, tolerance: float = RANK_TOLERANCE) -> Jacobia
     return JacobianDecomposition(pseudoinverse=pinv, null_basis=Vt[rank:].T.copy(), rank=rank, singular_values=s)
 
 
+def numerical_rank(singular_values: ArrayLike, tolerance: float = RANK_TOLERANCE) -> int:
+    """How many singular values exceed ``tolerance * s_max`` (the same relative test as :func:`decompose`)."""
+    s = np.asarray(singular_values, dtype=float)
+    return int(np.sum(s > tolerance * s[0])) if s.size else 0
+
+
+def minimum_norm_solve(jacobian: ArrayLike, rhs: ArrayLike, rank_tolerance: float = RANK_TOLERANCE) -> Array:
+    """``J+ b``: the smallest-norm ``x`` with ``J x = b`` (least squares if ``b`` is off the range), one ``J``.
+
+    By Cholesky of the m x m Gram matrix, ``x = J^T (J J^T)^-1 b``, when
+    ``J J^T`` is well conditioned (below :data:`GRAM_CONDITION_LIMIT`, judged
+    from the Cholesky diagonal); otherwise by the pseudoinverse of
+    :func:`decompose` with singular values below ``rank_tolerance * s_max``
+    treated as zero (so it also passes through singularities). LAPACK is called
+    directly (``dpotrf``/``dpotrs``): for one small matrix NumPy's wrappers
+    cost more than the factorization.
+    """
+    from scipy.linalg import lapack  # imported on first use: ``import selfmotion`` stays SciPy-free
+
+    J = np.asarray(jacobian, dtype=float)
+    b = np.asarray(rhs, dtype=float)
+    factor, info = lapack.dpotrf(J @ J.T)
+    if info == 0:
+        diagonal = np.diagonal(factor)
+        # cond(J J^T) ~ (max/min of the Cholesky diagonal)^2.
+        if diagonal.min() ** 2 * GRAM_CONDITION_LIMIT > diagonal.max() ** 2:
+            solution, _ = lapack.dpotrs(factor, b)
+            return J.T @ solution
+    return decompose(J, rank_tolerance).pseudoinverse @ b
+
+
 def pseudoinverse(matrix: ArrayLike, tolerance: float = RANK_TOLERANCE) -> Array:
     """Moore-Penrose pseudoinverse with an explicit relative rank tolerance (batched)."""
     return np.linalg.pinv(np.asarray(matrix, dtype=float), rcond=tolerance)
@@ -82,9 +121,7 @@ def generalized_cross_product(jacobian: ArrayLike) -> Array:
     J = np.asarray(jacobian, dtype=float)
     m, n = J.shape[-2:]
     if n != m + 1:
-        raise RedundancyError(
-            f"the oriented null vector needs exactly one degree of redundancy; this task has m={m}, n={n} (r={n - m})"
-        )
+        raise redundancy_error("this task", n, m, 1, "the oriented null vector")
     if m == 2:  # closed form of the 2 x 3 case (the paper's arm), no determinant calls
         a0, a1, a2 = J[..., 0, 0], J[..., 0, 1], J[..., 0, 2]
         b0, b1, b2 = J[..., 1, 0], J[..., 1, 1], J[..., 1, 2]
@@ -108,7 +145,10 @@ def singularity_measure(jacobian: ArrayLike) -> Array:
     return np.sqrt(ratio)
 
 
-def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-9) -> tuple[Array, Array]:
+def oriented_null_vector_and_measure(
+    jacobian: ArrayLike, tolerance: float = SINGULARITY_TOLERANCE, *, arm_name: str | None = None,
+    q: ArrayLike | None = None,
+) -> tuple[Array, Array]:
     """The oriented unit null vector ``u`` (r = 1) and the singularity measure of ``J``, batched.
 
     ``u`` is the unit vector along :func:`generalized_cross_product`. For a
@@ -118,16 +158,15 @@ def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-
     since ``det([w^T; J]) = |w|^2`` (Laplace expansion along the first row).
     The SVD also gives the measure.
 
-    Raises :class:`SingularConfigurationError` where the measure is at or below ``tolerance``.
+    Raises :class:`SingularConfigurationError` where the measure is at or below ``tolerance``
+    (``arm_name`` and ``q`` only name the configuration in its message).
     """
     J = np.asarray(jacobian, dtype=float)
     m, n = J.shape[-2:]
     if n != m + 1:
-        raise RedundancyError(
-            f"the oriented null vector needs exactly one degree of redundancy; this task has m={m}, n={n} (r={n - m})"
-        )
+        raise redundancy_error("this task", n, m, 1, "the oriented null vector")
     if J.ndim == 2 and m != 2:
-        return _oriented_null_vector_one(J, tolerance)
+        return _oriented_null_vector_one(J, tolerance, arm_name, q)
     if m == 2:
         w = generalized_cross_product(J)
         measure = singularity_measure(J)
@@ -139,18 +178,27 @@ def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-
         w = w * np.sign(np.linalg.det(augmented))[..., None]
     singular = ~(measure > tolerance)
     if np.any(singular):
-        index = np.argwhere(np.atleast_1d(singular))[0]
-        where = "" if J.ndim == 2 else f" (batch index {tuple(int(i) for i in index)})"
-        rank = int(np.linalg.matrix_rank(J[tuple(index)] if J.ndim > 2 else J))
-        raise SingularConfigurationError(
-            f"the task Jacobian is singular{where}: rank {rank} < {m}, no unique self-motion direction;"
-            " move the arm away from the singular configuration",
-            rank=rank,
-        )
+        raise _first_singular(J, measure, singular, tolerance, arm_name, q)
     return w / np.linalg.norm(w, axis=-1, keepdims=True), measure
 
 
-def _oriented_null_vector_one(J: Array, tolerance: float) -> tuple[Array, float]:
+def _first_singular(
+    J: Array, measure: Array, singular: NDArray[np.bool_], tolerance: float, arm_name: str | None,
+    q: ArrayLike | None,
+) -> SingularConfigurationError:
+    """The error for the first refused Jacobian of a (possibly batched) ``J``."""
+    index = tuple(int(i) for i in np.argwhere(np.atleast_1d(singular))[0]) if J.ndim > 2 else ()
+    q_one = None if q is None else np.asarray(q, dtype=float)[index].tolist()
+    return singular_configuration_error(
+        arm_name, q_one, float(np.asarray(measure)[index]), tolerance,
+        rank=numerical_rank(np.linalg.svd(J[index], compute_uv=False), tolerance), task_dimension=J.shape[-2],
+        batch_index=None if not index else (index[0] if len(index) == 1 else index),
+    )
+
+
+def _oriented_null_vector_one(
+    J: Array, tolerance: float, arm_name: str | None, q: ArrayLike | None
+) -> tuple[Array, float]:
     """One m x (m + 1) Jacobian: the SVD's last right singular vector (already unit), signed by det([u^T; J]).
 
     LAPACK is called directly (``dgesdd``, ``dgetrf``): for one small matrix
@@ -164,11 +212,9 @@ def _oriented_null_vector_one(J: Array, tolerance: float) -> tuple[Array, float]
         _, singular_values, vt = np.linalg.svd(J)
     measure = float(singular_values[-1] / singular_values[0])
     if not measure > tolerance:
-        rank = int(np.sum(singular_values > tolerance * singular_values[0]))
-        raise SingularConfigurationError(
-            f"the task Jacobian is singular: rank {rank} < {m}, no unique self-motion direction;"
-            " move the arm away from the singular configuration",
-            rank=rank,
+        raise singular_configuration_error(
+            arm_name, None if q is None else np.asarray(q, dtype=float).tolist(), measure, tolerance,
+            rank=numerical_rank(singular_values, tolerance), task_dimension=m,
         )
     u = vt[-1]
     augmented = np.empty((n, n))
@@ -180,7 +226,7 @@ def _oriented_null_vector_one(J: Array, tolerance: float) -> tuple[Array, float]
     return (u if (swaps + negative) % 2 == 0 else -u), measure
 
 
-def oriented_null_vector(jacobian: ArrayLike, tolerance: float = 1e-9) -> Array:
+def oriented_null_vector(jacobian: ArrayLike, tolerance: float = SINGULARITY_TOLERANCE) -> Array:
     """The unit null vector ``u`` for r = 1, oriented by :func:`generalized_cross_product`.
 
     "+" along a self-motion curve always means along this ``u``.

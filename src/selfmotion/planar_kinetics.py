@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import SingularConfigurationError
+from .errors import singular_configuration_error
 
 Array = NDArray[np.float64]
 
@@ -51,11 +51,9 @@ def planar3_kinetics(arm, q: Array, singular_tolerance: float):
     singular = ~(measure > singular_tolerance)
     if np.any(singular):
         index = int(np.argmax(singular))
-        raise SingularConfigurationError(
-            f"the task Jacobian is singular (batch index {index}, q = {np.round(q[index], 6).tolist()}): "
-            "no unique self-motion direction; move the arm away from the singular configuration",
-            rank=1,
-        )
+        # Rank 1: the third column l3 (-sin, cos) of J never vanishes, so J is never zero.
+        raise singular_configuration_error(arm.name, q[index].tolist(), float(measure[index]), singular_tolerance,
+                                           rank=1, task_dimension=2, batch_index=index)
     norm = np.sqrt(det)
     u1, u2, u3 = w1 / norm, w2 / norm, w3 / norm
 

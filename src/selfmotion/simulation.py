@@ -28,8 +28,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import integrate, optimize
 
-from .errors import InvalidInputError, RedundancyError, SelfMotionError, SingularConfigurationError
-from .linalg import decompose, oriented_null_vector
+from .errors import InvalidInputError, SelfMotionError, require_redundancy, singular_configuration_error
+from .linalg import (
+    SINGULARITY_TOLERANCE, decompose, numerical_rank, oriented_null_vector, oriented_null_vector_and_measure,
+    singularity_measure,
+)
 from .schemes import SCHEMES, AccelerationSolution, acceleration_scheme
 from .validation import as_positive, as_vector
 
@@ -133,19 +136,17 @@ def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | 
     if isinstance(direction, str):
         if direction not in ("+", "-"):
             raise InvalidInputError(f"direction must be '+' or '-', got {direction!r}")
-        if arm.n - arm.m != 1:
-            raise RedundancyError(
-                f"'+'/'-' directions need one degree of redundancy, {arm.name} has r={arm.n - arm.m};"
-                " give the direction as a joint-space vector instead"
-            )
+        require_redundancy(arm, 1, "a '+'/'-' direction", hint="give the direction as a joint-space vector instead")
         sign = 1.0 if direction == "+" else -1.0
-        return sign * speed * oriented_null_vector(J)
+        return sign * speed * oriented_null_vector_and_measure(J, arm_name=arm.name, q=q0)[0]
     vector = as_vector(direction, arm.n, "direction")
     decomposition = decompose(J)
-    if decomposition.rank < arm.m:
-        raise SingularConfigurationError(
-            f"the task Jacobian is singular at q0 (rank {decomposition.rank} < {arm.m}): no well-defined null space;"
-            " start away from the singular configuration", rank=decomposition.rank)
+    measure = float(singularity_measure(J))
+    if not measure > SINGULARITY_TOLERANCE:
+        raise singular_configuration_error(
+            arm.name, q0.tolist(), measure, SINGULARITY_TOLERANCE, what="there is no well-defined null space",
+            rank=numerical_rank(decomposition.singular_values, SINGULARITY_TOLERANCE), task_dimension=arm.m,
+            remedy="start away from the singular configuration")
     homogeneous = decomposition.projector @ vector
     norm = float(np.linalg.norm(homogeneous))
     if norm <= 1e-12 * max(float(np.linalg.norm(vector)), 1e-300):
@@ -241,7 +242,7 @@ def simulate(
     y0 = np.concatenate([q0, qd0, [0.0]])
     start = loop.solve(0.0, y0)
     if loop.signed_arc:
-        oriented_null_vector(arm.jacobian(q0))
+        oriented_null_vector_and_measure(arm.jacobian(q0), arm_name=arm.name, q=q0)
     if np.linalg.norm(qd0) > speed_cap:
         raise InvalidInputError(
             f"the initial joint speed {np.linalg.norm(qd0):.6g} rad/s is above speed_cap={speed_cap:g}; raise the cap")
