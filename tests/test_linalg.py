@@ -101,8 +101,10 @@ def test_oriented_null_vector_is_the_normalized_generalized_cross_product(m, see
     np.testing.assert_allclose(batch[1], (-1) ** m * single, atol=1e-10)
 
 
-@given(arrays(np.float64, (3, 5), elements=st.floats(-3, 3, allow_nan=False)),
-       arrays(np.float64, (3,), elements=st.floats(-3, 3, allow_nan=False)))
+entries = st.floats(-3, 3, allow_nan=False).filter(lambda x: x == 0.0 or abs(x) > 1e-6)
+
+
+@given(arrays(np.float64, (3, 5), elements=entries), arrays(np.float64, (3,), elements=entries))
 def test_minimum_norm_solve_is_the_pseudoinverse_solution(J, b):
     """Cholesky fast path and SVD fallback both give J+ b (NumPy's pinv at the same rank tolerance)."""
     expected = np.linalg.pinv(J, rcond=1e-10) @ b

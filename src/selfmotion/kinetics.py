@@ -19,17 +19,19 @@ scales with ``s^2``:
   (19)/(20)) where ``k < 0``. ``t``, ``k`` and ``-k u`` do not depend on the
   sign of ``s`` (nor on the orientation of ``u``: flipping ``u`` flips ``k``).
 
-Batched: for a :class:`~selfmotion.robots.PlanarArm` a ``q`` of shape
-``(batch, n)`` gives every field a leading batch axis, computed in closed form
-by :mod:`selfmotion.planar_kinetics` (the fast path); a single ``q`` takes the
-general path, built from the arm's J, Jdot, H, c and g, which is the check.
+Batched: a ``q`` of shape ``(batch, n)`` gives a :class:`KineticsBatch`, every
+field with a leading batch axis. An arm that offers
+``closed_form_kinetics`` (:class:`~selfmotion.robots.base.BatchedKinetics`, e.g. a
+:class:`~selfmotion.robots.PlanarArm` through :mod:`selfmotion.planar_kinetics`)
+computes it in closed form (the fast path); a single ``q`` takes the general
+path, built from the arm's J, Jdot, H, c and g, which is the check.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import Any, Callable, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -47,9 +49,9 @@ BLOCK = 65536
 
 @dataclass(frozen=True)
 class MaxSpeed:
-    """Largest sustainable self-motion speed |s| (rad/s) under the arm's limits.
+    """Largest sustainable self-motion speed |s| (rad/s) under the arm's limits, at one configuration.
 
-    ``None`` where the arm has no such limit. A batched result holds arrays.
+    ``None`` where the arm has no such limit.
 
     Attributes:
         torque: largest |s| with ``|s^2 t_i + g_i| <= tau_max_i`` for all i and
@@ -60,15 +62,43 @@ class MaxSpeed:
         overall: the smaller of ``torque`` and ``velocity`` (those present).
     """
 
-    torque: Any
-    torque_without_gravity: Any
-    velocity: Any
-    overall: Any
+    torque: float | None
+    torque_without_gravity: float | None
+    velocity: float | None
+    overall: float | None
 
 
 @dataclass(frozen=True)
-class Kinetics:
-    """Self-motion kinetics at a configuration, per unit speed squared (see module doc).
+class MaxSpeedBatch:
+    """The fields of :class:`MaxSpeed` for a batch: each an array (batch,), or ``None`` (no such limit)."""
+
+    torque: Array | None
+    torque_without_gravity: Array | None
+    velocity: Array | None
+    overall: Array | None
+
+
+class _TorqueAndJson:
+    """What a single and a batched kinetics result share: the torque at a speed and the JSON dict."""
+
+    sustaining_torque: Array
+    torque_gravity: Array
+    max_speed: MaxSpeed | MaxSpeedBatch
+
+    def torque_at(self, speed: float) -> Array:
+        """Torque that sustains a self-motion of speed ``speed`` rad/s: ``s^2 t + g`` (14), N m."""
+        return speed**2 * self.sustaining_torque + self.torque_gravity
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict with the JSON field names (arrays kept as arrays)."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)}  # type: ignore[arg-type]
+        out["max_speed"] = {f.name: getattr(self.max_speed, f.name) for f in fields(self.max_speed)}
+        return out
+
+
+@dataclass(frozen=True)
+class Kinetics(_TorqueAndJson):
+    """Self-motion kinetics at one configuration, per unit speed squared (see module doc).
 
     Attributes:
         q: configuration (rad).
@@ -81,15 +111,39 @@ class Kinetics:
         sustaining_torque: ``t = H kappa + c(q, u)``; torque at speed s is ``s^2 t + g``.
         indicator: ``u^T H t`` (eq 24); its sign decides stability.
         speed_decay_rate: ``k = u^T H t / |H u|^2`` (1/rad): ``d ln|s| / d sigma = -k``
-            when travelling along ``+u`` under torque minimization.
+            when travelling along ``+u`` under torque minimization (docs/conventions.md).
         gravity_coefficient: ``k_g = u^T H g / |H u|^2`` (rad/s^2): gravity adds
             ``-k_g u`` to the torque-minimizing acceleration (0 without gravity).
         homogeneous_acceleration: ``-k u`` (1/rad), the torque-minimizing
             homogeneous acceleration (18) at unit speed.
-        slowed_direction: "+" (along u) or "-": the direction of travel that torque
-            minimization slows down; the other one is unstable (20).
+        slowed_direction: "+" (travel along u) or "-": the direction of travel that torque
+            minimization slows down (``k >= 0`` gives "+"); the other one is unstable (20).
         singularity: singularity measure of J in [0, 1] (0 at a singularity).
         max_speed: largest sustainable speeds under the arm's limits.
+    """
+
+    q: Array
+    null_vector: Array
+    curvature: Array
+    radius_of_curvature: float
+    torque_inertial: Array
+    torque_coriolis: Array
+    torque_gravity: Array
+    sustaining_torque: Array
+    indicator: float
+    speed_decay_rate: float
+    gravity_coefficient: float
+    homogeneous_acceleration: Array
+    slowed_direction: Literal["+", "-"]
+    singularity: float
+    max_speed: MaxSpeed
+
+
+@dataclass(frozen=True)
+class KineticsBatch(_TorqueAndJson):
+    """:class:`Kinetics` of a batch of configurations: the same fields, meanings and units,
+    each with a leading batch axis (vectors (batch, n), scalars (batch,), ``slowed_direction``
+    an array of "+"/"-" strings). ``batch.at(i)`` is the single result of configuration ``i``.
     """
 
     q: Array
@@ -104,29 +158,32 @@ class Kinetics:
     speed_decay_rate: Array
     gravity_coefficient: Array
     homogeneous_acceleration: Array
-    slowed_direction: Any
+    slowed_direction: NDArray[np.str_]
     singularity: Array
-    max_speed: MaxSpeed
+    max_speed: MaxSpeedBatch
 
-    def torque_at(self, speed: float) -> Array:
-        """Torque that sustains a self-motion of speed ``speed`` rad/s: ``s^2 t + g`` (14), N m."""
-        return speed**2 * self.sustaining_torque + self.torque_gravity
+    def __len__(self) -> int:
+        return int(self.q.shape[0])
 
-    def to_dict(self) -> dict[str, Any]:
-        """Plain dict with the JSON field names (arrays kept as arrays)."""
-        out = {f.name: getattr(self, f.name) for f in fields(self)}
-        out["max_speed"] = {f.name: getattr(self.max_speed, f.name) for f in fields(self.max_speed)}
-        return out
+    def at(self, index: int) -> Kinetics:
+        """The single :class:`Kinetics` of configuration ``index`` (floats for the scalar fields)."""
+
+        def one(value: Any) -> Any:
+            if value is None:
+                return None
+            item = value[index]
+            if isinstance(item, np.ndarray):
+                return item.copy()
+            return str(item) if isinstance(item, np.str_) else float(item)
+
+        plain = {f.name: one(getattr(self, f.name)) for f in fields(Kinetics) if f.name != "max_speed"}
+        speeds = MaxSpeed(**{f.name: one(getattr(self.max_speed, f.name)) for f in fields(MaxSpeed)})
+        return Kinetics(**plain, max_speed=speeds)
 
 
-def _is_batched(arm: Arm) -> bool:
-    from .robots.planar import PlanarArm
-
-    return isinstance(arm, PlanarArm)
-
-
-def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
-    """Self-motion kinetics of ``arm`` at ``q`` (r = 1); see :class:`Kinetics`.
+def kinetics(arm: Arm, q: ArrayLike) -> Kinetics | KineticsBatch:
+    """Self-motion kinetics of ``arm`` at ``q`` (r = 1): a :class:`Kinetics` for ``q`` of shape (n,),
+    a :class:`KineticsBatch` (as :func:`kinetics_batch`) for ``q`` of shape (batch, n).
 
     Raises:
         RedundancyError: the task does not leave exactly one degree of redundancy.
@@ -135,19 +192,31 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
     """
     require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
     q = as_vector(q, arm.n, "q", batch=True)
-    if q.ndim == 2 and not _is_batched(arm):
-        return stack_kinetics([kinetics(arm, row) for row in q])
-    if q.ndim == 2 and len(q) > BLOCK:
+    return kinetics_batch(arm, q) if q.ndim == 2 else _kinetics_one(arm, q)
+
+
+def kinetics_batch(arm: Arm, q: ArrayLike) -> KineticsBatch:
+    """:class:`KineticsBatch` of ``arm`` at every row of ``q`` (batch, n); raises as :func:`kinetics`.
+
+    An arm with the :class:`~selfmotion.robots.base.BatchedKinetics` capability (a
+    ``closed_form_kinetics`` method, e.g. :class:`~selfmotion.robots.PlanarArm`) evaluates
+    the whole batch in closed form; any other arm is evaluated row by row.
+    """
+    require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
+    q = as_vector(q, arm.n, "q", batch=True)
+    if q.ndim != 2:
+        q = q[None, :]
+    closed_form: Callable[[Array], KineticsBatch] | None = getattr(arm, "closed_form_kinetics", None)
+    if closed_form is None:
+        return stack_kinetics([_kinetics_one(arm, row) for row in q])
+    if len(q) > BLOCK:
         # Blocks that stay in cache: one pass over 1e6 configurations is ~3x slower per configuration.
-        return _concatenate([kinetics(arm, q[i:i + BLOCK]) for i in range(0, len(q), BLOCK)])
-    if q.ndim == 2:
-        from .planar_kinetics import planar3_kinetics
+        return _concatenate([closed_form(q[i:i + BLOCK]) for i in range(0, len(q), BLOCK)])
+    return closed_form(q)
 
-        fields_ = planar3_kinetics(arm, q, SINGULARITY_TOLERANCE)
-        limits = max_speed(arm.limits, fields_["null_vector"], fields_["sustaining_torque"], fields_["torque_gravity"])
-        return Kinetics(q=q, **fields_, max_speed=limits)
 
-    # The general path, one configuration: only the arm's own J, Jdot, H, c, g.
+def _kinetics_one(arm: Arm, q: Array) -> Kinetics:
+    """The general path, one validated configuration: only the arm's own J, Jdot, H, c, g."""
     J = arm.jacobian(q)
     u, measure = oriented_null_vector_and_measure(J, SINGULARITY_TOLERANCE, arm_name=arm.name, q=q)
     H = arm.inertia(q)
@@ -181,12 +250,10 @@ def kinetics(arm: Arm, q: ArrayLike) -> Kinetics:
     )
 
 
-def max_speed(limits: JointLimits, null_vector: Array, sustaining_torque: Array, gravity_torque: Array) -> MaxSpeed:
-    """Largest sustainable speeds (THEORY.md, "Kinetic limitation"); batched over leading axes."""
-    if limits.velocity is None and limits.effort is None:
-        return MaxSpeed(None, None, None, None)
-    if np.ndim(null_vector) == 1:
-        return _max_speed_one(limits, null_vector, sustaining_torque, gravity_torque)
+def max_speed_batch(
+    limits: JointLimits, null_vector: Array, sustaining_torque: Array, gravity_torque: Array
+) -> MaxSpeedBatch:
+    """:func:`max_speed` batched over the leading axes of ``null_vector`` (batch, n) and the torques."""
     velocity = torque = torque_no_gravity = None
     with np.errstate(divide="ignore", invalid="ignore"):
         if limits.velocity is not None:
@@ -198,11 +265,14 @@ def max_speed(limits: JointLimits, null_vector: Array, sustaining_torque: Array,
         overall = np.minimum(torque, velocity)
     else:
         overall = torque if torque is not None else velocity
-    return MaxSpeed(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
+    return MaxSpeedBatch(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
 
 
-def _max_speed_one(limits: JointLimits, u: Array, t: Array, g: Array) -> MaxSpeed:
-    """:func:`max_speed` for one configuration, in plain floats (the per-configuration hot path)."""
+def max_speed(limits: JointLimits, u: Array, t: Array, g: Array) -> MaxSpeed:
+    """Largest sustainable speeds at one configuration (docs/theory.md, "Kinetic limitation"), plain floats.
+
+    ``u`` the oriented null vector, ``t`` the sustaining torque, ``g`` the gravity torque (n,).
+    """
     inf = float("inf")
     velocity = torque = torque_no_gravity = None
     if limits.velocity is not None:
@@ -237,30 +307,25 @@ def _speed_limit_with_gravity(tau_max: Array, t: Array, g: Array) -> Array:
     return np.where(holdable, np.sqrt(upper.min(axis=-1)), np.nan)
 
 
-def _scalar(value: Any) -> Any:
-    if value is None:
-        return None
-    return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
-
-
-def stack_kinetics(items: list[Kinetics]) -> Kinetics:
-    """Stack per-configuration results into one batched :class:`Kinetics`."""
+def stack_kinetics(items: list[Kinetics]) -> KineticsBatch:
+    """Stack per-configuration results into one :class:`KineticsBatch`."""
     if not items:
         raise ValueError("nothing to stack")
     return _join(items, lambda values: np.stack([np.asarray(v) for v in values]))
 
 
-def _concatenate(blocks: list[Kinetics]) -> Kinetics:
+def _concatenate(blocks: list[KineticsBatch]) -> KineticsBatch:
     """Join batched results along the batch axis."""
     return _join(blocks, np.concatenate)
 
 
-def _join(results: list[Kinetics], combine: Any) -> Kinetics:
+def _join(results: list[Kinetics] | list[KineticsBatch], combine: Callable[[list[Any]], Any]) -> KineticsBatch:
     """Combine every field (and every max-speed field) of ``results`` with ``combine``; ``None`` stays ``None``."""
 
     def join(values: list[Any]) -> Any:
         return None if values[0] is None else combine(values)
 
     plain = {f.name: join([getattr(k, f.name) for k in results]) for f in fields(Kinetics) if f.name != "max_speed"}
-    speeds = MaxSpeed(**{f.name: join([getattr(k.max_speed, f.name) for k in results]) for f in fields(MaxSpeed)})
-    return Kinetics(**plain, max_speed=speeds)
+    speeds = MaxSpeedBatch(**{f.name: join([getattr(k.max_speed, f.name) for k in results])
+                              for f in fields(MaxSpeedBatch)})
+    return KineticsBatch(**plain, max_speed=speeds)

@@ -13,18 +13,31 @@ solvers, no Python loop per configuration. The formulas are those of
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import singular_configuration_error
+from .errors import require_redundancy, singular_configuration_error
+from .kinetics import KineticsBatch, max_speed_batch
+from .linalg import SINGULARITY_TOLERANCE
+
+if TYPE_CHECKING:
+    from .robots.planar import PlanarArm
 
 Array = NDArray[np.float64]
 
 
-def planar3_kinetics(arm, q: Array, singular_tolerance: float):
-    """All kinetics fields for ``q`` of shape (B, 3); returns a dict of arrays (see :func:`kinetics`)."""
+def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
+    """:class:`~selfmotion.kinetics.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3).
+
+    Raises :class:`~selfmotion.errors.SingularConfigurationError` at the first configuration whose
+    singularity measure is at or below :data:`selfmotion.linalg.SINGULARITY_TOLERANCE`.
+    """
+    require_redundancy(arm, 1, "the closed-form planar kinetics")
+    singular_tolerance = SINGULARITY_TOLERANCE
     l1, l2, l3 = arm.lengths
-    M = arm._mass_matrix
+    M = arm.mass_matrix
     I1, I2, I3 = arm.inertias
     t1 = q[:, 0]
     t2 = t1 + q[:, 1]
@@ -93,7 +106,7 @@ def planar3_kinetics(arm, q: Array, singular_tolerance: float):
     cc1 = ct1 + cc2
 
     g0 = arm.gravity_acceleration
-    mu = arm._gravity_moment
+    mu = arm.gravity_moment
     gt3 = g0 * mu[2] * c3
     g3 = gt3
     g2 = g0 * mu[1] * c2 + g3
@@ -113,23 +126,26 @@ def planar3_kinetics(arm, q: Array, singular_tolerance: float):
     with np.errstate(divide="ignore"):
         radius = 1.0 / curvature_norm
 
-    def column(a, b, c):
+    def column(a: Array, b: Array, c: Array) -> Array:
         return np.stack([a, b, c], axis=-1)
 
     u = column(u1, u2, u3)
-    gravity = column(g1, g2, g3) if g0 != 0.0 else np.zeros_like(u)
-    return dict(
+    torque_gravity = column(g1, g2, g3) if g0 != 0.0 else np.zeros_like(u)
+    sustaining = column(t1_, t2_, t3_)
+    return KineticsBatch(
+        q=q,
         null_vector=u,
         curvature=column(k1, k2, k3),
         radius_of_curvature=radius,
         torque_inertial=column(hk1, hk2, hk3),
         torque_coriolis=column(cc1, cc2, cc3),
-        torque_gravity=gravity,
-        sustaining_torque=column(t1_, t2_, t3_),
+        torque_gravity=torque_gravity,
+        sustaining_torque=sustaining,
         indicator=indicator,
         speed_decay_rate=decay,
         gravity_coefficient=(hu1 * g1 + hu2 * g2 + hu3 * g3) / hu_squared if g0 != 0.0 else np.zeros_like(decay),
         homogeneous_acceleration=-decay[:, None] * u,
         slowed_direction=np.where(decay >= 0, "+", "-"),
         singularity=measure,
+        max_speed=max_speed_batch(arm.limits, u, sustaining, torque_gravity),
     )

@@ -23,7 +23,7 @@ Conventions, shared by every model:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,6 +31,9 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInputError
 
 Array = NDArray[np.float64]
+
+if TYPE_CHECKING:
+    from ..kinetics import KineticsBatch
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,6 +139,18 @@ class Arm(Protocol):
 
     def gravity(self, q: ArrayLike) -> Array:
         """Gravity torques ``g(q)``, shape (n,), N m."""
+
+
+class BatchedKinetics(Protocol):
+    """Optional capability of an arm with one degree of redundancy: self-motion kinetics of a batch.
+
+    :func:`selfmotion.kinetics` calls ``arm.closed_form_kinetics(q)`` for ``q`` of shape
+    ``(batch, n)`` when the arm has this method (e.g. :class:`~selfmotion.robots.PlanarArm`),
+    and evaluates configuration by configuration otherwise.
+    """
+
+    def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
+        """Every field of :class:`~selfmotion.kinetics.KineticsBatch` for validated ``q`` (batch, n)."""
 
 
 def inverse_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:

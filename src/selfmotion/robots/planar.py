@@ -27,6 +27,7 @@ horizontal plane.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,6 +35,9 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInputError
 from ..validation import as_vector
 from .base import Array, JointLimits
+
+if TYPE_CHECKING:
+    from ..kinetics import KineticsBatch
 
 
 def _suffix_sum(values: Array, axis: int = -1) -> Array:
@@ -136,6 +140,25 @@ class PlanarArm:
     def joint_names(self) -> tuple[str, ...]:
         """``joint1`` ... ``jointN``, base to tip."""
         return tuple(f"joint{i + 1}" for i in range(self.n))
+
+    @property
+    def mass_matrix(self) -> Array:
+        """The constant ``M[j, b] = sum_{i >= max(j, b)} m_i d[i, j] d[i, b]`` of the closed form, kg m^2."""
+        return self._mass_matrix
+
+    @property
+    def gravity_moment(self) -> Array:
+        """The constant ``mu_j = sum_{i >= j} m_i d[i, j]`` of the gravity torque, kg m."""
+        return self._gravity_moment
+
+    def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
+        """Self-motion kinetics of a batch ``q`` (B, 3) in closed form (the :class:`~.base.BatchedKinetics` capability).
+
+        :func:`selfmotion.kinetics` uses it for batched ``q``; see :mod:`selfmotion.planar_kinetics`.
+        """
+        from ..planar_kinetics import planar3_kinetics
+
+        return planar3_kinetics(self, q)
 
     @property
     def reach(self) -> float:
