@@ -17,7 +17,8 @@ from selfmotion.robots import catalog
 from selfmotion.robots.base import Arm
 from selfmotion.robots.planar import PlanarArm
 from selfmotion.robots.planar_urdf import planar_urdf
-from selfmotion.robots.urdf import UrdfArm, UrdfWarning
+from selfmotion.errors import UrdfWarning
+from selfmotion.robots.urdf import UrdfArm
 
 URDF_NAMES = sorted(catalog.URDF_ARMS)
 CATALOG_NAMES = ["planar3", *URDF_NAMES]

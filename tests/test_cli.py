@@ -97,6 +97,9 @@ def test_kinetics_for_redundancy_two_reports_the_most_unstable_direction(capsys)
     expected = most_unstable_direction(uniform_planar_arm(4), [0.4, -0.9, 1.1, 0.7])
     assert np.isclose(data["most_unstable"]["growth_rate"], expected.rate, rtol=1e-10)
     assert np.isclose(data["most_stable"]["growth_rate"], -expected.rate, rtol=1e-10)
+    # The same quantity as k of the r = 1 output: speed_decay_rate = -growth_rate.
+    assert np.isclose(data["most_unstable"]["speed_decay_rate"], -expected.rate, rtol=1e-10)
+    assert np.isclose(data["most_stable"]["speed_decay_rate"], expected.rate, rtol=1e-10)
 
 
 NO_INERTIA_URDF = """<robot name="r"><link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/>

@@ -21,6 +21,7 @@ from selfmotion.directions import (
     growth_rate_form,
     most_unstable_direction,
 )
+from selfmotion.kinetics import kinetics
 from selfmotion.errors import InvalidInputError, RedundancyError, SingularConfigurationError
 from selfmotion.linalg import null_space, singularity_measure
 from selfmotion.robots.planar import paper_arm, uniform_planar_arm
@@ -113,6 +114,9 @@ def test_r1_sustaining_torque_and_rate_match_the_paper_formulas():
     np.testing.assert_allclose(result.homogeneous_acceleration, -k * u, rtol=1e-7, atol=1e-8)
     assert result.growth_rate == pytest.approx(-k, rel=1e-7)
     assert abs(k) > 1e-2  # the check above is not a comparison of zeros
+    # One name, one sign: the speed decay rate along +u is Kinetics.speed_decay_rate (docs/conventions.md).
+    assert result.speed_decay_rate == pytest.approx(k, rel=1e-7)
+    assert result.speed_decay_rate == pytest.approx(kinetics(arm, PAPER_Q).speed_decay_rate, rel=1e-10)
 
     # Travelling along -u: same torque (quadratic), opposite growth rate (odd).
     backwards = directional_kinetics(arm, PAPER_Q, -1.0)
@@ -121,6 +125,7 @@ def test_r1_sustaining_torque_and_rate_match_the_paper_formulas():
 
     best = most_unstable_direction(arm, PAPER_Q)
     assert best.rate == pytest.approx(abs(k), rel=1e-7)
+    assert best.speed_decay_rate == pytest.approx(-abs(k), rel=1e-7) and best.stable_speed_decay_rate == best.rate
     np.testing.assert_array_equal(best.direction, [-np.sign(k)])
     np.testing.assert_allclose(best.velocity, -np.sign(k) * u, atol=1e-14)
     assert best.stable_rate == -best.rate

@@ -5,7 +5,8 @@ import stat
 import numpy as np
 import pytest
 
-from selfmotion.io import OutputError, dumps_json, write_bytes, write_csv, write_json, write_text
+from selfmotion.errors import OutputError
+from selfmotion.io import dumps_json, write_bytes, write_csv, write_json, write_text
 
 
 def test_writes_are_whole_or_nothing(tmp_path, monkeypatch):

@@ -101,6 +101,61 @@ def test_batched_equals_per_configuration():
         assert batch.slowed_direction[i] == single.slowed_direction
 
 
+def test_single_and_batched_results_have_honest_types():
+    """One configuration: floats and a str; a batch: a KineticsBatch whose at(i) is the single result."""
+    from selfmotion.kinetics import Kinetics, KineticsBatch, MaxSpeed, MaxSpeedBatch, kinetics_batch
+
+    arm = paper_arm().with_limits(effort=[300, 200, 100], velocity=2.0)
+    single = kinetics(arm, CONFIGS[3])
+    assert type(single) is Kinetics and type(single.max_speed) is MaxSpeed
+    for name in ("radius_of_curvature", "indicator", "speed_decay_rate", "gravity_coefficient", "singularity"):
+        assert type(getattr(single, name)) is float, name
+    assert type(single.slowed_direction) is str and single.slowed_direction in ("+", "-")
+    assert all(type(getattr(single.max_speed, name)) is float for name in ("torque", "velocity", "overall"))
+    batch = kinetics(arm, CONFIGS)
+    assert type(batch) is KineticsBatch and type(batch.max_speed) is MaxSpeedBatch and len(batch) == len(CONFIGS)
+    assert batch.speed_decay_rate.shape == (len(CONFIGS),) and batch.slowed_direction.dtype.kind == "U"
+    one = batch.at(3)
+    assert type(one) is Kinetics and type(one.speed_decay_rate) is float and type(one.slowed_direction) is str
+    for name in ("null_vector", "sustaining_torque", "speed_decay_rate", "radius_of_curvature", "singularity"):
+        np.testing.assert_allclose(getattr(one, name), getattr(single, name), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(one.max_speed.overall, single.max_speed.overall, rtol=1e-12)
+    assert one.slowed_direction == single.slowed_direction
+    np.testing.assert_array_equal(kinetics_batch(arm, CONFIGS).speed_decay_rate, batch.speed_decay_rate)
+    assert kinetics_batch(arm, CONFIGS[0]).q.shape == (1, 3)  # one row is a batch of one
+
+
+def test_the_batched_path_is_the_arms_capability_not_its_class():
+    """An arm without closed_form_kinetics is evaluated row by row; one with it is asked for the batch."""
+    from selfmotion.kinetics import KineticsBatch
+
+    class Wrapped:  # the paper arm's model, without the closed-form capability
+        def __init__(self, arm):
+            self._arm = arm
+
+        def __getattr__(self, name):
+            if name == "closed_form_kinetics":
+                raise AttributeError(name)
+            return getattr(self._arm, name)
+
+    arm = paper_arm()
+    fast = kinetics(arm, CONFIGS[:12])
+    general = kinetics(Wrapped(arm), CONFIGS[:12])
+    assert type(general) is KineticsBatch
+    for name in ("null_vector", "curvature", "sustaining_torque", "speed_decay_rate", "indicator"):
+        np.testing.assert_allclose(getattr(general, name), getattr(fast, name), rtol=1e-10, atol=1e-10)
+    np.testing.assert_array_equal(general.slowed_direction, fast.slowed_direction)
+    calls = []
+
+    class Asked(Wrapped):
+        def closed_form_kinetics(self, q):
+            calls.append(q.shape)
+            return arm.closed_form_kinetics(q)
+
+    kinetics(Asked(arm), CONFIGS[:5])
+    assert calls == [(5, 3)]
+
+
 def test_max_speed_is_where_a_limit_binds():
     limits = np.array([300.0, 200.0, 100.0])
     arm = paper_arm().with_limits(effort=limits, velocity=[2.0, 3.0, 4.0])

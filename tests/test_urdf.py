@@ -19,7 +19,8 @@ from selfmotion.robots.base import inverse_dynamics
 from selfmotion.robots.catalog import load, urdf_path
 from selfmotion.robots.planar import PlanarArm, paper_arm
 from selfmotion.robots.planar_urdf import planar_urdf
-from selfmotion.robots.urdf import UrdfArm, UrdfWarning
+from selfmotion.errors import UrdfWarning
+from selfmotion.robots.urdf import UrdfArm
 
 
 @pytest.fixture(scope="module")

@@ -33,9 +33,10 @@ _PUBLIC = {
 
 # ``kinetics`` is both a module and its main function: import it eagerly so the
 # package attribute is the function, whatever is imported first.
-from .kinetics import Kinetics, MaxSpeed, kinetics  # noqa: E402
+from .kinetics import Kinetics, KineticsBatch, MaxSpeed, MaxSpeedBatch, kinetics, kinetics_batch  # noqa: E402
 
-__all__ = sorted([*_PUBLIC, "Kinetics", "MaxSpeed", "kinetics"]) + ["__version__"]
+__all__ = sorted([*_PUBLIC, "Kinetics", "KineticsBatch", "MaxSpeed", "MaxSpeedBatch", "kinetics", "kinetics_batch"]) + [
+    "__version__"]
 
 
 def __getattr__(name: str) -> Any:

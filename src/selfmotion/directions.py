@@ -13,14 +13,18 @@ space of ``J``, a unit direction ``a`` (r,) gives the homogeneous velocity
   ``g(q)`` is reported apart: at speed ``s`` the torque is ``s^2 t + g``;
 * torque-minimizing homogeneous acceleration (18), with the exact inverse
   ``[H N N^T]+ = N (N^T H^2 N)^-1 N^T H``: ``qdd_H(a) = -N (N^T H^2 N)^-1 N^T H t(a)``;
-* growth rate (19)/(20): ``rate(a) = (N a)^T qdd_H(a)``, 1/rad. At speed ``s``
-  along ``a`` torque minimization changes the speed as ``ds/dt = rate(a) s^2``:
-  it is unstable (speeds the self-motion up) where ``rate(a) > 0``.
+* speed decay rate (19)/(20): ``k(a) = -(N a)^T qdd_H(a)``, 1/rad. At speed ``s``
+  along ``a`` torque minimization changes the speed as ``ds/dt = -k(a) s^2``:
+  it is unstable (speeds the self-motion up) where ``k(a) < 0``. This is the
+  project's one sign convention (docs/conventions.md): for r = 1, with ``N = u``
+  the oriented null vector, ``k(+1)`` is :attr:`selfmotion.Kinetics.speed_decay_rate`,
+  ``k = u^T H t / |H u|^2`` (21)-(24).
+* growth rate ``rate(a) = -k(a) = (N a)^T qdd_H(a)``: the same quantity with the
+  sign that makes the *most unstable* direction a maximum; :func:`growth_rate_form`
+  and :func:`most_unstable_direction` work with it.
 
 ``rate`` is a cubic form in ``a`` and odd, ``rate(-a) = -rate(a)``, so the
-unstable directions are exactly the mirror images of the stable ones. For
-r = 1, with ``N = u`` the oriented null vector, ``rate(+1) = -k``,
-``k = u^T H t / |H u|^2`` (21)-(24).
+unstable directions are exactly the mirror images of the stable ones.
 
 The most unstable direction is the maximizer of the cubic form on the unit
 sphere. Its rate, and its velocity ``N a*``, do not depend on the choice of
@@ -67,7 +71,9 @@ class DirectionalKinetics:
         torque_gravity: ``g(q)``, N m, independent of speed (n,).
         sustaining_torque: ``t = torque_inertial + torque_coriolis`` (15)-(17), no gravity (n,).
         homogeneous_acceleration: ``qdd_H = -N (N^T H^2 N)^-1 N^T H t`` (18), per unit speed squared (n,).
-        growth_rate: ``(N a)^T qdd_H`` (19)/(20), 1/rad; ``> 0`` means torque minimization is unstable.
+        speed_decay_rate: ``k(a) = -(N a)^T qdd_H`` (19)/(20), 1/rad: ``ds/dt = -k s^2`` along ``a``;
+            ``< 0`` means torque minimization is unstable (speeds the self-motion up). For r = 1 and
+            ``a = +1`` it equals :attr:`selfmotion.Kinetics.speed_decay_rate`.
     """
 
     direction: Array
@@ -79,7 +85,12 @@ class DirectionalKinetics:
     torque_gravity: Array
     sustaining_torque: Array
     homogeneous_acceleration: Array
-    growth_rate: float
+    speed_decay_rate: float
+
+    @property
+    def growth_rate(self) -> float:
+        """``rate(a) = -speed_decay_rate`` (1/rad), the value of :func:`growth_rate_form` at ``a``."""
+        return -self.speed_decay_rate
 
 
 @dataclass(frozen=True)
@@ -131,6 +142,9 @@ class UnstableDirection:
         stable_rate: ``-rate``, the fastest decay of the self-motion speed.
         null_basis: the orthonormal null basis ``N`` used (n, r).
         kkt_residual: ``|grad f(a*) - 3 f(a*) a*|`` at the returned point (0 at a stationary point).
+
+    In the project's sign convention (docs/conventions.md) the speed decay rate along ``a*``
+    is :attr:`speed_decay_rate` ``= -rate`` and along ``-a*`` :attr:`stable_speed_decay_rate` ``= rate``.
     """
 
     direction: Array
@@ -141,6 +155,16 @@ class UnstableDirection:
     stable_rate: float
     null_basis: Array
     kkt_residual: float
+
+    @property
+    def speed_decay_rate(self) -> float:
+        """``k(a*) = -rate <= 0`` (1/rad): ``ds/dt = -k s^2`` along the most unstable direction."""
+        return -self.rate
+
+    @property
+    def stable_speed_decay_rate(self) -> float:
+        """``k(-a*) = rate >= 0`` (1/rad), along the most stable direction."""
+        return self.rate
 
 
 # -- configuration and null basis ----------------------------------------------------------------
@@ -253,7 +277,7 @@ def directional_kinetics(
         torque_gravity=np.asarray(arm.gravity(config.q), dtype=float),
         sustaining_torque=sustaining,
         homogeneous_acceleration=homogeneous,
-        growth_rate=float(velocity @ homogeneous),
+        speed_decay_rate=-float(velocity @ homogeneous),
     )
 
 

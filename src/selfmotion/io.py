@@ -12,11 +12,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from .errors import SelfMotionError
-
-
-class OutputError(SelfMotionError):
-    """An output file or folder cannot be written."""
+from .errors import OutputError
 
 
 def _umask() -> int:

@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from ..io import to_jsonable
+from ..robots.base import Arm
 from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
 EXAMPLE = "selfmotion kinetics --robot planar3 --q 0.3 -1.2 1.5 --torque-limit 300 200 100 --json"
@@ -49,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     if args.q is None:
         raise InvalidInputError(f"give the configuration with --q (one value per joint, {arm.n} for {arm.name})")
     q = configuration(args, arm)
-    if arm.n - arm.m > 1:
+    if arm.n - arm.m > 1:  # r = 0 goes on to kinetics(), whose require_redundancy explains it
         return _run_redundant(arm, q, args.json)
     data = {"robot": arm.name, **kinetics(arm, q).to_dict()}
     if args.json:
@@ -59,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_redundant(arm, q: np.ndarray, as_json: bool) -> int:
+def _run_redundant(arm: Arm, q: np.ndarray, as_json: bool) -> int:
     """r > 1: the most unstable null-space direction of torque minimization and the kinetics along it."""
     from ..directions import directional_kinetics, most_unstable_direction
 
@@ -70,9 +71,11 @@ def _run_redundant(arm, q: np.ndarray, as_json: bool) -> int:
         "q": q,
         "redundancy": arm.n - arm.m,
         "null_basis": worst.null_basis,
-        "most_unstable": {"direction": worst.direction, "velocity": worst.velocity, "growth_rate": worst.rate},
+        # "growth_rate" (= -k) is the older key, kept; "speed_decay_rate" is k, as in the r = 1 output.
+        "most_unstable": {"direction": worst.direction, "velocity": worst.velocity, "growth_rate": worst.rate,
+                          "speed_decay_rate": worst.speed_decay_rate},
         "most_stable": {"direction": worst.stable_direction, "velocity": worst.stable_velocity,
-                        "growth_rate": worst.stable_rate},
+                        "growth_rate": worst.stable_rate, "speed_decay_rate": worst.stable_speed_decay_rate},
         "sustaining_torque": along.sustaining_torque,
         "torque_inertial": along.torque_inertial,
         "torque_coriolis": along.torque_coriolis,
@@ -83,7 +86,8 @@ def _run_redundant(arm, q: np.ndarray, as_json: bool) -> int:
         return 0
     print(f"{arm.name} at q = {np.round(q, 6).tolist()} rad: redundancy r = {data['redundancy']}")
     print(f"  most unstable self-motion (joint velocity per unit speed) {np.round(worst.velocity, 6).tolist()}")
-    print(f"  its growth rate under torque minimization {worst.rate:.6g} per (rad/s)^2; the mirror direction decays as fast")
+    print(f"  its speed decay rate k under torque minimization {worst.speed_decay_rate:.6g} 1/rad "
+          "(ds/dt = -k s^2: negative speeds up); the mirror direction decays as fast")
     print(f"  sustaining torque along it {np.round(along.sustaining_torque, 6).tolist()} N m per (rad/s)^2")
     return 0
 

@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..io import OutputError, write_json, write_text
+from ..errors import OutputError
+from ..io import write_json, write_text
 from ..robots.planar import paper_arm
 from .claims import (
     claims_fig2,

@@ -38,12 +38,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInputError, UrdfError
+from ..errors import InvalidInputError, UrdfError, UrdfWarning
 from ..validation import as_vector
 from .base import Array, JointLimits
 from .urdf_model import (
     CONTINUOUS_JOINTS,
-    UrdfWarning,
     build_model,
     default_tip,
     few_names,

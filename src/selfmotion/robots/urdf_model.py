@@ -18,15 +18,11 @@ from typing import Any, Iterator, Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from ..errors import InvalidInputError, UnknownFrameError, UrdfError
+from ..errors import InvalidInputError, UnknownFrameError, UrdfError, UrdfWarning
 from .base import Array
 
 #: Pinocchio joint models of continuous (unbounded revolute) joints, stored as (cos q, sin q).
 CONTINUOUS_JOINTS = {"JointModelRUBX", "JointModelRUBY", "JointModelRUBZ", "JointModelRevoluteUnboundedUnaligned"}
-
-
-class UrdfWarning(UserWarning):
-    """The URDF loads, but something in it will make results doubtful (missing limits, bad inertias)."""
 
 
 # -- reading -------------------------------------------------------------------
