@@ -79,19 +79,18 @@ def minimum_norm_solve(jacobian: ArrayLike, rhs: ArrayLike, rank_tolerance: floa
     from the Cholesky diagonal); otherwise by the pseudoinverse of
     :func:`decompose` with singular values below ``rank_tolerance * s_max``
     treated as zero (so it also passes through singularities). LAPACK is called
-    directly (``dpotrf``/``dpotrs``): for one small matrix NumPy's wrappers
+    directly (``dposv``, which also returns the factor): for one small matrix NumPy's wrappers
     cost more than the factorization.
     """
     from scipy.linalg import lapack  # imported on first use: ``import selfmotion`` stays SciPy-free
 
     J = np.asarray(jacobian, dtype=float)
     b = np.asarray(rhs, dtype=float)
-    factor, info = lapack.dpotrf(J @ J.T)
+    factor, solution, info = lapack.dposv(J @ J.T, b)
     if info == 0:
-        diagonal = np.diagonal(factor)
+        diagonal = factor.diagonal().tolist()  # plain floats: cheaper than NumPy reductions on m values
         # cond(J J^T) ~ (max/min of the Cholesky diagonal)^2.
-        if diagonal.min() ** 2 * GRAM_CONDITION_LIMIT > diagonal.max() ** 2:
-            solution, _ = lapack.dpotrs(factor, b)
+        if min(diagonal) ** 2 * GRAM_CONDITION_LIMIT > max(diagonal) ** 2:
             return J.T @ solution
     return decompose(J, rank_tolerance).pseudoinverse @ b
 
