@@ -223,9 +223,8 @@ def _checked_null_basis(null_basis: ArrayLike, J: Array, r: int) -> Array:
 
 
 def _unit_direction(direction: ArrayLike, r: int) -> Array:
-    if r == 1 and np.ndim(direction) == 0:  # a bare sign or scalar for r = 1
-        direction = [direction]
-    a = as_vector(direction, r, "direction")
+    bare = r == 1 and np.ndim(direction) == 0  # a bare sign or scalar for r = 1
+    a = as_vector(np.reshape(direction, 1) if bare else direction, r, "direction")
     norm = float(np.linalg.norm(a))
     if norm == 0.0:
         raise InvalidInputError(f"direction must be a non-zero vector of {r} null-basis coordinates, got zeros")
@@ -306,7 +305,7 @@ def growth_rate_form(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None = None
     # N^T [H N N^T]+ = (N^T H^2 N)^-1 N^T H because N^T N = I.
     M = N.T @ torque_minimizing_inverse(config.inertia, N)
     F = -np.einsum("in,jkn->ijk", M, T)
-    F = sum(np.transpose(F, axes) for axes in permutations(range(3))) / 6.0
+    F = np.sum([np.transpose(F, axes) for axes in permutations(range(3))], axis=0) / 6.0
     # Round-off leaves the sum slightly asymmetric; copy each entry from its sorted index.
     canonical = np.sort(np.indices((r, r, r)), axis=0)
     F = F[canonical[0], canonical[1], canonical[2]]

@@ -147,8 +147,9 @@ def singularity_measure(jacobian: ArrayLike) -> Array:
 def oriented_null_vector_and_measure(
     jacobian: ArrayLike, tolerance: float = SINGULARITY_TOLERANCE, *, arm_name: str | None = None,
     q: ArrayLike | None = None,
-) -> tuple[Array, Array]:
-    """The oriented unit null vector ``u`` (r = 1) and the singularity measure of ``J``, batched.
+) -> tuple[Array, Array | float]:
+    """The oriented unit null vector ``u`` (r = 1) and the singularity measure of ``J``, batched
+    (the measure is a float for one ``J``, an array for a stack).
 
     ``u`` is the unit vector along :func:`generalized_cross_product`. For a
     2 x 3 Jacobian it is computed as that cross product; otherwise from one

@@ -38,7 +38,7 @@ def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
     singular_tolerance = SINGULARITY_TOLERANCE
     l1, l2, l3 = arm.lengths
     M = arm.mass_matrix
-    I1, I2, I3 = arm.inertias
+    I1, I2, I3 = np.asarray(arm.inertias, dtype=float)
     t1 = q[:, 0]
     t2 = t1 + q[:, 1]
     t3 = t2 + q[:, 2]
