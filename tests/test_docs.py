@@ -205,7 +205,7 @@ def test_the_griffe_extension_resolves_roles_like_a_reader() -> None:
     assert "[`selfmotion.kinetics`][selfmotion.kinetics.kinetics]" in package["planar_kinetics"].docstring.value
     # "~" shows the last component only.
     assert "[`UrdfArm`][selfmotion.robots.urdf.UrdfArm]" in package["robots.catalog.load"].docstring.value
-    assert package["kinetics.SINGULARITY_TOLERANCE"].docstring.value.startswith("Configurations with")
+    assert package["linalg.SINGULARITY_TOLERANCE"].docstring.value.startswith("Every analysis refuses")
 
 
 def test_the_mkdocs_hook_fills_in_help_and_flags_unknown_commands(caplog: pytest.LogCaptureFixture) -> None:
