@@ -6,7 +6,7 @@ from hypothesis.extra.numpy import arrays
 from selfmotion.errors import RedundancyError, SingularConfigurationError
 from selfmotion.linalg import (
     SINGULARITY_TOLERANCE, decompose, generalized_cross_product, minimum_norm_solve, null_projector, null_space,
-    numerical_rank, oriented_null_vector, oriented_null_vector_and_measure, singularity_measure,
+    numerical_rank, oriented_null_vector, require_nonsingular, oriented_null_vector_and_measure, singularity_measure,
     torque_minimizing_inverse,
 )
 
@@ -142,3 +142,14 @@ def test_a_nearly_singular_jacobian_is_refused_with_a_consistent_rank():
         assert "test arm" in str(info.value) and "5e-10 <= 1e-09" in str(info.value)
     with pytest.raises(SingularConfigurationError, match="at batch index 1"):
         oriented_null_vector_and_measure(np.stack([np.array([[1.0, 0, 0], [0, 1, 0]]), J]))
+
+
+def test_require_nonsingular_returns_the_measure_or_refuses_with_it():
+    J = np.array([[1.0, 0.0, 0.0], [0.0, 0.5, 0.0]])
+    assert require_nonsingular(decompose(J)) == pytest.approx(singularity_measure(J), rel=1e-12)
+    nearly = np.array([[1.0, 0.0, 0.0], [0.0, 5e-10, 0.0]])  # full rank for decompose, refused by the measure
+    assert decompose(nearly).rank == 2
+    with pytest.raises(SingularConfigurationError, match=r"of arm at q = \[1.0, 2.0, 3.0\] is singular .*rank 1 < 2\)"
+                       r": what; remedy") as info:
+        require_nonsingular(decompose(nearly), arm_name="arm", q=[1.0, 2.0, 3.0], what="what", remedy="remedy")
+    assert info.value.rank == 1

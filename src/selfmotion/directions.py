@@ -42,8 +42,8 @@ from itertools import permutations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InvalidInputError, require_redundancy, singular_configuration_error
-from .linalg import SINGULARITY_TOLERANCE, decompose, numerical_rank, oriented_null_vector, torque_minimizing_inverse
+from .errors import InvalidInputError, require_redundancy
+from .linalg import decompose, oriented_null_vector, require_nonsingular, torque_minimizing_inverse
 from .robots.base import Arm
 from .sphere import maximize_cubic_on_sphere
 from .validation import as_vector
@@ -179,18 +179,11 @@ def _configuration(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None) -> _Con
     """Validated ``q``, ``H``, ``J+`` and an orthonormal null basis; refuses singular configurations."""
     q = as_vector(q, arm.n, "q")
     J = np.asarray(arm.jacobian(q), dtype=float)
-    m = J.shape[0]
     r = require_redundancy(arm, 1, "self-motion", at_least=True, hint="use a task of lower dimension")
     decomposition = decompose(J)
-    singular_values = decomposition.singular_values
-    measure = float(singular_values[-1] / singular_values[0]) if singular_values[0] > 0 else 0.0
-    if not measure > SINGULARITY_TOLERANCE:
-        raise singular_configuration_error(
-            arm.name, q.tolist(), measure, SINGULARITY_TOLERANCE, what="the null space has no fixed dimension there",
-            rank=numerical_rank(singular_values, SINGULARITY_TOLERANCE), task_dimension=m,
-        )
+    require_nonsingular(decomposition, arm_name=arm.name, q=q, what="the null space has no fixed dimension there")
     if null_basis is None:
-        # For r = 1 use the oriented null vector so that direction +1 is "+u" everywhere in the project.
+        # For r = 1 use the oriented null vector so that direction +1 is "+" (along u) everywhere in the project.
         N = oriented_null_vector(J)[:, None] if r == 1 else decomposition.null_basis
     else:
         N = _checked_null_basis(null_basis, J, r)

@@ -65,6 +65,30 @@ def decompose(jacobian: ArrayLike, tolerance: float = RANK_TOLERANCE) -> Jacobia
     return JacobianDecomposition(pseudoinverse=pinv, null_basis=Vt[rank:].T.copy(), rank=rank, singular_values=s)
 
 
+def require_nonsingular(
+    decomposition: JacobianDecomposition,
+    *,
+    arm_name: str | None = None,
+    q: ArrayLike | None = None,
+    what: str = "there is no unique self-motion direction",
+    remedy: str = "move the arm away from the singular configuration",
+) -> float:
+    """The singularity measure ``s_m / s_1`` of a decomposed m x n ``J`` (m <= n), refused at or below
+    :data:`SINGULARITY_TOLERANCE` with :func:`~selfmotion.errors.singular_configuration_error`.
+
+    ``arm_name``, ``q``, ``what`` and ``remedy`` only word the error message.
+    """
+    s = decomposition.singular_values
+    m = decomposition.pseudoinverse.shape[1]
+    measure = float(s[m - 1] / s[0]) if s.size >= m and s[0] > 0 else 0.0
+    if not measure > SINGULARITY_TOLERANCE:
+        raise singular_configuration_error(
+            arm_name, None if q is None else np.asarray(q, dtype=float).tolist(), measure, SINGULARITY_TOLERANCE,
+            what=what, rank=numerical_rank(s, SINGULARITY_TOLERANCE), task_dimension=m, remedy=remedy,
+        )
+    return measure
+
+
 def numerical_rank(singular_values: ArrayLike, tolerance: float = RANK_TOLERANCE) -> int:
     """How many singular values exceed ``tolerance * s_max`` (the same relative test as :func:`decompose`)."""
     s = np.asarray(singular_values, dtype=float)

@@ -2,8 +2,12 @@
 
 A planar arm with a tip-position task (m = 2) has one degree of redundancy
 exactly when it has three joints, so this covers every planar arm that
-:func:`selfmotion.kinetics` accepts. Every quantity of
-:class:`~selfmotion.kinetics.Kinetics` is written out entry by entry on
+:func:`selfmotion.kinetics` accepts. It is reached through the arm's
+capability, :meth:`PlanarArm.closed_form_kinetics <selfmotion.robots.planar.PlanarArm.closed_form_kinetics>`
+(:class:`~selfmotion.robots.base.BatchedKinetics`), and reads only the arm's
+public constants (``lengths``, ``inertias``, ``mass_matrix``,
+``gravity_moment``, ``gravity_acceleration``, ``limits``). Every quantity of
+:class:`~selfmotion.kinetics.KineticsBatch` is written out entry by entry on
 arrays of shape ``(batch,)``: no ``(batch, n, n)`` temporaries, no linear
 solvers, no Python loop per configuration. The formulas are those of
 :mod:`selfmotion.robots.planar` (Lagrange in absolute angles) and

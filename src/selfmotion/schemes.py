@@ -40,10 +40,8 @@ from typing import Any, Callable, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InvalidInputError, singular_configuration_error
-from .linalg import (
-    RANK_TOLERANCE, SINGULARITY_TOLERANCE, JacobianDecomposition, decompose, numerical_rank, torque_minimizing_inverse,
-)
+from .errors import InvalidInputError
+from .linalg import RANK_TOLERANCE, JacobianDecomposition, decompose, require_nonsingular, torque_minimizing_inverse
 from .validation import as_vector
 
 Array = NDArray[np.float64]
@@ -114,23 +112,10 @@ def _full_rank_decomposition(arm: Any, q: Array) -> tuple[Array, JacobianDecompo
     """``J(q)`` and its SVD facts; raises where ``J`` has lost rank (``J+`` would be meaningless)."""
     J = np.asarray(arm.jacobian(q), dtype=float)
     decomposition = decompose(J)
-    _require_full_rank(decomposition, J.shape[0], getattr(arm, "name", None), q,
-                       "the task cannot be performed in every direction here",
-                       "start from (or steer to) a configuration away from the singularity")
+    require_nonsingular(decomposition, arm_name=getattr(arm, "name", None), q=q,
+                        what="the task cannot be performed in every direction here",
+                        remedy="start from (or steer to) a configuration away from the singularity")
     return J, decomposition
-
-
-def _require_full_rank(
-    decomposition: JacobianDecomposition, m: int, arm_name: str | None, q: Array | None, what: str, remedy: str
-) -> None:
-    """Refuse a Jacobian whose singularity measure ``s_min / s_max`` is at or below the singularity tolerance."""
-    s = decomposition.singular_values
-    measure = float(s[m - 1] / s[0]) if s.size >= m and s[0] > 0 else 0.0
-    if not measure > SINGULARITY_TOLERANCE:
-        raise singular_configuration_error(
-            arm_name, None if q is None else q.tolist(), measure, SINGULARITY_TOLERANCE, what=what,
-            rank=numerical_rank(s, SINGULARITY_TOLERANCE), task_dimension=m, remedy=remedy,
-        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -301,8 +286,8 @@ def inertia_weighted_pseudoinverse(inertia: ArrayLike, jacobian: ArrayLike) -> A
         raise InvalidInputError(f"need an n x n inertia and an m x n Jacobian, got shapes {H.shape} and {J.shape}")
     if not (np.all(np.isfinite(H)) and np.all(np.isfinite(J))):
         raise InvalidInputError("the inertia matrix or the Jacobian contains NaN or infinite values")
-    _require_full_rank(decompose(J), J.shape[0], None, None, "the inertia-weighted inverse needs full row rank",
-                       "move away from the singular configuration")
+    require_nonsingular(decompose(J), what="the inertia-weighted inverse needs full row rank",
+                        remedy="move away from the singular configuration")
     try:
         factor = np.linalg.cholesky(H)
     except np.linalg.LinAlgError as exc:

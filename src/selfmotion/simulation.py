@@ -28,11 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import integrate, optimize
 
-from .errors import InvalidInputError, SelfMotionError, require_redundancy, singular_configuration_error
-from .linalg import (
-    SINGULARITY_TOLERANCE, decompose, numerical_rank, oriented_null_vector, oriented_null_vector_and_measure,
-    singularity_measure,
-)
+from .errors import InvalidInputError, SelfMotionError, require_redundancy
+from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
 from .schemes import SCHEMES, AccelerationSolution, acceleration_scheme
 from .validation import as_positive, as_vector
 
@@ -141,12 +138,8 @@ def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | 
         return sign * speed * oriented_null_vector_and_measure(J, arm_name=arm.name, q=q0)[0]
     vector = as_vector(direction, arm.n, "direction")
     decomposition = decompose(J)
-    measure = float(singularity_measure(J))
-    if not measure > SINGULARITY_TOLERANCE:
-        raise singular_configuration_error(
-            arm.name, q0.tolist(), measure, SINGULARITY_TOLERANCE, what="there is no well-defined null space",
-            rank=numerical_rank(decomposition.singular_values, SINGULARITY_TOLERANCE), task_dimension=arm.m,
-            remedy="start away from the singular configuration")
+    require_nonsingular(decomposition, arm_name=arm.name, q=q0, what="there is no well-defined null space",
+                        remedy="start away from the singular configuration")
     homogeneous = decomposition.projector @ vector
     norm = float(np.linalg.norm(homogeneous))
     if norm <= 1e-12 * max(float(np.linalg.norm(vector)), 1e-300):
