@@ -9,7 +9,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..kinetics import Kinetics, MaxSpeed, kinetics
+from ..kinetics import KineticsBatch, MaxSpeedBatch, kinetics
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
 from ..tracing import Landmark, SelfMotionCurve, trace
@@ -69,8 +69,9 @@ def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
     potential = curve.speed_decay_potential[order] + lap * loop
     potential = potential - np.interp(start_arc, curve.arc_length, curve.speed_decay_potential)
     kin = curve.kinetics
-    moved = {f.name: _take(getattr(kin, f.name), order, size) for f in fields(Kinetics) if f.name != "max_speed"}
-    speeds = MaxSpeed(**{f.name: _take(getattr(kin.max_speed, f.name), order, size) for f in fields(MaxSpeed)})
+    moved = {f.name: _take(getattr(kin, f.name), order, size) for f in fields(KineticsBatch) if f.name != "max_speed"}
+    speeds = MaxSpeedBatch(**{f.name: _take(getattr(kin.max_speed, f.name), order, size)
+                              for f in fields(MaxSpeedBatch)})
     moved["q"] = q
 
     def shift(marks: list[Landmark]) -> list[Landmark]:
@@ -80,7 +81,7 @@ def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
     return replace(
         curve, q=q, arc_length=curve.arc_length[order] + lap * length - start_arc,
         task_error=curve.task_error[order], within_limits=curve.within_limits[order],
-        kinetics=Kinetics(**moved, max_speed=speeds), speed_decay_potential=potential,
+        kinetics=KineticsBatch(**moved, max_speed=speeds), speed_decay_potential=potential,
         curvature_extrema=shift(curve.curvature_extrema), stable_points=shift(curve.stable_points),
         unstable_points=shift(curve.unstable_points),
         singular_points=[replace(p, arc_length=float(np.mod(p.arc_length - start_arc, length)))
