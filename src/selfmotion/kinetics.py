@@ -78,26 +78,15 @@ class MaxSpeedBatch:
     overall: Array | None
 
 
-class _TorqueAndJson:
-    """What a single and a batched kinetics result share: the torque at a speed and the JSON dict."""
-
-    sustaining_torque: Array
-    torque_gravity: Array
-    max_speed: MaxSpeed | MaxSpeedBatch
-
-    def torque_at(self, speed: float) -> Array:
-        """Torque that sustains a self-motion of speed ``speed`` rad/s: ``s^2 t + g`` (14), N m."""
-        return speed**2 * self.sustaining_torque + self.torque_gravity
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain dict with the JSON field names (arrays kept as arrays)."""
-        out = {f.name: getattr(self, f.name) for f in fields(self)}  # type: ignore[arg-type]
-        out["max_speed"] = {f.name: getattr(self.max_speed, f.name) for f in fields(self.max_speed)}
-        return out
+def _as_dict(result: Kinetics | KineticsBatch) -> dict[str, Any]:
+    """Plain dict with the JSON field names (arrays kept as arrays), ``max_speed`` a nested dict."""
+    out = {f.name: getattr(result, f.name) for f in fields(result)}
+    out["max_speed"] = {f.name: getattr(result.max_speed, f.name) for f in fields(result.max_speed)}
+    return out
 
 
 @dataclass(frozen=True)
-class Kinetics(_TorqueAndJson):
+class Kinetics:
     """Self-motion kinetics at one configuration, per unit speed squared (see module doc).
 
     Attributes:
@@ -138,9 +127,17 @@ class Kinetics(_TorqueAndJson):
     singularity: float
     max_speed: MaxSpeed
 
+    def torque_at(self, speed: float) -> Array:
+        """Torque that sustains a self-motion of speed ``speed`` rad/s: ``s^2 t + g`` (14), N m."""
+        return speed**2 * self.sustaining_torque + self.torque_gravity
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict with the JSON field names (arrays kept as arrays)."""
+        return _as_dict(self)
+
 
 @dataclass(frozen=True)
-class KineticsBatch(_TorqueAndJson):
+class KineticsBatch:
     """:class:`Kinetics` of a batch of configurations: the same fields, meanings and units,
     each with a leading batch axis (vectors (batch, n), scalars (batch,), ``slowed_direction``
     an array of "+"/"-" strings). ``batch.at(i)`` is the single result of configuration ``i``.
@@ -161,6 +158,14 @@ class KineticsBatch(_TorqueAndJson):
     slowed_direction: NDArray[np.str_]
     singularity: Array
     max_speed: MaxSpeedBatch
+
+    def torque_at(self, speed: float) -> Array:
+        """Torque that sustains a self-motion of speed ``speed`` rad/s: ``s^2 t + g`` (14), N m."""
+        return speed**2 * self.sustaining_torque + self.torque_gravity
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict with the JSON field names (arrays kept as arrays)."""
+        return _as_dict(self)
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
