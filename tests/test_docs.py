@@ -84,7 +84,8 @@ def test_sphinx_roles_became_links(site: Path) -> None:
     # trace's docstring names :func:`trace_all`: a link to its section, on the same page.
     assert 'href="#selfmotion.tracing.trace_all"' in kinetics_page
     # A "#:" comment became the constant's documentation.
-    assert "Configurations with a singularity measure at or below this are refused" in kinetics_page
+    linalg_page = (site / "api" / "linalg" / "index.html").read_text(encoding="utf-8")
+    assert "Every analysis refuses a configuration whose singularity measure" in linalg_page
 
 
 def test_pages_load_nothing_from_the_network(site: Path) -> None:

@@ -3,7 +3,7 @@
 A planar arm with a tip-position task (m = 2) has one degree of redundancy
 exactly when it has three joints, so this covers every planar arm that
 :func:`selfmotion.kinetics` accepts. It is reached through the arm's
-capability, :meth:`PlanarArm.closed_form_kinetics <selfmotion.robots.planar.PlanarArm.closed_form_kinetics>`
+capability, :meth:`~selfmotion.robots.planar.PlanarArm.closed_form_kinetics`
 (:class:`~selfmotion.robots.base.BatchedKinetics`), and reads only the arm's
 public constants (``lengths``, ``inertias``, ``mass_matrix``,
 ``gravity_moment``, ``gravity_acceleration``, ``limits``). Every quantity of
