@@ -87,7 +87,8 @@ def test_sphinx_roles_became_links(site: Path) -> None:
     # trace's docstring names :func:`trace_all`: a link to its section, on the same page.
     assert 'href="#selfmotion.tracing.trace_all"' in kinetics_page
     # A "#:" comment became the constant's documentation.
-    assert "Configurations with a singularity measure at or below this are refused" in kinetics_page
+    linalg_page = (site / "api" / "linalg" / "index.html").read_text(encoding="utf-8")
+    assert "Every analysis refuses a configuration whose singularity measure" in linalg_page
 
 
 @pytest.mark.slow
@@ -211,7 +212,7 @@ def test_the_griffe_extension_resolves_roles_like_a_reader() -> None:
     assert "[`selfmotion.kinetics`][selfmotion.kinetics.kinetics]" in package["planar_kinetics"].docstring.value
     # "~" shows the last component only.
     assert "[`UrdfArm`][selfmotion.robots.urdf.UrdfArm]" in package["robots.catalog.load"].docstring.value
-    assert package["kinetics.SINGULARITY_TOLERANCE"].docstring.value.startswith("Configurations with")
+    assert package["linalg.SINGULARITY_TOLERANCE"].docstring.value.startswith("Every analysis refuses")
 
 
 def test_the_mkdocs_hook_fills_in_help_and_flags_unknown_commands(caplog: pytest.LogCaptureFixture) -> None:

@@ -48,7 +48,7 @@ _PUBLIC = {
     "SingularConfigurationError": "selfmotion.errors",
     "UnreachableTargetError": "selfmotion.errors",
     "RedundancyError": "selfmotion.errors",
-    "OutputError": "selfmotion.io",
+    "OutputError": "selfmotion.errors",
     "fastest_self_motion": "selfmotion.fastest",
     "FastestSelfMotion": "selfmotion.fastest",
 }
@@ -56,10 +56,11 @@ _PUBLIC = {
 # ``kinetics`` and ``atlas`` are both a module and its main function: import them
 # eagerly so that the package attribute is the function, whatever is imported first
 # (``from selfmotion.atlas import grid`` still reaches the module).
-from .kinetics import Kinetics, MaxSpeed, kinetics  # noqa: E402
+from .kinetics import Kinetics, KineticsBatch, MaxSpeed, MaxSpeedBatch, kinetics, kinetics_batch  # noqa: E402
 from .atlas import Atlas, atlas  # noqa: E402
 
-__all__ = sorted([*_PUBLIC, "Atlas", "Kinetics", "MaxSpeed", "atlas", "kinetics"]) + ["__version__"]
+__all__ = sorted([*_PUBLIC, "Atlas", "Kinetics", "KineticsBatch", "MaxSpeed", "MaxSpeedBatch", "atlas", "kinetics",
+                  "kinetics_batch"]) + ["__version__"]
 
 
 def __getattr__(name: str) -> Any:

@@ -13,14 +13,18 @@ space of ``J``, a unit direction ``a`` (r,) gives the homogeneous velocity
   ``g(q)`` is reported apart: at speed ``s`` the torque is ``s^2 t + g``;
 * torque-minimizing homogeneous acceleration (18), with the exact inverse
   ``[H N N^T]+ = N (N^T H^2 N)^-1 N^T H``: ``qdd_H(a) = -N (N^T H^2 N)^-1 N^T H t(a)``;
-* growth rate (19)/(20): ``rate(a) = (N a)^T qdd_H(a)``, 1/rad. At speed ``s``
-  along ``a`` torque minimization changes the speed as ``ds/dt = rate(a) s^2``:
-  it is unstable (speeds the self-motion up) where ``rate(a) > 0``.
+* speed decay rate (19)/(20): ``k(a) = -(N a)^T qdd_H(a)``, 1/rad. At speed ``s``
+  along ``a`` torque minimization changes the speed as ``ds/dt = -k(a) s^2``:
+  it is unstable (speeds the self-motion up) where ``k(a) < 0``. This is the
+  project's one sign convention (docs/conventions.md): for r = 1, with ``N = u``
+  the oriented null vector, ``k(+1)`` is ``speed_decay_rate`` of :class:`~selfmotion.kinetics.Kinetics`,
+  ``k = u^T H t / |H u|^2`` (21)-(24).
+* growth rate ``rate(a) = -k(a) = (N a)^T qdd_H(a)``: the same quantity with the
+  sign that makes the *most unstable* direction a maximum; :func:`growth_rate_form`
+  and :func:`most_unstable_direction` work with it.
 
 ``rate`` is a cubic form in ``a`` and odd, ``rate(-a) = -rate(a)``, so the
-unstable directions are exactly the mirror images of the stable ones. For
-r = 1, with ``N = u`` the oriented null vector, ``rate(+1) = -k``,
-``k = u^T H t / |H u|^2`` (21)-(24).
+unstable directions are exactly the mirror images of the stable ones.
 
 The most unstable direction is the maximizer of the cubic form on the unit
 sphere. Its rate, and its velocity ``N a*``, do not depend on the choice of
@@ -38,23 +42,16 @@ from itertools import permutations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InvalidInputError, RedundancyError, SingularConfigurationError
-from .linalg import decompose, oriented_null_vector, singularity_measure, torque_minimizing_inverse
+from .errors import InvalidInputError, require_redundancy
+from .linalg import decompose, oriented_null_vector, require_nonsingular, torque_minimizing_inverse
 from .robots.base import Arm
+from .sphere import maximize_cubic_on_sphere
 from .validation import as_vector
 
 Array = NDArray[np.float64]
 
-#: Configurations whose singularity measure (see :func:`selfmotion.linalg.singularity_measure`)
-#: is at or below this value are refused: the null space changes dimension there.
-SINGULARITY_TOLERANCE = 1e-9
-
 #: Tolerance of the checks on a user-supplied null basis (orthonormal, annihilated by ``J``).
 BASIS_TOLERANCE = 1e-8
-
-#: Target of the maximization on the sphere: KKT residual ``|grad f - 3 f a|``
-#: relative to ``max(1, max |F_ijk|)``.
-KKT_TOLERANCE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -71,7 +68,9 @@ class DirectionalKinetics:
         torque_gravity: ``g(q)``, N m, independent of speed (n,).
         sustaining_torque: ``t = torque_inertial + torque_coriolis`` (15)-(17), no gravity (n,).
         homogeneous_acceleration: ``qdd_H = -N (N^T H^2 N)^-1 N^T H t`` (18), per unit speed squared (n,).
-        growth_rate: ``(N a)^T qdd_H`` (19)/(20), 1/rad; ``> 0`` means torque minimization is unstable.
+        speed_decay_rate: ``k(a) = -(N a)^T qdd_H`` (19)/(20), 1/rad: ``ds/dt = -k s^2`` along ``a``;
+            ``< 0`` means torque minimization is unstable (speeds the self-motion up). For r = 1 and
+            ``a = +1`` it equals ``speed_decay_rate`` of :class:`~selfmotion.kinetics.Kinetics`.
     """
 
     direction: Array
@@ -83,7 +82,12 @@ class DirectionalKinetics:
     torque_gravity: Array
     sustaining_torque: Array
     homogeneous_acceleration: Array
-    growth_rate: float
+    speed_decay_rate: float
+
+    @property
+    def growth_rate(self) -> float:
+        """``rate(a) = -speed_decay_rate`` (1/rad), the value of :func:`growth_rate_form` at ``a``."""
+        return -self.speed_decay_rate
 
 
 @dataclass(frozen=True)
@@ -135,6 +139,9 @@ class UnstableDirection:
         stable_rate: ``-rate``, the fastest decay of the self-motion speed.
         null_basis: the orthonormal null basis ``N`` used (n, r).
         kkt_residual: ``|grad f(a*) - 3 f(a*) a*|`` at the returned point (0 at a stationary point).
+
+    In the project's sign convention (docs/conventions.md) the speed decay rate along ``a*``
+    is :attr:`speed_decay_rate` ``= -rate`` and along ``-a*`` :attr:`stable_speed_decay_rate` ``= rate``.
     """
 
     direction: Array
@@ -145,6 +152,16 @@ class UnstableDirection:
     stable_rate: float
     null_basis: Array
     kkt_residual: float
+
+    @property
+    def speed_decay_rate(self) -> float:
+        """``k(a*) = -rate <= 0`` (1/rad): ``ds/dt = -k s^2`` along the most unstable direction."""
+        return -self.rate
+
+    @property
+    def stable_speed_decay_rate(self) -> float:
+        """``k(-a*) = rate >= 0`` (1/rad), along the most stable direction."""
+        return self.rate
 
 
 # -- configuration and null basis ----------------------------------------------------------------
@@ -162,23 +179,11 @@ def _configuration(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None) -> _Con
     """Validated ``q``, ``H``, ``J+`` and an orthonormal null basis; refuses singular configurations."""
     q = as_vector(q, arm.n, "q")
     J = np.asarray(arm.jacobian(q), dtype=float)
-    m, n = J.shape
-    r = n - m
-    if r < 1:
-        raise RedundancyError(
-            f"self-motion needs a redundant arm (n > m); this task has m={m}, n={n}: use a task of lower dimension"
-        )
-    measure = float(singularity_measure(J))
+    r = require_redundancy(arm, 1, "self-motion", at_least=True, hint="use a task of lower dimension")
     decomposition = decompose(J)
-    if measure <= SINGULARITY_TOLERANCE or decomposition.rank < m:
-        raise SingularConfigurationError(
-            f"the task Jacobian is singular at q={q.tolist()} (rank {min(decomposition.rank, m - 1)} < {m},"
-            f" singularity measure {measure:.3g}): the null space has no fixed dimension there;"
-            " move the arm away from the singular configuration",
-            rank=min(decomposition.rank, m - 1),
-        )
+    require_nonsingular(decomposition, arm_name=arm.name, q=q, what="the null space has no fixed dimension there")
     if null_basis is None:
-        # For r = 1 use the oriented null vector so that direction +1 is "+u" everywhere in the project.
+        # For r = 1 use the oriented null vector so that direction +1 is "+" (along u) everywhere in the project.
         N = oriented_null_vector(J)[:, None] if r == 1 else decomposition.null_basis
     else:
         N = _checked_null_basis(null_basis, J, r)
@@ -208,9 +213,8 @@ def _checked_null_basis(null_basis: ArrayLike, J: Array, r: int) -> Array:
 
 
 def _unit_direction(direction: ArrayLike, r: int) -> Array:
-    if r == 1 and np.ndim(direction) == 0:  # a bare sign or scalar for r = 1
-        direction = [direction]
-    a = as_vector(direction, r, "direction")
+    bare = r == 1 and np.ndim(direction) == 0  # a bare sign or scalar for r = 1
+    a = as_vector(np.reshape(direction, 1) if bare else direction, r, "direction")
     norm = float(np.linalg.norm(a))
     if norm == 0.0:
         raise InvalidInputError(f"direction must be a non-zero vector of {r} null-basis coordinates, got zeros")
@@ -262,7 +266,7 @@ def directional_kinetics(
         torque_gravity=np.asarray(arm.gravity(config.q), dtype=float),
         sustaining_torque=sustaining,
         homogeneous_acceleration=homogeneous,
-        growth_rate=float(velocity @ homogeneous),
+        speed_decay_rate=-float(velocity @ homogeneous),
     )
 
 
@@ -291,7 +295,7 @@ def growth_rate_form(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None = None
     # N^T [H N N^T]+ = (N^T H^2 N)^-1 N^T H because N^T N = I.
     M = N.T @ torque_minimizing_inverse(config.inertia, N)
     F = -np.einsum("in,jkn->ijk", M, T)
-    F = sum(np.transpose(F, axes) for axes in permutations(range(3))) / 6.0
+    F = np.sum([np.transpose(F, axes) for axes in permutations(range(3))], axis=0) / 6.0
     # Round-off leaves the sum slightly asymmetric; copy each entry from its sorted index.
     canonical = np.sort(np.indices((r, r, r)), axis=0)
     F = F[canonical[0], canonical[1], canonical[2]]
@@ -311,7 +315,7 @@ def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None
     The result does not depend on the choice of orthonormal ``N`` (see module docstring).
     """
     form = growth_rate_form(arm, q, null_basis)
-    a, value, residual = _maximize_on_sphere(form.coefficients)
+    a, value, residual = maximize_cubic_on_sphere(form.coefficients)
     N = form.null_basis
     return UnstableDirection(
         direction=a,
@@ -323,119 +327,3 @@ def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None
         null_basis=N,
         kkt_residual=residual,
     )
-
-
-# -- maximization of a cubic form on the unit sphere ---------------------------------------------
-
-
-def _value(F: Array, a: Array) -> float:
-    return float(np.einsum("ijk,i,j,k->", F, a, a, a))
-
-
-def _maximize_on_sphere(F: Array) -> tuple[Array, float, float]:
-    """``(a*, f(a*), KKT residual)`` maximizing the cubic form ``F`` on ``|a| = 1``."""
-    r = F.shape[0]
-    if r == 1:
-        coefficient = float(F[0, 0, 0])
-        return np.array([1.0 if coefficient >= 0 else -1.0]), abs(coefficient), 0.0
-    starts = _circle_stationary_points(F) if r == 2 else _spread_starts(r)
-    best: tuple[Array, float, float] | None = None
-    for start in starts:
-        candidate = _ascend(F, start)
-        if best is None or candidate[1] > best[1]:
-            best = candidate
-    assert best is not None
-    return best
-
-
-def _circle_stationary_points(F: Array) -> list[Array]:
-    """Every stationary point of ``f(cos th, sin th)``, plus the axes, both signs.
-
-    With ``a = (c, s)`` the stationarity ``g_1 s - g_2 c = 0`` (``g = grad f``) is a
-    homogeneous cubic in ``(c, s)``; divided by ``3 c^3`` it reads
-    ``F122 t^3 + (2 F112 - F222) t^2 + (F111 - 2 F122) t - F112 = 0``, ``t = tan th``.
-    ``c = 0`` (``th = pi/2``) is covered by the axes.
-    """
-    polynomial = [F[0, 1, 1], 2.0 * F[0, 0, 1] - F[1, 1, 1], F[0, 0, 0] - 2.0 * F[0, 1, 1], -F[0, 0, 1]]
-    points = [np.array([1.0, 0.0]), np.array([0.0, 1.0])]
-    if np.any(np.asarray(polynomial) != 0.0):
-        for root in np.roots(polynomial):
-            # Real parts of all roots: a nearly-double real root may come out slightly complex;
-            # an extra candidate costs nothing, since every candidate is a point of the circle.
-            points.append(np.array([1.0, float(root.real)]) / np.hypot(1.0, root.real))
-    return points + [-p for p in points]
-
-
-def _spread_starts(r: int, count: int = 48) -> list[Array]:
-    """Deterministic starts on the sphere: ``+-e_i``, ``(+-e_i +- e_j)/sqrt 2``, a quasi-random set and its mirror."""
-    eye = np.eye(r)
-    starts = [sign * eye[i] for i in range(r) for sign in (1.0, -1.0)]
-    for i in range(r):
-        for j in range(i + 1, r):
-            for si in (1.0, -1.0):
-                for sj in (1.0, -1.0):
-                    starts.append((si * eye[i] + sj * eye[j]) / np.sqrt(2.0))
-    if r == 3:  # spherical Fibonacci lattice
-        k = np.arange(count) + 0.5
-        z = 1.0 - 2.0 * k / count
-        phi = np.pi * (3.0 - np.sqrt(5.0)) * k
-        rho = np.sqrt(1.0 - z**2)
-        points = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
-    else:  # Halton points mapped through the normal quantile: uniform directions
-        from scipy.special import ndtri
-        from scipy.stats import qmc
-
-        uniform = qmc.Halton(d=r, scramble=False).random(count + 1)[1:]  # the first point is 0
-        gaussian = ndtri(uniform)
-        points = gaussian / np.linalg.norm(gaussian, axis=-1, keepdims=True)
-    starts.extend(points)
-    starts.extend(-points)
-    return starts
-
-
-def _ascend(F: Array, start: Array, max_iterations: int = 200) -> tuple[Array, float, float]:
-    """Monotone Riemannian ascent on the sphere: Newton where the tangent Hessian is
-    negative definite, a gradient step otherwise, backtracking until ``f`` does not
-    decrease (up to round-off)."""
-    r = F.shape[0]
-    magnitude = max(1.0, float(np.max(np.abs(F))))
-    tolerance = KKT_TOLERANCE * magnitude
-    # Round-off of one evaluation of f: near the maximum a Newton step gains less than this,
-    # so "does not decrease" must be judged up to it or the last quadratic steps are refused.
-    noise = 64.0 * np.finfo(float).eps * magnitude
-    a = start / np.linalg.norm(start)
-    value = _value(F, a)
-    residual = np.inf
-    for _ in range(max_iterations):
-        gradient = 3.0 * np.einsum("ijk,j,k->i", F, a, a)
-        hessian = 6.0 * np.einsum("ijk,k->ij", F, a)
-        basis = np.linalg.svd(a[None, :])[2][1:].T  # r x (r - 1), orthonormal tangent basis at a
-        tangent_gradient = basis.T @ gradient
-        residual = float(np.linalg.norm(tangent_gradient))  # = |grad f - (a . grad f) a| = |grad f - 3 f a|
-        if residual <= tolerance:
-            break
-        # Riemannian Hessian of f on the sphere: P hess P - (a . grad f) P.
-        tangent_hessian = basis.T @ hessian @ basis - (a @ gradient) * np.eye(r - 1)
-        eigenvalues, eigenvectors = np.linalg.eigh(tangent_hessian)
-        if eigenvalues.max() < 0.0:
-            step = -eigenvectors @ ((eigenvectors.T @ tangent_gradient) / eigenvalues)
-        else:
-            step = tangent_gradient * (0.5 / residual)  # steepest ascent, 0.5 rad, then backtracking
-        length = float(np.linalg.norm(step))
-        if length > 0.5:  # an angle of about 0.5 rad at most per iteration
-            step *= 0.5 / length
-        improved = False
-        scale = 1.0
-        while scale > 1e-12:
-            trial = a + scale * (basis @ step)
-            trial /= np.linalg.norm(trial)
-            trial_value = _value(F, trial)
-            if trial_value >= value - noise:
-                a, value, improved = trial, trial_value, True
-                break
-            scale *= 0.5
-        if not improved:  # stationary to round-off: no step increases f any more
-            break
-    gradient = 3.0 * np.einsum("ijk,j,k->i", F, a, a)
-    residual = float(np.linalg.norm(gradient - 3.0 * value * a))
-    return a, value, residual

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
-from ..kinetics import Kinetics, MaxSpeed, kinetics
+from ..kinetics import KineticsBatch, MaxSpeedBatch, kinetics
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
 from ..curve import Landmark, SelfMotionCurve
@@ -87,8 +87,9 @@ def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
     lap = np.r_[np.zeros(size - 1 - start), np.ones(start), 1.0]
     q = curve.q[order] + lap[:, None] * (curve.q[-1] - curve.q[0])
     kin = curve.kinetics
-    moved = {f.name: _take(getattr(kin, f.name), order, size) for f in fields(Kinetics) if f.name != "max_speed"}
-    speeds = MaxSpeed(**{f.name: _take(getattr(kin.max_speed, f.name), order, size) for f in fields(MaxSpeed)})
+    moved = {f.name: _take(getattr(kin, f.name), order, size) for f in fields(KineticsBatch) if f.name != "max_speed"}
+    speeds = MaxSpeedBatch(**{f.name: _take(getattr(kin.max_speed, f.name), order, size)
+                              for f in fields(MaxSpeedBatch)})
     moved["q"] = q
 
     def shift(marks: list[Landmark]) -> list[Landmark]:
@@ -98,7 +99,7 @@ def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
     return replace(
         curve, q=q, arc_length=curve.arc_length[order] + lap * length - start_arc,
         task_error=curve.task_error[order], within_limits=curve.within_limits[order],
-        kinetics=Kinetics(**moved, max_speed=speeds),
+        kinetics=KineticsBatch(**moved, max_speed=speeds),
         curvature_extrema=shift(curve.curvature_extrema), stable_points=shift(curve.stable_points),
         unstable_points=shift(curve.unstable_points),
         singular_points=[replace(p, arc_length=float(np.mod(p.arc_length - start_arc, length)))
