@@ -149,7 +149,9 @@ def generalized_cross_product(jacobian: ArrayLike) -> Array:
         a0, a1, a2 = J[..., 0, 0], J[..., 0, 1], J[..., 0, 2]
         b0, b1, b2 = J[..., 1, 0], J[..., 1, 1], J[..., 1, 2]
         return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-    minors = np.stack([np.linalg.det(np.delete(J, i, axis=-1)) for i in range(n)], axis=-1)
+    # All n minors in one stacked determinant call: (..., m, n) -> (..., n, m, m), column i deleted in slice i.
+    keep = np.array([[j for j in range(n) if j != i] for i in range(n)])
+    minors = np.linalg.det(J[..., keep].swapaxes(-3, -2))
     signs = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
     return minors * signs
 

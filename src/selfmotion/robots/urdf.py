@@ -65,8 +65,16 @@ _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevolute
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _FLOAT = np.dtype(np.float64)
-_isfinite = math.isfinite
+_EYE3 = np.eye(3)
 
+
+def _determinant3(a: Array) -> float:
+    """det of a 3x3 matrix by cofactors (cheaper than a LAPACK call for one small matrix)."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a.tolist()
+    return float(a00 * (a11 * a22 - a12 * a21) - a01 * (a10 * a22 - a12 * a20) + a02 * (a10 * a21 - a11 * a20))
+
+
+_isfinite = math.isfinite
 
 
 class UrdfArm:
@@ -495,7 +503,9 @@ class UrdfArm:
                     f"a pose target is a finite 4x4 homogeneous matrix (or pinocchio.SE3), got shape {matrix.shape}"
                 )
             rotation, position = matrix[:3, :3], matrix[:3, 3]
-        if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-6) or np.linalg.det(rotation) < 0:
+        # Orthonormal (to 1e-6) and det +1 (the triple product), without allclose/det: this runs every Newton step.
+        if not (np.abs(rotation.T @ rotation - _EYE3).max() <= 1e-6
+                and _determinant3(rotation) > 0):
             raise InvalidInputError("the target's rotation block is not a rotation matrix (orthonormal, det +1)")
         return np.concatenate([position - placement.translation, pin.log3(rotation @ placement.rotation.T)])
 
