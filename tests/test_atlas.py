@@ -306,5 +306,6 @@ def test_cli_help_and_errors(capsys):
         main(["atlas", "--help"])
     text = capsys.readouterr().out
     assert "Example: selfmotion atlas" in text and "N m at 1 rad/s" in text and "rad/s" in text
-    assert main(["atlas", "--robot", "panda", "--grid", "3", "--out", "unused", "--no-progress"]) == 2
+    assert main(["atlas", "--robot", "panda", "--grid", "3", "--bounds", "0", "1", "--out", "unused",
+                 "--no-progress"]) == 2
     assert "--bounds" in capsys.readouterr().err

@@ -102,7 +102,8 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
 
     Args:
         arm: an arm with one degree of redundancy (r = 1).
-        target: the task target (x y for planar arms, a position or a 4x4 pose).
+        target: the task target (x y for planar arms, a position, or for a pose task a 4x4
+            pose or x y z roll pitch yaw: m and rad, xyz Euler).
         seeds: inverse-kinematics starts (overrides ``options.seeds``, default 24).
         options: the tracer's settings (:class:`TraceOptions`).
         **settings: any :class:`TraceOptions` field by name, overriding ``options``.
@@ -124,6 +125,8 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
     chosen = _options(options, settings)
     if hasattr(target, "__len__") and not hasattr(target, "shape") and arm.m <= 3:
         target = np.asarray(target, dtype=float)
+    if arm.m == 6 and np.shape(target) == (6,):
+        target = _pose_from_position_rpy(as_vector(target, 6, "target"))
     if isinstance(target, np.ndarray) and target.ndim == 1:
         target = as_vector(target, arm.m, "target")
     solutions = solve(arm, target, count=chosen.seeds)
@@ -139,6 +142,16 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
             continue
         curves.append(_trace_from(arm, solution.q, target, chosen))
     return curves
+
+
+def _pose_from_position_rpy(values: Array) -> Array:
+    """The 4x4 pose of x y z (m) and roll pitch yaw (rad, xyz Euler)."""
+    from scipy.spatial.transform import Rotation
+
+    pose = np.eye(4)
+    pose[:3, :3] = Rotation.from_euler("xyz", values[3:]).as_matrix()
+    pose[:3, 3] = values[:3]
+    return pose
 
 
 def _trace_from(arm: Arm, q0: Array, target: Any, options: TraceOptions) -> SelfMotionCurve:

@@ -25,6 +25,25 @@ A target with several disjoint curves gets one row that aggregates them:
   ``within_limits_fraction``: the fraction of all samples inside the joint
   position limits (curves are traced through the limits, not clipped).
 
+Per-loop quantities of a target with several loops are flattened into
+aggregate columns of its one row: ``curves`` (the number of loops),
+``length_min``/``length_max`` (the shortest and longest loop, rad),
+``within_limits_fraction_min`` (the loop least inside the joint limits),
+``max_speed``/``max_speed_median`` (the minimum and the arc-length weighted
+median over every loop of the largest constant self-motion speed, rad/s),
+``loop_integral_min``/``loop_integral_max`` (over the closed loops, along
+``+u``), besides the lap factors and E/F counts above. For one or two loops
+these give each loop's value.
+
+Pose targets of URDF arms (:mod:`selfmotion.atlas.poses`): a 3D grid of tip
+positions (:func:`workspace_grid`, over given bounds or over the reachable
+workspace estimated from random configurations) times a set of tool
+orientations (:func:`orientation_set`: ``"down"``, ``"sphere:N"`` or a file of
+roll/pitch/yaw rows), combined by :func:`pose_grid`. Each target's loops are
+found from ``seeds`` inverse-kinematics starts inside the joint limits; a
+solution within ``4 max_step`` rad (modulo 2 pi in revolute joints) of an
+already traced loop's samples is on that loop and is not traced again.
+
 ``status`` is ``"ok"``, ``"point"`` (the target is on the workspace boundary:
 its self-motion is a single singular configuration), ``"unreachable"``,
 ``"singular"`` (a curve could not be started or followed off a singular
@@ -56,6 +75,17 @@ from .results import (
     AtlasOptions,
     TargetResult,
 )
+from .poses import (
+    DOWN_RPY,
+    fibonacci_axes,
+    orientation_set,
+    orientations_from_rpy,
+    pose_grid,
+    reachable_box,
+    tool_axis_orientations,
+    workspace_grid,
+    workspace_samples,
+)
 from .run import ChunkCallback, atlas, load_table
 from .targets import (
     as_targets,
@@ -72,6 +102,7 @@ __all__ = [
     "AtlasFiles",
     "AtlasOptions",
     "CHUNK_DIRECTORY",
+    "DOWN_RPY",
     "ChunkCallback",
     "DEFAULT_CHUNK_SIZE",
     "FORMAT_VERSION",
@@ -80,14 +111,22 @@ __all__ = [
     "analyze_target",
     "as_targets",
     "atlas",
+    "fibonacci_axes",
     "fingerprint",
     "grid",
     "load_table",
+    "orientation_set",
+    "orientations_from_rpy",
+    "pose_grid",
     "poses_at",
     "position_grid",
+    "reachable_box",
     "reachable_radii",
     "target_coordinates",
     "task_kind",
+    "tool_axis_orientations",
+    "workspace_grid",
+    "workspace_samples",
 ]
 
 

@@ -12,6 +12,7 @@ from ..curve import KineticsRange, SelfMotionCurve
 from ..errors import SingularConfigurationError, UnreachableTargetError
 from ..robots.base import Arm
 from ..tracing import trace_all
+from ..typing import Array
 from .results import AtlasOptions, TargetResult
 
 
@@ -47,6 +48,7 @@ def _summarize(curves: list[SelfMotionCurve], index: int) -> TargetResult:
     curvature = [_range(curve.curvature_range) for curve in traced]
     sustaining = [_range(curve.sustaining_torque_range) for curve in traced]
     samples = [curve.samples for curve in traced]
+    integrals = [float(curve.loop_integral) for curve in traced if curve.closed and curve.loop_integral is not None]
     return TargetResult(
         index=index,
         status="ok",
@@ -68,6 +70,12 @@ def _summarize(curves: list[SelfMotionCurve], index: int) -> TargetResult:
         max_speed=_max_speed(traced),
         within_limits_fraction=float(sum(curve.within_limits_fraction * curve.samples for curve in traced)
                                      / sum(samples)),
+        length_min=float(np.min(lengths)),
+        length_max=float(np.max(lengths)),
+        within_limits_fraction_min=float(min(curve.within_limits_fraction for curve in traced)),
+        max_speed_median=_max_speed_median(traced),
+        loop_integral_min=min(integrals) if integrals else math.nan,
+        loop_integral_max=max(integrals) if integrals else math.nan,
     )
 
 
@@ -85,3 +93,38 @@ def _max_speed(curves: list[SelfMotionCurve]) -> float:
     # NaN there means even holding still exceeds a torque limit: no speed is sustainable along the curve.
     return float(np.min(np.where(np.isnan(values), 0.0, values)))
 
+
+
+def _speeds(curve: SelfMotionCurve) -> Array | None:
+    """Largest sustainable speed at each sample (0 where gravity alone exceeds a limit), None without limits."""
+    speed = curve.kinetics.max_speed.overall if curve.kinetics is not None else None
+    if speed is None:
+        return None
+    values = np.atleast_1d(np.asarray(speed, dtype=float))
+    return np.where(np.isnan(values), 0.0, values)
+
+
+def arc_weights(arc_length: Array) -> Array:
+    """Arc length each sample stands for: half of each neighbouring interval (sums to the curve's length)."""
+    steps = np.diff(arc_length)
+    weights = np.zeros(arc_length.size)
+    weights[:-1] += 0.5 * steps
+    weights[1:] += 0.5 * steps
+    return weights
+
+
+def weighted_median(values: Array, weights: Array) -> float:
+    """The value where the cumulative weight (values sorted) first reaches half the total."""
+    order = np.argsort(values, kind="stable")
+    cumulative = np.cumsum(weights[order])
+    return float(values[order][np.searchsorted(cumulative, 0.5 * cumulative[-1])])
+
+
+def _max_speed_median(curves: list[SelfMotionCurve]) -> float:
+    """Arc-length weighted median of the largest sustainable speed over the samples of every curve, rad/s."""
+    speeds = [_speeds(curve) for curve in curves]
+    if any(speed is None for speed in speeds):
+        return math.nan
+    values = np.concatenate([speed for speed in speeds if speed is not None])
+    weights = np.concatenate([arc_weights(curve.arc_length) for curve in curves])
+    return weighted_median(values, weights)

@@ -21,7 +21,7 @@ from ..typing import Array
 from .targets import target_coordinates
 
 #: Bumped when the chunk file layout or a column's meaning changes (old chunks are then recomputed).
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 #: Targets per chunk when not given: small enough to balance two workers on ~100 targets.
 DEFAULT_CHUNK_SIZE = 4
 CHUNK_DIRECTORY = "chunks"
@@ -91,6 +91,15 @@ class TargetResult:
             arm's limits, rad/s (NaN without limits; 0 if gravity alone exceeds a torque limit somewhere).
         within_limits_fraction: fraction of the samples inside the joint position limits
             (1 for an arm without them).
+        length_min: arc length of the shortest traced loop, rad (with ``length_max``: every loop's
+            length when a target has one or two).
+        length_max: arc length of the longest traced loop, rad.
+        within_limits_fraction_min: the smallest per-loop fraction of samples inside the joint limits.
+        max_speed_median: arc-length weighted median, over every loop, of the largest constant
+            self-motion speed sustainable at each sample, rad/s (``max_speed`` is the minimum).
+        loop_integral_min: smallest loop integral of ``k`` (the speed decay rate) over the closed
+            loops, travelling along ``+u`` (dimensionless; NaN if none closed; eq 24).
+        loop_integral_max: largest loop integral of ``k`` over the closed loops.
     """
 
     index: int
@@ -112,6 +121,12 @@ class TargetResult:
     lap_factor_minus: float = math.nan
     max_speed: float = math.nan
     within_limits_fraction: float = math.nan
+    length_min: float = math.nan
+    length_max: float = math.nan
+    within_limits_fraction_min: float = math.nan
+    max_speed_median: float = math.nan
+    loop_integral_min: float = math.nan
+    loop_integral_max: float = math.nan
 
 
 RESULT_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(TargetResult))

@@ -17,6 +17,7 @@ from ..typing import Array
 from .common import HelpFormatter, add_robot_arguments, load_robot, print_json
 
 EXAMPLE = "selfmotion atlas --robot planar3 --grid 21 --out atlas-planar3 --workers 2 --torque-limit 300 200 100"
+EXAMPLE_PANDA = "selfmotion atlas --robot panda --grid 6 --orientations sphere:8 --out atlas-panda --workers 2"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -33,7 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "reason. Writes OUT/atlas.csv, OUT/atlas.parquet (atlas.npz without pyarrow), OUT/atlas.png (maps) "
             "and OUT/manifest.json; chunk files in OUT/chunks let an interrupted run resume where it stopped. "
             "Planar arms: the grid covers the reachable disc (plus --margin). URDF arms: the grid covers --bounds "
-            f"in the plane z = --z, with the tip orientation --rpy for pose tasks. Example: {EXAMPLE}"
+            "(4 values: in the plane z = --z; 6 values: a 3D box) or, without --bounds, a 3D grid over the "
+            "reachable workspace (estimated from the tips of random configurations inside the joint limits); "
+            "pose tasks hold the tip orientation --rpy, or every orientation of --orientations at each position. "
+            f"Example: {EXAMPLE}; {EXAMPLE_PANDA}"
         ),
         formatter_class=HelpFormatter,
     )
@@ -42,9 +46,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     targets.add_argument("--grid", type=int, required=True, metavar="N", help="grid points per side")
     targets.add_argument("--margin", type=float, default=0.1,
                          help="planar arms: the grid extends this fraction beyond the reach")
-    targets.add_argument("--bounds", nargs=4, type=float, metavar=("XMIN", "XMAX", "YMIN", "YMAX"), default=None,
-                         help="URDF arms: x and y range of the grid, m")
-    targets.add_argument("--z", type=float, default=0.5, help="URDF arms: height of the grid plane, m")
+    targets.add_argument("--bounds", nargs="+", type=float, metavar="B", default=None,
+                         help="URDF arms: XMIN XMAX YMIN YMAX (a grid in the plane z = --z) or XMIN XMAX YMIN YMAX "
+                              "ZMIN ZMAX (a 3D grid), m; default: a 3D grid over the reachable workspace")
+    targets.add_argument("--z", type=float, default=0.5, help="URDF arms: height of the grid plane of 4 --bounds, m")
+    targets.add_argument("--orientations", metavar="SET", default=None,
+                         help="URDF pose tasks: every tool orientation of SET at each position: 'down', "
+                              "'sphere:N' (N tool axes on a Fibonacci sphere) or a file of roll pitch yaw rows "
+                              "(rad, xyz Euler); replaces --rpy")
     targets.add_argument("--rpy", nargs=3, type=float, metavar=("ROLL", "PITCH", "YAW"), default=[math.pi, 0.0, 0.0],
                          help="URDF pose tasks: tip orientation at every target, rad "
                               "(xyz Euler; default: tool pointing down)")
@@ -72,7 +81,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _targets(args: argparse.Namespace, arm: Arm) -> Array:
-    from ..atlas import grid, position_grid, poses_at, task_kind
+    from ..atlas import grid, orientation_set, pose_grid, position_grid, poses_at, task_kind, workspace_grid
 
     if args.grid < 2:
         raise InvalidInputError(f"--grid needs at least 2 points per side, got {args.grid}")
@@ -83,15 +92,29 @@ def _targets(args: argparse.Namespace, arm: Arm) -> Array:
                 "--bounds is for URDF arms; a planar arm's grid covers its reachable disc (see --margin)"
             )
         return grid(arm, args.grid, margin=args.margin)
+    if args.orientations is not None and kind != "pose":
+        raise InvalidInputError(f"--orientations is for pose tasks; {arm.name} holds only its tip position")
     if args.bounds is None:
-        raise InvalidInputError(
-            f"{arm.name} is a URDF arm: give the grid's x and y range with --bounds XMIN XMAX YMIN YMAX (m)"
-        )
-    x_min, x_max, y_min, y_max = args.bounds
-    if not (x_min < x_max and y_min < y_max):
-        raise InvalidInputError("--bounds needs XMIN < XMAX and YMIN < YMAX")
-    positions = position_grid(np.linspace(x_min, x_max, args.grid), np.linspace(y_min, y_max, args.grid), args.z)
-    return positions if kind == "position" else poses_at(positions, np.asarray(args.rpy, dtype=float))
+        positions = workspace_grid(arm, args.grid)
+    elif len(args.bounds) == 4:
+        x_min, x_max, y_min, y_max = args.bounds
+        if not (x_min < x_max and y_min < y_max):
+            raise InvalidInputError("--bounds needs XMIN < XMAX and YMIN < YMAX")
+        positions = position_grid(np.linspace(x_min, x_max, args.grid), np.linspace(y_min, y_max, args.grid), args.z)
+    elif len(args.bounds) == 6:
+        box = np.reshape(args.bounds, (3, 2))
+        if not np.all(box[:, 0] < box[:, 1]):
+            raise InvalidInputError("--bounds needs XMIN < XMAX, YMIN < YMAX and ZMIN < ZMAX")
+        positions = workspace_grid(arm, args.grid, box)
+    else:
+        raise InvalidInputError(f"--bounds takes 4 values (XMIN XMAX YMIN YMAX) or 6 (and ZMIN ZMAX), got {len(args.bounds)}")
+    if len(positions) == 0:
+        raise InvalidInputError("the grid has no point in the reachable workspace; use a finer --grid")
+    if kind == "position":
+        return positions
+    if args.orientations is not None:
+        return pose_grid(positions, orientation_set(args.orientations))
+    return poses_at(positions, np.asarray(args.rpy, dtype=float))
 
 
 def _executor(args: argparse.Namespace) -> tuple[Any, str]:
