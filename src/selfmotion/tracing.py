@@ -15,7 +15,7 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .continuation import ContinuationSamples, TraceOptions, follow_curve
 from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
@@ -144,6 +144,22 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
     return curves
 
 
+def within_limits(arm: Arm, q: Array) -> NDArray[np.bool_]:
+    """Whether each configuration (S, n) is inside the position limits, revolute joints modulo 2 pi.
+
+    A traced curve's angles are continuous (unwrapped): a revolute joint at
+    ``q_i + 2 pi k`` is at the same physical angle as ``q_i``, so it is inside
+    ``[lower_i, upper_i]`` if some shift by a multiple of 2 pi is (its angle
+    folded into ``[lower_i, lower_i + 2 pi)`` is at most ``upper_i``).
+    """
+    points = np.asarray(q, dtype=float)
+    lower = arm.limits.lower
+    if lower is not None:
+        folded = lower + np.mod(points - lower, 2.0 * np.pi)
+        points = np.where(arm.revolute, folded, points)
+    return arm.limits.within_position(points)
+
+
 def _pose_from_position_rpy(values: Array) -> Array:
     """The 4x4 pose of x y z (m) and roll pitch yaw (rad, xyz Euler)."""
     from scipy.spatial.transform import Rotation
@@ -190,7 +206,7 @@ def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples) -> SelfMot
     return SelfMotionCurve(
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=samples.closed,
         stop_reason=samples.reason, task_error=errors, closure_error=samples.closure, singular_points=singular,
-        within_limits=arm.limits.within_position(points), kinetics=_along_travel(kinetics(arm, points), tangents),
+        within_limits=within_limits(arm, points), kinetics=_along_travel(kinetics(arm, points), tangents),
         arm=arm,
     )
 
@@ -201,7 +217,7 @@ def _single_point(arm: Arm, q: Array, target: Any) -> SelfMotionCurve:
         arm_name=arm.name, target=target, q=q[None, :], arc_length=np.zeros(1), length=0.0, closed=True,
         stop_reason="single point", task_error=np.array([error]), closure_error=0.0,
         singular_points=[SingularPoint(0.0, q, float(singularity_measure(arm.jacobian(q))))],
-        within_limits=arm.limits.within_position(q[None, :]), kinetics=None, arm=arm,
+        within_limits=within_limits(arm, q[None, :]), kinetics=None, arm=arm,
     )
 
 
