@@ -35,6 +35,7 @@ nav:
   - Which scheme should I use?: which-scheme.md
   - Fastest self-motion: fastest.md
   - Command line: cli.md
+  - Panda atlases on a cluster: atlas-cluster.md
   - Benchmarks: benchmarks.md
   - API reference:
       - Overview: api/index.md

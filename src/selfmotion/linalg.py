@@ -6,6 +6,7 @@ All functions accept a single matrix ``(m, n)`` or a stack ``(..., m, n)``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -149,11 +150,19 @@ def generalized_cross_product(jacobian: ArrayLike) -> Array:
         a0, a1, a2 = J[..., 0, 0], J[..., 0, 1], J[..., 0, 2]
         b0, b1, b2 = J[..., 1, 0], J[..., 1, 1], J[..., 1, 2]
         return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    keep, signs = _minor_columns(n)
     # All n minors in one stacked determinant call: (..., m, n) -> (..., n, m, m), column i deleted in slice i.
-    keep = np.array([[j for j in range(n) if j != i] for i in range(n)])
-    minors = np.linalg.det(J[..., keep].swapaxes(-3, -2))
+    return np.linalg.det(J[..., keep].swapaxes(-3, -2)) * signs
+
+
+@lru_cache(maxsize=None)
+def _minor_columns(n: int) -> tuple[NDArray[np.intp], Array]:
+    """For each i, the columns left when column i is deleted (n, n - 1), and the signs ``(-1)^i`` (i from 0)."""
+    keep = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.intp)
     signs = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
-    return minors * signs
+    keep.setflags(write=False)  # shared by every call: read-only
+    signs.setflags(write=False)
+    return keep, signs
 
 
 def singularity_measure(jacobian: ArrayLike) -> Array:
