@@ -44,13 +44,20 @@ READY = np.array([0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 
 
 
 def median_time(function: Callable[[], object], repeats: int) -> float:
+    """Median wall time of ``function``, s (one warm-up call first)."""
+    return median_times(function, repeats)[0]
+
+
+def median_times(function: Callable[[], object], repeats: int) -> tuple[float, float]:
+    """Median wall time and median CPU time of this process per call, s (CPU time is less sensitive to load)."""
     function()  # warm-up
-    times = []
+    walls, cpus = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - cpu)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def reachable_poses(arm: sm.UrdfArm, count: int, rng_seed: int = 0) -> np.ndarray:
@@ -87,11 +94,12 @@ def main(argv: list[str] | None = None) -> int:
     target = panda.task(READY)
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; python {sys.version.split()[0]}")
     print(f"ready-pose loop: {curve.samples} samples, {curve.length:.3f} rad, closed {curve.closed}")
-    trace_s = median_time(lambda: sm.trace(panda, READY), args.repeats)
+    trace_s, trace_cpu = median_times(lambda: sm.trace(panda, READY), args.repeats)
     follow_s = median_time(lambda: follow_curve(panda, READY, target), args.repeats)
     batch_s = median_time(lambda: sm.kinetics(panda, curve.q), args.repeats)
     loop_s = median_time(lambda: [sm.kinetics(panda, q) for q in curve.q], args.repeats)
-    print(f"  trace (whole loop)                 {trace_s * 1e3:8.1f} ms   target < 100 ms")
+    print(f"  trace (whole loop)                 {trace_s * 1e3:8.1f} ms   target < 100 ms "
+          f"(CPU time {trace_cpu * 1e3:.1f} ms)")
     print(f"  continuation alone                 {follow_s * 1e3:8.1f} ms")
     print(f"  kinetics(panda, curve.q)           {batch_s * 1e3:8.1f} ms   (batched call)")
     print(f"  [kinetics(panda, q) for q in ...]  {loop_s * 1e3:8.1f} ms   (batched / loop {batch_s / loop_s:.2f}: "
