@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..typing import Array
+from .targets import position_grid
 
 #: Roll, pitch, yaw (rad, xyz Euler) of the "down" tool orientation: the tool axis along -z.
 DOWN_RPY = (math.pi, 0.0, 0.0)
@@ -148,8 +149,6 @@ def workspace_grid(arm: Arm, resolution: int, bounds: ArrayLike | None = None, *
     points within one lattice spacing (or two median sample spacings, if larger) of a sampled tip
     position, so that it hugs the reachable workspace; with ``bounds`` every point is kept.
     """
-    from .targets import position_grid
-
     if not (isinstance(resolution, (int, np.integer)) and resolution >= 2):
         raise InvalidInputError(f"resolution must be an integer >= 2 (points per side), got {resolution!r}")
     if bounds is not None:
