@@ -29,7 +29,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import selfmotion as sm  # noqa: E402
-from selfmotion.atlas import atlas, orientation_set, pose_grid, position_grid  # noqa: E402
 
 #: Mark a target where some loop's lap speed factor exceeds 1 + this (5 % faster every lap).
 GAIN_MARK = 0.05
@@ -37,8 +36,13 @@ GAIN_MARK = 0.05
 panda = sm.load("panda")
 xs = np.linspace(0.1, 0.8, 6)
 zs = np.linspace(0.0, 0.9, 6)
-targets = pose_grid(position_grid(xs, 0.0, zs), orientation_set("down"))
-result = atlas(panda, targets, executor="serial", progress=False, seeds=6, max_step=0.08, max_turn=0.08)
+# Pose targets (T, 4, 4), x fastest: the tool pointing down is R = Rx(pi) = diag(1, -1, -1)
+# (as selfmotion.atlas.orientation_set("down"); pose_grid and workspace_grid build such grids too).
+targets = np.broadcast_to(np.eye(4), (zs.size * xs.size, 4, 4)).copy()
+targets[:, :3, :3] = np.diag([1.0, -1.0, -1.0])
+targets[:, 0, 3] = np.tile(xs, zs.size)
+targets[:, 2, 3] = np.repeat(zs, xs.size)
+result = sm.atlas(panda, targets, executor="serial", progress=False, seeds=6, max_step=0.08, max_turn=0.08)
 table = result.table
 
 ok = table["status"] == "ok"
