@@ -108,6 +108,11 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  trace / looped kinetics            {trace_s / loop_s:8.1f} x")
 
     targets = reachable_poses(panda, args.targets)
+    cpu = time.process_time()
+    atlas(panda, targets, executor="serial", progress=False)
+    cpu = time.process_time() - cpu
+    print(f"atlas in this process: {len(targets)} targets in {cpu:.2f} CPU s = {len(targets) / cpu:.2f} targets per "
+          f"CPU second ({3600 * len(targets) / cpu:.0f} per CPU hour; a worker's rate on an idle core)")
     rates = {}
     tables = []
     for workers in (1, 2):
