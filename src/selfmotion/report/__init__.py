@@ -18,6 +18,9 @@ One ``.html`` file, with plotly.js bundled in it once (no network needed), holdi
   of travel torque minimization slows -- :mod:`.markers`, :mod:`.text`;
 * the paper's Fig. 4 panels for one curve and Figs. 6/7 panels for
   simulations -- :mod:`.panels`;
+* robot views (:mod:`.robot`): the arm animated along a curve or a simulated
+  run, with play/pause and a slider, linked both ways to the 3D plot and the
+  panels (``assets/robot_links.js``);
 * links between them: hovering (or clicking) a point of a 2D panel puts a
   cursor on the 3D plot at that configuration, and hovering the Fig. 4 curve
   in 3D draws a cursor line at its arc length in the Fig. 4 panels
@@ -43,6 +46,7 @@ from .build import build_html_report, write_html_report  # noqa: E402
 from .joint_space import LEGEND_TOWARD_MINUS, LEGEND_TOWARD_PLUS  # noqa: E402
 from .markers import ReportMarker, report_markers, series_at  # noqa: E402
 from .page import PageFigure, Section, render_page  # noqa: E402
+from .robot import RobotMotion  # noqa: E402
 
 __all__ = ["ReportMarker", "report_markers", "series_at", "build_html_report", "write_html_report",
-           "LEGEND_TOWARD_PLUS", "LEGEND_TOWARD_MINUS", "PageFigure", "Section", "render_page"]
+           "LEGEND_TOWARD_PLUS", "LEGEND_TOWARD_MINUS", "PageFigure", "Section", "render_page", "RobotMotion"]

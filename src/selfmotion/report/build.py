@@ -14,10 +14,12 @@ from ..io import write_text
 from ..simulation import SimulationResult
 from ..styles import wrap_degrees
 from ..curve import SelfMotionCurve
+from ..robot_view.runtime import RUNTIME_JS
 from .joint_space import joint_space_figure
 from .markers import ReportMarker, as_curves, has_kinetics, report_markers
 from .page import PageFigure, Section, render_page
 from .panels import fig4_figure, simulation_figure
+from .robot import RobotMotion, place_robots, robot_help
 from .tables import curve_table, marker_table
 from .text import curve_names as name_curves, target_text
 
@@ -64,6 +66,13 @@ def _marker_section(markers: list[ReportMarker], names: list[str]) -> Section:
                          f"</summary><div class='scroll'>{marker_table(markers, names)}</div></details>")
 
 
+def _joint_count(items: list[SelfMotionCurve], runs: dict[str, list[SimulationResult]]) -> int:
+    counts = {c.q.shape[1] for c in items} | {np.asarray(r.q).shape[1] for rs in runs.values() for r in rs}
+    if len(counts) != 1:
+        raise InvalidInputError("all curves and simulations must belong to arms with the same number of joints")
+    return counts.pop()
+
+
 def build_html_report(
     curves: SelfMotionCurve | Sequence[SelfMotionCurve],
     *,
@@ -72,9 +81,12 @@ def build_html_report(
     title: str = "Self-motion curves and their kinetics",
     curve_names: Sequence[str] | None = None,
     joints: Sequence[int] = (0, 1, 2),
+    robots: Sequence[RobotMotion] = (),
 ) -> str:
     """The report page as a string; see :func:`write_html_report`."""
-    items = as_curves(curves)
+    runs = _check_simulations(simulations)
+    no_curves = not isinstance(curves, SelfMotionCurve) and len(curves) == 0 and fig4_curve is None
+    items = [] if no_curves and runs else as_curves(curves)
     if fig4_curve is not None:
         if not isinstance(fig4_curve, SelfMotionCurve):
             raise InvalidInputError(f"fig4_curve must be a SelfMotionCurve, got {type(fig4_curve).__name__}")
@@ -84,16 +96,20 @@ def build_html_report(
     if fig4_curve is not None and not any(fig4_curve is c for c in items):
         items = items + [fig4_curve]  # drawn in 3D too, so the link has something to point at
         names = names + [f"Fig. 4 curve: tip at {target_text(fig4_curve.target)}"]
-    n = items[0].q.shape[1]
-    if any(c.q.shape[1] != n for c in items):
-        raise InvalidInputError("all curves must belong to arms with the same number of joints")
+    n = _joint_count(items, runs)
     picked = _check_joints(joints, n)
-    runs = _check_simulations(simulations)
-    markers = report_markers(items)
+    markers = report_markers(items) if items else []
+    paths = [] if items else [(f"{name}: {r.scheme}", np.asarray(r.q)) for name, rs in runs.items() for r in rs]
 
     sections = [Section(intro=_INTRO.format(title=html.escape(title)), figures=(
-        PageFigure("joint-space", joint_space_figure(items, names, markers, picked, n)),))]
-    links: dict[str, Any] = {"simulations": []}
+        PageFigure("joint-space", joint_space_figure(items, names, markers, picked, n, paths)),))]
+    links: dict[str, Any] = {"simulations": [], "robots": []}
+    fig4_index = next((i for i, c in enumerate(items) if c is fig4_curve), None)
+    panel_ids = {name: (f"simulation-{number + 1}", results) for number, (name, results) in enumerate(runs.items())}
+    placed = place_robots(robots, items, fig4_index, panel_ids, picked)
+    if placed:
+        sections.append(Section("The arm along the motion", robot_help(placed), tuple(r.figure for r in placed)))
+        links["robots"] = [r.link for r in placed]
     if fig4_curve is not None:
         index = next(i for i, c in enumerate(items) if c is fig4_curve)
         figure = fig4_figure(fig4_curve, names[index], [m for m in markers if m.curve_index == index])
@@ -108,9 +124,11 @@ def build_html_report(
             dict(t=np.asarray(r.t, dtype=float), points=wrap_degrees(np.asarray(r.q)[:, list(picked)])) for r in results]))
     if panels:
         sections.append(Section("Simulated self-motions (the paper's Figs. 6 and 7)", _SIMULATION_HELP, tuple(panels)))
-    sections.append(Section("Curves", f"<div class='scroll'>{curve_table(items, names)}</div>"))
-    sections.append(_marker_section(markers, names))
-    return render_page(title, sections, {"links": links}, scripts=("links.js",))
+    if items:
+        sections.append(Section("Curves", f"<div class='scroll'>{curve_table(items, names)}</div>"))
+        sections.append(_marker_section(markers, names))
+    scripts: tuple[str, ...] = ("links.js", RUNTIME_JS, "robot_links.js") if placed else ("links.js",)
+    return render_page(title, sections, {"links": links}, scripts=scripts)
 
 
 def write_html_report(
@@ -122,18 +140,23 @@ def write_html_report(
     title: str = "Self-motion curves and their kinetics",
     curve_names: Sequence[str] | None = None,
     joints: Sequence[int] = (0, 1, 2),
+    robots: Sequence[RobotMotion] = (),
 ) -> Path:
     """Write the interactive report (one self-contained ``.html`` file, plotly.js inside) atomically.
 
     Args:
         path: the output file.
-        curves: the self-motion curves to draw in 3D joint space (one or several).
+        curves: the self-motion curves to draw in 3D joint space (one or several; none if
+            ``simulations`` are given: the simulated paths are drawn instead).
         fig4_curve: a curve for the Fig. 4 panels (drawn in 3D too if not among ``curves``).
         simulations: ``{panel name: [SimulationResult, ...]}`` (one result per
             scheme) for the Figs. 6/7 panels, e.g. ``{"Fig. 6: from E1 (+u)": [...]}``.
         title: page title.
         curve_names: one name per curve (default "curve i: tip at (x, y) m").
         joints: the three joints on the 3D axes (0-based; default the first three).
+        robots: robot views, each following one of the curves or one simulated run
+            (:class:`~selfmotion.report.robot.RobotMotion`), linked both ways to the 3D plot
+            and the panels.
 
     Returns:
         the path written.
@@ -144,5 +167,5 @@ def write_html_report(
         MissingDependencyError: Plotly is not installed.
     """
     page = build_html_report(curves, fig4_curve=fig4_curve, simulations=simulations, title=title,
-                             curve_names=curve_names, joints=joints)
+                             curve_names=curve_names, joints=joints, robots=robots)
     return write_text(path, page)

@@ -131,6 +131,26 @@ def marker_traces(markers: Sequence[ReportMarker], names: Sequence[str], joints:
     return traces
 
 
+def path_traces(paths: Sequence[tuple[str, Array]], joints: tuple[int, int, int]) -> list[go.Scatter3d]:
+    """Joint-space paths of simulated runs (``(name, q (T, n) rad)``), wrapped and cut at wrap jumps,
+    for a page without traced curves; ``meta.role`` "path"."""
+    from ..styles import scheme_style
+
+    traces = []
+    for index, (name, q) in enumerate(paths):
+        points = wrap_degrees(np.asarray(q, dtype=float)[:, list(joints)])
+        cut = np.nonzero(wrap_jumps(points))[0] + 1
+        pieces = np.split(points, cut)
+        xyz = [row for piece in pieces for row in [*piece.tolist(), [None, None, None]]][:-1]
+        x, y, z = (list(axis) for axis in zip(*xyz))
+        traces.append(go.Scatter3d(
+            mode="lines", x=x, y=y, z=z, name=plotly_label(name), connectgaps=False,
+            line=dict(color=scheme_style(name.split(": ")[-1], index).color, width=5),
+            hovertemplate=f"<b>{plotly_label(name)}</b><br>q = (%{{x:.2f}}°, %{{y:.2f}}°, %{{z:.2f}}°)<extra></extra>",
+            meta=dict(role="path", path=index)))
+    return traces
+
+
 def cursor_trace() -> go.Scatter3d:
     """The (initially empty) cursor the linked panels move: the figure's last trace."""
     return go.Scatter3d(mode="markers", x=[None], y=[None], z=[None], name="cursor", showlegend=False,
@@ -147,8 +167,10 @@ def orthographic_camera(direction: Sequence[float], distance: float) -> dict[str
 
 
 def joint_space_figure(curves: Sequence[SelfMotionCurve], names: Sequence[str], markers: Sequence[ReportMarker],
-                       joints: tuple[int, int, int], n: int) -> go.Figure:
-    """The 3D figure: curve lines, marker groups, then the cursor (last)."""
+                       joints: tuple[int, int, int], n: int,
+                       paths: Sequence[tuple[str, Array]] = ()) -> go.Figure:
+    """The 3D figure: curve lines, marker groups, simulated ``paths`` (see :func:`path_traces`), then the
+    cursor (last)."""
     axis = dict(range=[-180, 180], tickvals=[-180, -90, 0, 90, 180], ticksuffix="°", showspikes=False,
                 zeroline=True, zerolinecolor="#999", gridcolor="#e3e3e3", backgroundcolor="white",
                 showbackground=True)
@@ -161,12 +183,14 @@ def joint_space_figure(curves: Sequence[SelfMotionCurve], names: Sequence[str], 
     )
     subtitle = "" if n == 3 else f" (joints {', '.join(str(j + 1) for j in joints)} of {n})"
     layout = go.Layout(
-        title=dict(text=f"Self-motion curves in joint space{subtitle}; view along [3, 2, 1], orthographic",
+        title=dict(text=f"{'Self-motion curves' if curves else 'Simulated paths'} in joint space{subtitle}; "
+                        "view along [3, 2, 1], orthographic",
                    x=0.01, font=dict(size=16)),
         scene=scene, height=720, margin=dict(l=0, r=0, t=48, b=0), font=FONT, hovermode="closest",
         legend=dict(x=0.01, y=0.97, bgcolor="rgba(255,255,255,0.85)", bordercolor="#ccc", borderwidth=1,
                     font=dict(size=12)),
         paper_bgcolor="white", uirevision="joint-space", template="none",
     )
-    data = [*curve_traces(curves, names, joints), *marker_traces(markers, names, joints), cursor_trace()]
+    data = [*curve_traces(curves, names, joints), *marker_traces(markers, names, joints),
+            *path_traces(paths, joints), cursor_trace()]
     return go.Figure(data=data, layout=layout)

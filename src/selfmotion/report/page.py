@@ -43,10 +43,13 @@ class PageFigure:
     Attributes:
         id: the HTML id of the figure's div (what the scripts find it by).
         figure: a ``plotly.graph_objects.Figure``.
+        post_script: JavaScript run once Plotly has drawn the figure (``{plot_id}`` is its id);
+            default :data:`PLOTTED_HOOK`. A replacement must call the hook itself (end with it).
     """
 
     id: str
     figure: Any
+    post_script: str = PLOTTED_HOOK
 
 
 @dataclass(frozen=True)
@@ -85,7 +88,7 @@ def _inline_script(code: str) -> str:
 def figure_html(item: PageFigure, *, include_plotlyjs: bool) -> str:
     """One figure as an HTML fragment (plotly.js inside only if ``include_plotlyjs``)."""
     fragment = pio.to_html(item.figure, full_html=False, include_plotlyjs=include_plotlyjs, div_id=item.id,
-                           config=PLOT_CONFIG, post_script=PLOTTED_HOOK, validate=False)
+                           config=PLOT_CONFIG, post_script=item.post_script, validate=False)
     return f"<div class='plot'>{fragment}</div>"
 
 

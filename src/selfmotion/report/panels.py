@@ -10,7 +10,7 @@ Figs. 6/7: joint-velocity norm ``|qd|`` (rad/s) and torque norm ``|tau|``
 (N m) against time (s), one line per scheme (styles of
 :mod:`selfmotion.styles`); a row whose values span more than
 :data:`LOG_THRESHOLD` gets a logarithmic axis, and a diverged run ends with a
-cross. Traces carry ``meta.role`` ("fig4", "simulation", "simulation-end")
+cross, and a hidden cursor line (the last shape) follows a robot view of a run. Traces carry ``meta.role`` ("fig4", "simulation", "simulation-end")
 and, for simulations, ``meta.run`` (the index of the run).
 """
 
@@ -134,5 +134,8 @@ def simulation_figure(name: str, results: Sequence[SimulationResult]) -> go.Figu
         title=dict(text=plotly_label(name), x=0.01, font=dict(size=15)), height=520,
         margin=dict(l=80, r=20, t=78, b=50), font=FONT, hovermode="x",
         legend=dict(orientation="h", x=0.0, y=1.0, yanchor="bottom", xanchor="left", font=dict(size=12)),
-        paper_bgcolor="white", plot_bgcolor="white", template="none", **axes)
+        paper_bgcolor="white", plot_bgcolor="white", template="none", **axes,
+        # The cursor line driven by a robot view of one of the runs (the only shape; hidden until used).
+        shapes=[dict(type="line", xref="x", yref="paper", x0=0.0, x1=0.0, y0=0, y1=1, visible=False,
+                     line=dict(color="#c99700", width=2))])
     return figure

@@ -32,6 +32,7 @@ _PUBLIC = {
     "robot_view_html": ".page",
     "write_robot_view_html": ".page",
     "save_animation": ".animation",
+    "check_animation_output": ".animation",
 }
 
 __all__ = sorted(_PUBLIC)

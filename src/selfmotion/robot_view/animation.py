@@ -62,20 +62,37 @@ def resample(arm: Any, Q: ArrayLike, count: int, times: ArrayLike | None = None)
     return Q[below] + fraction * wrap_angles(Q[above] - Q[below], arm.revolute)
 
 
+def check_animation_output(path: str | os.PathLike[str], fps: float = 20.0, duration: float | None = None) -> Path:
+    """``path`` as a :class:`~pathlib.Path` once it, ``fps`` and ``duration`` can make an animation: for a
+    caller to fail before any computation (what :func:`save_animation` checks first).
+
+    Raises:
+        InvalidInputError: a suffix other than ``.gif``/``.mp4``, ``fps`` or ``duration`` (s) not positive.
+        MissingDependencyError: ``.mp4`` without ``ffmpeg`` on the PATH.
+    """
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise InvalidInputError(f"an animation is written as .gif (or .mp4 with ffmpeg), got {target.name!r}")
+    if suffix == ".mp4" and shutil.which("ffmpeg") is None:
+        raise MissingDependencyError(
+            f"writing {target.name} needs ffmpeg, which is not on the PATH: install it (apt-get install ffmpeg)"
+            " or write a .gif instead"
+        )
+    if not (np.isfinite(fps) and fps > 0):
+        raise InvalidInputError(f"fps must be a positive number, got {fps}")
+    if duration is not None and not (np.isfinite(duration) and duration > 0):
+        raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
+    return target
+
+
 def _writer(path: Path, fps: float) -> Any:
     from matplotlib import animation
 
-    suffix = path.suffix.lower()
-    if suffix == ".gif":
+    check_animation_output(path, fps)
+    if path.suffix.lower() == ".gif":
         return animation.PillowWriter(fps=fps)  # type: ignore[arg-type]  # frame delay 1000 / fps ms
-    if suffix == ".mp4":
-        if shutil.which("ffmpeg") is None:
-            raise MissingDependencyError(
-                f"writing {path.name} needs ffmpeg, which is not on the PATH: install it (apt-get install ffmpeg)"
-                " or write a .gif instead"
-            )
-        return animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]  # ffmpeg takes fractional rates
-    raise InvalidInputError(f"an animation is written as .gif (or .mp4 with ffmpeg), got {path.name!r}")
+    return animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]  # ffmpeg takes fractional rates
 
 
 def _planar_artists(axes: Any, frames: MotionFrames) -> Any:
@@ -165,9 +182,7 @@ def save_animation(
         InvalidInputError: a bad suffix, ``fps``/``duration`` not positive, ``times`` not increasing.
         MissingDependencyError: ``.mp4`` without ``ffmpeg`` on the PATH.
     """
-    target = Path(path)
-    if not (np.isfinite(fps) and fps > 0):
-        raise InvalidInputError(f"fps must be a positive number, got {fps}")
+    target = check_animation_output(path, fps, duration)
     writer = _writer(target, float(fps))
     if duration is None:
         span = float(np.ptp(np.asarray(times, dtype=float))) if times is not None else 0.0

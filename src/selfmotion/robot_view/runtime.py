@@ -15,7 +15,10 @@ the position in the caller's series (the row of ``Q`` given to the figure
 builder, a curve sample or a time step) and ``source`` the sender's id. A view
 dispatches it (``source`` = its div id) whenever its slider moves or it plays,
 and poses itself at the frame nearest ``index`` when another sender
-dispatches it (a hovered curve point).
+dispatches it (a hovered curve point). On a page with several views, a sender
+names the view it means by ``detail.target`` (a div id); an event without a
+target is taken by every view except when another view sent it (its index
+counts the rows of that view's series, not of this one's).
 
 For tests and other scripts, ``selfmotionRobotView.views[divId]`` has
 ``frame``, ``playing``, ``pose(frame)``, ``play()``, ``pause()``,
@@ -158,6 +161,8 @@ RUNTIME_JS = r"""
     document.addEventListener(FRAME_EVENT, function (event) {
       var detail = event.detail || {};
       if (detail.source === divId || typeof detail.index !== "number") return;
+      // addressed to another view, or sent by another view (whose index counts rows of another series)
+      if (detail.target !== undefined ? detail.target !== divId : !!views[detail.source]) return;
       view.pose(view.frameOf(detail.index), {quiet: true});
     });
     view.pose(0, {quiet: true, slider: false});
