@@ -11,6 +11,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..typing import Array
+from ._animation import add_animation_arguments, check_animation, write_animation
 from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
 EXAMPLE = "selfmotion simulate --robot planar3 --q -1.047 2.094 -1.047 --speed 1 --direction + --scheme torque-min --duration 5 --json"
@@ -73,6 +74,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "with --compare one file per scheme, FILE-<scheme>.csv")
     output.add_argument("--plot", metavar="FILE",
                         help="draw joint-velocity norm and torque norm against time (PNG, SVG or PDF by suffix)")
+    output.add_argument("--html", metavar="FILE",
+                        help="write an interactive, self-contained HTML page: the arm animated along the run (one "
+                             "view per scheme with --compare), linked to the joint-space path and the time plots")
+    add_animation_arguments(parser, "the simulated time")
     parser.set_defaults(func=run)
 
 
@@ -105,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
     from ..simulation import simulate
 
     arm = load_robot(args)
+    check_animation(args)
     q0 = configuration(args, arm)
     qd0 = _initial_velocity(args, arm, q0)
     names = [args.scheme] if args.compare is None else list(dict.fromkeys(args.compare or DEFAULT_COMPARISON))
@@ -124,6 +130,12 @@ def run(args: argparse.Namespace) -> int:
         figure = _figure(arm, q0, qd0, start, results)
         save_figure(figure, args.plot, dpi=150, bbox_inches="tight")
         plt.close(figure)
+    if args.html:
+        _write_html(args, arm, q0, qd0, results)
+    if args.animation:
+        for result in results:
+            path = args.animation if args.compare is None else _suffixed(args.animation, result.scheme)
+            write_animation(args, path, arm, result.q, times=result.t)
     runs = [_run_summary(arm, result) for result in results]
     start = {"robot": arm.name, "q0": q0, "qd0": qd0, "initial_speed": float(np.linalg.norm(qd0)),
              "duration": args.duration}
@@ -135,6 +147,20 @@ def run(args: argparse.Namespace) -> int:
     for summary in runs:
         _print_run(summary)
     return 0
+
+
+def _write_html(args: argparse.Namespace, arm: Arm, q0: Array, qd0: Array, results: list[SimulationResult]) -> None:
+    """The simulation page: joint-space paths, the Figs. 6/7 panels and one robot view per run."""
+    from ..report import RobotMotion, write_html_report
+
+    panel = f"{arm.name} from q0 = {np.round(q0, 3).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.3g} rad/s"
+    robots = [RobotMotion(simulation=(panel, index), arm=arm, title=f"{arm.name}: {result.scheme}")
+              for index, result in enumerate(results)]
+    joints = tuple(range(3)) if arm.n >= 3 else None
+    if joints is None:
+        raise InvalidInputError(f"--html draws joint space in 3D and needs an arm of 3 or more joints ({arm.name} has {arm.n})")
+    write_html_report(args.html, [], simulations={panel: results}, robots=robots, joints=joints,
+                      title=f"selfmotion simulate: {arm.name}")
 
 
 def _suffixed(path: str, scheme: str) -> str:

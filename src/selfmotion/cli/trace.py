@@ -9,6 +9,7 @@ import numpy as np
 
 from ..continuation import TraceOptions
 from ..errors import InvalidInputError
+from ._animation import add_animation_arguments, check_animation, write_animation
 from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
 EXAMPLE = "selfmotion trace --robot planar3 --target 2 0 --json --plot fig4.png"
@@ -37,7 +38,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--csv", metavar="FILE", help="write every sample (arc length, q, kinetics) as CSV")
     parser.add_argument("--plot", metavar="FILE", help="draw the paper's Fig. 4 panels (PNG, SVG or PDF by suffix)")
     parser.add_argument("--html", metavar="FILE",
-                        help="write an interactive, self-contained HTML report (3D joint space, Fig. 4 panels)")
+                        help="write an interactive, self-contained HTML report (3D joint space, Fig. 4 panels, "
+                             "the arm animated along the curve)")
+    add_animation_arguments(parser, "5 s")
     parser.set_defaults(func=run)
 
 
@@ -65,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
     arm = load_robot(args)
     if (args.q is None) == (args.target is None):
         raise InvalidInputError("give either --q (a start configuration) or --target (a tip target)")
+    check_animation(args)
     from ..tracing import trace, trace_all
 
     options = TraceOptions(max_step=args.max_step)
@@ -90,8 +94,15 @@ def run(args: argparse.Namespace) -> int:
     if args.html:
         from ..report import write_html_report
 
+        from ..report import RobotMotion
+
         fig4 = next((curve for curve in curves if curve.kinetics is not None and curve.samples > 1), None)
-        write_html_report(args.html, curves, fig4_curve=fig4, title=f"selfmotion trace: {arm.name}")
+        robots = [RobotMotion(curve=curve) for curve in curves if curve.samples > 1]
+        write_html_report(args.html, curves, fig4_curve=fig4, title=f"selfmotion trace: {arm.name}", robots=robots)
+    if args.animation:
+        moving = [curve for curve in curves if curve.samples > 1]
+        for index, curve in enumerate(moving):
+            write_animation(args, _numbered(args.animation, index, len(moving)), arm, curve.q)
     if args.json:
         print_json(summaries[0] if len(summaries) == 1 else {"curves": summaries})
         return 0
