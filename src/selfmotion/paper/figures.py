@@ -70,6 +70,15 @@ class FigureWriter:
         plt.close(figure)
         return names
 
+    def animation(self, arm: Any, Q: Any, name: str, times: Any = None, title: str | None = None) -> str:
+        """A small GIF of ``arm`` along ``Q`` (:data:`GIF_FPS`, :data:`GIF_DURATION`, :data:`GIF_SIZE`)."""
+        from ..robot_view import save_animation
+
+        path = save_animation(self.out_dir / name, arm, Q, times=times, fps=GIF_FPS, duration=GIF_DURATION,
+                              title=title, size=GIF_SIZE, dpi=GIF_DPI)
+        self.files.append(path)
+        return path.name
+
     def csv(self, name: str, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
         path = write_csv(self.out_dir / name, header, rows)
         self.files.append(path)
@@ -210,7 +219,7 @@ def interactive_report(writer: FigureWriter, family: Mapping[float, Sequence[Sel
                        stable: ChosenPoint, unstable: ChosenPoint,
                        runs: Mapping[tuple[str, str, str], SimulationResult], settings: PaperSettings) -> dict[str, str]:
     """``report.html``: the curves in 3D (rotatable, hoverable landmarks) and the Fig. 4/6/7 panels, self-contained."""
-    from ..report import write_html_report
+    from ..report import RobotMotion, write_html_report
 
     curves, names = [], []
     for x, members in sorted(family.items()):
@@ -226,7 +235,43 @@ def interactive_report(writer: FigureWriter, family: Mapping[float, Sequence[Sel
         f"Fig. {figure}: from {chosen.label} ({direction}u)": [runs[(point, direction, scheme)] for scheme in settings.schemes]
         for figure, point, chosen in ((6, "E", stable), (7, "F", unstable)) for direction in DIRECTIONS
     }
+    panel, run = divergence_run(unstable, runs, settings)
+    robots = [RobotMotion(curve=fig4_curve, title=f"The x = {settings.highlight_target:.2f} m self-motion: the tip "
+                                                  "stays put while the arm sweeps round"),
+              RobotMotion(simulation=(f"Fig. 7: from {unstable.label} ({panel}u)", settings.schemes.index(run)),
+                          arm=fig4_curve.arm, title=f"Fig. 7: {run} from {unstable.label} along {panel}u")]
     path = write_html_report(writer.out_dir / "report.html", curves, fig4_curve=fig4_curve, simulations=simulations,
-                             curve_names=names, title="Kinetic limitations on the use of redundancy: interactive figures")
+                             curve_names=names, title="Kinetic limitations on the use of redundancy: interactive figures",
+                             robots=robots)
     writer.files.append(path)
     return {"html": path.name}
+
+
+def divergence_run(unstable: ChosenPoint, runs: Mapping[tuple[str, str, str], SimulationResult],
+                   settings: PaperSettings) -> tuple[str, str]:
+    """(direction, scheme) of the Fig. 7 run to show moving: torque minimization from F in the direction where
+    it diverged (else where it got fastest); another scheme if torque minimization was not simulated."""
+    scheme = "torque-min" if "torque-min" in settings.schemes else settings.schemes[0]
+    def score(direction: str) -> tuple[bool, float]:
+        result = runs[("F", direction, scheme)]
+        return result.diverged, float(np.max(result.speed))
+    return max(DIRECTIONS, key=score), scheme
+
+
+#: The paper's GIFs: frames per second, length (s), size (inches) and resolution (dpi): small files.
+GIF_FPS, GIF_DURATION, GIF_SIZE, GIF_DPI = 10.0, 4.0, (4.0, 3.4), 64
+
+
+def figure_animations(writer: FigureWriter, fig4_curve: SelfMotionCurve, unstable: ChosenPoint,
+                      runs: Mapping[tuple[str, str, str], SimulationResult], settings: PaperSettings) -> dict[str, str]:
+    """``selfmotion_x2.gif``: the arm along the x = 2.00 m self-motion (one lap, from A); ``fig7_divergence.gif``:
+    the Fig. 7 run of :func:`divergence_run`, in its own timing."""
+    direction, scheme = divergence_run(unstable, runs, settings)
+    result = runs[("F", direction, scheme)]
+    stem = f"selfmotion_x{settings.highlight_target:g}".replace(".", "_")
+    return {
+        "self_motion": writer.animation(fig4_curve.arm, fig4_curve.q, f"{stem}.gif",
+                                        title=f"x = {settings.highlight_target:.2f} m self-motion"),
+        "divergence": writer.animation(fig4_curve.arm, result.q, "fig7_divergence.gif", times=result.t,
+                                       title=f"Fig. 7: {scheme}, {direction}u"),
+    }

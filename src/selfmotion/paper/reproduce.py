@@ -24,7 +24,8 @@ from .claims import (
     claims_fig7,
 )
 from .curves import distinct_singular_points, landmark_table, rolled_curve, trace_family
-from .figures import FigureWriter, figure_2_and_3, figure_4, figure_5, figure_simulation, interactive_report
+from .figures import (FigureWriter, figure_2_and_3, figure_4, figure_5, figure_animations, figure_simulation,
+                      interactive_report)
 from .points import choose_stable_point, choose_unstable_point
 from .report import chosen_entry, curve_entry, markdown_report, outcome_entry
 from .runs import SimulationJob, outcome, run_simulations
@@ -108,6 +109,7 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
         bar("Fig. 7")
         figures["interactive"] = interactive_report(writer, family, fig4_curve, stable, unstable, runs, settings)
         bar("report.html")
+        figures["animations"] = figure_animations(writer, fig4_curve, unstable, runs, settings)
 
         claims = (claims_fig2(arm, family, settings, singular) + claims_fig3(arm, family, settings)
                   + claims_fig4(highlight, runs) + claims_fig5(family, settings)

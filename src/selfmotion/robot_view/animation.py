@@ -16,11 +16,14 @@ the current tip in magenta.
 GIF frame delays are whole centiseconds (the format's unit), so the clip's
 duration is exact when ``100 / fps`` is an integer (fps = 10, 20, 25, 50);
 otherwise each frame lasts ``100 // fps`` hundredths of a second, rounded
-by Pillow. MP4 goes through ffmpeg, which must be on the PATH.
+by Pillow. Each frame is drawn once; in a planar GIF only the moving arm and
+the title are redrawn, over a background drawn once (blitting). MP4 goes
+through ffmpeg, which must be on the PATH.
 """
 
 from __future__ import annotations
 
+import io
 import os
 import shutil
 from pathlib import Path
@@ -30,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError, MissingDependencyError
+from ..io import write_bytes
 from ..robots.base import Array, wrap_angles
 from .figure import JOINT_COLOR, TIP_COLOR, TIP_TRACE_COLOR, view_bounds
 from .frames import MotionFrames, configurations, motion_frames
@@ -108,6 +112,7 @@ def _planar_artists(axes: Any, frames: MotionFrames) -> Any:
         joints.set_data(skeleton[k, 1:-1, 0], skeleton[k, 1:-1, 1])
         tip.set_data([frames.tip_positions[k, 0]], [frames.tip_positions[k, 1]])
 
+    draw.moving = (links, joints, tip)  # type: ignore[attr-defined]  # what changes between frames
     return draw
 
 
@@ -193,7 +198,6 @@ def save_animation(
     frames = motion_frames(arm, resample(arm, Q, count, times))
     geometry = robot_geometry(arm, face_budget)
 
-    from matplotlib import animation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -219,13 +223,47 @@ def save_animation(
     heading = title or arm.name
     label = figure.suptitle(heading)
     clock = np.linspace(float(np.min(times)), float(np.max(times)), count) if times is not None else None
+    if frames.planar:
+        figure.tight_layout()  # axis labels inside small clips
 
-    def update(k: int) -> list[Any]:
+    def update(k: int) -> None:
         draw(k)
         label.set_text(f"{heading}   t = {clock[k]:.2f} s" if clock is not None else heading)
-        return []
 
-    clip = animation.FuncAnimation(figure, update, frames=count, interval=1000.0 / fps, blit=False, repeat=False)
     target.parent.mkdir(parents=True, exist_ok=True)
-    clip.save(str(target), writer=writer, dpi=dpi)
+    if target.suffix.lower() == ".gif":
+        moving = [*getattr(draw, "moving", ()), label] if frames.planar else None
+        _write_gif(target, figure, update, count, fps, moving)
+    else:
+        with writer.saving(figure, str(target), dpi):
+            for k in range(count):
+                update(k)
+                writer.grab_frame()
     return target
+
+
+def _write_gif(target: Path, figure: Any, update: Any, count: int, fps: float, moving: list[Any] | None) -> None:
+    """Render ``count`` frames (each drawn once; with ``moving`` artists, only those, over a background drawn
+    once) and save them with Pillow, ``int(1000 / fps)`` ms each (as Matplotlib's PillowWriter), atomically."""
+    from PIL import Image
+
+    canvas = figure.canvas
+    background = None
+    if moving:
+        for artist in moving:
+            artist.set_animated(True)
+        canvas.draw()
+        background = canvas.copy_from_bbox(figure.bbox)
+    images = []
+    for k in range(count):
+        update(k)
+        if background is not None:
+            canvas.restore_region(background)
+            for artist in moving or ():
+                figure.draw_artist(artist)
+        else:
+            canvas.draw()
+        images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
+    buffer = io.BytesIO()
+    images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+    write_bytes(target, buffer.getvalue())
