@@ -310,7 +310,7 @@ def test_page_assets_are_package_data():
     from importlib import resources
 
     folder = resources.files("selfmotion.report").joinpath("assets")
-    for name in ("page.html", "report.css", "report.js", "links.js"):
+    for name in ("page.html", "report.css", "report.js", "links.js", "robot_links.js"):
         assert folder.joinpath(name).read_text(encoding="utf-8").strip()
 
 
@@ -331,3 +331,114 @@ def test_page_assembly_takes_more_figures_and_scripts():
     assert text.index("window.selfmotionReport = report") < text.index("window.extraScript = 1;") < text.index("Plotly.newPlot")
     with pytest.raises(ValueError, match="unique"):
         render_page("t", [Section(figures=(first, first))], {})
+
+
+# -- robot views -------------------------------------------------------------------------------
+
+
+def mount_payload(text: str, div_id: str) -> dict:
+    """The payload the page mounts the robot view ``div_id`` with (``selfmotionRobotView.mount(id, {...})``)."""
+    match = re.search(r"selfmotionRobotView\.mount\(" + re.escape(json.dumps(div_id)) + r",\s*", text)
+    assert match, f"the page does not mount {div_id}"
+    return json.JSONDecoder().raw_decode(text, match.end())[0]
+
+
+def poses(view: dict) -> np.ndarray:
+    flat = np.frombuffer(base64.b64decode(view["poses"]), dtype="<f8")
+    return flat.reshape(view["frames"], view["bodies"], 12)
+
+
+@pytest.fixture(scope="module")
+def robot_page(far, runs, arm):
+    from selfmotion.report import RobotMotion
+
+    name = next(iter(runs))
+    return build_html_report([far], fig4_curve=far, simulations=runs,
+                             robots=[RobotMotion(curve=far), RobotMotion(simulation=(name, 1), arm=arm)])
+
+
+def test_robot_views_follow_the_curve_and_the_run_with_their_link_data(robot_page, far, runs, arm):
+    links = payload(robot_page)["links"]["robots"]
+    assert [link["id"] for link in links] == ["robot-1", "robot-2"]
+    assert payload(robot_page)["figures"][:3] == ["joint-space", "robot-1", "robot-2"]
+    curve_link, run_link = links
+    assert curve_link["curve"] == 0 and curve_link["fig4"] is True and curve_link["axis"] == "arc"
+    rows = np.array(curve_link["rows"])
+    assert rows[0] == 0 and rows[-1] == far.samples - 1 and np.all(np.diff(rows) > 0)
+    np.testing.assert_array_equal(curve_link["values"], far.arc_length[rows])
+    np.testing.assert_allclose(curve_link["points"], wrapped_degrees(far.q[rows]), atol=1e-9)
+    result = next(iter(runs.values()))[1]
+    assert run_link["panel"] == "simulation-1" and run_link["run"] == 1 and run_link["axis"] == "time"
+    np.testing.assert_array_equal(run_link["values"], result.t[run_link["rows"]])
+    np.testing.assert_allclose(run_link["points"], wrapped_degrees(result.q[run_link["rows"]]), atol=1e-9)
+    # the drawn arm: every frame's joint origins and tip from the page equal the arm's own kinematics
+    for link, q in ((curve_link, far.q), (run_link, result.q)):
+        view = mount_payload(robot_page, link["id"])
+        assert view["samples"] == link["rows"]
+        placed = poses(view)
+        expected = arm.link_positions(q[link["rows"]])  # base, joints, tip (F, n + 1, 2)
+        np.testing.assert_allclose(placed[:, 1:, 9:11], expected[:, :-1], atol=1e-12)
+        offset = np.array(view["tip"]["offset"]).reshape(4, 4)
+        rotation, origin = placed[:, -1, :9].reshape(-1, 3, 3), placed[:, -1, 9:]
+        np.testing.assert_allclose((rotation @ offset[:3, 3] + origin)[:, :2], arm.task(q[link["rows"]]), atol=1e-12)
+
+
+def test_robot_views_are_coloured_by_the_sign_of_k_or_by_torque_against_the_limits(far, runs, arm, tmp_path):
+    from selfmotion.report import RobotMotion
+    from selfmotion.robot_view.figure import K_COLORS
+
+    view = mount_payload(build_html_report(far, robots=[RobotMotion(curve=far)]), "robot-1")
+    k = far.kinetics.speed_decay_rate[view["samples"]]
+    assert view["palette"] == list(K_COLORS)
+    np.testing.assert_array_equal(np.array(view["colors"])[:, 0], np.where(k > 0, 0, np.where(k < 0, 1, 2)))
+    limited = arm.with_limits(effort=5.0)
+    curve = trace(limited, target=[2.0, 0.0])
+    view = mount_payload(build_html_report(curve, robots=[RobotMotion(curve=curve)]), "robot-1")
+    torque = np.abs(curve.kinetics.torque_at(1.0)[view["samples"]]) / 5.0
+    levels = np.array(view["colors"])[:, :3]
+    np.testing.assert_array_equal(levels, np.round(np.clip(torque, 0, 1) * (len(view["palette"]) - 1)))
+    assert len(set(levels.ravel().tolist())) > 5  # the torque varies along the curve
+
+
+def test_simulation_panels_have_a_hidden_cursor_line(page):
+    for name in ("simulation-1", "simulation-2"):
+        shape = figures(page)[name]["layout"]["shapes"][-1]
+        assert shape["visible"] is False and shape["xref"] == "x" and shape["yref"] == "paper"
+
+
+def test_a_page_of_simulations_only_draws_their_joint_space_paths(runs, arm):
+    from selfmotion.report import RobotMotion
+
+    name = next(iter(runs))
+    text = build_html_report([], simulations={name: runs[name]},
+                             robots=[RobotMotion(simulation=(name, i), arm=arm) for i in range(2)])
+    paths = [t for t in traces(text) if (t.get("meta") or {}).get("role") == "path"]
+    assert len(paths) == 2
+    for path, result in zip(paths, runs[name]):
+        points = np.array([p for p in zip(path["x"], path["y"], path["z"]) if p[0] is not None], dtype=float)
+        np.testing.assert_allclose(points, wrapped_degrees(result.q), atol=1e-9)
+    assert "Simulated paths in joint space" in text and "Marked points" not in text
+    assert [link["id"] for link in payload(text)["links"]["robots"]] == ["robot-1", "robot-2"]
+
+
+def test_robot_views_refuse_what_they_cannot_follow(far, runs, arm, through_singular):
+    from selfmotion.report import RobotMotion
+
+    name = next(iter(runs))
+    cases = [(RobotMotion(), "either curve"), (RobotMotion(curve=far, simulation=(name, 0)), "either curve"),
+             (RobotMotion(curve=through_singular[0]), "one of the report's curves"),
+             (RobotMotion(simulation=("nope", 0), arm=arm), "names no run"),
+             (RobotMotion(simulation=(name, 5), arm=arm), "names no run"),
+             (RobotMotion(simulation=(name, 0)), "needs its arm")]
+    for motion, message in cases:
+        with pytest.raises(InvalidInputError, match=message):
+            build_html_report(far, simulations=runs, robots=[motion])
+
+
+def test_trace_command_page_has_a_robot_view_per_moving_curve(tmp_path):
+    path = tmp_path / "trace.html"
+    assert main(["trace", "--target", "1.5", "0", "--html", str(path)]) == 0
+    text = path.read_text(encoding="utf-8")
+    ids = [link["id"] for link in payload(text)["links"]["robots"]]
+    assert len(ids) >= 1 and all(figures(text)[i]["data"] for i in ids)
+    assert text.count("selfmotionRobotView.mount(") == len(ids)
