@@ -290,3 +290,236 @@ def test_a_page_with_another_figure_and_script_runs_it_once_everything_is_drawn(
     assert page.evaluate("window.seen") == [1, 2]
     assert errors == [] and page.evaluate("window.selfmotionReport.errors") == []
     context.close()
+
+
+# -- robot views: the trace page, the paper's report.html, a Panda page ---------------------------------
+
+TIP_RGB = np.array([255, 0, 255])  # selfmotion.robot_view.figure.TIP_COLOR
+
+
+def open_page(chromium, path: Path) -> LoadedPage:
+    """``path`` opened offline (every non-file request blocked and recorded), once its report is ready."""
+    context = chromium.new_context(viewport={"width": 1280, "height": 900})
+    blocked: list[str] = []
+
+    def offline(route):
+        if route.request.url.startswith(("file:", "data:", "blob:")):
+            route.continue_()
+        else:
+            blocked.append(route.request.url)
+            route.abort()
+
+    context.route("**/*", offline)
+    page = context.new_page()
+    console, errors = [], []
+    page.on("console", lambda message: console.append((message.type, message.text)))
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    page.goto(path.resolve().as_uri())
+    page.wait_for_function("window.selfmotionReport && window.selfmotionReport.ready", timeout=60_000)
+    return LoadedPage(page, console, errors, blocked)
+
+
+@pytest.fixture(scope="module")
+def trace_page(chromium, tmp_path_factory, arm):
+    """``selfmotion trace --target 2 0 --html``: the Fig. 4 curve, its robot view robot-1."""
+    from selfmotion.cli import main
+
+    path = tmp_path_factory.mktemp("trace-page") / "trace.html"
+    assert main(["trace", "--target", "2", "0", "--html", str(path)]) == 0
+    (curve,) = trace_all(arm, [2.0, 0.0])
+    opened = open_page(chromium, path)
+    yield opened, {"robot-1": curve.q}, curve
+    opened.page.context.close()
+
+
+@pytest.fixture(scope="module")
+def paper_page(chromium, tmp_path_factory):
+    """``selfmotion paper``'s report.html: robot-1 along the x = 2.00 m (Fig. 4) curve, robot-2 the Fig. 7 run;
+    their configurations read back from the paper's own CSV files (fig4.csv, fig7.csv)."""
+    import csv
+
+    from selfmotion.cli import main
+
+    out = tmp_path_factory.mktemp("paper-page")
+    assert main(["paper", "--out", str(out), "--no-progress"]) == 0
+    opened = open_page(chromium, out / "report.html")
+    link = opened.page.evaluate("window.selfmotionReport.links.robots[1]")
+    panel_name = opened.page.evaluate(f"document.getElementById('{link['panel']}').layout.title.text")
+    direction = "+u" if "(+u)" in panel_name else "-u"
+    with open(out / "fig4.csv", newline="") as stream:
+        fig4 = list(csv.DictReader(stream))
+    with open(out / "fig7.csv", newline="") as stream:
+        fig7 = [r for r in csv.DictReader(stream) if r["direction"] == direction and r["scheme"] == "torque-min"]
+    rows = {name: np.array([[float(r[f"q{i}"]) for i in (1, 2, 3)] for r in table])
+            for name, table in (("robot-1", fig4), ("robot-2", fig7))}
+    yield opened, rows, None
+    opened.page.context.close()
+
+
+PAGES = ["trace_page", pytest.param("paper_page", marks=pytest.mark.slow)]
+
+
+def view_of(page, div_id: str) -> str:
+    return f"selfmotionRobotView.views['{div_id}']"
+
+
+def robot_shot(page, div_id: str, path: Path) -> np.ndarray:
+    from PIL import Image
+
+    page.locator(f"#{div_id}").screenshot(path=str(path))
+    return np.asarray(Image.open(path).convert("RGB"), dtype=int)
+
+
+def tip_pixel(pixels: np.ndarray) -> np.ndarray:
+    near = np.max(np.abs(pixels - TIP_RGB), axis=-1) < 40
+    assert near.sum() > 20, "the magenta tip is not drawn"
+    ys, xs = np.nonzero(near)
+    return np.array([xs.mean(), ys.mean()])
+
+
+@pytest.mark.parametrize("which", PAGES)
+def test_robot_pages_load_offline_without_console_errors(request, which):
+    opened, rows, _ = request.getfixturevalue(which)
+    assert opened.errors == [] and opened.blocked == []
+    assert [text for kind, text in opened.console if kind == "error"] == []
+    assert opened.page.evaluate("window.selfmotionReport.errors") == []
+    assert sorted(opened.page.evaluate("Object.keys(selfmotionRobotView.views)")) == sorted(rows)
+
+
+@pytest.mark.parametrize("which", PAGES)
+def test_robot_view_kinematics_in_the_page_are_the_arms_at_every_frame(request, which, arm):
+    opened, rows, _ = request.getfixturevalue(which)
+    for div_id, q in rows.items():
+        drawn = opened.page.evaluate("""(id) => { const v = selfmotionRobotView.views[id], out = [];
+            for (let f = 0; f < v.count; f++) {
+              const joints = [];
+              for (let b = 1; b < v.bodies; b++) { const m = v.placement(f, b); joints.push([m[9], m[10], m[11]]); }
+              out.push({tip: v.drawnTip(f), joints: joints});
+            }
+            return {samples: v.samples, frames: out}; }""", div_id)
+        samples = np.array(drawn["samples"])
+        assert len(samples) == len(drawn["frames"]) >= 2 and samples[-1] < len(q)
+        tips = np.array([f["tip"] for f in drawn["frames"]])
+        np.testing.assert_allclose(tips[:, :2], arm.task(q[samples]), atol=1e-9)
+        np.testing.assert_allclose(tips[:, 2], 0.0, atol=1e-12)
+        joints = np.array([f["joints"] for f in drawn["frames"]])
+        np.testing.assert_allclose(joints[:, :, :2], arm.link_positions(q[samples])[:, :-1], atol=1e-9)
+
+
+@pytest.mark.parametrize("which", PAGES)
+def test_pressing_play_moves_the_arm_while_the_tip_stays_on_its_pixel(request, which, tmp_path):
+    opened, rows, _ = request.getfixturevalue(which)
+    page = opened.page
+    folder = Path(os.environ.get("SELFMOTION_SCREENSHOT_DIR", tmp_path))
+    folder.mkdir(parents=True, exist_ok=True)
+    for div_id in rows:
+        view = view_of(page, div_id)
+        page.evaluate(f"{view}.pause(); {view}.pose(0)")
+        page.locator(f"#{div_id}").scroll_into_view_if_needed()
+        before = robot_shot(page, div_id, folder / f"{which}-{div_id}-0.png")
+        assert len({tuple(p) for p in before.reshape(-1, 3)[::7]}) > 20, "the robot view is (nearly) blank"
+        page.locator(f"#{div_id} .updatemenu-button", has_text="Play").click()
+        page.wait_for_function(f"() => {view}.frame >= Math.min(25, {view}.count - 1)", timeout=20_000)
+        page.evaluate(f"{view}.pause()")
+        after = robot_shot(page, div_id, folder / f"{which}-{div_id}-1.png")
+        assert np.sum(np.any(before != after, axis=-1)) > 300, "playing did not change the drawn pose"
+        shift = np.linalg.norm(tip_pixel(before) - tip_pixel(after))
+        assert shift < 2.0, f"the drawn tip moved {shift:.2f} px during a motion that holds it still"
+
+
+@pytest.mark.parametrize("which", PAGES)
+def test_moving_the_robot_slider_moves_the_joint_space_cursor(request, which):
+    opened, rows, _ = request.getfixturevalue(which)
+    page = opened.page
+    for div_id, q in rows.items():
+        view = view_of(page, div_id)
+        page.evaluate(f"{view}.pose(0)")
+        page.locator(f"#{div_id}").scroll_into_view_if_needed()
+        rail = page.locator(f"#{div_id} .slider-rail-rect").bounding_box()
+        page.mouse.click(rail["x"] + 0.7 * rail["width"], rail["y"] + rail["height"] / 2)
+        page.wait_for_function(f"() => {view}.frame > 0", timeout=4000)
+        frame, row = page.evaluate(f"[{view}.frame, {view}.samples[{view}.frame]]")
+        assert 0.55 < frame / page.evaluate(f"{view}.count") < 0.85
+        cursor = page.evaluate("() => { const d = document.getElementById('joint-space').data, c = d[d.length - 1];"
+                               " return [c.x[0], c.y[0], c.z[0]]; }")
+        np.testing.assert_allclose(cursor, wrapped_degrees(q[row]), atol=1e-9)
+        link = page.evaluate(f"window.selfmotionReport.links.robots.find(l => l.id === '{div_id}')")
+        panel = "fig4" if link["fig4"] else link["panel"]
+        shape = page.evaluate(f"() => {{ const s = document.getElementById('{panel}').layout.shapes; return s[s.length - 1]; }}")
+        assert shape["visible"] is True and shape["x0"] == pytest.approx(link["values"][link["rows"].index(row)])
+
+
+def test_hovering_a_curve_point_or_a_panel_poses_the_arm(trace_page):
+    opened, _, curve = trace_page
+    page, view = opened.page, view_of(opened.page, "robot-1")
+    marks = np.array([m.arc_length for m in curve.curvature_extrema + curve.stable_points + curve.unstable_points])
+    gaps = np.abs(curve.arc_length[:, None] - marks[None, :])
+    index = int(np.argmax(np.min(np.minimum(gaps, curve.length - gaps), axis=1)))  # the curve itself is picked
+    page.evaluate(f"{view}.pose(0)")
+    hover_3d(page, wrapped_degrees(curve.q[index]), f"() => {view}.frame > 0", None)
+    row = page.evaluate(f"{view}.samples[{view}.frame]")
+    assert abs(curve.arc_length[row] - curve.arc_length[index]) < 0.15  # a neighbour vertex on screen at most
+    # a 2D panel: hovering Fig. 4 at sigma poses the arm at the frame nearest sigma
+    sigma = curve.curvature_extrema[1].arc_length
+    page.evaluate(f"{view}.pose(0)")
+    page.locator("#fig4").scroll_into_view_if_needed()
+    x, y = page.evaluate("""(sigma) => {
+        const gd = document.getElementById('fig4'), box = gd.getBoundingClientRect();
+        const xa = gd._fullLayout.xaxis, ya = gd._fullLayout.yaxis;
+        return [box.left + xa._offset + xa.l2p(sigma), box.top + ya._offset + 0.5 * ya._length];
+    }""", sigma)
+    page.mouse.move(x, y)
+    page.wait_for_function(f"() => {view}.frame > 0", timeout=4000)
+    row = page.evaluate(f"{view}.samples[{view}.frame]")
+    assert abs(curve.arc_length[row] - sigma) < 0.1
+    # a dispatched event addressed to the view poses it exactly at the nearest frame
+    page.evaluate(f"document.dispatchEvent(new CustomEvent('selfmotion:frame', {{detail: {{index: {index}, source: 'test', target: 'robot-1'}}}}))")
+    samples = np.array(page.evaluate(f"{view}.samples"))
+    assert page.evaluate(f"{view}.frame") == int(np.argmin(np.abs(samples - index)))
+
+
+@pytest.mark.slow
+def test_hovering_the_fig7_panel_poses_the_divergence_view(paper_page):
+    opened, rows, _ = paper_page
+    page, view = opened.page, view_of(opened.page, "robot-2")
+    link = page.evaluate("window.selfmotionReport.links.robots[1]")
+    page.evaluate(f"{view}.pose(0); {view}.pause()")
+    page.locator(f"#{link['panel']}").scroll_into_view_if_needed()
+    t_hover = 0.5 * link["values"][-1]
+    x, y = page.evaluate("""([id, t]) => {
+        const gd = document.getElementById(id), box = gd.getBoundingClientRect();
+        const xa = gd._fullLayout.xaxis, ya = gd._fullLayout.yaxis;
+        return [box.left + xa._offset + xa.l2p(t), box.top + ya._offset + 0.5 * ya._length];
+    }""", [link["panel"], t_hover])
+    page.mouse.move(x, y)
+    page.wait_for_function(f"() => {view}.frame > 0", timeout=4000)
+    value = link["values"][link["rows"].index(page.evaluate(f"{view}.samples[{view}.frame]"))]
+    assert abs(value - t_hover) < 0.05 * link["values"][-1]
+
+
+@pytest.mark.slow
+def test_panda_trace_page_draws_meshes_with_the_arms_kinematics(chromium, tmp_path):
+    from selfmotion import load
+    from selfmotion.cli import main
+
+    path = tmp_path / "panda.html"
+    q0 = [0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8]
+    assert main(["trace", "--robot", "panda", "--q", *map(str, q0), "--html", str(path)]) == 0
+    assert path.stat().st_size < 15_000_000
+    panda = load("panda")
+    curve = trace(panda, np.array(q0))
+    opened = open_page(chromium, path)
+    try:
+        assert opened.errors == [] and opened.blocked == []
+        assert [text for kind, text in opened.console if kind == "error"] == []
+        drawn = opened.page.evaluate("""() => { const v = selfmotionRobotView.views['robot-1'], tips = [];
+            for (let f = 0; f < v.count; f++) tips.push(v.drawnTip(f));
+            return {samples: v.samples, tips: tips, meshes: v.parts.length}; }""")
+        samples = np.array(drawn["samples"])
+        expected = np.array([panda.task(q)[:3, 3] for q in curve.q[samples]])
+        np.testing.assert_allclose(drawn["tips"], expected, atol=1e-9)
+        assert drawn["meshes"] > 8  # the URDF's visual meshes, not capsules
+        pixels = robot_shot(opened.page, "robot-1", tmp_path / "panda.png")
+        assert len({tuple(p) for p in pixels.reshape(-1, 3)[::7]}) > 50, "the Panda view is (nearly) blank"
+    finally:
+        opened.page.context.close()
