@@ -86,3 +86,77 @@ def test_shading_is_brightest_facing_the_light():
     edge_on = np.array([[np.zeros(3), a, light]])
     np.testing.assert_allclose(shading(facing), [1.0])
     np.testing.assert_allclose(shading(edge_on), [animation.AMBIENT], atol=1e-12)
+
+
+def colour_pixels(frame, colour: str, tolerance: int = 30):
+    rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
+    return np.max(np.abs(frame.astype(int) - rgb), axis=-1) < tolerance
+
+
+def test_planar_frames_are_redrawn_not_stacked(arm, curve, tmp_path):
+    """Blitting: each frame shows the arm once (no ghosts of earlier frames), the tip on the same pixel."""
+    from selfmotion.robot_view.figure import TIP_COLOR
+    from selfmotion.robot_view.geometry import DEFAULT_COLOR
+
+    _, _, frames = read_gif(save_animation(tmp_path / "blit.gif", arm, curve.q, fps=10, duration=2.0))
+    links = np.array([colour_pixels(f, DEFAULT_COLOR).sum() for f in frames])
+    assert links.min() > 0.6 * links.max(), f"link pixels vary too much between frames: {links.min()}..{links.max()}"
+    tips = np.array([np.argwhere(colour_pixels(f, TIP_COLOR)).mean(axis=0) for f in frames])
+    assert np.max(np.linalg.norm(tips - tips[0], axis=1)) < 1.5
+    assert np.sum(np.any(frames[0] != frames[len(frames) // 2], axis=-1)) > 200  # the arm moved
+
+
+def test_cli_trace_writes_the_gif_asked_for(tmp_path):
+    from selfmotion.cli import main
+
+    path = tmp_path / "trace.gif"
+    assert main(["trace", "--target", "2", "0", "--animation", str(path), "--fps", "10",
+                 "--animation-duration", "1.5"]) == 0
+    count, durations, _ = read_gif(path)
+    assert count == 15 and set(durations) == {100} and sum(durations) == 1500
+
+
+def test_cli_simulate_writes_one_gif_per_scheme_in_simulated_time(tmp_path):
+    from selfmotion.cli import main
+
+    path = tmp_path / "run.gif"
+    assert main(["simulate", "--q", "-1.047", "2.094", "-1.047", "--duration", "0.8", "--samples", "41",
+                 "--compare", "pseudoinverse", "torque-min", "--animation", str(path), "--fps", "20"]) == 0
+    for scheme in ("pseudoinverse", "torque-min"):
+        count, durations, _ = read_gif(tmp_path / f"run-{scheme}.gif")
+        assert count == 16 and sum(durations) == 800  # the simulated 0.8 s at 20 frames per second
+    assert not path.exists()
+
+
+@pytest.mark.parametrize("command", [["trace", "--target", "2", "0"],
+                                     ["simulate", "--q", "-1.047", "2.094", "-1.047"]])
+@pytest.mark.parametrize("extra, message", [
+    (["--animation", "clip.mp4"], r"^selfmotion \w+: error: --animation: writing clip\.mp4 needs ffmpeg, which is not on the PATH"),
+    (["--animation", "clip.avi"], r"^selfmotion \w+: error: --animation: an animation is written as \.gif"),
+    (["--animation", "clip.gif", "--fps", "0"], "fps must be a positive number"),
+    (["--animation-duration", "2"], "--animation-duration needs --animation FILE"),
+])
+def test_cli_animation_errors_come_in_one_line_before_any_computation(command, extra, message, tmp_path,
+                                                                      monkeypatch, capsys):
+    import selfmotion.simulation
+    import selfmotion.tracing
+    from selfmotion.cli import main
+
+    def not_now(*args, **kwargs):
+        raise AssertionError("computed before checking the animation options")
+
+    monkeypatch.setattr(animation.shutil, "which", lambda name: None)
+    for module, name in ((selfmotion.tracing, "trace_all"), (selfmotion.tracing, "trace"),
+                         (selfmotion.simulation, "simulate")):
+        monkeypatch.setattr(module, name, not_now)
+    monkeypatch.chdir(tmp_path)
+    assert main(command + extra) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and re_search(message, err)
+    assert list(tmp_path.iterdir()) == []
+
+
+def re_search(pattern: str, text: str) -> bool:
+    import re
+
+    return re.search(pattern, text) is not None
