@@ -22,6 +22,7 @@ SETTINGS = PaperSettings()
 FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7")
 WITH_POINTS = ("fig2", "fig3", "fig5")
 SCHEMES = ("pseudoinverse", "torque-min", "stabilized")
+ANIMATIONS = ("selfmotion_x2.gif", "fig7_divergence.gif")
 
 
 @pytest.fixture(scope="module")
@@ -60,6 +61,7 @@ def jacobian(q):
 def test_every_promised_file_exists_and_is_not_empty(output, report):
     expected = {f"{name}.{suffix}" for name in FIGURES for suffix in ("png", "svg", "csv")}
     expected |= {f"{name}_points.csv" for name in WITH_POINTS} | {"report.md", "report.json", "report.html"}
+    expected |= set(ANIMATIONS)
     for name in expected:
         assert (output / name).stat().st_size > 0, name
     assert set(report["files"]) == expected
@@ -72,6 +74,27 @@ def test_interactive_report_is_self_contained_and_has_every_figure(output):
     assert "<script src=" not in page  # plotly.js is inside the page
     for text in ("Fig. 4", "Fig. 6: from E", "Fig. 7: from F", "S1", "x = 2.00 m"):
         assert text in page, text
+
+
+@pytest.mark.slow
+def test_animations_are_small_gifs_of_the_two_motions(output, report):
+    from PIL import Image
+
+    from selfmotion.paper.figures import GIF_DURATION, GIF_FPS
+
+    assert report["figures"]["animations"] == {"self_motion": ANIMATIONS[0], "divergence": ANIMATIONS[1]}
+    for name in ANIMATIONS:
+        assert (output / name).stat().st_size < 400_000, name
+        with Image.open(output / name) as image:
+            assert image.n_frames == round(GIF_FPS * GIF_DURATION)
+            assert image.width <= 400
+
+
+@pytest.mark.slow
+def test_interactive_report_animates_the_self_motion_and_the_divergence(output):
+    page = (output / "report.html").read_text()
+    assert page.count("selfmotionRobotView.mount(") == 2
+    assert "The x = 2.00 m self-motion" in page and "Fig. 7: torque-min from F" in page
 
 
 @pytest.mark.slow
