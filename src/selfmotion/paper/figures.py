@@ -71,7 +71,7 @@ class FigureWriter:
         return names
 
     def animation(self, arm: Any, Q: Any, name: str, times: Any = None, title: str | None = None) -> str:
-        """A small GIF of ``arm`` along ``Q`` (:data:`GIF_FPS`, :data:`GIF_DURATION`, :data:`GIF_SIZE`)."""
+        """A small GIF of ``arm`` along ``Q`` (``GIF_FPS`` frames per second for ``GIF_DURATION`` s, ``GIF_SIZE``)."""
         from ..robot_view import save_animation
 
         path = save_animation(self.out_dir / name, arm, Q, times=times, fps=GIF_FPS, duration=GIF_DURATION,

@@ -1,6 +1,6 @@
 """The robot view on the report page: the arm animated along a curve or a simulated run, linked to the panels.
 
-Each :class:`RobotMotion` becomes one robot view (:func:`selfmotion.robot_view.robot_view`):
+Each :class:`RobotMotion` becomes one robot view (:func:`selfmotion.robot_view.figure.robot_view`):
 
 * along a self-motion curve: one frame per (evenly spread) sample, slider
   labels ``sigma``; the links coloured by the sustaining torque ``t`` (15) at
@@ -10,7 +10,7 @@ Each :class:`RobotMotion` becomes one robot view (:func:`selfmotion.robot_view.r
   labels ``t`` (s), played in real time; the links coloured by the joint
   torque ``tau`` relative to its limit when the arm has effort limits.
 
-The page's links (``assets/robot_links.js``, data from :func:`robot_links`):
+The page's links (``assets/robot_links.js``, data from :func:`place_robots`):
 moving a view's slider (or playing it) moves the cursor of the 3D joint-space
 plot to that configuration and the cursor line of the Fig. 4 panels (arc
 length) or of the run's Figs. 6/7 panel (time); hovering the curve in 3D, the

@@ -67,7 +67,7 @@ def resample(arm: Any, Q: ArrayLike, count: int, times: ArrayLike | None = None)
 
 
 def check_animation_output(path: str | os.PathLike[str], fps: float = 20.0, duration: float | None = None) -> Path:
-    """``path`` as a :class:`~pathlib.Path` once it, ``fps`` and ``duration`` can make an animation: for a
+    """``path`` as a ``Path`` once it, ``fps`` and ``duration`` can make an animation: for a
     caller to fail before any computation (what :func:`save_animation` checks first).
 
     Raises:

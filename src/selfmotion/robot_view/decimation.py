@@ -111,7 +111,7 @@ def decimate(vertices: ArrayLike, faces: ArrayLike, target_faces: int) -> tuple[
     if len(triangles) <= target_faces:
         return points, triangles
     try:
-        import fast_simplification
+        import fast_simplification  # type: ignore[import-untyped]  # no stubs
     except ImportError:
         raise MissingDependencyError(
             "decimating robot meshes needs fast-simplification: pip install fast-simplification"
