@@ -442,3 +442,22 @@ def test_trace_command_page_has_a_robot_view_per_moving_curve(tmp_path):
     ids = [link["id"] for link in payload(text)["links"]["robots"]]
     assert len(ids) >= 1 and all(figures(text)[i]["data"] for i in ids)
     assert text.count("selfmotionRobotView.mount(") == len(ids)
+
+
+def test_a_urdf_arm_without_meshes_says_so_on_the_report_page(arm, far):
+    """The capsule fallback is said in the robot section's notes (not only inside the figure); the arm drawn is
+    the URDF twin of the paper's arm (no visuals), along the planar curve, placed by Pinocchio."""
+    from selfmotion.report import RobotMotion
+    from selfmotion.robots.planar_urdf import planar_urdf
+    from selfmotion.robots.urdf import UrdfArm
+
+    twin = UrdfArm.from_xml(planar_urdf(arm), tip="tip", task="position")
+    text = build_html_report(far, robots=[RobotMotion(curve=far, arm=twin)])
+    notes = re.search(r"<ul class='robot-view-notes'>(.*?)</ul>", text, re.S)
+    assert notes and "no visual mesh moves with joint(s) joint1, joint2, joint3" in notes.group(1)
+    view = mount_payload(text, "robot-1")
+    placed = poses(view)
+    offset = np.array(view["tip"]["offset"]).reshape(4, 4)
+    tips = placed[:, -1, :9].reshape(-1, 3, 3) @ offset[:3, 3] + placed[:, -1, 9:]
+    assert view["dims"] == 3
+    np.testing.assert_allclose(tips[:, :2], arm.task(far.q[view["samples"]]), atol=1e-9)
