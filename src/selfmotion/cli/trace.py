@@ -13,6 +13,8 @@ from ._animation import add_animation_arguments, check_animation, write_animatio
 from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
 EXAMPLE = "selfmotion trace --robot planar3 --target 2 0 --json --plot fig4.png"
+#: Curves drawn with a robot view in --html (the first ones; a URDF arm's meshes weigh ~1.5 MB per view).
+ROBOT_VIEWS = 4
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -39,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--plot", metavar="FILE", help="draw the paper's Fig. 4 panels (PNG, SVG or PDF by suffix)")
     parser.add_argument("--html", metavar="FILE",
                         help="write an interactive, self-contained HTML report (3D joint space, Fig. 4 panels, "
-                             "the arm animated along the curve)")
+                             f"the arm animated along each curve, the first {ROBOT_VIEWS})")
     add_animation_arguments(parser, "5 s")
     parser.set_defaults(func=run)
 
@@ -97,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
         from ..report import RobotMotion
 
         fig4 = next((curve for curve in curves if curve.kinetics is not None and curve.samples > 1), None)
-        robots = [RobotMotion(curve=curve) for curve in curves if curve.samples > 1]
+        robots = [RobotMotion(curve=curve) for curve in curves if curve.samples > 1][:ROBOT_VIEWS]
         write_html_report(args.html, curves, fig4_curve=fig4, title=f"selfmotion trace: {arm.name}", robots=robots)
     if args.animation:
         moving = [curve for curve in curves if curve.samples > 1]
