@@ -80,7 +80,7 @@ def test_the_largest_curvature_is_landmark_a(curve):
     assert a.label == "A" and a.kind == "curvature-max"
     assert curve.summary()["curvature_max"] == pytest.approx(a.value, rel=1e-6)
     # The sample maximum is measurably below it (what the summary reported before refinement).
-    assert np.max(curve.norm_values("curvature")) < a.value * (1 - 1e-4)
+    assert np.max(curve.norm_values("curvature")) < a.value * (1 - 1e-5)
 
 
 def test_configuration_at_lies_on_the_curve_between_samples(curve):

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
 from .arc_splines import arc_spline, refined_extremum
+from .continuation import TracingCheck
 from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from .kinetics import Kinetics, kinetics
@@ -113,6 +114,8 @@ class SelfMotionCurve:
         curvature_extrema: local maxima and minima of ``|kappa|`` (the paper's A..D).
         stable_points: E points (``k`` crosses zero upward along +u: a valley).
         unstable_points: F points (``k`` crosses zero downward: a ridge).
+        self_check: the tracer's self-check (:class:`~selfmotion.continuation.TracingCheck`; None for a
+            single point or when tracing with ``self_check=False``).
     """
 
     arm_name: str
@@ -131,6 +134,7 @@ class SelfMotionCurve:
     curvature_extrema: list[Landmark] = field(default_factory=list)
     stable_points: list[Landmark] = field(default_factory=list)
     unstable_points: list[Landmark] = field(default_factory=list)
+    self_check: TracingCheck | None = None
 
     # -- sizes and flags ---------------------------------------------------------
 
@@ -386,6 +390,7 @@ class SelfMotionCurve:
             "curvature_extrema": marks(self.curvature_extrema),
             "stable_points": marks(self.stable_points),
             "unstable_points": marks(self.unstable_points),
+            "self_check": None if self.self_check is None else self.self_check.summary(),
         }
         if self.kinetics is not None:
             for name, field_name in SUMMARY_NORMS.items():

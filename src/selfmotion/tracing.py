@@ -7,19 +7,32 @@ evaluates the kinetics at every sample and finds the curve's landmarks
 (:mod:`selfmotion.landmarks`); :func:`trace_all` does so for every disjoint
 curve that reaches a target. Both return :class:`~selfmotion.curve.SelfMotionCurve`
 records; the settings and their defaults are in :class:`TraceOptions`.
+
+Every curve is traced twice: first at twice ``max_step`` and ``max_turn``
+(the *check* trace, at least :data:`PILOT_STEP`, about half the cost), then
+at the requested settings. The first one gives the work estimate (the steps
+the second will need, :func:`~selfmotion.continuation.expected_steps`): above
+``max_steps`` tracing is refused up front (:class:`StepBudgetError`, naming
+``max_steps``), and a trace expected to take more than :data:`PROGRESS_SECONDS`
+shows a progress bar when asked (``progress=True``). The two lengths must then
+agree (the self-check, :class:`~selfmotion.continuation.TracingCheck`, recorded
+on the curve): if they do not, the result depends on the step and tracing
+fails with :class:`TracingCheckError` (never a curve that silently looks fine).
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .continuation import ContinuationSamples, TraceOptions, follow_curve
+from .continuation import (CHECK_TOLERANCE, ContinuationSamples, TraceOptions, TracingCheck, compare_traces,
+                           expected_steps, follow_curve)
 from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
-from .errors import InvalidInputError, RedundancyError, SingularConfigurationError
+from .errors import InvalidInputError, RedundancyError, SelfMotionError, SingularConfigurationError
 from .ik import solve
 from .kinetics import SINGULARITY_TOLERANCE, Kinetics, kinetics
 from .landmarks import with_landmarks
@@ -34,8 +47,24 @@ from .validation import as_vector
 POINT_TOLERANCE = 1e-4
 
 
+#: The first trace (the self-check's, and the work estimate's) is at least this coarse (max_step and
+#: max_turn, rad), so that it is cheap whatever the requested step.
+PILOT_STEP = 0.08
+
+#: With ``progress=True``, a trace expected to take longer than this (s) shows a progress bar.
+PROGRESS_SECONDS = 2.0
+
+
 class SeveralCurvesError(InvalidInputError):
     """``trace(arm, target=...)`` was asked for one curve of a target that has several (use ``trace_all``)."""
+
+
+class StepBudgetError(InvalidInputError):
+    """Tracing a curve needs more steps than ``TraceOptions.max_steps`` allows (raise it, or the step)."""
+
+
+class TracingCheckError(SelfMotionError):
+    """The tracer's self-check failed: the curve's length changes with the step (see ``TracingCheck``)."""
 
 
 def _options(options: TraceOptions | None, overrides: dict[str, Any]) -> TraceOptions:
@@ -52,6 +81,7 @@ def trace(
     *,
     target: Any = None,
     options: TraceOptions | None = None,
+    progress: bool = False,
     **settings: Any,
 ) -> SelfMotionCurve:
     """Trace the self-motion curve through ``q0``, or the one curve that reaches ``target``.
@@ -63,15 +93,20 @@ def trace(
             configurations that reach it. The target must have one curve;
             :func:`trace_all` gives every curve of any target.
         options: the tracer's settings (:class:`TraceOptions`; its defaults if omitted).
+        progress: show a progress bar (stderr) if the trace is expected to take
+            more than :data:`PROGRESS_SECONDS`.
         **settings: any :class:`TraceOptions` field by name (``max_step=0.01``),
             overriding ``options``.
 
     Returns:
         The :class:`~selfmotion.curve.SelfMotionCurve` through ``q0`` (or of
-        ``target``). A target at the boundary of the workspace gives a
-        single-point curve.
+        ``target``), with its self-check (``curve.self_check``). A target at
+        the boundary of the workspace gives a single-point curve.
 
     Raises:
+        StepBudgetError: the curve needs more than ``max_steps`` steps (refused
+            before tracing it at the requested step).
+        TracingCheckError: the length traced at twice the step differs (the self-check).
         SingularConfigurationError: ``q0`` is singular.
         UnreachableTargetError: no configuration reaches ``target``.
         SeveralCurvesError: ``target`` has several disjoint curves (use :func:`trace_all`).
@@ -85,7 +120,7 @@ def trace(
         )
     chosen = _options(options, settings)
     if q0 is None:
-        curves = trace_all(arm, target, options=chosen)
+        curves = trace_all(arm, target, options=chosen, progress=progress)
         if len(curves) > 1:
             raise SeveralCurvesError(
                 f"the target has {len(curves)} disjoint self-motion curves: use trace_all(arm, target) for all of "
@@ -93,11 +128,11 @@ def trace(
             )
         return curves[0]
     start = as_vector(q0, arm.n, "q0")
-    return _trace_from(arm, start, arm.task(start), chosen)
+    return _trace_from(arm, start, arm.task(start), chosen, progress)
 
 
 def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: TraceOptions | None = None,
-              **settings: Any) -> list[SelfMotionCurve]:
+              progress: bool = False, **settings: Any) -> list[SelfMotionCurve]:
     """Every disjoint self-motion curve reaching ``target`` (inverse kinematics from ``options.seeds`` starts).
 
     Args:
@@ -105,6 +140,7 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
         target: the task target (x y for planar arms, a position or a 4x4 pose).
         seeds: inverse-kinematics starts (overrides ``options.seeds``, default 24).
         options: the tracer's settings (:class:`TraceOptions`).
+        progress: show a progress bar for each curve expected to take more than :data:`PROGRESS_SECONDS`.
         **settings: any :class:`TraceOptions` field by name, overriding ``options``.
 
     Returns:
@@ -112,6 +148,7 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
         boundary gives one single-point curve.
 
     Raises:
+        StepBudgetError, TracingCheckError: as for :func:`trace`.
         UnreachableTargetError: no configuration reaches ``target``.
         RedundancyError: the arm's task does not leave exactly one redundant joint.
     """
@@ -128,27 +165,114 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
         target = as_vector(target, arm.m, "target")
     solutions = solve(arm, target, count=chosen.seeds)
     curves: list[SelfMotionCurve] = []
-    spacing = 4.0 * chosen.max_step
     for solution in sorted(solutions, key=lambda s: float(singularity_measure(arm.jacobian(s.q))), reverse=True):
-        if any(_on_curve(arm, solution.q, curve, spacing) for curve in curves):
+        if any(_on_curve(arm, solution.q, curve, chosen.max_turn) for curve in curves):
             continue
         if float(singularity_measure(arm.jacobian(solution.q))) <= POINT_TOLERANCE:
             # Every solution singular: the target is on the workspace boundary.
             if not curves:
                 curves.append(_single_point(arm, solution.q, target))
             continue
-        curves.append(_trace_from(arm, solution.q, target, chosen))
+        curves.append(_trace_from(arm, solution.q, target, chosen, progress))
     return curves
 
 
-def _trace_from(arm: Arm, q0: Array, target: Any, options: TraceOptions) -> SelfMotionCurve:
+def _trace_from(arm: Arm, q0: Array, target: Any, options: TraceOptions, progress: bool = False) -> SelfMotionCurve:
     measure = float(singularity_measure(arm.jacobian(q0)))
     if measure <= SINGULARITY_TOLERANCE:
         raise SingularConfigurationError(
             f"the start configuration {np.round(q0, 6).tolist()} is singular (singularity measure {measure:.2g}); "
             "start from a configuration with a full-rank task Jacobian", rank=int(np.linalg.matrix_rank(arm.jacobian(q0)))
         )
-    return with_landmarks(_build_curve(arm, target, follow_curve(arm, q0, target, options)))
+    samples, check = _checked_samples(arm, q0, target, options, progress)
+    return with_landmarks(_build_curve(arm, target, samples, check))
+
+
+def _checked_samples(arm: Arm, q0: Array, target: Any, options: TraceOptions,
+                     progress: bool) -> tuple[ContinuationSamples, TracingCheck | None]:
+    """The continuation at ``options``, after the check trace, the work estimate and the budget; then the self-check."""
+    doubled = replace(options, max_step=2 * options.max_step, max_turn=2 * options.max_turn)
+    pilot_options = replace(doubled, max_step=max(doubled.max_step, PILOT_STEP),
+                            max_turn=max(doubled.max_turn, PILOT_STEP))
+    checking = bool(options.self_check)
+    started = time.perf_counter()
+    pilot = follow_curve(arm, q0, target, pilot_options)
+    seconds_per_step = (time.perf_counter() - started) / max(pilot.steps, 1)
+    needed = expected_steps(pilot, options)
+    if needed > options.max_steps:
+        raise StepBudgetError(
+            f"tracing this curve needs about {needed:,.0f} steps (length about {pilot.arcs[-1]:.4g} rad at "
+            f"max_step {options.max_step:g} rad and max_turn {options.max_turn:g} rad; about "
+            f"{_duration(1.5 * needed * seconds_per_step)}), more than max_steps = {options.max_steps:,}: raise "
+            f"max_steps (--max-steps) to at least {_round_up(1.1 * needed):,} to allow it, or use a larger max_step")
+    check_samples: ContinuationSamples | None = pilot if checking and pilot_options == doubled else None
+    more = expected_steps(pilot, doubled) if checking and check_samples is None else 0.0
+    bar = _Progress(needed + more, seconds_per_step, progress)
+    try:
+        if checking and check_samples is None:
+            check_samples = follow_curve(arm, q0, target, doubled, bar.follower())
+        samples = follow_curve(arm, q0, target, options, bar.follower())
+    finally:
+        bar.close()
+    if samples.reason.startswith("step limit"):
+        raise StepBudgetError(
+            f"the curve did not close within max_steps = {options.max_steps:,} steps (traced {samples.arcs[-1]:.4g} "
+            f"rad, about {needed:,.0f} steps expected): raise max_steps (--max-steps), or use a larger max_step")
+    if check_samples is None:
+        return samples, None
+    check = compare_traces(samples, check_samples, CHECK_TOLERANCE)
+    if not check.passed:
+        raise TracingCheckError(
+            f"the tracing self-check failed: at max_step {options.max_step:g} rad, max_turn {options.max_turn:g} rad "
+            f"the curve is {_described(samples)}, at twice the step and turn {_described(check_samples)} "
+            f"(difference {check.difference:.3g} rad > tolerance {check.tolerance:.3g} rad): the result depends on "
+            "the step; trace with a smaller max_turn (and max_step)")
+    return samples, check
+
+
+def _described(samples: ContinuationSamples) -> str:
+    return (f"closed, length {samples.arcs[-1]:.8g} rad" if samples.closed
+            else f"open ({samples.reason}) after {samples.arcs[-1]:.8g} rad")
+
+
+def _round_up(value: float) -> int:
+    """``value`` rounded up to two significant digits (a budget to suggest)."""
+    magnitude = 10 ** max(int(np.floor(np.log10(max(value, 1.0)))) - 1, 0)
+    return int(np.ceil(value / magnitude) * magnitude)
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
+
+
+class _Progress:
+    """A tqdm bar over the steps of the traces of one curve, shown only for a long trace."""
+
+    def __init__(self, expected: float, seconds_per_step: float, enabled: bool) -> None:
+        self._bar: Any = None
+        self._done = 0
+        if enabled and expected * seconds_per_step > PROGRESS_SECONDS:
+            from tqdm.auto import tqdm
+
+            self._bar = tqdm(total=int(np.ceil(expected)), unit="step", desc="tracing", leave=False)
+
+    def follower(self) -> Callable[[int], None] | None:
+        """A :func:`follow_curve` progress callback that adds to the bar (None without a bar)."""
+        if self._bar is None:
+            return None
+        base = self._done
+
+        def update(steps: int) -> None:
+            self._done = base + steps
+            self._bar.update(min(self._done, self._bar.total) - self._bar.n)
+
+        return update
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
 
 
 def _along_travel(kin: Kinetics, tangents: Array) -> Kinetics:
@@ -169,7 +293,7 @@ def _along_travel(kin: Kinetics, tangents: Array) -> Kinetics:
     )
 
 
-def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples) -> SelfMotionCurve:
+def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples, check: TracingCheck | None) -> SelfMotionCurve:
     keep = np.concatenate([[True], np.diff(samples.arcs) > 1e-12])
     points, arcs, tangents = samples.points[keep], samples.arcs[keep], samples.tangents[keep]
     errors = np.array([np.linalg.norm(arm.task_error(p, target)) for p in points])
@@ -178,7 +302,7 @@ def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples) -> SelfMot
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=samples.closed,
         stop_reason=samples.reason, task_error=errors, closure_error=samples.closure, singular_points=singular,
         within_limits=arm.limits.within_position(points), kinetics=_along_travel(kinetics(arm, points), tangents),
-        arm=arm,
+        arm=arm, self_check=check,
     )
 
 
@@ -192,6 +316,19 @@ def _single_point(arm: Arm, q: Array, target: Any) -> SelfMotionCurve:
     )
 
 
-def _on_curve(arm: Arm, q: Array, curve: SelfMotionCurve, spacing: float) -> bool:
-    distances = np.linalg.norm(wrap_angles(curve.q - q, arm.revolute), axis=1)
-    return bool(np.min(distances) <= max(spacing, 1e-6))
+def _on_curve(arm: Arm, q: Array, curve: SelfMotionCurve, max_turn: float) -> bool:
+    """Whether ``q`` (on the task) lies on ``curve``: within the sagitta of one of its chords (modulo 2 pi).
+
+    Between two samples a step ``h`` whose tangent turns by at most
+    ``max_turn`` leaves its chord by at most ``h max_turn / 8`` (the sagitta);
+    ``h max_turn / 4 + 1e-7`` rad allows for it and for Newton's tolerance.
+    """
+    offsets = wrap_angles(curve.q - q, arm.revolute)  # sample i relative to q, modulo 2 pi
+    if curve.samples == 1:
+        return bool(np.linalg.norm(offsets[0]) <= 1e-6)
+    starts, chords = offsets[:-1], np.diff(curve.q, axis=0)
+    lengths = np.linalg.norm(chords, axis=1)
+    along = np.clip(-np.sum(starts * chords, axis=1) / np.maximum(lengths**2, 1e-300), 0.0, 1.0)
+    distances = np.linalg.norm(starts + along[:, None] * chords, axis=1)
+    allowed = lengths * min(max_turn, 1.0) / 4 + 1e-7
+    return bool(np.any(distances <= allowed))
