@@ -1,17 +1,21 @@
 """The predictor-corrector continuation and the tracer's settings (selfmotion.continuation)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from selfmotion import TraceOptions, trace
-from selfmotion.continuation import follow_curve
+from selfmotion.continuation import CLOSURE_GAP, STEP_CAP, compare_traces, expected_steps, follow_curve
 from selfmotion.errors import InvalidInputError
+from selfmotion.ik import project_to_task, solve
 from selfmotion.linalg import oriented_null_vector, singularity_measure
 from selfmotion.robots.base import wrap_angles
 from selfmotion.robots.planar import paper_arm
 
 ARM = paper_arm()
 Q0 = np.array([0.67237451, -0.32742372, -1.63553137])  # near the x = 2 m curve
+Q_START = project_to_task(ARM, Q0, np.array([2.0, 0.0])).q
 
 
 @pytest.fixture(scope="module")
@@ -84,3 +88,116 @@ def test_keywords_and_options_trace_the_same_curve(start):
     assert default.samples > by_keyword.samples  # the defaults (0.04) are finer
     with pytest.raises(TypeError, match="max_stp"):
         trace(ARM, start, max_stp=0.1)
+
+
+# -- closure at the first return, steps that fit the curve (issue 14, item 1) -------------------------------
+
+
+def small_loop_length_per_root_gap():
+    """The exact small-loop limit of length / sqrt(3 - x) for the paper arm's target (x, 0) as x -> 3.
+
+    With absolute link angles theta (q1 = theta1, q2 = theta2 - theta1, q3 = theta3 - theta2),
+    x = 3 - |theta|^2 / 2 + O(theta^4) and y = sum(theta) + O(theta^3): the curve tends to the circle
+    |theta| = sqrt(2 (3 - x)) in the plane sum(theta) = 0, mapped linearly to q.
+    """
+    from scipy.integrate import quad
+
+    to_q = np.array([[1.0, 0.0, 0.0], [-1.0, 1.0, 0.0], [0.0, -1.0, 1.0]])
+    e1, e2 = np.array([1.0, -1.0, 0.0]) / np.sqrt(2), np.array([1.0, 1.0, -2.0]) / np.sqrt(6)
+    speed = lambda t: np.linalg.norm(to_q @ (np.cos(t) * e1 + np.sin(t) * e2))  # noqa: E731
+    return np.sqrt(2.0) * quad(speed, 0.0, 2 * np.pi, epsabs=1e-13)[0]
+
+
+def test_small_loops_near_full_reach_are_traced_once_with_the_exact_scaling():
+    # Before: 3 - 1e-5 two laps (0.0851 rad, 4 E, 4 F), 3 - 1e-6 six (0.0807 rad, 12 E, 12 F), 3 - 3e-7 never closed.
+    exact = small_loop_length_per_root_gap()
+    assert exact == pytest.approx(13.4477, abs=1e-4)
+    ratios = []
+    for gap in (1e-4, 1e-5, 1e-6, 3e-7):
+        curve = trace(ARM, target=[3.0 - gap, 0.0])
+        assert curve.closed and curve.stop_reason == "closed"
+        assert (len(curve.stable_points), len(curve.unstable_points)) == (2, 2)
+        assert curve.self_check is not None and curve.self_check.passed
+        ratios.append(curve.length / np.sqrt(gap))
+    # The next term is O(3 - x): 1e-4 relative at most here, and the ratios converge to the limit.
+    np.testing.assert_allclose(ratios, exact, rtol=2e-5)
+    assert abs(ratios[-1] - exact) < abs(ratios[0] - exact)
+
+
+def test_a_large_max_step_closes_after_one_lap():
+    # Before: closure was accepted only after 2 max_step of arc, so max_step=10 went round twice (28.35 rad).
+    one_lap = follow_curve(ARM, Q_START, ARM.task(Q_START))
+    for max_step in (2.0, 10.0):
+        samples = follow_curve(ARM, Q_START, ARM.task(Q_START), TraceOptions(max_step=max_step))
+        assert samples.closed and samples.arcs[-1] == pytest.approx(one_lap.arcs[-1], rel=1e-6)
+        assert np.max(np.diff(samples.arcs)) <= STEP_CAP + 1e-15
+
+
+def test_the_first_return_ends_the_trace():
+    samples = follow_curve(ARM, Q_START, ARM.task(Q_START))
+    distances = np.linalg.norm(wrap_angles(samples.points - Q_START, ARM.revolute), axis=1)
+    steps = np.diff(samples.arcs)
+    # Away from the two ends, no sample comes back within a few steps of the start.
+    inside = (samples.arcs > 0.5) & (samples.arcs < samples.arcs[-1] - 0.5)
+    assert np.all(distances[inside] > 0.25)
+    assert distances[-2] <= steps[-1] * (1 + 1e-9) and samples.closure < CLOSURE_GAP * steps[-1]
+
+
+def test_steps_fit_a_loop_smaller_than_max_step():
+    # Before, at 3 - 3e-7 (a 0.0074 rad loop), steps of max_step = 0.04 rad jumped round it and never closed.
+    target = np.array([3.0 - 3e-7, 0.0])
+    q = max((s.q for s in solve(ARM, target)), key=lambda q: float(singularity_measure(ARM.jacobian(q))))
+    samples = follow_curve(ARM, q, target)
+    assert samples.closed
+    steps = np.diff(samples.arcs)
+    chords = np.linalg.norm(np.diff(samples.points, axis=0), axis=1)
+    assert np.max(steps) < samples.arcs[-1] / 50
+    assert np.all(chords >= steps * (1 - 1e-3)) and np.all(chords <= steps * (1 + 1e-9))
+    turns = np.arccos(np.clip(np.sum(samples.tangents[1:] * samples.tangents[:-1], axis=1), -1, 1))
+    assert np.max(turns) <= TraceOptions().max_turn
+
+
+# -- the work estimate and the self-check comparison --------------------------------------------------------
+
+
+def test_the_work_estimate_predicts_the_steps_of_a_finer_trace():
+    pilot = follow_curve(ARM, Q_START, ARM.task(Q_START), TraceOptions(max_step=0.08, max_turn=0.08))
+    for options in (TraceOptions(max_step=0.01), TraceOptions(max_turn=0.01), TraceOptions(max_step=0.002)):
+        actual = follow_curve(ARM, Q_START, ARM.task(Q_START), options)
+        assert expected_steps(pilot, options) == pytest.approx(actual.arcs.size - 1, rel=0.1)
+        assert actual.steps >= actual.arcs.size - 1  # tried = accepted + rejected
+
+
+def test_compare_traces_accepts_agreeing_traces_and_rejects_a_second_lap():
+    fine = follow_curve(ARM, Q_START, ARM.task(Q_START))
+    coarse = follow_curve(ARM, Q_START, ARM.task(Q_START), TraceOptions(max_step=0.08, max_turn=0.08))
+    check = compare_traces(fine, coarse, 1e-4)
+    assert check.passed and check.difference == abs(fine.arcs[-1] - coarse.arcs[-1]) < 1e-6
+    assert (check.length, check.check_length, check.check_closed) == (fine.arcs[-1], coarse.arcs[-1], True)
+    twice = replace(coarse, arcs=np.concatenate([coarse.arcs, coarse.arcs[1:] + coarse.arcs[-1]]),
+                    points=np.concatenate([coarse.points, coarse.points[1:]]),
+                    tangents=np.concatenate([coarse.tangents, coarse.tangents[1:]]))
+    assert not compare_traces(fine, twice, 1e-4).passed
+    assert not compare_traces(fine, replace(coarse, closed=False), 1e-4).passed
+
+
+def test_compare_traces_of_open_curves_compares_the_configurations():
+    fine = follow_curve(ARM, Q_START, ARM.task(Q_START), TraceOptions(max_length=3.0))
+    coarse = follow_curve(ARM, Q_START, ARM.task(Q_START), TraceOptions(max_length=3.0, max_step=0.08,
+                                                                        max_turn=0.08))
+    check = compare_traces(fine, coarse, 1e-4)
+    assert check.passed and check.difference < 1e-6 and not check.check_closed
+    # Another curve with the same length limit is told apart.
+    other = follow_curve(ARM, *_start_of([1.5, 0.0]), TraceOptions(max_length=3.0))
+    assert not compare_traces(other, coarse, 1e-4).passed
+
+
+def _start_of(target):
+    target = np.asarray(target, dtype=float)
+    q = max((s.q for s in solve(ARM, target)), key=lambda q: float(singularity_measure(ARM.jacobian(q))))
+    return q, target
+
+
+def test_self_check_option_must_be_a_boolean():
+    with pytest.raises(InvalidInputError, match="self_check"):
+        TraceOptions(self_check="yes")

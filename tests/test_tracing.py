@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -174,3 +176,107 @@ def test_trace_all_takes_the_same_options_as_trace():
     (by_keywords,) = trace_all(ARM, [2.0, 0.0], seeds=6, max_step=0.08, max_turn=0.08)
     np.testing.assert_array_equal(by_options.q, by_keywords.q)
     assert by_options.samples < trace(ARM, target=[2.0, 0.0]).samples
+
+
+# -- max_step never changes a result silently; the step budget; the self-check (issue 14, items 1 and 6) -----
+
+
+@pytest.mark.parametrize("x", [0.5, 1.01, 2.0, 2.9999])
+def test_a_large_max_step_gives_the_same_curves(x):
+    # Before: max_step=10 gave 28.35 rad at x=2 (two laps), one curve of the two at x=0.5, E/F 4/4 at 2.99999.
+    reference = trace_all(ARM, [x, 0.0])
+    for max_step in (2.0, 10.0):
+        curves = trace_all(ARM, [x, 0.0], max_step=max_step)
+        assert len(curves) == len(reference)
+        for curve, expected in zip(curves, reference):
+            assert curve.closed and curve.length == pytest.approx(expected.length, rel=1e-5)
+            assert len(curve.stable_points) == len(expected.stable_points)
+            assert len(curve.unstable_points) == len(expected.unstable_points)
+            assert curve.self_check.passed
+
+
+def test_a_tiny_max_step_is_refused_up_front_naming_max_steps():
+    import time
+
+    from selfmotion.tracing import StepBudgetError
+
+    started = time.perf_counter()
+    with pytest.raises(StepBudgetError, match=r"about 1,4\d\d,\d\d\d steps.*raise max_steps \(--max-steps\)") as caught:
+        trace(ARM, target=[2.0, 0.0], max_step=1e-5)  # before: 8 minutes, then 12 open curves
+    assert time.perf_counter() - started < 20  # one coarse trace, not the 1.4 million steps
+    assert isinstance(caught.value, InvalidInputError)  # the CLI's one-line error, exit 2
+
+
+def test_a_tiny_max_step_within_the_budget_gives_the_same_closed_curve():
+    reference = trace(ARM, target=[3.0 - 1e-6, 0.0])
+    fine = trace(ARM, target=[3.0 - 1e-6, 0.0], max_step=1e-5)
+    assert fine.closed and fine.length == pytest.approx(reference.length, rel=1e-6)
+    assert fine.samples > 1000 and (len(fine.stable_points), len(fine.unstable_points)) == (2, 2)
+
+
+def test_running_out_of_steps_is_an_error_not_an_open_curve(monkeypatch):
+    import selfmotion.tracing as tracing
+
+    monkeypatch.setattr(tracing, "expected_steps", lambda pilot, options: 1.0)  # an estimate far too low
+    with pytest.raises(tracing.StepBudgetError, match="did not close within max_steps = 50 steps"):
+        trace(ARM, target=[2.0, 0.0], max_steps=50)
+
+
+def test_the_self_check_is_recorded_and_reported(curve2):
+    check = curve2.self_check
+    assert check.passed and check.check_closed and check.length == curve2.length
+    assert check.difference == abs(check.length - check.check_length) < 1e-5 < check.tolerance
+    assert curve2.summary()["self_check"] == {"length": check.length, "check_length": check.check_length,
+                                              "check_closed": True, "difference": check.difference,
+                                              "tolerance": check.tolerance, "passed": True}
+    assert trace(ARM, target=[3.0, 0.0]).summary()["self_check"] is None  # a single point
+    assert trace(ARM, curve2.q[0], self_check=False).self_check is None
+
+
+def test_a_step_dependent_trace_fails_its_self_check_and_its_atlas_row(monkeypatch):
+    """A tracer that goes round twice at one of the two steps (the old closure bug) is caught."""
+    import selfmotion.tracing as tracing
+    from selfmotion.atlas.analysis import analyze_target
+
+    real = tracing.follow_curve
+
+    def twice_at_the_check_step(arm, q0, target, options, progress=None):
+        samples = real(arm, q0, target, options, progress)
+        if options.max_step != 0.08:
+            return samples
+        return replace(samples, arcs=np.concatenate([samples.arcs, samples.arcs[1:] + samples.arcs[-1]]),
+                       points=np.concatenate([samples.points, samples.points[1:]]),
+                       tangents=np.concatenate([samples.tangents, samples.tangents[1:]]))
+
+    monkeypatch.setattr(tracing, "follow_curve", twice_at_the_check_step)
+    with pytest.raises(tracing.TracingCheckError, match=r"self-check failed.*length 14\.17.*length 28\.34"):
+        trace(ARM, target=[2.0, 0.0])
+    row = analyze_target(ARM, np.array([2.0, 0.0]))
+    assert row.status != "ok" and "self-check failed" in row.reason
+
+
+def test_a_long_trace_shows_a_progress_bar(monkeypatch, capsys):
+    import selfmotion.tracing as tracing
+
+    trace(ARM, target=[2.0, 0.0], progress=True)
+    assert "tracing" not in capsys.readouterr().err  # a short trace: no bar
+    monkeypatch.setattr(tracing, "PROGRESS_SECONDS", 0.0)
+    trace(ARM, target=[2.0, 0.0], progress=True)
+    assert "tracing" in capsys.readouterr().err
+    trace(ARM, target=[2.0, 0.0])
+    assert "tracing" not in capsys.readouterr().err  # not asked for
+
+
+def test_the_trace_command_budget_and_large_steps(capsys):
+    import json
+
+    from selfmotion.cli import main
+
+    assert main(["trace", "--target", "2", "0", "--max-step", "10", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["length"] == pytest.approx(14.1737, abs=1e-4) and data["self_check"]["passed"]  # before: 28.35
+    assert main(["trace", "--target", "2", "0", "--max-step", "1e-5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--max-steps" in err and "steps" in err
+    assert main(["trace", "--target", "2.999999", "0", "--max-step", "1e-5", "--max-steps", "300000", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["length"] == pytest.approx(0.0134477, rel=1e-4)

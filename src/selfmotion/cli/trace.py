@@ -33,6 +33,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="tip target: x y (m) for planar arms, x y z (m) for position tasks, "
                              "x y z roll pitch yaw (m, rad) for pose tasks")
     parser.add_argument("--max-step", type=float, default=TraceOptions.max_step, help="largest arc-length step, rad")
+    parser.add_argument("--max-steps", type=int, default=TraceOptions.max_steps,
+                        help="step budget per curve: a curve expected to need more steps is refused before tracing")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--csv", metavar="FILE", help="write every sample (arc length, q, kinetics) as CSV")
     parser.add_argument("--plot", metavar="FILE", help="draw the paper's Fig. 4 panels (PNG, SVG or PDF by suffix)")
@@ -67,11 +69,11 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInputError("give either --q (a start configuration) or --target (a tip target)")
     from ..tracing import trace, trace_all
 
-    options = TraceOptions(max_step=args.max_step)
+    options = TraceOptions(max_step=args.max_step, max_steps=args.max_steps)
     if args.q is not None:
-        curves = [trace(arm, configuration(args, arm), options=options)]
+        curves = [trace(arm, configuration(args, arm), options=options, progress=True)]
     else:
-        curves = trace_all(arm, _target(args, arm), options=options)
+        curves = trace_all(arm, _target(args, arm), options=options, progress=True)
     summaries = [curve.summary() for curve in curves]
     if args.csv:
         for index, curve in enumerate(curves):
