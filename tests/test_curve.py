@@ -144,3 +144,18 @@ def test_an_open_curve_refuses_points_off_its_ends(curve):
     extent = open_curve.curvature_range
     values = open_curve.norm_values("curvature")
     assert extent.minimum <= values.min() and extent.maximum >= values.max()
+
+
+def test_the_potential_of_a_curve_whose_lap_starts_after_zero_is_continued_by_laps(curve):
+    """Arc length 0 outside the traced lap (a curve restarted elsewhere): Phi continues periodically, no NaN."""
+    from dataclasses import replace
+
+    shift = 0.3
+    shifted = replace(curve, arc_length=curve.arc_length + shift)  # the same samples, sigma from -0.3
+    assert np.all(np.isfinite(shifted.speed_decay_potential))
+    loop = curve.loop_integral
+    # Phi_shifted(0.3) = integral of k over the lap's last 0.3 rad = loop - Phi(L - 0.3).
+    expected = loop - float(curve.potential_at(curve.length - shift))
+    assert float(shifted.potential_at(shift)) == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    np.testing.assert_allclose(shifted.speed_decay_potential - shifted.speed_decay_potential[0],
+                               curve.speed_decay_potential, atol=1e-10)

@@ -235,7 +235,7 @@ class SelfMotionCurve:
         """
         sigma = np.asarray(sigma, dtype=float)
         spline = self._potential_spline
-        origin = float(spline(0.0))
+        origin = self._potential_origin
         if not self.closed:
             arcs = self.arc_length
             if np.any((sigma < arcs[0] - 1e-12) | (sigma > arcs[-1] + 1e-12)):
@@ -244,6 +244,20 @@ class SelfMotionCurve:
         start = float(self.arc_length[0])
         laps, within = np.divmod(sigma - start, self.length)
         return spline(start + within) - origin + laps * self._loop
+
+    @cached_property
+    def _potential_origin(self) -> float:
+        """The antiderivative of ``k`` at ``sigma = 0``, continued by laps on a closed curve.
+
+        ``0`` need not be inside the traced lap (a curve restarted elsewhere, see
+        :func:`selfmotion.paper.rolled_curve`), where the periodic spline's antiderivative is undefined.
+        """
+        spline = self._potential_spline
+        if not self.closed:
+            return float(spline(0.0))
+        start = float(self.arc_length[0])
+        laps, within = divmod(-start, self.length)
+        return float(spline(start + within)) + laps * self._loop
 
     @cached_property
     def _loop(self) -> float:
@@ -255,7 +269,7 @@ class SelfMotionCurve:
         """``Phi`` at the samples (S,) (zeros for a single point or too few samples)."""
         if not self.has_splines:
             return np.zeros(self.samples)
-        return self._potential_spline(self.arc_length) - float(self._potential_spline(0.0))
+        return self._potential_spline(self.arc_length) - self._potential_origin
 
     @cached_property
     def loop_integral(self) -> float | None:
