@@ -66,8 +66,10 @@ def chromium_path() -> str | None:
 
 
 def wrapped_degrees(q) -> np.ndarray:
-    d = np.degrees(np.asarray(q, dtype=float))
-    return 180.0 - np.mod(180.0 - d, 360.0)
+    # The report's own wrap: an angle within round-off of -180 degrees is drawn at +180.
+    from selfmotion.styles import wrap_degrees
+
+    return wrap_degrees(q)
 
 
 def degrees_text(q) -> str:
