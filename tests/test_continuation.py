@@ -187,9 +187,11 @@ def test_compare_traces_of_open_curves_compares_the_configurations():
                                                                         max_turn=0.08))
     check = compare_traces(fine, coarse, 1e-4)
     assert check.passed and check.difference < 1e-6 and not check.check_closed
-    # Another curve with the same length limit is told apart.
+    # Another curve with the same length limit is told apart, and so is a trace that stopped for another reason.
     other = follow_curve(ARM, *_start_of([1.5, 0.0]), TraceOptions(max_length=3.0))
     assert not compare_traces(other, coarse, 1e-4).passed
+    assert not compare_traces(fine, replace(coarse, reason="step size collapsed (the curve cannot be followed)"),
+                              1e-4).passed
 
 
 def _start_of(target):

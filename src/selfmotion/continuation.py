@@ -355,14 +355,14 @@ def compare_traces(main: ContinuationSamples, check: ContinuationSamples, relati
     Closed curves compare lengths; open ones (both stopped by the length limit)
     the configurations at the shorter one's end, each interpolated by cubic
     Hermite segments on its samples and tangents (error O(step^4)). One closed
-    and one open fails. The tolerance is ``relative_tolerance`` times the length
+    and one open, or two stopped for different reasons, fails. The tolerance is ``relative_tolerance`` times the length
     (at least ``1e-9`` rad).
     """
     length, check_length = float(main.arcs[-1]), float(check.arcs[-1])
     tolerance = max(relative_tolerance * length, 1e-9)
     if main.closed and check.closed:
         difference = abs(length - check_length)
-    elif not main.closed and not check.closed:
+    elif not main.closed and main.reason == check.reason:
         common = min(length, check_length)
         difference = float(np.linalg.norm(_hermite_point(main, common) - _hermite_point(check, common)))
     else:
