@@ -77,8 +77,10 @@ class TraceOptions:
         tolerance: Newton tolerance on the task error (m; m and rad for poses).
         seeds: inverse-kinematics starts when tracing from a target
             (see :func:`selfmotion.ik.seeds`).
-        self_check: trace every curve a second time at twice the step and turn
-            and require the same length (see :class:`selfmotion.curve.TracingCheck`).
+        self_check: compare every curve with its trace at twice the step and
+            turn and require the same length (:class:`TracingCheck`; a failure is
+            an error). ``False`` skips the comparison only: that coarse trace still
+            runs first, for the work estimate.
     """
 
     max_step: float = 0.04
