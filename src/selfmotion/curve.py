@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
 from .arc_splines import arc_spline, refined_extremum
+from .continuation import TracingCheck
 from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from .kinetics import Kinetics, kinetics
@@ -113,6 +114,8 @@ class SelfMotionCurve:
         curvature_extrema: local maxima and minima of ``|kappa|`` (the paper's A..D).
         stable_points: E points (``k`` crosses zero upward along +u: a valley).
         unstable_points: F points (``k`` crosses zero downward: a ridge).
+        self_check: the tracer's self-check (:class:`~selfmotion.continuation.TracingCheck`; None for a
+            single point or when tracing with ``self_check=False``).
     """
 
     arm_name: str
@@ -131,6 +134,7 @@ class SelfMotionCurve:
     curvature_extrema: list[Landmark] = field(default_factory=list)
     stable_points: list[Landmark] = field(default_factory=list)
     unstable_points: list[Landmark] = field(default_factory=list)
+    self_check: TracingCheck | None = None
 
     # -- sizes and flags ---------------------------------------------------------
 
@@ -231,7 +235,7 @@ class SelfMotionCurve:
         """
         sigma = np.asarray(sigma, dtype=float)
         spline = self._potential_spline
-        origin = float(spline(0.0))
+        origin = self._potential_origin
         if not self.closed:
             arcs = self.arc_length
             if np.any((sigma < arcs[0] - 1e-12) | (sigma > arcs[-1] + 1e-12)):
@@ -240,6 +244,20 @@ class SelfMotionCurve:
         start = float(self.arc_length[0])
         laps, within = np.divmod(sigma - start, self.length)
         return spline(start + within) - origin + laps * self._loop
+
+    @cached_property
+    def _potential_origin(self) -> float:
+        """The antiderivative of ``k`` at ``sigma = 0``, continued by laps on a closed curve.
+
+        ``0`` need not be inside the traced lap (a curve restarted elsewhere, see
+        :func:`selfmotion.paper.rolled_curve`), where the periodic spline's antiderivative is undefined.
+        """
+        spline = self._potential_spline
+        if not self.closed:
+            return float(spline(0.0))
+        start = float(self.arc_length[0])
+        laps, within = divmod(-start, self.length)
+        return float(spline(start + within)) + laps * self._loop
 
     @cached_property
     def _loop(self) -> float:
@@ -251,7 +269,7 @@ class SelfMotionCurve:
         """``Phi`` at the samples (S,) (zeros for a single point or too few samples)."""
         if not self.has_splines:
             return np.zeros(self.samples)
-        return self._potential_spline(self.arc_length) - float(self._potential_spline(0.0))
+        return self._potential_spline(self.arc_length) - self._potential_origin
 
     @cached_property
     def loop_integral(self) -> float | None:
@@ -386,6 +404,7 @@ class SelfMotionCurve:
             "curvature_extrema": marks(self.curvature_extrema),
             "stable_points": marks(self.stable_points),
             "unstable_points": marks(self.unstable_points),
+            "self_check": None if self.self_check is None else self.self_check.summary(),
         }
         if self.kinetics is not None:
             for name, field_name in SUMMARY_NORMS.items():

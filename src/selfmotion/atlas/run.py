@@ -107,12 +107,9 @@ def atlas(
         RedundancyError: the arm's task does not leave exactly one redundant joint.
         MissingDependencyError: a Dask scheduler without dask.distributed installed.
     """
-    from ..errors import RedundancyError
+    from ..errors import require_redundancy
 
-    if arm.n - arm.m != 1:
-        raise RedundancyError(
-            f"{arm.name} has redundancy r={arm.n - arm.m}; the atlas traces self-motion curves, which needs r = 1"
-        )
+    require_redundancy(arm, 1, "the atlas (it traces self-motion curves)")
     if torque_limit is not None or velocity_limit is not None:
         if not hasattr(arm, "with_limits"):
             raise InvalidInputError(f"{arm.name} cannot take new limits (no with_limits method)")
