@@ -25,6 +25,7 @@ _PUBLIC = {
     "trace": "selfmotion.tracing",
     "SelfMotionCurve": "selfmotion.tracing",
     "simulate": "selfmotion.simulation",
+    "controller": "selfmotion.controllers",
     "SimulationResult": "selfmotion.simulation",
     "reproduce": "selfmotion.paper",
     "directional_kinetics": "selfmotion.directions",

@@ -30,13 +30,13 @@ from scipy import integrate, optimize
 
 from .errors import InvalidInputError, RedundancyError, SelfMotionError, SingularConfigurationError
 from .linalg import decompose, oriented_null_vector
-from .schemes import SCHEMES, AccelerationSolution, acceleration_scheme
+from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller
 from .validation import as_positive, as_vector
 
 Array = NDArray[np.float64]
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
-           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS"]
+           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller"]
 
 #: Default divergence cap on the joint-velocity norm ``|qd|``, rad/s (generous: 100x the paper's 1 rad/s).
 DEFAULT_SPEED_CAP = 100.0
@@ -50,6 +50,9 @@ METHODS = {
 }
 
 TaskTrajectory = Callable[[float], tuple[Any, ArrayLike, ArrayLike]]
+
+#: Simulation engines: selfmotion's own ODE integration, or MuJoCo with a sampled torque controller.
+ENGINES = ("builtin", "mujoco")
 
 
 class TorqueLimitViolation(NamedTuple):
@@ -82,7 +85,8 @@ class SimulationResult:
         torque_limit_violations: first exceedance of each joint's effort limit
             (reported, not clipped); empty without effort limits.
         steps: accepted integrator steps.
-        evaluations: scheme evaluations by the integrator.
+        evaluations: scheme evaluations by the integrator (MuJoCo engine: control updates).
+        engine: ``"builtin"`` or ``"mujoco"``.
     """
 
     scheme: str
@@ -100,6 +104,7 @@ class SimulationResult:
     torque_limit_violations: tuple[TorqueLimitViolation, ...]
     steps: int
     evaluations: int
+    engine: str = "builtin"
 
     @property
     def diverged(self) -> bool:
@@ -190,6 +195,9 @@ def simulate(
     max_step: float = np.inf,
     method: str = "DOP853",
     progress: bool = False,
+    engine: str = "builtin",
+    control_rate: float = 1000.0,
+    **controller_options: Any,
 ) -> SimulationResult:
     """Simulate the arm from ``(q0, qd0)`` for ``duration`` s under ``scheme``.
 
@@ -197,7 +205,9 @@ def simulate(
         arm: the arm model.
         q0: initial joints (n,), rad.
         qd0: initial joint velocities (n,), rad/s (see :func:`initial_self_motion`).
-        scheme: one of :data:`selfmotion.schemes.SCHEMES`.
+        scheme: one of :data:`selfmotion.controllers.CONTROLLERS`: the paper's
+            schemes (computed torque, task feedback ``feedback_gains``) or the torque
+            controllers ``cartesian-impedance`` and ``operational-space``.
         duration: simulated time, s.
         task: ``t -> (x, xd, xdd)``, the commanded task trajectory (``x`` in the
             arm's task representation, for ``task_error``); default: the tip
@@ -213,6 +223,14 @@ def simulate(
         max_step: largest integrator step, s.
         method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
         progress: show a tqdm bar over simulated time.
+        engine: ``"builtin"`` (this module: the controller's ``qdd`` integrated
+            exactly as an ODE) or ``"mujoco"`` (:mod:`selfmotion.engines.mujoco`:
+            MuJoCo integrates the arm under the controller's torque, sampled at
+            ``control_rate`` and held between updates; ``rtol``/``atol``/``method``/``max_step``
+            do not apply there).
+        control_rate: control updates per second of the MuJoCo engine, Hz.
+        **controller_options: further keywords of :func:`selfmotion.controller`
+            (e.g. ``nullspace_stiffness`` of ``cartesian-impedance``).
 
     Returns:
         a :class:`SimulationResult`. A run that passes a cap, reaches a
@@ -233,10 +251,16 @@ def simulate(
     samples = int(samples)
     if method not in METHODS:
         raise InvalidInputError(f"unknown integrator {method!r}; choose one of: {', '.join(METHODS)}")
-    if scheme not in SCHEMES:
-        raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(SCHEMES)}")
-    loop = _ClosedLoop(arm, acceleration_scheme(scheme, damping=damping), _commanded_task(arm, q0, task),
-                       _feedback(feedback_gains, arm.m), speed_cap, torque_cap)
+    if engine not in ENGINES:
+        raise InvalidInputError(f"unknown engine {engine!r}; choose one of: {', '.join(ENGINES)}")
+    ctl = build_controller(arm, q0, scheme, task, feedback_gains, damping, controller_options)
+    if engine == "mujoco":
+        from .engines.mujoco import simulate_mujoco
+
+        return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=control_rate, speed_cap=speed_cap,
+                               torque_cap=torque_cap, samples=samples, progress=progress,
+                               commanded=_commanded_task(arm, q0, task))
+    loop = _ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])
     start = loop.solve(0.0, y0)
@@ -270,6 +294,22 @@ def simulate(
     )
 
 
+def build_controller(arm: Any, q0: Array, scheme: str, task: TaskTrajectory | None,
+                     feedback_gains: Sequence[ArrayLike] | None, damping: float,
+                     options: dict[str, Any]) -> Controller:
+    """The step object of ``scheme`` for a run from ``q0`` (tip held at ``x(q0)``, posture ``q0``, unless given)."""
+    if scheme not in CONTROLLERS:
+        raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(CONTROLLERS)}")
+    reference: dict[str, Any] = {"task": task} if task is not None else {"target": arm.task(q0)}
+    if scheme in PAPER_SCHEMES:
+        _feedback(feedback_gains, arm.m)  # same messages as before
+        return controller(arm, scheme, feedback_gains=feedback_gains, damping=damping, **reference, **options)
+    if feedback_gains is not None:
+        raise InvalidInputError(f"{scheme} has its own task gains (stiffness, task_damping), not feedback_gains")
+    options = {"posture": q0, **options}
+    return controller(arm, scheme, **reference, **options)
+
+
 def _commanded_task(arm: Any, q0: Array, task: TaskTrajectory | None) -> Callable[[float], tuple[Any, Array, Array]]:
     """``t -> (x, xd, xdd)``: the user's trajectory (checked), or the tip held at ``x(q0)``."""
     m = arm.m
@@ -284,14 +324,20 @@ def _commanded_task(arm: Any, q0: Array, task: TaskTrajectory | None) -> Callabl
     return commanded
 
 
+class _Sample(NamedTuple):
+    """What the controller chose at one state: ``qdd`` (rad/s^2) and ``tau`` (N m)."""
+
+    acceleration: Array
+    torque: Array
+
+
 @dataclass(eq=False)
 class _ClosedLoop:
     """The closed-loop model: state ``y = (q, qd, sigma)``, its rate, and the per-step checks."""
 
     arm: Any
-    scheme: Callable[..., AccelerationSolution]
+    controller: Controller
     commanded: Callable[[float], tuple[Any, Array, Array]]
-    gains: tuple[Array, Array] | None
     speed_cap: float
     torque_cap: float
     violations: dict[int, float] = field(default_factory=dict)  # joint -> first exceedance time, s
@@ -304,14 +350,10 @@ class _ClosedLoop:
     def effort(self) -> Array | None:
         return self.arm.limits.effort
 
-    def solve(self, t: float, y: Array) -> AccelerationSolution:
+    def solve(self, t: float, y: Array) -> "_Sample":
         n = self.arm.n
-        q, qd = y[:n], y[n:2 * n]
-        x, xd, xdd = self.commanded(t)
-        if self.gains is not None:  # xdd_cmd = xdd + Kd (xd - J qd) + Kp e
-            kp, kd = self.gains
-            xdd = xdd + kd * (xd - self.arm.jacobian(q) @ qd) + kp * self.arm.task_error(q, x)
-        return self.scheme(self.arm, q, qd, xdd)
+        torque = self.controller.step(y[:n], y[n:2 * n], t)
+        return _Sample(self.controller.last_qdd, torque)
 
     def rate(self, t: float, y: Array) -> Array:
         n = self.arm.n

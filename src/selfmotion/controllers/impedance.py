@@ -1,0 +1,95 @@
+"""Cartesian impedance control with a null-space posture spring (Franka's example controller).
+
+Source: franka_ros, ``franka_example_controllers/src/cartesian_impedance_example_controller.cpp``
+(``CartesianImpedanceExampleController::update``), github.com/frankaemika/franka_ros. Its law:
+
+    tau = J^T (-K e - D (J qd - xd)) + (I - J^T (J^+)^T) (K_n (q_n - q) - D_n qd) + c(q, qd) [+ g(q)]
+
+* ``e = x - x_d`` is *current minus desired* (Franka's sign; ``= -task_error(q, x_d)``):
+  position ``p - p_d``, orientation the axis-angle vector of ``R R_d^T`` (Franka
+  computes it from the quaternion ``orientation * orientation_d.inverse()`` after
+  aligning the hemispheres; older versions used that quaternion's vector part,
+  ``sin(theta/2)`` instead of ``theta``: the same to first order). World axes, like ``J``.
+* ``J^+`` is the kinematic (Moore-Penrose) pseudoinverse, so the null-space
+  projector ``I - J^T (J^+)^T`` is *not* dynamically consistent: a posture torque
+  far from ``q_n`` pushes the tip (the task spring then balances it).
+* ``K``, ``D`` (N/m, N s/m for positions; N m/rad, N m s/rad for orientation),
+  ``D`` default ``2 sqrt(K)`` (Franka's "damping ratio 1"); Franka's default
+  stiffnesses are 200 N/m and 10 N m/rad (its dynamic-reconfigure file), used here.
+* ``c`` is compensated (Franka adds ``coriolis``; option ``compensate_coriolis``);
+  gravity is compensated by the robot itself on a Franka (``+g`` here, option
+  ``compensate_gravity``). ``xd`` (zero when holding) is the commanded task velocity.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..linalg import pseudoinverse
+from .base import Array, PostureLaw, TaskReference, TaskTrajectory, forward_acceleration, gain_vector
+
+#: Franka example defaults: translational (N/m) and rotational (N m/rad) stiffness.
+FRANKA_STIFFNESS = (200.0, 10.0)
+
+
+class CartesianImpedanceController:
+    """Franka-style Cartesian impedance with null-space posture (see the module docstring).
+
+    Args:
+        arm: the arm model.
+        task / target: the reference (default: hold the tip at its first-step value).
+        stiffness: ``K``, a scalar, one value per task row, or (pose tasks) a
+            (translational, rotational) pair; default Franka's (200 N/m, 10 N m/rad)
+            (200 for position-only tasks).
+        task_damping: ``D``, same shapes; default ``2 sqrt(K)``.
+        nullspace_stiffness: ``K_n``, N m/rad (default 0: no posture spring).
+        nullspace_damping: ``D_n``, N m s/rad (default ``2 sqrt(K_n)``).
+        posture: ``q_n`` (n,), rad; default the configuration at the first step.
+        compensate_coriolis: add ``c(q, qd)`` (default True, as Franka's example).
+        compensate_gravity: add ``g(q)`` (default True: a Franka compensates gravity itself).
+    """
+
+    name = "cartesian-impedance"
+
+    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+                 stiffness: ArrayLike | None = None, task_damping: ArrayLike | None = None,
+                 nullspace_stiffness: float = 0.0, nullspace_damping: float | None = None,
+                 posture: ArrayLike | None = None, compensate_coriolis: bool = True,
+                 compensate_gravity: bool = True) -> None:
+        m, pose = arm.m, arm.m == 6
+        self.arm = arm
+        self.reference = TaskReference(arm, task, target)
+        default = FRANKA_STIFFNESS if pose else FRANKA_STIFFNESS[0]
+        self.stiffness = gain_vector(default if stiffness is None else stiffness, m, "stiffness", pose=pose)
+        self.task_damping = (2.0 * np.sqrt(self.stiffness) if task_damping is None
+                             else gain_vector(task_damping, m, "task_damping", pose=pose))
+        self.posture_law = PostureLaw(arm.n, nullspace_stiffness, nullspace_damping, posture)
+        self.compensate_coriolis = bool(compensate_coriolis)
+        self.compensate_gravity = bool(compensate_gravity)
+        self.last_qdd: Array = np.zeros(arm.n)
+        self.last_tau: Array = np.zeros(arm.n)
+        self._eye = np.eye(arm.n)
+
+    def reset(self) -> None:
+        self.reference.reset()
+        self.posture_law.reset()
+
+    def step(self, q: Array, qd: Array, t: float) -> Array:
+        arm = self.arm
+        x, xd, _ = self.reference(q, t)
+        J = arm.jacobian(q)
+        error = -arm.task_error(q, x)  # Franka's e = x - x_d
+        force = -self.stiffness * error - self.task_damping * (J @ qd - xd)
+        projector = self._eye - J.T @ pseudoinverse(J).T
+        tau = J.T @ force + projector @ self.posture_law(q, qd)
+        coriolis, gravity = arm.coriolis(q, qd), arm.gravity(q)
+        if self.compensate_coriolis:
+            tau = tau + coriolis
+        if self.compensate_gravity:
+            tau = tau + gravity
+        self.last_qdd = forward_acceleration(arm.inertia(q), tau - coriolis - gravity)
+        self.last_tau = tau
+        return tau

@@ -1,0 +1,98 @@
+"""Operational-space control (Khatib 1987) with the dynamically consistent null-space projector.
+
+O. Khatib, "A unified approach for motion and force control of robot manipulators: the
+operational space formulation", IEEE J. Robotics and Automation 3(1), 1987. The law:
+
+    Lambda = (J H^-1 J^T)^-1,   Jbar = H^-1 J^T Lambda   (dynamically consistent inverse)
+    F      = Lambda (xdd + K e + D (xd - J qd) - Jdot qd) + mu,   mu = Lambda J H^-1 c
+    tau    = J^T F + (I - J^T Jbar^T) tau_0 [+ g]
+
+* ``e = task_error(q, x)`` is *target minus current* (so ``+K e``; in Franka's
+  sign ``e_F = -e`` this is THEORY.md's ``-K e_F``); ``K`` (1/s^2) and ``D`` (1/s)
+  are acceleration gains (they multiply ``Lambda``), default 100 and 20 (critical).
+* ``Lambda (... - Jdot qd) + mu`` is Khatib's task-space Coriolis/centrifugal
+  force ``Lambda (J H^-1 c - Jdot qd)``: with the model exact the task obeys
+  ``xdd_task = xdd + K e + D (xd - J qd)`` whatever ``tau_0`` (``J H^-1 (I - J^T Jbar^T) = 0``).
+  ``compensate_coriolis=False`` drops ``mu``.
+* ``tau_0 = K_n (q_n - q) - D_n qd`` the posture law (:class:`~selfmotion.controllers.base.PostureLaw`).
+* Needs ``J`` of full row rank (``Lambda``): a singular ``J`` raises
+  :class:`~selfmotion.errors.SingularConfigurationError`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.linalg import cho_factor, cho_solve
+
+from ..errors import SingularConfigurationError
+from .base import Array, PostureLaw, TaskReference, TaskTrajectory, gain_vector
+
+#: Default task gains: stiffness 1/s^2 and damping 1/s (critically damped, 10 rad/s).
+DEFAULT_GAINS = (100.0, 20.0)
+
+
+class OperationalSpaceController:
+    """Khatib's operational-space controller (see the module docstring).
+
+    Args:
+        arm: the arm model.
+        task / target: the reference (default: hold the tip at its first-step value).
+        stiffness: ``K``, 1/s^2 (scalar, per task row, or a pose pair); default 100.
+        task_damping: ``D``, 1/s; default 20.
+        nullspace_stiffness, nullspace_damping, posture: the posture law ``tau_0``.
+        compensate_coriolis: include ``mu`` (default True).
+        compensate_gravity: add ``g`` (default True).
+    """
+
+    name = "operational-space"
+
+    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+                 stiffness: ArrayLike | None = None, task_damping: ArrayLike | None = None,
+                 nullspace_stiffness: float = 0.0, nullspace_damping: float | None = None,
+                 posture: ArrayLike | None = None, compensate_coriolis: bool = True,
+                 compensate_gravity: bool = True) -> None:
+        m, pose = arm.m, arm.m == 6
+        self.arm = arm
+        self.reference = TaskReference(arm, task, target)
+        self.stiffness = gain_vector(DEFAULT_GAINS[0] if stiffness is None else stiffness, m, "stiffness", pose=pose)
+        self.task_damping = gain_vector(DEFAULT_GAINS[1] if task_damping is None else task_damping, m,
+                                        "task_damping", pose=pose)
+        self.posture_law = PostureLaw(arm.n, nullspace_stiffness, nullspace_damping, posture)
+        self.compensate_coriolis = bool(compensate_coriolis)
+        self.compensate_gravity = bool(compensate_gravity)
+        self.last_qdd: Array = np.zeros(arm.n)
+        self.last_tau: Array = np.zeros(arm.n)
+        self._eye = np.eye(arm.n)
+
+    def reset(self) -> None:
+        self.reference.reset()
+        self.posture_law.reset()
+
+    def step(self, q: Array, qd: Array, t: float) -> Array:
+        arm = self.arm
+        x, xd, xdd = self.reference(q, t)
+        J = arm.jacobian(q)
+        H = arm.inertia(q)
+        coriolis, gravity = arm.coriolis(q, qd), arm.gravity(q)
+        factor = cho_factor(H)
+        weighted = cho_solve(factor, J.T)  # H^-1 J^T
+        try:
+            inverse_lambda = cho_factor(J @ weighted)
+        except np.linalg.LinAlgError:
+            raise SingularConfigurationError(
+                f"J H^-1 J^T is singular at q={np.round(q, 6).tolist()}: the task Jacobian has lost rank") from None
+        commanded = xdd + self.stiffness * arm.task_error(q, x) + self.task_damping * (xd - J @ qd)
+        commanded = commanded - arm.bias_acceleration(q, qd)
+        if self.compensate_coriolis:
+            commanded = commanded + weighted.T @ coriolis  # J H^-1 c (H symmetric)
+        force = cho_solve(inverse_lambda, commanded)  # Lambda (...)
+        jbar = cho_solve(inverse_lambda, weighted.T).T  # H^-1 J^T Lambda
+        tau = J.T @ force + (self._eye - J.T @ jbar.T) @ self.posture_law(q, qd)
+        if self.compensate_gravity:
+            tau = tau + gravity
+        self.last_qdd = cho_solve(factor, tau - coriolis - gravity)
+        self.last_tau = tau
+        return tau

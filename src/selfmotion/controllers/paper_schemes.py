@@ -1,0 +1,125 @@
+"""The paper's acceleration-level schemes as torque controllers (computed torque with task feedback).
+
+At every step the commanded task acceleration is
+
+    xdd_cmd = xdd + Kd (xd - J qd) + Kp e,      e = task_error(q, x)   (target minus current)
+
+(``Kp``, ``Kd`` in 1/s^2 and 1/s; none by default: pure feedforward, the
+paper's Section IV), the scheme picks ``qdd`` with ``J qdd + Jdot qd = xdd_cmd``
+(5), and the torque is the computed torque ``tau = H qdd + c + g`` (7):
+
+* ``pseudoinverse``: ``qdd = J+ (xdd_cmd - Jdot qd)`` ((6), psi = 0; (12) with the tip still);
+* ``torque-min``: Hollerbach & Suh (10), ``qdd_H = -[H N N^T]+ tau_bar``;
+* ``stabilized``: (10) only where ``qd_H^T qdd_H <= 0`` ((19)/(20)), else ``qdd_H = 0``;
+* ``inertia-weighted``: ``qdd = H^-1 J^T (J H^-1 J^T)^-1 (xdd_cmd - Jdot qd)``;
+* ``null-space-damping``: (10) plus ``-K (I - J+ J) qd``, ``K = damping`` (1/s).
+
+The numbers are those of :mod:`selfmotion.schemes` called with ``xdd_cmd``
+(tested to 1e-12); this module computes them without building result objects.
+A Jacobian that has lost rank raises :class:`~selfmotion.errors.SingularConfigurationError`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import InvalidInputError, SingularConfigurationError
+from ..linalg import RANK_TOLERANCE, torque_minimizing_inverse
+from .base import Array, TaskReference, TaskTrajectory, feedback_pair, non_negative
+
+#: The paper's schemes (and the two variants of selfmotion.schemes), as torque controllers.
+PAPER_SCHEMES: tuple[str, ...] = ("pseudoinverse", "torque-min", "stabilized", "inertia-weighted", "null-space-damping")
+
+
+class SchemeController:
+    """Computed-torque control of one acceleration-level scheme (see the module docstring).
+
+    Args:
+        arm: the arm model (its dynamics are the controller's model).
+        scheme: one of :data:`PAPER_SCHEMES`.
+        task: ``t -> (x, xd, xdd)``; default: hold the tip at its value at the first ``step``.
+        target: a fixed task value to hold instead (e.g. a traced curve's target).
+        feedback_gains: ``(Kp, Kd)``, 1/s^2 and 1/s, scalars or one per task row; ``None``: none.
+        damping: the gain ``K`` of ``null-space-damping``, 1/s.
+    """
+
+    def __init__(self, arm: Any, scheme: str, *, task: TaskTrajectory | None = None, target: Any = None,
+                 feedback_gains: Sequence[ArrayLike] | None = None, damping: float = 1.0) -> None:
+        if scheme not in PAPER_SCHEMES:
+            raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(PAPER_SCHEMES)}")
+        self.name = scheme
+        self.arm = arm
+        self.reference = TaskReference(arm, task, target)
+        self.gains = feedback_pair(feedback_gains, arm.m)
+        self.damping = non_negative(damping, "damping")
+        self._homogeneous = {
+            "pseudoinverse": self._none, "torque-min": self._torque_min, "stabilized": self._stabilized,
+            "inertia-weighted": self._inertia_weighted, "null-space-damping": self._damped,
+        }[scheme]
+        n = arm.n
+        self.last_qdd: Array = np.zeros(n)
+        self.last_tau: Array = np.zeros(n)
+        self._eye = np.eye(n)
+
+    def reset(self) -> None:
+        self.reference.reset()
+
+    def step(self, q: Array, qd: Array, t: float) -> Array:
+        arm = self.arm
+        x, xd, xdd = self.reference(q, t)
+        J = arm.jacobian(q)
+        if self.gains is not None:
+            kp, kd = self.gains
+            xdd = xdd + kd * (xd - J @ qd) + kp * arm.task_error(q, x)
+        required = xdd - arm.bias_acceleration(q, qd)
+        U, s, Vt = np.linalg.svd(J, full_matrices=True)
+        m = J.shape[0]
+        rank = int(np.sum(s > RANK_TOLERANCE * (s[0] if s.size else 0.0)))
+        if rank < m:
+            raise SingularConfigurationError(
+                f"the task Jacobian is singular at q={np.round(q, 6).tolist()}: rank {rank} < {m}", rank=rank)
+        pinv = (Vt[:m].T / s) @ U.T
+        N = Vt[m:].T
+        H = arm.inertia(q)
+        nonlinear = arm.coriolis(q, qd) + arm.gravity(q)
+        particular = pinv @ required
+        qdd = particular + self._homogeneous(J, N, H, nonlinear, particular, required, qd)
+        tau = H @ qdd + nonlinear
+        self.last_qdd, self.last_tau = qdd, tau
+        return tau
+
+    # -- homogeneous parts (all (n,), rad/s^2) -------------------------------------
+    @staticmethod
+    def _none(J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
+              qd: Array) -> Array:
+        return np.zeros_like(particular)
+
+    @staticmethod
+    def _torque_min(J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
+                    qd: Array) -> Array:
+        if N.shape[1] == 0:
+            return np.zeros_like(particular)
+        return -torque_minimizing_inverse(H, N) @ (H @ particular + nonlinear)
+
+    def _stabilized(self, J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
+                    qd: Array) -> Array:
+        homogeneous = self._torque_min(J, N, H, nonlinear, particular, required, qd)
+        if float((N @ (N.T @ qd)) @ homogeneous) > 0.0:
+            return np.zeros_like(particular)
+        return homogeneous
+
+    def _damped(self, J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
+                qd: Array) -> Array:
+        return (self._torque_min(J, N, H, nonlinear, particular, required, qd)
+                - self.damping * (N @ (N.T @ qd)))
+
+    @staticmethod
+    def _inertia_weighted(J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
+                          qd: Array) -> Array:
+        factor = np.linalg.cholesky(H)
+        weighted = np.linalg.solve(factor.T, np.linalg.solve(factor, J.T))  # H^-1 J^T
+        acceleration = weighted @ np.linalg.solve(J @ weighted, required)
+        return N @ (N.T @ (acceleration - particular))
