@@ -197,6 +197,7 @@ def simulate(
     progress: bool = False,
     engine: str = "builtin",
     control_rate: float = 1000.0,
+    joint_damping: bool = True,
     **controller_options: Any,
 ) -> SimulationResult:
     """Simulate the arm from ``(q0, qd0)`` for ``duration`` s under ``scheme``.
@@ -229,6 +230,9 @@ def simulate(
             ``control_rate`` and held between updates; ``rtol``/``atol``/``method``/``max_step``
             do not apply there).
         control_rate: control updates per second of the MuJoCo engine, Hz.
+        joint_damping: MuJoCo engine: keep the URDF's ``<dynamics damping>``
+            (the controller's model never has it); ``False`` simulates the
+            same plant as the built-in engine.
         **controller_options: further keywords of :func:`selfmotion.controller`
             (e.g. ``nullspace_stiffness`` of ``cartesian-impedance``).
 
@@ -259,7 +263,7 @@ def simulate(
 
         return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=control_rate, speed_cap=speed_cap,
                                torque_cap=torque_cap, samples=samples, progress=progress,
-                               commanded=_commanded_task(arm, q0, task))
+                               commanded=_commanded_task(arm, q0, task), keep_damping=joint_damping)
     loop = _ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])

@@ -1,0 +1,1 @@
+"""Second simulation engines for :func:`selfmotion.simulate` (``engine="mujoco"``)."""

@@ -1,0 +1,248 @@
+"""A MuJoCo model of an arm, built from the URDF that Pinocchio loads (dynamics only).
+
+* :class:`~selfmotion.robots.urdf.UrdfArm`: the arm's own URDF text, with every
+  ``<visual>`` and ``<collision>`` removed (mesh-free), and the joints the arm
+  locks (fingers, a torso, joints beyond the tip) made ``fixed`` at their lock
+  values, so MuJoCo's URDF importer fuses their bodies into the parent exactly as
+  ``pinocchio.buildReducedModel`` merges their inertias.
+* :class:`~selfmotion.robots.planar.PlanarArm`: the URDF of
+  :func:`~selfmotion.robots.planar_urdf.planar_urdf`, with the out-of-plane moments
+  ``ixx = iyy`` set to ``izz / 2`` (a thin plate: MuJoCo rejects inertias that
+  violate the triangle inequality, and ``balanceinertia`` would replace ``izz``
+  by the mean of the three; rotations stay about z, so these moments never act).
+
+MuJoCo's compiler options: ``discardvisual``, ``fusestatic`` (fixed links merged),
+``inertiafromgeom="false"`` (inertia only from ``<inertial>``, never from geoms),
+``angle="radian"``. After compilation: gravity set to the arm's, every constraint
+disabled (no contacts, no joint limits: limits are the analysis's business, not the
+plant's), armature and joint stiffness zero; the URDF's ``<dynamics damping>`` is
+kept (``keep_damping=False`` drops it; the controller's model never has it), and
+``frictionloss`` (a constraint) is off with the constraints. Integrator: RK4.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError, MissingDependencyError, UrdfError
+from ..robots.base import Array
+
+_COMPILER = {"discardvisual": "true", "fusestatic": "true", "inertiafromgeom": "false", "angle": "radian"}
+
+
+@dataclass(frozen=True, eq=False)
+class MujocoArm:
+    """A compiled MuJoCo model of an arm and the map from the arm's joints to MuJoCo's.
+
+    Attributes:
+        model: the ``mujoco.MjModel`` (timestep still to be set by the engine).
+        qpos_index: MuJoCo ``qpos`` address of each arm joint (n,).
+        dof_index: MuJoCo ``qvel`` / ``qfrc_applied`` address of each arm joint (n,).
+        description: one paragraph saying what was built from what (joints, fused bodies, gravity, damping).
+    """
+
+    model: Any
+    qpos_index: np.ndarray
+    dof_index: np.ndarray
+    description: str
+
+
+def _mujoco() -> Any:
+    try:
+        import mujoco
+    except ImportError:  # pragma: no cover - mujoco is a dependency
+        raise MissingDependencyError("the MuJoCo engine needs the mujoco package: pip install 'mujoco>=3'") from None
+    return mujoco
+
+
+def _origin(element: ET.Element | None) -> tuple[Array, Array]:
+    from scipy.spatial.transform import Rotation
+
+    xyz = np.zeros(3) if element is None else np.array([float(v) for v in element.get("xyz", "0 0 0").split()])
+    rpy = np.zeros(3) if element is None else np.array([float(v) for v in element.get("rpy", "0 0 0").split()])
+    return xyz, Rotation.from_euler("xyz", rpy).as_matrix()  # URDF rpy: fixed-axis x, y, z
+
+
+def _fix_joint(joint: ET.Element, value: float) -> None:
+    """Turn a movable URDF joint into a fixed one at coordinate ``value`` (rad or m)."""
+    from scipy.spatial.transform import Rotation
+
+    kind = joint.get("type")
+    origin = joint.find("origin")
+    xyz, rotation = _origin(origin)
+    axis_element = joint.find("axis")
+    axis = np.array([1.0, 0.0, 0.0]) if axis_element is None else np.array(
+        [float(v) for v in axis_element.get("xyz", "1 0 0").split()])
+    axis = axis / np.linalg.norm(axis)
+    if kind in ("revolute", "continuous"):
+        rotation = rotation @ Rotation.from_rotvec(axis * value).as_matrix()
+    elif kind == "prismatic":
+        xyz = xyz + rotation @ (axis * value)
+    else:
+        raise UrdfError(f"cannot lock joint {joint.get('name')!r} of type {kind!r} for MuJoCo")
+    for child in list(joint):
+        if child.tag in ("axis", "limit", "dynamics", "mimic", "calibration", "safety_controller", "origin"):
+            joint.remove(child)
+    joint.set("type", "fixed")
+    with warnings.catch_warnings():  # gimbal lock only makes the angles non-unique, not wrong
+        warnings.simplefilter("ignore", UserWarning)
+        rpy = Rotation.from_matrix(rotation).as_euler("xyz")
+    ET.SubElement(joint, "origin", xyz=" ".join(repr(float(v)) for v in xyz),
+                  rpy=" ".join(repr(float(v)) for v in rpy))
+
+
+def _locked_values(arm: Any) -> dict[str, float]:
+    """The value (rad or m) at which the arm locks each of its locked joints."""
+    import pinocchio as pin
+
+    from ..robots.urdf_model import CONTINUOUS_JOINTS, build_model, lock_configuration
+
+    state = arm.__getstate__()
+    full = build_model(state["text"], state["origin"])
+    requested = {full.getJointId(name): value for name, value in dict(state["options"]["locked_joints"]).items()}
+    q_lock = lock_configuration(full, requested)
+    values = {}
+    for name in arm.locked_joint_names:
+        joint = full.joints[full.getJointId(name)]
+        start = joint.idx_q
+        if joint.shortname() in CONTINUOUS_JOINTS:
+            values[name] = math.atan2(q_lock[start + 1], q_lock[start])
+        elif joint.nq == 1:
+            values[name] = float(q_lock[start])
+        else:
+            raise UrdfError(f"cannot lock the {joint.shortname()} joint {name!r} for MuJoCo")
+    del pin
+    return values
+
+
+def _strip(root: ET.Element) -> None:
+    for parent in list(root.iter()):
+        for child in list(parent):
+            if child.tag in ("visual", "collision", "transmission", "gazebo", "mujoco"):
+                parent.remove(child)
+
+
+def _prune(root: ET.Element, first_joint: str) -> int:
+    """Keep only the bodies the arm moves and the (static) path from the root to them; returns links removed.
+
+    Static bodies never enter the arm's dynamics; dropping them spares MuJoCo's
+    inertia checks on parts the arm never moves (a base antenna, the other arm).
+    The static ancestors keep their joints (the arm's placement) but lose their inertia.
+    """
+    joints = root.findall("joint")
+    child_of = {j.get("name"): j.find("child").get("link") for j in joints if j.find("child") is not None}
+    parent_of_link = {j.find("child").get("link"): j.find("parent").get("link") for j in joints
+                      if j.find("child") is not None and j.find("parent") is not None}
+    children: dict[str, list[str]] = {}
+    for link, parent in parent_of_link.items():
+        children.setdefault(parent, []).append(link)
+    start = child_of.get(first_joint)
+    if start is None:
+        return 0
+    moving, stack = set(), [start]
+    while stack:
+        link = stack.pop()
+        moving.add(link)
+        stack.extend(children.get(link, []))
+    ancestors, link = set(), parent_of_link.get(start)
+    while link is not None:
+        ancestors.add(link)
+        link = parent_of_link.get(link)
+    removed = 0
+    for element in list(root):
+        if element.tag == "link" and element.get("name") not in moving | ancestors:
+            root.remove(element)
+            removed += 1
+        elif element.tag == "link" and element.get("name") in ancestors:
+            for inertial in element.findall("inertial"):
+                element.remove(inertial)
+        elif element.tag == "joint" and element.find("child") is not None and \
+                element.find("child").get("link") not in moving | ancestors:
+            root.remove(element)
+    return removed
+
+
+def _add_compiler(root: ET.Element) -> None:
+    extension = ET.Element("mujoco")
+    ET.SubElement(extension, "compiler", **_COMPILER)
+    root.insert(0, extension)
+
+
+def _urdf_text(arm: Any) -> tuple[str, str]:
+    from ..robots.planar import PlanarArm
+    from ..robots.planar_urdf import planar_urdf
+
+    if isinstance(arm, PlanarArm):
+        root = ET.fromstring(planar_urdf(arm))
+        for inertia in root.iter("inertia"):
+            half = repr(float(inertia.get("izz", "0")) / 2.0)
+            inertia.set("ixx", half)
+            inertia.set("iyy", half)
+        _add_compiler(root)
+        return ET.tostring(root, encoding="unicode"), "the planar URDF of selfmotion.robots.planar_urdf"
+    if not hasattr(arm, "locked_joint_names") or not hasattr(arm, "__getstate__"):
+        raise InvalidInputError(f"the MuJoCo engine needs a PlanarArm or a UrdfArm, got {type(arm).__name__}")
+    state = arm.__getstate__()
+    if "text" not in state:
+        raise InvalidInputError(f"the MuJoCo engine needs a PlanarArm or a UrdfArm, got {type(arm).__name__}")
+    root = ET.fromstring(state["text"])
+    _strip(root)
+    removed = _prune(root, arm.joint_names[0])
+    values = _locked_values(arm)
+    for joint in root.findall("joint"):
+        if joint.get("name") in values:
+            _fix_joint(joint, values[joint.get("name")])
+    _add_compiler(root)
+    return ET.tostring(root, encoding="unicode"), (f"{state['origin']} (visuals and collisions removed,"
+                                                    f" {removed} links the arm does not move left out)")
+
+
+def _gravity(arm: Any) -> Array:
+    if hasattr(arm, "gravity_vector"):
+        return np.asarray(arm.gravity_vector, dtype=float)
+    return np.array([0.0, -float(getattr(arm, "gravity_acceleration", 0.0)), 0.0])
+
+
+def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
+    """Compile the MuJoCo model of ``arm`` (see the module docstring); a model MuJoCo rejects raises UrdfError."""
+    mujoco = _mujoco()
+    text, source = _urdf_text(arm)
+    try:
+        model = mujoco.MjModel.from_xml_string(text)
+    except ValueError as exc:
+        raise UrdfError(f"MuJoCo cannot compile the model of {arm.name} from {source}: "
+                        f"{' '.join(str(exc).split())}") from None
+    model.opt.gravity[:] = _gravity(arm)
+    model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)  # a blow-up is reported, not reset
+    model.dof_armature[:] = 0.0
+    model.jnt_stiffness[:] = 0.0
+    if not keep_damping:
+        model.dof_damping[:] = 0.0
+    names = list(arm.joint_names)
+    mujoco_names = [model.joint(i).name for i in range(model.njnt)]
+    extra = sorted(set(mujoco_names) - set(names))
+    missing = [name for name in names if name not in mujoco_names]
+    if extra or missing:
+        raise UrdfError(f"MuJoCo's model of {arm.name} has joints {mujoco_names}, the arm {names}:"
+                        f" extra {extra}, missing {missing}")
+    ids = [mujoco_names.index(name) for name in names]
+    allowed = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
+    if any(int(model.jnt_type[i]) not in allowed for i in ids):
+        raise UrdfError(f"MuJoCo's model of {arm.name} has a joint that is neither a hinge nor a slide")
+    damped = [names[k] for k, i in enumerate(ids) if model.dof_damping[model.jnt_dofadr[i]] > 0]
+    description = (
+        f"MuJoCo model of {arm.name} from {source}: joints {', '.join(names)} (hinges/slides, no limits, no contacts),"
+        f" {model.nbody - 1} bodies after fusing fixed links, gravity {np.round(model.opt.gravity, 6).tolist()} m/s^2,"
+        + (f" URDF joint damping kept on {', '.join(damped)}" if damped else " no joint damping")
+        + ", no armature, RK4"
+    )
+    return MujocoArm(model=model, qpos_index=np.array([model.jnt_qposadr[i] for i in ids]),
+                     dof_index=np.array([model.jnt_dofadr[i] for i in ids]), description=description)

@@ -1,0 +1,166 @@
+"""The MuJoCo engine: its model equals Pinocchio's/the closed form (H and c + g), and the engines agree.
+
+Agreement (THEORY.md, Figs. 6/7 of the paper, on the paper's arm; the Panda self-motion):
+* from the Fig. 7 F point along -u torque minimization diverges in both engines at times within 2 %;
+* from the E point the speed after 5 s agrees within 0.5 % in both directions;
+* a Panda pseudoinverse self-motion at 1 rad/s for 3 s keeps the tip within 1e-4 m in MuJoCo.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+import selfmotion
+from selfmotion import trace
+from selfmotion.engines.mujoco_model import build_mujoco_arm
+from selfmotion.errors import InvalidInputError, UrdfError
+from selfmotion.paper.points import choose_stable_point, choose_unstable_point
+from selfmotion.paper.settings import PaperSettings
+from selfmotion.robots.planar import paper_arm, uniform_planar_arm
+from selfmotion.robots.urdf import UrdfArm
+from selfmotion.simulation import initial_self_motion, simulate
+
+ARM = paper_arm()
+GAINS = (100.0, 20.0)  # task feedback (1/s^2, 1/s): corrects the drift of a sampled feedforward
+PANDA_READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+
+
+@pytest.fixture(scope="module")
+def fig7_points():
+    curve = trace(ARM, target=[2.0, 0.0])
+    curve = curve[0] if isinstance(curve, list) else curve
+    settings = PaperSettings()
+    return (choose_stable_point(curve, 1.0, settings.stable_duration, settings.speed_cap),
+            choose_unstable_point(curve, 1.0, settings))
+
+
+def _mujoco_terms(built, q, qd):
+    data = mujoco.MjData(built.model)
+    data.qpos[built.qpos_index], data.qvel[built.dof_index] = q, qd
+    mujoco.mj_forward(built.model, data)
+    full = np.zeros((built.model.nv, built.model.nv))
+    mujoco.mj_fullM(built.model, data, full)
+    return full[np.ix_(built.dof_index, built.dof_index)], data.qfrc_bias[built.dof_index].copy()
+
+
+@pytest.mark.parametrize("robot", ["planar3", "planar5-gravity", "panda", "xarm7", "pr2"])
+def test_mujoco_mass_matrix_and_bias_equal_the_controllers_model(robot):
+    if robot == "planar5-gravity":
+        arm = uniform_planar_arm(5).with_gravity(9.81)
+    else:
+        arm = selfmotion.load(robot)
+    built = build_mujoco_arm(arm, keep_damping=False)
+    rng = np.random.default_rng(3)
+    for _ in range(6):
+        q, qd = rng.uniform(-np.pi, np.pi, arm.n), rng.normal(size=arm.n)
+        H, bias = _mujoco_terms(built, q, qd)
+        reference = arm.coriolis(q, qd) + arm.gravity(q)
+        np.testing.assert_allclose(H, arm.inertia(q), rtol=0, atol=1e-10 * np.abs(arm.inertia(q)).max())
+        np.testing.assert_allclose(bias, reference, rtol=0, atol=1e-10 * max(1.0, np.abs(reference).max()))
+    assert "no limits, no contacts" in built.description and ", ".join(arm.joint_names) in built.description
+
+
+def test_locked_joints_are_fixed_at_their_values():
+    """A torso locked away from 0 moves the arm's base: MuJoCo must see the same gravity torques."""
+    arm = selfmotion.load("pr2", locked_joints={"torso_lift_joint": 0.2})
+    built = build_mujoco_arm(arm, keep_damping=False)
+    q = np.full(arm.n, 0.3)
+    H, bias = _mujoco_terms(built, q, np.zeros(arm.n))
+    np.testing.assert_allclose(H, arm.inertia(q), atol=1e-10)
+    np.testing.assert_allclose(bias, arm.gravity(q), atol=1e-9)
+
+
+def test_urdf_damping_is_kept_unless_asked_not_to():
+    panda = selfmotion.load("panda")
+    assert np.all(build_mujoco_arm(panda).model.dof_damping > 0)
+    assert np.all(build_mujoco_arm(panda, keep_damping=False).model.dof_damping == 0)
+
+
+BAD_INERTIA = """<robot name="bad"><link name="base"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="10" velocity="3"/></joint>
+<link name="l1"><inertial><mass value="1"/><inertia ixx="1e-6" iyy="1e-6" izz="1" ixy="0" ixz="0" iyz="0"/>
+<origin xyz="0.5 0 0"/></inertial></link>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="10" velocity="3"/></joint>
+<link name="l2"><inertial><mass value="1"/><inertia ixx="1e-6" iyy="1e-6" izz="1" ixy="0" ixz="0" iyz="0"/>
+<origin xyz="0.5 0 0"/></inertial></link></robot>"""
+
+
+def test_a_model_mujoco_cannot_compile_is_a_clear_error():
+    arm = UrdfArm.from_xml(BAD_INERTIA, task="position")
+    with pytest.raises(UrdfError, match="MuJoCo cannot compile the model of bad.*A \\+ B >= C"):
+        build_mujoco_arm(arm)
+
+
+def test_diverging_run_keeps_its_partial_series(fig7_points):
+    _, unstable = fig7_points
+    qd0 = initial_self_motion(ARM, unstable.q, 1.0, "-")
+    result = simulate(ARM, unstable.q, qd0, "torque-min", 5.0, engine="mujoco", feedback_gains=GAINS,
+                      speed_cap=1.8, samples=51)
+    assert result.engine == "mujoco" and result.status == "diverged"
+    assert "speed cap 1.8 rad/s passed at t=" in result.reason
+    assert result.speed[-1] == pytest.approx(1.8, rel=1e-6) and np.all(result.speed[:-1] < 1.8)
+    assert result.t[-1] < 5.0 and result.q.shape == (result.t.size, 3) and result.torque.shape == (result.t.size, 3)
+    assert result.evaluations == pytest.approx(result.t[-1] * 1000, abs=2)
+
+
+def test_bad_engine_options():
+    q0 = np.array([-1.0, 2.0, -1.0])
+    with pytest.raises(InvalidInputError, match="unknown engine"):
+        simulate(ARM, q0, np.zeros(3), "pseudoinverse", 1.0, engine="bullet")
+    with pytest.raises(InvalidInputError, match="control_rate"):
+        simulate(ARM, q0, np.zeros(3), "pseudoinverse", 1.0, engine="mujoco", control_rate=0.0)
+
+
+def test_torque_and_qdd_are_the_held_controller_output():
+    """On the control grid the recorded torque is the controller's at the recorded state (zero-order hold)."""
+    q0 = np.array([-1.0, 2.0, -1.0])
+    qd0 = initial_self_motion(ARM, q0, 1.0, "+")
+    result = simulate(ARM, q0, qd0, "torque-min", 0.05, engine="mujoco", samples=51)
+    ctl = selfmotion.controller(ARM, "torque-min", target=ARM.task(q0))
+    for k in (0, 17, 50):
+        np.testing.assert_allclose(ctl.step(result.q[k], result.qd[k], result.t[k]), result.torque[k], atol=1e-9)
+        np.testing.assert_allclose(ctl.last_qdd, result.qdd[k], atol=1e-9)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("direction", ["+", "-"])
+def test_engines_agree_on_the_speed_from_e(fig7_points, direction):
+    stable, _ = fig7_points
+    qd0 = initial_self_motion(ARM, stable.q, 1.0, direction)
+    runs = [simulate(ARM, stable.q, qd0, "torque-min", 5.0, engine=engine, feedback_gains=GAINS, samples=51)
+            for engine in ("builtin", "mujoco")]
+    builtin, mujoco_run = runs
+    assert builtin.speed[-1] < 0.5 and mujoco_run.status == "completed"
+    assert mujoco_run.speed[-1] == pytest.approx(builtin.speed[-1], rel=5e-3)
+    assert mujoco_run.max_task_error < 1e-5
+
+
+@pytest.mark.slow
+def test_engines_agree_on_the_divergence_time_from_f(fig7_points):
+    """Fig. 7, F along -u: torque minimization reaches the 10 rad/s cap in both engines within 2 %.
+
+    The sampled loop diverges slightly earlier (the hold lags the torque by half a period, which feeds
+    the instability more the faster it goes): at 2 kHz -1.0 % here; at 1 kHz -1.9 % (cap 10 rad/s)
+    and -4.8 % (cap 100 rad/s); see docs/elbow-drift.md.
+    """
+    _, unstable = fig7_points
+    qd0 = initial_self_motion(ARM, unstable.q, 1.0, "-")
+    builtin = simulate(ARM, unstable.q, qd0, "torque-min", 30.0, speed_cap=10.0, samples=301)
+    sampled = simulate(ARM, unstable.q, qd0, "torque-min", 30.0, speed_cap=10.0, samples=301, engine="mujoco",
+                       control_rate=2000.0, feedback_gains=GAINS)
+    assert builtin.diverged and sampled.diverged
+    assert sampled.final_time == pytest.approx(builtin.final_time, rel=0.02)
+
+
+@pytest.mark.slow
+def test_panda_pseudoinverse_self_motion_keeps_the_tip_still_in_mujoco():
+    panda = selfmotion.load("panda")
+    qd0 = initial_self_motion(panda, PANDA_READY, 1.0, "+")
+    result = simulate(panda, PANDA_READY, qd0, "pseudoinverse", 3.0, engine="mujoco", feedback_gains=GAINS,
+                      joint_damping=False, samples=31)
+    assert result.status == "completed" and result.max_task_error < 1e-4
+    assert abs(result.speed[-1] - 1.0) < 0.05  # constant speed up to the hold's drift
