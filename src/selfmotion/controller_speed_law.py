@@ -1,0 +1,228 @@
+"""A speed law for any controller along a self-motion curve (THEORY.md, beyond the paper).
+
+On a traced curve (tip at its target, r = 1) with ``qd = s u``, ``u`` the curve's
+unit tangent (along ``+sigma``), a controller whose torque is at most quadratic in
+``qd`` gives the closed-loop acceleration ``qdd(s) = alpha + beta s + gamma s^2``, and since
+``u^T du/dt = 0``
+
+    ds/dt = u^T qdd = a0(q) + a1(q) s + a2(q) s^2,      dsigma/dt = s.
+
+*Closed-loop* ``qdd`` means the acceleration of the motion that stays on the curve:
+the controller's own ``qdd_free = H^-1 (tau(q, s u) - c - g)`` corrected by the
+least-kinetic-energy acceleration that keeps the tip still,
+
+    qdd = qdd_free + Jbar (-Jdot(q, s u) - J qdd_free),   Jbar = H^-1 J^T (J H^-1 J^T)^-1,
+
+which is what a stiff task spring or task feedback supplies (its force enters as
+``J^T lambda``, its acceleration as ``H^-1 J^T lambda``). For the paper's schemes and
+operational-space control the correction is zero (they enforce the task
+acceleration). The coefficients are fitted exactly from ``qdd`` at ``s = 0, +-1/2, +-1``,
+separately for travel along ``+u`` and ``-u`` (they coincide for controllers
+quadratic in ``qd``; the stabilized scheme switches on the direction of travel).
+
+Known cases (tested): torque minimization ``a0 = -k_g, a1 = 0, a2 = -k``; null-space
+damping adds ``a1 = -K``; a controller that compensates gravity only, with no
+null-space term, conserves ``s^2 u^T H u`` (``a2 = -(u^T H u)' / (2 u^T H u)``).
+
+Where it stops applying: the law assumes the motion stays on the curve. It fails
+where the task error is not small: a soft task spring, a posture spring far from
+``q_n`` (its torque, projected by the *kinematic* projector of the impedance
+controller, pushes the tip), high speeds against a finite stiffness (the
+centrifugal load deflects the tip), or a sampled controller at speeds where the
+hold lags (see the MuJoCo engine). The prediction is of the ideal, continuous loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.interpolate import CubicSpline
+from scipy.linalg import cho_factor, cho_solve
+
+from .errors import InvalidInputError, RedundancyError
+from .tracing import SelfMotionCurve
+
+Array = NDArray[np.float64]
+
+_PROBES = (0.0, 0.5, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedLawCoefficients:
+    """``ds/dt = a0 + a1 s + a2 s^2`` at each sample of a curve, for one controller.
+
+    Attributes:
+        scheme: the controller's name.
+        arc_length: sigma of each sample (S,), rad.
+        plus: ``(a0, a1, a2)`` for travel along ``+u`` (``s > 0``), each (S,):
+            rad/s^2, 1/s, 1/rad.
+        minus: the same for travel along ``-u`` (``s < 0``).
+        quadratic: whether one quadratic serves both directions (to 1e-9 relative).
+        closed: whether the curve is closed (the coefficients are periodic in sigma).
+        length: the curve's length, rad.
+    """
+
+    scheme: str
+    arc_length: Array
+    plus: tuple[Array, Array, Array]
+    minus: tuple[Array, Array, Array]
+    quadratic: bool
+    closed: bool
+    length: float
+
+    def table(self) -> tuple[list[str], Array]:
+        """Per-sample table: header and rows (sigma, a0, a1, a2 along +u, then along -u)."""
+        header = ["arc_length", "a0_plus", "a1_plus", "a2_plus", "a0_minus", "a1_minus", "a2_minus"]
+        return header, np.column_stack([self.arc_length, *self.plus, *self.minus])
+
+    def summary(self) -> dict[str, Any]:
+        """Ranges of the coefficients (JSON-ready)."""
+        out: dict[str, Any] = {"scheme": self.scheme, "quadratic": self.quadratic, "samples": int(self.arc_length.size)}
+        for side, values in (("plus", self.plus), ("minus", self.minus)):
+            for name, array in zip(("a0", "a1", "a2"), values):
+                out[f"{name}_{side}"] = {"min": float(array.min()), "max": float(array.max()),
+                                         "mean": float(array.mean())}
+        return out
+
+
+def _closed_loop_acceleration(arm: Any, ctl: Any, q: Array, qd: Array) -> Array:
+    """The controller's ``qdd`` at ``(q, qd)`` corrected to keep the tip still (module docstring)."""
+    ctl.step(q, qd, 0.0)
+    free = np.asarray(ctl.last_qdd, dtype=float)
+    J = arm.jacobian(q)
+    factor = cho_factor(arm.inertia(q))
+    weighted = cho_solve(factor, J.T)  # H^-1 J^T
+    defect = -arm.bias_acceleration(q, qd) - J @ free
+    return free + weighted @ np.linalg.solve(J @ weighted, defect)
+
+
+def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, **options: Any) -> SpeedLawCoefficients:
+    """The coefficients ``a0, a1, a2`` along ``curve`` for the controller ``scheme`` (module docstring).
+
+    Args:
+        arm: the arm the curve was traced for.
+        curve: a traced self-motion curve (r = 1), e.g. ``trace(arm, q0)``.
+        scheme: a name of :data:`selfmotion.controllers.CONTROLLERS`.
+        **options: the controller's options (:func:`selfmotion.controller`); the
+            target is the curve's; ``posture`` defaults to the curve's first sample.
+    """
+    from .controllers import PAPER_SCHEMES, controller
+
+    if arm.n - arm.m != 1:
+        raise RedundancyError(f"the speed law along a curve needs r = 1; {arm.name} has r = {arm.n - arm.m}")
+    if curve.kinetics is None or curve.samples < 4:
+        raise InvalidInputError("the speed law needs a traced curve, not a single point")
+    if "target" in options or "task" in options:
+        raise InvalidInputError("the speed law holds the curve's own target; do not pass target or task")
+    if scheme not in PAPER_SCHEMES:
+        options = {"posture": curve.q[0], **options}
+    ctl = controller(arm, scheme, target=curve.target, **options)
+    tangents = np.asarray(curve.kinetics.null_vector, dtype=float)
+    sides = {}
+    for sign in (1.0, -1.0):
+        rows = []
+        for q, u in zip(curve.q, tangents):
+            f = [float(u @ _closed_loop_acceleration(arm, ctl, q, sign * probe * u)) for probe in _PROBES]
+            a2 = 2.0 * f[2] - 4.0 * f[1] + 2.0 * f[0]
+            rows.append((f[0], sign * (f[2] - f[0] - a2), a2))
+        table = np.array(rows)
+        sides[sign] = (table[:, 0], table[:, 1], table[:, 2])
+    plus, minus = sides[1.0], sides[-1.0]
+    scale = max(1.0, *(float(np.abs(a).max()) for a in plus))
+    quadratic = all(np.allclose(p, m, rtol=0, atol=1e-9 * scale) for p, m in zip(plus, minus))
+    return SpeedLawCoefficients(scheme=ctl.name, arc_length=np.asarray(curve.arc_length, dtype=float),
+                                plus=plus, minus=minus, quadratic=quadratic, closed=curve.closed,
+                                length=float(curve.length))
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedPrediction:
+    """The 1-D law integrated in time.
+
+    Attributes:
+        t: times (s).
+        arc_length: sigma(t), rad (may run over several laps of a closed curve).
+        speed: signed s(t), rad/s (``|s|`` is the joint-speed norm while on the curve).
+        status: ``"completed"``, ``"blow-up"`` (``|s|`` reached the cap), or
+            ``"left the curve"`` (the end of an open curve).
+    """
+
+    t: Array
+    arc_length: Array
+    speed: Array
+    status: str
+
+    @property
+    def final_speed(self) -> float:
+        """``|s|`` at the last time, rad/s."""
+        return float(abs(self.speed[-1]))
+
+
+def _splines(law: SpeedLawCoefficients) -> dict[float, list[CubicSpline]]:
+    kind = "periodic" if law.closed else "not-a-knot"
+    out = {}
+    for sign, values in ((1.0, law.plus), (-1.0, law.minus)):
+        splines = []
+        for array in values:
+            array = np.array(array, copy=True)
+            if law.closed:
+                array[-1] = array[0]
+            splines.append(CubicSpline(law.arc_length, array, bc_type=kind))
+        out[sign] = splines
+    return out
+
+
+def predict_speed(law: SpeedLawCoefficients, start_arc: float, speed: float, duration: float,
+                  speed_cap: float = 100.0, samples: int = 501) -> SpeedPrediction:
+    """Integrate ``ds/dt = a0 + a1 s + a2 s^2``, ``dsigma/dt = s`` from ``(start_arc, speed)`` for ``duration`` s.
+
+    ``speed`` is signed (``+`` along ``+u``). Stops early at ``|s| = speed_cap``
+    (a blow-up) or, on an open curve, at its ends.
+    """
+    from scipy.integrate import solve_ivp
+
+    splines = _splines(law)
+    first, span = float(law.arc_length[0]), law.length
+
+    def rate(_: float, y: Array) -> Array:
+        sigma, s = y
+        if law.closed:
+            sigma = first + np.mod(sigma - first, span)
+        a0, a1, a2 = (float(f(sigma)) for f in splines[1.0 if s >= 0 else -1.0])
+        return np.array([s, a0 + a1 * s + a2 * s * s])
+
+    def cap(_: float, y: Array) -> float:
+        return float(speed_cap - abs(y[1]))
+
+    cap.terminal = True  # type: ignore[attr-defined]
+    events = [cap]
+    if not law.closed:
+        def ends(_: float, y: Array) -> float:
+            return float((y[0] - law.arc_length[0]) * (law.arc_length[-1] - y[0]))
+
+        ends.terminal = True  # type: ignore[attr-defined]
+        events.append(ends)
+    grid = np.linspace(0.0, float(duration), int(samples))
+    solution = solve_ivp(rate, (0.0, float(duration)), [float(start_arc), float(speed)], method="DOP853",
+                         t_eval=grid, events=events, rtol=1e-10, atol=1e-12, dense_output=True)
+    t, y = solution.t, solution.y
+    status = "completed"
+    for index, name in enumerate(("blow-up", "left the curve")[:len(events)]):
+        if solution.t_events[index].size:
+            status = name
+            stop = float(solution.t_events[index][0])
+            t = np.append(t[t < stop], stop)
+            y = solution.sol(t)
+    return SpeedPrediction(t=np.asarray(t), arc_length=np.asarray(y[0]), speed=np.asarray(y[1]), status=status)
+
+
+def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
+    """The arc length of the sample nearest to ``q`` and that distance (rad), for starting a prediction."""
+    from .robots.base import wrap_angles
+
+    distances = np.linalg.norm(wrap_angles(curve.q - q, np.ones(q.size, dtype=bool)), axis=1)
+    index = int(np.argmin(distances))
+    return float(curve.arc_length[index]), float(distances[index])

@@ -1,0 +1,154 @@
+"""The speed law for any controller: coefficients against known closed forms, predictions against simulations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
+import selfmotion
+from selfmotion import trace
+from selfmotion.controller_speed_law import nearest_arc, predict_speed, speed_law_coefficients
+from selfmotion.errors import InvalidInputError, RedundancyError
+from selfmotion.paper.points import choose_stable_point, choose_unstable_point
+from selfmotion.paper.settings import PaperSettings
+from selfmotion.robots.planar import paper_arm, uniform_planar_arm
+from selfmotion.simulation import initial_self_motion, simulate
+
+ARM = paper_arm()
+PANDA_READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+
+
+def _one(found):
+    return found[0] if isinstance(found, list) else found
+
+
+@pytest.fixture(scope="module")
+def paper_curve():
+    return _one(trace(ARM, target=[2.0, 0.0]))
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return selfmotion.load("panda")
+
+
+@pytest.fixture(scope="module")
+def panda_curve(panda):
+    return trace(panda, PANDA_READY)
+
+
+def test_torque_minimization_is_the_papers_law_with_gravity():
+    """a0 = -k_g, a1 = 0, a2 = -k (THEORY.md), k and k_g from the kinetics module."""
+    arm = ARM.with_gravity(9.81)
+    curve = _one(trace(arm, target=[2.0, 0.3]))
+    law = speed_law_coefficients(arm, curve, "torque-min")
+    k, kg = curve.kinetics.speed_decay_rate, curve.kinetics.gravity_coefficient
+    a0, a1, a2 = law.plus
+    assert law.quadratic
+    np.testing.assert_allclose(a2, -k, atol=1e-9 * np.abs(k).max())
+    np.testing.assert_allclose(a0, -kg, atol=1e-9 * np.abs(kg).max())
+    np.testing.assert_allclose(a1, 0.0, atol=1e-9 * np.abs(kg).max())
+
+
+def test_pseudoinverse_and_null_space_damping(paper_curve):
+    zero = speed_law_coefficients(ARM, paper_curve, "pseudoinverse")
+    for values in zero.plus:
+        np.testing.assert_allclose(values, 0.0, atol=1e-12)
+    damped = speed_law_coefficients(ARM, paper_curve, "null-space-damping", damping=0.7)
+    np.testing.assert_allclose(damped.plus[1], -0.7, atol=1e-12)
+    np.testing.assert_allclose(damped.plus[2], -paper_curve.kinetics.speed_decay_rate, atol=1e-9)
+
+
+def test_stabilized_switches_with_the_direction_of_travel(paper_curve):
+    law = speed_law_coefficients(ARM, paper_curve, "stabilized")
+    k = paper_curve.kinetics.speed_decay_rate
+    assert not law.quadratic
+    np.testing.assert_allclose(law.plus[2], np.where(k > 0, -k, 0.0), atol=1e-9)
+    np.testing.assert_allclose(law.minus[2], np.where(k < 0, -k, 0.0), atol=1e-9)
+
+
+@pytest.mark.parametrize("scheme, options", [
+    ("cartesian-impedance", {"compensate_coriolis": False}),
+    ("operational-space", {}),
+])
+def test_gravity_compensation_alone_conserves_kinetic_energy(panda, panda_curve, scheme, options):
+    """No null-space term: s^2 u^T H u is constant, so a2 = -(u^T H u)' / (2 u^T H u), a0 = a1 = 0."""
+    law = speed_law_coefficients(panda, panda_curve, scheme, **options)
+    u = panda_curve.kinetics.null_vector
+    energy = np.array([ui @ panda.inertia(qi) @ ui for qi, ui in zip(panda_curve.q, u)])
+    energy[-1] = energy[0]
+    slope = CubicSpline(panda_curve.arc_length, energy, bc_type="periodic")(panda_curve.arc_length, 1)
+    expected = -slope / (2.0 * energy)
+    np.testing.assert_allclose(law.plus[2], expected, atol=2e-3 * np.abs(expected).max())
+    np.testing.assert_allclose(law.plus[0], 0.0, atol=1e-9)
+    np.testing.assert_allclose(law.plus[1], 0.0, atol=1e-9)
+    # ... and the predicted speed conserves it: s^2 u^T H u at the end equals the start
+    prediction = predict_speed(law, 0.0, 0.5, 6.0, samples=61)
+    spline = CubicSpline(panda_curve.arc_length, energy, bc_type="periodic")
+    wrapped = panda_curve.arc_length[0] + np.mod(prediction.arc_length - panda_curve.arc_length[0], law.length)
+    kinetic = prediction.speed ** 2 * spline(wrapped)
+    np.testing.assert_allclose(kinetic, kinetic[0], rtol=1e-4)
+
+
+def test_blow_up_time_matches_the_builtin_divergence(paper_curve):
+    unstable = choose_unstable_point(paper_curve, 1.0, PaperSettings())
+    law = speed_law_coefficients(ARM, paper_curve, "torque-min")
+    prediction = predict_speed(law, unstable.arc_length, -1.0, 40.0, speed_cap=10.0)
+    run = simulate(ARM, unstable.q, initial_self_motion(ARM, unstable.q, 1.0, "-"), "torque-min", 40.0,
+                   speed_cap=10.0, samples=201)
+    assert prediction.status == "blow-up" and run.diverged
+    assert prediction.t[-1] == pytest.approx(run.final_time, rel=1e-3)
+
+
+def _relative_error_where_tip_is_still(prediction, run):
+    ok = run.task_error < 1e-4
+    assert ok.mean() > 0.2, "the comparison must cover a good part of the run"
+    return float(np.max(np.abs(np.abs(prediction.speed[ok]) - run.speed[ok]) / run.speed[ok]))
+
+
+def test_prediction_matches_builtin_panda_impedance(panda, panda_curve):
+    """Franka's gains, a little null-space damping, 0.1 rad/s: within 1 % where the tip error is < 1e-4 m."""
+    options = {"nullspace_damping": 0.02}
+    law = speed_law_coefficients(panda, panda_curve, "cartesian-impedance", **options)
+    prediction = predict_speed(law, 0.0, 0.1, 5.0, samples=51)
+    run = simulate(panda, PANDA_READY, initial_self_motion(panda, PANDA_READY, 0.1, "+"), "cartesian-impedance",
+                   5.0, samples=51, **options)
+    assert prediction.final_speed < 0.07  # it does slow down
+    assert _relative_error_where_tip_is_still(prediction, run) < 0.01
+
+
+@pytest.mark.slow
+def test_prediction_matches_both_engines_from_e(paper_curve):
+    stable = choose_stable_point(paper_curve, 1.0, 8.0, 100.0)
+    law = speed_law_coefficients(ARM, paper_curve, "torque-min")
+    for direction, sign in (("+", 1.0), ("-", -1.0)):
+        prediction = predict_speed(law, stable.arc_length, sign, 5.0, samples=51)
+        qd0 = initial_self_motion(ARM, stable.q, 1.0, direction)
+        for engine in ("builtin", "mujoco"):
+            run = simulate(ARM, stable.q, qd0, "torque-min", 5.0, engine=engine, feedback_gains=(100.0, 20.0),
+                           samples=51)
+            assert _relative_error_where_tip_is_still(prediction, run) < 0.01
+
+
+@pytest.mark.slow
+def test_prediction_matches_mujoco_panda_without_gravity(panda):
+    """MuJoCo at 1 kHz, the Panda at 0.05 rad/s (tip error below 1e-4 m at Franka's gains) without gravity (the held gravity torque is what drifts with gravity)."""
+    arm = panda.with_gravity(0.0)
+    curve = trace(arm, PANDA_READY)
+    options = {"nullspace_damping": 0.02}
+    law = speed_law_coefficients(arm, curve, "cartesian-impedance", **options)
+    prediction = predict_speed(law, 0.0, 0.05, 3.0, samples=31)
+    run = simulate(arm, PANDA_READY, initial_self_motion(arm, PANDA_READY, 0.05, "+"), "cartesian-impedance", 3.0,
+                   samples=31, engine="mujoco", joint_damping=False, **options)
+    assert _relative_error_where_tip_is_still(prediction, run) < 0.01
+
+
+def test_bad_input(paper_curve):
+    with pytest.raises(RedundancyError):
+        speed_law_coefficients(uniform_planar_arm(4), paper_curve, "torque-min")
+    with pytest.raises(InvalidInputError, match="target"):
+        speed_law_coefficients(ARM, paper_curve, "torque-min", target=np.zeros(2))
+    assert nearest_arc(paper_curve, paper_curve.q[5]) == (pytest.approx(paper_curve.arc_length[5]), 0.0)
+    header, table = speed_law_coefficients(ARM, paper_curve, "pseudoinverse").table()
+    assert header[0] == "arc_length" and table.shape == (paper_curve.samples, 7)
