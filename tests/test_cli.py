@@ -126,3 +126,19 @@ def test_a_urdf_without_inertias_is_refused_clearly(capsys, tmp_path):
     path.write_text(NO_INERTIA_URDF)
     code, _, err = run(capsys, "kinetics", "--robot", str(path), "--task", "position", "--q", "0.1", "0.2", "0.3")
     assert code == 2 and "inertial" in err and len(err.strip().splitlines()) == 1
+
+
+def test_trace_scheme_gives_the_speed_law_table_and_summary(capsys):
+    """``trace --scheme``: torque minimization's a2 is -k of the curve (the paper's law)."""
+    assert main(["trace", "--target", "2", "0", "--scheme", "torque-min", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    law = data["speed_law"]
+    table = np.asarray(law["table"])
+    assert law["columns"][:4] == ["arc_length", "a0_plus", "a1_plus", "a2_plus"] and table.shape == (data["samples"], 7)
+    assert law["summary"]["quadratic"] is True
+    from selfmotion import trace
+
+    curve = trace(paper_arm(), target=[2.0, 0.0])
+    curve = curve[0] if isinstance(curve, list) else curve
+    np.testing.assert_allclose(table[:, 3], -curve.kinetics.speed_decay_rate, atol=1e-9)
+    assert main(["trace", "--target", "2", "0", "--scheme", "pd"]) == 2

@@ -126,3 +126,52 @@ def test_help_says_what_units_and_example(capsys):
     assert exit_info.value.code == 0
     text = " ".join(capsys.readouterr().out.split())  # argparse wraps lines
     assert "rad/s" in text and "N m" in text and "Example: selfmotion simulate" in text
+
+
+# -- engines, torque controllers and the speed law (issue 10) ------------------------
+def test_mujoco_engine_json_has_the_same_keys_plus_engine(capsys):
+    builtin = run_json(capsys, *START, "--scheme", "torque-min", "--duration", "0.5", "--samples", "11",
+                       "--feedback", "100", "20")
+    sampled = run_json(capsys, *START, "--scheme", "torque-min", "--duration", "0.5", "--samples", "11",
+                       "--feedback", "100", "20", "--engine", "mujoco", "--control-rate", "500")
+    assert set(sampled) == set(builtin) and builtin["engine"] == "builtin" and sampled["engine"] == "mujoco"
+    np.testing.assert_allclose(sampled["speed"], builtin["speed"], rtol=2e-3)
+    assert sampled["evaluations"] == 251  # 500 Hz for 0.5 s, both ends
+    # the speed law predicts the final speed of both
+    for data in (builtin, sampled):
+        assert data["speed_law_final_speed"] == pytest.approx(data["final"]["speed"], rel=2e-3)
+
+
+def test_torque_controller_flags(capsys):
+    data = run_json(capsys, *START, "--scheme", "cartesian-impedance", "--stiffness", "20000", "--nullspace-damping",
+                    "2", "--duration", "0.5", "--samples", "11")
+    assert data["scheme"] == "cartesian-impedance" and data["status"] == "completed"
+    assert data["final"]["speed"] < 0.9  # the null-space damping bleeds the self-motion off
+    assert data["speed_law_final_speed"] == pytest.approx(data["final"]["speed"], rel=1e-3)
+    soft = run_json(capsys, *START, "--scheme", "cartesian-impedance", "--stiffness", "400", "--nullspace-damping",
+                    "2", "--duration", "0.5", "--samples", "11")
+    # a soft spring lets the tip sag (2 cm here): the law, which assumes the tip still, is then 9 % off
+    assert soft["max_task_error"] > 0.01
+    assert soft["speed_law_final_speed"] == pytest.approx(data["speed_law_final_speed"], rel=1e-9)
+    assert abs(soft["final"]["speed"] / soft["speed_law_final_speed"] - 1) > 0.05
+    posture = run_json(capsys, *START, "--scheme", "operational-space", "--nullspace-stiffness", "5",
+                       "--posture", "-1", "2", "-1", "--duration", "0.3", "--samples", "4", "--speed", "0")
+    assert posture["max_task_error"] < 1e-6 and posture["final"]["speed"] > 0  # pulled toward the posture
+
+
+def test_speed_law_is_null_where_it_does_not_apply(capsys):
+    data = run_json(capsys, *START, "--qd", "0.1", "0", "0", "--scheme", "pseudoinverse", "--duration", "0.2",
+                    "--samples", "3")
+    assert data["speed_law_final_speed"] is None  # the start moves the tip: not a self-motion
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--scheme", "torque-min", "--stiffness", "3"], "--stiffness set the torque controllers"),
+    (["--scheme", "cartesian-impedance", "--feedback", "1", "2"], "--feedback sets the task feedback"),
+    (["--control-rate", "200"], "apply to --engine mujoco only"),
+    (["--scheme", "cartesian-impedance", "--posture", "1", "2"], "--posture needs 3 values"),
+    (["--engine", "mujoco", "--control-rate", "-5"], "control_rate"),
+])
+def test_bad_controller_flags_exit_2(capsys, argv, message):
+    assert main(["simulate", *START, "--duration", "0.1", *argv]) == 2
+    assert message in capsys.readouterr().err

@@ -121,14 +121,17 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, **opti
         options = {"posture": curve.q[0], **options}
     ctl = controller(arm, scheme, target=curve.target, **options)
     tangents = np.asarray(curve.kinetics.null_vector, dtype=float)
-    sides = {}
-    for sign in (1.0, -1.0):
-        rows = []
-        for q, u in zip(curve.q, tangents):
-            f = [float(u @ _closed_loop_acceleration(arm, ctl, q, sign * probe * u)) for probe in _PROBES]
+    rows: dict[float, list[tuple[float, float, float]]] = {1.0: [], -1.0: []}
+    for q, u in zip(curve.q, tangents):
+        at_rest = float(u @ _closed_loop_acceleration(arm, ctl, q, 0.0 * u))
+        for sign in (1.0, -1.0):
+            f = [at_rest] + [float(u @ _closed_loop_acceleration(arm, ctl, q, sign * probe * u))
+                             for probe in _PROBES[1:]]
             a2 = 2.0 * f[2] - 4.0 * f[1] + 2.0 * f[0]
-            rows.append((f[0], sign * (f[2] - f[0] - a2), a2))
-        table = np.array(rows)
+            rows[sign].append((f[0], sign * (f[2] - f[0] - a2), a2))
+    sides = {}
+    for sign, values in rows.items():
+        table = np.array(values)
         sides[sign] = (table[:, 0], table[:, 1], table[:, 2])
     plus, minus = sides[1.0], sides[-1.0]
     scale = max(1.0, *(float(np.abs(a).max()) for a in plus))
@@ -226,3 +229,42 @@ def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
     distances = np.linalg.norm(wrap_angles(curve.q - q, np.ones(q.size, dtype=bool)), axis=1)
     index = int(np.argmin(distances))
     return float(curve.arc_length[index]), float(distances[index])
+
+
+def predicted_final_speed(arm: Any, q0: Array, qd0: Array, scheme: str, time: float, *,
+                          speed_cap: float = 100.0, **options: Any) -> float | None:
+    """The law's ``|s|`` after ``time`` s of a run from ``(q0, qd0)`` with the tip held, or ``None`` where it does not apply.
+
+    It applies when r = 1, ``qd0`` is a pure self-motion (``qd0 = s0 u`` to 1e-9) and
+    the curve through ``q0`` can be traced; ``None`` otherwise (a moving tip, r > 1,
+    a start at a singularity). ``options`` are the controller's (its ``posture``
+    defaults to ``q0``, as in :func:`selfmotion.simulate`).
+    """
+    from .errors import SelfMotionError
+    from .linalg import oriented_null_vector
+    from .tracing import trace
+
+    if arm.n - arm.m != 1 or "task" in options:
+        return None
+    try:
+        u = oriented_null_vector(arm.jacobian(q0))
+        s0 = float(u @ qd0)
+        if np.linalg.norm(qd0 - s0 * u) > 1e-9 * max(1.0, float(np.linalg.norm(qd0))):
+            return None
+        if s0 == 0.0:
+            return 0.0
+        curve = trace(arm, q0)
+        if isinstance(curve, list):  # pragma: no cover - trace from a configuration gives one curve
+            curve = curve[0]
+        if curve.kinetics is None or curve.samples < 4:
+            return None
+        from .controllers import PAPER_SCHEMES
+
+        if scheme not in PAPER_SCHEMES:
+            options = {"posture": q0, **options}
+        law = speed_law_coefficients(arm, curve, scheme, **options)
+        start, _ = nearest_arc(curve, q0)
+        sign = 1.0 if float(curve.kinetics.null_vector[0] @ u) > 0 else -1.0
+        return predict_speed(law, start, sign * s0, time, speed_cap=speed_cap, samples=2).final_speed
+    except SelfMotionError:
+        return None

@@ -17,8 +17,8 @@ DEFAULT_COMPARISON = ("pseudoinverse", "torque-min", "stabilized")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from ..schemes import SCHEMES
-    from ..simulation import DEFAULT_SPEED_CAP, DEFAULT_TORQUE_CAP
+    from ..controllers import CONTROLLERS as SCHEMES
+    from ..simulation import DEFAULT_SPEED_CAP, DEFAULT_TORQUE_CAP, ENGINES
 
     parser = subparsers.add_parser(
         "simulate",
@@ -48,7 +48,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="initial joint velocities as given, instead of --speed/--direction, rad/s (deg/s with "
                              "--degrees); a part outside the null space moves the tip, which then drifts")
     run_group = parser.add_argument_group("simulation")
-    run_group.add_argument("--scheme", choices=SCHEMES, default="torque-min", help="acceleration-level scheme")
+    run_group.add_argument("--scheme", choices=SCHEMES, default="torque-min",
+                           help="the paper's acceleration-level schemes (computed torque) or a torque controller "
+                                "(cartesian-impedance, operational-space)")
     run_group.add_argument("--compare", nargs="*", choices=SCHEMES, default=None, metavar="SCHEME",
                            help=f"run several schemes from the same start and overlay them "
                                 f"(bare --compare: {' '.join(DEFAULT_COMPARISON)}; choices: {', '.join(SCHEMES)})")
@@ -61,6 +63,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run_group.add_argument("--damping", type=float, default=1.0, metavar="PER_S",
                            help="null-space-damping gain K, 1/s")
     run_group.add_argument("--progress", action="store_true", help="show a progress bar over simulated time")
+    run_group.add_argument("--engine", choices=ENGINES, default="builtin",
+                           help="builtin: the controller's qdd integrated as an ODE; mujoco: MuJoCo integrates the "
+                                "arm under the controller's torque, held between control updates")
+    run_group.add_argument("--control-rate", type=float, default=1000.0, metavar="HZ",
+                           help="control updates per second of the MuJoCo engine")
+    run_group.add_argument("--no-joint-damping", action="store_true",
+                           help="MuJoCo engine: drop the URDF's joint damping (the controller's model has none)")
+    run_group.add_argument("--feedback", nargs=2, type=float, metavar=("KP", "KD"), default=None,
+                           help="paper schemes: task-space feedback gains Kp (1/s^2) and Kd (1/s); default none")
+    control = parser.add_argument_group("torque controllers (cartesian-impedance, operational-space)")
+    control.add_argument("--stiffness", nargs="+", type=float, metavar="K", default=None,
+                         help="task stiffness K: one value, (translation rotation) for pose tasks, or one per task row "
+                              "(impedance: N/m and N m/rad, default Franka's 200 10; operational-space: 1/s^2, default 100)")
+    control.add_argument("--task-damping", nargs="+", type=float, metavar="D", default=None,
+                         help="task damping D, same shapes (default: impedance 2 sqrt(K), operational-space 20 1/s)")
+    control.add_argument("--nullspace-stiffness", type=float, default=0.0, metavar="KN",
+                         help="posture spring K_n toward --posture, N m/rad")
+    control.add_argument("--nullspace-damping", type=float, default=None, metavar="DN",
+                         help="null-space damping D_n, N m s/rad (default 2 sqrt(K_n))")
+    control.add_argument("--posture", nargs="+", type=float, metavar="RAD", default=None,
+                         help="posture q_n, rad (deg with --degrees); default the start --q")
+    control.add_argument("--no-coriolis-compensation", action="store_true", help="do not add c(q, qd)")
+    control.add_argument("--no-gravity-compensation", action="store_true", help="do not add g(q)")
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object")
     output.add_argument("--csv", metavar="FILE",
@@ -103,9 +128,11 @@ def run(args: argparse.Namespace) -> int:
     q0 = configuration(args, arm)
     qd0 = _initial_velocity(args, arm, q0)
     names = [args.scheme] if args.compare is None else list(dict.fromkeys(args.compare or DEFAULT_COMPARISON))
+    _check_flags(args, names)
     results = [
         simulate(arm, q0, qd0, name, args.duration, damping=args.damping, speed_cap=args.speed_cap,
-                 torque_cap=args.torque_cap, samples=args.samples, progress=args.progress)
+                 torque_cap=args.torque_cap, samples=args.samples, progress=args.progress,
+                 **_engine_options(args, arm, name))
         for name in names
     ]
     if args.csv:
@@ -115,16 +142,76 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         save_figure(_figure(arm, q0, qd0, results), args.plot, dpi=150, bbox_inches="tight")
     runs = [_run_summary(arm, result) for result in results]
+    if args.json:
+        from ..controller_speed_law import predicted_final_speed
+
+        for summary, name, result in zip(runs, names, results):
+            options = _engine_options(args, arm, name)
+            controller_options = {key: value for key, value in options.items()
+                                  if key not in ("engine", "control_rate", "joint_damping")}
+            if "feedback_gains" in controller_options and controller_options["feedback_gains"] is None:
+                controller_options.pop("feedback_gains")
+            if name == "null-space-damping":
+                controller_options["damping"] = args.damping
+            summary["speed_law_final_speed"] = predicted_final_speed(
+                arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap, **controller_options)
     start = {"robot": arm.name, "q0": q0, "qd0": qd0, "initial_speed": float(np.linalg.norm(qd0)),
              "duration": args.duration}
     if args.json:
         print_json({**start, **runs[0]} if args.compare is None else {**start, "runs": runs})
         return 0
     print(f"{arm.name}: start q = {np.round(q0, 6).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.6g} rad/s, "
-          f"tip held still, {args.duration:g} s")
+          f"tip held still, {args.duration:g} s, {args.engine} engine")
     for summary in runs:
         _print_run(summary)
     return 0
+
+
+def _check_flags(args: argparse.Namespace, names: list[str]) -> None:
+    """Controller flags that no chosen scheme takes are an error, not silently ignored."""
+    from ..controllers import TORQUE_CONTROLLERS
+
+    torque = [flag for flag, given in (
+        ("--stiffness", args.stiffness is not None), ("--task-damping", args.task_damping is not None),
+        ("--nullspace-stiffness", args.nullspace_stiffness != 0.0),
+        ("--nullspace-damping", args.nullspace_damping is not None), ("--posture", args.posture is not None),
+        ("--no-coriolis-compensation", args.no_coriolis_compensation),
+        ("--no-gravity-compensation", args.no_gravity_compensation)) if given]
+    if torque and not any(name in TORQUE_CONTROLLERS for name in names):
+        raise InvalidInputError(f"{', '.join(torque)} set the torque controllers ({', '.join(TORQUE_CONTROLLERS)});"
+                                f" --scheme {names[0]} does not take them")
+    if args.feedback is not None and all(name in TORQUE_CONTROLLERS for name in names):
+        raise InvalidInputError("--feedback sets the task feedback of the paper's schemes; the torque controllers"
+                                " have --stiffness and --task-damping")
+    if args.engine != "mujoco" and (args.control_rate != 1000.0 or args.no_joint_damping):
+        raise InvalidInputError("--control-rate and --no-joint-damping apply to --engine mujoco only")
+
+
+def _engine_options(args: argparse.Namespace, arm: Any, scheme: str) -> dict[str, Any]:
+    """Keywords of ``simulate`` for the engine and for ``scheme``'s controller, from the flags."""
+    from ..controllers import TORQUE_CONTROLLERS
+
+    options: dict[str, Any] = {"engine": args.engine, "control_rate": args.control_rate,
+                               "joint_damping": not args.no_joint_damping}
+    if scheme not in TORQUE_CONTROLLERS:
+        if args.feedback is not None:
+            options["feedback_gains"] = tuple(args.feedback)
+        return options
+    if args.stiffness is not None:
+        options["stiffness"] = args.stiffness[0] if len(args.stiffness) == 1 else np.asarray(args.stiffness)
+    if args.task_damping is not None:
+        options["task_damping"] = args.task_damping[0] if len(args.task_damping) == 1 else np.asarray(args.task_damping)
+    options["nullspace_stiffness"] = args.nullspace_stiffness
+    if args.nullspace_damping is not None:
+        options["nullspace_damping"] = args.nullspace_damping
+    if args.posture is not None:
+        if len(args.posture) != arm.n:
+            raise InvalidInputError(f"--posture needs {arm.n} values (one per joint), got {len(args.posture)}")
+        posture = np.asarray(args.posture, dtype=float)
+        options["posture"] = np.radians(posture) if args.degrees else posture
+    options["compensate_coriolis"] = not args.no_coriolis_compensation
+    options["compensate_gravity"] = not args.no_gravity_compensation
+    return options
 
 
 def _suffixed(path: str, scheme: str) -> str:
@@ -149,6 +236,7 @@ def _run_summary(arm: Any, result: Any) -> dict[str, Any]:
     ]
     return {
         "scheme": result.scheme,
+        "engine": result.engine,
         "status": result.status,
         "reason": result.reason,
         "t": result.t,

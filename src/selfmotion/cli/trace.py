@@ -33,6 +33,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "x y z roll pitch yaw (m, rad) for pose tasks")
     parser.add_argument("--max-step", type=float, default=0.04, help="largest arc-length step, rad")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--scheme", default=None, metavar="SCHEME",
+                        help="also the speed law ds/dt = a0 + a1 s + a2 s^2 of this controller along the curve "
+                             "(a per-sample table and a summary in the JSON 'speed_law'); a name of "
+                             "`selfmotion simulate --scheme`, with its default options")
     parser.add_argument("--csv", metavar="FILE", help="write every sample (arc length, q, kinetics) as CSV")
     parser.add_argument("--plot", metavar="FILE", help="draw the paper's Fig. 4 panels (PNG, SVG or PDF by suffix)")
     parser.add_argument("--html", metavar="FILE",
@@ -71,6 +75,8 @@ def run(args: argparse.Namespace) -> int:
         found = trace(arm, target=_target(args, arm), max_step=args.max_step)
         curves = found if isinstance(found, list) else [found]
     summaries = [curve.summary() for curve in curves]
+    if args.scheme is not None:
+        _add_speed_law(arm, curves, summaries, args.scheme)
     if args.csv:
         for index, curve in enumerate(curves):
             header, table = curve.table()
@@ -95,7 +101,29 @@ def run(args: argparse.Namespace) -> int:
         return 0
     for index, summary in enumerate(summaries):
         _print_summary(summary, index, len(summaries))
+        if summary.get("speed_law"):
+            law = summary["speed_law"]["summary"]
+            ranges = ", ".join(f"{name} {law[name + '_plus']['min']:.4g} .. {law[name + '_plus']['max']:.4g}"
+                               for name in ("a0", "a1", "a2"))
+            print(f"  speed law ({law['scheme']}) ds/dt = a0 + a1 s + a2 s^2 along +u: {ranges}"
+                  + ("" if law["quadratic"] else " (differs along -u)"))
     return 0
+
+
+def _add_speed_law(arm: Any, curves: list, summaries: list[dict], scheme: str) -> None:
+    """``summary["speed_law"]``: the controller's coefficients a0, a1, a2 along each traced curve."""
+    from ..controller_speed_law import speed_law_coefficients
+    from ..controllers import CONTROLLERS
+
+    if scheme not in CONTROLLERS:
+        raise InvalidInputError(f"unknown --scheme {scheme!r}; choose one of: {', '.join(CONTROLLERS)}")
+    for curve, summary in zip(curves, summaries):
+        if curve.kinetics is None or curve.samples < 4:
+            summary["speed_law"] = None
+            continue
+        law = speed_law_coefficients(arm, curve, scheme)
+        header, table = law.table()
+        summary["speed_law"] = {"summary": law.summary(), "columns": header, "table": table}
 
 
 def _numbered(path: str, index: int, count: int) -> str:
