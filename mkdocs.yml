@@ -33,6 +33,7 @@ nav:
   - Theory: theory.md
   - Conventions: conventions.md
   - Which scheme should I use?: which-scheme.md
+  - Why does my elbow drift?: elbow-drift.md
   - Command line: cli.md
   - Benchmarks: benchmarks.md
   - API reference:
@@ -43,6 +44,8 @@ nav:
       - Redundancy r > 1: api/directions.md
       - Schemes: api/schemes.md
       - Simulation: api/simulation.md
+      - Controllers: api/controllers.md
+      - MuJoCo engine: api/engines.md
       - Paper reproduction: api/paper.md
       - Atlas: api/atlas.md
       - Plotting and HTML report: api/plotting.md

@@ -227,3 +227,30 @@ def test_the_mkdocs_hook_fills_in_help_and_flags_unknown_commands(caplog: pytest
         ran = hook.on_page_markdown("<!-- selfmotion-run: kinetics --robot planar3 --q 0.3 -1.2 1.5 -->\n",
                                     page=Page, config=None, files=None)
     assert ran.startswith("```console\n$ selfmotion kinetics --robot planar3 --q 0.3 -1.2 1.5\nself-motion kinetics")
+
+
+ELBOW_SCRIPT = DOCS / "scripts" / "elbow_drift.py"
+
+
+@pytest.mark.slow
+def test_elbow_drift_page_states_what_its_script_prints() -> None:
+    """docs/elbow-drift.md: its three tables are what docs/scripts/elbow_drift.py prints (MuJoCo and built-in)."""
+    run = subprocess.run([sys.executable, str(ELBOW_SCRIPT)], cwd=ROOT, capture_output=True, text=True, timeout=1200)
+    assert run.returncode == 0, run.stderr
+    printed_tables = [[line for line in block.splitlines() if line.startswith("|")]
+                      for block in run.stdout.strip().split("\n\n")]
+    page = (DOCS / "elbow-drift.md").read_text()
+    for name, printed in zip(("panda", "sources", "paper"), printed_tables):
+        match = re.search(rf"<!-- elbow-drift-{name}:start -->\n(.*?)\n<!-- elbow-drift-{name}:end -->", page, re.DOTALL)
+        assert match, f"docs/elbow-drift.md has no {name} table"
+        stated = match.group(1).splitlines()
+        assert len(stated) == len(printed), name
+        for page_line, script_line in zip(stated, printed):
+            for page_cell, script_cell in zip(_cells(page_line), _cells(script_line)):
+                assert _same(page_cell, script_cell), f"page says {page_line!r}\nscript prints {script_line!r}"
+    # What the prose relies on: the law matches the built-in engine for the first two dampings,
+    # and torque minimization diverges from F along -u in both engines.
+    for row in ([_cells(line) for line in printed_tables[0][2:4]]):
+        assert abs(float(row[3]) / float(row[4]) - 1) < 2e-3, row
+    f_minus = _cells(printed_tables[2][-1])
+    assert f_minus[2].startswith("diverged") and f_minus[3].startswith("diverged")

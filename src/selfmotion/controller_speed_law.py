@@ -106,7 +106,7 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, **opti
         arm: the arm the curve was traced for.
         curve: a traced self-motion curve (r = 1), e.g. ``trace(arm, q0)``.
         scheme: a name of :data:`selfmotion.controllers.CONTROLLERS`.
-        **options: the controller's options (:func:`selfmotion.controller`); the
+        **options: the controller's options (:func:`selfmotion.controllers.controller`); the
             target is the curve's; ``posture`` defaults to the curve's first sample.
     """
     from .controllers import PAPER_SCHEMES, controller
@@ -238,7 +238,7 @@ def predicted_final_speed(arm: Any, q0: Array, qd0: Array, scheme: str, time: fl
     It applies when r = 1, ``qd0`` is a pure self-motion (``qd0 = s0 u`` to 1e-9) and
     the curve through ``q0`` can be traced; ``None`` otherwise (a moving tip, r > 1,
     a start at a singularity). ``options`` are the controller's (its ``posture``
-    defaults to ``q0``, as in :func:`selfmotion.simulate`).
+    defaults to ``q0``, as in :func:`selfmotion.simulation.simulate`).
     """
     from .errors import SelfMotionError
     from .linalg import oriented_null_vector

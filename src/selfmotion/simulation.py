@@ -233,7 +233,7 @@ def simulate(
         joint_damping: MuJoCo engine: keep the URDF's ``<dynamics damping>``
             (the controller's model never has it); ``False`` simulates the
             same plant as the built-in engine.
-        **controller_options: further keywords of :func:`selfmotion.controller`
+        **controller_options: further keywords of :func:`selfmotion.controllers.controller`
             (e.g. ``nullspace_stiffness`` of ``cartesian-impedance``).
 
     Returns:

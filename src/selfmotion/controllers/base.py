@@ -1,6 +1,6 @@
 """What every controller step object shares: the protocol, the task reference, gain parsing.
 
-A controller is built once for an arm (:func:`selfmotion.controller`) and then
+A controller is built once for an arm (:func:`selfmotion.controllers.controller`) and then
 called every control cycle, ``tau = ctl.step(q, qd, t)``:
 
 * ``q`` (n,) rad, ``qd`` (n,) rad/s are the measured joint state, ``t`` the time, s;
@@ -64,6 +64,7 @@ class TaskReference:
         self._still = np.zeros(arm.m)
 
     def reset(self) -> None:
+        """Forget the held value: the next call holds the task value of its configuration again."""
         self._hold = self._fixed
 
     def __call__(self, q: Array, t: float) -> tuple[Any, Array, Array]:
@@ -129,6 +130,7 @@ class PostureLaw:
         self.posture: Array | None = self._fixed
 
     def reset(self) -> None:
+        """Forget the posture taken at the first call (a given ``posture`` is kept)."""
         self.posture = self._fixed
 
     def __call__(self, q: Array, qd: Array) -> Array:

@@ -40,7 +40,8 @@ class CartesianImpedanceController:
 
     Args:
         arm: the arm model.
-        task / target: the reference (default: hold the tip at its first-step value).
+        task: ``t -> (x, xd, xdd)``; default: hold the tip at its value at the first step.
+        target: a fixed task value to hold instead.
         stiffness: ``K``, a scalar, one value per task row, or (pose tasks) a
             (translational, rotational) pair; default Franka's (200 N/m, 10 N m/rad)
             (200 for position-only tasks).
@@ -74,10 +75,12 @@ class CartesianImpedanceController:
         self._eye = np.eye(arm.n)
 
     def reset(self) -> None:
+        """Forget the held target (and posture): the next ``step`` takes them again."""
         self.reference.reset()
         self.posture_law.reset()
 
     def step(self, q: Array, qd: Array, t: float) -> Array:
+        """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         arm = self.arm
         x, xd, _ = self.reference(q, t)
         J = arm.jacobian(q)

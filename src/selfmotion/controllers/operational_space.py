@@ -39,10 +39,13 @@ class OperationalSpaceController:
 
     Args:
         arm: the arm model.
-        task / target: the reference (default: hold the tip at its first-step value).
+        task: ``t -> (x, xd, xdd)``; default: hold the tip at its value at the first step.
+        target: a fixed task value to hold instead.
         stiffness: ``K``, 1/s^2 (scalar, per task row, or a pose pair); default 100.
         task_damping: ``D``, 1/s; default 20.
-        nullspace_stiffness, nullspace_damping, posture: the posture law ``tau_0``.
+        nullspace_stiffness: ``K_n`` of the posture law ``tau_0``, N m/rad (default 0).
+        nullspace_damping: ``D_n``, N m s/rad (default ``2 sqrt(K_n)``).
+        posture: ``q_n`` (n,), rad; default the configuration at the first step.
         compensate_coriolis: include ``mu`` (default True).
         compensate_gravity: add ``g`` (default True).
     """
@@ -68,10 +71,12 @@ class OperationalSpaceController:
         self._eye = np.eye(arm.n)
 
     def reset(self) -> None:
+        """Forget the held target (and posture): the next ``step`` takes them again."""
         self.reference.reset()
         self.posture_law.reset()
 
     def step(self, q: Array, qd: Array, t: float) -> Array:
+        """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         arm = self.arm
         x, xd, xdd = self.reference(q, t)
         J = arm.jacobian(q)

@@ -65,9 +65,11 @@ class SchemeController:
         self._eye = np.eye(n)
 
     def reset(self) -> None:
+        """Forget the held target (and posture): the next ``step`` takes them again."""
         self.reference.reset()
 
     def step(self, q: Array, qd: Array, t: float) -> Array:
+        """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         arm = self.arm
         x, xd, xdd = self.reference(q, t)
         J = arm.jacobian(q)

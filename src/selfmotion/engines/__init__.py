@@ -1,1 +1,1 @@
-"""Second simulation engines for :func:`selfmotion.simulate` (``engine="mujoco"``)."""
+"""Second simulation engines for :func:`selfmotion.simulation.simulate` (``engine="mujoco"``)."""

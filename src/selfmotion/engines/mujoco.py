@@ -1,7 +1,7 @@
-"""The MuJoCo engine of :func:`selfmotion.simulate` (``engine="mujoco"``): a sampled-data control loop.
+"""The MuJoCo engine of :func:`selfmotion.simulation.simulate` (``engine="mujoco"``): a sampled-data control loop.
 
 MuJoCo integrates the arm (:mod:`~selfmotion.engines.mujoco_model`: the same URDF
-Pinocchio reads, RK4); the controller (:func:`selfmotion.controller`, computed on
+Pinocchio reads, RK4); the controller (:func:`selfmotion.controllers.controller`, computed on
 the arm's own model) reads the measured ``(q, qd)`` every control period
 ``1 / control_rate`` and its torque is applied as the generalized force
 ``qfrc_applied``, held constant until the next update (zero-order hold). The
@@ -61,12 +61,14 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
 
     Args:
         arm: the arm (a PlanarArm or a UrdfArm); ``ctl.arm`` is the controller's model of it.
-        q0, qd0: initial joints (rad) and velocities (rad/s).
-        ctl: a controller step object (:func:`selfmotion.controller`).
+        q0: initial joints (n,), rad.
+        qd0: initial joint velocities (n,), rad/s.
+        ctl: a controller step object (:func:`selfmotion.controllers.controller`).
         duration: simulated time, s.
         control_rate: control updates per second, Hz.
         physics_substeps: MuJoCo steps per control period (timestep = 1 / (rate * substeps)).
-        speed_cap, torque_cap: divergence caps on ``|qd|`` (rad/s) and ``|tau|`` (N m).
+        speed_cap: divergence cap on ``|qd|``, rad/s.
+        torque_cap: divergence cap on ``|tau|``, N m.
         samples: points of the regular output grid.
         progress: tqdm bar over simulated time.
         commanded: ``t -> (x, xd, xdd)`` for the reported task error (default: hold ``x(q0)``).
