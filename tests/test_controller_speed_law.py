@@ -152,3 +152,24 @@ def test_bad_input(paper_curve):
     assert nearest_arc(paper_curve, paper_curve.q[5]) == (pytest.approx(paper_curve.arc_length[5]), 0.0)
     header, table = speed_law_coefficients(ARM, paper_curve, "pseudoinverse").table()
     assert header[0] == "arc_length" and table.shape == (paper_curve.samples, 7)
+
+
+@pytest.mark.slow
+def test_the_hold_term_predicts_the_sampled_loop_with_gravity(panda, panda_curve):
+    """MuJoCo at 1 kHz with gravity: the held gravity compensation feeds the elbow (+4 % in 3 s here);
+    the law with control_period = 1 ms predicts it within 0.2 %, the continuous law does not."""
+    options = {"nullspace_damping": 0.02}
+    run = simulate(panda, PANDA_READY, initial_self_motion(panda, PANDA_READY, 0.1, "+"), "cartesian-impedance", 3.0,
+                   samples=4, engine="mujoco", joint_damping=False, **options)
+    held = speed_law_coefficients(panda, panda_curve, "cartesian-impedance", control_period=1e-3, **options)
+    continuous = speed_law_coefficients(panda, panda_curve, "cartesian-impedance", **options)
+    assert predict_speed(held, 0.0, 0.1, 3.0).final_speed == pytest.approx(run.speed[-1], rel=2e-3)
+    assert abs(predict_speed(continuous, 0.0, 0.1, 3.0).final_speed / run.speed[-1] - 1) > 0.02
+
+
+def test_the_hold_term_vanishes_without_a_torque_at_rest(paper_curve):
+    """The paper's arm has no gravity: torque minimization needs no torque at rest, so the hold adds nothing."""
+    held = speed_law_coefficients(ARM, paper_curve, "torque-min", control_period=1e-3)
+    np.testing.assert_allclose(held.plus[1], 0.0, atol=1e-12)
+    with pytest.raises(InvalidInputError, match="control_period"):
+        speed_law_coefficients(ARM, paper_curve, "torque-min", control_period=0.0)

@@ -251,6 +251,7 @@ def test_elbow_drift_page_states_what_its_script_prints() -> None:
     # What the prose relies on: the law matches the built-in engine for the first two dampings,
     # and torque minimization diverges from F along -u in both engines.
     for row in ([_cells(line) for line in printed_tables[0][2:4]]):
-        assert abs(float(row[3]) / float(row[4]) - 1) < 2e-3, row
+        assert abs(float(row[3]) / float(row[4]) - 1) < 2e-3, row  # continuous law vs built-in
+        assert abs(float(row[2]) / float(row[5]) - 1) < 2e-3, row  # law with the hold vs MuJoCo
     f_minus = _cells(printed_tables[2][-1])
     assert f_minus[2].startswith("diverged") and f_minus[3].startswith("diverged")

@@ -4,7 +4,8 @@ Table 1: the Franka Panda at its ready pose, tip held by ``cartesian-impedance``
 (Franka's example controller and gains, 200 N/m and 10 N m/rad, no posture
 spring), a self-motion of 0.1 rad/s along ``+u``, 5 s, three null-space dampings;
 simulated in MuJoCo (1 kHz, torque held) and by the built-in engine, with the
-final speed the speed law predicts (``selfmotion.controller_speed_law``).
+final speed the speed law predicts (``selfmotion.controller_speed_law``), for
+continuous control and with the first-order term of the 1 kHz hold.
 
 Table 2: the paper's arm under torque minimization from the E and F points of
 the x = 2 m curve that Figs. 6 and 7 use (``selfmotion.paper``), 1 rad/s either
@@ -34,16 +35,18 @@ def panda_table() -> list[str]:
     curve = sm.trace(panda, READY)
     qd0 = initial_self_motion(panda, READY, PANDA_SPEED, "+")
     rows = ["| null-space damping D_n (N m s/rad) | MuJoCo (URDF joint damping) | MuJoCo (no joint damping) |"
-            " built-in | speed law | MuJoCo max tip error (m) |", "|---|---|---|---|---|---|"]
+            " built-in | speed law | speed law, 1 kHz hold | MuJoCo max tip error (m) |", "|---|---|---|---|---|---|---|"]
     for label, damping in DAMPINGS:
         options = {"nullspace_damping": damping}
         law = speed_law_coefficients(panda, curve, "cartesian-impedance", **options)
         predicted = predict_speed(law, 0.0, PANDA_SPEED, PANDA_DURATION, samples=2).final_speed
+        held = speed_law_coefficients(panda, curve, "cartesian-impedance", control_period=1e-3, **options)
+        sampled = predict_speed(held, 0.0, PANDA_SPEED, PANDA_DURATION, samples=2).final_speed
         runs = [sm.simulate(panda, READY, qd0, "cartesian-impedance", PANDA_DURATION, engine=engine, samples=11,
                             joint_damping=kept, **options)
                 for engine, kept in (("mujoco", True), ("mujoco", False), ("builtin", True))]
         rows.append(f"| {label}: {damping:g} | {runs[0].speed[-1]:.4g} | {runs[1].speed[-1]:.4g} |"
-                    f" {runs[2].speed[-1]:.4g} | {predicted:.4g} | {runs[0].max_task_error:.2g} |")
+                    f" {runs[2].speed[-1]:.4g} | {predicted:.4g} | {sampled:.4g} | {runs[0].max_task_error:.2g} |")
     return rows
 
 

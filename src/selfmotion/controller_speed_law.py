@@ -24,6 +24,17 @@ Known cases (tested): torque minimization ``a0 = -k_g, a1 = 0, a2 = -k``; null-s
 damping adds ``a1 = -K``; a controller that compensates gravity only, with no
 null-space term, conserves ``s^2 u^T H u`` (``a2 = -(u^T H u)' / (2 u^T H u)``).
 
+A sampled controller (torque computed every ``T`` s and held, as on a real robot or in
+the MuJoCo engine) applies on average the torque of half a period ago. To first order
+in ``T`` the lag adds ``-(T/2) dtau/dt``; its part linear in the speed is
+``-(T/2) s dtau_0/dsigma``, ``tau_0(sigma)`` the controller's torque at rest on the
+curve (gravity compensation, a posture spring), so ``control_period=T`` adds
+
+    a1 += -(T/2) u^T (I - Jbar J) H^-1 dtau_0/dsigma
+
+(the held gravity compensation feeds or bleeds the self-motion; the terms of higher
+order in ``s`` that the lag also changes are left out).
+
 Where it stops applying: the law assumes the motion stays on the curve. It fails
 where the task error is not small: a soft task spring, a posture spring far from
 ``q_n`` (its torque, projected by the *kinematic* projector of the impedance
@@ -99,13 +110,34 @@ def _closed_loop_acceleration(arm: Any, ctl: Any, q: Array, qd: Array) -> Array:
     return free + weighted @ np.linalg.solve(J @ weighted, defect)
 
 
-def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, **options: Any) -> SpeedLawCoefficients:
+def _hold_correction(arm: Any, ctl: Any, curve: SelfMotionCurve, tangents: Array, period: float) -> Array:
+    """``-(T/2) u^T (I - Jbar J) H^-1 dtau_0/dsigma`` at each sample (module docstring), 1/s."""
+    rest = np.array([np.asarray(ctl.step(q, np.zeros(arm.n), 0.0), dtype=float) for q in curve.q])
+    if curve.closed:
+        rest[-1] = rest[0]
+    slope = CubicSpline(curve.arc_length, rest, bc_type="periodic" if curve.closed else "not-a-knot")(
+        curve.arc_length, 1)
+    out = np.empty(curve.samples)
+    for index, (q, u) in enumerate(zip(curve.q, tangents)):
+        J = arm.jacobian(q)
+        factor = cho_factor(arm.inertia(q))
+        free = cho_solve(factor, slope[index])
+        weighted = cho_solve(factor, J.T)
+        held = free - weighted @ np.linalg.solve(J @ weighted, J @ free)
+        out[index] = -0.5 * period * float(u @ held)
+    return out
+
+
+def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, *, control_period: float | None = None,
+                           **options: Any) -> SpeedLawCoefficients:
     """The coefficients ``a0, a1, a2`` along ``curve`` for the controller ``scheme`` (module docstring).
 
     Args:
         arm: the arm the curve was traced for.
         curve: a traced self-motion curve (r = 1), e.g. ``trace(arm, q0)``.
         scheme: a name of :data:`selfmotion.controllers.CONTROLLERS`.
+        control_period: ``T`` (s) of a sampled controller with held torque: adds the
+            hold's first-order term to ``a1`` (module docstring); ``None``: continuous control.
         **options: the controller's options (:func:`selfmotion.controllers.controller`); the
             target is the curve's; ``posture`` defaults to the curve's first sample.
     """
@@ -133,6 +165,13 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, **opti
     for sign, values in rows.items():
         table = np.array(values)
         sides[sign] = (table[:, 0], table[:, 1], table[:, 2])
+    if control_period is not None:
+        from .validation import as_positive
+
+        correction = _hold_correction(arm, ctl, curve, tangents, as_positive(control_period, "control_period"))
+        for sign in (1.0, -1.0):
+            a0, a1, a2 = sides[sign]
+            sides[sign] = (a0, a1 + correction, a2)
     plus, minus = sides[1.0], sides[-1.0]
     scale = max(1.0, *(float(np.abs(a).max()) for a in plus))
     quadratic = all(np.allclose(p, m, rtol=0, atol=1e-9 * scale) for p, m in zip(plus, minus))
@@ -232,12 +271,14 @@ def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
 
 
 def predicted_final_speed(arm: Any, q0: Array, qd0: Array, scheme: str, time: float, *,
-                          speed_cap: float = 100.0, **options: Any) -> float | None:
+                          speed_cap: float = 100.0, control_period: float | None = None,
+                          **options: Any) -> float | None:
     """The law's ``|s|`` after ``time`` s of a run from ``(q0, qd0)`` with the tip held, or ``None`` where it does not apply.
 
     It applies when r = 1, ``qd0`` is a pure self-motion (``qd0 = s0 u`` to 1e-9) and
     the curve through ``q0`` can be traced; ``None`` otherwise (a moving tip, r > 1,
-    a start at a singularity). ``options`` are the controller's (its ``posture``
+    a start at a singularity). ``control_period`` (s): a sampled controller with held
+    torque (:func:`speed_law_coefficients`). ``options`` are the controller's (its ``posture``
     defaults to ``q0``, as in :func:`selfmotion.simulation.simulate`).
     """
     from .errors import SelfMotionError
@@ -262,7 +303,7 @@ def predicted_final_speed(arm: Any, q0: Array, qd0: Array, scheme: str, time: fl
 
         if scheme not in PAPER_SCHEMES:
             options = {"posture": q0, **options}
-        law = speed_law_coefficients(arm, curve, scheme, **options)
+        law = speed_law_coefficients(arm, curve, scheme, control_period=control_period, **options)
         start, _ = nearest_arc(curve, q0)
         sign = 1.0 if float(curve.kinetics.null_vector[0] @ u) > 0 else -1.0
         return predict_speed(law, start, sign * s0, time, speed_cap=speed_cap, samples=2).final_speed

@@ -153,8 +153,10 @@ def run(args: argparse.Namespace) -> int:
                 controller_options.pop("feedback_gains")
             if name == "null-space-damping":
                 controller_options["damping"] = args.damping
+            period = 1.0 / args.control_rate if args.engine == "mujoco" else None
             summary["speed_law_final_speed"] = predicted_final_speed(
-                arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap, **controller_options)
+                arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap, control_period=period,
+                **controller_options)
     start = {"robot": arm.name, "q0": q0, "qd0": qd0, "initial_speed": float(np.linalg.norm(qd0)),
              "duration": args.duration}
     if args.json:
