@@ -161,7 +161,7 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, *, con
                              for probe in _PROBES[1:]]
             a2 = 2.0 * f[2] - 4.0 * f[1] + 2.0 * f[0]
             rows[sign].append((f[0], sign * (f[2] - f[0] - a2), a2))
-    sides = {}
+    sides: dict[float, tuple[Array, Array, Array]] = {}
     for sign, values in rows.items():
         table = np.array(values)
         sides[sign] = (table[:, 0], table[:, 1], table[:, 2])
@@ -170,8 +170,8 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, *, con
 
         correction = _hold_correction(arm, ctl, curve, tangents, as_positive(control_period, "control_period"))
         for sign in (1.0, -1.0):
-            a0, a1, a2 = sides[sign]
-            sides[sign] = (a0, a1 + correction, a2)
+            constant, linear, quadratic_term = sides[sign]
+            sides[sign] = (constant, linear + correction, quadratic_term)
     plus, minus = sides[1.0], sides[-1.0]
     scale = max(1.0, *(float(np.abs(a).max()) for a in plus))
     quadratic = all(np.allclose(p, m, rtol=0, atol=1e-9 * scale) for p, m in zip(plus, minus))

@@ -32,7 +32,7 @@ CONTROLLERS: tuple[str, ...] = PAPER_SCHEMES + TORQUE_CONTROLLERS
 
 
 def _options_of(cls: type) -> list[str]:
-    return [name for name, p in inspect.signature(cls.__init__).parameters.items()
+    return [name for name, p in inspect.signature(cls).parameters.items()
             if p.kind is inspect.Parameter.KEYWORD_ONLY]
 
 

@@ -128,6 +128,12 @@ def _strip(root: ET.Element) -> None:
                 parent.remove(child)
 
 
+def _link_of(joint: ET.Element, tag: str) -> str:
+    """The ``link`` attribute of a joint's ``<child>`` or ``<parent>`` ("" if absent)."""
+    element = joint.find(tag)
+    return "" if element is None else str(element.get("link", ""))
+
+
 def _prune(root: ET.Element, first_joint: str) -> int:
     """Keep only the bodies the arm moves and the (static) path from the root to them; returns links removed.
 
@@ -135,10 +141,14 @@ def _prune(root: ET.Element, first_joint: str) -> int:
     inertia checks on parts the arm never moves (a base antenna, the other arm).
     The static ancestors keep their joints (the arm's placement) but lose their inertia.
     """
-    joints = root.findall("joint")
-    child_of = {j.get("name"): j.find("child").get("link") for j in joints if j.find("child") is not None}
-    parent_of_link = {j.find("child").get("link"): j.find("parent").get("link") for j in joints
-                      if j.find("child") is not None and j.find("parent") is not None}
+    child_of: dict[str, str] = {}
+    parent_of_link: dict[str, str] = {}
+    for joint in root.findall("joint"):
+        child, parent = _link_of(joint, "child"), _link_of(joint, "parent")
+        if child:
+            child_of[str(joint.get("name"))] = child
+            if parent:
+                parent_of_link[child] = parent
     children: dict[str, list[str]] = {}
     for link, parent in parent_of_link.items():
         children.setdefault(parent, []).append(link)
@@ -150,10 +160,11 @@ def _prune(root: ET.Element, first_joint: str) -> int:
         link = stack.pop()
         moving.add(link)
         stack.extend(children.get(link, []))
-    ancestors, link = set(), parent_of_link.get(start)
-    while link is not None:
-        ancestors.add(link)
-        link = parent_of_link.get(link)
+    ancestors: set[str] = set()
+    above = parent_of_link.get(start)
+    while above is not None:
+        ancestors.add(above)
+        above = parent_of_link.get(above)
     removed = 0
     for element in list(root):
         if element.tag == "link" and element.get("name") not in moving | ancestors:
@@ -162,15 +173,14 @@ def _prune(root: ET.Element, first_joint: str) -> int:
         elif element.tag == "link" and element.get("name") in ancestors:
             for inertial in element.findall("inertial"):
                 element.remove(inertial)
-        elif element.tag == "joint" and element.find("child") is not None and \
-                element.find("child").get("link") not in moving | ancestors:
+        elif element.tag == "joint" and _link_of(element, "child") not in moving | ancestors:
             root.remove(element)
     return removed
 
 
 def _add_compiler(root: ET.Element) -> None:
     extension = ET.Element("mujoco")
-    ET.SubElement(extension, "compiler", **_COMPILER)
+    ET.SubElement(extension, "compiler", attrib=dict(_COMPILER))
     root.insert(0, extension)
 
 
@@ -196,8 +206,9 @@ def _urdf_text(arm: Any) -> tuple[str, str]:
     removed = _prune(root, arm.joint_names[0])
     values = _locked_values(arm)
     for joint in root.findall("joint"):
-        if joint.get("name") in values:
-            _fix_joint(joint, values[joint.get("name")])
+        name = str(joint.get("name"))
+        if name in values:
+            _fix_joint(joint, values[name])
     _add_compiler(root)
     return ET.tostring(root, encoding="unicode"), (f"{state['origin']} (visuals and collisions removed,"
                                                     f" {removed} links the arm does not move left out)")
