@@ -26,7 +26,7 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("robot")
     group.add_argument("--robot", default="planar3",
                        help="catalog name (planar3 = the paper's arm, planarN, panda, ...; see `selfmotion kinetics --list-robots`) "
-                            "or a path to a URDF file")
+                            "or a path to a URDF file, or to an MJCF .xml file (read by Pinocchio and by MuJoCo)")
     group.add_argument("--tip", default=None, help="URDF arms: name of the tip frame (default: last link of the chain)")
     group.add_argument("--task", choices=("pose", "position"), default=None,
                        help="URDF arms: hold the full 6D pose (default) or the 3D position of the tip")

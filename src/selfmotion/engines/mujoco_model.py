@@ -28,6 +28,8 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Any
 
+from pathlib import Path
+
 import numpy as np
 
 from ..errors import InvalidInputError, MissingDependencyError, UrdfError
@@ -101,10 +103,10 @@ def _locked_values(arm: Any) -> dict[str, float]:
     """The value (rad or m) at which the arm locks each of its locked joints."""
     import pinocchio as pin
 
-    from ..robots.urdf_model import CONTINUOUS_JOINTS, build_model, lock_configuration
+    from ..robots.urdf_model import CONTINUOUS_JOINTS, lock_configuration
 
     state = arm.__getstate__()
-    full = build_model(state["text"], state["origin"])
+    _, full = arm._read_model(state["text"], state["origin"])  # the arm's own reader: URDF or MJCF
     requested = {full.getJointId(name): value for name, value in dict(state["options"]["locked_joints"]).items()}
     q_lock = lock_configuration(full, requested)
     values = {}
@@ -184,6 +186,47 @@ def _add_compiler(root: ET.Element) -> None:
     root.insert(0, extension)
 
 
+def compile_mjcf(path: str, text: str | None = None) -> Any:
+    """MuJoCo's model of the MJCF file ``path`` (or of ``text``, its edited version, compiled next to it)."""
+    import tempfile
+
+    mujoco = _mujoco()
+    try:
+        if text is None:
+            return mujoco.MjModel.from_xml_path(str(path))
+        directory = Path(path).parent
+        try:
+            with tempfile.NamedTemporaryFile("w", suffix=".xml", dir=directory, delete=True) as handle:
+                handle.write(text)
+                handle.flush()
+                return mujoco.MjModel.from_xml_path(handle.name)
+        except OSError:  # a read-only folder: compile the text (relative assets may then be missing)
+            return mujoco.MjModel.from_xml_string(text)
+    except ValueError as exc:
+        raise UrdfError(f"MuJoCo cannot compile {path}: {' '.join(str(exc).split())}") from None
+
+
+def _mjcf_model(arm: Any) -> tuple[Any, str]:
+    """MuJoCo's model of an :class:`~selfmotion.robots.mjcf.MjcfArm`: its file, locked joints removed (welded at 0)."""
+    state = arm.__getstate__()
+    origin = state["origin"]
+    locked = set(arm.locked_joint_names)
+    if not locked:
+        return compile_mjcf(origin), f"{origin} (as written)"
+    values = _locked_values(arm)
+    moved = {name: value for name, value in values.items() if value != 0.0}
+    if moved:
+        raise UrdfError(f"the MuJoCo engine welds the locked MJCF joints at 0; {', '.join(sorted(moved))} are locked"
+                        " elsewhere: lock them at 0 or edit the MJCF")
+    root = ET.fromstring(state["text"])
+    for parent in list(root.iter()):
+        for child in list(parent):
+            if child.tag == "joint" and child.get("name") in locked:
+                parent.remove(child)
+    return (compile_mjcf(origin, ET.tostring(root, encoding="unicode")),
+            f"{origin} (locked joints {', '.join(sorted(locked))} welded at 0)")
+
+
 def _urdf_text(arm: Any) -> tuple[str, str]:
     from ..robots.planar import PlanarArm
     from ..robots.planar_urdf import planar_urdf
@@ -220,15 +263,35 @@ def _gravity(arm: Any) -> Array:
     return np.array([0.0, -float(getattr(arm, "gravity_acceleration", 0.0)), 0.0])
 
 
+def _check_same_inertia(mujoco: Any, model: Any, arm: Any, qpos: np.ndarray, dofs: np.ndarray, source: str) -> None:
+    """MuJoCo's mass matrix must be the controller's at a probe configuration (else the engines model two arms)."""
+    data = mujoco.MjData(model)
+    q = np.full(arm.n, 0.3)
+    data.qpos[qpos] = q
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    mine, theirs = full[np.ix_(dofs, dofs)], np.asarray(arm.inertia(q), dtype=float)
+    if np.abs(mine - theirs).max() > 1e-8 * max(1.0, float(np.abs(theirs).max())):
+        raise UrdfError(f"MuJoCo and Pinocchio read different inertias from {source}"
+                        f" (mass matrices differ by {np.abs(mine - theirs).max():.3g} at q = 0.3 rad);"
+                        " give every moving body an explicit <inertial>")
+
+
 def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
     """Compile the MuJoCo model of ``arm`` (see the module docstring); a model MuJoCo rejects raises UrdfError."""
+    from ..robots.mjcf import MjcfArm
+
     mujoco = _mujoco()
-    text, source = _urdf_text(arm)
-    try:
-        model = mujoco.MjModel.from_xml_string(text)
-    except ValueError as exc:
-        raise UrdfError(f"MuJoCo cannot compile the model of {arm.name} from {source}: "
-                        f"{' '.join(str(exc).split())}") from None
+    if isinstance(arm, MjcfArm):
+        model, source = _mjcf_model(arm)
+    else:
+        text, source = _urdf_text(arm)
+        try:
+            model = mujoco.MjModel.from_xml_string(text)
+        except ValueError as exc:
+            raise UrdfError(f"MuJoCo cannot compile the model of {arm.name} from {source}: "
+                            f"{' '.join(str(exc).split())}") from None
     model.opt.gravity[:] = _gravity(arm)
     model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
@@ -248,6 +311,8 @@ def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
     allowed = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
     if any(int(model.jnt_type[i]) not in allowed for i in ids):
         raise UrdfError(f"MuJoCo's model of {arm.name} has a joint that is neither a hinge nor a slide")
+    _check_same_inertia(mujoco, model, arm, np.array([model.jnt_qposadr[i] for i in ids]),
+                        np.array([model.jnt_dofadr[i] for i in ids]), source)
     damped = [names[k] for k, i in enumerate(ids) if model.dof_damping[model.jnt_dofadr[i]] > 0]
     description = (
         f"MuJoCo model of {arm.name} from {source}: joints {', '.join(names)} (hinges/slides, no limits, no contacts),"

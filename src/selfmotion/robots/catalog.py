@@ -244,5 +244,10 @@ def load(name_or_path: str, **options: Any) -> Arm:
             raise UrdfError(
                 f"URDF file not found: {name}; check the path (or use a catalog name: {', '.join(available_robots())})"
             )
+        if name.lower().endswith(".xml"):
+            from .mjcf import MjcfArm, is_mjcf
+
+            if is_mjcf(Path(name).read_text(encoding="utf-8", errors="replace")):
+                return MjcfArm(name, **options)
         return UrdfArm(name, **options)
     raise UnknownRobotError(_unknown_message(name))

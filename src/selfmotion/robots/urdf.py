@@ -138,8 +138,7 @@ class UrdfArm:
             raise InvalidInputError(f"task must be 'pose' (6D) or 'position' (3D), got {task!r}")
         if tip is not None and not isinstance(tip, str):
             raise InvalidInputError(f"tip must be a frame name (str), got {type(tip).__name__}")
-        root = parse_xml(text, origin)
-        full = build_model(text, origin)
+        root, full = self._read_model(text, origin)
         if full.nv == 0:
             raise UrdfError(f"{origin} has no movable joints: nothing to analyse")
 
@@ -207,6 +206,10 @@ class UrdfArm:
         self._limits = self._model_limits()
         self._make_workspaces()
         self._check_quality(root)
+
+    def _read_model(self, text: str, origin: str) -> tuple[ET.Element, pin.Model]:
+        """The parsed XML and the full Pinocchio model of the description (a URDF here)."""
+        return parse_xml(text, origin), build_model(text, origin)
 
     def _set_joint_maps(self) -> None:
         """Index maps between user angles ``q`` (n,) and Pinocchio configurations (nq,)."""
