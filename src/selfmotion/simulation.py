@@ -1,10 +1,13 @@
-"""Closed-loop simulation of a redundant arm under an acceleration-level scheme.
+"""Closed-loop simulation of a redundant arm under an acceleration-level scheme or a torque controller.
 
 The state is ``(q, qd)`` plus the arc length ``sigma``; at every instant the
-scheme (see :mod:`selfmotion.schemes`) chooses the joint acceleration ``qdd``
-that performs the commanded task acceleration, and the arm is assumed to
-deliver exactly the torque ``tau = H qdd + c + g`` (7) that this needs. The
-torque is recorded, never clipped: torque limits and caps are *reported*.
+controller step object (:func:`selfmotion.controllers.controller`: the
+schemes of :mod:`selfmotion.schemes` as computed torque, or
+``cartesian-impedance`` / ``operational-space``) gives the torque and the joint
+acceleration ``qdd`` it produces on the arm's model, ``tau = H qdd + c + g``
+(7), and this engine integrates that ``qdd``. The torque is recorded, never
+clipped: torque limits and caps are *reported*. ``engine="mujoco"`` runs the
+same controller as a sampled loop on MuJoCo instead (:mod:`selfmotion.engines.mujoco`).
 
 Task: by default the end effector is held still at its initial position
 (``xd = xdd = 0``, the paper's Section IV); or a trajectory ``t -> (x, xd, xdd)``.
