@@ -311,3 +311,11 @@ def test_distinct_singular_points_deduplicate_modulo_two_pi():
     assert list(points) == ["S1", "S2", "S3"]
     again = distinct_singular_points(list(curves) * 2, ARM.revolute)
     assert all(np.allclose(points[k], again[k]) for k in points)
+
+
+def test_fig6_and_fig7_verdicts_hold_in_mujoco(report):
+    """The torque-minimization runs re-run in MuJoCo (1 kHz, torque held): same verdicts (paper/mujoco_claims.py)."""
+    mujoco_claims = [c for c in report["claims"] if c["statement"].startswith("in MuJoCo too")]
+    assert [c["figure"] for c in mujoco_claims] == ["Fig. 6", "Fig. 7"]
+    assert all(c["verdict"] == "supported" for c in mujoco_claims), mujoco_claims
+    assert "diverged at" in mujoco_claims[1]["evidence"] and "% in time" in mujoco_claims[1]["evidence"]

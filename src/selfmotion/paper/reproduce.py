@@ -77,7 +77,7 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
     if settings.highlight_target not in settings.targets:
         raise InvalidInputError(f"highlight_target {settings.highlight_target} must be one of targets {settings.targets}")
     jobs_count = 2 * len(DIRECTIONS) * len(settings.schemes)
-    bar = _Progress(len(targets) + jobs_count + 7, progress)
+    bar = _Progress(len(targets) + jobs_count + 8, progress)
     try:
         family = trace_family(arm, targets, bar)
         singular = distinct_singular_points(family[settings.singular_target], arm.revolute)
@@ -121,6 +121,11 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
         claims = (claims_fig2(arm, family, settings, singular) + claims_fig3(arm, family, settings)
                   + claims_fig4(highlight, runs) + claims_fig5(family, settings)
                   + claims_fig6(outcomes, runs, stable) + claims_fig7(outcomes, runs, unstable))
+        if settings.mujoco_control_rate is not None and "torque-min" in settings.schemes:
+            from .mujoco_claims import claims_mujoco
+
+            claims = claims + claims_mujoco(stable, unstable, runs, settings)
+            bar("MuJoCo re-runs")
         figures["report"] = {"markdown": "report.md", "json": "report.json"}
         data: dict[str, Any] = {
             "paper": PAPER,
