@@ -25,8 +25,9 @@ FEEDBACK = (100.0, 20.0)
 def _mujoco_run(point: ChosenPoint, direction: str, settings: PaperSettings) -> SimulationResult:
     arm = paper_arm()
     qd0 = initial_self_motion(arm, point.q, settings.speed, direction)
+    rate = settings.mujoco_control_rate
     return simulate(arm, point.q, qd0, "torque-min", point.duration, engine="mujoco",
-                    control_rate=settings.mujoco_control_rate, feedback_gains=FEEDBACK, speed_cap=settings.speed_cap,
+                    control_rate=1000.0 if rate is None else rate, feedback_gains=FEEDBACK, speed_cap=settings.speed_cap,
                     samples=int(round(point.duration * settings.samples_per_second)) + 1)
 
 
