@@ -129,3 +129,16 @@ def test_bad_options_and_singular_operational_space():
     with pytest.raises(SingularConfigurationError):
         controller(ARM, "torque-min").step(stretched, np.zeros(3), 0.0)
     assert set(PAPER_SCHEMES) == set(schemes.SCHEMES) and len(CONTROLLERS) == 7
+
+
+def test_franka_damped_projector_option(panda):
+    """projector_damping = 0.2 is Franka's pseudoInverse: (J^T)# = (J J^T + 0.04 I)^-1 J; 0 is the exact projector."""
+    q, qd = np.array([0.1, -0.3, 0.2, -2.2, 0.1, 2.0, 0.8]), RNG.normal(size=7)
+    options = dict(target=panda.task(q), nullspace_stiffness=4.0, nullspace_damping=0.5, posture=q + 0.1,
+                   compensate_coriolis=False, compensate_gravity=False, task_damping=0.0)
+    J = panda.jacobian(q)
+    tau0 = 4.0 * 0.1 * np.ones(7) - 0.5 * qd
+    for damping in (0.0, 0.2):
+        tau = controller(panda, "cartesian-impedance", projector_damping=damping, **options).step(q, qd, 0.0)
+        jt_pinv = np.linalg.inv(J @ J.T + damping ** 2 * np.eye(6)) @ J
+        np.testing.assert_allclose(tau, tau0 - J.T @ (jt_pinv @ tau0), atol=1e-10)

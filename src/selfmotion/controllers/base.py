@@ -24,6 +24,7 @@ from typing import Any, Callable, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import lapack
 
 from ..errors import InvalidInputError
 from ..validation import as_vector
@@ -139,8 +140,23 @@ class PostureLaw:
         return self.stiffness * (self.posture - q) - self.damping * qd
 
 
+def cholesky(matrix: Array) -> Array:
+    """The lower Cholesky factor of a symmetric positive definite matrix (LAPACK ``dpotrf``, no checks).
+
+    Raises ``numpy.linalg.LinAlgError`` if the matrix is not positive definite.
+    """
+    factor, info = lapack.dpotrf(matrix, lower=1, clean=0)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"matrix not positive definite (dpotrf info {info})")
+    return factor
+
+
+def cholesky_solve(factor: Array, rhs: Array) -> Array:
+    """``A^-1 rhs`` from the factor of :func:`cholesky` (LAPACK ``dpotrs``)."""
+    solution, _ = lapack.dpotrs(factor, rhs, lower=1)
+    return np.asarray(solution, dtype=float)
+
+
 def forward_acceleration(H: Array, tau_minus_bias: Array) -> Array:
     """``qdd = H^-1 (tau - c - g)`` by Cholesky (H symmetric positive definite)."""
-    from scipy.linalg import cho_factor, cho_solve
-
-    return np.asarray(cho_solve(cho_factor(H), tau_minus_bias), dtype=float)
+    return cholesky_solve(cholesky(H), tau_minus_bias)

@@ -12,7 +12,12 @@ Source: franka_ros, ``franka_example_controllers/src/cartesian_impedance_example
   ``sin(theta/2)`` instead of ``theta``: the same to first order). World axes, like ``J``.
 * ``J^+`` is the kinematic (Moore-Penrose) pseudoinverse, so the null-space
   projector ``I - J^T (J^+)^T`` is *not* dynamically consistent: a posture torque
-  far from ``q_n`` pushes the tip (the task spring then balances it).
+  far from ``q_n`` pushes the tip (the task spring then balances it). Franka's code
+  takes ``(J^T)^+`` from its ``pseudoInverse`` (``pseudo_inversion.h``), which is
+  *damped* by default, ``(J^T)^# = (J J^T + lambda^2 I)^-1 J`` with ``lambda = 0.2``;
+  ``projector_damping=0.2`` reproduces that (default 0: the exact projector of
+  THEORY.md). Either way a null-space velocity ``qd = s u`` is projected exactly
+  (``J u = 0``); only the posture spring leaks into the task with damping.
 * ``K``, ``D`` (N/m, N s/m for positions; N m/rad, N m s/rad for orientation),
   ``D`` default ``2 sqrt(K)`` (Franka's "damping ratio 1"); Franka's default
   stiffnesses are 200 N/m and 10 N m/rad (its dynamic-reconfigure file), used here.
@@ -29,7 +34,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..linalg import pseudoinverse
-from .base import Array, PostureLaw, TaskReference, TaskTrajectory, forward_acceleration, gain_vector
+from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, forward_acceleration,
+                   gain_vector, non_negative)
 
 #: Franka example defaults: translational (N/m) and rotational (N m/rad) stiffness.
 FRANKA_STIFFNESS = (200.0, 10.0)
@@ -51,6 +57,8 @@ class CartesianImpedanceController:
         posture: ``q_n`` (n,), rad; default the configuration at the first step.
         compensate_coriolis: add ``c(q, qd)`` (default True, as Franka's example).
         compensate_gravity: add ``g(q)`` (default True: a Franka compensates gravity itself).
+        projector_damping: ``lambda`` of the pseudoinverse in the projector (0: exact;
+            Franka's code: 0.2).
     """
 
     name = "cartesian-impedance"
@@ -59,7 +67,7 @@ class CartesianImpedanceController:
                  stiffness: ArrayLike | None = None, task_damping: ArrayLike | None = None,
                  nullspace_stiffness: float = 0.0, nullspace_damping: float | None = None,
                  posture: ArrayLike | None = None, compensate_coriolis: bool = True,
-                 compensate_gravity: bool = True) -> None:
+                 compensate_gravity: bool = True, projector_damping: float = 0.0) -> None:
         m, pose = arm.m, arm.m == 6
         self.arm = arm
         self.reference = TaskReference(arm, task, target)
@@ -70,6 +78,8 @@ class CartesianImpedanceController:
         self.posture_law = PostureLaw(arm.n, nullspace_stiffness, nullspace_damping, posture)
         self.compensate_coriolis = bool(compensate_coriolis)
         self.compensate_gravity = bool(compensate_gravity)
+        self.projector_damping = non_negative(projector_damping, "projector_damping")
+        self._lambda_squared = np.eye(m) * self.projector_damping ** 2
         self.last_qdd: Array = np.zeros(arm.n)
         self.last_tau: Array = np.zeros(arm.n)
         self._eye = np.eye(arm.n)
@@ -79,6 +89,14 @@ class CartesianImpedanceController:
         self.reference.reset()
         self.posture_law.reset()
 
+    def _project(self, J: Array, torque: Array) -> Array:
+        """``(I - J^T (J^T)^#) torque``: ``(J^T)^# = (J J^T + lambda^2 I)^-1 J`` (``J+^T`` at lambda = 0)."""
+        try:
+            factor = cholesky(J @ J.T + self._lambda_squared)
+        except np.linalg.LinAlgError:  # a singular J without damping: the SVD pseudoinverse
+            return torque - J.T @ (pseudoinverse(J).T @ torque)
+        return torque - J.T @ cholesky_solve(factor, J @ torque)
+
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         arm = self.arm
@@ -86,8 +104,7 @@ class CartesianImpedanceController:
         J = arm.jacobian(q)
         error = -arm.task_error(q, x)  # Franka's e = x - x_d
         force = -self.stiffness * error - self.task_damping * (J @ qd - xd)
-        projector = self._eye - J.T @ pseudoinverse(J).T
-        tau = J.T @ force + projector @ self.posture_law(q, qd)
+        tau = J.T @ force + self._project(J, self.posture_law(q, qd))
         coriolis, gravity = arm.coriolis(q, qd), arm.gravity(q)
         if self.compensate_coriolis:
             tau = tau + coriolis

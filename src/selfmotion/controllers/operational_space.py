@@ -25,10 +25,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.linalg import cho_factor, cho_solve
 
 from ..errors import SingularConfigurationError
-from .base import Array, PostureLaw, TaskReference, TaskTrajectory, gain_vector
+from .base import Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
 
 #: Default task gains: stiffness 1/s^2 and damping 1/s (critically damped, 10 rad/s).
 DEFAULT_GAINS = (100.0, 20.0)
@@ -82,10 +81,10 @@ class OperationalSpaceController:
         J = arm.jacobian(q)
         H = arm.inertia(q)
         coriolis, gravity = arm.coriolis(q, qd), arm.gravity(q)
-        factor = cho_factor(H)
-        weighted = cho_solve(factor, J.T)  # H^-1 J^T
+        factor = cholesky(H)
+        weighted = cholesky_solve(factor, J.T)  # H^-1 J^T
         try:
-            inverse_lambda = cho_factor(J @ weighted)
+            inverse_lambda = cholesky(J @ weighted)
         except np.linalg.LinAlgError:
             raise SingularConfigurationError(
                 f"J H^-1 J^T is singular at q={np.round(q, 6).tolist()}: the task Jacobian has lost rank") from None
@@ -93,11 +92,11 @@ class OperationalSpaceController:
         commanded = commanded - arm.bias_acceleration(q, qd)
         if self.compensate_coriolis:
             commanded = commanded + weighted.T @ coriolis  # J H^-1 c (H symmetric)
-        force = cho_solve(inverse_lambda, commanded)  # Lambda (...)
-        jbar = cho_solve(inverse_lambda, weighted.T).T  # H^-1 J^T Lambda
+        force = cholesky_solve(inverse_lambda, commanded)  # Lambda (...)
+        jbar = cholesky_solve(inverse_lambda, weighted.T).T  # H^-1 J^T Lambda
         tau = J.T @ force + (self._eye - J.T @ jbar.T) @ self.posture_law(q, qd)
         if self.compensate_gravity:
             tau = tau + gravity
-        self.last_qdd = cho_solve(factor, tau - coriolis - gravity)
+        self.last_qdd = cholesky_solve(factor, tau - coriolis - gravity)
         self.last_tau = tau
         return tau
