@@ -164,6 +164,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(f"{arm.name}: start q = {np.round(q0, 6).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.6g} rad/s, "
           f"tip held still, {args.duration:g} s, {args.engine} engine")
+    if args.engine == "mujoco":
+        from ..engines.mujoco_model import build_mujoco_arm
+
+        print(f"  {build_mujoco_arm(arm, keep_damping=not args.no_joint_damping).description}")
     for summary in runs:
         _print_run(summary)
     return 0

@@ -278,6 +278,20 @@ def _check_same_inertia(mujoco: Any, model: Any, arm: Any, qpos: np.ndarray, dof
                         " give every moving body an explicit <inertial>")
 
 
+def _controller_side(arm: Any) -> str:
+    """What the controller's model took: tip frame and joint limits (reported, never enforced by the plant)."""
+    tip = getattr(arm, "tip_frame", None)
+    limits = arm.limits
+    ranges = ("no position limits" if limits.lower is None and limits.upper is None else
+              "position limits " + ", ".join(f"[{lo:.4g}, {hi:.4g}]" for lo, hi in zip(
+                  limits.lower if limits.lower is not None else np.full(arm.n, -np.inf),
+                  limits.upper if limits.upper is not None else np.full(arm.n, np.inf))) + " rad")
+    effort = "no effort limits" if limits.effort is None else "effort limits " + ", ".join(
+        f"{value:.4g}" for value in limits.effort) + " N m"
+    where = f"tip frame {tip}" if tip else "tip at the end of the last link"
+    return f"; the controller's model: {where}, {ranges}, {effort} (reported, not enforced)"
+
+
 def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
     """Compile the MuJoCo model of ``arm`` (see the module docstring); a model MuJoCo rejects raises UrdfError."""
     from ..robots.mjcf import MjcfArm
@@ -319,6 +333,7 @@ def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
         f" {model.nbody - 1} bodies after fusing fixed links, gravity {np.round(model.opt.gravity, 6).tolist()} m/s^2,"
         + (f" URDF joint damping kept on {', '.join(damped)}" if damped else " no joint damping")
         + ", no armature, RK4"
+        + _controller_side(arm)
     )
     return MujocoArm(model=model, qpos_index=np.array([model.jnt_qposadr[i] for i in ids]),
                      dof_index=np.array([model.jnt_dofadr[i] for i in ids]), description=description)
