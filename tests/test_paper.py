@@ -313,9 +313,23 @@ def test_distinct_singular_points_deduplicate_modulo_two_pi():
     assert all(np.allclose(points[k], again[k]) for k in points)
 
 
-def test_fig6_and_fig7_verdicts_hold_in_mujoco(report):
+@pytest.mark.slow
+def test_fig6_and_fig7_verdicts_hold_in_mujoco():
     """The torque-minimization runs re-run in MuJoCo (1 kHz, torque held): same verdicts (paper/mujoco_claims.py)."""
-    mujoco_claims = [c for c in report["claims"] if c["statement"].startswith("in MuJoCo too")]
-    assert [c["figure"] for c in mujoco_claims] == ["Fig. 6", "Fig. 7"]
-    assert all(c["verdict"] == "supported" for c in mujoco_claims), mujoco_claims
-    assert "diverged at" in mujoco_claims[1]["evidence"] and "% in time" in mujoco_claims[1]["evidence"]
+    from selfmotion.paper.mujoco_claims import claims_mujoco
+    from selfmotion.paper.points import choose_stable_point, choose_unstable_point
+    from selfmotion.simulation import initial_self_motion, simulate
+
+    settings = PaperSettings(mujoco_control_rate=1000.0)
+    curve = trace(ARM, target=[2.0, 0.0])
+    curve = curve[0] if isinstance(curve, list) else curve
+    stable = choose_stable_point(curve, 1.0, settings.stable_duration, settings.speed_cap)
+    unstable = choose_unstable_point(curve, 1.0, settings)
+    runs = {(role, d, "torque-min"): simulate(ARM, point.q, initial_self_motion(ARM, point.q, 1.0, d), "torque-min",
+                                              point.duration, rtol=settings.rtol, atol=settings.rtol,
+                                              speed_cap=settings.speed_cap, samples=11)
+            for role, point in (("E", stable), ("F", unstable)) for d in ("+", "-")}
+    claims = claims_mujoco(stable, unstable, runs, settings)
+    assert [c.figure for c in claims] == ["Fig. 6", "Fig. 7"]
+    assert all(c.verdict == "supported" for c in claims), claims
+    assert "diverged at" in claims[1].evidence and "% in time" in claims[1].evidence

@@ -31,13 +31,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output folder (created if needed)")
     parser.add_argument("--no-progress", action="store_true", help="do not show the progress bar on stderr")
     parser.add_argument("--quiet", action="store_true", help="print nothing on success")
+    parser.add_argument("--mujoco", action="store_true",
+                        help="also re-run the Fig. 6/7 torque-minimization runs in MuJoCo (1 kHz, torque held) and "
+                             "check that their verdicts hold there (about a minute more)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..paper import reproduce
 
-    report = reproduce(args.out, progress=not args.no_progress)
+    from ..paper.settings import PaperSettings
+
+    settings = PaperSettings(mujoco_control_rate=1000.0) if args.mujoco else None
+    report = reproduce(args.out, progress=not args.no_progress, settings=settings)
     if args.quiet:
         return 0
     print(f"wrote {len(report.files)} files to {report.out_dir} in {report.elapsed:.1f} s")

@@ -7,7 +7,8 @@ feedback ``Kp = 100 1/s^2``, ``Kd = 20 1/s`` against the drift of the hold). The
 claims: from E the self-motion slows down either way in MuJoCo too, at the
 built-in engine's speed to 0.5 %; from F it diverges in MuJoCo in exactly the
 directions it diverges in the built-in engine (times compared in the evidence:
-the hold makes the sampled loop diverge a little earlier).
+the hold makes the sampled loop diverge a little earlier). Run by
+``selfmotion paper --mujoco`` (``PaperSettings(mujoco_control_rate=1000.0)``).
 """
 
 from __future__ import annotations

@@ -44,7 +44,8 @@ class PaperSettings:
         rtol: integrator tolerance (relative and absolute).
         samples_per_second: output samples per simulated second.
         mujoco_control_rate: control rate (Hz) of the MuJoCo re-runs of the Fig. 6/7
-            torque-minimization runs (:mod:`selfmotion.paper.mujoco_claims`); ``None`` skips them.
+            torque-minimization runs (:mod:`selfmotion.paper.mujoco_claims`); ``None`` (default)
+            skips them (they add about a minute; ``selfmotion paper --mujoco`` runs them at 1 kHz).
     """
 
     targets: tuple[float, ...] = (1.01, 1.25, 1.50, 1.75, 2.00, 2.25, 2.50, 2.75, 3.00)
@@ -58,7 +59,7 @@ class PaperSettings:
     speed_cap: float = DEFAULT_SPEED_CAP
     rtol: float = 1e-8
     samples_per_second: float = 50.0
-    mujoco_control_rate: float | None = 1000.0
+    mujoco_control_rate: float | None = None
 
 
 @dataclass(frozen=True)
