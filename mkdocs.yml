@@ -34,6 +34,7 @@ nav:
   - Conventions: conventions.md
   - Which scheme should I use?: which-scheme.md
   - Fastest self-motion: fastest.md
+  - Why does my elbow drift?: elbow-drift.md
   - Command line: cli.md
   - Panda atlases on a cluster: atlas-cluster.md
   - Benchmarks: benchmarks.md
@@ -46,6 +47,8 @@ nav:
       - Schemes: api/schemes.md
       - Simulation: api/simulation.md
       - Fastest self-motion: api/fastest.md
+      - Controllers: api/controllers.md
+      - MuJoCo engine: api/engines.md
       - Paper reproduction: api/paper.md
       - Atlas: api/atlas.md
       - Plotting and HTML report: api/plotting.md

@@ -28,6 +28,7 @@ _PUBLIC = {
     "SelfMotionCurve": "selfmotion.curve",
     "Arm": "selfmotion.robots.base",
     "simulate": "selfmotion.simulation",
+    "controller": "selfmotion.controllers",
     "SimulationResult": "selfmotion.simulation",
     "initial_self_motion": "selfmotion.simulation",
     "lap_speed_factors": "selfmotion.speed_law",

@@ -1,10 +1,13 @@
-"""Closed-loop simulation of a redundant arm under an acceleration-level scheme.
+"""Closed-loop simulation of a redundant arm under an acceleration-level scheme or a torque controller.
 
 The state is ``(q, qd)`` plus the arc length ``sigma``; at every instant the
-scheme (see :mod:`selfmotion.schemes`) chooses the joint acceleration ``qdd``
-that performs the commanded task acceleration, and the arm is assumed to
-deliver exactly the torque ``tau = H qdd + c + g`` (7) that this needs. The
-torque is recorded, never clipped: torque limits and caps are *reported*.
+controller step object (:func:`selfmotion.controllers.controller`: the
+schemes of :mod:`selfmotion.schemes` as computed torque, or
+``cartesian-impedance`` / ``operational-space``) gives the torque and the joint
+acceleration ``qdd`` it produces on the arm's model, ``tau = H qdd + c + g``
+(7), and this engine integrates that ``qdd``. The torque is recorded, never
+clipped: torque limits and caps are *reported*. ``engine="mujoco"`` runs the
+same controller as a sampled loop on MuJoCo instead (:mod:`selfmotion.engines.mujoco`).
 
 Task: by default the end effector is held still at its initial position
 (``xd = xdd = 0``, the paper's Section IV); or a trajectory ``t -> (x, xd, xdd)``.
@@ -28,15 +31,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import integrate, optimize
 
+from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller
 from .errors import InvalidInputError, SelfMotionError, require_redundancy
 from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
-from .schemes import SCHEMES, AccelerationSolution, acceleration_scheme
 from .validation import as_positive, as_vector
 
 Array = NDArray[np.float64]
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
-           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS"]
+           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller"]
 
 #: Default divergence cap on the joint-velocity norm ``|qd|``, rad/s (generous: 100x the paper's 1 rad/s).
 DEFAULT_SPEED_CAP = 100.0
@@ -50,6 +53,9 @@ METHODS = {
 }
 
 TaskTrajectory = Callable[[float], tuple[Any, ArrayLike, ArrayLike]]
+
+#: Simulation engines: selfmotion's own ODE integration, or MuJoCo with a sampled torque controller.
+ENGINES = ("builtin", "mujoco")
 
 
 class TorqueLimitViolation(NamedTuple):
@@ -82,7 +88,8 @@ class SimulationResult:
         torque_limit_violations: first exceedance of each joint's effort limit
             (reported, not clipped); empty without effort limits.
         steps: accepted integrator steps.
-        evaluations: scheme evaluations by the integrator.
+        evaluations: scheme evaluations by the integrator (MuJoCo engine: control updates).
+        engine: ``"builtin"`` or ``"mujoco"``.
     """
 
     scheme: str
@@ -100,6 +107,7 @@ class SimulationResult:
     torque_limit_violations: tuple[TorqueLimitViolation, ...]
     steps: int
     evaluations: int
+    engine: str = "builtin"
 
     @property
     def diverged(self) -> bool:
@@ -184,6 +192,10 @@ def simulate(
     max_step: float = np.inf,
     method: str = "DOP853",
     progress: bool = False,
+    engine: str = "builtin",
+    control_rate: float = 1000.0,
+    joint_damping: bool = True,
+    **controller_options: Any,
 ) -> SimulationResult:
     """Simulate the arm from ``(q0, qd0)`` for ``duration`` s under ``scheme``.
 
@@ -191,7 +203,9 @@ def simulate(
         arm: the arm model.
         q0: initial joints (n,), rad.
         qd0: initial joint velocities (n,), rad/s (see :func:`initial_self_motion`).
-        scheme: one of :data:`selfmotion.schemes.SCHEMES`.
+        scheme: one of :data:`selfmotion.controllers.CONTROLLERS`: the paper's
+            schemes (computed torque, task feedback ``feedback_gains``) or the torque
+            controllers ``cartesian-impedance`` and ``operational-space``.
         duration: simulated time, s.
         task: ``t -> (x, xd, xdd)``, the commanded task trajectory (``x`` in the
             arm's task representation, for ``task_error``); default: the tip
@@ -207,6 +221,17 @@ def simulate(
         max_step: largest integrator step, s.
         method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
         progress: show a tqdm bar over simulated time.
+        engine: ``"builtin"`` (this module: the controller's ``qdd`` integrated
+            exactly as an ODE) or ``"mujoco"`` (:mod:`selfmotion.engines.mujoco`:
+            MuJoCo integrates the arm under the controller's torque, sampled at
+            ``control_rate`` and held between updates; ``rtol``/``atol``/``method``/``max_step``
+            do not apply there).
+        control_rate: control updates per second of the MuJoCo engine, Hz.
+        joint_damping: MuJoCo engine: keep the URDF's ``<dynamics damping>``
+            (the controller's model never has it); ``False`` simulates the
+            same plant as the built-in engine.
+        **controller_options: further keywords of :func:`selfmotion.controllers.controller`
+            (e.g. ``nullspace_stiffness`` of ``cartesian-impedance``).
 
     Returns:
         a :class:`SimulationResult`. A run that passes a cap, reaches a
@@ -227,10 +252,16 @@ def simulate(
     samples = int(samples)
     if method not in METHODS:
         raise InvalidInputError(f"unknown integrator {method!r}; choose one of: {', '.join(METHODS)}")
-    if scheme not in SCHEMES:
-        raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(SCHEMES)}")
-    loop = _ClosedLoop(arm, acceleration_scheme(scheme, damping=damping), _commanded_task(arm, q0, task),
-                       _feedback(feedback_gains, arm.m), speed_cap, torque_cap)
+    if engine not in ENGINES:
+        raise InvalidInputError(f"unknown engine {engine!r}; choose one of: {', '.join(ENGINES)}")
+    ctl = build_controller(arm, q0, scheme, task, feedback_gains, damping, controller_options)
+    if engine == "mujoco":
+        from .engines.mujoco import simulate_mujoco
+
+        return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=control_rate, speed_cap=speed_cap,
+                               torque_cap=torque_cap, samples=samples, progress=progress,
+                               commanded=_commanded_task(arm, q0, task), keep_damping=joint_damping)
+    loop = _ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])
     start = loop.solve(0.0, y0)
@@ -264,6 +295,22 @@ def simulate(
     )
 
 
+def build_controller(arm: Any, q0: Array, scheme: str, task: TaskTrajectory | None,
+                     feedback_gains: Sequence[ArrayLike] | None, damping: float,
+                     options: dict[str, Any]) -> Controller:
+    """The step object of ``scheme`` for a run from ``q0`` (tip held at ``x(q0)``, posture ``q0``, unless given)."""
+    if scheme not in CONTROLLERS:
+        raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(CONTROLLERS)}")
+    reference: dict[str, Any] = {"task": task} if task is not None else {"target": arm.task(q0)}
+    if scheme in PAPER_SCHEMES:
+        _feedback(feedback_gains, arm.m)  # same messages as before
+        return controller(arm, scheme, feedback_gains=feedback_gains, damping=damping, **reference, **options)
+    if feedback_gains is not None:
+        raise InvalidInputError(f"{scheme} has its own task gains (stiffness, task_damping), not feedback_gains")
+    options = {"posture": q0, **options}
+    return controller(arm, scheme, **reference, **options)
+
+
 def _commanded_task(arm: Any, q0: Array, task: TaskTrajectory | None) -> Callable[[float], tuple[Any, Array, Array]]:
     """``t -> (x, xd, xdd)``: the user's trajectory (checked), or the tip held at ``x(q0)``."""
     m = arm.m
@@ -278,14 +325,20 @@ def _commanded_task(arm: Any, q0: Array, task: TaskTrajectory | None) -> Callabl
     return commanded
 
 
+class _Sample(NamedTuple):
+    """What the controller chose at one state: ``qdd`` (rad/s^2) and ``tau`` (N m)."""
+
+    acceleration: Array
+    torque: Array
+
+
 @dataclass(eq=False)
 class _ClosedLoop:
     """The closed-loop model: state ``y = (q, qd, sigma)``, its rate, and the per-step checks."""
 
     arm: Any
-    scheme: Callable[..., AccelerationSolution]
+    controller: Controller
     commanded: Callable[[float], tuple[Any, Array, Array]]
-    gains: tuple[Array, Array] | None
     speed_cap: float
     torque_cap: float
     violations: dict[int, float] = field(default_factory=dict)  # joint -> first exceedance time, s
@@ -298,14 +351,10 @@ class _ClosedLoop:
     def effort(self) -> Array | None:
         return self.arm.limits.effort
 
-    def solve(self, t: float, y: Array) -> AccelerationSolution:
+    def solve(self, t: float, y: Array) -> "_Sample":
         n = self.arm.n
-        q, qd = y[:n], y[n:2 * n]
-        x, xd, xdd = self.commanded(t)
-        if self.gains is not None:  # xdd_cmd = xdd + Kd (xd - J qd) + Kp e
-            kp, kd = self.gains
-            xdd = xdd + kd * (xd - self.arm.jacobian(q) @ qd) + kp * self.arm.task_error(q, x)
-        return self.scheme(self.arm, q, qd, xdd)
+        torque = self.controller.step(y[:n], y[n:2 * n], t)
+        return _Sample(self.controller.last_qdd, torque)
 
     def rate(self, t: float, y: Array) -> Array:
         n = self.arm.n

@@ -29,7 +29,7 @@ def trace_family(arm: PlanarArm, targets: Iterable[float], advance: Callable[[st
     return family
 
 
-def curve_kinetics(curve: SelfMotionCurve) -> Kinetics:
+def curve_kinetics(curve: SelfMotionCurve) -> KineticsBatch:
     """The kinetics along a traced curve (raises for a curve traced without them, or a single point)."""
     if curve.kinetics is None:
         raise InvalidInputError("this curve carries no kinetics (a single point, or traced without them)")

@@ -13,7 +13,6 @@ from numpy.typing import NDArray
 from ..errors import InvalidInputError
 from ..speed_law import speed_profile
 from ..curve import SelfMotionCurve
-from ..typing import Array
 from .results import ChosenPoint
 from .settings import DIRECTIONS, PaperSettings
 

@@ -64,7 +64,7 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
     jobs_count = 2 * len(DIRECTIONS) * len(settings.schemes)
     from tqdm.auto import tqdm
 
-    progress_bar = tqdm(total=len(targets) + jobs_count + 7, desc="selfmotion paper", unit="step", file=sys.stderr,
+    progress_bar = tqdm(total=len(targets) + jobs_count + 8, desc="selfmotion paper", unit="step", file=sys.stderr,
                         leave=True, disable=not progress)
 
     def bar(message: str) -> None:
@@ -115,6 +115,11 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
         claims = (claims_fig2(arm, family, settings, singular) + claims_fig3(arm, family, settings)
                   + claims_fig4(highlight, runs) + claims_fig5(family, settings)
                   + claims_fig6(outcomes, runs, stable) + claims_fig7(outcomes, runs, unstable))
+        if settings.mujoco_control_rate is not None and "torque-min" in settings.schemes:
+            from .mujoco_claims import claims_mujoco
+
+            claims = claims + claims_mujoco(stable, unstable, runs, settings)
+            bar("MuJoCo re-runs")
         figures["report"] = {"markdown": "report.md", "json": "report.json"}
         data: dict[str, Any] = {
             "paper": PAPER,
