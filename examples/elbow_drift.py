@@ -16,15 +16,13 @@ from pathlib import Path
 import numpy as np
 
 import selfmotion as sm
-from selfmotion.controller_speed_law import predict_speed, speed_law_coefficients
-from selfmotion.simulation import initial_self_motion
 
 output = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(".")
 panda = sm.load("panda")
 ready = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 curve = sm.trace(panda, ready)  # the self-motion curve through the ready pose (the hand's pose held)
 speed, duration = 0.1, 3.0
-qd0 = initial_self_motion(panda, ready, speed, "+")
+qd0 = sm.initial_self_motion(panda, ready, speed, "+")
 
 from matplotlib.figure import Figure  # noqa: E402
 
@@ -35,8 +33,8 @@ for label, damping in (("no null-space damping", 0.0), ("too little (D_n = 0.02)
                        ("enough (D_n = 0.5)", 0.5)):
     options = {"nullspace_damping": damping}
     # control_period: the law of the sampled loop (the held gravity compensation lags by half a period)
-    law = speed_law_coefficients(panda, curve, "cartesian-impedance", control_period=1e-3, **options)
-    predicted = predict_speed(law, 0.0, speed, duration, samples=61)
+    law = sm.speed_law_coefficients(panda, curve, "cartesian-impedance", control_period=1e-3, **options)
+    predicted = sm.predict_speed(law, 0.0, speed, duration, samples=61)
     run = sm.simulate(panda, ready, qd0, "cartesian-impedance", duration, engine="mujoco", samples=61,
                       joint_damping=False, **options)
     (line,) = axis.plot(run.t, run.speed, label=f"{label}: MuJoCo")

@@ -51,6 +51,8 @@ _PUBLIC = {
     "RedundancyError": "selfmotion.errors",
     "OutputError": "selfmotion.errors",
     "fastest_self_motion": "selfmotion.fastest",
+    "speed_law_coefficients": "selfmotion.controller_speed_law",
+    "predict_speed": "selfmotion.controller_speed_law",
     "FastestSelfMotion": "selfmotion.fastest",
 }
 

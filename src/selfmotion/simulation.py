@@ -400,7 +400,7 @@ def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> t
     kept_t: list[float] = [float(solver.t)]
     kept_y: list[Array] = [solver.y.copy()]
     status, reason, steps = "completed", None, 0
-    bar = _progress_bar(float(grid[-1]), progress)
+    bar = time_progress_bar(float(grid[-1]), progress)
     try:
         while solver.status == "running":
             t_old = solver.t
@@ -442,17 +442,9 @@ def _crossing(function: Callable[[float], float], lower: float, upper: float) ->
     return float(optimize.brentq(function, lower, upper, xtol=1e-12, rtol=4 * np.finfo(float).eps))
 
 
-class _NoBar:
-    def update(self, _: float) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress_bar(duration: float, enabled: bool) -> Any:
-    if not enabled:
-        return _NoBar()
+def time_progress_bar(duration: float, enabled: bool) -> Any:
+    """A tqdm bar over simulated time (s), disabled unless ``enabled``: shared by both engines."""
     from tqdm.auto import tqdm
 
-    return tqdm(total=duration, unit="s", desc="simulating", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s")
+    return tqdm(total=duration, unit="s", desc="simulating", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s",
+                disable=not enabled)

@@ -76,7 +76,7 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     """
     import mujoco
 
-    from ..simulation import SimulationResult, TorqueLimitViolation, _progress_bar
+    from ..simulation import SimulationResult, TorqueLimitViolation, time_progress_bar
 
     q0, qd0 = as_vector(q0, arm.n, "q0"), as_vector(qd0, arm.n, "qd0")
     rate = as_positive(control_rate, "control_rate")
@@ -98,7 +98,7 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     series = _Series()
     total = int(math.ceil(duration * rate - 1e-9))
     status, reason, steps, evaluations = "completed", None, 0, 0
-    bar = _progress_bar(float(duration), progress)
+    bar = time_progress_bar(float(duration), progress)
     stop_time: float | None = None
     try:
         for k in range(total + 1):
