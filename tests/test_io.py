@@ -5,7 +5,18 @@ import stat
 import numpy as np
 import pytest
 
-from selfmotion.io import OutputError, dumps_json, write_bytes, write_csv, write_json, write_text
+from selfmotion.io import (
+    FIGURE_SUFFIXES,
+    OutputError,
+    check_output_paths,
+    dumps_json,
+    remove_stale_parts,
+    save_figure,
+    write_bytes,
+    write_csv,
+    write_json,
+    write_text,
+)
 
 
 def test_writes_are_whole_or_nothing(tmp_path, monkeypatch):
@@ -46,3 +57,129 @@ def test_csv_keeps_full_precision(tmp_path):
     value = 0.1 + 0.2
     write_csv(tmp_path / "t.csv", ["x"], [[value]])
     assert float((tmp_path / "t.csv").read_text().splitlines()[1]) == value
+
+
+# -- no folder created, paths checked before computing ---------------------------------------
+
+
+def test_no_parent_folder_is_created(tmp_path):
+    target = tmp_path / "missing" / "deeper" / "x.csv"
+    with pytest.raises(OutputError, match="does not exist"):
+        write_csv(target, ["x"], [[1.0]])
+    assert not (tmp_path / "missing").exists()
+
+
+@pytest.mark.parametrize("outputs, message", [
+    ([("--csv", "", (".csv",))], "--csv is empty"),
+    ([("--out", "", None)], "--out is empty"),
+    ([("--plot", "x.bmp", FIGURE_SUFFIXES)], r"--plot x.bmp has suffix '.bmp': give a file ending in .pdf, .png, .svg"),
+    ([("--csv", "table", (".csv",))], "has no suffix"),
+    ([("--csv", "/nonexistent/dir/x.csv", (".csv",))], "the folder /nonexistent/dir does not exist"),
+    ([("--out", "/nonexistent/dir/out", None)], "/nonexistent/dir does not exist"),
+    ([("--plot", "f.png", FIGURE_SUFFIXES), ("--csv", "f.png", (".png", ".csv"))], "--plot and --csv both name f.png"),
+])
+def test_bad_output_paths_are_one_line_errors(tmp_path, monkeypatch, outputs, message):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(OutputError, match=message) as caught:
+        check_output_paths(outputs)
+    assert "\n" not in str(caught.value)
+    assert list(tmp_path.iterdir()) == []  # nothing created
+    assert not os.path.exists("/nonexistent")
+
+
+def test_output_paths_that_collide_through_links_or_folders(tmp_path):
+    (tmp_path / "real").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    with pytest.raises(OutputError, match="both name"):
+        check_output_paths([("--csv", tmp_path / "real" / "a.csv", (".csv",)),
+                            ("--other", tmp_path / "link" / "a.csv", (".csv",))])
+    (tmp_path / "real.csv").mkdir()
+    with pytest.raises(OutputError, match="is a folder"):
+        check_output_paths([("--csv", tmp_path / "real.csv", (".csv",))])
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(OutputError, match="cannot create the output folder .* is not a folder"):
+        check_output_paths([("--out", blocker / "sub", None)])
+    with pytest.raises(OutputError, match="a file of that name exists"):
+        check_output_paths([("--out", blocker, None)])
+
+
+def test_good_output_paths_pass_and_create_nothing(tmp_path):
+    paths = check_output_paths([("--csv", tmp_path / "a.CSV", (".csv",)), ("--plot", None, FIGURE_SUFFIXES),
+                                ("--out", tmp_path / "new", None), ("--html", tmp_path / "a.html", (".html",))])
+    assert paths == [tmp_path / "a.CSV", tmp_path / "new", tmp_path / "a.html"]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unwritable_output_folder_is_refused(tmp_path):
+    if os.geteuid() == 0:
+        pytest.skip("root writes anywhere")
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    with pytest.raises(OutputError, match="not writable"):
+        check_output_paths([("--csv", locked / "a.csv", (".csv",))])
+
+
+# -- temporaries of killed writers ----------------------------------------------------------
+
+
+def _dead_pid() -> int:
+    import subprocess
+    import sys
+
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
+def test_stale_temporaries_of_dead_writers_are_removed(tmp_path):
+    from selfmotion.io import _host
+
+    dead = tmp_path / f".out.txt.{_host()}-{_dead_pid()}.abc123.part"
+    alive = tmp_path / f".out.txt.{_host()}-{os.getppid()}.def456.part"  # the writer still runs
+    foreign = tmp_path / f".out.txt.otherhost-{_dead_pid()}.ghi789.part"  # cannot tell: keep
+    unrelated = tmp_path / ".out.txt.x.part"  # not ours
+    for path in (dead, alive, foreign, unrelated):
+        path.write_bytes(b"half")
+    write_text(tmp_path / "out.txt", "whole")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([alive.name, foreign.name, unrelated.name, "out.txt"])
+    assert remove_stale_parts(tmp_path) == 0
+
+
+def test_a_killed_writer_leaves_a_part_file_that_the_next_write_removes(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    script = ("import os, signal, selfmotion.io as io\n"
+              "os.replace = lambda a, b: os.kill(os.getpid(), signal.SIGKILL)\n"
+              f"io.write_text({str(tmp_path / 'out.txt')!r}, 'x')\n")
+    child = subprocess.run([sys.executable, "-c", script], env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert child.returncode == -signal.SIGKILL
+    assert [p.suffix for p in tmp_path.iterdir()] == [".part"]
+    write_text(tmp_path / "out.txt", "whole")
+    assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
+
+
+# -- reproducible figures -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", FIGURE_SUFFIXES)
+def test_figures_are_byte_reproducible(tmp_path, suffix):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    def draw(path):
+        figure, axes = plt.subplots()
+        axes.plot([0.0, 1.0, 2.0], [1.0, 0.0, 1.0], label="curve")
+        axes.legend()
+        save_figure(figure, path)
+        plt.close(figure)
+        return path.read_bytes()
+
+    first = draw(tmp_path / f"a{suffix}")
+    second = draw(tmp_path / f"b{suffix}")
+    assert first == second
+    assert b"<dc:date>" not in first and b"/CreationDate" not in first

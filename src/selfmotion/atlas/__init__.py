@@ -41,11 +41,19 @@ With ``out_dir`` every chunk is written whole (atomically) as
 ``chunks/chunk-NNNNN.npz`` with its targets and a fingerprint of the arm and
 options; a later run skips every chunk whose file holds the same targets under
 the same fingerprint.
+
+An output folder belongs to one run at a time (:mod:`~selfmotion.atlas.lock`);
+its tables carry every setting behind them (:mod:`~selfmotion.atlas.metadata`);
+the workers of the local pool end with the run, and a worker that dies is
+reported as :class:`WorkerLostError` (:mod:`~selfmotion.atlas.engines`).
 """
 
 from __future__ import annotations
 
+from .engines import WorkerLostError
 from .fingerprint import fingerprint
+from .lock import FolderInUseError
+from .metadata import read_metadata
 from .results import (
     CHUNK_DIRECTORY,
     DEFAULT_CHUNK_SIZE,
@@ -75,8 +83,10 @@ __all__ = [
     "ChunkCallback",
     "DEFAULT_CHUNK_SIZE",
     "FORMAT_VERSION",
+    "FolderInUseError",
     "RESULT_COLUMNS",
     "TargetResult",
+    "WorkerLostError",
     "analyze_target",
     "as_targets",
     "atlas",
@@ -86,6 +96,7 @@ __all__ = [
     "poses_at",
     "position_grid",
     "reachable_radii",
+    "read_metadata",
     "target_coordinates",
     "task_kind",
 ]

@@ -69,7 +69,7 @@ def write_chunk(path: Path, fingerprint: str, chunk: Chunk, results: Sequence[Ta
                for name in RESULT_COLUMNS}
     buffer = _io.BytesIO()
     np.savez(buffer, fingerprint=np.array(fingerprint), chunk=np.array(chunk.index), targets=chunk.targets, **columns)
-    write_bytes(path, buffer.getvalue())
+    write_bytes(path, buffer.getvalue(), clean=False)  # the atlas cleans the chunk folder once per run
 
 
 def read_chunk(path: Path, fingerprint: str, chunk: Chunk) -> tuple[TargetResult, ...] | None:

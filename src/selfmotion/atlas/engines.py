@@ -1,15 +1,82 @@
-"""Where chunks run: serially, on a local process pool, or on a Dask cluster."""
+"""Where chunks run: serially, on a local process pool, or on a Dask cluster.
+
+The workers of the local pool end with the process that started them: a
+``SIGKILL`` of ``selfmotion atlas`` leaves no orphan computing on (see
+:func:`exit_with_parent`). A worker that dies (killed, out of memory) breaks the
+pool; :func:`is_lost_worker` recognizes that failure (and Dask's
+``KilledWorker``), which the atlas reports as :class:`WorkerLostError`.
+"""
 
 
 from __future__ import annotations
 
 import os
+import sys
+import threading
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import InvalidInputError, MissingDependencyError
+from ..errors import InvalidInputError, MissingDependencyError, SelfMotionError
+
+#: Seconds between two looks of a worker's watch thread at its parent.
+PARENT_POLL_INTERVAL = 0.5
+#: ``prctl`` option: the signal the kernel sends a process when its parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
+
+
+class WorkerLostError(SelfMotionError):
+    """A worker process died while the atlas ran (killed, or out of memory); saved chunks let a rerun resume.
+
+    ``selfmotion atlas`` exits with status :data:`exit_status` (3) on it.
+    """
+
+    exit_status = 3
+
+
+def is_lost_worker(exc: BaseException) -> bool:
+    """Whether ``exc`` says a worker process died: a broken local pool, or Dask's ``KilledWorker``."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    return isinstance(exc, BrokenProcessPool) or type(exc).__name__ == "KilledWorker"
+
+
+def _watch_parent(parent_pid: int) -> None:
+    import multiprocessing
+    from multiprocessing.connection import wait
+
+    parent = multiprocessing.parent_process()
+    sentinel = getattr(parent, "sentinel", None)
+    while True:
+        if sentinel is not None:
+            if wait([sentinel], timeout=PARENT_POLL_INTERVAL):
+                os._exit(1)  # the parent's end of the pipe closed: it died
+        else:
+            threading.Event().wait(PARENT_POLL_INTERVAL)
+        if os.name == "posix" and os.getppid() != parent_pid:  # re-parented: the parent died
+            os._exit(1)
+
+
+def exit_with_parent(parent_pid: int) -> None:
+    """Pool initializer: end this worker process as soon as the process ``parent_pid`` that started it dies.
+
+    On Linux the kernel kills the worker when its parent dies
+    (``prctl(PR_SET_PDEATHSIG, SIGKILL)``); everywhere a daemon thread also watches
+    the parent (the sentinel of :func:`multiprocessing.parent_process`, and on POSIX
+    ``os.getppid()``) and ends the worker with ``os._exit`` once it is gone.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            import signal
+
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # no prctl: the watch thread still ends the worker
+            pass
+    if os.name == "posix" and os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="selfmotion-parent-watch", daemon=True).start()
 
 
 @dataclass
@@ -62,7 +129,8 @@ def open_engine(executor: Any, scheduler: Any, workers: int | None, chunks: int)
         import multiprocessing
 
         # spawn: no fork of a process that may run threads (tqdm, Dask); the same on every platform.
-        pool = futures.ProcessPoolExecutor(max_workers=count, mp_context=multiprocessing.get_context("spawn"))
+        pool = futures.ProcessPoolExecutor(max_workers=count, mp_context=multiprocessing.get_context("spawn"),
+                                           initializer=exit_with_parent, initargs=(os.getpid(),))
         return Engine(pool, f"process pool ({count} worker{'s' if count > 1 else ''})",
                        lambda failed: pool.shutdown(wait=not failed, cancel_futures=True))
     if hasattr(executor, "submit"):

@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import dataclasses
 import io as _io
+import json
 import math
 import os
 import re
 from collections import Counter
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -140,7 +141,7 @@ class AtlasFiles:
         csv: the table as CSV.
         table: the table as Parquet (``table_format == "parquet"``) or NPZ (``"npz"``).
         table_format: "parquet" (pyarrow installed) or "npz".
-        manifest: the run's parameters and fingerprint (JSON).
+        manifest: the run's settings and fingerprint and each table's SHA-256 (JSON), written last.
     """
 
     csv: Path
@@ -162,6 +163,8 @@ class Atlas:
         fingerprint: SHA-256 of the arm and options (what resuming checks, with each chunk's targets).
         resumed: number of targets read back from chunk files instead of computed.
         files: the files written to ``out_dir`` (``None`` without one).
+        metadata: every setting behind the results (:func:`~selfmotion.atlas.metadata.run_metadata`),
+            stored with the tables.
     """
 
     arm_name: str
@@ -172,6 +175,7 @@ class Atlas:
     fingerprint: str
     resumed: int = 0
     files: AtlasFiles | None = None
+    metadata: Mapping[str, Any] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.results)
@@ -211,28 +215,60 @@ class Atlas:
         """How many targets have each status."""
         return dict(sorted(Counter(row.status for row in self.results).items()))
 
+    def describe(self) -> dict[str, Any]:
+        """The settings stored with the written tables (see :mod:`selfmotion.atlas.metadata`).
+
+        :attr:`metadata` as :func:`~selfmotion.atlas.atlas` recorded it, or for an
+        atlas built by hand the part known without the arm.
+        """
+        from .. import __version__
+        from ..io import to_jsonable
+
+        basic = {"format_version": FORMAT_VERSION, "selfmotion_version": __version__,
+                 "fingerprint": self.fingerprint, "arm": self.arm_name, "task_kind": self.task_kind,
+                 "targets": len(self.targets), "options": dataclasses.asdict(self.options),
+                 "trace_options": dataclasses.asdict(self.options.trace_options())}
+        return dict(to_jsonable({**basic, **self.metadata}))
+
     def write(self, out_dir: str | os.PathLike[str], table_format: str = "auto") -> AtlasFiles:
-        """Write ``atlas.csv``, ``atlas.parquet`` (or ``atlas.npz``) and ``manifest.json`` atomically.
+        """Write ``atlas.csv``, ``atlas.parquet`` (or ``atlas.npz``), then ``manifest.json``, each atomically.
 
         ``table_format`` is "parquet" (needs pyarrow), "npz", or "auto": Parquet
-        if pyarrow is installed, otherwise NPZ.
+        if pyarrow is installed, otherwise NPZ. The folder is created if missing
+        (its parent must exist). Every table carries :meth:`describe` (Parquet
+        key-value metadata, an NPZ entry ``metadata``; the CSV's is its sidecar
+        ``manifest.json``). The manifest is removed first and written last, with
+        the size and SHA-256 of each table: a folder with a manifest holds that
+        run's tables, one without holds an unfinished write. A table of the other
+        format left by an earlier run is removed.
         """
-        from ..io import write_bytes, write_csv, write_json
+        from ..io import OutputError, write_bytes, write_csv, write_json
+        from .metadata import MANIFEST_NAME, file_digest
 
         folder = Path(out_dir)
         fmt = resolve_table_format(table_format)
+        metadata = self.describe()
+        text = json.dumps(metadata, sort_keys=True, allow_nan=False)
         table = self.table
         names = list(self.columns)
+        try:
+            folder.mkdir(exist_ok=True)
+            for stale in (MANIFEST_NAME, "atlas.npz" if fmt == "parquet" else "atlas.parquet"):
+                (folder / stale).unlink(missing_ok=True)
+        except OSError as exc:
+            raise OutputError(f"cannot write the atlas into {folder}: {exc.strerror or exc}; "
+                              "choose a writable folder whose parent exists") from exc
         csv_path = write_csv(folder / "atlas.csv", names, zip(*(table[name].tolist() for name in names)))
         if fmt == "parquet":
-            table_path = write_bytes(folder / "atlas.parquet", _parquet_bytes(table, names))
+            table_path = write_bytes(folder / "atlas.parquet", _parquet_bytes(table, names, text))
         else:
             buffer = _io.BytesIO()
-            arrays: dict[str, Any] = table
+            arrays: dict[str, Any] = {"metadata": np.array(text), **table}
             np.savez(buffer, **arrays)
             table_path = write_bytes(folder / "atlas.npz", buffer.getvalue())
-        manifest = write_json(folder / "manifest.json", manifest_content(self.arm_name, self.task_kind, len(self.targets),
-                                                                  self.options, self.fingerprint))
+        tables = {path.name: file_digest(path) for path in (csv_path, table_path)}
+        manifest = write_json(folder / MANIFEST_NAME, {**metadata, "chunk_files": f"{CHUNK_DIRECTORY}/chunk-NNNNN.npz",
+                                                       "tables": tables})
         return AtlasFiles(csv=csv_path, table=table_path, table_format=fmt, manifest=manifest)
 
 
@@ -253,20 +289,13 @@ def resolve_table_format(requested: str) -> str:
     return "parquet"
 
 
-def _parquet_bytes(table: Mapping[str, np.ndarray], names: Sequence[str]) -> bytes:
+def _parquet_bytes(table: Mapping[str, np.ndarray], names: Sequence[str], metadata: str) -> bytes:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    from .metadata import METADATA_KEY
+
     buffer = pa.BufferOutputStream()
-    pq.write_table(pa.table({name: table[name] for name in names}), buffer)
+    columns = pa.table({name: table[name] for name in names})
+    pq.write_table(columns.replace_schema_metadata({METADATA_KEY: metadata}), buffer)
     return buffer.getvalue().to_pybytes()
-
-
-def manifest_content(arm_name: str, task_kind: str, count: int, options: AtlasOptions, fingerprint: str) -> dict[str, Any]:
-    """What manifest.json holds: format and package versions, the arm, the task kind, options and fingerprint."""
-    from .. import __version__
-
-    return {"format_version": FORMAT_VERSION, "selfmotion_version": __version__, "arm": arm_name,
-            "task_kind": task_kind, "targets": count, "options": dataclasses.asdict(options),
-            "fingerprint": fingerprint, "chunk_files": f"{CHUNK_DIRECTORY}/chunk-NNNNN.npz"}
-

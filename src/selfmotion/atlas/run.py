@@ -3,17 +3,19 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import pickle
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..continuation import TraceOptions
 from ..errors import InvalidInputError, MissingDependencyError
+from ..io import OutputError, remove_stale_parts
 from ..robots.base import Arm
 from .chunks import (
     Chunk,
@@ -23,8 +25,10 @@ from .chunks import (
     read_chunk,
     write_chunk,
 )
-from .engines import open_engine
+from .engines import WorkerLostError, is_lost_worker, open_engine
 from .fingerprint import fingerprint
+from .lock import locked_folder
+from .metadata import run_metadata
 from .results import (
     BOOLEAN_COLUMNS,
     CHUNK_DIRECTORY,
@@ -37,7 +41,6 @@ from .results import (
     AtlasFiles,
     AtlasOptions,
     TargetResult,
-    manifest_content,
     resolve_table_format,
 )
 from .targets import (
@@ -72,6 +75,7 @@ def atlas(
     progress: bool = True,
     table_format: str = "auto",
     on_chunk: ChunkCallback | None = None,
+    provenance: Mapping[str, Any] | None = None,
 ) -> Atlas:
     """Self-motion kinetics of every target: one :class:`TargetResult` per target (see the module doc).
 
@@ -101,11 +105,22 @@ def atlas(
         on_chunk: called as ``on_chunk(chunk_index, results)`` in this process after each
             computed chunk has been written; an exception from it stops the atlas
             (chunks written so far stay for a resume).
+        provenance: the caller's own settings, stored with the tables (JSON-ready values;
+            ``selfmotion atlas`` records its robot, grid and limit arguments); see
+            :mod:`selfmotion.atlas.metadata`.
+
+    With ``out_dir``, the folder (its parent must exist) belongs to this run while it
+    runs: a second run into it, from another process or thread, is refused with
+    :class:`~selfmotion.atlas.lock.FolderInUseError` (:mod:`selfmotion.atlas.lock`).
+    The tables and then ``manifest.json`` are written at the end (:meth:`Atlas.write`).
 
     Raises:
         InvalidInputError: bad targets or options.
         RedundancyError: the arm's task does not leave exactly one redundant joint.
         MissingDependencyError: a Dask scheduler without dask.distributed installed.
+        FolderInUseError: another run is writing into ``out_dir``.
+        OutputError: ``out_dir`` cannot be created or written.
+        WorkerLostError: a worker process died; the chunks written so far stay for a resume.
     """
     from ..errors import RedundancyError
 
@@ -123,67 +138,112 @@ def atlas(
                            chunk_size=chunk_size)
     resolve_table_format(table_format)  # fail before the work, not after it
     key = fingerprint(arm, options)
+    metadata = run_metadata(arm, kind, len(targets), options, key, provenance)
     size = int(options.chunk_size)
     chunks = [Chunk(i, start, targets[start:start + size]) for i, start in enumerate(range(0, len(targets), size))]
     folder = Path(out_dir) if out_dir is not None else None
 
-    done: dict[int, tuple[TargetResult, ...]] = {}
-    if folder is not None:
-        from ..io import write_json
-
-        write_json(folder / "manifest.json", manifest_content(arm.name, kind, len(targets), options, key))
-        _remove_stale_chunks(folder, len(chunks))
-        if resume:
-            for chunk in chunks:
-                path = chunk_path(folder, chunk.index)
-                if path.is_file():
-                    rows = read_chunk(path, key, chunk)
-                    if rows is not None:
-                        done[chunk.index] = rows
-    resumed = sum(len(rows) for rows in done.values())
-    pending = [chunk for chunk in chunks if chunk.index not in done]
-
-    def finished(chunk: Chunk, rows: tuple[TargetResult, ...]) -> None:
+    with contextlib.ExitStack() as stack:
         if folder is not None:
-            write_chunk(chunk_path(folder, chunk.index), key, chunk, rows)
-        done[chunk.index] = rows
-        bar.update(len(rows))
-        if on_chunk is not None:
-            on_chunk(chunk.index, rows)
+            _make_folder(folder / CHUNK_DIRECTORY)
+            stack.enter_context(locked_folder(folder))
+        done = _resumed_chunks(folder, chunks, key) if resume else {}
+        if folder is not None:
+            _remove_stale_chunks(folder, len(chunks))
+        resumed = sum(len(rows) for rows in done.values())
+        _compute(arm, chunks, done, key, options, folder, executor, scheduler, workers, progress, on_chunk,
+                 resumed)
+        results = tuple(row for index in range(len(chunks)) for row in done[index])
+        result = Atlas(arm_name=arm.name, task_kind=kind, targets=targets, results=results, options=options,
+                       fingerprint=key, resumed=resumed, metadata=metadata)
+        if folder is not None:
+            result = dataclasses.replace(result, files=result.write(folder, table_format))
+    return result
 
+
+def _make_folder(chunks: Path) -> None:
+    """Create the atlas folder and its chunk folder (the atlas folder's parent must exist)."""
+    try:
+        chunks.parent.mkdir(exist_ok=True)
+        chunks.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create the atlas folder {chunks.parent}: {exc.strerror or exc}; "
+                          "choose a writable folder whose parent exists") from exc
+
+
+def _resumed_chunks(folder: Path | None, chunks: list[Chunk], key: str) -> dict[int, tuple[TargetResult, ...]]:
+    """Chunks already in ``folder`` from a run with the same fingerprint and targets."""
+    done: dict[int, tuple[TargetResult, ...]] = {}
+    if folder is None:
+        return done
+    for chunk in chunks:
+        path = chunk_path(folder, chunk.index)
+        if path.is_file():
+            rows = read_chunk(path, key, chunk)
+            if rows is not None:
+                done[chunk.index] = rows
+    return done
+
+
+def _compute(arm: Arm, chunks: list[Chunk], done: dict[int, tuple[TargetResult, ...]], key: str,
+             options: AtlasOptions, folder: Path | None, executor: Any, scheduler: Any, workers: int | None,
+             progress: bool, on_chunk: ChunkCallback | None, resumed: int) -> None:
+    """Compute every chunk not in ``done`` into it, writing each to ``folder`` as it arrives."""
     from tqdm.auto import tqdm
 
-    with tqdm(total=len(targets), initial=resumed, unit="target", desc=f"atlas {arm.name}",
-              disable=not progress, dynamic_ncols=True) as bar:
-        if pending:
-            engine = open_engine(executor, scheduler, workers, len(pending))
-            failed = True
-            try:
-                if engine.executor is None:
-                    for chunk in pending:
-                        finished(chunk, compute_chunk(arm, chunk, options))
-                else:
-                    import concurrent.futures as futures
-
-                    blob = pickle.dumps(arm)
-                    submitted = {engine.executor.submit(compute_chunk_remote, key, blob, chunk, options): chunk
-                                 for chunk in pending}
-                    try:
-                        for future in futures.as_completed(submitted):
-                            finished(submitted[future], future.result())
-                    finally:
-                        for future in submitted:
-                            future.cancel()
-                failed = False
-            finally:
-                engine.close(failed)
-
-    results = tuple(row for index in range(len(chunks)) for row in done[index])
-    result = Atlas(arm_name=arm.name, task_kind=kind, targets=targets, results=results, options=options,
-                   fingerprint=key, resumed=resumed)
+    pending = [chunk for chunk in chunks if chunk.index not in done]
     if folder is not None:
-        result = dataclasses.replace(result, files=result.write(folder, table_format))
-    return result
+        remove_stale_parts(folder)
+        remove_stale_parts(folder / CHUNK_DIRECTORY)
+    total = sum(len(chunk.targets) for chunk in chunks)
+    with tqdm(total=total, initial=resumed, unit="target", desc=f"atlas {arm.name}",
+              disable=not progress, dynamic_ncols=True) as bar:
+
+        def finished(chunk: Chunk, rows: tuple[TargetResult, ...]) -> None:
+            if folder is not None:
+                write_chunk(chunk_path(folder, chunk.index), key, chunk, rows)
+            done[chunk.index] = rows
+            bar.update(len(rows))
+            if on_chunk is not None:
+                on_chunk(chunk.index, rows)
+
+        if not pending:
+            return
+        engine = open_engine(executor, scheduler, workers, len(pending))
+        failed = True
+        try:
+            if engine.executor is None:
+                for chunk in pending:
+                    finished(chunk, compute_chunk(arm, chunk, options))
+            else:
+                import concurrent.futures as futures
+
+                blob = pickle.dumps(arm)
+                submitted = {engine.executor.submit(compute_chunk_remote, key, blob, chunk, options): chunk
+                             for chunk in pending}
+                try:
+                    for future in futures.as_completed(submitted):
+                        finished(submitted[future], future.result())
+                except Exception as exc:
+                    if is_lost_worker(exc):
+                        raise WorkerLostError(_lost_worker_message(engine.description, folder, len(done),
+                                                                   len(chunks))) from exc
+                    raise
+                finally:
+                    for future in submitted:
+                        future.cancel()
+            failed = False
+        finally:
+            engine.close(failed)
+
+
+def _lost_worker_message(where: str, folder: Path | None, saved: int, count: int) -> str:
+    head = f"a worker process of the {where} died (killed, or out of memory) while computing the atlas"
+    if folder is None:
+        return (f"{head}; {saved} of {count} chunks were computed but not kept: give out_dir (--out) "
+                "so that a rerun resumes from the chunks already done")
+    return (f"{head}; {saved} of {count} chunks are saved in {folder / CHUNK_DIRECTORY}: run the same "
+            "command again to resume from them")
 
 
 def _remove_stale_chunks(folder: Path, count: int) -> None:
@@ -204,7 +264,7 @@ def load_table(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
         raise InvalidInputError(f"no atlas table at {target}")
     if target.suffix == ".npz":
         with np.load(target, allow_pickle=False) as data:
-            return {name: data[name] for name in data.files}
+            return {name: data[name] for name in data.files if name != "metadata"}
     if target.suffix == ".parquet":
         try:
             import pyarrow.parquet as pq
