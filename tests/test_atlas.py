@@ -308,3 +308,263 @@ def test_cli_help_and_errors(capsys):
     assert "Example: selfmotion atlas" in text and "N m at 1 rad/s" in text and "rad/s" in text
     assert main(["atlas", "--robot", "panda", "--grid", "3", "--out", "unused", "--no-progress"]) == 2
     assert "--bounds" in capsys.readouterr().err
+
+
+# -- one run per folder, what made the tables, workers that die or outlive their parent ------------------
+
+
+import os  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import threading  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from selfmotion.atlas import FolderInUseError, WorkerLostError, read_metadata  # noqa: E402
+from selfmotion.atlas.lock import LOCK_NAME, locked_folder  # noqa: E402
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+CLI_FAST = ["--seeds", "8", "--max-step", "0.05", "--max-turn", "0.05", "--no-progress", "--no-plot"]
+
+
+def _cli(*args, **options):
+    """``python -m selfmotion`` in a subprocess of this tree, stdout/stderr to files (orphans hold no pipe)."""
+    env = {**os.environ, "PYTHONPATH": SRC, "MPLBACKEND": "Agg"}
+    return subprocess.Popen([sys.executable, "-m", "selfmotion", *args], env=env, **options)
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                stat = Path(f"/proc/{entry}/stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(entry))
+    return out
+
+
+def _running(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _lock_is_held(folder: Path) -> bool:
+    import fcntl
+
+    path = folder / LOCK_NAME
+    if not path.exists():
+        return False
+    with open(path, "a") as stream:
+        try:
+            fcntl.flock(stream.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            return True
+        fcntl.flock(stream.fileno(), fcntl.LOCK_UN)
+        return False
+
+
+def _wait_for(condition, timeout: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError("timed out")
+        time.sleep(0.1)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="watches processes through /proc")
+def test_a_second_run_into_a_busy_folder_is_refused_and_a_killed_run_leaves_no_lock(tmp_path, limited_arm):
+    out = tmp_path / "atlas"
+    with open(tmp_path / "first.log", "wb") as log:
+        first = _cli("atlas", "--grid", "12", "--out", str(out), "--serial", "--chunk-size", "1", *CLI_FAST,
+                     stdout=log, stderr=log)
+    try:
+        _wait_for(lambda: _lock_is_held(out) and any((out / "chunks").glob("chunk-*.npz")))
+        second = _cli("atlas", "--grid", "3", "--out", str(out), "--serial", *CLI_FAST,
+                      stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        stdout, stderr = second.communicate(timeout=120)
+        assert second.returncode == 2
+        lines = stderr.decode().strip().splitlines()
+        assert len(lines) == 1 and f"in use by another atlas run (pid {first.pid}" in lines[0], lines
+        assert first.poll() is None  # the first run goes on
+        first.send_signal(signal.SIGKILL)
+        first.wait(timeout=30)
+    finally:
+        if first.poll() is None:
+            first.kill()
+    assert not (out / "manifest.json").exists()  # the killed run wrote no tables, and says nothing it did not do
+    # The lock died with the process: the next run into the folder works and reuses nothing of another grid.
+    again = atlas(limited_arm, grid(limited_arm, 3), executor="serial", progress=False, out_dir=out, **FAST)
+    assert again.files is not None and again.files.manifest.is_file()
+
+
+def test_another_thread_cannot_write_into_a_locked_folder(tmp_path, limited_arm):
+    errors = []
+
+    def other_run():
+        try:
+            atlas(limited_arm, [[2.0, 0.0]], executor="serial", progress=False, out_dir=tmp_path, **FAST)
+        except FolderInUseError as exc:
+            errors.append(str(exc))
+
+    with locked_folder(tmp_path):
+        thread = threading.Thread(target=other_run)
+        thread.start()
+        thread.join()
+        # the same thread may re-enter (the command line holds the lock around the atlas and its map)
+        inner = atlas(limited_arm, [[2.0, 0.0]], executor="serial", progress=False, out_dir=tmp_path, **FAST)
+    assert len(errors) == 1 and "in use by another atlas run in this process" in errors[0]
+    assert inner.results[0].status == "ok"
+    with locked_folder(tmp_path):  # released
+        pass
+
+
+def test_tables_carry_every_setting(limited_arm, tmp_path):
+    pytest.importorskip("pyarrow")
+    targets = _targets(limited_arm)[:4]
+    result = atlas(limited_arm, targets, executor="serial", progress=False, chunk_size=3, out_dir=tmp_path / "p",
+                   provenance={"grid": 5, "robot": "planar3"}, **FAST)
+    npz = result.write(tmp_path / "n", table_format="npz")
+    assert result.files is not None
+    stored = [read_metadata(path) for path in (result.files.csv, result.files.table, npz.table)]
+    assert stored[0] == stored[1] == stored[2]
+    meta = stored[0]
+    assert meta["fingerprint"] == result.fingerprint
+    assert meta["robot"]["limits"]["effort"] == TORQUE and meta["robot"]["limits"]["velocity"] is None
+    assert meta["robot"]["lengths"] == [1.0, 1.0, 1.0] and meta["robot"]["gravity"] == 0.0
+    assert meta["options"] == {"seeds": 8, "max_step": 0.05, "max_turn": 0.05, "max_length": 500.0, "chunk_size": 3}
+    assert meta["trace_options"]["max_step"] == 0.05 and meta["trace_options"]["tolerance"] > 0
+    assert meta["provenance"] == {"grid": 5, "robot": "planar3"} and meta["targets"] == 4
+    # An infinite limit is kept as such (strict JSON has no inf): "inf", not null (= no limit).
+    unlimited = atlas(limited_arm.with_limits(velocity=[np.inf, 2.0, 3.0]), targets[:1], executor="serial",
+                      progress=False, out_dir=tmp_path / "inf", **FAST)
+    assert read_metadata(unlimited.files.table)["robot"]["limits"]["velocity"] == ["inf", 2.0, 3.0]
+    # The CSV is still a plain table for NumPy (its metadata is the sidecar manifest.json).
+    plain = np.genfromtxt(result.files.csv, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    assert len(plain) == 4
+
+
+def test_the_manifest_always_describes_the_tables_beside_it(limited_arm, tmp_path, monkeypatch):
+    targets = _targets(limited_arm)[:6]
+    first = atlas(limited_arm, targets, executor="serial", progress=False, chunk_size=3, out_dir=tmp_path, **FAST)
+
+    def consistent() -> dict:
+        manifest = json.loads((tmp_path / "manifest.json").read_text())
+        for name in manifest["tables"]:
+            assert read_metadata(tmp_path / name)["fingerprint"] == manifest["fingerprint"]
+        return manifest
+
+    assert consistent()["fingerprint"] == first.fingerprint
+
+    def stop(index, rows):
+        raise Interrupted
+
+    other = limited_arm.with_limits(effort=[150.0, 100.0, 50.0])
+    with pytest.raises(Interrupted):  # a run of other settings, stopped after its first chunk
+        atlas(other, targets, executor="serial", progress=False, chunk_size=3, out_dir=tmp_path, on_chunk=stop, **FAST)
+    assert consistent()["fingerprint"] == first.fingerprint  # still the first run's, and its tables
+
+    import selfmotion.io
+
+    original = selfmotion.io.write_bytes
+
+    def table_disk_full(path, data, **options):  # atlas.csv is written, the binary table is not
+        if Path(path).name.startswith("atlas."):
+            raise selfmotion.io.OutputError("cannot write: No space left on device")
+        return original(path, data, **options)
+
+    monkeypatch.setattr(selfmotion.io, "write_bytes", table_disk_full)
+    with pytest.raises(selfmotion.io.OutputError):  # the tables of a second run cannot be written completely
+        atlas(other, targets, executor="serial", progress=False, chunk_size=3, out_dir=tmp_path, **FAST)
+    assert not (tmp_path / "manifest.json").exists()  # the folder does not claim to be complete
+    with pytest.raises(InvalidInputError, match="no manifest.json"):
+        read_metadata(tmp_path / "atlas.csv")
+
+
+class KillingArm:
+    """The paper's arm, except that a worker process (not the test's) computing a target with x < -2 is killed."""
+
+    def __init__(self) -> None:
+        self._arm = paper_arm()
+        self.parent = os.getpid()
+
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(self._arm, name)
+
+    def task_error(self, q, target):
+        if target[0] < -2.0 and os.getpid() != self.parent:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return self._arm.task_error(q, target)
+
+
+@pytest.mark.slow
+def test_a_killed_worker_says_how_many_chunks_are_saved_and_a_rerun_resumes(tmp_path):
+    arm = KillingArm()
+    targets = np.array([[2.0, 0.0], [0.5, 0.5], [-2.5, 0.0], [1.0, 1.0]])
+    with pytest.raises(WorkerLostError) as caught:
+        atlas(arm, targets, workers=1, chunk_size=1, progress=False, out_dir=tmp_path, **FAST)
+    saved = sorted(p.name for p in (tmp_path / "chunks").glob("chunk-*.npz"))
+    assert "chunk-00002.npz" not in saved
+    message = str(caught.value)
+    assert f"{len(saved)} of 4 chunks are saved in {tmp_path / 'chunks'}" in message
+    assert "run the same command again to resume" in message and "\n" not in message
+    resumed = atlas(arm, targets, executor="serial", chunk_size=1, progress=False, out_dir=tmp_path, **FAST)
+    assert resumed.resumed == len(saved)
+    assert [row.status for row in resumed.results] == ["ok", "ok", "ok", "ok"]
+    with pytest.raises(WorkerLostError, match="0 of 1 chunks were computed but not kept: give out_dir"):
+        atlas(arm, targets[2:3], workers=1, progress=False, **FAST)
+
+
+def test_cli_exit_status_of_a_lost_worker(tmp_path, capsys, monkeypatch):
+    import importlib
+
+    from selfmotion.cli import main
+
+    def lost(*args, **kwargs):
+        raise WorkerLostError("a worker process died; 3 of 7 chunks are saved in X: run the same command again")
+
+    monkeypatch.setattr(importlib.import_module("selfmotion.atlas"), "atlas", lost)
+    assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "a"), "--no-progress"]) == 3
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "3 of 7 chunks are saved" in err and "internal error" not in err
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="watches processes through /proc")
+def test_workers_end_with_a_killed_parent(tmp_path):
+    with open(tmp_path / "run.log", "wb") as log:
+        run = _cli("atlas", "--grid", "12", "--out", str(tmp_path / "atlas"), "--workers", "2", *CLI_FAST,
+                   stdout=log, stderr=log)
+    workers: list[int] = []
+    try:
+        _wait_for(lambda: any((tmp_path / "atlas" / "chunks").glob("chunk-*.npz")))
+        workers = _children(run.pid)  # the two workers and multiprocessing's resource tracker
+        assert len(workers) >= 2
+        run.send_signal(signal.SIGKILL)
+        run.wait(timeout=30)
+        _wait_for(lambda: not any(_running(pid) for pid in workers), timeout=5.0)
+    finally:
+        for pid in workers:  # on failure, leave no orphan behind
+            if _running(pid):
+                os.kill(pid, signal.SIGKILL)
+        if run.poll() is None:
+            run.kill()
+
+
+def test_cli_refuses_an_empty_or_parentless_out(tmp_path, capsys, monkeypatch):
+    from selfmotion.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["atlas", "--grid", "3", "--out", "", "--no-progress"]) == 2
+    assert "--out is empty" in capsys.readouterr().err
+    assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "no" / "atlas"), "--no-progress"]) == 2
+    assert "does not exist (no parent folder is created)" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

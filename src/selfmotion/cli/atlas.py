@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -15,6 +16,9 @@ from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..typing import Array
 from .common import HelpFormatter, add_robot_arguments, load_robot, print_json
+
+#: Exit status of ``selfmotion atlas`` when a worker process died: the chunks saved so far let a rerun resume.
+WORKER_LOST_STATUS = 3
 
 EXAMPLE = "selfmotion atlas --robot planar3 --grid 21 --out atlas-planar3 --workers 2 --torque-limit 300 200 100"
 
@@ -32,6 +36,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "curve (rad/s). Unreachable, boundary ('point'), singular and failing targets are recorded with a "
             "reason. Writes OUT/atlas.csv, OUT/atlas.parquet (atlas.npz without pyarrow), OUT/atlas.png (maps) "
             "and OUT/manifest.json; chunk files in OUT/chunks let an interrupted run resume where it stopped. "
+            "OUT belongs to one run at a time (a second one is refused); the tables carry every setting "
+            "(Parquet/NPZ metadata; manifest.json for the CSV). If a worker process dies, the command exits with "
+            f"status {WORKER_LOST_STATUS} and a rerun resumes from the saved chunks. "
             "Planar arms: the grid covers the reachable disc (plus --margin). URDF arms: the grid covers --bounds "
             f"in the plane z = --z, with the tip orientation --rpy for pose tasks. Example: {EXAMPLE}"
         ),
@@ -49,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                          help="URDF pose tasks: tip orientation at every target, rad "
                               "(xyz Euler; default: tool pointing down)")
     run_group = parser.add_argument_group("execution")
-    run_group.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
+    run_group.add_argument("--out", required=True, metavar="DIR", help="output folder (created; its parent must exist); one run at a time")
     run_group.add_argument("--workers", type=int, default=None, metavar="W",
                            help="local worker processes (default: every core)")
     run_group.add_argument("--serial", action="store_true", help="compute in this process (no worker processes)")
@@ -106,31 +113,51 @@ def _executor(args: argparse.Namespace) -> tuple[Any, str]:
     return "process", f"process pool ({args.workers or 'every core'})"
 
 
-def run(args: argparse.Namespace) -> int:
-    from ..atlas import atlas
-    from ..io import save_figure
+def _provenance(args: argparse.Namespace) -> dict[str, Any]:
+    """The command's arguments that shape the results, recorded with the tables."""
+    names = ("robot", "tip", "task", "gravity", "torque_limit", "velocity_limit", "grid", "margin", "bounds", "z",
+             "rpy", "seeds", "max_step", "max_turn", "chunk_size")
+    return {"command": "selfmotion atlas", **{name: getattr(args, name) for name in names}}
 
+
+def run(args: argparse.Namespace) -> int:
+    from ..atlas import WorkerLostError, atlas
+    from ..atlas.lock import locked_folder
+    from ..io import OutputError, check_output_paths, save_figure
+
+    check_output_paths([("--out", args.out, None)])
     arm = load_robot(args)
     targets = _targets(args, arm)
     executor, description = _executor(args)
     start = time.perf_counter()
-    result = atlas(
-        arm, targets, executor=executor, scheduler=args.scheduler, workers=args.workers, chunk_size=args.chunk_size,
-        seeds=args.seeds, max_step=args.max_step, max_turn=args.max_turn, out_dir=args.out,
-        resume=not args.no_resume, progress=not args.no_progress, table_format=args.table_format,
-    )
-    wall_time = time.perf_counter() - start
-    written = result.files
-    assert written is not None  # an atlas with out_dir writes its files
-    files = {"csv": str(written.csv), "table": str(written.table), "manifest": str(written.manifest)}
-    if not args.no_plot:
-        import matplotlib.pyplot as plt
+    out = Path(args.out)
+    try:
+        out.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create the output folder {out}: {exc.strerror or exc}") from exc
+    with locked_folder(out):  # the map too belongs to this run
+        try:
+            result = atlas(
+                arm, targets, executor=executor, scheduler=args.scheduler, workers=args.workers,
+                chunk_size=args.chunk_size, seeds=args.seeds, max_step=args.max_step, max_turn=args.max_turn,
+                out_dir=out, resume=not args.no_resume, progress=not args.no_progress,
+                table_format=args.table_format, provenance=_provenance(args),
+            )
+        except WorkerLostError as exc:
+            print(f"selfmotion atlas: error: {exc}", file=sys.stderr)
+            return WORKER_LOST_STATUS
+        wall_time = time.perf_counter() - start
+        written = result.files
+        assert written is not None  # an atlas with out_dir writes its files
+        files = {"csv": str(written.csv), "table": str(written.table), "manifest": str(written.manifest)}
+        if not args.no_plot:
+            import matplotlib.pyplot as plt
 
-        from ..plotting.atlas import plot_atlas
+            from ..plotting.atlas import plot_atlas
 
-        figure = plot_atlas(result, arm)
-        files["map"] = str(save_figure(figure, Path(args.out) / "atlas.png", dpi=110))
-        plt.close(figure)
+            figure = plot_atlas(result, arm)
+            files["map"] = str(save_figure(figure, out / "atlas.png", dpi=110))
+            plt.close(figure)
     counts = result.status_counts()
     if args.json:
         print_json({"robot": arm.name, "targets": len(result), "status_counts": counts,
