@@ -36,9 +36,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "curve (rad/s). Unreachable, boundary ('point'), singular and failing targets are recorded with a "
             "reason. Writes OUT/atlas.csv, OUT/atlas.parquet (atlas.npz without pyarrow), OUT/atlas.png (maps) "
             "and OUT/manifest.json; chunk files in OUT/chunks let an interrupted run resume where it stopped. "
-            "OUT belongs to one run at a time (a second one is refused); the tables carry every setting "
-            "(Parquet/NPZ metadata; manifest.json for the CSV). If a worker process dies, the command exits with "
-            f"status {WORKER_LOST_STATUS} and a rerun resumes from the saved chunks. "
+            "OUT belongs to one run at a time; the tables carry every setting (Parquet/NPZ metadata, "
+            f"manifest.json for the CSV). If a worker process dies, the exit status is {WORKER_LOST_STATUS} and a "
+            "rerun resumes from the saved chunks. "
             "Planar arms: the grid covers the reachable disc (plus --margin). URDF arms: the grid covers --bounds "
             f"in the plane z = --z, with the tip orientation --rpy for pose tasks. Example: {EXAMPLE}"
         ),
