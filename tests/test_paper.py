@@ -328,3 +328,64 @@ def test_distinct_singular_points_deduplicate_modulo_two_pi():
     assert list(points) == ["S1", "S2", "S3"]
     again = distinct_singular_points(list(curves) * 2, ARM.revolute)
     assert all(np.allclose(points[k], again[k]) for k in points)
+
+
+# -- outputs written whole ------------------------------------------------------------------
+
+
+def test_out_must_be_a_folder_name_whose_parent_exists(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["paper", "--out", "", "--no-progress"]) == 2
+    assert "--out is empty" in capsys.readouterr().err
+    assert main(["paper", "--out", str(tmp_path / "missing" / "out"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "does not exist (no parent folder is created)" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_an_interrupted_paper_leaves_the_folder_as_it_was(output, tmp_path, capsys, monkeypatch):
+    import importlib
+    import shutil
+
+    module = importlib.import_module("selfmotion.paper.reproduce")  # the module, not the function it exports
+
+    # A finished run's folder, with a file of the user's own.
+    out = tmp_path / "paper"
+    shutil.copytree(output, out)
+    (out / "notes.txt").write_text("mine")
+    before = {path.name: path.read_bytes() for path in out.iterdir()}
+
+    def interrupted(*args, **kwargs):  # Ctrl-C after Figs. 2-4 were written
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(module, "figure_5", interrupted)
+    assert main(["paper", "--out", str(out), "--no-progress"]) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"interrupted; {out} is unchanged" in err
+    assert {path.name: path.read_bytes() for path in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["paper"]  # no staging folder left
+    # A new folder is not created at all.
+    monkeypatch.setattr(module, "trace_family", interrupted)
+    assert main(["paper", "--out", str(tmp_path / "new"), "--no-progress"]) == 130
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["paper"]
+
+
+@pytest.mark.slow
+def test_a_rerun_replaces_the_files_and_keeps_the_users_own(output, report, tmp_path):
+    import shutil
+
+    from selfmotion.paper import reproduce
+
+    out = tmp_path / "paper"
+    shutil.copytree(output, out)
+    (out / "notes.txt").write_text("mine")
+    (out / "fig2.csv").write_text("stale")
+    result = reproduce(out, progress=False)
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "fig2.csv").read_bytes() == (output / "fig2.csv").read_bytes()
+    assert all(path.parent == out and path.is_file() for path in result.files)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["paper"]
+    # The figures are byte-reproducible: SVG and PNG as well as CSV.
+    for name in ("fig2.svg", "fig2.png", "fig4.csv"):
+        assert (out / name).read_bytes() == (output / name).read_bytes(), name

@@ -20,6 +20,7 @@ import io as _io
 import json
 import os
 import re
+import shutil
 import socket
 import tempfile
 from pathlib import Path
@@ -54,8 +55,9 @@ def _host() -> str:
     return re.sub(r"[^A-Za-z0-9_-]", "_", socket.gethostname()) or "host"
 
 
-#: ``.NAME.HOST-PID.RANDOM.part`` (RANDOM from :func:`tempfile.mkstemp`: letters, digits, ``_``).
-_PART = re.compile(r"\.(?P<name>.+)\.(?P<host>[A-Za-z0-9_-]+)-(?P<pid>\d+)\.[A-Za-z0-9_]+\.part")
+#: ``.NAME.HOST-PID.RANDOM.part`` (a file) or ``....partial`` (a staging folder); RANDOM from
+#: :mod:`tempfile`: letters, digits, ``_``.
+_PART = re.compile(r"\.(?P<name>.+)\.(?P<host>[A-Za-z0-9_-]+)-(?P<pid>\d+)\.[A-Za-z0-9_]+\.(?P<kind>part|partial)")
 
 
 def process_alive(pid: int) -> bool:
@@ -74,12 +76,12 @@ def process_alive(pid: int) -> bool:
 
 
 def remove_stale_parts(folder: PathLike, name: str | None = None) -> int:
-    """Delete temporary ``.part`` files in ``folder`` whose writer has died; returns how many.
+    """Delete temporary ``.part`` files (and ``.partial`` staging folders) in ``folder`` whose writer died.
 
-    Only files named by this module's writers are considered, and only those
+    Only names made by this module's writers are considered, and only those
     written on this host by a process that no longer exists: a write in progress
     (this process or another) is never touched. ``name`` limits the clean-up to
-    the temporaries of one target file.
+    the temporaries of one target. Returns how many were removed.
     """
     host, removed = _host(), 0
     try:
@@ -92,11 +94,80 @@ def remove_stale_parts(folder: PathLike, name: str | None = None) -> int:
             continue
         if not process_alive(int(match["pid"])):
             try:
-                os.unlink(entry.path)
+                if match["kind"] == "partial":
+                    shutil.rmtree(entry.path)
+                else:
+                    os.unlink(entry.path)
                 removed += 1
             except OSError:
                 pass
     return removed
+
+
+def staging_folder(target: PathLike) -> Path:
+    """A new empty folder next to the output folder ``target``, to write into and then :func:`publish_folder`.
+
+    Named ``.NAME.HOST-PID.RANDOM.partial``; those of killed runs are removed
+    here (:func:`remove_stale_parts`).
+
+    Raises:
+        OutputError: the parent of ``target`` is missing or unwritable, or ``target`` is a file.
+    """
+    folder = Path(target)
+    parent = folder.parent if str(folder.parent) else Path(".")
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"cannot create the output folder {folder}: a file of that name exists")
+    if not parent.is_dir():
+        reason = "is not a folder" if parent.exists() else "does not exist (no parent folder is created)"
+        raise OutputError(f"cannot create the output folder {folder}: {parent} {reason}")
+    remove_stale_parts(parent, folder.name)
+    try:
+        return Path(tempfile.mkdtemp(dir=parent, prefix=f".{folder.name}.{_host()}-{os.getpid()}.", suffix=".partial"))
+    except OSError as exc:
+        raise OutputError(f"cannot create the output folder {folder}: {exc.strerror or exc}; "
+                          "choose a writable path") from exc
+
+
+def publish_folder(staging: PathLike, target: PathLike, last: Sequence[str] = ()) -> Path:
+    """Move everything written into ``staging`` to the output folder ``target``; returns ``target``.
+
+    A new ``target`` is the staging folder renamed (atomic: all files or none).
+    Into an existing folder (whose other files stay) each file is renamed over
+    its old version; the files named in ``last`` (say, a report listing the
+    others) are first removed from ``target`` and moved in at the very end, so
+    that a folder holding them holds the complete set.
+    """
+    source, folder = Path(staging), Path(target)
+    try:
+        if not folder.exists():
+            try:
+                os.rename(source, folder)
+                return folder
+            except OSError:
+                if not folder.is_dir():  # not a race with another writer: a real failure
+                    raise
+        for name in last:
+            (folder / name).unlink(missing_ok=True)
+        _merge(source, folder, set(last))
+        for name in last:
+            if (source / name).exists():
+                os.replace(source / name, folder / name)
+        shutil.rmtree(source, ignore_errors=True)
+    except OSError as exc:
+        raise OutputError(f"cannot move the outputs into {folder}: {exc.strerror or exc}; "
+                          f"they are in {source}") from exc
+    return folder
+
+
+def _merge(source: Path, folder: Path, skip: set[str]) -> None:
+    for entry in sorted(source.iterdir()):
+        if entry.name in skip:
+            continue
+        destination = folder / entry.name
+        if entry.is_dir() and destination.is_dir():
+            _merge(entry, destination, set())
+        else:
+            os.replace(entry, destination)
 
 
 def _cannot_write(target: Path, exc: OSError) -> OutputError:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections import Counter
 
 from .common import HelpFormatter
@@ -29,16 +30,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         ),
         formatter_class=HelpFormatter,
     )
-    parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output folder (created if needed)")
+    parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output folder (created if needed; its parent must exist); "
+                             "written whole: every file appears at the end, none if interrupted")
     parser.add_argument("--no-progress", action="store_true", help="do not show the progress bar on stderr")
     parser.add_argument("--quiet", action="store_true", help="print nothing on success")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..io import check_output_paths
     from ..paper import reproduce
 
-    report = reproduce(args.out, progress=not args.no_progress)
+    check_output_paths([("--out", args.out, None)])
+    try:
+        report = reproduce(args.out, progress=not args.no_progress)
+    except KeyboardInterrupt:
+        print(f"selfmotion paper: interrupted; {args.out} is unchanged (the files written so far were discarded)",
+              file=sys.stderr)
+        return 130
     if args.quiet:
         return 0
     print(f"wrote {len(report.files)} files to {report.out_dir} in {report.elapsed:.1f} s")

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 import time
 from dataclasses import fields
@@ -13,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..io import OutputError, write_json, write_text
+from ..io import publish_folder, staging_folder, write_json, write_text
 from ..robots.planar import paper_arm
 from .claims import (
     claims_fig2,
@@ -36,8 +37,14 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
               ) -> PaperReport:
     """Reproduce Figs. 2-7 of the paper into ``out_dir`` (created if needed); see the module doc.
 
+    Every file is first written into a staging folder next to ``out_dir``
+    (:func:`selfmotion.io.staging_folder`) and moved into ``out_dir`` only once
+    all are written (:func:`selfmotion.io.publish_folder`; ``report.json`` and
+    ``report.md`` last): an interrupted or failed run leaves ``out_dir`` as it
+    was, with no partial set of figures.
+
     Args:
-        out_dir: output folder.
+        out_dir: output folder (its parent must exist).
         progress: show a tqdm progress bar on stderr.
         settings: what to compute (default :class:`PaperSettings`).
 
@@ -45,16 +52,12 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
         a :class:`PaperReport` (its ``data`` is what ``report.json`` holds).
 
     Raises:
-        OutputError: ``out_dir`` cannot be created or written.
+        OutputError: ``out_dir`` cannot be created or written (checked before the computation).
         InvalidInputError: inconsistent ``settings``.
     """
     settings = settings or PaperSettings()
     started = time.perf_counter()
     out = Path(out_dir)
-    try:  # fail now, not after the computation, if the folder cannot be made
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"cannot create the output folder {out}: {exc.strerror or exc}; choose a writable path") from exc
     arm = paper_arm()
     targets = tuple(sorted(set(settings.targets) | {settings.singular_target}))
     if settings.highlight_target not in settings.targets:
@@ -62,6 +65,7 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
     jobs_count = 2 * len(DIRECTIONS) * len(settings.schemes)
     from tqdm.auto import tqdm
 
+    staging = staging_folder(out)  # fails now, not after the computation, if the folder cannot be made
     progress_bar = tqdm(total=len(targets) + jobs_count + 7, desc="selfmotion paper", unit="step", file=sys.stderr,
                         leave=True, disable=not progress)
 
@@ -87,7 +91,7 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
                          for point, chosen in (("E", stable), ("F", unstable)) for d in DIRECTIONS
                          for s in settings.schemes)
 
-        writer = FigureWriter(out)
+        writer = FigureWriter(staging)
         figures = figure_2_and_3(writer, family, settings, singular)
         bar("Figs. 2 and 3")
         origin = next(m.arc_length for m in highlight.curvature_extrema if m.label == "A")
@@ -128,14 +132,19 @@ def reproduce(out_dir: str | os.PathLike[str], progress: bool = True, settings: 
             "figures": figures,
         }
         data["elapsed_seconds"] = time.perf_counter() - started
-        md = write_text(out / "report.md", markdown_report(data))
+        md = write_text(staging / "report.md", markdown_report(data))
         data["files"] = [p.name for p in writer.files] + ["report.md", "report.json"]
-        js = write_json(out / "report.json", data)
+        js = write_json(staging / "report.json", data)
+        publish_folder(staging, out, last=("report.md", "report.json"))
         bar("report")
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
     finally:
         progress_bar.close()
+    files = tuple(out / path.relative_to(staging) for path in writer.files + [md, js])
     return PaperReport(
-        out_dir=out, files=tuple(writer.files + [md, js]), settings=settings, curves=family, singular_points=singular,
+        out_dir=out, files=files, settings=settings, curves=family, singular_points=singular,
         stable_point=stable, unstable_point=unstable, runs=runs, simulations=outcomes, claims=tuple(claims),
         data=data, elapsed=time.perf_counter() - started,
     )
