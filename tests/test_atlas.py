@@ -568,3 +568,23 @@ def test_cli_refuses_an_empty_or_parentless_out(tmp_path, capsys, monkeypatch):
     assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "no" / "atlas"), "--no-progress"]) == 2
     assert "does not exist (no parent folder is created)" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("raised, status, text", [
+    (RuntimeError("a bug"), 1, "internal error: RuntimeError: a bug"),
+    (KeyboardInterrupt(), 130, "interrupted"),
+    (InvalidInputError("bad targets"), 2, "error: bad targets"),
+])
+def test_cli_exit_statuses(tmp_path, capsys, monkeypatch, raised, status, text):
+    import importlib
+
+    from selfmotion.cli import main
+
+    def failing(*args, **kwargs):
+        raise raised
+
+    monkeypatch.delenv("SELFMOTION_DEBUG", raising=False)
+    monkeypatch.setattr(importlib.import_module("selfmotion.atlas"), "atlas", failing)
+    assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "a"), "--no-progress"]) == status
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and text in err

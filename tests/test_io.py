@@ -1,6 +1,7 @@
 import json
 import os
 import stat
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -183,3 +184,66 @@ def test_figures_are_byte_reproducible(tmp_path, suffix):
     second = draw(tmp_path / f"b{suffix}")
     assert first == second
     assert b"<dc:date>" not in first and b"/CreationDate" not in first
+
+
+# -- output folders written whole -------------------------------------------------------------
+
+
+def test_a_new_output_folder_appears_whole(tmp_path):
+    from selfmotion.io import publish_folder, staging_folder
+
+    target = tmp_path / "out"
+    staging = staging_folder(target)
+    assert staging.parent == tmp_path and staging.name.startswith(".out.") and staging.name.endswith(".partial")
+    write_text(staging / "a.txt", "a")
+    write_text(staging / "report.json", "{}")
+    assert not target.exists()
+    publish_folder(staging, target, last=("report.json",))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+    assert sorted(p.name for p in target.iterdir()) == ["a.txt", "report.json"]
+
+
+def test_publishing_into_an_existing_folder_replaces_its_files_and_keeps_the_others(tmp_path, monkeypatch):
+    from selfmotion.io import publish_folder, staging_folder
+
+    target = tmp_path / "out"
+    target.mkdir()
+    for name, text in (("a.txt", "old"), ("report.json", "old"), ("mine.txt", "mine")):
+        (target / name).write_text(text)
+    staging = staging_folder(target)
+    write_text(staging / "a.txt", "new")
+    write_text(staging / "report.json", "new")
+    moved = []
+    original = os.replace
+
+    def watching(source, destination):
+        moved.append((Path(destination).name, (target / "report.json").exists()))
+        original(source, destination)
+
+    monkeypatch.setattr(os, "replace", watching)
+    publish_folder(staging, target, last=("report.json",))
+    # the old report was gone while the other files moved: a folder with a report is complete
+    assert moved == [("a.txt", False), ("report.json", False)]
+    assert {p.name: p.read_text() for p in target.iterdir()} == {"a.txt": "new", "report.json": "new",
+                                                                 "mine.txt": "mine"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_staging_folders_of_killed_runs_are_removed(tmp_path):
+    from selfmotion.io import _host, staging_folder
+
+    stale = tmp_path / f".out.{_host()}-{_dead_pid()}.abc_12.partial"
+    stale.mkdir()
+    (stale / "fig2.png").write_bytes(b"half")
+    running = tmp_path / f".out.{_host()}-{os.getppid()}.def_34.partial"
+    running.mkdir()
+    fresh = staging_folder(tmp_path / "out")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([running.name, fresh.name])
+
+
+def test_staging_needs_an_existing_parent(tmp_path):
+    from selfmotion.io import staging_folder
+
+    with pytest.raises(OutputError, match="does not exist"):
+        staging_folder(tmp_path / "no" / "out")
+    assert list(tmp_path.iterdir()) == []

@@ -5,6 +5,9 @@
   reader sees the old file or the new one, never half of one. A temporary file left by a
   process that was killed is removed by the next write into that folder once its writer is
   gone (:func:`remove_stale_parts`: same host, process no longer alive).
+* An output *folder* is written whole too: :func:`staging_folder` makes a folder
+  ``.NAME.HOST-PID.XXXXXX.partial`` next to it, and :func:`publish_folder` moves its files in
+  at the end (a new folder is one rename).
 * No writer creates a missing folder: a path into a folder that does not exist is an error
   (:class:`OutputError`), not a silently created tree.
 * :func:`check_output_paths` checks every output of a command (suffix, folder, distinct files)
