@@ -122,7 +122,7 @@ def staging_folder(target: PathLike) -> Path:
         raise OutputError(f"cannot create the output folder {folder}: a file of that name exists")
     if not parent.is_dir():
         reason = "is not a folder" if parent.exists() else "does not exist (no parent folder is created)"
-        raise OutputError(f"cannot create the output folder {folder}: {parent} {reason}")
+        raise OutputError(f"cannot create the output folder {folder}: {parent} {reason}; choose a writable path")
     remove_stale_parts(parent, folder.name)
     try:
         return Path(tempfile.mkdtemp(dir=parent, prefix=f".{folder.name}.{_host()}-{os.getpid()}.", suffix=".partial"))
@@ -295,15 +295,19 @@ def _check_folder(option: str, text: str) -> Path:
     folder = Path(text)
     parent = folder.parent if str(folder.parent) else Path(".")
     if folder.exists() and not folder.is_dir():
-        raise OutputError(f"cannot create the output folder {folder} for {option}: a file of that name exists")
+        raise OutputError(f"cannot create the output folder {folder} for {option}: a file of that name exists; "
+                          "choose another path")
     if not folder.exists():
         if not parent.is_dir():
             reason = "is not a folder" if parent.exists() else "does not exist (no parent folder is created)"
-            raise OutputError(f"cannot create the output folder {folder} for {option}: {parent} {reason}")
+            raise OutputError(f"cannot create the output folder {folder} for {option}: {parent} {reason}; "
+                              "choose a writable path")
         if not os.access(parent, os.W_OK | os.X_OK):
-            raise OutputError(f"cannot create the output folder {folder} for {option}: {parent} is not writable")
+            raise OutputError(f"cannot create the output folder {folder} for {option}: {parent} is not writable; "
+                              "choose a writable path")
     elif not os.access(folder, os.W_OK | os.X_OK):
-        raise OutputError(f"cannot write into the output folder {folder} for {option}: it is not writable")
+        raise OutputError(f"cannot write into the output folder {folder} for {option}: it is not writable; "
+                          "choose a writable path")
     return folder
 
 
@@ -319,9 +323,9 @@ def _check_file(option: str, text: str, suffixes: Collection[str]) -> Path:
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         reason = "is not a folder" if folder.exists() else "does not exist (no folder is created)"
-        raise OutputError(f"{option} {path}: the folder {folder} {reason}; create it first or choose another path")
+        raise OutputError(f"{option} {path}: the folder {folder} {reason}; create it first or choose a writable path")
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise OutputError(f"{option} {path}: the folder {folder} is not writable; choose another path")
+        raise OutputError(f"{option} {path}: the folder {folder} is not writable; choose a writable path")
     return path
 
 

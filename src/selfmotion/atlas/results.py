@@ -240,9 +240,11 @@ class Atlas:
         ``manifest.json``). The manifest is removed first and written last, with
         the size and SHA-256 of each table: a folder with a manifest holds that
         run's tables, one without holds an unfinished write. A table of the other
-        format left by an earlier run is removed.
+        format left by an earlier run is removed. The folder is locked meanwhile
+        (:func:`~selfmotion.atlas.lock.locked_folder`).
         """
         from ..io import OutputError, write_bytes, write_csv, write_json
+        from .lock import locked_folder
         from .metadata import MANIFEST_NAME, file_digest
 
         folder = Path(out_dir)
@@ -253,22 +255,26 @@ class Atlas:
         names = list(self.columns)
         try:
             folder.mkdir(exist_ok=True)
-            for stale in (MANIFEST_NAME, "atlas.npz" if fmt == "parquet" else "atlas.parquet"):
-                (folder / stale).unlink(missing_ok=True)
         except OSError as exc:
             raise OutputError(f"cannot write the atlas into {folder}: {exc.strerror or exc}; "
                               "choose a writable folder whose parent exists") from exc
-        csv_path = write_csv(folder / "atlas.csv", names, zip(*(table[name].tolist() for name in names)))
-        if fmt == "parquet":
-            table_path = write_bytes(folder / "atlas.parquet", _parquet_bytes(table, names, text))
-        else:
-            buffer = _io.BytesIO()
-            arrays: dict[str, Any] = {"metadata": np.array(text), **table}
-            np.savez(buffer, **arrays)
-            table_path = write_bytes(folder / "atlas.npz", buffer.getvalue())
-        tables = {path.name: file_digest(path) for path in (csv_path, table_path)}
-        manifest = write_json(folder / MANIFEST_NAME, {**metadata, "chunk_files": f"{CHUNK_DIRECTORY}/chunk-NNNNN.npz",
-                                                       "tables": tables})
+        with locked_folder(folder):  # re-entered when called by atlas(), which holds it
+            try:
+                for stale in (MANIFEST_NAME, "atlas.npz" if fmt == "parquet" else "atlas.parquet"):
+                    (folder / stale).unlink(missing_ok=True)
+            except OSError as exc:
+                raise OutputError(f"cannot write the atlas into {folder}: {exc.strerror or exc}") from exc
+            csv_path = write_csv(folder / "atlas.csv", names, zip(*(table[name].tolist() for name in names)))
+            if fmt == "parquet":
+                table_path = write_bytes(folder / "atlas.parquet", _parquet_bytes(table, names, text))
+            else:
+                buffer = _io.BytesIO()
+                arrays: dict[str, Any] = {"metadata": np.array(text), **table}
+                np.savez(buffer, **arrays)
+                table_path = write_bytes(folder / "atlas.npz", buffer.getvalue())
+            tables = {path.name: file_digest(path) for path in (csv_path, table_path)}
+            manifest = write_json(folder / MANIFEST_NAME, {**metadata, "tables": tables,
+                                                           "chunk_files": f"{CHUNK_DIRECTORY}/chunk-NNNNN.npz"})
         return AtlasFiles(csv=csv_path, table=table_path, table_format=fmt, manifest=manifest)
 
 
