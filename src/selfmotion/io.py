@@ -59,7 +59,7 @@ def _host() -> str:
 
 
 #: ``.NAME.HOST-PID.RANDOM.part`` (a file) or ``....partial`` (a staging folder); RANDOM from
-#: :mod:`tempfile`: letters, digits, ``_``.
+#: the standard library's tempfile: letters, digits, ``_``.
 _PART = re.compile(r"\.(?P<name>.+)\.(?P<host>[A-Za-z0-9_-]+)-(?P<pid>\d+)\.[A-Za-z0-9_]+\.(?P<kind>part|partial)")
 
 

@@ -29,7 +29,7 @@ _PR_SET_PDEATHSIG = 1
 class WorkerLostError(SelfMotionError):
     """A worker process died while the atlas ran (killed, or out of memory); saved chunks let a rerun resume.
 
-    ``selfmotion atlas`` exits with status :data:`exit_status` (3) on it.
+    ``selfmotion atlas`` exits with status ``exit_status`` (3) on it.
     """
 
     exit_status = 3

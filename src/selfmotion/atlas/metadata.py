@@ -73,9 +73,17 @@ def robot_metadata(arm: Arm) -> dict[str, Any]:
 
 def run_metadata(arm: Arm, task_kind: str, count: int, options: AtlasOptions, fingerprint: str,
                  provenance: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """Every setting behind an atlas table (see the module doc); strict-JSON ready."""
+    """Every setting behind an atlas table (see the module doc); strict-JSON ready.
+
+    Raises:
+        InvalidInputError: ``provenance`` holds a value that is not JSON (checked before the work).
+    """
     from .. import __version__
 
+    try:
+        json.dumps(to_jsonable(dict(provenance or {})), allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"provenance must hold JSON values (numbers, strings, lists, dicts): {exc}") from exc
     return to_jsonable({
         "format_version": FORMAT_VERSION, "selfmotion_version": __version__, "numpy_version": np.__version__,
         "python_version": platform.python_version(), "fingerprint": fingerprint, "arm": arm.name,

@@ -218,7 +218,7 @@ class Atlas:
     def describe(self) -> dict[str, Any]:
         """The settings stored with the written tables (see :mod:`selfmotion.atlas.metadata`).
 
-        :attr:`metadata` as :func:`~selfmotion.atlas.atlas` recorded it, or for an
+        ``metadata`` as :func:`~selfmotion.atlas.atlas` recorded it, or for an
         atlas built by hand the part known without the arm.
         """
         from .. import __version__
