@@ -247,3 +247,21 @@ def test_staging_needs_an_existing_parent(tmp_path):
     with pytest.raises(OutputError, match="does not exist"):
         staging_folder(tmp_path / "no" / "out")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["trace", "--target", "2", "0", "--csv", "ok.csv", "--plot", "x.bmp"], "--plot x.bmp has suffix '.bmp'"),
+    (["trace", "--target", "2", "0", "--plot", "f.png", "--csv", "f.png"], "--csv f.png has suffix '.png'"),
+    (["simulate", "--q", "0", "1", "1", "--csv", "/nonexistent/dir/x.csv"], "/nonexistent/dir does not exist"),
+    (["fastest", "--q", "0", "1", "1", "--loop", "--csv", "ok.csv", "--plot", ""], "--plot is empty"),
+    (["atlas", "--grid", "3", "--out", "", "--no-progress"], "--out is empty"),
+    (["paper", "--out", "", "--no-progress"], "--out is empty"),
+])
+def test_commands_check_their_outputs_before_computing(tmp_path, monkeypatch, capsys, argv, message):
+    from selfmotion.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err
+    assert list(tmp_path.iterdir()) == []  # not even the outputs that were fine

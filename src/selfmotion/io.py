@@ -323,9 +323,10 @@ def _check_file(option: str, text: str, suffixes: Collection[str]) -> Path:
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         reason = "is not a folder" if folder.exists() else "does not exist (no folder is created)"
-        raise OutputError(f"{option} {path}: the folder {folder} {reason}; create it first or choose a writable path")
+        raise OutputError(f"cannot write {option} {path}: the folder {folder} {reason}; "
+                          "create it first or choose a writable path")
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise OutputError(f"{option} {path}: the folder {folder} is not writable; choose a writable path")
+        raise OutputError(f"cannot write {option} {path}: the folder {folder} is not writable; choose a writable path")
     return path
 
 

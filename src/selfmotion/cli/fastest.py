@@ -70,8 +70,9 @@ def _acceleration_limit(values: list[float] | None, arm: Any) -> Any:
 def run(args: argparse.Namespace) -> int:
     from .. import trace
     from ..fastest import fastest_self_motion
-    from ..io import save_figure, write_csv
+    from ..io import FIGURE_SUFFIXES, check_output_paths, save_figure, write_csv
 
+    check_output_paths([("--csv", args.csv, (".csv",)), ("--plot", args.plot, FIGURE_SUFFIXES)])
     arm = load_robot(args)
     if sum([args.to is not None, args.to_arc is not None, args.loop]) != 1:
         raise InvalidInputError("give exactly one of --to (a configuration), --to-arc (an arc length) or --loop")

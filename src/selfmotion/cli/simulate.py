@@ -101,9 +101,10 @@ def _initial_velocity(args: argparse.Namespace, arm: Arm, q0: Array) -> Array:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io import save_figure, write_csv
+    from ..io import FIGURE_SUFFIXES, check_output_paths, save_figure, write_csv
     from ..simulation import simulate
 
+    check_output_paths([("--csv", args.csv, (".csv",)), ("--plot", args.plot, FIGURE_SUFFIXES)])
     arm = load_robot(args)
     q0 = configuration(args, arm)
     qd0 = _initial_velocity(args, arm, q0)

@@ -60,8 +60,10 @@ def _target(args: argparse.Namespace, arm: Any) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io import save_figure, write_csv
+    from ..io import FIGURE_SUFFIXES, check_output_paths, save_figure, write_csv
 
+    check_output_paths([("--csv", args.csv, (".csv",)), ("--plot", args.plot, FIGURE_SUFFIXES),
+                        ("--html", args.html, (".html", ".htm"))])
     arm = load_robot(args)
     if (args.q is None) == (args.target is None):
         raise InvalidInputError("give either --q (a start configuration) or --target (a tip target)")
