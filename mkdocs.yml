@@ -37,6 +37,7 @@ nav:
   - Why does my elbow drift?: elbow-drift.md
   - Command line: cli.md
   - Panda atlases on a cluster: atlas-cluster.md
+  - Guarantees: guarantees.md
   - Benchmarks: benchmarks.md
   - API reference:
       - Overview: api/index.md

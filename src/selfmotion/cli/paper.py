@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections import Counter
 
 from .common import HelpFormatter
@@ -29,7 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         ),
         formatter_class=HelpFormatter,
     )
-    parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output folder (created if needed)")
+    parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="output folder (created if needed; its parent must exist); "
+                             "written whole: every file appears at the end, none if interrupted")
     parser.add_argument("--no-progress", action="store_true", help="do not show the progress bar on stderr")
     parser.add_argument("--quiet", action="store_true", help="print nothing on success")
     parser.add_argument("--mujoco", action="store_true",
@@ -39,12 +41,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..io import check_output_paths
     from ..paper import reproduce
 
     from ..paper.settings import PaperSettings
 
+    check_output_paths([("--out", args.out, None)])
     settings = PaperSettings(mujoco_control_rate=1000.0) if args.mujoco else None
-    report = reproduce(args.out, progress=not args.no_progress, settings=settings)
+    try:
+        report = reproduce(args.out, progress=not args.no_progress, settings=settings)
+    except KeyboardInterrupt:
+        print(f"selfmotion paper: interrupted; {args.out} is unchanged (the files written so far were discarded)",
+              file=sys.stderr)
+        return 130
     if args.quiet:
         return 0
     print(f"wrote {len(report.files)} files to {report.out_dir} in {report.elapsed:.1f} s")
