@@ -21,30 +21,49 @@ scales with ``s^2``:
 
 Batched: a ``q`` of shape ``(batch, n)`` gives a :class:`KineticsBatch`, every
 field with a leading batch axis. An arm that offers
-``closed_form_kinetics`` (:class:`~selfmotion.robots.base.BatchedKinetics`, e.g. a
-:class:`~selfmotion.robots.PlanarArm` through :mod:`selfmotion.planar_kinetics`)
-computes it in closed form (the fast path); a single ``q`` takes the general
-path, built from the arm's J, Jdot, H, c and g, which is the check.
+``closed_form_kinetics`` (:class:`~selfmotion.robots.base.BatchedKinetics`: a
+:class:`~selfmotion.robots.PlanarArm` through :mod:`selfmotion.planar_kinetics`, a
+:class:`~selfmotion.robots.UrdfArm` through :mod:`selfmotion.robots.urdf_kinetics`)
+computes the batch itself (the fast path); an arm that offers ``fast_kinetics``
+(:class:`~selfmotion.robots.base.FastKinetics`) computes one configuration itself.
+Every other case takes the general path, built from the arm's J, Jdot, H, c and g,
+which is the check.
+
+Singular rows of a batch (singularity measure at or below
+:data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`) raise one
+:class:`~selfmotion.errors.SingularConfigurationError` naming the global row index
+and its ``q`` (``on_singular="raise"``, the default), or come back as NaN rows flagged
+in :attr:`KineticsBatch.singular` (``on_singular="nan"``), the other rows unchanged.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Any, Callable, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import require_redundancy
-from .linalg import SINGULARITY_TOLERANCE, minimum_norm_solve, oriented_null_vector_and_measure
+from .errors import InvalidInputError, SingularConfigurationError, require_redundancy, singular_configuration_error
+from .linalg import (
+    SINGULARITY_TOLERANCE,
+    minimum_norm_solve,
+    numerical_rank,
+    oriented_null_vector_and_measure,
+    singularity_measure,
+)
 from .robots.base import Arm, JointLimits
 from .validation import as_vector
 
 Array = NDArray[np.float64]
+_FLOAT = np.dtype(np.float64)
 
-#: Batches of planar configurations are evaluated in blocks of this size.
+#: Batches of configurations are handed to an arm's ``closed_form_kinetics`` in blocks of this size.
 BLOCK = 65536
+
+#: What a batch does with a singular row: raise one error naming it, or return it as NaN (``singular`` True).
+OnSingular = Literal["raise", "nan"]
 
 
 @dataclass(frozen=True)
@@ -141,6 +160,10 @@ class KineticsBatch:
     """:class:`Kinetics` of a batch of configurations: the same fields, meanings and units,
     each with a leading batch axis (vectors (batch, n), scalars (batch,), ``slowed_direction``
     an array of "+"/"-" strings). ``batch.at(i)`` is the single result of configuration ``i``.
+
+    ``singular`` (batch,) is True for a row whose Jacobian is singular (only returned with
+    ``on_singular="nan"``): every field of that row is NaN (``slowed_direction`` ``""``),
+    except ``q`` and ``singularity`` (its measure, at or below the tolerance).
     """
 
     q: Array
@@ -158,6 +181,7 @@ class KineticsBatch:
     slowed_direction: NDArray[np.str_]
     singularity: Array
     max_speed: MaxSpeedBatch
+    singular: NDArray[np.bool_]
 
     def torque_at(self, speed: float) -> Array:
         """Torque that sustains a self-motion of speed ``speed`` rad/s: ``s^2 t + g`` (14), N m."""
@@ -186,38 +210,136 @@ class KineticsBatch:
         return Kinetics(**plain, max_speed=speeds)
 
 
-def kinetics(arm: Arm, q: ArrayLike) -> Kinetics | KineticsBatch:
+def kinetics(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise") -> Kinetics | KineticsBatch:
     """Self-motion kinetics of ``arm`` at ``q`` (r = 1): a :class:`Kinetics` for ``q`` of shape (n,),
     a :class:`KineticsBatch` (as :func:`kinetics_batch`) for ``q`` of shape (batch, n).
 
+    ``on_singular="nan"`` returns a singular configuration as NaN values (a batch flags it
+    in ``singular``) instead of raising.
+
     Raises:
         RedundancyError: the task does not leave exactly one degree of redundancy.
-        SingularConfigurationError: ``J(q)`` has lost rank (no unique self-motion).
-        InvalidInputError: wrong length or non-finite ``q``.
+        SingularConfigurationError: ``J(q)`` has lost rank (no unique self-motion); a batch
+            names the first such row (its index in ``q`` and its configuration).
+        InvalidInputError: wrong length or non-finite ``q``, or an unknown ``on_singular``.
     """
-    require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
-    q = as_vector(q, arm.n, "q", batch=True)
-    return kinetics_batch(arm, q) if q.ndim == 2 else _kinetics_one(arm, q)
+    if arm.n - arm.m != 1:
+        require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
+    if not (q.__class__ is np.ndarray and q.dtype == _FLOAT and q.shape == (arm.n,)  # type: ignore[union-attr]
+            and math.isfinite(q.dot(q))):  # type: ignore[union-attr]
+        q = as_vector(q, arm.n, "q", batch=True)
+        if q.ndim == 2:
+            return kinetics_batch(arm, q, on_singular=on_singular)
+    assert isinstance(q, np.ndarray)
+    fast: Callable[[Array], Kinetics] | None = getattr(arm, "fast_kinetics", None)
+    if on_singular == "raise":
+        return fast(q) if fast is not None else _kinetics_one(arm, q)
+    _check_on_singular(on_singular)
+    try:
+        return fast(q) if fast is not None else _kinetics_one(arm, q)
+    except SingularConfigurationError:
+        return _singular_kinetics(arm, q)
 
 
-def kinetics_batch(arm: Arm, q: ArrayLike) -> KineticsBatch:
+def kinetics_batch(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise") -> KineticsBatch:
     """:class:`KineticsBatch` of ``arm`` at every row of ``q`` (batch, n); raises as :func:`kinetics`.
 
     An arm with the :class:`~selfmotion.robots.base.BatchedKinetics` capability (a
-    ``closed_form_kinetics`` method, e.g. :class:`~selfmotion.robots.PlanarArm`) evaluates
-    the whole batch in closed form; any other arm is evaluated row by row.
+    ``closed_form_kinetics`` method, e.g. :class:`~selfmotion.robots.PlanarArm` or
+    :class:`~selfmotion.robots.UrdfArm`) evaluates the batch itself, in blocks of
+    :data:`BLOCK` rows; any other arm is evaluated row by row. A singular row raises one
+    :class:`~selfmotion.errors.SingularConfigurationError` with its index in ``q`` and its
+    configuration (``on_singular="raise"``) or comes back as a NaN row flagged in
+    :attr:`KineticsBatch.singular` (``on_singular="nan"``).
     """
+    _check_on_singular(on_singular)
     require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
     q = as_vector(q, arm.n, "q", batch=True)
     if q.ndim != 2:
         q = q[None, :]
     closed_form: Callable[[Array], KineticsBatch] | None = getattr(arm, "closed_form_kinetics", None)
     if closed_form is None:
-        return stack_kinetics([_kinetics_one(arm, row) for row in q])
-    if len(q) > BLOCK:
+        result = _row_by_row(arm, q)
+    elif len(q) > BLOCK:
         # Blocks that stay in cache: one pass over 1e6 configurations is ~3x slower per configuration.
-        return _concatenate([closed_form(q[i:i + BLOCK]) for i in range(0, len(q), BLOCK)])
-    return closed_form(q)
+        result = _concatenate([closed_form(q[i:i + BLOCK]) for i in range(0, len(q), BLOCK)])
+    else:
+        result = closed_form(q)
+    if on_singular == "raise" and result.singular.any():
+        raise _batch_singular_error(arm, result)
+    return result
+
+
+def _check_on_singular(on_singular: str) -> None:
+    if on_singular not in ("raise", "nan"):
+        raise InvalidInputError(f"on_singular must be 'raise' or 'nan', got {on_singular!r}")
+
+
+def _batch_singular_error(arm: Arm, result: KineticsBatch) -> SingularConfigurationError:
+    """The error for the first singular row of ``result``, by its index in the whole batch."""
+    rows = np.flatnonzero(result.singular)
+    index = int(rows[0])
+    q = result.q[index]
+    rank = numerical_rank(np.linalg.svd(arm.jacobian(q), compute_uv=False), SINGULARITY_TOLERANCE)
+    others = f"{len(rows)} of {len(result)} rows are singular" if len(rows) > 1 else f"1 of {len(result)} rows"
+    return singular_configuration_error(
+        arm.name, q.tolist(), float(result.singularity[index]), SINGULARITY_TOLERANCE, rank=rank,
+        task_dimension=arm.m, batch_index=index,
+        remedy=f"move the arm away from the singular configuration, or pass on_singular='nan' to get the"
+               f" other rows back as they are, the singular ones as NaN ({others})",
+    )
+
+
+def _row_by_row(arm: Arm, q: Array) -> KineticsBatch:
+    """The general path over the rows of ``q``; singular rows become NaN rows flagged ``singular``."""
+    items: list[Kinetics] = []
+    singular = np.zeros(len(q), dtype=bool)
+    for index, row in enumerate(q):
+        try:
+            items.append(_kinetics_one(arm, row))
+        except SingularConfigurationError:
+            items.append(_singular_kinetics(arm, row))
+            singular[index] = True
+    return stack_kinetics(items, singular)
+
+
+def _singular_kinetics(arm: Arm, q: Array) -> Kinetics:
+    """A :class:`Kinetics` of NaN at a singular ``q``: only ``q`` and the singularity measure are real."""
+    nan_vector = np.full(arm.n, np.nan)
+    limits = arm.limits
+    speeds = MaxSpeed(
+        torque=None if limits.effort is None else math.nan,
+        torque_without_gravity=None if limits.effort is None else math.nan,
+        velocity=None if limits.velocity is None else math.nan,
+        overall=None if limits.effort is None and limits.velocity is None else math.nan,
+    )
+    return Kinetics(
+        q=q, null_vector=nan_vector, curvature=nan_vector.copy(), radius_of_curvature=math.nan,
+        torque_inertial=nan_vector.copy(), torque_coriolis=nan_vector.copy(), torque_gravity=nan_vector.copy(),
+        sustaining_torque=nan_vector.copy(), indicator=math.nan, speed_decay_rate=math.nan,
+        gravity_coefficient=math.nan, homogeneous_acceleration=nan_vector.copy(),
+        slowed_direction="",  # type: ignore[arg-type]
+        singularity=float(singularity_measure(arm.jacobian(q))), max_speed=speeds,
+    )
+
+
+def with_singular_rows(batch: KineticsBatch, singular: NDArray[np.bool_]) -> KineticsBatch:
+    """``batch`` with the rows where ``singular`` is True set to NaN (``slowed_direction`` ``""``),
+    ``q`` and ``singularity`` kept, and ``singular`` recorded; for an arm's ``closed_form_kinetics``."""
+    if not singular.any():
+        return replace(batch, singular=singular)
+
+    def blank(value: Any) -> Any:
+        if value is None:
+            return None
+        value = np.array(value, copy=True)
+        value[singular] = "" if value.dtype.kind == "U" else np.nan
+        return value
+
+    keep = {"q", "singularity", "max_speed", "singular"}
+    changed = {f.name: blank(getattr(batch, f.name)) for f in fields(batch) if f.name not in keep}
+    speeds = MaxSpeedBatch(**{f.name: blank(getattr(batch.max_speed, f.name)) for f in fields(MaxSpeedBatch)})
+    return replace(batch, **changed, max_speed=speeds, singular=singular)
 
 
 def _kinetics_one(arm: Arm, q: Array) -> Kinetics:
@@ -312,19 +434,23 @@ def _speed_limit_with_gravity(tau_max: Array, t: Array, g: Array) -> Array:
     return np.where(holdable, np.sqrt(upper.min(axis=-1)), np.nan)
 
 
-def stack_kinetics(items: list[Kinetics]) -> KineticsBatch:
-    """Stack per-configuration results into one :class:`KineticsBatch`."""
+def stack_kinetics(items: list[Kinetics], singular: NDArray[np.bool_] | None = None) -> KineticsBatch:
+    """Stack per-configuration results into one :class:`KineticsBatch` (``singular``: which items are
+    NaN stand-ins for singular configurations; default none)."""
     if not items:
         raise ValueError("nothing to stack")
-    return _join(items, lambda values: np.stack([np.asarray(v) for v in values]))
+    mask = np.zeros(len(items), dtype=bool) if singular is None else np.asarray(singular, dtype=bool)
+    return _join(items, lambda values: np.stack([np.asarray(v) for v in values]), mask)
 
 
 def _concatenate(blocks: list[KineticsBatch]) -> KineticsBatch:
     """Join batched results along the batch axis."""
-    return _join(blocks, np.concatenate)
+    return _join(blocks, np.concatenate, np.concatenate([block.singular for block in blocks]))
 
 
-def _join(results: list[Kinetics] | list[KineticsBatch], combine: Callable[[list[Any]], Any]) -> KineticsBatch:
+def _join(
+    results: list[Kinetics] | list[KineticsBatch], combine: Callable[[list[Any]], Any], singular: NDArray[np.bool_]
+) -> KineticsBatch:
     """Combine every field (and every max-speed field) of ``results`` with ``combine``; ``None`` stays ``None``."""
 
     def join(values: list[Any]) -> Any:
@@ -333,4 +459,4 @@ def _join(results: list[Kinetics] | list[KineticsBatch], combine: Callable[[list
     plain = {f.name: join([getattr(k, f.name) for k in results]) for f in fields(Kinetics) if f.name != "max_speed"}
     speeds = MaxSpeedBatch(**{f.name: join([getattr(k.max_speed, f.name) for k in results])
                               for f in fields(MaxSpeedBatch)})
-    return KineticsBatch(**plain, max_speed=speeds)
+    return KineticsBatch(**plain, max_speed=speeds, singular=singular)

@@ -22,8 +22,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import require_redundancy, singular_configuration_error
-from .kinetics import KineticsBatch, max_speed_batch
+from .errors import require_redundancy
+from .kinetics import KineticsBatch, max_speed_batch, with_singular_rows
 from .linalg import SINGULARITY_TOLERANCE
 
 if TYPE_CHECKING:
@@ -35,8 +35,9 @@ Array = NDArray[np.float64]
 def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
     """:class:`~selfmotion.kinetics.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3).
 
-    Raises :class:`~selfmotion.errors.SingularConfigurationError` at the first configuration whose
-    singularity measure is at or below :data:`selfmotion.linalg.SINGULARITY_TOLERANCE`.
+    A configuration whose singularity measure is at or below
+    :data:`selfmotion.linalg.SINGULARITY_TOLERANCE` comes back as a NaN row flagged in ``singular``
+    (:func:`selfmotion.kinetics.kinetics_batch` raises for it, or not, as its ``on_singular`` says).
     """
     require_redundancy(arm, 1, "the closed-form planar kinetics")
     singular_tolerance = SINGULARITY_TOLERANCE
@@ -66,11 +67,8 @@ def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
     largest = half_trace + spread
     measure = np.sqrt(np.clip(det / (largest * largest), 0.0, None))  # s_min / s_max = sqrt(l_min / l_max)
     singular = ~(measure > singular_tolerance)
-    if np.any(singular):
-        index = int(np.argmax(singular))
-        # Rank 1: the third column l3 (-sin, cos) of J never vanishes, so J is never zero.
-        raise singular_configuration_error(arm.name, q[index].tolist(), float(measure[index]), singular_tolerance,
-                                           rank=1, task_dimension=2, batch_index=index)
+    if singular.any():  # NaN rows: the arithmetic below must not warn about them
+        det = np.where(singular, np.nan, det)
     norm = np.sqrt(det)
     u1, u2, u3 = w1 / norm, w2 / norm, w3 / norm
 
@@ -136,7 +134,7 @@ def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
     u = column(u1, u2, u3)
     torque_gravity = column(g1, g2, g3) if g0 != 0.0 else np.zeros_like(u)
     sustaining = column(t1_, t2_, t3_)
-    return KineticsBatch(
+    batch = KineticsBatch(
         q=q,
         null_vector=u,
         curvature=column(k1, k2, k3),
@@ -152,4 +150,6 @@ def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
         slowed_direction=np.where(decay >= 0, "+", "-"),
         singularity=measure,
         max_speed=max_speed_batch(arm.limits, u, sustaining, torque_gravity),
+        singular=singular,
     )
+    return with_singular_rows(batch, singular) if singular.any() else batch

@@ -32,7 +32,7 @@ from ..errors import InvalidInputError
 from ..typing import Array
 
 if TYPE_CHECKING:
-    from ..kinetics import KineticsBatch
+    from ..kinetics import Kinetics, KineticsBatch
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,12 +174,29 @@ class BatchedKinetics(Protocol):
     """Optional capability of an arm with one degree of redundancy: self-motion kinetics of a batch.
 
     :func:`selfmotion.kinetics` calls ``arm.closed_form_kinetics(q)`` for ``q`` of shape
-    ``(batch, n)`` when the arm has this method (e.g. :class:`~selfmotion.robots.PlanarArm`),
-    and evaluates configuration by configuration otherwise.
+    ``(batch, n)`` when the arm has this method (:class:`~selfmotion.robots.PlanarArm` in closed
+    form, :class:`~selfmotion.robots.UrdfArm` vectorized over the batch), and evaluates
+    configuration by configuration otherwise.
     """
 
     def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
-        """Every field of :class:`~selfmotion.kinetics.KineticsBatch` for validated ``q`` (batch, n)."""
+        """Every field of :class:`~selfmotion.kinetics.KineticsBatch` for validated ``q`` (batch, n).
+
+        Never raises for a singular row: it comes back NaN with ``singular`` True
+        (:func:`selfmotion.kinetics.with_singular_rows`); the caller decides.
+        """
+
+
+class FastKinetics(Protocol):
+    """Optional capability: self-motion kinetics of one configuration faster than the general path.
+
+    :func:`selfmotion.kinetics` calls ``arm.fast_kinetics(q)`` for one ``q`` (n,) when the arm
+    has this method (e.g. :class:`~selfmotion.robots.UrdfArm`); it must give the general
+    path's values (to round-off) and raise its ``SingularConfigurationError``.
+    """
+
+    def fast_kinetics(self, q: Array) -> "Kinetics":
+        """:class:`~selfmotion.kinetics.Kinetics` at validated ``q`` (n,)."""
 
 
 def inverse_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:

@@ -32,7 +32,7 @@ import os
 import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Any, Literal, Mapping, Sequence, TypeGuard
+from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence, TypeGuard
 
 import numpy as np
 import pinocchio as pin
@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInputError, UrdfError, UrdfWarning
 from ..validation import as_vector
 from .base import Array, JointLimits
+from .urdf_kinetics import batch_kinetics, one_kinetics, symmetric_after_all_terms
 from .urdf_model import (
     CONTINUOUS_JOINTS,
     build_model,
@@ -53,6 +54,9 @@ from .urdf_model import (
     parse_xml,
     read_source,
 )
+
+if TYPE_CHECKING:
+    from ..kinetics import Kinetics, KineticsBatch
 
 TaskKind = Literal["pose", "position"]
 
@@ -266,6 +270,7 @@ class UrdfArm:
         # Pinocchio's Python crba returns the full matrix; symmetrize only if this build does not.
         probe = pin.crba(self._model, self._data, pin.neutral(self._model))
         self._symmetric_crba = self._model.nv < 2 or bool(np.any(np.tril(probe, -1) != 0.0))
+        self._symmetric_terms = symmetric_after_all_terms(self)
         self._neutral_inertia = np.triu(probe) + np.triu(probe, 1).T
 
     def _check_quality(self, root: ET.Element) -> None:
@@ -443,6 +448,17 @@ class UrdfArm:
         q[self._round_v] = np.arctan2(configuration[self._round_q + 1], configuration[self._round_q])
         return q
 
+    def _configurations(self, q: Array) -> Array:
+        """Pinocchio configurations (B, nq) of validated joint angles ``q`` (B, n)."""
+        if self._identity_map:
+            return np.ascontiguousarray(q)
+        configurations = np.empty((len(q), self._model.nq))
+        configurations[:, self._plain_q] = q[:, self._plain_v]
+        angles = q[:, self._round_v]
+        configurations[:, self._round_q] = np.cos(angles)
+        configurations[:, self._round_q + 1] = np.sin(angles)
+        return configurations
+
     def _configuration(self, q: Array) -> Array:
         if self._identity_map:
             return q
@@ -452,6 +468,21 @@ class UrdfArm:
         configuration[self._round_q] = np.cos(angles)
         configuration[self._round_q + 1] = np.sin(angles)
         return configuration
+
+    # -- self-motion kinetics (the capabilities selfmotion.kinetics dispatches to) ------------------
+    def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
+        """Self-motion kinetics of validated ``q`` (B, n), the :class:`~.base.BatchedKinetics` capability.
+
+        Pinocchio terms per configuration, everything else on the whole batch
+        (:func:`selfmotion.robots.urdf_kinetics.batch_kinetics`); singular rows come back NaN and
+        flagged. :func:`selfmotion.kinetics` uses it for batched ``q``.
+        """
+        return batch_kinetics(self, q)
+
+    def fast_kinetics(self, q: Array) -> "Kinetics":
+        """Self-motion kinetics of one validated ``q`` (n,), the :class:`~.base.FastKinetics` capability
+        (:func:`selfmotion.robots.urdf_kinetics.one_kinetics`); raises where ``J`` is singular."""
+        return one_kinetics(self, q)
 
     # Per-call validation is the Python overhead over bare Pinocchio. The fast paths accept float64
     # arrays of the right shape whose dot product is finite: a NaN or inf in either factor makes
