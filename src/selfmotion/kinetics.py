@@ -377,6 +377,14 @@ def _kinetics_one(arm: Arm, q: Array) -> Kinetics:
     )
 
 
+def unchecked_kinetics(**values: Any) -> Kinetics:
+    """A :class:`Kinetics` from every field by name, without the dataclass ``__init__`` (a fast path's
+    result, whose fields are already of the documented types): about 0.5 us instead of 3-4 us."""
+    result = object.__new__(Kinetics)
+    result.__dict__.update(values)
+    return result
+
+
 def max_speed_batch(
     limits: JointLimits, null_vector: Array, sustaining_torque: Array, gravity_torque: Array
 ) -> MaxSpeedBatch:
@@ -399,26 +407,39 @@ def max_speed(limits: JointLimits, u: Array, t: Array, g: Array) -> MaxSpeed:
     """Largest sustainable speeds at one configuration (docs/theory.md, "Kinetic limitation"), plain floats.
 
     ``u`` the oriented null vector, ``t`` the sustaining torque, ``g`` the gravity torque (n,).
+    Plain Python floats (no NumPy call per joint): this is on the single-configuration hot path.
     """
-    inf = float("inf")
+    inf = math.inf
     velocity = torque = torque_no_gravity = None
     if limits.velocity is not None:
-        velocity = min((v / abs(x) if x else inf) for v, x in zip(limits.velocity.tolist(), u.tolist()))
+        velocity = inf
+        for v, x in zip(limits.velocity.tolist(), u.tolist()):
+            if x:
+                bound = v / (x if x > 0 else -x)
+                if bound < velocity:
+                    velocity = bound
     if limits.effort is not None:
         squared_no_gravity = squared = inf
         holdable = True
         for tau, ti, gi in zip(limits.effort.tolist(), t.tolist(), g.tolist()):
             if ti:
-                squared_no_gravity = min(squared_no_gravity, tau / abs(ti))
-                squared = min(squared, (math.copysign(tau, ti) - gi) / ti)
-            holdable = holdable and abs(gi) <= tau
+                magnitude = ti if ti > 0 else -ti
+                if tau / magnitude < squared_no_gravity:
+                    squared_no_gravity = tau / magnitude
+                bound = ((tau if ti > 0 else -tau) - gi) / ti
+                if bound < squared:
+                    squared = bound
+            if gi > tau or -gi > tau:
+                holdable = False
         torque_no_gravity = math.sqrt(squared_no_gravity)
         torque = math.sqrt(squared) if holdable else math.nan
     if torque is not None and velocity is not None:
-        overall = min(torque, velocity) if not math.isnan(torque) else math.nan
+        overall = (torque if torque < velocity else velocity) if not math.isnan(torque) else math.nan
     else:
         overall = torque if torque is not None else velocity
-    return MaxSpeed(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
+    result = object.__new__(MaxSpeed)
+    result.__dict__.update(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
+    return result
 
 
 def _speed_limit_with_gravity(tau_max: Array, t: Array, g: Array) -> Array:

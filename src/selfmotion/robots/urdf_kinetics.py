@@ -30,15 +30,19 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from scipy.linalg import lapack
+
 from ..errors import singular_configuration_error
+from ..kinetics import KineticsBatch, max_speed, max_speed_batch, unchecked_kinetics, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
 from .base import Array
 
 if TYPE_CHECKING:
-    from ..kinetics import Kinetics, KineticsBatch
+    from ..kinetics import Kinetics
     from .urdf import UrdfArm
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_dgesvd, _dgeqrf, _dorgqr, _dtrtrs = lapack.dgesvd, lapack.dgeqrf, lapack.dorgqr, lapack.dtrtrs
 
 
 def one_kinetics(arm: UrdfArm, q: Array) -> Kinetics:
@@ -47,42 +51,37 @@ def one_kinetics(arm: UrdfArm, q: Array) -> Kinetics:
     Raises :class:`~selfmotion.errors.SingularConfigurationError` where the singularity measure
     of ``J`` is at or below :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`.
     """
-    from scipy.linalg import lapack
-
-    from ..kinetics import Kinetics, max_speed
-
-    model, data, tip = arm._model, arm._data, arm._tip_id
+    model, data, tip, zero = arm._model, arm._data, arm._tip_id, arm._zero_v
     configuration = arm._configuration(q)
-    pin.computeAllTerms(model, data, configuration, arm._zero_v)
+    pin.computeAllTerms(model, data, configuration, zero)
     J = pin.getFrameJacobian(model, data, tip, _WORLD)
     if not arm._pose:
         J = J[:3]
     m, n = J.shape
-    singular_values = lapack.dgesdd(J, compute_uv=0)[1]
+    singular_values = _dgesvd(J, compute_uv=0)[1]
     measure = float(singular_values[-1] / singular_values[0])
     if not measure > SINGULARITY_TOLERANCE:
         raise singular_configuration_error(
             arm.name, q.tolist(), measure, SINGULARITY_TOLERANCE,
             rank=numerical_rank(singular_values, SINGULARITY_TOLERANCE), task_dimension=m,
         )
-    # J^T = Q [R; 0]: the last column of Q spans the null space, J+ = Q1 R^-T.
-    qr, tau = lapack.dgeqrf(J.T)[:2]
-    last = np.zeros((n, 1))
-    last[-1, 0] = 1.0
-    u = lapack.dormqr("L", "N", qr, tau, last, n)[0][:, 0]
-    # det([u^T; J]) = (-1)^(n-1) det(R) det(Q), det(Q) = (-1)^(reflections): the sign of the generalized
-    # cross product (linalg.oriented_null_vector_and_measure) is that of this determinant.
-    negative = n - 1 + int(np.count_nonzero(tau)) + int(np.count_nonzero(qr.diagonal() < 0))
-    if negative % 2:
-        u = -u
+    # QR of [J^T 0] (n x n): Q's first m columns span the row space (J+ = Q1 R^-T), its last column
+    # the null space. det([u^T; J]) = (-1)^(n-1) det(R) det(Q) with det(Q) = (-1)^(nonzero tau): the
+    # orientation of the generalized cross product (linalg.oriented_null_vector_and_measure).
+    padded = np.zeros((n, n), order="F")
+    padded[:, :m] = J.T
+    qr, tau = _dgeqrf(padded, overwrite_a=1)[:2]
+    flips = n - 1 + sum(1 for x in tau.tolist() if x) + sum(1 for x in qr.diagonal()[:m].tolist() if x < 0)
+    Q = _dorgqr(qr, tau)[0]
+    u = -Q[:, -1] if flips % 2 else Q[:, -1].copy()
     H = data.M if arm._symmetric_terms else np.triu(data.M) + np.triu(data.M, 1).T
     gravity = data.nle.copy()
-    pin.forwardKinematics(model, data, configuration, u, arm._zero_v)
+    pin.forwardKinematics(model, data, configuration, u, zero)
     acceleration = pin.getFrameClassicalAcceleration(model, data, tip, _WORLD)
     bias = acceleration.vector if arm._pose else acceleration.linear
     coriolis = pin.nonLinearEffects(arm._inertial_model, arm._inertial_data, configuration, u)
-    y = lapack.dtrtrs(qr, bias, lower=0, trans=1)[0]  # R^T y = Jdot u (dtrtrs reads R's triangle only)
-    kappa = -(lapack.dorgqr(qr, tau)[0] @ y)
+    y = _dtrtrs(qr[:m, :m], bias, lower=0, trans=1)[0]  # R^T y = Jdot u (reads the upper triangle only)
+    kappa = Q[:, :m] @ -y
     torque_inertial = H @ kappa
     sustaining = torque_inertial + coriolis
     Hu = H @ u
@@ -90,7 +89,7 @@ def one_kinetics(arm: UrdfArm, q: Array) -> Kinetics:
     indicator = float(Hu @ sustaining)
     decay = indicator / Hu_squared
     curvature_norm = math.sqrt(float(kappa @ kappa))
-    return Kinetics(
+    return unchecked_kinetics(
         q=q, null_vector=u, curvature=kappa,
         radius_of_curvature=1.0 / curvature_norm if curvature_norm > 0 else math.inf,
         torque_inertial=torque_inertial, torque_coriolis=coriolis, torque_gravity=gravity,
@@ -108,8 +107,6 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
     come back as NaN rows flagged in ``singular`` (:func:`selfmotion.kinetics.kinetics_batch` decides
     whether to raise for them).
     """
-    from ..kinetics import KineticsBatch, max_speed_batch, with_singular_rows
-
     model, data, tip = arm._model, arm._data, arm._tip_id
     inertial_model, inertial_data, zero = arm._inertial_model, arm._inertial_data, arm._zero_v
     size, n, m, pose = len(q), arm.n, arm.m, arm._pose
