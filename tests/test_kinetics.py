@@ -256,3 +256,143 @@ def test_large_batches_are_evaluated_in_blocks_with_the_same_result(monkeypatch)
     for name in ("null_vector", "sustaining_torque", "speed_decay_rate", "slowed_direction", "singularity"):
         np.testing.assert_array_equal(getattr(blocks, name), getattr(whole, name))
     np.testing.assert_array_equal(blocks.max_speed.torque, whole.max_speed.torque)
+
+
+# -- URDF arms: the batched and the single fast path against the general path -------------------------
+FIELDS = ("null_vector", "curvature", "radius_of_curvature", "torque_inertial", "torque_coriolis", "torque_gravity",
+          "sustaining_torque", "indicator", "speed_decay_rate", "gravity_coefficient", "homogeneous_acceleration",
+          "singularity")
+
+
+class GeneralPathOnly:
+    """An arm's model without its kinetics capabilities: selfmotion.kinetics takes the general path."""
+
+    def __init__(self, arm):
+        self._arm = arm
+
+    def __getattr__(self, name):
+        if name in ("closed_form_kinetics", "fast_kinetics"):
+            raise AttributeError(name)
+        return getattr(self._arm, name)
+
+
+def urdf_configurations(arm, count, seed):
+    rng = np.random.default_rng(seed)
+    lower = np.where(np.isfinite(arm.limits.lower), arm.limits.lower, -np.pi)
+    upper = np.where(np.isfinite(arm.limits.upper), arm.limits.upper, np.pi)
+    return rng.uniform(lower, upper, (count, arm.n))
+
+
+def assert_same(a, b, rtol):
+    for name in FIELDS:
+        x, y = np.asarray(getattr(a, name), dtype=float), np.asarray(getattr(b, name), dtype=float)
+        np.testing.assert_allclose(x, y, rtol=rtol, atol=rtol * max(1.0, float(np.max(np.abs(y)))), err_msg=name)
+    assert a.slowed_direction == b.slowed_direction
+    for name in ("torque", "torque_without_gravity", "velocity", "overall"):
+        x, y = getattr(a.max_speed, name), getattr(b.max_speed, name)
+        assert (x is None) == (y is None), name
+        if x is not None:
+            np.testing.assert_allclose(x, y, rtol=rtol, equal_nan=True, err_msg=name)
+
+
+@pytest.mark.parametrize("robot", ["panda", "pr2"])  # pr2: two continuous joints, stored as (cos, sin)
+def test_urdf_batch_equals_the_single_configuration_path(robot):
+    from selfmotion.kinetics import KineticsBatch, _kinetics_one
+    from selfmotion.robots.catalog import load
+
+    arm = load(robot)
+    Q = urdf_configurations(arm, 40, seed=5)
+    batch = kinetics(arm, Q)
+    assert type(batch) is KineticsBatch and len(batch) == 40 and not batch.singular.any()
+    general = GeneralPathOnly(arm)
+    for i, q in enumerate(Q):
+        single = kinetics(arm, q)
+        assert_same(batch.at(i), single, 1e-12)
+        if single.singularity > 0.02:  # the general path's Cholesky solve loses digits as 1/measure^2
+            assert_same(single, _kinetics_one(general, q), 1e-12)
+    np.testing.assert_array_equal(batch.q, Q)
+
+
+def test_urdf_batch_is_the_arms_capability_in_blocks(monkeypatch):
+    import sys
+
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    Q = urdf_configurations(arm, 9, seed=1)
+    whole = kinetics(arm, Q)
+    monkeypatch.setattr(sys.modules["selfmotion.kinetics"], "BLOCK", 4)
+    blocks = kinetics(arm, Q)
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(blocks, name), getattr(whole, name))
+    general = kinetics(GeneralPathOnly(arm), Q)
+    for name in FIELDS:
+        np.testing.assert_allclose(getattr(general, name), getattr(whole, name), rtol=1e-8, atol=1e-8)
+
+
+def test_urdf_single_path_keeps_the_tip_still_to_second_order():
+    """Independent of every kinetics path: Pinocchio's own classical acceleration at (q, u, kappa) is 0."""
+    import pinocchio as pin
+
+    from selfmotion.robots.catalog import load
+
+    arm = load("pr2")
+    model, data = arm.model, arm.model.createData()
+    for q in urdf_configurations(arm, 5, seed=3):
+        k = kinetics(arm, q)
+        configuration = arm.to_pinocchio(q)
+        pin.forwardKinematics(model, data, configuration, k.null_vector, k.curvature)
+        acceleration = pin.getFrameClassicalAcceleration(model, data, arm.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(acceleration.vector, 0.0, atol=1e-10)
+        np.testing.assert_allclose(arm.jacobian(q) @ k.null_vector, 0.0, atol=1e-12)
+        tau = pin.rnea(model, data, configuration, k.null_vector, k.curvature)
+        np.testing.assert_allclose(k.sustaining_torque + k.torque_gravity, tau, atol=1e-9)
+
+
+# -- one bad row must not sink, or misname, a batch -----------------------------------------------
+def test_planar_singular_row_beyond_the_first_block_is_named_by_its_global_index():
+    rng = np.random.default_rng(2)
+    Q = rng.uniform(0.3, 2.5, (70_000, 3))  # q2, q3 in (0.3, 2.5): far from the straight-arm singularity
+    bad = 65_536 + 1_234
+    Q[bad] = [0.25, 0.0, 0.0]  # stretched out: singular
+    with pytest.raises(SingularConfigurationError, match=rf"batch index {bad} at q = \[0.25, 0.0, 0.0\]"):
+        kinetics(ARM, Q)
+    result = kinetics(ARM, Q, on_singular="nan")
+    assert len(result) == 70_000 and np.flatnonzero(result.singular).tolist() == [bad]
+    assert np.all(np.isnan(result.null_vector[bad])) and np.isnan(result.speed_decay_rate[bad])
+    assert result.slowed_direction[bad] == "" and result.singularity[bad] <= 1e-9
+    np.testing.assert_array_equal(result.q[bad], Q[bad])
+    good = np.delete(np.arange(70_000), bad)
+    clean = kinetics(ARM, Q[good])
+    for name in ("null_vector", "sustaining_torque", "speed_decay_rate", "singularity"):
+        np.testing.assert_array_equal(getattr(result, name)[good], getattr(clean, name))
+    assert not np.isnan(result.speed_decay_rate[good]).any()
+
+
+@pytest.mark.parametrize("path", ["capability", "general"])
+def test_panda_singular_row_is_named_and_the_good_rows_come_back(path):
+    from selfmotion.robots.catalog import load
+
+    panda = load("panda").with_limits(effort=80.0)
+    arm = panda if path == "capability" else GeneralPathOnly(panda)
+    Q = urdf_configurations(panda, 6, seed=8)
+    Q[4] = 0.0  # the zero configuration of the Panda is singular (rank 5)
+    with pytest.raises(SingularConfigurationError, match=r"of panda at batch index 4 at q = \[0\.0, 0\.0, .*rank 5 < 6"):
+        kinetics(arm, Q)
+    result = kinetics(arm, Q, on_singular="nan")
+    assert result.singular.tolist() == [False, False, False, False, True, False]
+    assert np.all(np.isnan(result.curvature[4])) and np.isnan(result.max_speed.overall[4])
+    assert np.all(np.isfinite(result.curvature[[0, 1, 2, 3, 5]]))
+    for i in (0, 1, 2, 3, 5):
+        np.testing.assert_allclose(result.speed_decay_rate[i], kinetics(panda, Q[i]).speed_decay_rate, rtol=1e-8)
+    single = kinetics(arm, Q[4], on_singular="nan")
+    assert np.isnan(single.speed_decay_rate) and single.singularity <= 1e-9 and single.slowed_direction == ""
+    with pytest.raises(SingularConfigurationError):
+        kinetics(arm, Q[4])
+
+
+def test_on_singular_is_checked():
+    with pytest.raises(InvalidInputError, match="on_singular"):
+        kinetics(ARM, CONFIGS, on_singular="skip")
+    with pytest.raises(InvalidInputError, match="on_singular"):
+        kinetics(ARM, CONFIGS[0], on_singular="skip")
