@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from selfmotion import kinetics
-from selfmotion.errors import InvalidInputError, RedundancyError, SingularConfigurationError
+from selfmotion.errors import InvalidInputError, JointLimitWarning, RedundancyError, SingularConfigurationError
 from selfmotion.linalg import null_space, torque_minimizing_inverse
 from selfmotion.robots.planar import PlanarArm, paper_arm, uniform_planar_arm
 
@@ -376,18 +376,22 @@ def test_panda_singular_row_is_named_and_the_good_rows_come_back(path):
     panda = load("panda").with_limits(effort=80.0)
     arm = panda if path == "capability" else GeneralPathOnly(panda)
     Q = urdf_configurations(panda, 6, seed=8)
-    Q[4] = 0.0  # the zero configuration of the Panda is singular (rank 5)
-    with pytest.raises(SingularConfigurationError, match=r"of panda at batch index 4 at q = \[0\.0, 0\.0, .*rank 5 < 6"):
-        kinetics(arm, Q)
-    result = kinetics(arm, Q, on_singular="nan")
+    Q[4] = 0.0  # the zero configuration of the Panda is singular (rank 5), and outside joint 4's limits
+    with pytest.warns(JointLimitWarning, match=r"row 4 of 6 .* panda_joint4 = 0 > upper -0.0698 rad"):
+        with pytest.raises(SingularConfigurationError,
+                           match=r"of panda at batch index 4 at q = \[0\.0, 0\.0, .*rank 5 < 6"):
+            kinetics(arm, Q)
+    with pytest.warns(JointLimitWarning):
+        result = kinetics(arm, Q, on_singular="nan")
     assert result.singular.tolist() == [False, False, False, False, True, False]
     assert np.all(np.isnan(result.curvature[4])) and np.isnan(result.max_speed.overall[4])
     assert np.all(np.isfinite(result.curvature[[0, 1, 2, 3, 5]]))
     for i in (0, 1, 2, 3, 5):
         np.testing.assert_allclose(result.speed_decay_rate[i], kinetics(panda, Q[i]).speed_decay_rate, rtol=1e-8)
-    single = kinetics(arm, Q[4], on_singular="nan")
+    with pytest.warns(JointLimitWarning):
+        single = kinetics(arm, Q[4], on_singular="nan")
     assert np.isnan(single.speed_decay_rate) and single.singularity <= 1e-9 and single.slowed_direction == ""
-    with pytest.raises(SingularConfigurationError):
+    with pytest.warns(JointLimitWarning), pytest.raises(SingularConfigurationError):
         kinetics(arm, Q[4])
 
 
@@ -396,3 +400,30 @@ def test_on_singular_is_checked():
         kinetics(ARM, CONFIGS, on_singular="skip")
     with pytest.raises(InvalidInputError, match="on_singular"):
         kinetics(ARM, CONFIGS[0], on_singular="skip")
+
+
+def test_configurations_outside_the_joint_limits_warn_in_kinetics_and_simulate():
+    import warnings
+
+    from selfmotion import simulate
+    from selfmotion.robots.catalog import load
+
+    arm = paper_arm().with_limits(lower=[-3.0, -2.0, -2.0], upper=[3.0, 2.0, 2.0])
+    inside, outside = np.array([0.3, 1.0, 1.2]), np.array([0.3, 2.5, 1.2])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", JointLimitWarning)
+        kinetics(arm, inside)
+        kinetics(arm, np.stack([inside, inside]))
+    with pytest.warns(JointLimitWarning, match=r"kinetics\(\): q is outside .* joint2 = 2.5 > upper 2 rad"):
+        kinetics(arm, outside)
+    with pytest.warns(JointLimitWarning, match=r"row 1 of 3 \(1 rows outside\)"):
+        kinetics(arm, np.stack([inside, outside, inside]))
+    with pytest.warns(JointLimitWarning, match=r"simulate\(\) start q0"):
+        simulate(arm, outside, np.zeros(3), duration=0.01, samples=3)
+    with warnings.catch_warnings():  # the opt-in refusal
+        warnings.simplefilter("error", JointLimitWarning)
+        with pytest.raises(JointLimitWarning):
+            kinetics(arm, outside)
+    panda = load("panda")
+    with pytest.warns(JointLimitWarning, match="panda_joint1 = 3 > upper 2.8973 rad"):
+        kinetics(panda, np.array([3.0, 0.1, 0.1, -1.5, 0.1, 1.5, 0.3]))

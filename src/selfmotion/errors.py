@@ -64,6 +64,14 @@ class UrdfWarning(UserWarning):
     """The URDF loads, but something in it will make results doubtful (missing limits, bad inertias)."""
 
 
+class JointLimitWarning(UserWarning):
+    """A configuration given to an analysis is outside the arm's joint position limits.
+
+    The analysis runs (the model is defined there); make it an error with
+    ``warnings.simplefilter("error", JointLimitWarning)`` to refuse such configurations.
+    """
+
+
 # -- the two messages every analysis shares -------------------------------------------------------
 
 

@@ -46,6 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import InvalidInputError, SingularConfigurationError, require_redundancy, singular_configuration_error
+from .joint_space import warn_outside_limits
 from .linalg import (
     SINGULARITY_TOLERANCE,
     minimum_norm_solve,
@@ -217,6 +218,9 @@ def kinetics(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise") -> Ki
     ``on_singular="nan"`` returns a singular configuration as NaN values (a batch flags it
     in ``singular``) instead of raising.
 
+    Warns:
+        JointLimitWarning: ``q`` (a row of it) is outside the arm's position limits.
+
     Raises:
         RedundancyError: the task does not leave exactly one degree of redundancy.
         SingularConfigurationError: ``J(q)`` has lost rank (no unique self-motion); a batch
@@ -231,6 +235,7 @@ def kinetics(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise") -> Ki
         if q.ndim == 2:
             return kinetics_batch(arm, q, on_singular=on_singular)
     assert isinstance(q, np.ndarray)
+    warn_outside_limits(arm, q, "kinetics()")
     fast: Callable[[Array], Kinetics] | None = getattr(arm, "fast_kinetics", None)
     if on_singular == "raise":
         return fast(q) if fast is not None else _kinetics_one(arm, q)
@@ -257,6 +262,7 @@ def kinetics_batch(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise")
     q = as_vector(q, arm.n, "q", batch=True)
     if q.ndim != 2:
         q = q[None, :]
+    warn_outside_limits(arm, q, "kinetics()")
     closed_form: Callable[[Array], KineticsBatch] | None = getattr(arm, "closed_form_kinetics", None)
     if closed_form is None:
         result = _row_by_row(arm, q)

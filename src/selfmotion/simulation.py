@@ -30,6 +30,7 @@ from scipy import integrate, optimize
 
 from .errors import InvalidInputError, SelfMotionError, require_redundancy
 from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
+from .joint_space import warn_outside_limits
 from .schemes import SCHEMES, AccelerationSolution, acceleration_scheme
 from .validation import as_positive, as_vector
 
@@ -215,6 +216,7 @@ def simulate(
         series; invalid input (including a singular start) raises.
     """
     q0 = as_vector(q0, arm.n, "q0")
+    warn_outside_limits(arm, q0, "simulate() start q0")
     qd0 = as_vector(qd0, arm.n, "qd0")
     duration = as_positive(duration, "duration")
     speed_cap = as_positive(speed_cap, "speed_cap")

@@ -1,0 +1,80 @@
+"""What an arm's joint coordinates are: their units (rad or m) and whether a configuration is within limits.
+
+Revolute and continuous joints are angles in rad (torques in N m); prismatic
+joints are lengths in m (forces in N). An arm says which is which with its
+``revolute`` mask (:class:`~selfmotion.robots.base.Arm`).
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numpy as np
+
+from .errors import JointLimitWarning
+from .typing import Array
+
+
+def _prismatic_names(arm: Any) -> list[str]:
+    revolute = np.asarray(arm.revolute, dtype=bool)
+    return [name for name, angle in zip(arm.joint_names, revolute.tolist()) if not angle]
+
+
+def position_unit(arm: Any) -> str:
+    """Unit of ``q``: "rad", "m" (every joint prismatic), or "rad; m for the prismatic joint(s) ...".
+
+    The same wording serves the joint velocities with "/s" appended by the caller.
+    """
+    prismatic = _prismatic_names(arm)
+    if not prismatic:
+        return "rad"
+    if len(prismatic) == arm.n:
+        return "m"
+    return f"rad; m for prismatic {', '.join(prismatic)}"
+
+
+def effort_unit(arm: Any) -> str:
+    """Unit of joint torques: "N m", "N" (every joint prismatic), or "N m; N for prismatic ..."."""
+    prismatic = _prismatic_names(arm)
+    if not prismatic:
+        return "N m"
+    if len(prismatic) == arm.n:
+        return "N"
+    return f"N m; N for prismatic {', '.join(prismatic)}"
+
+
+def warn_outside_limits(arm: Any, q: Array, purpose: str, *, stacklevel: int = 3) -> bool:
+    """Warn with :class:`~selfmotion.errors.JointLimitWarning` if ``q`` (n,) or (batch, n) leaves the arm's
+    position limits; returns whether it does.
+
+    The analysis still runs (the model is defined there), but the real arm cannot be
+    there. ``warnings.simplefilter("error", JointLimitWarning)`` turns it into a refusal.
+    Cheap when inside: two comparisons and two ``any``.
+    """
+    limits = arm.limits
+    lower, upper = limits.lower, limits.upper
+    below = lower is not None and bool((q < lower).any())
+    above = upper is not None and bool((q > upper).any())
+    if not (below or above):
+        return False
+    rows = np.atleast_2d(q)
+    low = np.full(arm.n, -np.inf) if lower is None else lower
+    high = np.full(arm.n, np.inf) if upper is None else upper
+    outside = (rows < low) | (rows > high)
+    bad_rows = np.flatnonzero(outside.any(axis=1))
+    first = int(bad_rows[0])
+    revolute = np.asarray(arm.revolute, dtype=bool)
+    details = []
+    for joint in np.flatnonzero(outside[first]).tolist():
+        value, unit = float(rows[first, joint]), "rad" if revolute[joint] else "m"
+        bound = f"< lower {low[joint]:.6g}" if value < low[joint] else f"> upper {high[joint]:.6g}"
+        details.append(f"{arm.joint_names[joint]} = {value:.6g} {bound} {unit}")
+    where = f"row {first} of {len(rows)} ({len(bad_rows)} rows outside)" if q.ndim == 2 else "q"
+    warnings.warn(
+        f"{purpose}: {where} is outside the joint limits of {arm.name}: {'; '.join(details)}; the results"
+        " hold for the model but the real arm cannot get there (warnings.simplefilter('error',"
+        " selfmotion.errors.JointLimitWarning) refuses such configurations)",
+        JointLimitWarning, stacklevel=stacklevel,
+    )
+    return True
