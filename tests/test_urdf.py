@@ -19,7 +19,7 @@ from selfmotion.robots.base import inverse_dynamics
 from selfmotion.robots.catalog import load, urdf_path
 from selfmotion.robots.planar import PlanarArm, paper_arm
 from selfmotion.robots.planar_urdf import planar_urdf
-from selfmotion.errors import UrdfWarning
+from selfmotion.errors import JointLimitWarning, UrdfWarning
 from selfmotion.robots.urdf import UrdfArm
 
 
@@ -196,12 +196,14 @@ def test_locked_fingers_keep_their_mass(panda: UrdfArm) -> None:
 
 
 def test_default_tip_and_chain(panda: UrdfArm) -> None:
-    default = UrdfArm(urdf_path("panda"))
+    with pytest.warns(UrdfWarning, match=r"no tip given: chose 'panda_hand_tcp', the deepest of the 4 links .*"
+                                         r"panda_joint7; the others: panda_link7, panda_link8, panda_hand"):
+        default = UrdfArm(urdf_path("panda"))
     assert default.tip_frame == "panda_hand_tcp" and default.joint_names == panda.joint_names
     assert default.name == "panda" and default.n == 7 and default.m == 6
-    finger = UrdfArm(urdf_path("panda"), tip="panda_leftfinger")
-    assert finger.n == 8 and finger.joint_names[-1] == "panda_finger_joint1"
-    assert not finger.revolute[-1] and finger.revolute[:-1].all()
+    # The left finger's joint is mimicked by the right one's: moving one alone would break the coupling.
+    with pytest.raises(UrdfError, match="'panda_finger_joint2' mimics 'panda_finger_joint1'"):
+        UrdfArm(urdf_path("panda"), tip="panda_leftfinger")
     torso = load("pr2")
     assert "torso_lift_joint" in torso.locked_joint_names and "torso_lift_joint" not in torso.joint_names
 
@@ -312,3 +314,97 @@ def test_quality_warnings_name_the_culprits() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         UrdfArm.from_xml(text, tip="tip")  # a clean URDF loads silently
+
+
+# -- mimic joints, default tips, prismatic units ----------------------------------------------------
+AXES = {"z": "0 0 1", "y": "0 1 0", "x": "1 0 0"}
+
+
+def chain_urdf(joints: list[tuple[str, str]], mimic: dict[str, tuple[str, float, float]] | None = None,
+               fingers: bool = False, tool: bool = False) -> str:
+    """A serial chain l0 - j1 - l1 - ... - jn - ln of (type, axis) joints; optionally two prismatic fingers
+    on ln (f2 mimicking f1 if ``mimic`` says so) and a fixed "tool" link on ln."""
+    mimic = mimic or {}
+
+    def link(name: str, mass: float) -> str:
+        return (f'<link name="{name}"><inertial><origin xyz="0.02 0 0.12"/><mass value="{mass}"/>'
+                '<inertia ixx="0.03" iyy="0.025" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>')
+
+    def joint(name: str, kind: str, axis: str, parent: str, child: str, xyz: str) -> str:
+        coupling = mimic.get(name)
+        extra = (f'<mimic joint="{coupling[0]}" multiplier="{coupling[1]}" offset="{coupling[2]}"/>'
+                 if coupling else "")
+        limit = '<limit lower="-0.5" upper="0.5" effort="80" velocity="1"/>' if kind == "prismatic" else \
+            '<limit lower="-2.5" upper="2.5" effort="80" velocity="2"/>'
+        return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+                f'<origin xyz="{xyz}"/><axis xyz="{AXES[axis]}"/>{limit}{extra}</joint>')
+
+    parts = [link("l0", 2.0)]
+    for i, (kind, axis) in enumerate(joints, start=1):
+        parts += [link(f"l{i}", 1.0 + 0.2 * i), joint(f"j{i}", kind, axis, f"l{i - 1}", f"l{i}", "0.05 0 0.3")]
+    last = f"l{len(joints)}"
+    if fingers:
+        parts += [link("left", 0.1), joint("f1", "prismatic", "y", last, "left", "0 0.02 0.1"),
+                  link("right", 0.1), joint("f2", "prismatic", "y", last, "right", "0 -0.02 0.1")]
+    if tool:
+        parts += ['<link name="tool"/>', f'<joint name="tool_joint" type="fixed"><parent link="{last}"/>'
+                  '<child link="tool"/><origin xyz="0 0 0.1"/></joint>']
+    return f'<robot name="chain">{"".join(parts)}</robot>'
+
+
+SPATIAL = [("revolute", "z"), ("revolute", "y"), ("revolute", "y"), ("revolute", "x")]
+
+
+def test_a_mimic_joint_on_the_arm_is_refused_not_decoupled() -> None:
+    text = chain_urdf(SPATIAL, mimic={"j3": ("j2", 0.5, 0.1)})
+    with pytest.raises(UrdfError, match=r"joint 'j3' mimics 'j2' \(j3 = 0.5 \* j2 \+ 0.1\).* lock both"):
+        UrdfArm.from_xml(text, tip="l4", task="position")
+    with pytest.raises(UrdfError, match="mimics"):  # the leader locked, the follower moving: refused too
+        UrdfArm.from_xml(text, tip="l4", task="position", locked_joints={"j2": 0.2})
+    both = UrdfArm.from_xml(text, tip="l4", task="position", locked_joints={"j2": 0.2, "j3": 0.2})
+    assert both.joint_names == ("j1", "j4")
+    plain = UrdfArm.from_xml(chain_urdf(SPATIAL), tip="l4", task="position")  # no <mimic>: 4 joints
+    assert plain.n == 4
+
+
+def test_locked_mimic_joints_keep_their_coupling() -> None:
+    """Fingers off the chain are locked; the mimicking one at multiplier * leader + offset."""
+    text = chain_urdf(SPATIAL, mimic={"f2": ("f1", -2.0, 0.05)}, fingers=True)
+    coupled = UrdfArm.from_xml(text, tip="l4", locked_joints={"f1": 0.1})
+    explicit = UrdfArm.from_xml(text, tip="l4", locked_joints={"f1": 0.1, "f2": -2.0 * 0.1 + 0.05})
+    decoupled = UrdfArm.from_xml(text, tip="l4", locked_joints={"f1": 0.1, "f2": 0.0})
+    q = np.array([0.3, -0.4, 0.8, 0.2])
+    np.testing.assert_allclose(coupled.inertia(q), explicit.inertia(q), rtol=1e-14, atol=1e-15)
+    assert np.abs(coupled.inertia(q) - decoupled.inertia(q)).max() > 1e-4
+
+
+def test_a_default_tip_among_several_links_is_named() -> None:
+    with pytest.warns(UrdfWarning, match=r"chose 'tool', the deepest of the 2 links .*\(j4; the others: l4\)"):
+        arm = UrdfArm.from_xml(chain_urdf(SPATIAL, tool=True), task="position")
+    assert arm.tip_frame == "tool"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert UrdfArm.from_xml(chain_urdf(SPATIAL), task="position").tip_frame == "l4"  # one link: no warning
+        UrdfArm.from_xml(chain_urdf(SPATIAL, tool=True), task="position", tip="tool")  # named: no warning
+
+
+def test_prismatic_joints_are_reported_in_metres(capsys, tmp_path) -> None:
+    from selfmotion.cli import main
+    from selfmotion.joint_space import effort_unit, position_unit
+
+    text = chain_urdf([("revolute", "z"), ("revolute", "y"), ("prismatic", "z"), ("revolute", "y")])
+    arm = UrdfArm.from_xml(text, task="position")
+    assert arm.revolute.tolist() == [True, True, False, True]
+    assert position_unit(arm) == "rad (m for prismatic j3)" and effort_unit(arm) == "N m (N for prismatic j3)"
+    assert position_unit(paper_arm()) == "rad" and effort_unit(paper_arm()) == "N m"
+    path = tmp_path / "slider.urdf"
+    path.write_text(text)
+    q = ["0.3", "0.7", "0.1", "-0.9"]
+    assert main(["kinetics", "--robot", str(path), "--task", "position", "--q", *q]) == 0
+    out = capsys.readouterr().out
+    assert "(m for prismatic j3) (per unit speed squared)" in out
+    assert "gravity torque g" in out and "N m (N for prismatic j3)" in out
+    with pytest.warns(JointLimitWarning, match=r"j3 = 0.7 > upper 0.5 m"):
+        from selfmotion import kinetics
+
+        kinetics(arm, np.array([0.3, 0.7, 0.7, -0.9]))

@@ -301,7 +301,8 @@ class SelfMotionCurve:
 
     def norm_at(self, field_name: str, sigma: float) -> float:
         """The norm of a kinetics field at ``sigma``, evaluated exactly at :meth:`configuration_at`."""
-        return float(np.linalg.norm(getattr(kinetics(self.arm, self.configuration_at(sigma)), field_name)))
+        exact = kinetics(self.arm, self.configuration_at(sigma), joint_limits="ignore")
+        return float(np.linalg.norm(getattr(exact, field_name)))
 
     def norm_range(self, field_name: str) -> KineticsRange | None:
         """Refined min and max of a kinetics field's norm (None for a single point).

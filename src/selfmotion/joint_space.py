@@ -22,7 +22,7 @@ def _prismatic_names(arm: Any) -> list[str]:
 
 
 def position_unit(arm: Any) -> str:
-    """Unit of ``q``: "rad", "m" (every joint prismatic), or "rad; m for the prismatic joint(s) ...".
+    """Unit of ``q``: "rad", "m" (every joint prismatic), or "rad (m for prismatic j3, ...)".
 
     The same wording serves the joint velocities with "/s" appended by the caller.
     """
@@ -31,17 +31,17 @@ def position_unit(arm: Any) -> str:
         return "rad"
     if len(prismatic) == arm.n:
         return "m"
-    return f"rad; m for prismatic {', '.join(prismatic)}"
+    return f"rad (m for prismatic {', '.join(prismatic)})"
 
 
 def effort_unit(arm: Any) -> str:
-    """Unit of joint torques: "N m", "N" (every joint prismatic), or "N m; N for prismatic ..."."""
+    """Unit of joint torques: "N m", "N" (every joint prismatic), or "N m (N for prismatic j3, ...)"."""
     prismatic = _prismatic_names(arm)
     if not prismatic:
         return "N m"
     if len(prismatic) == arm.n:
         return "N"
-    return f"N m; N for prismatic {', '.join(prismatic)}"
+    return f"N m (N for prismatic {', '.join(prismatic)})"
 
 
 def warn_outside_limits(arm: Any, q: Array, purpose: str, *, stacklevel: int = 3) -> bool:

@@ -23,7 +23,7 @@ Batched: a ``q`` of shape ``(batch, n)`` gives a :class:`KineticsBatch`, every
 field with a leading batch axis. An arm that offers
 ``closed_form_kinetics`` (:class:`~selfmotion.robots.base.BatchedKinetics`: a
 :class:`~selfmotion.robots.PlanarArm` through :mod:`selfmotion.planar_kinetics`, a
-:class:`~selfmotion.robots.UrdfArm` through :mod:`selfmotion.robots.urdf_kinetics`)
+:class:`~selfmotion.robots.urdf.UrdfArm` through :mod:`selfmotion.robots.urdf_kinetics`)
 computes the batch itself (the fast path); an arm that offers ``fast_kinetics``
 (:class:`~selfmotion.robots.base.FastKinetics`) computes one configuration itself.
 Every other case takes the general path, built from the arm's J, Jdot, H, c and g,
@@ -33,7 +33,7 @@ Singular rows of a batch (singularity measure at or below
 :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`) raise one
 :class:`~selfmotion.errors.SingularConfigurationError` naming the global row index
 and its ``q`` (``on_singular="raise"``, the default), or come back as NaN rows flagged
-in :attr:`KineticsBatch.singular` (``on_singular="nan"``), the other rows unchanged.
+in ``KineticsBatch.singular`` (``on_singular="nan"``), the other rows unchanged.
 """
 
 from __future__ import annotations
@@ -62,6 +62,9 @@ _FLOAT = np.dtype(np.float64)
 
 #: Batches of configurations are handed to an arm's ``closed_form_kinetics`` in blocks of this size.
 BLOCK = 65536
+
+#: Whether :func:`kinetics` warns (:class:`~selfmotion.errors.JointLimitWarning`) for ``q`` outside the limits.
+JointLimitCheck = Literal["warn", "ignore"]
 
 #: What a batch does with a singular row: raise one error naming it, or return it as NaN (``singular`` True).
 OnSingular = Literal["raise", "nan"]
@@ -211,12 +214,16 @@ class KineticsBatch:
         return Kinetics(**plain, max_speed=speeds)
 
 
-def kinetics(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise") -> Kinetics | KineticsBatch:
+def kinetics(
+    arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise", joint_limits: JointLimitCheck = "warn"
+) -> Kinetics | KineticsBatch:
     """Self-motion kinetics of ``arm`` at ``q`` (r = 1): a :class:`Kinetics` for ``q`` of shape (n,),
     a :class:`KineticsBatch` (as :func:`kinetics_batch`) for ``q`` of shape (batch, n).
 
     ``on_singular="nan"`` returns a singular configuration as NaN values (a batch flags it
-    in ``singular``) instead of raising.
+    in ``singular``) instead of raising. ``joint_limits="ignore"`` skips the limit check
+    (for configurations selfmotion generated itself, e.g. along a traced loop, which
+    records ``within_limits`` instead).
 
     Warns:
         JointLimitWarning: ``q`` (a row of it) is outside the arm's position limits.
@@ -233,36 +240,42 @@ def kinetics(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise") -> Ki
             and math.isfinite(q.dot(q))):  # type: ignore[union-attr]
         q = as_vector(q, arm.n, "q", batch=True)
         if q.ndim == 2:
-            return kinetics_batch(arm, q, on_singular=on_singular)
+            return kinetics_batch(arm, q, on_singular=on_singular, joint_limits=joint_limits)
     assert isinstance(q, np.ndarray)
-    warn_outside_limits(arm, q, "kinetics()")
+    if joint_limits == "warn":
+        warn_outside_limits(arm, q, "kinetics()")
     fast: Callable[[Array], Kinetics] | None = getattr(arm, "fast_kinetics", None)
+    if on_singular == "raise" and joint_limits == "warn":
+        return fast(q) if fast is not None else _kinetics_one(arm, q)
+    _check_on_singular(on_singular, joint_limits)
     if on_singular == "raise":
         return fast(q) if fast is not None else _kinetics_one(arm, q)
-    _check_on_singular(on_singular)
     try:
         return fast(q) if fast is not None else _kinetics_one(arm, q)
     except SingularConfigurationError:
         return _singular_kinetics(arm, q)
 
 
-def kinetics_batch(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise") -> KineticsBatch:
+def kinetics_batch(
+    arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise", joint_limits: JointLimitCheck = "warn"
+) -> KineticsBatch:
     """:class:`KineticsBatch` of ``arm`` at every row of ``q`` (batch, n); raises as :func:`kinetics`.
 
     An arm with the :class:`~selfmotion.robots.base.BatchedKinetics` capability (a
     ``closed_form_kinetics`` method, e.g. :class:`~selfmotion.robots.PlanarArm` or
-    :class:`~selfmotion.robots.UrdfArm`) evaluates the batch itself, in blocks of
+    :class:`~selfmotion.robots.urdf.UrdfArm`) evaluates the batch itself, in blocks of
     :data:`BLOCK` rows; any other arm is evaluated row by row. A singular row raises one
     :class:`~selfmotion.errors.SingularConfigurationError` with its index in ``q`` and its
     configuration (``on_singular="raise"``) or comes back as a NaN row flagged in
-    :attr:`KineticsBatch.singular` (``on_singular="nan"``).
+    ``KineticsBatch.singular`` (``on_singular="nan"``).
     """
-    _check_on_singular(on_singular)
+    _check_on_singular(on_singular, joint_limits)
     require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
     q = as_vector(q, arm.n, "q", batch=True)
     if q.ndim != 2:
         q = q[None, :]
-    warn_outside_limits(arm, q, "kinetics()")
+    if joint_limits == "warn":
+        warn_outside_limits(arm, q, "kinetics()")
     closed_form: Callable[[Array], KineticsBatch] | None = getattr(arm, "closed_form_kinetics", None)
     if closed_form is None:
         result = _row_by_row(arm, q)
@@ -276,9 +289,11 @@ def kinetics_batch(arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise")
     return result
 
 
-def _check_on_singular(on_singular: str) -> None:
+def _check_on_singular(on_singular: str, joint_limits: str = "warn") -> None:
     if on_singular not in ("raise", "nan"):
         raise InvalidInputError(f"on_singular must be 'raise' or 'nan', got {on_singular!r}")
+    if joint_limits not in ("warn", "ignore"):
+        raise InvalidInputError(f"joint_limits must be 'warn' or 'ignore', got {joint_limits!r}")
 
 
 def _batch_singular_error(arm: Arm, result: KineticsBatch) -> SingularConfigurationError:

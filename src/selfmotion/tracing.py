@@ -177,7 +177,7 @@ def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples) -> SelfMot
     return SelfMotionCurve(
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=samples.closed,
         stop_reason=samples.reason, task_error=errors, closure_error=samples.closure, singular_points=singular,
-        within_limits=arm.limits.within_position(points), kinetics=_along_travel(kinetics(arm, points), tangents),
+        within_limits=arm.limits.within_position(points), kinetics=_along_travel(kinetics(arm, points, joint_limits="ignore"), tangents),
         arm=arm,
     )
 

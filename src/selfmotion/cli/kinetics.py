@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from ..io import to_jsonable
+from ..joint_space import effort_unit, position_unit
 from ..robots.base import Arm
 from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
 
@@ -56,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(data)
         return 0
-    _print_table(data)
+    _print_table(data, position_unit(arm), effort_unit(arm))
     return 0
 
 
@@ -84,7 +85,7 @@ def _run_redundant(arm: Arm, q: np.ndarray, as_json: bool) -> int:
     if as_json:
         print_json(data)
         return 0
-    print(f"{arm.name} at q = {np.round(q, 6).tolist()} rad: redundancy r = {data['redundancy']}")
+    print(f"{arm.name} at q = {np.round(q, 6).tolist()} {position_unit(arm)}: redundancy r = {data['redundancy']}")
     print(f"  most unstable self-motion (joint velocity per unit speed) {np.round(worst.velocity, 6).tolist()}")
     print(f"  its speed decay rate k under torque minimization {worst.speed_decay_rate:.6g} 1/rad "
           "(ds/dt = -k s^2: negative speeds up); the mirror direction decays as fast")
@@ -92,7 +93,7 @@ def _run_redundant(arm: Arm, q: np.ndarray, as_json: bool) -> int:
     return 0
 
 
-def _print_table(data: dict) -> None:
+def _print_table(data: dict, q_unit: str = "rad", torque_unit: str = "N m") -> None:
     def fmt(value: object) -> str:
         value = to_jsonable(value)
         if isinstance(value, list):
@@ -101,7 +102,7 @@ def _print_table(data: dict) -> None:
             return f"{value:.6g}"
         return "none" if value is None else str(value)
 
-    print(f"self-motion kinetics of {data['robot']} at q = {fmt(data['q'])} rad (per unit speed squared)")
+    print(f"self-motion kinetics of {data['robot']} at q = {fmt(data['q'])} {q_unit} (per unit speed squared)")
     rows = [
         ("null vector u", "null_vector", ""),
         ("curvature kappa", "curvature", "1/rad"),
@@ -109,7 +110,7 @@ def _print_table(data: dict) -> None:
         ("inertial torque H kappa", "torque_inertial", "N m s^2/rad^2"),
         ("Coriolis torque c(q,u)", "torque_coriolis", "N m s^2/rad^2"),
         ("sustaining torque t", "sustaining_torque", "N m s^2/rad^2"),
-        ("gravity torque g", "torque_gravity", "N m"),
+        ("gravity torque g", "torque_gravity", torque_unit),
         ("indicator u^T H t", "indicator", ""),
         ("speed decay rate k", "speed_decay_rate", "1/rad"),
         ("homogeneous accel. -k u", "homogeneous_acceleration", "1/rad"),

@@ -118,7 +118,7 @@ def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, si
             q[index] = given
             task_error[index] = np.linalg.norm(arm.task_error(given, target))
     try:
-        kin = kinetics(arm, q)
+        kin = kinetics(arm, q, joint_limits="ignore")
     except SingularConfigurationError as exc:
         raise SingularConfigurationError(
             f"the path passes through or next to a singular configuration ({exc}); "

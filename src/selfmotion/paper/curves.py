@@ -111,7 +111,7 @@ def landmark_table(arm: PlanarArm, curve: SelfMotionCurve, origin: float, speed:
     """A..D (and their mirror images A'..D') with the kinetics there at ``speed`` rad/s."""
     rows = []
     for mark in curve.curvature_extrema:
-        kin = kinetics(arm, mark.q)
+        kin = kinetics(arm, mark.q, joint_limits="ignore")
         curvature = float(np.linalg.norm(kin.curvature))
         rows.append({
             "label": mark.label, "kind": mark.kind, "arc_length": mark.arc_length,

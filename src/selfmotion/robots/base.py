@@ -175,7 +175,7 @@ class BatchedKinetics(Protocol):
 
     :func:`selfmotion.kinetics` calls ``arm.closed_form_kinetics(q)`` for ``q`` of shape
     ``(batch, n)`` when the arm has this method (:class:`~selfmotion.robots.PlanarArm` in closed
-    form, :class:`~selfmotion.robots.UrdfArm` vectorized over the batch), and evaluates
+    form, :class:`~selfmotion.robots.urdf.UrdfArm` vectorized over the batch), and evaluates
     configuration by configuration otherwise.
     """
 
@@ -191,7 +191,7 @@ class FastKinetics(Protocol):
     """Optional capability: self-motion kinetics of one configuration faster than the general path.
 
     :func:`selfmotion.kinetics` calls ``arm.fast_kinetics(q)`` for one ``q`` (n,) when the arm
-    has this method (e.g. :class:`~selfmotion.robots.UrdfArm`); it must give the general
+    has this method (e.g. :class:`~selfmotion.robots.urdf.UrdfArm`); it must give the general
     path's values (to round-off) and raise its ``SingularConfigurationError``.
     """
 

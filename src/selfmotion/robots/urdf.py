@@ -45,11 +45,14 @@ from .urdf_kinetics import batch_kinetics, one_kinetics, symmetric_after_all_ter
 from .urdf_model import (
     CONTINUOUS_JOINTS,
     build_model,
+    check_mimic_joints,
+    couple_locked_mimics,
     default_tip,
     few_names,
     find_frame,
     link_inertias,
     lock_configuration,
+    mimic_couplings,
     native_stderr,
     parse_xml,
     read_source,
@@ -94,15 +97,17 @@ class UrdfArm:
 
     Raises:
         UrdfError: unreadable file, malformed XML, a model Pinocchio rejects, no
-            movable joint on the chain, an unsupported joint type on it, or zero
-            total moving mass.
+            movable joint on the chain, an unsupported joint type on it, a
+            ``<mimic>`` joint (or the joint it mimics) among the arm's moving joints,
+            or zero total moving mass. Locked mimic joints keep their coupling.
         UnknownFrameError: ``tip`` is not a frame of the model.
 
     Warns:
         UrdfWarning: a link inertia that is not positive definite (a zero
             tensor with positive mass is a point mass, and fine), a joint-space
             inertia that is singular at the neutral configuration, joints of
-            the arm without effort (torque) limits, or messages of the URDF parser.
+            the arm without effort (torque) limits, a default tip chosen among
+            several links on the last joint (named), or messages of the URDF parser.
     """
 
     def __init__(
@@ -164,7 +169,10 @@ class UrdfArm:
                 )
             requested[full.getJointId(joint_name)] = value
         locked = sorted(set(range(1, full.njoints)) - set(chain) | set(requested))
-        q_lock = lock_configuration(full, requested)
+        couplings = mimic_couplings(root)
+        check_mimic_joints(couplings, {full.names[j] for j in range(1, full.njoints) if j not in locked}, origin)
+        q_lock = couple_locked_mimics(full, lock_configuration(full, requested), couplings,
+                                      {full.names[j] for j in requested})
         try:
             with native_stderr():
                 model = pin.buildReducedModel(full, locked, q_lock) if locked else pin.Model(full)

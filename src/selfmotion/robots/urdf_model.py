@@ -113,6 +113,58 @@ def link_inertias(root: ET.Element) -> dict[str, tuple[float, Array]]:
     return result
 
 
+def mimic_couplings(root: ET.Element) -> dict[str, tuple[str, float, float]]:
+    """``follower joint -> (leader joint, multiplier, offset)`` of every ``<mimic>`` in the URDF:
+    ``q_follower = multiplier * q_leader + offset`` (URDF defaults 1 and 0)."""
+    couplings: dict[str, tuple[str, float, float]] = {}
+    for joint in root.iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is None:
+            continue
+        try:
+            multiplier = float(mimic.get("multiplier", "1"))
+            offset = float(mimic.get("offset", "0"))
+        except ValueError as exc:
+            raise UrdfError(f"the <mimic> of joint {joint.get('name')!r} has a non-numeric value: {exc}") from None
+        couplings[str(joint.get("name"))] = (str(mimic.get("joint")), multiplier, offset)
+    return couplings
+
+
+def check_mimic_joints(
+    couplings: Mapping[str, tuple[str, float, float]], moving: set[str], origin: str
+) -> None:
+    """Refuse an arm whose moving joints include a mimic joint or the joint it mimics.
+
+    Pinocchio 4 reads ``<mimic>`` (``mimic=True``) but its dynamics algorithms
+    (``computeAllTerms``, CRBA, RNEA) do not support mimic joints, and treating the two
+    joints as independent would break the coupling silently. Both locked (off the
+    chain, like the Panda's fingers) is fine: :func:`couple_locked_mimics` keeps the coupling.
+    """
+    for follower, (leader, multiplier, offset) in couplings.items():
+        if follower in moving or leader in moving:
+            relation = f"{follower} = {multiplier:g} * {leader}" + (f" + {offset:g}" if offset else "")
+            raise UrdfError(
+                f"{origin}: joint {follower!r} mimics {leader!r} ({relation}); selfmotion cannot model a"
+                " mimic coupling on the arm (Pinocchio's dynamics do not support mimic joints) and will not"
+                f" treat the two as independent joints: lock both with locked_joints={{{leader!r}: value,"
+                f" {follower!r}: value}}, choose a tip that moves neither, or remove the <mimic> element"
+            )
+
+
+def couple_locked_mimics(
+    model: pin.Model, q: Array, couplings: Mapping[str, tuple[str, float, float]], given: set[str]
+) -> Array:
+    """``q`` with every locked mimic joint not given by the user at ``multiplier * leader + offset``."""
+    q = q.copy()
+    for follower, (leader, multiplier, offset) in couplings.items():
+        if follower in given or not (model.existJointName(follower) and model.existJointName(leader)):
+            continue
+        follower_joint, leader_joint = model.joints[model.getJointId(follower)], model.joints[model.getJointId(leader)]
+        if follower_joint.nq == 1 and leader_joint.nq == 1:
+            q[follower_joint.idx_q] = multiplier * q[leader_joint.idx_q] + offset
+    return q
+
+
 # -- choosing the chain ----------------------------------------------------------
 def few_names(names: Sequence[str], limit: int = 15) -> str:
     shown = ", ".join(names[:limit])
@@ -166,7 +218,16 @@ def default_tip(model: pin.Model) -> int:
         index for index, frame in enumerate(model.frames)
         if frame.parentJoint == joint and frame.type == pin.FrameType.BODY
     ]
-    return max(carried, key=lambda index: _frame_depth(model, index))
+    chosen = max(carried, key=lambda index: _frame_depth(model, index))
+    if len(carried) > 1:
+        others = [model.frames[index].name for index in carried if index != chosen]
+        warnings.warn(
+            f"no tip given: chose {model.frames[chosen].name!r}, the deepest of the {len(carried)} links fixed to"
+            f" the last joint before the tree branches ({model.names[joint]}; the others: {few_names(others, 6)});"
+            " pass tip=<link name> to choose another",
+            UrdfWarning, stacklevel=4,
+        )
+    return chosen
 
 
 def lock_configuration(model: pin.Model, locked: Mapping[int, Any]) -> Array:
