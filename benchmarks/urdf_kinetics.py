@@ -16,6 +16,8 @@ one run, interleaved round by round (the machine is shared: medians of the round
 * ``kinetics single``: ``selfmotion.kinetics(panda, q)`` in a loop over the rows.
 
 Targets: batch per configuration <= 3x the peer loop, single call <= 6x ``computeAllTerms``.
+Timed twice: on this process's CPU time (what the code costs; robust on a shared machine)
+and on the wall clock.
 Also prints the largest deviation of the batch from the single-configuration results.
 One thread per library (set before NumPy loads).
 """
@@ -38,16 +40,16 @@ import numpy as np  # noqa: E402
 import selfmotion as sm  # noqa: E402
 
 
-def rounds(cases: dict[str, Callable[[], Any]], count: int) -> dict[str, list[float]]:
-    """Wall time of each case per round, the cases interleaved; one untimed warm-up."""
+def rounds(cases: dict[str, Callable[[], Any]], count: int, clock: Callable[[], float]) -> dict[str, list[float]]:
+    """Time of each case per round on ``clock``, the cases interleaved; one untimed warm-up."""
     for case in cases.values():
         case()
     times: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(count):
         for name, case in cases.items():
-            start = time.perf_counter()
+            start = clock()
             case()
-            times[name].append(time.perf_counter() - start)
+            times[name].append(clock() - start)
     return times
 
 
@@ -86,12 +88,20 @@ def main() -> None:
         for q in configurations:
             sm.kinetics(panda, q)
 
-    times = rounds({"computeAllTerms": all_terms, "pinocchio peer": peer, "kinetics batch": batch,
-                    "kinetics single": single}, args.rounds)
-    per_item = {name: [t / args.configurations * 1e6 for t in values] for name, values in times.items()}
-    medians = {name: statistics.median(values) for name, values in per_item.items()}
-    batch_ratio = statistics.median(b / p for b, p in zip(per_item["kinetics batch"], per_item["pinocchio peer"]))
-    single_ratio = statistics.median(s / c for s, c in zip(per_item["kinetics single"], per_item["computeAllTerms"]))
+    cases = {"computeAllTerms": all_terms, "pinocchio peer": peer, "kinetics batch": batch, "kinetics single": single}
+    for clock_name, clock in (("CPU time of this process", time.process_time), ("wall time", time.perf_counter)):
+        times = rounds(cases, args.rounds, clock)
+        per_item = {name: [t / args.configurations * 1e6 for t in values] for name, values in times.items()}
+        medians = {name: statistics.median(values) for name, values in per_item.items()}
+        batch_ratio = statistics.median(b / p for b, p in zip(per_item["kinetics batch"], per_item["pinocchio peer"]))
+        single_ratio = statistics.median(
+            s / c for s, c in zip(per_item["kinetics single"], per_item["computeAllTerms"]))
+        print(f"Panda ({args.task} task), {args.configurations} configurations, {args.rounds} interleaved rounds,"
+              f" {clock_name}: medians per configuration, us (min - max over rounds)")
+        for name, values in per_item.items():
+            print(f"  {name:18s} {medians[name]:8.2f}   ({min(values):.2f} - {max(values):.2f})")
+        print(f"  batch / peer loop          {batch_ratio:5.2f}x  (target <= 3; median of the per-round ratios)")
+        print(f"  single / computeAllTerms   {single_ratio:5.2f}x  (target <= 6)")
 
     result = sm.kinetics(panda, configurations)
     deviation = 0.0
@@ -103,12 +113,6 @@ def main() -> None:
             error = np.abs(np.asarray(getattr(result, name)[i]) - reference) / (1.0 + np.abs(reference))
             deviation = max(deviation, float(np.max(error)))
 
-    print(f"Panda ({args.task} task), {args.configurations} configurations, {args.rounds} interleaved rounds;"
-          " medians per configuration, us (min - max over rounds)")
-    for name, values in per_item.items():
-        print(f"  {name:18s} {medians[name]:8.2f}   ({min(values):.2f} - {max(values):.2f})")
-    print(f"  batch / peer loop          {batch_ratio:5.2f}x  (target <= 3; median of the per-round ratios)")
-    print(f"  single / computeAllTerms   {single_ratio:5.2f}x  (target <= 6)")
     print(f"  largest relative deviation batch vs single: {deviation:.2g}")
 
 

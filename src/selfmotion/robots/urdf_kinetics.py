@@ -14,8 +14,8 @@ the check. Per configuration, Pinocchio is called three times:
 In between, the oriented unit null vector ``u`` of ``J`` and the singularity measure
 ``s_min / s_max`` are computed; afterwards ``kappa = -J+ Jdot u`` (12)/(13), the
 torques (15)-(17), the indicator (24) and ``k``. :func:`batch_kinetics` does steps 1
-and 2-3 in two loops and everything else on the whole batch at once (stacked SVD,
-``einsum``); :func:`one_kinetics` does the linear algebra of one configuration with
+and 2-3 in two loops and everything else on the whole batch at once (stacked QR and
+singular values, ``einsum``); :func:`one_kinetics` does the linear algebra of one configuration with
 direct LAPACK calls (a QR of ``J^T`` for ``u`` and ``J+``, a singular-value-only SVD
 for the measure), since for one 6 x 7 matrix NumPy's wrappers cost more than the
 factorizations.
@@ -123,13 +123,18 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
     if not arm._symmetric_terms:
         H = np.triu(H) + np.swapaxes(np.triu(H, 1), 1, 2)
 
-    left, singular_values, right = np.linalg.svd(J, full_matrices=True)
+    # Stacked: singular values for the measure; QR of J^T (complete) for u (Q's last column) and J+ = Q1 R1^-T.
+    singular_values = np.linalg.svd(J, compute_uv=False)
     measure = singular_values[:, -1] / singular_values[:, 0]
     singular = ~(measure > SINGULARITY_TOLERANCE)
-    u = right[:, -1, :]
-    sign = np.sign(np.linalg.det(np.concatenate([u[:, None, :], J], axis=1)))
-    u = u * sign[:, None]
+    orthogonal, triangular = np.linalg.qr(np.swapaxes(J, 1, 2), mode="complete")
+    u = orthogonal[:, :, -1]
+    u = u * np.sign(np.linalg.det(np.concatenate([u[:, None, :], J], axis=1)))[:, None]
     u[singular] = np.nan
+    R1 = triangular[:, :m, :]
+    if singular.any():  # keep the stacked solve below regular; these rows are NaN anyway
+        R1 = R1.copy()
+        R1[singular] = np.eye(m)
 
     bias = np.full((size, m), np.nan)
     coriolis = np.full((size, n), np.nan)
@@ -140,10 +145,10 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
         bias[i] = acceleration.vector if pose else acceleration.linear
         coriolis[i] = effects(inertial_model, inertial_data, configurations[i], u[i])
 
-    # kappa = -J+ (Jdot u) = -V1 S^-1 U^T (Jdot u), from the SVD above.
+    # kappa = -J+ (Jdot u) = -Q1 R1^-T (Jdot u).
     with np.errstate(divide="ignore", invalid="ignore"):
-        projected = np.einsum("bji,bj->bi", left, bias) / singular_values
-        kappa = -np.einsum("bkn,bk->bn", right[:, :m, :], projected)
+        projected = np.linalg.solve(np.swapaxes(R1, 1, 2), bias[:, :, None])[:, :, 0]
+        kappa = -np.einsum("bnk,bk->bn", orthogonal[:, :, :m], projected)
         torque_inertial = np.einsum("bij,bj->bi", H, kappa)
         sustaining = torque_inertial + coriolis
         Hu = np.einsum("bij,bj->bi", H, u)
