@@ -130,6 +130,7 @@ class Kinetics:
             homogeneous acceleration (18) at unit speed.
         slowed_direction: "+" (travel along u) or "-": the direction of travel that torque
             minimization slows down (``k >= 0`` gives "+"); the other one is unstable (20).
+            ``""`` in the NaN result of a singular configuration (``on_singular="nan"``).
         singularity: singularity measure of J in [0, 1] (0 at a singularity).
         max_speed: largest sustainable speeds under the arm's limits.
     """
@@ -236,8 +237,8 @@ def kinetics(
     """
     if arm.n - arm.m != 1:
         require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
-    if not (q.__class__ is np.ndarray and q.dtype == _FLOAT and q.shape == (arm.n,)  # type: ignore[union-attr]
-            and math.isfinite(q.dot(q))):  # type: ignore[union-attr]
+    if not (isinstance(q, np.ndarray) and q.__class__ is np.ndarray and q.dtype == _FLOAT and q.shape == (arm.n,)
+            and math.isfinite(q.dot(q))):
         q = as_vector(q, arm.n, "q", batch=True)
         if q.ndim == 2:
             return kinetics_batch(arm, q, on_singular=on_singular, joint_limits=joint_limits)
@@ -454,6 +455,7 @@ def max_speed(limits: JointLimits, u: Array, t: Array, g: Array) -> MaxSpeed:
                 holdable = False
         torque_no_gravity = math.sqrt(squared_no_gravity)
         torque = math.sqrt(squared) if holdable else math.nan
+    overall: float | None
     if torque is not None and velocity is not None:
         overall = (torque if torque < velocity else velocity) if not math.isnan(torque) else math.nan
     else:
