@@ -201,3 +201,18 @@ def test_with_limits_and_with_gravity_change_only_what_they_name() -> None:
         arm.with_limits(effort=[1.0, 2.0])
     with pytest.raises(InvalidInputError, match="must not exceed"):
         arm.with_limits(upper=-3.0)
+
+
+def test_the_closed_form_returns_singular_rows_as_nan_and_flags_them() -> None:
+    """The capability never raises for a singular row: kinetics() decides (tests/test_kinetics.py)."""
+    from selfmotion.planar_kinetics import planar3_kinetics
+
+    arm = paper_arm()
+    q = np.array([[0.3, 0.5, 0.7], [1.0, 0.0, 0.0], [-0.4, 1.1, -0.6]])  # row 1: stretched out, singular
+    batch = planar3_kinetics(arm, q)
+    assert batch.singular.tolist() == [False, True, False]
+    assert np.all(np.isnan(batch.curvature[1])) and np.isnan(batch.indicator[1]) and batch.slowed_direction[1] == ""
+    assert batch.singularity[1] <= 1e-9 and np.array_equal(batch.q, q)
+    alone = planar3_kinetics(arm, q[[0, 2]])
+    for name in ("null_vector", "curvature", "sustaining_torque", "speed_decay_rate", "singularity"):
+        np.testing.assert_array_equal(getattr(batch, name)[[0, 2]], getattr(alone, name))
