@@ -376,6 +376,14 @@ def test_locked_mimic_joints_keep_their_coupling() -> None:
     q = np.array([0.3, -0.4, 0.8, 0.2])
     np.testing.assert_allclose(coupled.inertia(q), explicit.inertia(q), rtol=1e-14, atol=1e-15)
     assert np.abs(coupled.inertia(q) - decoupled.inertia(q)).max() > 1e-4
+    # Continuous fingers (stored as cos, sin): coupled as angles.
+    turning = re.sub(r'(<joint name="f[12]") type="prismatic"', r'\1 type="continuous"', text)
+    turning = turning.replace('<origin xyz="0 0.02 0.1"/>', '<origin xyz="0.1 0.02 0.1"/>')
+    coupled = UrdfArm.from_xml(turning, tip="l4", locked_joints={"f1": 0.7})
+    explicit = UrdfArm.from_xml(turning, tip="l4", locked_joints={"f1": 0.7, "f2": -2.0 * 0.7 + 0.05})
+    decoupled = UrdfArm.from_xml(turning, tip="l4", locked_joints={"f1": 0.7, "f2": 0.0})
+    np.testing.assert_allclose(coupled.inertia(q), explicit.inertia(q), rtol=1e-14, atol=1e-15)
+    assert np.abs(coupled.inertia(q) - decoupled.inertia(q)).max() > 1e-6
 
 
 def test_a_default_tip_among_several_links_is_named() -> None:

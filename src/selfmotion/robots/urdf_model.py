@@ -160,8 +160,16 @@ def couple_locked_mimics(
         if follower in given or not (model.existJointName(follower) and model.existJointName(leader)):
             continue
         follower_joint, leader_joint = model.joints[model.getJointId(follower)], model.joints[model.getJointId(leader)]
-        if follower_joint.nq == 1 and leader_joint.nq == 1:
-            q[follower_joint.idx_q] = multiplier * q[leader_joint.idx_q] + offset
+        if follower_joint.nv != 1 or leader_joint.nv != 1:
+            raise UrdfError(f"joint {follower!r} mimics {leader!r}, but only one-degree-of-freedom joints can mimic")
+        start = leader_joint.idx_q
+        # A continuous joint is stored as (cos, sin): read and write it as an angle.
+        leader_value = q[start] if leader_joint.nq == 1 else np.arctan2(q[start + 1], q[start])
+        value = multiplier * leader_value + offset
+        if follower_joint.nq == 1:
+            q[follower_joint.idx_q] = value
+        else:
+            q[follower_joint.idx_q:follower_joint.idx_q + 2] = np.cos(value), np.sin(value)
     return q
 
 
