@@ -281,13 +281,13 @@ def test_unreadable_or_malformed_urdf(tmp_path) -> None:
 def test_arms_without_dynamics_or_joints_are_refused() -> None:
     massless = PlanarArm([1.0, 1.0, 1.0], [0.0, 0.0, 0.0], inertias=[0.0, 0.0, 0.0])
     with pytest.raises(UrdfError, match="total mass"):
-        UrdfArm.from_xml(planar_urdf(massless))
+        UrdfArm.from_xml(planar_urdf(massless), tip="tip")
     with pytest.raises(UrdfError, match="no movable joints"):
         UrdfArm.from_xml('<robot name="rock"><link name="base"/></robot>')
     with pytest.raises(UrdfError, match="fixed to the base"):
         UrdfArm.from_xml(planar_urdf(paper_arm()), tip="base")
     with pytest.raises(UrdfError, match="locked"):
-        UrdfArm.from_xml(planar_urdf(PlanarArm([1.0], [1.0])), locked_joints={"joint1": 0.0})
+        UrdfArm.from_xml(planar_urdf(PlanarArm([1.0], [1.0])), tip="tip", locked_joints={"joint1": 0.0})
 
 
 def test_unknown_tip_or_joint_or_task() -> None:
@@ -295,7 +295,7 @@ def test_unknown_tip_or_joint_or_task() -> None:
         UrdfArm(urdf_path("panda"), tip="panda_hnd")
     assert "Did you mean" in str(caught.value) and "panda_link0" in str(caught.value)
     with pytest.raises(InvalidInputError, match="unknown joint 'elbow'"):
-        UrdfArm(urdf_path("panda"), locked_joints={"elbow": 0.0})
+        UrdfArm(urdf_path("panda"), tip="panda_hand_tcp", locked_joints={"elbow": 0.0})
     with pytest.raises(InvalidInputError, match="task"):
         UrdfArm(urdf_path("panda"), task="orientation")  # type: ignore[arg-type]
     with pytest.raises(UrdfError, match="branches at the base"):
