@@ -427,3 +427,14 @@ def test_configurations_outside_the_joint_limits_warn_in_kinetics_and_simulate()
     panda = load("panda")
     with pytest.warns(JointLimitWarning, match="panda_joint1 = 3 > upper 2.8973 rad"):
         kinetics(panda, np.array([3.0, 0.1, 0.1, -1.5, 0.1, 1.5, 0.3]))
+
+
+def test_a_batch_built_without_a_singular_mask_has_none_singular():
+    from dataclasses import fields
+
+    from selfmotion.kinetics import KineticsBatch
+
+    batch = kinetics(ARM, CONFIGS[:4])
+    rebuilt = KineticsBatch(**{f.name: getattr(batch, f.name) for f in fields(KineticsBatch) if f.name != "singular"})
+    assert rebuilt.singular.dtype == bool and rebuilt.singular.tolist() == [False] * 4
+    assert "singular" in batch.to_dict() and "singular" not in batch.at(0).to_dict()

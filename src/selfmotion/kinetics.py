@@ -168,7 +168,8 @@ class KineticsBatch:
 
     ``singular`` (batch,) is True for a row whose Jacobian is singular (only returned with
     ``on_singular="nan"``): every field of that row is NaN (``slowed_direction`` ``""``),
-    except ``q`` and ``singularity`` (its measure, at or below the tolerance).
+    except ``q`` and ``singularity`` (its measure, at or below the tolerance). Left out
+    when constructing a batch, it is all False.
     """
 
     q: Array
@@ -186,7 +187,11 @@ class KineticsBatch:
     slowed_direction: NDArray[np.str_]
     singularity: Array
     max_speed: MaxSpeedBatch
-    singular: NDArray[np.bool_]
+    singular: NDArray[np.bool_] = None  # type: ignore[assignment]  # None: no row singular (set in __post_init__)
+
+    def __post_init__(self) -> None:
+        if self.singular is None:
+            object.__setattr__(self, "singular", np.zeros(len(self.q), dtype=bool))
 
     def torque_at(self, speed: float) -> Array:
         """Torque that sustains a self-motion of speed ``speed`` rad/s: ``s^2 t + g`` (14), N m."""
