@@ -323,8 +323,8 @@ def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples, check: Tra
     return SelfMotionCurve(
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=samples.closed,
         stop_reason=samples.reason, task_error=errors, closure_error=samples.closure, singular_points=singular,
-        within_limits=within_limits(arm, points), kinetics=_along_travel(kinetics(arm, points), tangents),
-        arm=arm, self_check=check,
+        within_limits=within_limits(arm, points),
+        kinetics=_along_travel(kinetics(arm, points, joint_limits="ignore"), tangents), arm=arm, self_check=check,
     )
 
 

@@ -32,7 +32,7 @@ import os
 import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Any, Literal, Mapping, Sequence, TypeGuard
+from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence, TypeGuard
 
 import numpy as np
 import pinocchio as pin
@@ -41,18 +41,25 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInputError, UrdfError, UrdfWarning
 from ..validation import as_vector
 from .base import Array, JointLimits
+from .urdf_kinetics import batch_kinetics, one_kinetics, symmetric_after_all_terms
 from .urdf_model import (
     CONTINUOUS_JOINTS,
     build_model,
+    check_mimic_joints,
+    couple_locked_mimics,
     default_tip,
     few_names,
     find_frame,
     link_inertias,
     lock_configuration,
+    mimic_couplings,
     native_stderr,
     parse_xml,
     read_source,
 )
+
+if TYPE_CHECKING:
+    from ..kinetics import Kinetics, KineticsBatch
 
 TaskKind = Literal["pose", "position"]
 
@@ -98,15 +105,17 @@ class UrdfArm:
 
     Raises:
         UrdfError: unreadable file, malformed XML, a model Pinocchio rejects, no
-            movable joint on the chain, an unsupported joint type on it, or zero
-            total moving mass.
+            movable joint on the chain, an unsupported joint type on it, a
+            ``<mimic>`` joint (or the joint it mimics) among the arm's moving joints,
+            or zero total moving mass. Locked mimic joints keep their coupling.
         UnknownFrameError: ``tip`` is not a frame of the model.
 
     Warns:
         UrdfWarning: a link inertia that is not positive definite (a zero
             tensor with positive mass is a point mass, and fine), a joint-space
             inertia that is singular at the neutral configuration, joints of
-            the arm without effort (torque) limits, or messages of the URDF parser.
+            the arm without effort (torque) limits, a default tip chosen among
+            several links on the last joint (named), or messages of the URDF parser.
     """
 
     def __init__(
@@ -167,7 +176,10 @@ class UrdfArm:
                 )
             requested[full.getJointId(joint_name)] = value
         locked = sorted(set(range(1, full.njoints)) - set(chain) | set(requested))
-        q_lock = lock_configuration(full, requested)
+        couplings = mimic_couplings(root)
+        check_mimic_joints(couplings, {full.names[j] for j in range(1, full.njoints) if j not in locked}, origin)
+        q_lock = couple_locked_mimics(full, lock_configuration(full, requested), couplings,
+                                      {full.names[j] for j in requested})
         try:
             with native_stderr():
                 model = pin.buildReducedModel(full, locked, q_lock) if locked else pin.Model(full)
@@ -277,6 +289,7 @@ class UrdfArm:
         # Pinocchio's Python crba returns the full matrix; symmetrize only if this build does not.
         probe = pin.crba(self._model, self._data, pin.neutral(self._model))
         self._symmetric_crba = self._model.nv < 2 or bool(np.any(np.tril(probe, -1) != 0.0))
+        self._symmetric_terms = symmetric_after_all_terms(self)
         self._neutral_inertia = np.triu(probe) + np.triu(probe, 1).T
 
     def _check_quality(self, root: ET.Element) -> None:
@@ -454,6 +467,17 @@ class UrdfArm:
         q[self._round_v] = np.arctan2(configuration[self._round_q + 1], configuration[self._round_q])
         return q
 
+    def _configurations(self, q: Array) -> Array:
+        """Pinocchio configurations (B, nq) of validated joint angles ``q`` (B, n)."""
+        if self._identity_map:
+            return np.ascontiguousarray(q)
+        configurations = np.empty((len(q), self._model.nq))
+        configurations[:, self._plain_q] = q[:, self._plain_v]
+        angles = q[:, self._round_v]
+        configurations[:, self._round_q] = np.cos(angles)
+        configurations[:, self._round_q + 1] = np.sin(angles)
+        return configurations
+
     def _configuration(self, q: Array) -> Array:
         if self._identity_map:
             return q
@@ -463,6 +487,21 @@ class UrdfArm:
         configuration[self._round_q] = np.cos(angles)
         configuration[self._round_q + 1] = np.sin(angles)
         return configuration
+
+    # -- self-motion kinetics (the capabilities selfmotion.kinetics dispatches to) ------------------
+    def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
+        """Self-motion kinetics of validated ``q`` (B, n), the :class:`~.base.BatchedKinetics` capability.
+
+        Pinocchio terms per configuration, everything else on the whole batch
+        (:func:`selfmotion.robots.urdf_kinetics.batch_kinetics`); singular rows come back NaN and
+        flagged. :func:`selfmotion.kinetics` uses it for batched ``q``.
+        """
+        return batch_kinetics(self, q)
+
+    def fast_kinetics(self, q: Array) -> "Kinetics":
+        """Self-motion kinetics of one validated ``q`` (n,), the :class:`~.base.FastKinetics` capability
+        (:func:`selfmotion.robots.urdf_kinetics.one_kinetics`); raises where ``J`` is singular."""
+        return one_kinetics(self, q)
 
     # Per-call validation is the Python overhead over bare Pinocchio. The fast paths accept float64
     # arrays of the right shape whose dot product is finite: a NaN or inf in either factor makes
