@@ -52,3 +52,7 @@ class UnreachableTargetError(SelfMotionError):
 
 class RedundancyError(SelfMotionError):
     """The analysis needs a different degree of redundancy than the arm/task has."""
+
+
+class WorkEstimateError(SelfMotionError):
+    """A computation is estimated to take far longer (or more memory) than allowed; the message names the option that allows it."""

@@ -34,3 +34,72 @@ def as_positive(value: float, name: str) -> float:
     if not np.isfinite(number) or number <= 0.0:
         raise InvalidInputError(f"{name} must be a finite positive number, got {value!r}")
     return number
+
+
+#: Largest joint value accepted, rad (or m): beyond it a float's spacing exceeds 1e-10 and
+#: sums of angles overflow for 1e308; reduce revolute angles modulo 2 pi.
+MAX_JOINT_VALUE = 1e6
+
+
+def as_configuration(value: ArrayLike, size: int, name: str = "q", *, batch: bool = False) -> NDArray[np.float64]:
+    """:func:`as_vector` for joint values: also refuses ``|q_i| > MAX_JOINT_VALUE`` (rad or m).
+
+    Such a value is finite but meaningless: its float spacing is coarser than
+    1e-10 rad, and near 1e308 the sums of joint angles overflow to infinity
+    (NumPy warnings, then a failed SVD) instead of giving an answer.
+    """
+    array = as_vector(value, size, name, batch=batch)
+    largest = float(np.max(np.abs(array))) if array.size else 0.0
+    if largest > MAX_JOINT_VALUE:
+        raise InvalidInputError(
+            f"{name} has a joint value of magnitude {largest:.3g}, beyond {MAX_JOINT_VALUE:.0e} rad (or m), where "
+            "floating point loses the angle; reduce revolute angles modulo 2 pi"
+        )
+    return array
+
+
+def as_arm(arm: object, function: str) -> None:
+    """Refuse anything but an arm model (a catalog name, for instance) with a message that says what to pass."""
+    if isinstance(arm, (str, bytes)) or not all(hasattr(arm, name) for name in ("n", "m", "jacobian", "inertia")):
+        shown = repr(arm) if isinstance(arm, (str, bytes)) else type(arm).__name__
+        example = f"sm.load({arm!r})" if isinstance(arm, str) else "sm.load('planar3')"
+        raise InvalidInputError(f"{function} needs an arm model, got {shown}: pass {example}")
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new computation (``MemAvailable`` of /proc/meminfo), or ``None`` if unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as stream:
+            for line in stream:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        import os
+
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_memory(needed: float, what: str, fix: str) -> None:
+    """Refuse up front a computation estimated to need more than the available memory.
+
+    Args:
+        needed: estimated bytes.
+        what: what needs them, e.g. ``"planar100000's 100000 x 100000 matrices"``.
+        fix: what to do instead, e.g. ``"choose fewer links"``.
+    """
+    available = available_memory()
+    if available is not None and needed > available:
+        raise InvalidInputError(
+            f"{what} would need about {_bytes(needed)}, more than the {_bytes(available)} of memory available; {fix}"
+        )
+
+
+def _bytes(count: float) -> str:
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if count >= size:
+            return f"{count / size:.3g} {unit}"
+    return f"{count / 1e3:.3g} kB"

@@ -1,18 +1,32 @@
 """The ``selfmotion`` command line.
 
 Each sub-command lives in its own module of this package and exposes
-``register(subparsers)``, which adds its parser with ``func=run``. Errors a
-user can cause print one line on stderr and exit with status 2.
+``register(subparsers)``, which adds its parser with ``func=run``.
+
+Errors and exit codes (docs/guarantees.md, "Errors and exit codes"):
+
+* 0: success (a diverged or interrupted simulation is a result, reported as such);
+* 2: a mistake the user can fix (a bad option value, an unknown robot, an
+  unwritable output, a computation too large to start): one line on stderr,
+  ``selfmotion COMMAND: error: ...``, no traceback, nothing written;
+* 1: a bug (``internal error``), one line unless ``SELFMOTION_DEBUG=1``;
+* 130: interrupted (Ctrl-C).
+
+Warnings (NumPy's, :class:`~selfmotion.robots.urdf_model.UrdfWarning`, ...)
+are printed as one line each, ``selfmotion COMMAND: warning: ...``, never as
+Python's two-line warning with a source line.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import pkgutil
 import sys
-from typing import Sequence
+import warnings
+from typing import Any, NoReturn, Sequence, TextIO
 
 from ..errors import SelfMotionError
 
@@ -20,8 +34,20 @@ from ..errors import SelfMotionError
 ORDER = ("paper", "kinetics", "trace", "fastest", "simulate", "atlas")
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line: ``PROG: error: MESSAGE (see PROG --help)``.
+
+    argparse's own messages already name the valid choices of a ``choices=``
+    option (``invalid choice: 'foo' (choose from ...)``); the usage block that
+    argparse prints before them is left out.
+    """
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="selfmotion",
         description=(
             "Kinetic analysis of redundant robot arms (Maciejewski 1991): the torque needed to "
@@ -32,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"selfmotion {__version__}")
-    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     names = [info.name for info in pkgutil.iter_modules(__path__) if not info.name.startswith("_") and info.name != "common"]
     names.sort(key=lambda name: (ORDER.index(name) if name in ORDER else len(ORDER), name))
     for name in names:
@@ -42,8 +68,50 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+class _WarningPrinter:
+    """``warnings.showwarning`` replacement: ``selfmotion COMMAND: warning: MESSAGE``, each message once."""
+
+    def __init__(self, command: str) -> None:
+        self.command = command
+        self.seen: set[str] = set()
+
+    def __call__(self, message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                 file: TextIO | None = None, line: str | None = None) -> None:
+        text = _one_line(str(message))
+        if category.__name__ == "RuntimeWarning":  # NumPy's floating-point warnings say little alone
+            text = f"numerical problem: {text}"
+        if text in self.seen:
+            return
+        self.seen.add(text)
+        try:
+            print(f"selfmotion {self.command}: warning: {text}", file=sys.stderr)
+        except OSError:
+            pass
+
+
+def _silence_stdout() -> None:
+    """After stdout failed, point it at /dev/null so that the interpreter's final flush fails no more."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def _flush_stdout() -> OSError | None:
+    try:
+        sys.stdout.flush()
+    except OSError as exc:
+        return exc
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status.
+    """Entry point; returns the exit status (0 done, 2 user error, 1 internal error, 130 interrupted).
 
     The commands only write figures to files, never open a window: unless
     ``MPLBACKEND`` says otherwise, Matplotlib's Agg backend is selected (through
@@ -55,18 +123,45 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    with warnings.catch_warnings():
+        warnings.showwarning = _WarningPrinter(args.command)
+        return _run(args)
+
+
+def _run(args: Any) -> int:
+    from .common import check_arguments
+
+    command = args.command
     try:
-        return int(args.func(args) or 0)
+        check_arguments(args)
+        status = int(args.func(args) or 0)
+        failure = _flush_stdout()
+        if failure is not None:
+            raise failure
+        return status
     except SelfMotionError as exc:
-        print(f"selfmotion {args.command}: error: {exc}", file=sys.stderr)
+        print(f"selfmotion {command}: error: {_one_line(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"selfmotion {args.command}: interrupted", file=sys.stderr)
+        print(f"selfmotion {command}: interrupted", file=sys.stderr)
         return 130
+    except MemoryError as exc:
+        print(f"selfmotion {command}: error: out of memory ({_one_line(str(exc)) or 'MemoryError'}); "
+              "choose a smaller problem", file=sys.stderr)
+        return 2
+    except OSError as exc:  # the environment, not a bug: a full disk, a closed pipe, a missing device
+        stdout_failed = _flush_stdout() is not None or exc.errno in (errno.EPIPE, errno.ENOSPC)
+        if stdout_failed:
+            _silence_stdout()
+        if isinstance(exc, BrokenPipeError):  # `selfmotion ... | head`: the reader has all it wanted
+            return 0
+        where = "standard output" if stdout_failed and not exc.filename else (exc.filename or "a file")
+        print(f"selfmotion {command}: error: cannot write {where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     except Exception as exc:  # a bug, not a user error: one line unless debugging
         if os.environ.get("SELFMOTION_DEBUG"):
             raise
-        print(f"selfmotion {args.command}: internal error: {type(exc).__name__}: {exc} "
+        print(f"selfmotion {command}: internal error: {type(exc).__name__}: {_one_line(str(exc))} "
               "(set SELFMOTION_DEBUG=1 for the traceback, and please report it)", file=sys.stderr)
         return 1
 

@@ -14,7 +14,11 @@ from ..continuation import TraceOptions
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..typing import Array
+from ..validation import check_memory
 from .common import HelpFormatter, add_robot_arguments, load_robot, print_json
+
+#: Memory per grid target (its task value, result row and bookkeeping), bytes: the up-front estimate.
+ATLAS_BYTES_PER_TARGET = 1024
 
 EXAMPLE = "selfmotion atlas --robot planar3 --grid 21 --out atlas-planar3 --workers 2 --torque-limit 300 200 100"
 
@@ -76,6 +80,8 @@ def _targets(args: argparse.Namespace, arm: Arm) -> Array:
 
     if args.grid < 2:
         raise InvalidInputError(f"--grid needs at least 2 points per side, got {args.grid}")
+    check_memory(ATLAS_BYTES_PER_TARGET * float(args.grid) ** 2, f"--grid {args.grid} ({args.grid ** 2} targets)",
+                 "choose a smaller --grid")
     kind = task_kind(arm)
     if kind == "planar":
         if args.bounds is not None:

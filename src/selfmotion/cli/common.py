@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
-from typing import Any
+from pathlib import Path
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from ..errors import InvalidInputError
 from ..typing import Array
+from ..validation import as_configuration
 from ..io import dumps_json
 from ..robots.base import Arm
 from ..robots.catalog import LoadedArm
@@ -58,7 +61,8 @@ def configuration(args: argparse.Namespace, arm: Arm, flag: str = "q") -> Array:
         )
     if not np.all(np.isfinite(q)):
         raise InvalidInputError(f"--{flag} contains NaN or infinite values")
-    return np.radians(q) if getattr(args, "degrees", False) else q
+    q = np.radians(q) if getattr(args, "degrees", False) else q
+    return as_configuration(q, arm.n, f"--{flag}")
 
 
 def _limit(values: list[float] | None, arm: Arm, name: str) -> float | Array | None:
@@ -90,3 +94,116 @@ def load_robot(args: argparse.Namespace) -> LoadedArm:
 
 def print_json(value: Any) -> None:
     sys.stdout.write(dumps_json(value) + "\n")
+
+
+#: Suffixes each output-file option accepts (the suffix chooses the format), checked before any computation.
+OUTPUT_SUFFIXES: dict[str, tuple[str, ...]] = {
+    "plot": (".png", ".svg", ".pdf"),
+    "csv": (".csv",),
+    "html": (".html", ".htm"),
+}
+#: Options that name an output folder.
+OUTPUT_FOLDERS = ("out",)
+
+
+def _writable_ancestor(path: Path, option: str, shown: str) -> None:
+    """The nearest existing ancestor of ``path`` must be a folder we may write in."""
+    folder = path.parent if str(path.parent) else Path(".")
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise InvalidInputError(f"cannot write {option} {shown}: {folder} is a file, not a folder; choose another path")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"cannot write {option} {shown}: no permission to write in {folder}; "
+                                "choose a writable path")
+
+
+def check_outputs(args: argparse.Namespace, suffixes: Mapping[str, Sequence[str]] | None = None,
+                  folders: Sequence[str] = OUTPUT_FOLDERS) -> None:
+    """Refuse, before anything is computed, every output a command could not write.
+
+    ``suffixes`` maps an option's ``dest`` (``"plot"``) to the suffixes it accepts
+    (default :data:`OUTPUT_SUFFIXES`); ``folders`` are options naming a folder.
+    Options absent from ``args`` or not given are skipped. Checks: a non-empty
+    name, a known suffix, not an existing folder (files) or file (folders), and
+    a writable nearest existing parent folder. Called by :func:`selfmotion.cli.main`
+    for every command, so that no computation runs (and no file is written) for
+    an output that would fail at the end.
+
+    Raises:
+        InvalidInputError: one line naming the option, the path and the fix.
+    """
+    for dest, allowed in (OUTPUT_SUFFIXES if suffixes is None else suffixes).items():
+        value = getattr(args, dest, None)
+        if value is None:
+            continue
+        option = "--" + dest.replace("_", "-")
+        if not str(value).strip():
+            raise InvalidInputError(f"{option} needs a file name, got an empty one")
+        path = Path(value)
+        if path.suffix.lower() not in allowed:
+            kind = f"suffix {path.suffix!r}" if path.suffix else "no suffix"
+            raise InvalidInputError(f"{option} {value}: {kind}; the suffix chooses the format: "
+                                    f"use one of {', '.join(allowed)}")
+        if path.is_dir():
+            raise InvalidInputError(f"{option} {value} is a folder; give a file name")
+        _writable_ancestor(path, option, str(value))
+    for dest in folders:
+        value = getattr(args, dest, None)
+        if value is None:
+            continue
+        option = "--" + dest.replace("_", "-")
+        if not str(value).strip():
+            raise InvalidInputError(f"{option} needs a folder name, got an empty one (use --{dest} . for this folder)")
+        path = Path(value)
+        if path.exists() and not path.is_dir():
+            raise InvalidInputError(f"{option} {value} is a file, not a folder; choose a folder name")
+        _writable_ancestor(path / "x", option, str(value))
+
+
+def check_scheduler(address: str | None) -> None:
+    """A Dask scheduler address must parse (``tcp://HOST:PORT``) before anything starts."""
+    if address is None:
+        return
+    hint = "give one like tcp://127.0.0.1:8786"
+    if not address.strip():
+        raise InvalidInputError(f"--scheduler needs an address; {hint}")
+    try:
+        from distributed.comm import parse_address
+        from distributed.comm.addressing import parse_host_port
+        from distributed.comm.registry import backends
+    except ImportError:  # the atlas says that dask[distributed] is missing
+        return
+    try:
+        scheme, location = parse_address(address)
+        if scheme not in backends:
+            raise ValueError(f"unknown protocol {scheme!r} (known: {', '.join(backends)})")
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            parse_host_port(location)
+    except ValueError as exc:
+        raise InvalidInputError(f"--scheduler {address!r} is not a scheduler address ({exc}); {hint}") from None
+
+
+def check_arguments(args: argparse.Namespace) -> None:
+    """The checks every command gets before it computes: outputs (:func:`check_outputs`) and ``--scheduler``."""
+    check_outputs(args)
+    check_scheduler(getattr(args, "scheduler", None))
+
+
+def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def add_allow_long_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--allow-long", action="store_true",
+                        help="start a computation even when it is estimated to take more than a minute "
+                             "or to need much memory")
+
+
+def progress_enabled(args: argparse.Namespace) -> bool | None:
+    """``False`` with ``--quiet``, ``True`` with ``--progress``, else ``None``: a bar only when stderr is a terminal."""
+    if getattr(args, "quiet", False):
+        return False
+    if getattr(args, "progress", False):
+        return True
+    return None if sys.stderr.isatty() else False

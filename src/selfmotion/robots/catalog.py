@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Union
 
 from ..errors import InvalidInputError, MissingDependencyError, UnknownRobotError, UrdfError
+from ..validation import check_memory
 from .planar import PlanarArm, paper_arm, uniform_planar_arm
 
 if TYPE_CHECKING:
@@ -44,6 +45,8 @@ _ROBOTS_DIR = "share/example-robot-data/robots/"
 _URDF_OPTIONS = ("tip", "task", "locked_joints", "gravity", "name")
 _PLANAR_OPTIONS = ("gravity", "task", "tip", "name")
 _PLANAR_NAME = re.compile(r"planar(\d+)")
+#: N x N float matrices a planar arm needs at once (its constants and one kinetics call): the memory estimate.
+PLANAR_MATRICES = 12
 
 
 @dataclass(frozen=True)
@@ -149,7 +152,7 @@ def urdf_path(name: str) -> Path:
 def _unknown_message(name: str) -> str:
     known = list(available_robots())
     candidates = [known_name for known_name in known if known_name != "planarN"] + [f"planar{k}" for k in range(2, 10)]
-    close = difflib.get_close_matches(name, candidates, n=3)
+    close = difflib.get_close_matches(name, list(dict.fromkeys(candidates)), n=3)  # each name once
     hint = f" Did you mean {', '.join(close)}?" if close else ""
     return (
         f"unknown robot {name!r}.{hint} Known robots: {', '.join(known)};"
@@ -174,6 +177,8 @@ def _load_planar(name: str, links: int, options: dict[str, Any]) -> PlanarArm:
         raise InvalidInputError(f"{name} is a planar arm: its tip is the end of the last link; do not pass tip")
     if links < 2:
         raise InvalidInputError(f"a planar arm needs N >= 2 links to be redundant for its 2D task, got {name!r}")
+    # The closed form keeps several constant N x N matrices and builds N x N ones at each call.
+    check_memory(PLANAR_MATRICES * 8.0 * links**2, f"{name}'s {links} x {links} matrices", "choose fewer links")
     arm = paper_arm() if links == 3 else uniform_planar_arm(links)
     if options.get("gravity") is not None:
         try:
@@ -245,6 +250,8 @@ def load(name_or_path: str, **options: Any) -> LoadedArm:
         from .urdf import UrdfArm
 
         _check_options(name, options, _URDF_OPTIONS)
+        if Path(name).is_dir():
+            raise UrdfError(f"{name} is a folder, not a URDF file; give the path of the .urdf file inside it")
         if not Path(name).is_file():
             raise UrdfError(
                 f"URDF file not found: {name}; check the path (or use a catalog name: {', '.join(available_robots())})"
