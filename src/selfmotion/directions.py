@@ -32,16 +32,18 @@ is the same and is reached at ``Q^T a*``, with the same velocity
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from itertools import permutations
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InvalidInputError, RedundancyError, SingularConfigurationError
+from .errors import InvalidInputError, RedundancyError, SingularConfigurationError, WorkEstimateError
 from .linalg import decompose, oriented_null_vector, singularity_measure, torque_minimizing_inverse
 from .robots.base import Arm
-from .validation import as_vector
+from .validation import as_vector, check_memory
 
 Array = NDArray[np.float64]
 
@@ -298,7 +300,8 @@ def growth_rate_form(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None = None
     return CubicForm(coefficients=F, torque_tensor=T, null_basis=N)
 
 
-def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None = None) -> UnstableDirection:
+def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None = None, *,
+                            max_seconds: float | None = None, progress: bool | None = False) -> UnstableDirection:
     """The unit direction of fastest growth of the self-motion speed under torque minimization.
 
     Maximizes the cubic form of :func:`growth_rate_form` on the unit sphere:
@@ -309,9 +312,20 @@ def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None
     and a Fibonacci (r = 3) or Halton (r > 3) set with its mirror), each
     polished to the KKT condition ``grad f = 3 f a``, keeping the best.
     The result does not depend on the choice of orthonormal ``N`` (see module docstring).
+
+    The search costs about ``2 r^2`` ascents (r >= 3), each up to 200 iterations:
+    seconds at r = 10, minutes beyond r = 25. ``max_seconds`` is a budget: the
+    time of the first starts is extrapolated to all of them, and a search
+    projected to exceed it raises :class:`~selfmotion.errors.WorkEstimateError`
+    before it has run long (``None``: no budget). ``progress``: a tqdm bar over
+    the starts (``None``: only on a terminal), shown after 2 s.
     """
+    r = arm.n - arm.m
+    if r >= 1:  # the cubic form and its six symmetrizing copies
+        check_memory(8.0 * 8.0 * float(r) ** 3, f"the growth-rate form of {arm.name} (r = {r}: {r}^3 coefficients)",
+                     "choose an arm with fewer joints")
     form = growth_rate_form(arm, q, null_basis)
-    a, value, residual = _maximize_on_sphere(form.coefficients)
+    a, value, residual = _maximize_on_sphere(form.coefficients, max_seconds=max_seconds, progress=progress)
     N = form.null_basis
     return UnstableDirection(
         direction=a,
@@ -332,7 +346,12 @@ def _value(F: Array, a: Array) -> float:
     return float(np.einsum("ijk,i,j,k->", F, a, a, a))
 
 
-def _maximize_on_sphere(F: Array) -> tuple[Array, float, float]:
+#: Starts timed (or seconds spent) before a search's total time is extrapolated against its budget.
+BUDGET_PROBE_STARTS, BUDGET_PROBE_SECONDS = 3, 0.5
+
+
+def _maximize_on_sphere(F: Array, *, max_seconds: float | None = None,
+                        progress: bool | None = False) -> tuple[Array, float, float]:
     """``(a*, f(a*), KKT residual)`` maximizing the cubic form ``F`` on ``|a| = 1``."""
     r = F.shape[0]
     if r == 1:
@@ -340,12 +359,42 @@ def _maximize_on_sphere(F: Array) -> tuple[Array, float, float]:
         return np.array([1.0 if coefficient >= 0 else -1.0]), abs(coefficient), 0.0
     starts = _circle_stationary_points(F) if r == 2 else _spread_starts(r)
     best: tuple[Array, float, float] | None = None
-    for start in starts:
-        candidate = _ascend(F, start)
-        if best is None or candidate[1] > best[1]:
-            best = candidate
+    bar = _bar(len(starts), progress)
+    began = time.perf_counter()
+    try:
+        for done, start in enumerate(starts, 1):
+            candidate = _ascend(F, start)
+            if best is None or candidate[1] > best[1]:
+                best = candidate
+            bar.update(1)
+            elapsed = time.perf_counter() - began
+            if max_seconds is not None and (done >= BUDGET_PROBE_STARTS or elapsed >= BUDGET_PROBE_SECONDS):
+                projected = elapsed / done * len(starts)
+                if projected > max_seconds:
+                    raise WorkEstimateError(
+                        f"the search for the most unstable direction (r = {r}, {len(starts)} starts) would take about "
+                        f"{projected:.3g} s, beyond the budget of {max_seconds:g} s; allow it with max_seconds=None "
+                        "(selfmotion kinetics --allow-long) or choose an arm with less redundancy")
+    finally:
+        bar.close()
     assert best is not None
     return best
+
+
+def _bar(total: int, progress: bool | None) -> Any:
+    if progress is False:
+        return _NoBar()
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, unit="start", desc="direction search", delay=2.0, disable=None if progress is None else False)
+
+
+class _NoBar:
+    def update(self, _: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
 
 
 def _circle_stationary_points(F: Array) -> list[Array]:

@@ -7,7 +7,11 @@ import argparse
 import numpy as np
 
 from ..io import to_jsonable
-from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_quiet_argument,
+                     add_robot_arguments, configuration, load_robot, print_json, progress_enabled)
+
+#: Budget of the r > 1 direction search without --allow-long, s.
+SEARCH_BUDGET_S = 60.0
 
 EXAMPLE = "selfmotion kinetics --robot planar3 --q 0.3 -1.2 1.5 --torque-limit 300 200 100 --json"
 
@@ -32,12 +36,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_configuration_argument(parser, required=False)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--list-robots", action="store_true", help="list the catalog's robots and exit")
+    add_allow_long_argument(parser)
+    add_quiet_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from .. import kinetics
-    from ..errors import InvalidInputError
+    from ..errors import InvalidInputError, RedundancyError
 
     if args.list_robots:
         from ..robots.catalog import available_robots
@@ -49,8 +55,12 @@ def run(args: argparse.Namespace) -> int:
     if args.q is None:
         raise InvalidInputError(f"give the configuration with --q (one value per joint, {arm.n} for {arm.name})")
     q = configuration(args, arm)
+    if arm.n - arm.m < 1:
+        raise RedundancyError(
+            f"{arm.name} has n = {arm.n} joints for a task of dimension m = {arm.m} (redundancy r = {arm.n - arm.m}): "
+            "it has no self-motion; use an arm with more joints than task dimensions")
     if arm.n - arm.m > 1:
-        return _run_redundant(arm, q, args.json)
+        return _run_redundant(arm, q, args.json, None if args.allow_long else SEARCH_BUDGET_S, progress_enabled(args))
     data = {"robot": arm.name, **kinetics(arm, q).to_dict()}
     if args.json:
         print_json(data)
@@ -59,11 +69,11 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_redundant(arm, q: np.ndarray, as_json: bool) -> int:
+def _run_redundant(arm, q: np.ndarray, as_json: bool, budget: float | None, progress: bool | None) -> int:
     """r > 1: the most unstable null-space direction of torque minimization and the kinetics along it."""
     from ..directions import directional_kinetics, most_unstable_direction
 
-    worst = most_unstable_direction(arm, q)
+    worst = most_unstable_direction(arm, q, max_seconds=budget, progress=progress)
     along = directional_kinetics(arm, q, worst.direction, worst.null_basis)
     data = {
         "robot": arm.name,
@@ -90,6 +100,8 @@ def _run_redundant(arm, q: np.ndarray, as_json: bool) -> int:
 
 def _print_table(data: dict) -> None:
     def fmt(value: object) -> str:
+        if isinstance(value, (float, np.floating)) and np.isinf(value):  # to_jsonable would make it None
+            return "inf (unbounded)" if value > 0 else "-inf"
         value = to_jsonable(value)
         if isinstance(value, list):
             return "[" + ", ".join("null" if v is None else f"{v: .6g}" for v in value) + "]"
