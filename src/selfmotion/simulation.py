@@ -43,6 +43,9 @@ DEFAULT_SPEED_CAP = 100.0
 #: Default divergence cap on the torque norm ``|tau|``, N m (far beyond any real actuator of the paper's arm).
 DEFAULT_TORQUE_CAP = 1e6
 
+#: Loosest integrator tolerance accepted (``rtol``, ``atol``).
+MAX_TOLERANCE = 1e-2
+
 #: SciPy integrators accepted by ``method``.
 METHODS = {
     "DOP853": integrate.DOP853, "RK45": integrate.RK45, "RK23": integrate.RK23,
@@ -65,9 +68,13 @@ class SimulationResult:
 
     Attributes:
         scheme: name of the acceleration scheme.
-        status: ``"completed"`` (reached ``duration``) or ``"diverged"``.
+        status: ``"completed"`` (reached ``duration``), ``"diverged"`` (a cap,
+            a singularity or an integrator failure stopped it) or
+            ``"interrupted"`` (Ctrl-C: the series computed until then).
         reason: ``None``, or a sentence saying why and when the run stopped.
-        t: sample times (s), shape (T,); a diverged run ends at its stop time.
+        t: sample times (s), shape (T,): the regular grid; a run that stops
+            early also keeps the integrator's own steps since the last grid
+            time, and ends at its stop time.
         q: joint positions (T, n), rad.
         qd: joint velocities (T, n), rad/s.
         qdd: joint accelerations chosen by the scheme (T, n), rad/s^2.
@@ -189,7 +196,7 @@ def simulate(
     atol: float = 1e-10,
     max_step: float = np.inf,
     method: str = "DOP853",
-    progress: bool = False,
+    progress: bool | None = False,
 ) -> SimulationResult:
     """Simulate the arm from ``(q0, qd0)`` for ``duration`` s under ``scheme``.
 
@@ -212,13 +219,16 @@ def simulate(
         atol: absolute tolerance of the integrator (on ``q``, ``qd`` and ``sigma``).
         max_step: largest integrator step, s.
         method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
-        progress: show a tqdm bar over simulated time.
+        progress: show a tqdm bar over simulated time (``None``: only on a terminal, after 2 s).
 
     Returns:
         a :class:`SimulationResult`. A run that passes a cap, reaches a
         singular configuration, produces non-finite values or makes the
         integrator fail is returned with ``status="diverged"`` and its partial
-        series; invalid input (including a singular start) raises.
+        series; one stopped by Ctrl-C (KeyboardInterrupt) with
+        ``status="interrupted"`` and the series computed so far; invalid input
+        (including a singular start, or ``rtol``/``atol`` above
+        :data:`MAX_TOLERANCE`) raises.
     """
     q0 = as_vector(q0, arm.n, "q0")
     qd0 = as_vector(qd0, arm.n, "qd0")
@@ -226,6 +236,10 @@ def simulate(
     speed_cap = as_positive(speed_cap, "speed_cap")
     torque_cap = as_positive(torque_cap, "torque_cap")
     rtol, atol = as_positive(rtol, "rtol"), as_positive(atol, "atol")
+    if rtol > MAX_TOLERANCE or atol > MAX_TOLERANCE:
+        raise InvalidInputError(
+            f"rtol={rtol:g} and atol={atol:g} must be at most {MAX_TOLERANCE:g}: looser tolerances let the "
+            "integrator take steps that mean nothing; the default is 1e-10")
     if not (float(max_step) > 0.0):  # inf (no limit) is allowed
         raise InvalidInputError(f"max_step must be a positive time step (s) or inf, got {max_step!r}")
     if int(samples) < 2:
@@ -239,16 +253,24 @@ def simulate(
                        _feedback(feedback_gains, arm.m), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])
-    start = loop.solve(0.0, y0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        speed0 = float(np.linalg.norm(qd0))
+    if not np.isfinite(speed0) or speed0 > speed_cap:
+        shown = "overflows" if not np.isfinite(speed0) else f"{speed0:.6g} rad/s"
+        fix = "start slower" if not np.isfinite(speed0) else "raise speed_cap (--speed-cap) above it or start slower"
+        raise InvalidInputError(f"the initial joint speed |qd0| {shown} is above speed_cap={speed_cap:g} rad/s; {fix}")
+    with np.errstate(over="ignore", invalid="ignore"):
+        start = loop.solve(0.0, y0)
+        torque0 = float(np.linalg.norm(start.torque))
     if loop.signed_arc:
         oriented_null_vector(arm.jacobian(q0))
-    if np.linalg.norm(qd0) > speed_cap:
+    if not np.isfinite(torque0):
+        raise InvalidInputError(f"the initial torque is not finite (|qd0| = {speed0:.6g} rad/s overflows the dynamics);"
+                                " start slower")
+    if torque0 > torque_cap:
         raise InvalidInputError(
-            f"the initial joint speed {np.linalg.norm(qd0):.6g} rad/s is above speed_cap={speed_cap:g}; raise the cap")
-    if np.linalg.norm(start.torque) > torque_cap:
-        raise InvalidInputError(
-            f"the initial torque norm {np.linalg.norm(start.torque):.6g} N m is above torque_cap={torque_cap:g};"
-            " raise the cap"
+            f"the initial torque norm {torque0:.6g} N m is above torque_cap={torque_cap:g} N m;"
+            " raise torque_cap (--torque-cap) above it or start slower"
         )
     if loop.effort is not None:
         loop.violations.update({int(joint): 0.0 for joint in np.flatnonzero(np.abs(start.torque) > loop.effort)})
@@ -353,17 +375,25 @@ class _ClosedLoop:
 
 
 def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> tuple[Array, Array, str, str | None, int]:
-    """Step ``solver`` to the end (or a stop); returns the grid samples ``t``, ``y``, status, reason, steps."""
+    """Step ``solver`` to the end (or a stop); returns the samples ``t``, ``y``, status, reason, steps.
+
+    The samples are the ``grid`` times reached; a run that stops early (diverged,
+    failed or interrupted) also keeps every step of the solver up to the stop,
+    so that a stop between two grid times (a long ``duration`` with few
+    samples) still shows how it came about.
+    """
     kept_t: list[float] = [float(solver.t)]
     kept_y: list[Array] = [solver.y.copy()]
+    solver_steps: list[tuple[float, Array]] = []  # every accepted step, merged in if the run stops early
     status, reason, steps = "completed", None, 0
     bar = _progress_bar(float(grid[-1]), progress)
+
     try:
         while solver.status == "running":
             t_old = solver.t
             try:
                 message = solver.step()
-            except (SelfMotionError, np.linalg.LinAlgError) as exc:
+            except (SelfMotionError, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
                 raise _Stop(f"the scheme failed near t={t_old:.6g} s: {exc}") from exc
             if solver.status == "failed":
                 raise _Stop(f"integrator failed at t={solver.t:.6g} s: {message}")
@@ -374,7 +404,7 @@ def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> t
             dense = solver.dense_output()
             try:
                 stop_time, stop_reason = loop.check_step(dense, t_old, t_new, y_new)
-            except (SelfMotionError, np.linalg.LinAlgError) as exc:
+            except (SelfMotionError, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
                 raise _Stop(f"the scheme failed near t={t_new:.6g} s: {exc}") from exc
             for time in grid[(grid > kept_t[-1]) & (grid <= stop_time)]:
                 kept_t.append(float(time))
@@ -382,13 +412,23 @@ def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> t
             if stop_reason is not None and stop_time > kept_t[-1]:  # a diverged series ends at its stop time
                 kept_t.append(float(stop_time))
                 kept_y.append(dense(stop_time))
+            if stop_reason is None:
+                solver_steps.append((float(t_new), y_new.copy()))
             bar.update(t_new - t_old)
             if stop_reason is not None:
                 raise _Stop(stop_reason)
     except _Stop as stop:
         status, reason = "diverged", str(stop)
+    except KeyboardInterrupt:
+        status, reason = "interrupted", f"interrupted (Ctrl-C) at t={kept_t[-1]:.6g} s"
     finally:
         bar.close()
+    if status != "completed":
+        on_grid = set(kept_t)
+        extra = [(time, state) for time, state in solver_steps if time < kept_t[-1] and time not in on_grid]
+        if extra:
+            merged = sorted(list(zip(kept_t, kept_y)) + extra, key=lambda item: item[0])
+            kept_t, kept_y = [time for time, _ in merged], [state for _, state in merged]
     return np.asarray(kept_t), np.asarray(kept_y), status, reason, steps
 
 
@@ -407,9 +447,11 @@ class _NoBar:
         pass
 
 
-def _progress_bar(duration: float, enabled: bool) -> Any:
-    if not enabled:
+def _progress_bar(duration: float, enabled: bool | None) -> Any:
+    """A tqdm bar over simulated time: ``True`` always, ``None`` on a terminal after 2 s, ``False`` never."""
+    if enabled is False:
         return _NoBar()
     from tqdm.auto import tqdm
 
-    return tqdm(total=duration, unit="s", desc="simulating", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s")
+    return tqdm(total=duration, unit="s", desc="simulating", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s",
+                disable=None if enabled is None else False, delay=0.0 if enabled else 2.0)

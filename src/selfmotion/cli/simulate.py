@@ -11,9 +11,15 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..typing import Array
-from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_quiet_argument,
+                     add_robot_arguments, configuration, load_robot, print_json, progress_enabled)
 
 EXAMPLE = "selfmotion simulate --robot planar3 --q -1.047 2.094 -1.047 --speed 1 --direction + --scheme torque-min --duration 5 --json"
+#: Output samples (over all compared schemes) allowed without --allow-long: each costs one scheme
+#: evaluation and a row of every series (about 0.5 ms for planar3 on one core; 100000 take a minute).
+SAMPLES_BUDGET = 100_000
+#: Measured cost of one output sample of planar3, s (for the estimate in the refusal).
+SECONDS_PER_SAMPLE = 5e-4
 #: Schemes overlaid by a bare ``--compare``.
 DEFAULT_COMPARISON = ("pseudoinverse", "torque-min", "stabilized")
 
@@ -65,7 +71,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            help="stop as diverged when |tau| passes this, N m")
     run_group.add_argument("--damping", type=float, default=1.0, metavar="PER_S",
                            help="null-space-damping gain K, 1/s")
-    run_group.add_argument("--progress", action="store_true", help="show a progress bar over simulated time")
+    run_group.add_argument("--progress", action="store_true",
+                           help="show a progress bar over simulated time (default: on a terminal, after 2 s)")
+    add_quiet_argument(run_group)
+    add_allow_long_argument(run_group)
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object")
     output.add_argument("--csv", metavar="FILE",
@@ -108,11 +117,13 @@ def run(args: argparse.Namespace) -> int:
     q0 = configuration(args, arm)
     qd0 = _initial_velocity(args, arm, q0)
     names = [args.scheme] if args.compare is None else list(dict.fromkeys(args.compare or DEFAULT_COMPARISON))
-    results = [
-        simulate(arm, q0, qd0, name, args.duration, damping=args.damping, speed_cap=args.speed_cap,
-                 torque_cap=args.torque_cap, samples=args.samples, progress=args.progress)
-        for name in names
-    ]
+    _check_budget(args, len(names))
+    results: list[SimulationResult] = []
+    for name in names:
+        results.append(simulate(arm, q0, qd0, name, args.duration, damping=args.damping, speed_cap=args.speed_cap,
+                                torque_cap=args.torque_cap, samples=args.samples, progress=progress_enabled(args)))
+        if results[-1].status == "interrupted":  # Ctrl-C: keep what was computed, run no further scheme
+            break
     if args.csv:
         for result in results:
             path = args.csv if args.compare is None else _suffixed(args.csv, result.scheme)
@@ -129,12 +140,36 @@ def run(args: argparse.Namespace) -> int:
              "duration": args.duration}
     if args.json:
         print_json({**start, **runs[0]} if args.compare is None else {**start, "runs": runs})
-        return 0
+        return _interrupted(results, names)
     print(f"{arm.name}: start q = {np.round(q0, 6).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.6g} rad/s, "
           f"tip held still, {args.duration:g} s")
     for summary in runs:
         _print_run(summary)
-    return 0
+    return _interrupted(results, names)
+
+
+def _interrupted(results: list[SimulationResult], names: list[str]) -> int:
+    """130 (and one line on stderr) if Ctrl-C stopped a run: its outputs hold the series computed until then."""
+    if results[-1].status != "interrupted":
+        return 0
+    import sys
+
+    skipped = names[len(results):]
+    print(f"selfmotion simulate: interrupted: the outputs hold the series until t = {results[-1].final_time:.6g} s"
+          + (f"; not run: {', '.join(skipped)}" if skipped else ""), file=sys.stderr)
+    return 130
+
+
+def _check_budget(args: argparse.Namespace, schemes: int) -> None:
+    """Refuse up front more output samples than :data:`SAMPLES_BUDGET` unless ``--allow-long``."""
+    from ..errors import WorkEstimateError
+
+    total = int(args.samples) * schemes
+    if total > SAMPLES_BUDGET and not args.allow_long:
+        raise WorkEstimateError(
+            f"--samples {args.samples} x {schemes} scheme(s) = {total} output samples would take about "
+            f"{total * SECONDS_PER_SAMPLE / 60:.2g} min or more (one scheme evaluation each); give fewer --samples "
+            f"(at most {SAMPLES_BUDGET} in all), or --allow-long to run it anyway")
 
 
 def _suffixed(path: str, scheme: str) -> str:
@@ -178,7 +213,7 @@ def _run_summary(arm: Arm, result: SimulationResult) -> dict[str, Any]:
 
 def _print_run(summary: dict[str, Any]) -> None:
     final = summary["final"]
-    state = "completed" if summary["status"] == "completed" else f"DIVERGED: {summary['reason']}"
+    state = "completed" if summary["status"] == "completed" else f"{summary['status'].upper()}: {summary['reason']}"
     print(f"  {summary['scheme']}: {state}")
     print(f"    speed |qd|      {summary['speed'][0]:.4g} -> {final['speed']:.4g} rad/s (max {summary['max_speed']:.4g}) at t = {final['t']:.4g} s")
     print(f"    torque |tau|    {summary['torque_norm'][0]:.4g} -> {final['torque_norm']:.4g} N m (max {summary['max_torque_norm']:.4g})")
