@@ -43,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from .errors import InvalidInputError, RedundancyError, SingularConfigurationError, WorkEstimateError
 from .linalg import decompose, oriented_null_vector, singularity_measure, torque_minimizing_inverse
 from .robots.base import Arm
-from .validation import as_vector, check_memory
+from .validation import as_arm, as_configuration, as_vector, check_memory
 
 Array = NDArray[np.float64]
 
@@ -162,7 +162,8 @@ class _Configuration:
 
 def _configuration(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None) -> _Configuration:
     """Validated ``q``, ``H``, ``J+`` and an orthonormal null basis; refuses singular configurations."""
-    q = as_vector(q, arm.n, "q")
+    as_arm(arm, "the direction analysis")
+    q = as_configuration(q, arm.n, "q")
     J = np.asarray(arm.jacobian(q), dtype=float)
     m, n = J.shape
     r = n - m
@@ -320,6 +321,7 @@ def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None
     before it has run long (``None``: no budget). ``progress``: a tqdm bar over
     the starts (``None``: only on a terminal), shown after 2 s.
     """
+    as_arm(arm, "most_unstable_direction")
     r = arm.n - arm.m
     if r >= 1:  # the cubic form and its six symmetrizing copies
         check_memory(8.0 * 8.0 * float(r) ** 3, f"the growth-rate form of {arm.name} (r = {r}: {r}^3 coefficients)",

@@ -141,10 +141,12 @@ def oriented_null_vector_and_measure(jacobian: ArrayLike, tolerance: float = 1e-
     if np.any(singular):
         index = np.argwhere(np.atleast_1d(singular))[0]
         where = "" if J.ndim == 2 else f" (batch index {tuple(int(i) for i in index)})"
-        rank = int(np.linalg.matrix_rank(J[tuple(index)] if J.ndim > 2 else J))
+        one = J[tuple(index)] if J.ndim > 2 else J
+        rank = min(int(np.linalg.matrix_rank(one)), m - 1)  # numerically rank-deficient: the measure says so
+        value = float(np.atleast_1d(measure)[tuple(index)] if np.ndim(measure) else measure)
         raise SingularConfigurationError(
-            f"the task Jacobian is singular{where}: rank {rank} < {m}, no unique self-motion direction;"
-            " move the arm away from the singular configuration",
+            f"the task Jacobian is singular{where}: numerical rank {rank} < {m} (singularity measure {value:.3g}"
+            f" <= {tolerance:g}), no unique self-motion direction; move the arm away from the singular configuration",
             rank=rank,
         )
     return w / np.linalg.norm(w, axis=-1, keepdims=True), measure
@@ -164,9 +166,10 @@ def _oriented_null_vector_one(J: Array, tolerance: float) -> tuple[Array, float]
         _, singular_values, vt = np.linalg.svd(J)
     measure = float(singular_values[-1] / singular_values[0])
     if not measure > tolerance:
-        rank = int(np.sum(singular_values > tolerance * singular_values[0]))
+        rank = min(int(np.sum(singular_values > tolerance * singular_values[0])), m - 1)
         raise SingularConfigurationError(
-            f"the task Jacobian is singular: rank {rank} < {m}, no unique self-motion direction;"
+            f"the task Jacobian is singular: numerical rank {rank} < {m} (singularity measure {measure:.3g}"
+            f" <= {tolerance:g}), no unique self-motion direction;"
             " move the arm away from the singular configuration",
             rank=rank,
         )

@@ -31,7 +31,7 @@ from scipy import integrate, optimize
 from .errors import InvalidInputError, RedundancyError, SelfMotionError, SingularConfigurationError
 from .linalg import decompose, oriented_null_vector
 from .schemes import SCHEMES, AccelerationSolution, acceleration_scheme
-from .validation import as_positive, as_vector
+from .validation import as_arm, as_configuration, as_positive, as_vector
 
 Array = NDArray[np.float64]
 
@@ -132,7 +132,8 @@ def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | 
     r, ``direction`` may instead be a joint-space vector (n,): its null-space
     projection ``(I - J+ J) d`` is scaled to norm ``speed``.
     """
-    q0 = as_vector(q0, arm.n, "q0")
+    as_arm(arm, "initial_self_motion")
+    q0 = as_configuration(q0, arm.n, "q0")
     speed = float(speed)
     if not np.isfinite(speed) or speed < 0.0:
         raise InvalidInputError(f"speed must be a finite non-negative joint-velocity norm (rad/s), got {speed!r}")
@@ -230,7 +231,8 @@ def simulate(
         (including a singular start, or ``rtol``/``atol`` above
         :data:`MAX_TOLERANCE`) raises.
     """
-    q0 = as_vector(q0, arm.n, "q0")
+    as_arm(arm, "simulate")
+    q0 = as_configuration(q0, arm.n, "q0")
     qd0 = as_vector(qd0, arm.n, "qd0")
     duration = as_positive(duration, "duration")
     speed_cap = as_positive(speed_cap, "speed_cap")

@@ -180,6 +180,11 @@ class UrdfArm:
                 " only revolute, continuous and prismatic joints are supported: lock the others with locked_joints"
             )
         moving_mass = sum(model.inertias[j].mass for j in range(1, model.njoints))
+        if moving_mass < 0.0:
+            raise UrdfError(
+                f"the links moved by the arm's joints have a negative total mass ({moving_mass:g} kg): a mass is"
+                " not physical; fix the <mass value=...> of the links"
+            )
         if moving_mass < MIN_TOTAL_MASS:
             raise UrdfError(
                 f"the links moved by the arm's joints have total mass {moving_mass:g} kg: the URDF lacks"
