@@ -258,9 +258,11 @@ def simulate(
     with np.errstate(over="ignore", invalid="ignore"):
         speed0 = float(np.linalg.norm(qd0))
     if not np.isfinite(speed0) or speed0 > speed_cap:
-        shown = "overflows" if not np.isfinite(speed0) else f"{speed0:.6g} rad/s"
-        fix = "start slower" if not np.isfinite(speed0) else "raise speed_cap (--speed-cap) above it or start slower"
-        raise InvalidInputError(f"the initial joint speed |qd0| {shown} is above speed_cap={speed_cap:g} rad/s; {fix}")
+        if not np.isfinite(speed0):
+            raise InvalidInputError("the initial joint velocity qd0 is so large that its norm |qd0| overflows;"
+                                    " start slower")
+        raise InvalidInputError(f"the initial joint speed |qd0| = {speed0:.6g} rad/s is above speed_cap={speed_cap:g}"
+                                " rad/s; raise speed_cap (--speed-cap) above it or start slower")
     with np.errstate(over="ignore", invalid="ignore"):
         start = loop.solve(0.0, y0)
         torque0 = float(np.linalg.norm(start.torque))
@@ -272,7 +274,7 @@ def simulate(
     if torque0 > torque_cap:
         raise InvalidInputError(
             f"the initial torque norm {torque0:.6g} N m is above torque_cap={torque_cap:g} N m;"
-            " raise torque_cap (--torque-cap) above it or start slower"
+            " raise torque_cap (--torque-cap) above it"
         )
     if loop.effort is not None:
         loop.violations.update({int(joint): 0.0 for joint in np.flatnonzero(np.abs(start.torque) > loop.effort)})

@@ -141,12 +141,12 @@ def check_outputs(args: argparse.Namespace, suffixes: Mapping[str, Sequence[str]
         if not str(value).strip():
             raise InvalidInputError(f"{option} needs a file name, got an empty one")
         path = Path(value)
+        if path.is_dir():
+            raise InvalidInputError(f"{option} {value} is a folder; give a file name")
         if path.suffix.lower() not in allowed:
             kind = f"suffix {path.suffix!r}" if path.suffix else "no suffix"
             raise InvalidInputError(f"{option} {value}: {kind}; the suffix chooses the format: "
                                     f"use one of {', '.join(allowed)}")
-        if path.is_dir():
-            raise InvalidInputError(f"{option} {value} is a folder; give a file name")
         _writable_ancestor(path, option, str(value))
     for dest in folders:
         value = getattr(args, dest, None)
