@@ -145,3 +145,40 @@ def test_plot_is_the_plotting_modules_comparison_figure(capsys, tmp_path, monkey
     assert drawn == [{"-": ["pseudoinverse", "torque-min"]}]
     assert [run["scheme"] for run in data["runs"]] == ["pseudoinverse", "torque-min"]
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path, monkeypatch):
+    from selfmotion import simulation
+
+    original, calls = simulation._ClosedLoop.check_step, []
+
+    def interrupted_after_twenty_steps(self, *args):
+        calls.append(1)
+        if len(calls) > 20:
+            raise KeyboardInterrupt
+        return original(self, *args)
+
+    monkeypatch.setattr(simulation._ClosedLoop, "check_step", interrupted_after_twenty_steps)
+    table = tmp_path / "run.csv"
+    code = main(["simulate", *START, "--duration", "100", "--samples", "11", "--compare", "pseudoinverse", "torque-min",
+                 "--csv", str(table), "--json"])
+    captured = capsys.readouterr()
+    assert code == 130
+    data = json.loads(captured.out)
+    assert [run["scheme"] for run in data["runs"]] == ["pseudoinverse"]  # torque-min was not started
+    assert data["runs"][0]["status"] == "interrupted"
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0] and "not run: torque-min" in lines[0]
+    rows = list(csv.reader((tmp_path / "run-pseudoinverse.csv").open()))
+    assert len(rows) - 1 == len(data["runs"][0]["t"]) > 2
+    assert not (tmp_path / "run-torque-min.csv").exists()
+
+
+def test_the_samples_budget_names_the_option_that_lifts_it(capsys, monkeypatch):
+    import selfmotion.cli.simulate as command
+
+    monkeypatch.setattr(command, "SAMPLES_BUDGET", 20)
+    assert main(["simulate", *START, "--duration", "0.5", "--samples", "21", "--json"]) == 2
+    assert "--allow-long" in capsys.readouterr().err
+    data = run_json(capsys, *START, "--duration", "0.5", "--samples", "21", "--allow-long", "--quiet")
+    assert len(data["t"]) == 21

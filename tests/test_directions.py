@@ -366,3 +366,26 @@ def test_bad_configuration_and_null_basis_are_rejected():
     not_null = np.linalg.qr(np.random.default_rng(0).normal(size=(4, 2)))[0]
     with pytest.raises(InvalidInputError, match="null space"):
         most_unstable_direction(arm, q, null_basis=not_null)
+
+
+def test_a_search_over_its_time_budget_is_refused_early_and_a_generous_budget_changes_nothing():
+    import time
+
+    from selfmotion.errors import WorkEstimateError
+
+    arm = uniform_planar_arm(40)  # r = 38: 2984 starts, minutes of work
+    q = np.tile([0.3, -0.2], 20)
+    began = time.perf_counter()
+    with pytest.raises(WorkEstimateError, match=r"r = 38, 2984 starts\) would take about .* max_seconds=None"):
+        most_unstable_direction(arm, q, max_seconds=5.0)
+    assert time.perf_counter() - began < 30.0  # refused after the first starts, not after the search
+    small = uniform_planar_arm(5)
+    q5 = [0.4, -0.9, 1.1, 0.7, -0.3]
+    free, budgeted = most_unstable_direction(small, q5), most_unstable_direction(small, q5, max_seconds=1e6)
+    np.testing.assert_array_equal(free.direction, budgeted.direction)
+    assert free.rate == budgeted.rate
+
+
+def test_a_robot_name_instead_of_an_arm_is_refused_clearly():
+    with pytest.raises(InvalidInputError, match=r"pass sm.load\('planar4'\)"):
+        most_unstable_direction("planar4", [0.1, 0.2, 0.3, 0.4])

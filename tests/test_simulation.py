@@ -306,3 +306,51 @@ def test_driving_the_tip_to_full_reach_is_reported_not_silent():
     assert result.status == "diverged" and result.final_time < 2.0 + 1e-3  # full reach (3 m) at t = 2 s
     assert "cap" in result.reason or "singular" in result.reason
     assert np.all(np.isfinite(result.torque))
+
+
+def test_a_run_that_diverges_between_two_grid_times_keeps_the_solvers_steps():
+    """Issue 14: a long horizon (output every duration/500 = 2 s) that diverges at about 1 s used to keep 2 samples."""
+    qd0 = initial_self_motion(ARM, POINT_F, 1.0, "+")
+    result = simulate(ARM, POINT_F, qd0, "torque-min", duration=1000.0, speed_cap=3.0, samples=501)
+    assert result.status == "diverged" and result.final_time < 2.0
+    assert result.t.size > 5 and np.all(np.diff(result.t) > 0)
+    assert result.speed[-1] == pytest.approx(3.0, rel=1e-6)
+    # The kept steps are the motion itself: a run on a fine regular grid up to the stop agrees with them.
+    fine = simulate(ARM, POINT_F, qd0, "torque-min", duration=result.final_time, speed_cap=3.0, samples=4001)
+    assert fine.status == "completed"
+    np.testing.assert_allclose(result.speed, np.interp(result.t, fine.t, fine.speed), rtol=1e-6)
+    np.testing.assert_allclose(result.q[-1], fine.q[-1], atol=1e-7)
+    assert result.max_task_error < 1e-8
+
+
+def test_ctrl_c_returns_the_series_computed_so_far(monkeypatch):
+    from selfmotion import simulation
+
+    original, calls = simulation._ClosedLoop.check_step, []
+
+    def interrupted_after_ten_steps(self, *args):
+        calls.append(1)
+        if len(calls) > 10:
+            raise KeyboardInterrupt
+        return original(self, *args)
+
+    monkeypatch.setattr(simulation._ClosedLoop, "check_step", interrupted_after_ten_steps)
+    qd0 = initial_self_motion(ARM, POINT_F, 1.0, "+")
+    result = simulate(ARM, POINT_F, qd0, "pseudoinverse", duration=100.0, samples=11)
+    assert result.status == "interrupted" and not result.diverged
+    assert "interrupted" in result.reason and result.steps == 11  # the 11th step was being checked
+    assert result.reason.endswith(f"at t={result.final_time:.6g} s")
+    assert 2 < result.t.size and 0.0 < result.final_time < 100.0
+    assert np.allclose(result.speed, 1.0, rtol=1e-8)  # the pseudoinverse keeps the speed: a real partial series
+
+
+def test_loose_tolerances_and_robot_names_are_refused_clearly():
+    qd0 = initial_self_motion(ARM, POINT_F, 1.0, "+")
+    with pytest.raises(InvalidInputError, match="at most 0.01"):
+        simulate(ARM, POINT_F, qd0, "torque-min", rtol=1, atol=1)
+    with pytest.raises(InvalidInputError, match=r"pass sm.load\('planar3'\)"):
+        simulate("planar3", POINT_F, qd0)
+    with pytest.raises(InvalidInputError, match="modulo 2 pi"):
+        simulate(ARM, [1e308, 1e308, 1e308], qd0)
+    with pytest.raises(InvalidInputError, match="overflows"):
+        simulate(ARM, POINT_F, 1e160 * qd0, speed_cap=1e300)

@@ -26,3 +26,37 @@ def test_as_vector_rejects_bad_input_clearly(value, message):
 def test_as_positive_rejects(value):
     with pytest.raises(InvalidInputError, match="positive"):
         as_positive(value, "duration")
+
+
+def test_as_configuration_refuses_joint_values_beyond_float_precision():
+    from selfmotion.validation import MAX_JOINT_VALUE, as_configuration
+
+    np.testing.assert_array_equal(as_configuration([MAX_JOINT_VALUE, -1.0], 2), [MAX_JOINT_VALUE, -1.0])
+    for value in (1e308, -2 * MAX_JOINT_VALUE):
+        with pytest.raises(InvalidInputError, match="modulo 2 pi"):
+            as_configuration([0.0, value], 2, "q")
+    with pytest.raises(InvalidInputError, match="NaN"):
+        as_configuration([0.0, np.nan], 2)
+
+
+def test_as_arm_says_what_to_pass():
+    from selfmotion.robots.planar import paper_arm
+    from selfmotion.validation import as_arm
+
+    as_arm(paper_arm(), "kinetics")
+    with pytest.raises(InvalidInputError, match=r"kinetics needs an arm model, got 'planar3': pass sm.load\('planar3'\)"):
+        as_arm("planar3", "kinetics")
+    with pytest.raises(InvalidInputError, match="got int"):
+        as_arm(3, "kinetics")
+
+
+def test_check_memory_refuses_more_than_is_available(monkeypatch):
+    from selfmotion import validation
+
+    monkeypatch.setattr(validation, "available_memory", lambda: 2_000_000_000)
+    validation.check_memory(1e9, "a grid", "choose a smaller grid")
+    with pytest.raises(InvalidInputError, match=r"a grid would need about 3 GB, more than the 2 GB .*choose a smaller"):
+        validation.check_memory(3e9, "a grid", "choose a smaller grid")
+    monkeypatch.setattr(validation, "available_memory", lambda: None)  # unknown: no refusal
+    validation.check_memory(1e30, "a grid", "choose a smaller grid")
+    assert validation.available_memory is not None

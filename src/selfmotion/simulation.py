@@ -424,12 +424,14 @@ def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> t
     except _Stop as stop:
         status, reason = "diverged", str(stop)
     except KeyboardInterrupt:
-        status, reason = "interrupted", f"interrupted (Ctrl-C) at t={kept_t[-1]:.6g} s"
+        last = max(kept_t[-1], solver_steps[-1][0] if solver_steps else 0.0)
+        status, reason = "interrupted", f"interrupted (Ctrl-C) at t={last:.6g} s"
     finally:
         bar.close()
     if status != "completed":
         on_grid = set(kept_t)
-        extra = [(time, state) for time, state in solver_steps if time < kept_t[-1] and time not in on_grid]
+        # Every recorded step is before the stop (the step that crosses a cap is not recorded).
+        extra = [(time, state) for time, state in solver_steps if time not in on_grid]
         if extra:
             merged = sorted(list(zip(kept_t, kept_y)) + extra, key=lambda item: item[0])
             kept_t, kept_y = [time for time, _ in merged], [state for _, state in merged]
