@@ -378,7 +378,7 @@ class _ClosedLoop:
         return stop_time, stop_reason
 
 
-def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> tuple[Array, Array, str, str | None, int]:
+def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool | None) -> tuple[Array, Array, str, str | None, int]:
     """Step ``solver`` to the end (or a stop); returns the samples ``t``, ``y``, status, reason, steps.
 
     The samples are the ``grid`` times reached; a run that stops early (diverged,
