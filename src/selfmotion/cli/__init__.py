@@ -155,8 +155,13 @@ def _run(args: Any) -> int:
             _silence_stdout()
         if isinstance(exc, BrokenPipeError):  # `selfmotion ... | head`: the reader has all it wanted
             return 0
-        where = "standard output" if stdout_failed and not exc.filename else (exc.filename or "a file")
-        print(f"selfmotion {command}: error: cannot write {where}: {exc.strerror or exc}", file=sys.stderr)
+        if stdout_failed and not exc.filename:
+            text = f"cannot write standard output: {exc.strerror or exc}"
+        elif exc.filename:
+            text = f"{exc.strerror or exc}: {exc.filename}"
+        else:
+            text = f"{type(exc).__name__}: {_one_line(str(exc))}"
+        print(f"selfmotion {command}: error: {text}", file=sys.stderr)
         return 2
     except Exception as exc:  # a bug, not a user error: one line unless debugging
         if os.environ.get("SELFMOTION_DEBUG"):
