@@ -83,6 +83,12 @@ def _cases() -> list[tuple[str, list[str], list[str], list[str]]]:
          ["raise speed_cap"]),
         ("torque-overflows", ["simulate", "--q", *Q3, "--speed", "1e100", "--speed-cap", "1e300"],
          ["not finite", "start slower"], ["raise"]),
+        ("arc-too-short", ["fastest", "--q", *Q3, "--to-arc", "1e-300", "--torque-limit", "30", "20", "10"],
+         ["too short", "1e-9 rad"], ["internal"]),
+        ("arc-too-long", ["fastest", "--q", *Q3, "--to-arc", "1e300", "--torque-limit", "30", "20", "10"],
+         ["laps", "at most 1000"], ["internal"]),
+        ("damping-overflows", ["simulate", "--q", *Q3, "--scheme", "null-space-damping", "--damping", "1e300"],
+         ["not finite", "smaller gains"], ["internal"]),
         # messages that contradicted themselves
         ("robot-suggestions", ["kinetics", "--robot", "planar-3", "--q", *Q3], ["did you mean planar3,"], []),
         ("robot-is-a-folder", ["kinetics", "--robot", "{tmp}", "--q", *Q3], ["is a folder, not a urdf file"],

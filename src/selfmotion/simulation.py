@@ -269,8 +269,8 @@ def simulate(
     if loop.signed_arc:
         oriented_null_vector(arm.jacobian(q0))
     if not np.isfinite(torque0):
-        raise InvalidInputError(f"the initial torque is not finite (|qd0| = {speed0:.6g} rad/s overflows the dynamics);"
-                                " start slower")
+        raise InvalidInputError(f"the initial torque is not finite (|qd0| = {speed0:.6g} rad/s): the dynamics overflow;"
+                                " start slower (or with smaller gains)")
     if torque0 > torque_cap:
         raise InvalidInputError(
             f"the initial torque norm {torque0:.6g} N m is above torque_cap={torque_cap:g} N m;"

@@ -81,6 +81,10 @@ def sign_of_u_along_arc(arm: Any, q: Array, tangent: Array) -> float:
     return 1.0 if float(generalized_cross_product(arm.jacobian(q)) @ tangent) >= 0.0 else -1.0
 
 
+#: Most laps of a closed curve that one travel may go round (its grid would resolve nothing beyond).
+MAX_LAPS = 1000
+
+
 def travel_to(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sign_of_u: float, end: Any,
             direction: str, distance: float | None, loop: bool) -> tuple[float, float, Array | None]:
     """``(sign in the curve's arc length, distance travelled, end configuration or None)``."""
@@ -98,6 +102,12 @@ def travel_to(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sig
         travel = float(distance)  # type: ignore[arg-type]
         if not np.isfinite(travel) or travel <= 0.0:
             raise InvalidInputError(f"the distance must be a finite positive arc length (rad), got {distance!r}")
+        if travel <= 1e-9:  # the tolerance of "the end is the start"
+            raise InvalidInputError(f"the distance {travel:g} rad is too short to travel: give at least 1e-9 rad")
+        if curve.closed and travel > MAX_LAPS * curve.length:
+            raise InvalidInputError(
+                f"the distance {travel:g} rad is {travel / curve.length:.3g} laps of this closed curve "
+                f"(length {curve.length:.6g} rad); give at most {MAX_LAPS} laps")
         _check_open_range(curve, start_sigma, sign, travel)
         return sign, travel, None
     end_sigma, end_q = place(arm, curve, spline, end, "end")
