@@ -182,3 +182,35 @@ def test_the_samples_budget_names_the_option_that_lifts_it(capsys, monkeypatch):
     assert "--allow-long" in capsys.readouterr().err
     data = run_json(capsys, *START, "--duration", "0.5", "--samples", "21", "--allow-long", "--quiet")
     assert len(data["t"]) == 21
+
+
+def test_sigint_during_a_long_simulation_writes_the_partial_csv(tmp_path):
+    """A real Ctrl-C (SIGINT) to the process, not a monkeypatched one."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    import selfmotion
+
+    table = tmp_path / "long.csv"
+    env = {**os.environ, "PYTHONPATH": str(Path(selfmotion.__file__).parents[1])}
+    process = subprocess.Popen([sys.executable, "-m", "selfmotion", "simulate", *START, "--scheme", "pseudoinverse",
+                                "--duration", "100000", "--csv", str(table), "--progress"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    assert process.stderr is not None
+    seen = ""
+    while "simulating" not in seen:  # the progress bar appears once the integration runs
+        character = process.stderr.read(1)
+        assert character, "the simulation ended before it was interrupted"
+        seen += character
+    time.sleep(1.0)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "INTERRUPTED" in out and "interrupted" in err.strip().splitlines()[-1]
+    rows = list(csv.reader(table.open()))
+    assert len(rows) > 2 and float(rows[-1][0]) > 0.0
+    assert "Traceback" not in err

@@ -282,10 +282,22 @@ def simulate(
     t, y, status, reason, steps = _integrate(loop, solver, np.linspace(0.0, duration, samples), progress)
 
     n = arm.n
-    solutions = [loop.solve(time, state) for time, state in zip(t, y)]
+    solutions: list[AccelerationSolution] = []
+    errors: list[float] = []
+    try:  # a long series takes a while to evaluate: Ctrl-C here keeps the samples evaluated so far
+        for time, state in zip(t, y):
+            solution = loop.solve(time, state)
+            error_norm = float(np.linalg.norm(arm.task_error(state[:n], loop.commanded(time)[0])))
+            solutions.append(solution)
+            errors.append(error_norm)
+    except KeyboardInterrupt:
+        if len(solutions) < 1:
+            raise
+        t, y = t[:len(solutions)], y[:len(solutions)]
+        status, reason = "interrupted", f"interrupted (Ctrl-C) while evaluating the samples, at t={t[-1]:.6g} s"
     q, qd = y[:, :n], y[:, n:2 * n]
     torque = np.array([solution.torque for solution in solutions])
-    error = np.array([np.linalg.norm(arm.task_error(qi, loop.commanded(ti)[0])) for ti, qi in zip(t, q)])
+    error = np.asarray(errors)
     violations = tuple(TorqueLimitViolation(float(when), joint)
                        for joint, when in sorted(loop.violations.items(), key=lambda item: (item[1], item[0])))
     return SimulationResult(

@@ -118,8 +118,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     the environment, so a command that draws nothing does not import Matplotlib).
     """
     os.environ.setdefault("MPLBACKEND", "Agg")
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:  # Ctrl-C while starting up
+        print("selfmotion: interrupted", file=sys.stderr)
+        return 130
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
