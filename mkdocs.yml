@@ -35,6 +35,7 @@ nav:
   - Which scheme should I use?: which-scheme.md
   - Fastest self-motion: fastest.md
   - Command line: cli.md
+  - Guarantees: guarantees.md
   - Benchmarks: benchmarks.md
   - API reference:
       - Overview: api/index.md
