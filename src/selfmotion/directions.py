@@ -35,13 +35,13 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from itertools import permutations
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import InvalidInputError, RedundancyError, SingularConfigurationError, WorkEstimateError
 from .linalg import decompose, oriented_null_vector, singularity_measure, torque_minimizing_inverse
+from ._progress import progress_bar
 from .robots.base import Arm
 from .validation import as_arm, as_configuration, as_vector, check_memory
 
@@ -361,7 +361,7 @@ def _maximize_on_sphere(F: Array, *, max_seconds: float | None = None,
         return np.array([1.0 if coefficient >= 0 else -1.0]), abs(coefficient), 0.0
     starts = _circle_stationary_points(F) if r == 2 else _spread_starts(r)
     best: tuple[Array, float, float] | None = None
-    bar = _bar(len(starts), progress)
+    bar = progress_bar(len(starts), progress, desc="direction search", unit="start")
     began = time.perf_counter()
     try:
         for done, start in enumerate(starts, 1):
@@ -381,22 +381,6 @@ def _maximize_on_sphere(F: Array, *, max_seconds: float | None = None,
         bar.close()
     assert best is not None
     return best
-
-
-def _bar(total: int, progress: bool | None) -> Any:
-    if progress is False:
-        return _NoBar()
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, unit="start", desc="direction search", delay=2.0, disable=None if progress is None else False)
-
-
-class _NoBar:
-    def update(self, _: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
 
 
 def _circle_stationary_points(F: Array) -> list[Array]:

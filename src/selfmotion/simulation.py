@@ -30,6 +30,7 @@ from scipy import integrate, optimize
 
 from .errors import InvalidInputError, RedundancyError, SelfMotionError, SingularConfigurationError
 from .linalg import decompose, oriented_null_vector
+from ._progress import progress_bar
 from .schemes import SCHEMES, AccelerationSolution, acceleration_scheme
 from .validation import as_arm, as_configuration, as_positive, as_vector
 
@@ -457,19 +458,7 @@ def _crossing(function: Callable[[float], float], lower: float, upper: float) ->
     return float(optimize.brentq(function, lower, upper, xtol=1e-12, rtol=4 * np.finfo(float).eps))
 
 
-class _NoBar:
-    def update(self, _: float) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
 def _progress_bar(duration: float, enabled: bool | None) -> Any:
     """A tqdm bar over simulated time: ``True`` always, ``None`` on a terminal after 2 s, ``False`` never."""
-    if enabled is False:
-        return _NoBar()
-    from tqdm.auto import tqdm
-
-    return tqdm(total=duration, unit="s", desc="simulating", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s",
-                disable=None if enabled is None else False, delay=0.0 if enabled else 2.0)
+    return progress_bar(duration, enabled, desc="simulating", unit="s",
+                        bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s")

@@ -1,0 +1,29 @@
+"""Progress bars (tqdm) for computations that may run for more than a few seconds."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class _NoBar:
+    """The bar when progress is off: ``update`` and ``close`` do nothing."""
+
+    def update(self, _: float) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def progress_bar(total: float, enabled: bool | None, *, desc: str, unit: str, **options: Any) -> Any:
+    """A tqdm bar of ``total`` (``update(amount)``, ``close()``).
+
+    ``enabled``: ``True`` always (shown at once), ``None`` only when stderr is a
+    terminal and after 2 s (so that short runs stay silent), ``False`` never.
+    """
+    if enabled is False:
+        return _NoBar()
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit=unit, disable=None if enabled is None else False,
+                delay=0.0 if enabled else 2.0, **options)
