@@ -106,16 +106,15 @@ OUTPUT_SUFFIXES: dict[str, tuple[str, ...]] = {
 OUTPUT_FOLDERS = ("out",)
 
 
-def _writable_ancestor(path: Path, option: str, shown: str) -> None:
-    """The nearest existing ancestor of ``path`` must be a folder we may write in."""
+def _writable_ancestor(path: Path, failure: str) -> None:
+    """The nearest existing ancestor of ``path`` must be a folder we may write in (``failure`` starts the message)."""
     folder = path.parent if str(path.parent) else Path(".")
     while not folder.exists() and folder != folder.parent:
         folder = folder.parent
     if not folder.is_dir():
-        raise InvalidInputError(f"cannot write {option} {shown}: {folder} is a file, not a folder; choose another path")
+        raise InvalidInputError(f"{failure}: {folder} is a file, not a folder; choose another path")
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise InvalidInputError(f"cannot write {option} {shown}: no permission to write in {folder}; "
-                                "choose a writable path")
+        raise InvalidInputError(f"{failure}: no permission to write in {folder}; choose a writable path")
 
 
 def check_outputs(args: argparse.Namespace, suffixes: Mapping[str, Sequence[str]] | None = None,
@@ -147,7 +146,7 @@ def check_outputs(args: argparse.Namespace, suffixes: Mapping[str, Sequence[str]
             kind = f"suffix {path.suffix!r}" if path.suffix else "no suffix"
             raise InvalidInputError(f"{option} {value}: {kind}; the suffix chooses the format: "
                                     f"use one of {', '.join(allowed)}")
-        _writable_ancestor(path, option, str(value))
+        _writable_ancestor(path, f"cannot write {option} {value}")
     for dest in folders:
         value = getattr(args, dest, None)
         if value is None:
@@ -158,7 +157,7 @@ def check_outputs(args: argparse.Namespace, suffixes: Mapping[str, Sequence[str]
         path = Path(value)
         if path.exists() and not path.is_dir():
             raise InvalidInputError(f"{option} {value} is a file, not a folder; choose a folder name")
-        _writable_ancestor(path / "x", option, str(value))
+        _writable_ancestor(path / "x", f"cannot create the output folder {option} {value}")
 
 
 def check_scheduler(address: str | None) -> None:
