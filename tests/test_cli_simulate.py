@@ -194,3 +194,72 @@ def test_speed_law_is_null_where_it_does_not_apply(capsys):
 def test_bad_controller_flags_exit_2(capsys, argv, message):
     assert main(["simulate", *START, "--duration", "0.1", *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path, monkeypatch):
+    from selfmotion import simulation
+
+    original, calls = simulation._ClosedLoop.check_step, []
+
+    def interrupted_after_twenty_steps(self, *args):
+        calls.append(1)
+        if len(calls) > 20:
+            raise KeyboardInterrupt
+        return original(self, *args)
+
+    monkeypatch.setattr(simulation._ClosedLoop, "check_step", interrupted_after_twenty_steps)
+    table = tmp_path / "run.csv"
+    code = main(["simulate", *START, "--duration", "100", "--samples", "11", "--compare", "pseudoinverse", "torque-min",
+                 "--csv", str(table), "--json"])
+    captured = capsys.readouterr()
+    assert code == 130
+    data = json.loads(captured.out)
+    assert [run["scheme"] for run in data["runs"]] == ["pseudoinverse"]  # torque-min was not started
+    assert data["runs"][0]["status"] == "interrupted"
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0] and "not run: torque-min" in lines[0]
+    rows = list(csv.reader((tmp_path / "run-pseudoinverse.csv").open()))
+    assert len(rows) - 1 == len(data["runs"][0]["t"]) > 2
+    assert not (tmp_path / "run-torque-min.csv").exists()
+
+
+def test_the_samples_budget_names_the_option_that_lifts_it(capsys, monkeypatch):
+    import selfmotion.cli.simulate as command
+
+    monkeypatch.setattr(command, "SAMPLES_BUDGET", 20)
+    assert main(["simulate", *START, "--duration", "0.5", "--samples", "21", "--json"]) == 2
+    assert "--allow-long" in capsys.readouterr().err
+    data = run_json(capsys, *START, "--duration", "0.5", "--samples", "21", "--allow-long", "--quiet")
+    assert len(data["t"]) == 21
+
+
+def test_sigint_during_a_long_simulation_writes_the_partial_csv(tmp_path):
+    """A real Ctrl-C (SIGINT) to the process, not a monkeypatched one."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    import selfmotion
+
+    table = tmp_path / "long.csv"
+    env = {**os.environ, "PYTHONPATH": str(Path(selfmotion.__file__).parents[1])}
+    process = subprocess.Popen([sys.executable, "-m", "selfmotion", "simulate", *START, "--scheme", "pseudoinverse",
+                                "--duration", "100000", "--csv", str(table), "--progress"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    assert process.stderr is not None
+    seen = ""
+    while "simulating" not in seen:  # the progress bar appears once the integration runs
+        character = process.stderr.read(1)
+        assert character, "the simulation ended before it was interrupted"
+        seen += character
+    time.sleep(1.0)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "INTERRUPTED" in out and "interrupted" in err.strip().splitlines()[-1]
+    rows = list(csv.reader(table.open()))
+    assert len(rows) > 2 and float(rows[-1][0]) > 0.0
+    assert "Traceback" not in err

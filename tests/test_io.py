@@ -99,7 +99,7 @@ def test_output_paths_that_collide_through_links_or_folders(tmp_path):
         check_output_paths([("--csv", tmp_path / "real.csv", (".csv",))])
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    with pytest.raises(OutputError, match="cannot create the output folder .* is not a folder"):
+    with pytest.raises(OutputError, match="cannot create the output folder .* is a file, not a folder"):
         check_output_paths([("--out", blocker / "sub", None)])
     with pytest.raises(OutputError, match="a file of that name exists"):
         check_output_paths([("--out", blocker, None)])

@@ -46,7 +46,7 @@ from .errors import InvalidInputError, require_redundancy
 from .linalg import decompose, oriented_null_vector, require_nonsingular, torque_minimizing_inverse
 from .robots.base import Arm
 from .sphere import maximize_cubic_on_sphere
-from .validation import as_vector
+from .validation import as_arm, as_configuration, as_vector, check_memory
 
 Array = NDArray[np.float64]
 
@@ -177,7 +177,8 @@ class _Configuration:
 
 def _configuration(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None) -> _Configuration:
     """Validated ``q``, ``H``, ``J+`` and an orthonormal null basis; refuses singular configurations."""
-    q = as_vector(q, arm.n, "q")
+    as_arm(arm, "the direction analysis")
+    q = as_configuration(q, arm.n, "q")
     J = np.asarray(arm.jacobian(q), dtype=float)
     r = require_redundancy(arm, 1, "self-motion", at_least=True, hint="use a task of lower dimension")
     decomposition = decompose(J)
@@ -302,7 +303,8 @@ def growth_rate_form(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None = None
     return CubicForm(coefficients=F, torque_tensor=T, null_basis=N)
 
 
-def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None = None) -> UnstableDirection:
+def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None = None, *,
+                            max_seconds: float | None = None, progress: bool | None = False) -> UnstableDirection:
     """The unit direction of fastest growth of the self-motion speed under torque minimization.
 
     Maximizes the cubic form of :func:`growth_rate_form` on the unit sphere:
@@ -313,9 +315,21 @@ def most_unstable_direction(arm: Arm, q: ArrayLike, null_basis: ArrayLike | None
     and a Fibonacci (r = 3) or Halton (r > 3) set with its mirror), each
     polished to the KKT condition ``grad f = 3 f a``, keeping the best.
     The result does not depend on the choice of orthonormal ``N`` (see module docstring).
+
+    The search costs about ``2 r^2`` ascents (r >= 3), each up to 200 iterations:
+    seconds at r = 10, minutes beyond r = 25. ``max_seconds`` is a budget: the
+    time of the first starts is extrapolated to all of them, and a search
+    projected to exceed it raises :class:`~selfmotion.errors.WorkEstimateError`
+    before it has run long (``None``: no budget). ``progress``: a tqdm bar over
+    the starts (``None``: only on a terminal), shown after 2 s.
     """
+    as_arm(arm, "most_unstable_direction")
+    r = arm.n - arm.m
+    if r >= 1:  # the cubic form and its six symmetrizing copies
+        check_memory(8.0 * 8.0 * float(r) ** 3, f"the growth-rate form of {arm.name} (r = {r}: {r}^3 coefficients)",
+                     "choose an arm with fewer joints")
     form = growth_rate_form(arm, q, null_basis)
-    a, value, residual = maximize_cubic_on_sphere(form.coefficients)
+    a, value, residual = maximize_cubic_on_sphere(form.coefficients, max_seconds=max_seconds, progress=progress)
     N = form.null_basis
     return UnstableDirection(
         direction=a,

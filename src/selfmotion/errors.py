@@ -150,3 +150,7 @@ def singular_configuration_error(
         f"{what}; {remedy}",
         rank=rank,
     )
+
+
+class WorkEstimateError(SelfMotionError):
+    """A computation is estimated to take far longer (or more memory) than allowed; the message names the option that allows it."""

@@ -117,7 +117,7 @@ def staging_folder(target: PathLike) -> Path:
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"cannot create the output folder {folder}: a file of that name exists")
     if not parent.is_dir():
-        reason = "is not a folder" if parent.exists() else "does not exist (no parent folder is created)"
+        reason = "is a file, not a folder" if parent.exists() else "does not exist (no parent folder is created)"
         raise OutputError(f"cannot create the output folder {folder}: {parent} {reason}; choose a writable path")
     remove_stale_parts(parent, folder.name)
     try:
@@ -295,7 +295,7 @@ def _check_folder(option: str, text: str) -> Path:
                           "choose another path")
     if not folder.exists():
         if not parent.is_dir():
-            reason = "is not a folder" if parent.exists() else "does not exist (no parent folder is created)"
+            reason = "is a file, not a folder" if parent.exists() else "does not exist (no parent folder is created)"
             raise OutputError(f"cannot create the output folder {folder} for {option}: {parent} {reason}; "
                               "choose a writable path")
         if not os.access(parent, os.W_OK | os.X_OK):
@@ -311,14 +311,14 @@ def _check_file(option: str, text: str, suffixes: Collection[str]) -> Path:
     if text == "":
         raise OutputError(f"{option} is empty: give a file name ending in {_suffix_list(suffixes)}")
     path = Path(text)
+    if path.is_dir():  # before the suffix: a folder named x.csv is still a folder
+        raise OutputError(f"{option} {path} is a folder: give a file name ending in {_suffix_list(suffixes)}")
     if path.suffix.lower() not in {suffix.lower() for suffix in suffixes}:
         found = f"suffix {path.suffix!r}" if path.suffix else "no suffix"
         raise OutputError(f"{option} {path} has {found}: give a file ending in {_suffix_list(suffixes)}")
-    if path.is_dir():
-        raise OutputError(f"{option} {path} is a folder: give a file name ending in {_suffix_list(suffixes)}")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
-        reason = "is not a folder" if folder.exists() else "does not exist (no folder is created)"
+        reason = "is a file, not a folder" if folder.exists() else "does not exist (no folder is created)"
         raise OutputError(f"cannot write {option} {path}: the folder {folder} {reason}; "
                           "create it first or choose a writable path")
     if not os.access(folder, os.W_OK | os.X_OK):

@@ -31,11 +31,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import integrate, optimize
 
+from ._progress import progress_bar
 from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller
 from .errors import InvalidInputError, SelfMotionError, require_redundancy
-from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
 from .joint_space import warn_outside_limits
-from .validation import as_positive, as_vector
+from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
+from .validation import as_arm, as_configuration, as_positive, as_vector
 
 Array = NDArray[np.float64]
 
@@ -46,6 +47,9 @@ __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self
 DEFAULT_SPEED_CAP = 100.0
 #: Default divergence cap on the torque norm ``|tau|``, N m (far beyond any real actuator of the paper's arm).
 DEFAULT_TORQUE_CAP = 1e6
+
+#: Loosest integrator tolerance accepted (``rtol``, ``atol``).
+MAX_TOLERANCE = 1e-2
 
 #: SciPy integrators accepted by ``method``.
 METHODS = {
@@ -72,9 +76,13 @@ class SimulationResult:
 
     Attributes:
         scheme: name of the acceleration scheme.
-        status: ``"completed"`` (reached ``duration``) or ``"diverged"``.
+        status: ``"completed"`` (reached ``duration``), ``"diverged"`` (a cap,
+            a singularity or an integrator failure stopped it) or
+            ``"interrupted"`` (Ctrl-C: the series computed until then).
         reason: ``None``, or a sentence saying why and when the run stopped.
-        t: sample times (s), shape (T,); a diverged run ends at its stop time.
+        t: sample times (s), shape (T,): the regular grid; a run that stops
+            early also keeps the integrator's own steps since the last grid
+            time, and ends at its stop time.
         q: joint positions (T, n), rad.
         qd: joint velocities (T, n), rad/s.
         qdd: joint accelerations chosen by the scheme (T, n), rad/s^2.
@@ -134,7 +142,8 @@ def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | 
     r, ``direction`` may instead be a joint-space vector (n,): its null-space
     projection ``(I - J+ J) d`` is scaled to norm ``speed``.
     """
-    q0 = as_vector(q0, arm.n, "q0")
+    as_arm(arm, "initial_self_motion")
+    q0 = as_configuration(q0, arm.n, "q0")
     speed = float(speed)
     if not np.isfinite(speed) or speed < 0.0:
         raise InvalidInputError(f"speed must be a finite non-negative joint-velocity norm (rad/s), got {speed!r}")
@@ -192,7 +201,7 @@ def simulate(
     atol: float = 1e-10,
     max_step: float = np.inf,
     method: str = "DOP853",
-    progress: bool = False,
+    progress: bool | None = False,
     engine: str = "builtin",
     control_rate: float = 1000.0,
     joint_damping: bool = True,
@@ -221,7 +230,7 @@ def simulate(
         atol: absolute tolerance of the integrator (on ``q``, ``qd`` and ``sigma``).
         max_step: largest integrator step, s.
         method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
-        progress: show a tqdm bar over simulated time.
+        progress: show a tqdm bar over simulated time (``None``: only on a terminal, after 2 s).
         engine: ``"builtin"`` (this module: the controller's ``qdd`` integrated
             exactly as an ODE) or ``"mujoco"`` (:mod:`selfmotion.engines.mujoco`:
             MuJoCo integrates the arm under the controller's torque, sampled at
@@ -238,15 +247,23 @@ def simulate(
         a :class:`SimulationResult`. A run that passes a cap, reaches a
         singular configuration, produces non-finite values or makes the
         integrator fail is returned with ``status="diverged"`` and its partial
-        series; invalid input (including a singular start) raises.
+        series; one stopped by Ctrl-C (KeyboardInterrupt) with
+        ``status="interrupted"`` and the series computed so far; invalid input
+        (including a singular start, or ``rtol``/``atol`` above
+        :data:`MAX_TOLERANCE`) raises.
     """
-    q0 = as_vector(q0, arm.n, "q0")
+    as_arm(arm, "simulate")
+    q0 = as_configuration(q0, arm.n, "q0")
     warn_outside_limits(arm, q0, "simulate() start q0")
     qd0 = as_vector(qd0, arm.n, "qd0")
     duration = as_positive(duration, "duration")
     speed_cap = as_positive(speed_cap, "speed_cap")
     torque_cap = as_positive(torque_cap, "torque_cap")
     rtol, atol = as_positive(rtol, "rtol"), as_positive(atol, "atol")
+    if rtol > MAX_TOLERANCE or atol > MAX_TOLERANCE:
+        raise InvalidInputError(
+            f"rtol={rtol:g} and atol={atol:g} must be at most {MAX_TOLERANCE:g}: looser tolerances let the "
+            "integrator take steps that mean nothing; the default is 1e-10")
     if not (float(max_step) > 0.0):  # inf (no limit) is allowed
         raise InvalidInputError(f"max_step must be a positive time step (s) or inf, got {max_step!r}")
     if int(samples) < 2:
@@ -266,16 +283,26 @@ def simulate(
     loop = _ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])
-    start = loop.solve(0.0, y0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        speed0 = float(np.linalg.norm(qd0))
+    if not np.isfinite(speed0) or speed0 > speed_cap:
+        if not np.isfinite(speed0):
+            raise InvalidInputError("the initial joint velocity qd0 is so large that its norm |qd0| overflows;"
+                                    " start slower")
+        raise InvalidInputError(f"the initial joint speed |qd0| = {speed0:.6g} rad/s is above speed_cap={speed_cap:g}"
+                                " rad/s; raise speed_cap (--speed-cap) above it or start slower")
+    with np.errstate(over="ignore", invalid="ignore"):
+        start = loop.solve(0.0, y0)
+        torque0 = float(np.linalg.norm(start.torque))
     if loop.signed_arc:
         oriented_null_vector_and_measure(arm.jacobian(q0), arm_name=arm.name, q=q0)
-    if np.linalg.norm(qd0) > speed_cap:
+    if not np.isfinite(torque0):
+        raise InvalidInputError(f"the initial torque is not finite (|qd0| = {speed0:.6g} rad/s): the dynamics overflow;"
+                                " start slower (or with smaller gains)")
+    if torque0 > torque_cap:
         raise InvalidInputError(
-            f"the initial joint speed {np.linalg.norm(qd0):.6g} rad/s is above speed_cap={speed_cap:g}; raise the cap")
-    if np.linalg.norm(start.torque) > torque_cap:
-        raise InvalidInputError(
-            f"the initial torque norm {np.linalg.norm(start.torque):.6g} N m is above torque_cap={torque_cap:g};"
-            " raise the cap"
+            f"the initial torque norm {torque0:.6g} N m is above torque_cap={torque_cap:g} N m;"
+            " raise torque_cap (--torque-cap) above it"
         )
     if loop.effort is not None:
         loop.violations.update({int(joint): 0.0 for joint in np.flatnonzero(np.abs(start.torque) > loop.effort)})
@@ -283,10 +310,22 @@ def simulate(
     t, y, status, reason, steps = _integrate(loop, solver, np.linspace(0.0, duration, samples), progress)
 
     n = arm.n
-    solutions = [loop.solve(time, state) for time, state in zip(t, y)]
+    solutions: list[_Sample] = []
+    errors: list[float] = []
+    try:  # a long series takes a while to evaluate: Ctrl-C here keeps the samples evaluated so far
+        for time, state in zip(t, y):
+            solution = loop.solve(time, state)
+            error_norm = float(np.linalg.norm(arm.task_error(state[:n], loop.commanded(time)[0])))
+            solutions.append(solution)
+            errors.append(error_norm)
+    except KeyboardInterrupt:
+        if len(solutions) < 1:
+            raise
+        t, y = t[:len(solutions)], y[:len(solutions)]
+        status, reason = "interrupted", f"interrupted (Ctrl-C) while evaluating the samples, at t={t[-1]:.6g} s"
     q, qd = y[:, :n], y[:, n:2 * n]
     torque = np.array([solution.torque for solution in solutions])
-    error = np.array([np.linalg.norm(arm.task_error(qi, loop.commanded(ti)[0])) for ti, qi in zip(t, q)])
+    error = np.asarray(errors)
     violations = tuple(TorqueLimitViolation(float(when), joint)
                        for joint, when in sorted(loop.violations.items(), key=lambda item: (item[1], item[0])))
     return SimulationResult(
@@ -397,18 +436,26 @@ class _ClosedLoop:
         return stop_time, stop_reason
 
 
-def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> tuple[Array, Array, str, str | None, int]:
-    """Step ``solver`` to the end (or a stop); returns the grid samples ``t``, ``y``, status, reason, steps."""
+def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool | None) -> tuple[Array, Array, str, str | None, int]:
+    """Step ``solver`` to the end (or a stop); returns the samples ``t``, ``y``, status, reason, steps.
+
+    The samples are the ``grid`` times reached; a run that stops early (diverged,
+    failed or interrupted) also keeps every step of the solver up to the stop,
+    so that a stop between two grid times (a long ``duration`` with few
+    samples) still shows how it came about.
+    """
     kept_t: list[float] = [float(solver.t)]
     kept_y: list[Array] = [solver.y.copy()]
+    solver_steps: list[tuple[float, Array]] = []  # every accepted step, merged in if the run stops early
     status, reason, steps = "completed", None, 0
     bar = time_progress_bar(float(grid[-1]), progress)
+
     try:
         while solver.status == "running":
             t_old = solver.t
             try:
                 message = solver.step()
-            except (SelfMotionError, np.linalg.LinAlgError) as exc:
+            except (SelfMotionError, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
                 raise _Stop(f"the scheme failed near t={t_old:.6g} s: {exc}") from exc
             if solver.status == "failed":
                 raise _Stop(f"integrator failed at t={solver.t:.6g} s: {message}")
@@ -419,7 +466,7 @@ def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> t
             dense = solver.dense_output()
             try:
                 stop_time, stop_reason = loop.check_step(dense, t_old, t_new, y_new)
-            except (SelfMotionError, np.linalg.LinAlgError) as exc:
+            except (SelfMotionError, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
                 raise _Stop(f"the scheme failed near t={t_new:.6g} s: {exc}") from exc
             for time in grid[(grid > kept_t[-1]) & (grid <= stop_time)]:
                 kept_t.append(float(time))
@@ -427,13 +474,25 @@ def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool) -> t
             if stop_reason is not None and stop_time > kept_t[-1]:  # a diverged series ends at its stop time
                 kept_t.append(float(stop_time))
                 kept_y.append(dense(stop_time))
+            if stop_reason is None:
+                solver_steps.append((float(t_new), y_new.copy()))
             bar.update(t_new - t_old)
             if stop_reason is not None:
                 raise _Stop(stop_reason)
     except _Stop as stop:
         status, reason = "diverged", str(stop)
+    except KeyboardInterrupt:
+        last = max(kept_t[-1], solver_steps[-1][0] if solver_steps else 0.0)
+        status, reason = "interrupted", f"interrupted (Ctrl-C) at t={last:.6g} s"
     finally:
         bar.close()
+    if status != "completed":
+        on_grid = set(kept_t)
+        # Every recorded step is before the stop (the step that crosses a cap is not recorded).
+        extra = [(time, state) for time, state in solver_steps if time not in on_grid]
+        if extra:
+            merged = sorted(list(zip(kept_t, kept_y)) + extra, key=lambda item: item[0])
+            kept_t, kept_y = [time for time, _ in merged], [state for _, state in merged]
     return np.asarray(kept_t), np.asarray(kept_y), status, reason, steps
 
 
@@ -444,9 +503,9 @@ def _crossing(function: Callable[[float], float], lower: float, upper: float) ->
     return float(optimize.brentq(function, lower, upper, xtol=1e-12, rtol=4 * np.finfo(float).eps))
 
 
-def time_progress_bar(duration: float, enabled: bool) -> Any:
-    """A tqdm bar over simulated time (s), disabled unless ``enabled``: shared by both engines."""
-    from tqdm.auto import tqdm
+def time_progress_bar(duration: float, enabled: bool | None) -> Any:
+    """A tqdm bar over simulated time (s): ``True`` always, ``None`` on a terminal after 2 s, ``False`` never.
 
-    return tqdm(total=duration, unit="s", desc="simulating", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s",
-                disable=not enabled)
+    Shared by both engines.
+    """
+    return progress_bar(duration, enabled, desc="simulating", unit="s", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s")

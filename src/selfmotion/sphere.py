@@ -11,6 +11,8 @@ of starts, each polished to the KKT condition ``grad f = 3 f a``
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -25,18 +27,45 @@ def _value(F: Array, a: Array) -> float:
     return float(np.einsum("ijk,i,j,k->", F, a, a, a))
 
 
-def maximize_cubic_on_sphere(F: Array) -> tuple[Array, float, float]:
-    """``(a*, f(a*), KKT residual)`` maximizing the cubic form ``F`` on ``|a| = 1``."""
+#: Starts timed (or seconds spent) before a search's total time is extrapolated against its budget.
+BUDGET_PROBE_STARTS, BUDGET_PROBE_SECONDS = 3, 0.5
+
+
+def maximize_cubic_on_sphere(F: Array, *, max_seconds: float | None = None,
+                             progress: bool | None = False) -> tuple[Array, float, float]:
+    """``(a*, f(a*), KKT residual)`` maximizing the cubic form ``F`` on ``|a| = 1``.
+
+    ``max_seconds``: a budget; the time of the first starts is extrapolated to all of
+    them and a search projected past it raises :class:`~selfmotion.errors.WorkEstimateError`
+    early (``None``: no budget). ``progress``: a tqdm bar over the starts (``None``: on a terminal).
+    """
+    from ._progress import progress_bar
+    from .errors import WorkEstimateError
+
     r = F.shape[0]
     if r == 1:
         coefficient = float(F[0, 0, 0])
         return np.array([1.0 if coefficient >= 0 else -1.0]), abs(coefficient), 0.0
     starts = _circle_stationary_points(F) if r == 2 else _spread_starts(r)
     best: tuple[Array, float, float] | None = None
-    for start in starts:
-        candidate = _ascend(F, start)
-        if best is None or candidate[1] > best[1]:
-            best = candidate
+    bar = progress_bar(len(starts), progress, desc="direction search", unit="start")
+    began = time.perf_counter()
+    try:
+        for done, start in enumerate(starts, 1):
+            candidate = _ascend(F, start)
+            if best is None or candidate[1] > best[1]:
+                best = candidate
+            bar.update(1)
+            elapsed = time.perf_counter() - began
+            if max_seconds is not None and (done >= BUDGET_PROBE_STARTS or elapsed >= BUDGET_PROBE_SECONDS):
+                projected = elapsed / done * len(starts)
+                if projected > max_seconds:
+                    raise WorkEstimateError(
+                        f"the search for the most unstable direction (r = {r}, {len(starts)} starts) would take about "
+                        f"{projected:.3g} s, beyond the budget of {max_seconds:g} s; allow it with max_seconds=None "
+                        "(selfmotion kinetics --allow-long) or choose an arm with less redundancy")
+    finally:
+        bar.close()
     assert best is not None
     return best
 
