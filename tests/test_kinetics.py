@@ -438,3 +438,21 @@ def test_a_batch_built_without_a_singular_mask_has_none_singular():
     rebuilt = KineticsBatch(**{f.name: getattr(batch, f.name) for f in fields(KineticsBatch) if f.name != "singular"})
     assert rebuilt.singular.dtype == bool and rebuilt.singular.tolist() == [False] * 4
     assert "singular" in batch.to_dict() and "singular" not in batch.at(0).to_dict()
+
+
+def test_a_robot_name_or_a_huge_angle_is_a_clear_error_not_an_attribute_error():
+    """Issue 14.5: ``kinetics("planar3", q)`` raised AttributeError; ``q = 1e308`` a LinAlgError."""
+    import selfmotion as sm
+    from selfmotion.errors import InvalidInputError, RedundancyError
+
+    with pytest.raises(InvalidInputError, match=r"pass sm.load\('planar3'\)"):
+        sm.kinetics("planar3", [0.3, -1.2, 1.5])
+    with pytest.raises(InvalidInputError, match=r"pass sm.load\('planar3'\)"):
+        sm.kinetics_batch("planar3", [[0.3, -1.2, 1.5]])
+    with pytest.raises(InvalidInputError, match="modulo 2 pi"):
+        sm.kinetics(sm.load("planar3"), [1e308, 0.0, 0.0])
+    with pytest.raises(RedundancyError) as info:  # r = 0: no r > 1 hint
+        sm.kinetics(sm.load("planar2"), [0.3, 1.0])
+    assert "r > 1" not in str(info.value) and "no self-motion" in str(info.value)
+    with pytest.raises(RedundancyError, match="directional_kinetics"):
+        sm.kinetics(sm.load("planar4"), [0.3, -1.2, 1.5, 0.2])

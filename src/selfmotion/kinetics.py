@@ -55,7 +55,7 @@ from .linalg import (
     singularity_measure,
 )
 from .robots.base import Arm, JointLimits
-from .validation import as_vector
+from .validation import as_arm, as_configuration
 
 Array = NDArray[np.float64]
 _FLOAT = np.dtype(np.float64)
@@ -240,11 +240,13 @@ def kinetics(
             names the first such row (its index in ``q`` and its configuration).
         InvalidInputError: wrong length or non-finite ``q``, or an unknown ``on_singular``.
     """
+    if isinstance(arm, (str, bytes)) or not hasattr(arm, "jacobian"):
+        as_arm(arm, "kinetics()")  # e.g. a catalog name: say to pass sm.load(name)
     if arm.n - arm.m != 1:
-        require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
+        require_redundancy(arm, 1, "kinetics()", hint=_redundancy_hint(arm))
     if not (isinstance(q, np.ndarray) and q.__class__ is np.ndarray and q.dtype == _FLOAT and q.shape == (arm.n,)
             and math.isfinite(q.dot(q))):
-        q = as_vector(q, arm.n, "q", batch=True)
+        q = as_configuration(q, arm.n, "q", batch=True)
         if q.ndim == 2:
             return kinetics_batch(arm, q, on_singular=on_singular, joint_limits=joint_limits)
     assert isinstance(q, np.ndarray)
@@ -276,8 +278,9 @@ def kinetics_batch(
     ``KineticsBatch.singular`` (``on_singular="nan"``).
     """
     _check_on_singular(on_singular, joint_limits)
-    require_redundancy(arm, 1, "kinetics()", hint="use selfmotion.directional_kinetics for r > 1")
-    q = as_vector(q, arm.n, "q", batch=True)
+    as_arm(arm, "kinetics_batch()")
+    require_redundancy(arm, 1, "kinetics()", hint=_redundancy_hint(arm))
+    q = as_configuration(q, arm.n, "q", batch=True)
     if q.ndim != 2:
         q = q[None, :]
     if joint_limits == "warn":
@@ -293,6 +296,13 @@ def kinetics_batch(
     if on_singular == "raise" and result.singular.any():
         raise _batch_singular_error(arm, result)
     return result
+
+
+def _redundancy_hint(arm: Arm) -> str:
+    """What to do instead: the direction analysis for r > 1; more joints (or a smaller task) for r < 1."""
+    if arm.n - arm.m > 1:
+        return "use selfmotion.directional_kinetics / most_unstable_direction for r > 1"
+    return "the arm has no self-motion for this task; use an arm with more joints than task dimensions"
 
 
 def _check_on_singular(on_singular: str, joint_limits: str = "warn") -> None:
