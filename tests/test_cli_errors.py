@@ -99,6 +99,11 @@ def _cases() -> list[tuple[str, list[str], list[str], list[str]]]:
          ["r > 1"]),
         ("rank-near-singular", ["kinetics", "--q", "0", "1e-12", "0"], ["rank 1 < 2", "singularity measure"],
          ["rank 2 < 2"]),
+        # absurd magnitudes: a clear refusal, no overflow warning and no number thousands of digits long
+        ("target-huge", ["trace", "--target", "1e300", "0"], ["beyond 1e+06 m", "no arm reaches it"],
+         ["inf", "warning"]),
+        ("max-step-tiny", ["trace", "--target", "2", "0", "--max-step", "1e-300"],
+         ["1.4e+301 steps", "use a larger max_step"], ["raise max_steps", "warning"]),
     ]
 
 

@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from .continuation import (CHECK_TOLERANCE, ContinuationSamples, TraceOptions, TracingCheck, compare_traces,
                            expected_steps, follow_curve)
 from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
-from .errors import InvalidInputError, SelfMotionError, require_redundancy, singular_configuration_error
+from .errors import InvalidInputError, SelfMotionError, UnreachableTargetError, require_redundancy, singular_configuration_error
 from .ik import solve
 from .kinetics import SINGULARITY_TOLERANCE, Kinetics, kinetics
 from .landmarks import with_landmarks
@@ -160,6 +160,10 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
         target = _pose_from_position_rpy(as_vector(target, 6, "target"))
     if isinstance(target, np.ndarray) and target.ndim == 1:
         target = as_vector(target, arm.m, "target")
+        if float(np.max(np.abs(target))) > MAX_TARGET_VALUE:  # overflows the inverse kinematics, far out of reach
+            raise UnreachableTargetError(
+                f"target {target.tolist()} is beyond {MAX_TARGET_VALUE:g} m from the base: no arm reaches it; "
+                "choose a target inside the workspace")
     solutions = solve(arm, target, count=chosen.seeds)
     curves: list[SelfMotionCurve] = []
     for solution in sorted(solutions, key=lambda s: float(singularity_measure(arm.jacobian(s.q))), reverse=True):
@@ -223,10 +227,11 @@ def _checked_samples(arm: Arm, q0: Array, target: Any, options: TraceOptions,
     needed = expected_steps(pilot, options)
     if needed > options.max_steps:
         raise StepBudgetError(
-            f"tracing this curve needs about {needed:,.0f} steps (length about {pilot.arcs[-1]:.4g} rad at "
+            f"tracing this curve needs about {_count(needed)} steps (length about {pilot.arcs[-1]:.4g} rad at "
             f"max_step {options.max_step:g} rad and max_turn {options.max_turn:g} rad; about "
-            f"{_duration(1.5 * needed * seconds_per_step)}), more than max_steps = {options.max_steps:,}: raise "
-            f"max_steps (--max-steps) to at least {_round_up(1.1 * needed):,} to allow it, or use a larger max_step")
+            f"{_duration(1.5 * needed * seconds_per_step)}), more than max_steps = {options.max_steps:,}: "
+            + (f"raise max_steps (--max-steps) to at least {_round_up(1.1 * needed):,} to allow it, or use a larger "
+               "max_step" if needed < 1e12 else "no budget allows that: use a larger max_step"))
     check_samples: ContinuationSamples | None = pilot if checking and pilot_options == doubled else None
     more = expected_steps(pilot, doubled) if checking and check_samples is None else 0.0
     bar = _Progress(needed + more, seconds_per_step, progress)
@@ -257,6 +262,11 @@ def _described(samples: ContinuationSamples) -> str:
             else f"open ({samples.reason}) after {samples.arcs[-1]:.8g} rad")
 
 
+#: Largest task coordinate a target may have, m: far past any arm's reach, and below where the
+#: inverse kinematics' squares overflow.
+MAX_TARGET_VALUE = 1e6
+
+
 def _round_up(value: float) -> int:
     """``value`` rounded up to two significant digits (a budget to suggest)."""
     magnitude = 10 ** max(int(np.floor(np.log10(max(value, 1.0)))) - 1, 0)
@@ -266,7 +276,14 @@ def _round_up(value: float) -> int:
 def _duration(seconds: float) -> str:
     if seconds < 120:
         return f"{seconds:.0f} s"
-    return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h" if seconds < 3.6e7 else f"{seconds / 3.15e7:.2g} years"
+
+
+def _count(value: float) -> str:
+    """A step count for a message: exact below a trillion, in scientific notation above."""
+    return f"{value:,.0f}" if value < 1e12 else f"{value:.2g}"
 
 
 class _Progress:
