@@ -24,7 +24,7 @@ from .arc_splines import arc_spline, refined_extremum
 from .continuation import TracingCheck
 from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
-from .kinetics import Kinetics, kinetics
+from .kinetics import KineticsBatch, kinetics
 from .robots.base import Arm
 
 Array = NDArray[np.float64]
@@ -108,7 +108,7 @@ class SelfMotionCurve:
         closure_error: distance from the last predicted point to the start (rad), NaN if open.
         singular_points: singular configurations passed through.
         within_limits: whether each sample is inside the joint position limits (S,).
-        kinetics: batched :class:`~selfmotion.kinetics.Kinetics` at the samples, ``u``
+        kinetics: :class:`~selfmotion.kinetics.KineticsBatch` at the samples, ``u``
             along the direction of travel (``None`` for a single singular point).
         arm: the arm (for points between the samples; not compared, not shown).
         curvature_extrema: local maxima and minima of ``|kappa|`` (the paper's A..D).
@@ -129,7 +129,7 @@ class SelfMotionCurve:
     closure_error: float
     singular_points: list[SingularPoint]
     within_limits: NDArray[np.bool_]
-    kinetics: Kinetics | None
+    kinetics: KineticsBatch | None
     arm: Arm = field(repr=False, compare=False)
     curvature_extrema: list[Landmark] = field(default_factory=list)
     stable_points: list[Landmark] = field(default_factory=list)
@@ -165,7 +165,7 @@ class SelfMotionCurve:
 
     # -- the splines ------------------------------------------------------------
 
-    def _require_splines(self) -> Kinetics:
+    def _require_splines(self) -> KineticsBatch:
         if self.kinetics is None or self.samples <= 3:
             raise InvalidInputError("this needs a traced curve (4 samples or more), not a single point")
         return self.kinetics

@@ -7,7 +7,7 @@ what is wrong and how to fix it.
 
 from __future__ import annotations
 
-from typing import Protocol, Sequence
+from typing import Iterable, Protocol, Sequence
 
 
 class SelfMotionError(Exception):
@@ -119,7 +119,7 @@ def require_redundancy(
 
 def singular_configuration_error(
     arm_name: str | None,
-    q: Sequence[float] | None,
+    q: Iterable[float] | None,
     measure: float,
     tolerance: float,
     *,

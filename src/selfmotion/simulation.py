@@ -381,10 +381,10 @@ class _ClosedLoop:
             return t_old, f"non-finite torque at t={t_new:.6g} s"
         crossings = []
         if np.linalg.norm(y_new[n:2 * n]) > self.speed_cap:
-            when = _crossing(lambda s: np.linalg.norm(dense(s)[n:2 * n]) - self.speed_cap, t_old, t_new)
+            when = _crossing(lambda s: float(np.linalg.norm(dense(s)[n:2 * n])) - self.speed_cap, t_old, t_new)
             crossings.append((when, f"speed cap {self.speed_cap:g} rad/s passed at t={when:.6g} s"))
         if np.linalg.norm(tau_new) > self.torque_cap:
-            when = _crossing(lambda s: np.linalg.norm(torque(s)) - self.torque_cap, t_old, t_new)
+            when = _crossing(lambda s: float(np.linalg.norm(torque(s))) - self.torque_cap, t_old, t_new)
             crossings.append((when, f"torque cap {self.torque_cap:g} N m passed at t={when:.6g} s"))
         stop_time, stop_reason = min(crossings) if crossings else (t_new, None)
         effort = self.effort

@@ -34,7 +34,7 @@ from .continuation import (CHECK_TOLERANCE, ContinuationSamples, TraceOptions, T
 from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
 from .errors import InvalidInputError, SelfMotionError, require_redundancy, singular_configuration_error
 from .ik import solve
-from .kinetics import SINGULARITY_TOLERANCE, Kinetics, kinetics
+from .kinetics import SINGULARITY_TOLERANCE, KineticsBatch, kinetics_batch
 from .landmarks import with_landmarks
 from .linalg import singularity_measure
 from .robots.base import Arm, wrap_angles
@@ -297,7 +297,7 @@ class _Progress:
             self._bar.close()
 
 
-def _along_travel(kin: Kinetics, tangents: Array) -> Kinetics:
+def _along_travel(kin: KineticsBatch, tangents: Array) -> KineticsBatch:
     """Kinetics with ``u`` taken along the direction of travel.
 
     Equal to the convention's ``u`` except past a singular point, where the
@@ -324,7 +324,7 @@ def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples, check: Tra
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=samples.closed,
         stop_reason=samples.reason, task_error=errors, closure_error=samples.closure, singular_points=singular,
         within_limits=within_limits(arm, points),
-        kinetics=_along_travel(kinetics(arm, points, joint_limits="ignore"), tangents), arm=arm, self_check=check,
+        kinetics=_along_travel(kinetics_batch(arm, points, joint_limits="ignore"), tangents), arm=arm, self_check=check,
     )
 
 
