@@ -13,12 +13,12 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
 from .errors import SelfMotionError
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 #: Brent's tolerance on the arc length of a refined extremum, rad. The value
 #: error is second order in it, far below 1e-6 relative.

@@ -32,15 +32,14 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .errors import InvalidInputError
 from .ik import project_to_task
 from .kinetics import SINGULARITY_TOLERANCE
 from .linalg import generalized_cross_product, oriented_null_vector, singularity_measure
 from .robots.base import Arm, wrap_angles
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 #: Largest step (rad) whatever ``max_step`` says: a step must move each revolute joint by well under
 #: pi/2 so that angles modulo 2 pi compare unambiguously with the start (closure).

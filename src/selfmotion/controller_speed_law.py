@@ -1,4 +1,4 @@
-"""A speed law for any controller along a self-motion curve (THEORY.md, beyond the paper).
+"""A speed law for any controller along a self-motion curve (docs/theory.md, beyond the paper).
 
 On a traced curve (tip at its target, r = 1) with ``qd = s u``, ``u`` the curve's
 unit tangent (along ``+sigma``), a controller whose torque is at most quadratic in
@@ -49,14 +49,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
 from .errors import InvalidInputError, RedundancyError
 from .tracing import SelfMotionCurve
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 _PROBES = (0.0, 0.5, 1.0)
 

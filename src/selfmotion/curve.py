@@ -26,8 +26,8 @@ from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from .kinetics import KineticsBatch, kinetics
 from .robots.base import Arm
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 #: Points closer than this (rad of arc) to a singular point are not refined or
 #: reported as landmarks: the kinetics are undefined there and round-off near it.

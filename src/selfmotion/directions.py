@@ -40,15 +40,15 @@ from dataclasses import dataclass
 from itertools import permutations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .errors import InvalidInputError, require_redundancy
 from .linalg import decompose, oriented_null_vector, require_nonsingular, torque_minimizing_inverse
 from .robots.base import Arm
 from .sphere import maximize_cubic_on_sphere
 from .validation import as_vector
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 #: Tolerance of the checks on a user-supplied null basis (orthonormal, annihilated by ``J``).
 BASIS_TOLERANCE = 1e-8

@@ -11,13 +11,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .errors import UnreachableTargetError
 from .linalg import minimum_norm_solve
 from .robots.base import Arm
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 #: Newton steps treat singular values below this fraction of the largest as zero, so that they pass
 #: near singularities instead of jumping far (a regularization, not the singularity test).

@@ -12,8 +12,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import SingularConfigurationError, redundancy_error, singular_configuration_error
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 #: Default relative tolerance on singular values: ``s_i <= RANK_TOLERANCE * s_max`` counts as zero
 #: when forming ``J+`` and the null basis.

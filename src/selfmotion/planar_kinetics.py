@@ -20,16 +20,15 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .errors import require_redundancy
 from .kinetics import KineticsBatch, max_speed_batch, with_singular_rows
 from .linalg import SINGULARITY_TOLERANCE
+from .typing import Array
 
 if TYPE_CHECKING:
     from .robots.planar import PlanarArm
 
-Array = NDArray[np.float64]
 
 
 def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:

@@ -1,6 +1,6 @@
 """Redundancy resolution: joint velocities and accelerations that perform a task.
 
-Velocity level (kinematics, THEORY.md (1)-(4)):
+Velocity level (kinematics, docs/theory.md (1)-(4)):
 
 * :func:`pseudoinverse_velocity`: ``qd = J+ xd + (I - J+ J) phi`` (2).
 * :func:`task_priority_velocity`: ``qd = J+ xd + [J2 (I - J+ J)]+ (xd2 - J2 J+ xd)`` (3)/(4).
@@ -38,13 +38,13 @@ from dataclasses import dataclass
 from typing import Any, Callable, Protocol
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .errors import InvalidInputError
 from .linalg import RANK_TOLERANCE, JacobianDecomposition, decompose, require_nonsingular, torque_minimizing_inverse
 from .validation import as_vector
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 __all__ = [
     "AccelerationSolution", "PrioritizedVelocity", "AccelerationScheme", "SCHEMES",

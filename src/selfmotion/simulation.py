@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, NamedTuple, Sequence
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy import integrate, optimize
 
 from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller
@@ -36,8 +36,8 @@ from .errors import InvalidInputError, SelfMotionError, require_redundancy
 from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
 from .joint_space import warn_outside_limits
 from .validation import as_positive, as_vector
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
            "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller"]
@@ -130,7 +130,7 @@ def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | 
     """A pure self-motion velocity ``qd0`` of norm ``speed`` (rad/s) at ``q0``.
 
     ``direction`` "+" or "-" gives ``qd0 = +-speed * u``, ``u`` the oriented unit
-    null vector (r = 1 only: see THEORY.md, orientation convention). For any
+    null vector (r = 1 only: see docs/theory.md, orientation convention). For any
     r, ``direction`` may instead be a joint-space vector (n,): its null-space
     projection ``(I - J+ J) d`` is scaled to norm ``speed``.
     """

@@ -22,12 +22,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .errors import InvalidInputError
 from .curve import SelfMotionCurve
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 
 def _sign(direction: str) -> float:

@@ -12,9 +12,8 @@ of starts, each polished to the KKT condition ``grad f = 3 f a``
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 #: Target of the maximization on the sphere: KKT residual ``|grad f - 3 f a|``
 #: relative to ``max(1, max |F_ijk|)``.

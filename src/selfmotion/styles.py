@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from .typing import Array
 
-Array = NDArray[np.float64]
 
 __all__ = [
     "VIEW_321", "VIEW_OBLIQUE", "WRAP_TOLERANCE_DEG", "WRAP_JUMP_DEG", "wrap_degrees", "wrap_jumps",

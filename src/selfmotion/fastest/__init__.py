@@ -2,7 +2,7 @@
 
 Along a self-motion curve ``q(s)`` (arc length ``s``, unit tangent ``u``,
 curvature vector ``kappa``) the torque is
-``tau = (H u) s_ddot + (H kappa + c(q, u)) s_dot^2 + g`` (THEORY.md,
+``tau = (H u) s_ddot + (H kappa + c(q, u)) s_dot^2 + g`` (docs/theory.md,
 "Time-optimal self-motion"): the sustaining torque ``t`` of (15) is the
 velocity coefficient of a time-optimal path parameterization problem, solved
 here by toppra (TOPP-RA, Pham & Pham 2018).

@@ -24,13 +24,13 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from toppra.constraint import DiscretizationType, LinearConstraint
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
 from ..errors import InvalidInputError
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 
 def joint_limit(value: ArrayLike | float | None, n: int, name: str, unit: str) -> Array | None:

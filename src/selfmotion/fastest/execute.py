@@ -20,14 +20,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from ..errors import InvalidInputError
 from ..robots.base import wrap_angles
 from .result import FastestSelfMotion
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)

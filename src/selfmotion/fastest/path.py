@@ -29,14 +29,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.interpolate import BPoly, CubicSpline
 from toppra.interpolator import AbstractGeometricPath
 
 from ..errors import SingularConfigurationError
 from ..ik import project_to_task
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 
 class CurveSpline:

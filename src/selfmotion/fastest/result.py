@@ -10,8 +10,8 @@ from numpy.typing import NDArray
 
 from ..errors import SelfMotionError
 from .path import SelfMotionPath
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 #: A limit counts as active at a sample where the ratio |value| / limit is at least 1 minus this.
 ACTIVE_TOLERANCE = 1e-3

@@ -1,6 +1,6 @@
 """``fastest_self_motion``: time-optimal travel along a self-motion curve, solved by toppra.
 
-The problem (THEORY.md, "Time-optimal self-motion"): move the arm along its
+The problem (docs/theory.md, "Time-optimal self-motion"): move the arm along its
 self-motion curve (tip still) from a start to an end in the least time, from
 and to given path speeds, under joint torque limits (gravity included), joint
 velocity limits and joint acceleration limits. With ``s`` the arc length along
@@ -33,8 +33,8 @@ from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_spee
 from .path import CurveSpline, PathGrid, SelfMotionPath, build_grid
 from .stretch import place, refuse_singular_points, sign_of_u_along_arc, travel_to
 from .result import ACTIVE_TOLERANCE, FastestSelfMotion, InfeasibleMotionError
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 DIRECTIONS = ("+", "-", "shorter")
 

@@ -4,7 +4,7 @@ Points of a traced curve are given as configurations (located on the curve by
 their distance to it, revolute joints modulo 2 pi) or as arc-length
 coordinates of the curve (its ``arc_length`` axis, rad). On a closed curve the
 coordinate runs on past either end (laps); "+" is the direction of the
-oriented null vector ``u`` at the start (THEORY.md, "Orientation convention").
+oriented null vector ``u`` at the start (docs/theory.md, "Orientation convention").
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
 from ..errors import InvalidInputError, SingularConfigurationError
@@ -20,8 +19,8 @@ from ..ik import project_to_task
 from ..robots.base import wrap_angles
 from ..validation import as_vector
 from .path import CurveSpline
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 #: A configuration counts as on the curve within this distance (rad) of it.
 ON_CURVE_TOLERANCE = 1e-5

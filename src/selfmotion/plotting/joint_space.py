@@ -17,14 +17,14 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..styles import DIRECTION_COLORS, VIEW_321, VIEW_OBLIQUE, segment_toward_plus, wrap_degrees, wrap_jumps
 from ..curve import SelfMotionCurve
 from .labels import place_labels, text_size
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 #: A piece of curve (or a point) this close to a +-180 deg face lies on both copies of that face.
 FACE_TOLERANCE_DEG = 1e-4

@@ -8,9 +8,8 @@ sizes and distances share one unit (the callers use screen degrees).
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 
 def text_size(text: str, fontsize: float) -> Array:

@@ -23,8 +23,8 @@ from ..styles import DIRECTION_COLORS, VIEW_321, segment_toward_plus, wrap_degre
 from ..curve import SelfMotionCurve
 from .markers import ReportMarker, curve_norms, has_kinetics
 from .text import marker_hover, plotly_label
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 #: Legend entries of the two colours of the curves.
 LEGEND_TOWARD_PLUS = "torque minimization accelerates toward +u (k<0)"

@@ -18,14 +18,13 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 
 from ..errors import InvalidInputError
 from ..styles import wrap_degrees
 from ..curve import SelfMotionCurve
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 #: Singular points of different curves closer than this (rad, wrapped) are one configuration.
 SAME_SINGULAR_POINT = 1e-3

@@ -20,7 +20,6 @@ from typing import Any, Sequence
 
 import numpy as np
 import plotly.graph_objects as go
-from numpy.typing import NDArray
 
 from ..simulation import SimulationResult
 from ..styles import scheme_style
@@ -28,8 +27,8 @@ from ..curve import SelfMotionCurve
 from .joint_space import FONT
 from .markers import ReportMarker, curve_norms, series_at
 from .text import plotly_label
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 #: A simulation row whose values span more than this ratio gets a logarithmic axis (a diverging run).
 LOG_THRESHOLD = 1000.0

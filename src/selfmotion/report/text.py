@@ -6,14 +6,13 @@ import html
 from typing import Any, Sequence
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
 from ..styles import MARK_DESCRIPTIONS, wrap_degrees
 from ..curve import SelfMotionCurve
 from .markers import ReportMarker
+from ..typing import Array
 
-Array = NDArray[np.float64]
 
 
 def plotly_label(text: str) -> str:
