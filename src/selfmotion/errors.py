@@ -7,7 +7,7 @@ what is wrong and how to fix it.
 
 from __future__ import annotations
 
-from typing import Iterable, Protocol, Sequence
+from typing import Iterable, Protocol
 
 
 class SelfMotionError(Exception):
@@ -58,6 +58,18 @@ class RedundancyError(SelfMotionError):
 
 class OutputError(SelfMotionError):
     """An output file or folder cannot be written."""
+
+
+class SeveralCurvesError(InvalidInputError):
+    """``selfmotion.trace(arm, target=...)`` was asked for one curve of a target that has several (use ``trace_all``)."""
+
+
+class StepBudgetError(InvalidInputError):
+    """Tracing a curve needs more steps than ``TraceOptions.max_steps`` allows (raise it, or the step)."""
+
+
+class TracingCheckError(SelfMotionError):
+    """The tracer's self-check failed: the curve's length changes with the step (see ``TracingCheck``)."""
 
 
 class UrdfWarning(UserWarning):

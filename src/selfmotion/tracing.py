@@ -32,7 +32,8 @@ from numpy.typing import ArrayLike, NDArray
 from .continuation import (CHECK_TOLERANCE, ContinuationSamples, TraceOptions, TracingCheck, compare_traces,
                            expected_steps, follow_curve)
 from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
-from .errors import InvalidInputError, SelfMotionError, require_redundancy, singular_configuration_error
+from .errors import (InvalidInputError, SeveralCurvesError, StepBudgetError,  # noqa: F401 (re-exported)
+                     TracingCheckError, require_redundancy, singular_configuration_error)
 from .ik import solve
 from .kinetics import SINGULARITY_TOLERANCE, KineticsBatch, kinetics_batch
 from .landmarks import with_landmarks
@@ -53,18 +54,6 @@ PILOT_STEP = 0.08
 
 #: With ``progress=True``, a trace expected to take longer than this (s) shows a progress bar.
 PROGRESS_SECONDS = 2.0
-
-
-class SeveralCurvesError(InvalidInputError):
-    """``trace(arm, target=...)`` was asked for one curve of a target that has several (use ``trace_all``)."""
-
-
-class StepBudgetError(InvalidInputError):
-    """Tracing a curve needs more steps than ``TraceOptions.max_steps`` allows (raise it, or the step)."""
-
-
-class TracingCheckError(SelfMotionError):
-    """The tracer's self-check failed: the curve's length changes with the step (see ``TracingCheck``)."""
 
 
 def _options(options: TraceOptions | None, overrides: dict[str, Any]) -> TraceOptions:
