@@ -33,12 +33,6 @@ from .typing import Array
 #: reported as landmarks: the kinetics are undefined there and round-off near it.
 SINGULAR_EXCLUSION = 0.05
 
-#: The norms :meth:`SelfMotionCurve.summary` reports as ``<name>_min`` / ``<name>_max``: summary
-#: name -> the :class:`~selfmotion.kinetics.Kinetics` field it is the norm of.
-SUMMARY_NORMS = {"curvature": "curvature", "sustaining_torque_norm": "sustaining_torque",
-                 "inertial_torque_norm": "torque_inertial", "coriolis_torque_norm": "torque_coriolis"}
-
-
 @dataclass(frozen=True)
 class SingularPoint:
     """A singular configuration the curve passes through (rank of J drops, rho -> 0).
@@ -376,77 +370,28 @@ class SelfMotionCurve:
         """Refined range of the Coriolis/centrifugal torque norm (N m at 1 rad/s)."""
         return self.norm_range("torque_coriolis")
 
-    # -- reports ------------------------------------------------------------------
+    # -- reports (in :mod:`selfmotion.curve_summary`) ---------------------------------
 
     def summary(self) -> dict[str, Any]:
         """The JSON summary (field names are part of the public interface); extremes are refined."""
+        from .curve_summary import curve_summary
 
-        def marks(items: list[Landmark]) -> list[dict[str, Any]]:
-            return [{"label": m.label, "kind": m.kind, "arc_length": m.arc_length, "q": m.q, "value": m.value}
-                    for m in items]
-
-        out: dict[str, Any] = {
-            "arm": self.arm_name,
-            "target": self.target,
-            "closed": self.closed,
-            "stop_reason": self.stop_reason,
-            "single_point": self.is_point,
-            "length": self.length,
-            "samples": self.samples,
-            "max_task_error": self.max_task_error,
-            "closure_error": self.closure_error,
-            "start": self.q[0],
-            "singular_points": [{"arc_length": p.arc_length, "q": p.q, "singularity": p.singularity}
-                                for p in self.singular_points],
-            "limit_crossings": self.limit_crossings(),
-            "within_limits_fraction": self.within_limits_fraction,
-            "loop_integral": self.loop_integral,
-            "lap_speed_factors": None,
-            "curvature_extrema": marks(self.curvature_extrema),
-            "stable_points": marks(self.stable_points),
-            "unstable_points": marks(self.unstable_points),
-            "self_check": None if self.self_check is None else self.self_check.summary(),
-        }
-        if self.kinetics is not None:
-            for name, field_name in SUMMARY_NORMS.items():
-                extent = self._norm_range(field_name)
-                out[f"{name}_min"], out[f"{name}_max"] = extent.minimum, extent.maximum
-            fraction = self.unstable_fraction()
-            out["unstable_fraction"] = {"+": fraction[0], "-": fraction[1]}
-            factors = self.lap_speed_factors
-            if factors is not None:
-                out["lap_speed_factors"] = {"+": factors[0], "-": factors[1]}
-        return out
+        return curve_summary(self)
 
     def unstable_fraction(self) -> tuple[float, float]:
         """Fraction of arc length where travel along ``+u`` (resp. ``-u``) is unstable under torque minimization."""
-        if self.kinetics is None or self.samples < 2:
-            return (0.0, 0.0)
-        weights = np.diff(self.arc_length)
-        decay = 0.5 * (self.kinetics.speed_decay_rate[1:] + self.kinetics.speed_decay_rate[:-1])
-        total = float(np.sum(weights))
-        return float(np.sum(weights[decay < 0]) / total), float(np.sum(weights[decay > 0]) / total)
+        from .curve_summary import unstable_fraction
+
+        return unstable_fraction(self)
 
     def table(self) -> tuple[list[str], Array]:
         """Per-sample columns for CSV: arc length, q, and every kinetics quantity."""
-        n = self.q.shape[1]
-        header = ["arc_length"] + [f"q{i + 1}" for i in range(n)]
-        columns = [self.arc_length[:, None], self.q]
-        kin = self.kinetics
-        if kin is not None:
-            for name in ("null_vector", "curvature", "torque_inertial", "torque_coriolis", "torque_gravity",
-                         "sustaining_torque", "homogeneous_acceleration"):
-                header += [f"{name}_{i + 1}" for i in range(n)]
-                columns.append(getattr(kin, name))
-            for name in ("radius_of_curvature", "indicator", "speed_decay_rate", "gravity_coefficient", "singularity"):
-                header.append(name)
-                columns.append(np.asarray(getattr(kin, name), dtype=float)[:, None])
-            header += ["speed_decay_potential", "task_error"]
-            columns += [self.speed_decay_potential[:, None], self.task_error[:, None]]
-        return header, np.hstack(columns)
+        from .curve_summary import curve_table
+
+        return curve_table(self)
 
     def limit_crossings(self) -> list[float]:
         """Arc lengths where the curve leaves the joint position limits."""
-        inside = self.within_limits.astype(int)
-        leaving = np.nonzero(np.diff(inside) < 0)[0]
-        return [float(self.arc_length[i]) for i in leaving]
+        from .curve_summary import limit_crossings
+
+        return limit_crossings(self)

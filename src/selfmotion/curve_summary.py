@@ -1,0 +1,101 @@
+"""The reports of a :class:`~selfmotion.curve.SelfMotionCurve`: its JSON summary and its CSV table.
+
+:meth:`~selfmotion.curve.SelfMotionCurve.summary` and
+:meth:`~selfmotion.curve.SelfMotionCurve.table` call these. Every ``<name>_min`` /
+``<name>_max`` of the summary is the refined extreme of
+:meth:`~selfmotion.curve.SelfMotionCurve.norm_range`, not a sample extreme.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .typing import Array
+
+if TYPE_CHECKING:
+    from .curve import Landmark, SelfMotionCurve
+
+#: The norms :func:`curve_summary` reports as ``<name>_min`` / ``<name>_max``: summary
+#: name -> the :class:`~selfmotion.kinetics.Kinetics` field it is the norm of.
+SUMMARY_NORMS = {"curvature": "curvature", "sustaining_torque_norm": "sustaining_torque",
+                 "inertial_torque_norm": "torque_inertial", "coriolis_torque_norm": "torque_coriolis"}
+
+
+def curve_summary(curve: SelfMotionCurve) -> dict[str, Any]:
+    """The JSON summary (field names are part of the public interface); extremes are refined."""
+
+    def marks(items: list[Landmark]) -> list[dict[str, Any]]:
+        return [{"label": m.label, "kind": m.kind, "arc_length": m.arc_length, "q": m.q, "value": m.value}
+                for m in items]
+
+    out: dict[str, Any] = {
+        "arm": curve.arm_name,
+        "target": curve.target,
+        "closed": curve.closed,
+        "stop_reason": curve.stop_reason,
+        "single_point": curve.is_point,
+        "length": curve.length,
+        "samples": curve.samples,
+        "max_task_error": curve.max_task_error,
+        "closure_error": curve.closure_error,
+        "start": curve.q[0],
+        "singular_points": [{"arc_length": p.arc_length, "q": p.q, "singularity": p.singularity}
+                            for p in curve.singular_points],
+        "limit_crossings": limit_crossings(curve),
+        "within_limits_fraction": curve.within_limits_fraction,
+        "loop_integral": curve.loop_integral,
+        "lap_speed_factors": None,
+        "curvature_extrema": marks(curve.curvature_extrema),
+        "stable_points": marks(curve.stable_points),
+        "unstable_points": marks(curve.unstable_points),
+        "self_check": None if curve.self_check is None else curve.self_check.summary(),
+    }
+    if curve.kinetics is not None:
+        for name, field_name in SUMMARY_NORMS.items():
+            extent = curve.norm_range(field_name)
+            assert extent is not None  # a curve with kinetics has every range
+            out[f"{name}_min"], out[f"{name}_max"] = extent.minimum, extent.maximum
+        fraction = unstable_fraction(curve)
+        out["unstable_fraction"] = {"+": fraction[0], "-": fraction[1]}
+        factors = curve.lap_speed_factors
+        if factors is not None:
+            out["lap_speed_factors"] = {"+": factors[0], "-": factors[1]}
+    return out
+
+
+def unstable_fraction(curve: SelfMotionCurve) -> tuple[float, float]:
+    """Fraction of arc length where travel along ``+u`` (resp. ``-u``) is unstable under torque minimization."""
+    if curve.kinetics is None or curve.samples < 2:
+        return (0.0, 0.0)
+    weights = np.diff(curve.arc_length)
+    decay = 0.5 * (curve.kinetics.speed_decay_rate[1:] + curve.kinetics.speed_decay_rate[:-1])
+    total = float(np.sum(weights))
+    return float(np.sum(weights[decay < 0]) / total), float(np.sum(weights[decay > 0]) / total)
+
+
+def curve_table(curve: SelfMotionCurve) -> tuple[list[str], Array]:
+    """Per-sample columns for CSV: arc length, q, and every kinetics quantity."""
+    n = curve.q.shape[1]
+    header = ["arc_length"] + [f"q{i + 1}" for i in range(n)]
+    columns = [curve.arc_length[:, None], curve.q]
+    kin = curve.kinetics
+    if kin is not None:
+        for name in ("null_vector", "curvature", "torque_inertial", "torque_coriolis", "torque_gravity",
+                     "sustaining_torque", "homogeneous_acceleration"):
+            header += [f"{name}_{i + 1}" for i in range(n)]
+            columns.append(getattr(kin, name))
+        for name in ("radius_of_curvature", "indicator", "speed_decay_rate", "gravity_coefficient", "singularity"):
+            header.append(name)
+            columns.append(np.asarray(getattr(kin, name), dtype=float)[:, None])
+        header += ["speed_decay_potential", "task_error"]
+        columns += [curve.speed_decay_potential[:, None], curve.task_error[:, None]]
+    return header, np.hstack(columns)
+
+
+def limit_crossings(curve: SelfMotionCurve) -> list[float]:
+    """Arc lengths where the curve leaves the joint position limits."""
+    inside = curve.within_limits.astype(int)
+    leaving = np.nonzero(np.diff(inside) < 0)[0]
+    return [float(curve.arc_length[i]) for i in leaving]
