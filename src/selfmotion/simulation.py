@@ -35,8 +35,9 @@ from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller
 from .errors import InvalidInputError, SelfMotionError, require_redundancy
 from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
 from .joint_space import warn_outside_limits
-from .validation import as_positive, as_vector
+from .simulation_result import SimulationResult, TorqueLimitViolation
 from .typing import Array
+from .validation import as_positive, as_vector
 
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
@@ -57,73 +58,6 @@ TaskTrajectory = Callable[[float], tuple[Any, ArrayLike, ArrayLike]]
 
 #: Simulation engines: selfmotion's own ODE integration, or MuJoCo with a sampled torque controller.
 ENGINES = ("builtin", "mujoco")
-
-
-class TorqueLimitViolation(NamedTuple):
-    """The first time ``|tau_joint|`` exceeded ``arm.limits.effort[joint]`` (s; joint index from 0)."""
-
-    time: float
-    joint: int
-
-
-@dataclass(frozen=True, eq=False)
-class SimulationResult:
-    """Time series of one simulated run, on a regular time grid.
-
-    Attributes:
-        scheme: name of the acceleration scheme.
-        status: ``"completed"`` (reached ``duration``) or ``"diverged"``.
-        reason: ``None``, or a sentence saying why and when the run stopped.
-        t: sample times (s), shape (T,); a diverged run ends at its stop time.
-        q: joint positions (T, n), rad.
-        qd: joint velocities (T, n), rad/s.
-        qdd: joint accelerations chosen by the scheme (T, n), rad/s^2.
-        torque: ``tau = H qdd + c + g`` of that acceleration (T, n), N m.
-        speed: joint-velocity norm ``|qd|`` (T,), rad/s.
-        torque_norm: ``|tau|`` (T,), N m.
-        task_error: ``|task_error(q, x(t))|`` (T,), task units (m for positions):
-            the tip's drift from its commanded value.
-        arc_length: ``sigma`` (T,), rad: for r = 1 the signed arc length along
-            the oriented null vector, ``dsigma/dt = u(q) . qd``; otherwise the
-            joint-space path length, ``dsigma/dt = |qd|``.
-        torque_limit_violations: first exceedance of each joint's effort limit
-            (reported, not clipped); empty without effort limits.
-        steps: accepted integrator steps.
-        evaluations: scheme evaluations by the integrator (MuJoCo engine: control updates).
-        engine: ``"builtin"`` or ``"mujoco"``.
-    """
-
-    scheme: str
-    status: str
-    reason: str | None
-    t: Array
-    q: Array
-    qd: Array
-    qdd: Array
-    torque: Array
-    speed: Array
-    torque_norm: Array
-    task_error: Array
-    arc_length: Array
-    torque_limit_violations: tuple[TorqueLimitViolation, ...]
-    steps: int
-    evaluations: int
-    engine: str = "builtin"
-
-    @property
-    def diverged(self) -> bool:
-        """Whether the run stopped early (a cap passed, or the integrator failed)."""
-        return self.status == "diverged"
-
-    @property
-    def final_time(self) -> float:
-        """Time of the last sample, s."""
-        return float(self.t[-1])
-
-    @property
-    def max_task_error(self) -> float:
-        """Largest task error over the run (m; m and rad for poses)."""
-        return float(np.max(self.task_error))
 
 
 def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | ArrayLike = "+") -> Array:
