@@ -42,34 +42,16 @@ from ..errors import InvalidInputError, UrdfError, UrdfWarning
 from ..validation import as_vector
 from .base import Array, JointLimits
 from .urdf_kinetics import batch_kinetics, one_kinetics, symmetric_after_all_terms
-from .urdf_model import (
-    CONTINUOUS_JOINTS,
-    build_model,
-    check_mimic_joints,
-    couple_locked_mimics,
-    default_tip,
-    few_names,
-    find_frame,
-    link_inertias,
-    lock_configuration,
-    mimic_couplings,
-    native_stderr,
-    parse_xml,
-    read_source,
-)
+from .urdf_model import CONTINUOUS_JOINTS, build_model, default_tip, find_frame, parse_xml, read_source
+
+from .urdf_reduce import (MIN_TOTAL_MASS, PLACEHOLDER_LIMIT,  # noqa: F401 (re-exported)
+                          PRISMATIC_JOINTS, check_model_quality, model_limits, reduced_model)
 
 if TYPE_CHECKING:
     from ..kinetics import Kinetics, KineticsBatch
 
 TaskKind = Literal["pose", "position"]
 
-#: Limits at or beyond this magnitude are "unlimited" placeholders, not limits.
-PLACEHOLDER_LIMIT = 1e6
-#: A moving total mass below this (kg) means the URDF has no usable inertial data.
-MIN_TOTAL_MASS = 1e-9
-
-_REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
-_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _FLOAT = np.dtype(np.float64)
 _EYE3 = np.eye(3)
@@ -158,51 +140,8 @@ class UrdfArm:
         if full.nv == 0:
             raise UrdfError(f"{origin} has no movable joints: nothing to analyse")
 
-        tip_index = default_tip(full) if tip is None else find_frame(full, tip)
-        tip_frame = full.frames[tip_index]
-        chain: list[int] = []
-        joint = tip_frame.parentJoint
-        while joint > 0:
-            chain.append(joint)
-            joint = full.parents[joint]
-        if not chain:
-            raise UrdfError(f"the tip frame {tip_frame.name!r} is fixed to the base: no joint moves it")
-
-        requested: dict[int, Any] = {}
-        for joint_name, value in dict(locked_joints or {}).items():
-            if not full.existJointName(joint_name):
-                raise InvalidInputError(
-                    f"locked_joints names an unknown joint {joint_name!r}; joints: {few_names(list(full.names)[1:])}"
-                )
-            requested[full.getJointId(joint_name)] = value
-        locked = sorted(set(range(1, full.njoints)) - set(chain) | set(requested))
-        couplings = mimic_couplings(root)
-        check_mimic_joints(couplings, {full.names[j] for j in range(1, full.njoints) if j not in locked}, origin)
-        q_lock = couple_locked_mimics(full, lock_configuration(full, requested), couplings,
-                                      {full.names[j] for j in requested})
-        try:
-            with native_stderr():
-                model = pin.buildReducedModel(full, locked, q_lock) if locked else pin.Model(full)
-        except Exception as exc:  # a C++ error from Pinocchio
-            names = few_names([full.names[j] for j in locked])
-            raise UrdfError(f"Pinocchio cannot lock the joints {names}: {exc}") from None
-        if model.nv == 0:
-            raise UrdfError(f"every joint moving {tip_frame.name!r} is locked: no joint left to analyse")
-        unsupported = [
-            f"{model.names[j]} ({model.joints[j].shortname()})" for j in range(1, model.njoints)
-            if model.joints[j].shortname() not in _REVOLUTE | CONTINUOUS_JOINTS | _PRISMATIC
-        ]
-        if unsupported:
-            raise UrdfError(
-                f"unsupported joint type on the chain to {tip_frame.name!r}: {', '.join(unsupported)};"
-                " only revolute, continuous and prismatic joints are supported: lock the others with locked_joints"
-            )
-        moving_mass = sum(model.inertias[j].mass for j in range(1, model.njoints))
-        if moving_mass < MIN_TOTAL_MASS:
-            raise UrdfError(
-                f"the links moved by the arm's joints have total mass {moving_mass:g} kg: the URDF lacks"
-                " <inertial> data, so there are no dynamics to analyse; add <mass> and <inertia> to the links"
-            )
+        tip_index = default_tip(full) if tip is None else find_frame(full, tip)  # warns: stacklevel from here
+        model, tip_frame, locked = reduced_model(full, root, origin, tip_index, locked_joints)
 
         if gravity is None:
             gravity_vector = np.array(model.gravity.linear, dtype=float)
@@ -222,9 +161,9 @@ class UrdfArm:
         self._name = name or root.get("name") or (Path(origin).stem if origin != "the URDF text" else "urdf")
         self._locked_names = tuple(full.names[j] for j in locked)
         self._set_joint_maps()
-        self._limits = self._model_limits()
+        self._limits = model_limits(model, self._plain_q, self._plain_v)
         self._make_workspaces()
-        self._check_quality(root)
+        check_model_quality(self._name, model, root, self._neutral_inertia)
 
     def _read_model(self, text: str, origin: str) -> tuple[ET.Element, pin.Model]:
         """The parsed XML and the full Pinocchio model of the description (a URDF here)."""
@@ -243,7 +182,7 @@ class UrdfArm:
             else:
                 plain_q.append(jm.idx_q)
                 plain_v.append(jm.idx_v)
-            revolute.append(kind not in _PRISMATIC)
+            revolute.append(kind not in PRISMATIC_JOINTS)
         self._plain_q, self._plain_v = np.array(plain_q, dtype=int), np.array(plain_v, dtype=int)
         self._round_q, self._round_v = np.array(round_q, dtype=int), np.array(round_v, dtype=int)
         self._identity_map = not round_q and model.nq == model.nv and np.array_equal(self._plain_q, self._plain_v)
@@ -251,32 +190,6 @@ class UrdfArm:
         self._revolute.setflags(write=False)
         self._continuous = np.zeros(model.nv, dtype=bool)
         self._continuous[self._round_v] = True
-
-    def _model_limits(self) -> JointLimits:
-        """Limits from the URDF; placeholders (0, huge, infinite) become "no limit"."""
-        model, n = self._model, self._model.nv
-        lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
-        for q_index, v_index in zip(self._plain_q, self._plain_v):
-            low, high = model.lowerPositionLimit[q_index], model.upperPositionLimit[q_index]
-            if not low < high:  # urdfdom reads an omitted lower/upper as 0: no usable range
-                continue
-            if abs(low) < PLACEHOLDER_LIMIT:
-                lower[v_index] = low
-            if abs(high) < PLACEHOLDER_LIMIT:
-                upper[v_index] = high
-
-        def rate(values: ArrayLike) -> Array | None:
-            values = np.array(values, dtype=float)
-            values[~np.isfinite(values) | (values <= 0) | (values >= PLACEHOLDER_LIMIT)] = np.inf
-            return None if np.all(np.isinf(values)) else values
-
-        return JointLimits.create(
-            n,
-            lower=None if np.all(np.isinf(lower)) else lower,
-            upper=None if np.all(np.isinf(upper)) else upper,
-            velocity=rate(model.velocityLimit),
-            effort=rate(model.effortLimit),
-        )
 
     def _make_workspaces(self) -> None:
         """One ``pin.Data`` per model, reused by every call; a gravity-free twin for ``c``."""
@@ -291,47 +204,6 @@ class UrdfArm:
         self._symmetric_crba = self._model.nv < 2 or bool(np.any(np.tril(probe, -1) != 0.0))
         self._symmetric_terms = symmetric_after_all_terms(self)
         self._neutral_inertia = np.triu(probe) + np.triu(probe, 1).T
-
-    def _check_quality(self, root: ET.Element) -> None:
-        model = self._model
-        inertias = link_inertias(root)
-        moving_links = [
-            frame.name for frame in model.frames
-            if frame.type == pin.FrameType.BODY and frame.parentJoint > 0 and frame.name in inertias
-        ]
-        # A zero tensor is a point mass (a common idiom for sensor and tool frames): a valid body.
-        not_definite = [
-            link for link in moving_links
-            if inertias[link][0] < 0 or (
-                np.any(inertias[link][1] != 0.0) and np.linalg.eigvalsh(inertias[link][1]).min() <= 0.0
-            )
-        ]
-        if not_definite:
-            warnings.warn(
-                f"{self._name}: the inertia of link(s) {', '.join(not_definite)} is not positive definite"
-                " (negative mass, or a singular or indefinite rotational inertia); dynamics may be unphysical:"
-                " fix their <inertial> elements",
-                UrdfWarning, stacklevel=4,
-            )
-        eigenvalues = np.linalg.eigvalsh(self._neutral_inertia)
-        if eigenvalues[0] <= 1e-12 * max(1.0, eigenvalues[-1]):
-            warnings.warn(
-                f"{self._name}: the joint-space inertia H is singular at the neutral configuration"
-                f" (smallest eigenvalue {eigenvalues[0]:.3g}): some joint moves no inertia;"
-                " check the links' <inertial>",
-                UrdfWarning, stacklevel=4,
-            )
-        effort = model.effortLimit
-        no_effort = [
-            model.names[j] for j in range(1, model.njoints)
-            if not (0.0 < effort[model.joints[j].idx_v] < PLACEHOLDER_LIMIT)
-        ]
-        if no_effort:
-            warnings.warn(
-                f"{self._name}: joint(s) {', '.join(no_effort)} have no (or zero) effort limit in the URDF, so torque"
-                " limits are unknown; give them with arm.with_limits(effort=...)",
-                UrdfWarning, stacklevel=4,
-            )
 
     # -- pickling and copies ---------------------------------------------------
     def __getstate__(self) -> dict[str, Any]:
