@@ -340,25 +340,17 @@ class UrdfArm:
         return q
 
     def _configurations(self, q: Array) -> Array:
-        """Pinocchio configurations (B, nq) of validated joint angles ``q`` (B, n)."""
+        """Pinocchio configurations (..., nq) of validated joint angles ``q`` (..., n): one (n,) or a batch (B, n)."""
         if self._identity_map:
             return np.ascontiguousarray(q)
-        configurations = np.empty((len(q), self._model.nq))
-        configurations[:, self._plain_q] = q[:, self._plain_v]
-        angles = q[:, self._round_v]
-        configurations[:, self._round_q] = np.cos(angles)
-        configurations[:, self._round_q + 1] = np.sin(angles)
+        configurations = np.empty(q.shape[:-1] + (self._model.nq,))
+        configurations[..., self._plain_q] = q[..., self._plain_v]
+        angles = q[..., self._round_v]
+        configurations[..., self._round_q] = np.cos(angles)
+        configurations[..., self._round_q + 1] = np.sin(angles)
         return configurations
 
-    def _configuration(self, q: Array) -> Array:
-        if self._identity_map:
-            return q
-        configuration = np.empty(self._model.nq)
-        configuration[self._plain_q] = q[self._plain_v]
-        angles = q[self._round_v]
-        configuration[self._round_q] = np.cos(angles)
-        configuration[self._round_q + 1] = np.sin(angles)
-        return configuration
+    _configuration = _configurations  # one configuration (n,) -> (nq,)
 
     # -- self-motion kinetics (the capabilities selfmotion.kinetics dispatches to) ------------------
     def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
