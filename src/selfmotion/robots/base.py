@@ -86,22 +86,18 @@ class JointLimits:
             raise InvalidInputError("lower position limits must not exceed upper ones")
         return limits
 
-    def updated(
-        self,
-        n: int,
-        *,
-        lower: ArrayLike | None = None,
-        upper: ArrayLike | None = None,
-        velocity: ArrayLike | float | None = None,
-        effort: ArrayLike | float | None = None,
-    ) -> "JointLimits":
-        """These limits for an ``n``-joint arm with the given fields changed (validated as :meth:`create`).
+    def updated(self, n: int, **changes: ArrayLike | float | None) -> "JointLimits":
+        """These limits for an ``n``-joint arm with the given fields changed (the keywords and
+        validation of :meth:`create`: ``lower``, ``upper``, ``velocity``, ``effort``).
 
         ``None`` keeps a field; scalars broadcast to every joint. This is the one
         way an arm's ``with_limits`` changes its limits.
         """
-        changes = {"lower": lower, "upper": upper, "velocity": velocity, "effort": effort}
-        merged = {name: getattr(self, name) if value is None else value for name, value in changes.items()}
+        unknown = sorted(set(changes) - {"lower", "upper", "velocity", "effort"})
+        if unknown:
+            raise TypeError(f"unknown joint limit(s) {', '.join(unknown)}: lower, upper, velocity, effort")
+        merged = {name: getattr(self, name) if changes.get(name) is None else changes[name]
+                  for name in ("lower", "upper", "velocity", "effort")}
         return JointLimits.create(n, **merged)
 
     def within_position(self, q: ArrayLike) -> NDArray[np.bool_]:
