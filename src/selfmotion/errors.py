@@ -87,9 +87,11 @@ class JointLimitWarning(UserWarning):
 # -- the two messages every analysis shares -------------------------------------------------------
 
 
-class _TaskDimensions(Protocol):
-    """What :func:`require_redundancy` reads of an arm (every :class:`~selfmotion.robots.base.Arm` has it)."""
+class TaskDimensions(Protocol):
+    """An arm's name, joint count ``n`` and task dimension ``m``: what :func:`require_redundancy`
+    reads of an arm, and the first members of the :class:`~selfmotion.robots.base.Arm` protocol."""
 
+    # Read-only properties: a model may store them as fields or compute them.
     @property
     def name(self) -> str: ...
 
@@ -117,7 +119,7 @@ def redundancy_error(
 
 
 def require_redundancy(
-    arm: _TaskDimensions, expected: int, purpose: str, *, at_least: bool = False, hint: str = ""
+    arm: TaskDimensions, expected: int, purpose: str, *, at_least: bool = False, hint: str = ""
 ) -> int:
     """Check that ``arm`` leaves ``expected`` (or, with ``at_least``, at least that many) redundant joints.
 

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, TaskDimensions
 from ..typing import Array
 
 if TYPE_CHECKING:
@@ -112,7 +112,7 @@ class JointLimits:
 
 
 @runtime_checkable
-class Arm(Protocol):
+class Arm(TaskDimensions, Protocol):
     """A robot arm with a task: kinematics and joint-space dynamics.
 
     Attributes:
@@ -125,16 +125,7 @@ class Arm(Protocol):
         joint_names: one name per joint.
     """
 
-    # Read-only properties: a model may store them as fields or compute them.
-    @property
-    def name(self) -> str: ...
-
-    @property
-    def n(self) -> int: ...
-
-    @property
-    def m(self) -> int: ...
-
+    # Read-only properties (name, n, m from TaskDimensions): a model may store them as fields or compute them.
     @property
     def limits(self) -> JointLimits: ...
 
