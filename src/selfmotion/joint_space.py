@@ -16,9 +16,15 @@ from .errors import JointLimitWarning
 from .typing import Array
 
 
-def _prismatic_names(arm: Any) -> list[str]:
+def _mixed_unit(arm: Any, angular: str, linear: str) -> str:
+    """``angular``, ``linear`` (every joint prismatic), or "``angular`` (``linear`` for prismatic j3, ...)"."""
     revolute = np.asarray(arm.revolute, dtype=bool)
-    return [name for name, angle in zip(arm.joint_names, revolute.tolist()) if not angle]
+    prismatic = [name for name, angle in zip(arm.joint_names, revolute.tolist()) if not angle]
+    if not prismatic:
+        return angular
+    if len(prismatic) == arm.n:
+        return linear
+    return f"{angular} ({linear} for prismatic {', '.join(prismatic)})"
 
 
 def position_unit(arm: Any) -> str:
@@ -26,22 +32,12 @@ def position_unit(arm: Any) -> str:
 
     The same wording serves the joint velocities with "/s" appended by the caller.
     """
-    prismatic = _prismatic_names(arm)
-    if not prismatic:
-        return "rad"
-    if len(prismatic) == arm.n:
-        return "m"
-    return f"rad (m for prismatic {', '.join(prismatic)})"
+    return _mixed_unit(arm, "rad", "m")
 
 
 def effort_unit(arm: Any) -> str:
     """Unit of joint torques: "N m", "N" (every joint prismatic), or "N m (N for prismatic j3, ...)"."""
-    prismatic = _prismatic_names(arm)
-    if not prismatic:
-        return "N m"
-    if len(prismatic) == arm.n:
-        return "N"
-    return f"N m (N for prismatic {', '.join(prismatic)})"
+    return _mixed_unit(arm, "N m", "N")
 
 
 def warn_outside_limits(arm: Any, q: Array, purpose: str, *, stacklevel: int = 3) -> bool:
