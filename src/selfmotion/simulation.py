@@ -35,6 +35,7 @@ from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller
 from .errors import InvalidInputError, SelfMotionError, require_redundancy
 from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
 from .joint_space import warn_outside_limits
+from .robots.base import Arm
 from .simulation_result import SimulationResult, TorqueLimitViolation
 from .typing import Array
 from .validation import as_positive, as_vector
@@ -60,7 +61,7 @@ TaskTrajectory = Callable[[float], tuple[Any, ArrayLike, ArrayLike]]
 ENGINES = ("builtin", "mujoco")
 
 
-def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | ArrayLike = "+") -> Array:
+def initial_self_motion(arm: Arm, q0: ArrayLike, speed: float, direction: str | ArrayLike = "+") -> Array:
     """A pure self-motion velocity ``qd0`` of norm ``speed`` (rad/s) at ``q0``.
 
     ``direction`` "+" or "-" gives ``qd0 = +-speed * u``, ``u`` the oriented unit
@@ -110,7 +111,7 @@ def _feedback(gains: Sequence[ArrayLike] | None, m: int) -> tuple[Array, Array] 
 
 
 def simulate(
-    arm: Any,
+    arm: Arm,
     q0: ArrayLike,
     qd0: ArrayLike,
     scheme: str = "torque-min",
@@ -231,7 +232,7 @@ def simulate(
     )
 
 
-def build_controller(arm: Any, q0: Array, scheme: str, task: TaskTrajectory | None,
+def build_controller(arm: Arm, q0: Array, scheme: str, task: TaskTrajectory | None,
                      feedback_gains: Sequence[ArrayLike] | None, damping: float,
                      options: dict[str, Any]) -> Controller:
     """The step object of ``scheme`` for a run from ``q0`` (tip held at ``x(q0)``, posture ``q0``, unless given)."""
@@ -247,7 +248,7 @@ def build_controller(arm: Any, q0: Array, scheme: str, task: TaskTrajectory | No
     return controller(arm, scheme, **reference, **options)
 
 
-def _commanded_task(arm: Any, q0: Array, task: TaskTrajectory | None) -> Callable[[float], tuple[Any, Array, Array]]:
+def _commanded_task(arm: Arm, q0: Array, task: TaskTrajectory | None) -> Callable[[float], tuple[Any, Array, Array]]:
     """``t -> (x, xd, xdd)``: the user's trajectory (checked), or the tip held at ``x(q0)``."""
     m = arm.m
     if task is None:
@@ -272,7 +273,7 @@ class _Sample(NamedTuple):
 class _ClosedLoop:
     """The closed-loop model: state ``y = (q, qd, sigma)``, its rate, and the per-step checks."""
 
-    arm: Any
+    arm: Arm
     controller: Controller
     commanded: Callable[[float], tuple[Any, Array, Array]]
     speed_cap: float
