@@ -7,7 +7,7 @@ what is wrong and how to fix it.
 
 from __future__ import annotations
 
-from typing import Protocol, Sequence
+from typing import Iterable, Protocol
 
 
 class SelfMotionError(Exception):
@@ -60,6 +60,18 @@ class OutputError(SelfMotionError):
     """An output file or folder cannot be written."""
 
 
+class SeveralCurvesError(InvalidInputError):
+    """``selfmotion.trace(arm, target=...)`` was asked for one curve of a target that has several (use ``trace_all``)."""
+
+
+class StepBudgetError(InvalidInputError):
+    """Tracing a curve needs more steps than ``TraceOptions.max_steps`` allows (raise it, or the step)."""
+
+
+class TracingCheckError(SelfMotionError):
+    """The tracer's self-check failed: the curve's length changes with the step (see ``TracingCheck``)."""
+
+
 class UrdfWarning(UserWarning):
     """The URDF loads, but something in it will make results doubtful (missing limits, bad inertias)."""
 
@@ -75,9 +87,11 @@ class JointLimitWarning(UserWarning):
 # -- the two messages every analysis shares -------------------------------------------------------
 
 
-class _TaskDimensions(Protocol):
-    """What :func:`require_redundancy` reads of an arm (every :class:`~selfmotion.robots.base.Arm` has it)."""
+class TaskDimensions(Protocol):
+    """An arm's name, joint count ``n`` and task dimension ``m``: what :func:`require_redundancy`
+    reads of an arm, and the first members of the :class:`~selfmotion.robots.base.Arm` protocol."""
 
+    # Read-only properties: a model may store them as fields or compute them.
     @property
     def name(self) -> str: ...
 
@@ -105,7 +119,7 @@ def redundancy_error(
 
 
 def require_redundancy(
-    arm: _TaskDimensions, expected: int, purpose: str, *, at_least: bool = False, hint: str = ""
+    arm: TaskDimensions, expected: int, purpose: str, *, at_least: bool = False, hint: str = ""
 ) -> int:
     """Check that ``arm`` leaves ``expected`` (or, with ``at_least``, at least that many) redundant joints.
 
@@ -119,7 +133,7 @@ def require_redundancy(
 
 def singular_configuration_error(
     arm_name: str | None,
-    q: Sequence[float] | None,
+    q: Iterable[float] | None,
     measure: float,
     tolerance: float,
     *,

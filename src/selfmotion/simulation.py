@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, NamedTuple, Sequence
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy import integrate, optimize
 
 from ._progress import progress_bar
@@ -36,9 +36,11 @@ from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller
 from .errors import InvalidInputError, SelfMotionError, require_redundancy
 from .joint_space import warn_outside_limits
 from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
+from .robots.base import Arm
+from .simulation_result import SimulationResult, TorqueLimitViolation
+from .typing import Array
 from .validation import as_arm, as_configuration, as_positive, as_vector
 
-Array = NDArray[np.float64]
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
            "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller"]
@@ -63,82 +65,11 @@ TaskTrajectory = Callable[[float], tuple[Any, ArrayLike, ArrayLike]]
 ENGINES = ("builtin", "mujoco")
 
 
-class TorqueLimitViolation(NamedTuple):
-    """The first time ``|tau_joint|`` exceeded ``arm.limits.effort[joint]`` (s; joint index from 0)."""
-
-    time: float
-    joint: int
-
-
-@dataclass(frozen=True, eq=False)
-class SimulationResult:
-    """Time series of one simulated run, on a regular time grid.
-
-    Attributes:
-        scheme: name of the acceleration scheme.
-        status: ``"completed"`` (reached ``duration``), ``"diverged"`` (a cap,
-            a singularity or an integrator failure stopped it) or
-            ``"interrupted"`` (Ctrl-C: the series computed until then).
-        reason: ``None``, or a sentence saying why and when the run stopped.
-        t: sample times (s), shape (T,): the regular grid; a run that stops
-            early also keeps the integrator's own steps since the last grid
-            time, and ends at its stop time.
-        q: joint positions (T, n), rad.
-        qd: joint velocities (T, n), rad/s.
-        qdd: joint accelerations chosen by the scheme (T, n), rad/s^2.
-        torque: ``tau = H qdd + c + g`` of that acceleration (T, n), N m.
-        speed: joint-velocity norm ``|qd|`` (T,), rad/s.
-        torque_norm: ``|tau|`` (T,), N m.
-        task_error: ``|task_error(q, x(t))|`` (T,), task units (m for positions):
-            the tip's drift from its commanded value.
-        arc_length: ``sigma`` (T,), rad: for r = 1 the signed arc length along
-            the oriented null vector, ``dsigma/dt = u(q) . qd``; otherwise the
-            joint-space path length, ``dsigma/dt = |qd|``.
-        torque_limit_violations: first exceedance of each joint's effort limit
-            (reported, not clipped); empty without effort limits.
-        steps: accepted integrator steps.
-        evaluations: scheme evaluations by the integrator (MuJoCo engine: control updates).
-        engine: ``"builtin"`` or ``"mujoco"``.
-    """
-
-    scheme: str
-    status: str
-    reason: str | None
-    t: Array
-    q: Array
-    qd: Array
-    qdd: Array
-    torque: Array
-    speed: Array
-    torque_norm: Array
-    task_error: Array
-    arc_length: Array
-    torque_limit_violations: tuple[TorqueLimitViolation, ...]
-    steps: int
-    evaluations: int
-    engine: str = "builtin"
-
-    @property
-    def diverged(self) -> bool:
-        """Whether the run stopped early (a cap passed, or the integrator failed)."""
-        return self.status == "diverged"
-
-    @property
-    def final_time(self) -> float:
-        """Time of the last sample, s."""
-        return float(self.t[-1])
-
-    @property
-    def max_task_error(self) -> float:
-        """Largest task error over the run (m; m and rad for poses)."""
-        return float(np.max(self.task_error))
-
-
-def initial_self_motion(arm: Any, q0: ArrayLike, speed: float, direction: str | ArrayLike = "+") -> Array:
+def initial_self_motion(arm: Arm, q0: ArrayLike, speed: float, direction: str | ArrayLike = "+") -> Array:
     """A pure self-motion velocity ``qd0`` of norm ``speed`` (rad/s) at ``q0``.
 
     ``direction`` "+" or "-" gives ``qd0 = +-speed * u``, ``u`` the oriented unit
-    null vector (r = 1 only: see THEORY.md, orientation convention). For any
+    null vector (r = 1 only: see docs/theory.md, orientation convention). For any
     r, ``direction`` may instead be a joint-space vector (n,): its null-space
     projection ``(I - J+ J) d`` is scaled to norm ``speed``.
     """
@@ -185,7 +116,7 @@ def _feedback(gains: Sequence[ArrayLike] | None, m: int) -> tuple[Array, Array] 
 
 
 def simulate(
-    arm: Any,
+    arm: Arm,
     q0: ArrayLike,
     qd0: ArrayLike,
     scheme: str = "torque-min",
@@ -336,7 +267,7 @@ def simulate(
     )
 
 
-def build_controller(arm: Any, q0: Array, scheme: str, task: TaskTrajectory | None,
+def build_controller(arm: Arm, q0: Array, scheme: str, task: TaskTrajectory | None,
                      feedback_gains: Sequence[ArrayLike] | None, damping: float,
                      options: dict[str, Any]) -> Controller:
     """The step object of ``scheme`` for a run from ``q0`` (tip held at ``x(q0)``, posture ``q0``, unless given)."""
@@ -352,7 +283,7 @@ def build_controller(arm: Any, q0: Array, scheme: str, task: TaskTrajectory | No
     return controller(arm, scheme, **reference, **options)
 
 
-def _commanded_task(arm: Any, q0: Array, task: TaskTrajectory | None) -> Callable[[float], tuple[Any, Array, Array]]:
+def _commanded_task(arm: Arm, q0: Array, task: TaskTrajectory | None) -> Callable[[float], tuple[Any, Array, Array]]:
     """``t -> (x, xd, xdd)``: the user's trajectory (checked), or the tip held at ``x(q0)``."""
     m = arm.m
     if task is None:
@@ -377,7 +308,7 @@ class _Sample(NamedTuple):
 class _ClosedLoop:
     """The closed-loop model: state ``y = (q, qd, sigma)``, its rate, and the per-step checks."""
 
-    arm: Any
+    arm: Arm
     controller: Controller
     commanded: Callable[[float], tuple[Any, Array, Array]]
     speed_cap: float
@@ -420,10 +351,10 @@ class _ClosedLoop:
             return t_old, f"non-finite torque at t={t_new:.6g} s"
         crossings = []
         if np.linalg.norm(y_new[n:2 * n]) > self.speed_cap:
-            when = _crossing(lambda s: np.linalg.norm(dense(s)[n:2 * n]) - self.speed_cap, t_old, t_new)
+            when = _crossing(lambda s: float(np.linalg.norm(dense(s)[n:2 * n])) - self.speed_cap, t_old, t_new)
             crossings.append((when, f"speed cap {self.speed_cap:g} rad/s passed at t={when:.6g} s"))
         if np.linalg.norm(tau_new) > self.torque_cap:
-            when = _crossing(lambda s: np.linalg.norm(torque(s)) - self.torque_cap, t_old, t_new)
+            when = _crossing(lambda s: float(np.linalg.norm(torque(s))) - self.torque_cap, t_old, t_new)
             crossings.append((when, f"torque cap {self.torque_cap:g} N m passed at t={when:.6g} s"))
         stop_time, stop_reason = min(crossings) if crossings else (t_new, None)
         effort = self.effort

@@ -32,9 +32,10 @@ from numpy.typing import ArrayLike, NDArray
 from .continuation import (CHECK_TOLERANCE, ContinuationSamples, TraceOptions, TracingCheck, compare_traces,
                            expected_steps, follow_curve)
 from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
-from .errors import InvalidInputError, SelfMotionError, UnreachableTargetError, require_redundancy, singular_configuration_error
+from .errors import (InvalidInputError, SeveralCurvesError, StepBudgetError,  # noqa: F401 (re-exported)
+                     TracingCheckError, UnreachableTargetError, require_redundancy, singular_configuration_error)
 from .ik import solve
-from .kinetics import SINGULARITY_TOLERANCE, Kinetics, kinetics
+from .kinetics import SINGULARITY_TOLERANCE, KineticsBatch, kinetics_batch
 from .landmarks import with_landmarks
 from .linalg import singularity_measure
 from .robots.base import Arm, wrap_angles
@@ -53,18 +54,6 @@ PILOT_STEP = 0.08
 
 #: With ``progress=True``, a trace expected to take longer than this (s) shows a progress bar.
 PROGRESS_SECONDS = 2.0
-
-
-class SeveralCurvesError(InvalidInputError):
-    """``trace(arm, target=...)`` was asked for one curve of a target that has several (use ``trace_all``)."""
-
-
-class StepBudgetError(InvalidInputError):
-    """Tracing a curve needs more steps than ``TraceOptions.max_steps`` allows (raise it, or the step)."""
-
-
-class TracingCheckError(SelfMotionError):
-    """The tracer's self-check failed: the curve's length changes with the step (see ``TracingCheck``)."""
 
 
 def _options(options: TraceOptions | None, overrides: dict[str, Any]) -> TraceOptions:
@@ -314,7 +303,7 @@ class _Progress:
             self._bar.close()
 
 
-def _along_travel(kin: Kinetics, tangents: Array) -> Kinetics:
+def _along_travel(kin: KineticsBatch, tangents: Array) -> KineticsBatch:
     """Kinetics with ``u`` taken along the direction of travel.
 
     Equal to the convention's ``u`` except past a singular point, where the
@@ -341,7 +330,7 @@ def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples, check: Tra
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=samples.closed,
         stop_reason=samples.reason, task_error=errors, closure_error=samples.closure, singular_points=singular,
         within_limits=within_limits(arm, points),
-        kinetics=_along_travel(kinetics(arm, points, joint_limits="ignore"), tangents), arm=arm, self_check=check,
+        kinetics=_along_travel(kinetics_batch(arm, points, joint_limits="ignore"), tangents), arm=arm, self_check=check,
     )
 
 

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, TaskDimensions
 from ..typing import Array
 
 if TYPE_CHECKING:
@@ -86,22 +86,18 @@ class JointLimits:
             raise InvalidInputError("lower position limits must not exceed upper ones")
         return limits
 
-    def updated(
-        self,
-        n: int,
-        *,
-        lower: ArrayLike | None = None,
-        upper: ArrayLike | None = None,
-        velocity: ArrayLike | float | None = None,
-        effort: ArrayLike | float | None = None,
-    ) -> "JointLimits":
-        """These limits for an ``n``-joint arm with the given fields changed (validated as :meth:`create`).
+    def updated(self, n: int, **changes: ArrayLike | float | None) -> "JointLimits":
+        """These limits for an ``n``-joint arm with the given fields changed (the keywords and
+        validation of :meth:`create`: ``lower``, ``upper``, ``velocity``, ``effort``).
 
         ``None`` keeps a field; scalars broadcast to every joint. This is the one
         way an arm's ``with_limits`` changes its limits.
         """
-        changes = {"lower": lower, "upper": upper, "velocity": velocity, "effort": effort}
-        merged = {name: getattr(self, name) if value is None else value for name, value in changes.items()}
+        unknown = sorted(set(changes) - {"lower", "upper", "velocity", "effort"})
+        if unknown:
+            raise TypeError(f"unknown joint limit(s) {', '.join(unknown)}: lower, upper, velocity, effort")
+        merged = {name: getattr(self, name) if changes.get(name) is None else changes[name]
+                  for name in ("lower", "upper", "velocity", "effort")}
         return JointLimits.create(n, **merged)
 
     def within_position(self, q: ArrayLike) -> NDArray[np.bool_]:
@@ -116,7 +112,7 @@ class JointLimits:
 
 
 @runtime_checkable
-class Arm(Protocol):
+class Arm(TaskDimensions, Protocol):
     """A robot arm with a task: kinematics and joint-space dynamics.
 
     Attributes:
@@ -129,16 +125,7 @@ class Arm(Protocol):
         joint_names: one name per joint.
     """
 
-    # Read-only properties: a model may store them as fields or compute them.
-    @property
-    def name(self) -> str: ...
-
-    @property
-    def n(self) -> int: ...
-
-    @property
-    def m(self) -> int: ...
-
+    # Read-only properties (name, n, m from TaskDimensions): a model may store them as fields or compute them.
     @property
     def limits(self) -> JointLimits: ...
 
