@@ -25,10 +25,16 @@ from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.linalg import lapack
 
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..linalg import RANK_TOLERANCE, torque_minimizing_inverse
-from .base import Array, TaskReference, TaskTrajectory, feedback_pair, non_negative
+from .base import Array, TaskReference, cholesky, cholesky_solve, TaskTrajectory, feedback_pair, non_negative
+from .terms import model_terms
+
+_dgeqrf, _dorgqr, _dtrtrs = lapack.dgeqrf, lapack.dorgqr, lapack.dtrtrs
+#: Where min |r_ii| / max |r_ii| of the QR of J^T is at or below this, the SVD decides the rank.
+_SCREEN = 1e-3
 
 #: The paper's schemes (and the two variants of selfmotion.schemes), as torque controllers.
 PAPER_SCHEMES: tuple[str, ...] = ("pseudoinverse", "torque-min", "stabilized", "inertia-weighted", "null-space-damping")
@@ -63,6 +69,9 @@ class SchemeController:
         self.last_qdd: Array = np.zeros(n)
         self.last_tau: Array = np.zeros(n)
         self._eye = np.eye(n)
+        self._m = arm.m
+        self._padded = np.zeros((n, n), order="F")
+        self._terms = model_terms(arm)
 
     def reset(self) -> None:
         """Forget the held target (and posture): the next ``step`` takes them again."""
@@ -70,28 +79,45 @@ class SchemeController:
 
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
-        arm = self.arm
+        J, bias, H, nonlinear = self._terms.update(q, qd)
         x, xd, xdd = self.reference(q, t)
-        J = arm.jacobian(q)
         if self.gains is not None:
             kp, kd = self.gains
-            xdd = xdd + kd * (xd - J @ qd) + kp * arm.task_error(q, x)
-        required = xdd - arm.bias_acceleration(q, qd)
+            xdd = xdd + kd * (xd - J @ qd) + kp * self._terms.task_error(q, x)
+        required = xdd - bias
+        particular, N = self._solve(J, required, q)
+        qdd = particular + self._homogeneous(J, N, H, nonlinear, particular, required, qd)
+        tau = H @ qdd + nonlinear
+        self.last_qdd, self.last_tau = qdd, tau
+        return tau
+
+    def _solve(self, J: Array, required: Array, q: Array) -> tuple[Array, Array]:
+        """``(J+ required, N)``: the minimum-norm solution and an orthonormal null-space basis (n, n - m).
+
+        From a QR of ``[J^T 0]`` (n x n, LAPACK): ``J^T = Q1 R``, ``J+ = Q1 R^-T``, ``N = Q2``.
+        Where the diagonal of ``R`` is not clearly regular (``min |r_ii| <= 1e-3 max |r_ii|``) the
+        SVD decides the rank with the tolerance of :mod:`selfmotion.schemes` (a rank below ``m`` raises).
+        """
+        m = self._m
+        padded = self._padded
+        padded[:, :m] = J.T
+        qr, tau = _dgeqrf(padded)[:2]
+        diagonal = np.abs(qr.diagonal()[:m])
+        if not diagonal.min() > _SCREEN * diagonal.max():
+            return self._solve_by_svd(J, required, q)
+        Q = _dorgqr(qr, tau)[0]
+        projected = _dtrtrs(qr[:m, :m], required, lower=0, trans=1)[0]  # R^T y = required
+        return Q[:, :m] @ projected, Q[:, m:]
+
+    @staticmethod
+    def _solve_by_svd(J: Array, required: Array, q: Array) -> tuple[Array, Array]:
         U, s, Vt = np.linalg.svd(J, full_matrices=True)
         m = J.shape[0]
         rank = int(np.sum(s > RANK_TOLERANCE * (s[0] if s.size else 0.0)))
         if rank < m:
             raise SingularConfigurationError(
                 f"the task Jacobian is singular at q={np.round(q, 6).tolist()}: rank {rank} < {m}", rank=rank)
-        pinv = (Vt[:m].T / s) @ U.T
-        N = Vt[m:].T
-        H = arm.inertia(q)
-        nonlinear = arm.coriolis(q, qd) + arm.gravity(q)
-        particular = pinv @ required
-        qdd = particular + self._homogeneous(J, N, H, nonlinear, particular, required, qd)
-        tau = H @ qdd + nonlinear
-        self.last_qdd, self.last_tau = qdd, tau
-        return tau
+        return ((Vt[:m].T / s) @ U.T) @ required, Vt[m:].T
 
     # -- homogeneous parts (all (n,), rad/s^2) -------------------------------------
     @staticmethod
@@ -102,8 +128,13 @@ class SchemeController:
     @staticmethod
     def _torque_min(J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
                     qd: Array) -> Array:
-        if N.shape[1] == 0:
+        r = N.shape[1]
+        if r == 0:
             return np.zeros_like(particular)
+        if r == 1:  # (22): N (N^T H^2 N)^-1 N^T H tau_bar with N = u
+            u = N[:, 0]
+            Hu = H @ u
+            return u * (-(Hu @ (H @ particular + nonlinear)) / (Hu @ Hu))
         return -torque_minimizing_inverse(H, N) @ (H @ particular + nonlinear)
 
     def _stabilized(self, J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
@@ -121,7 +152,6 @@ class SchemeController:
     @staticmethod
     def _inertia_weighted(J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
                           qd: Array) -> Array:
-        factor = np.linalg.cholesky(H)
-        weighted = np.linalg.solve(factor.T, np.linalg.solve(factor, J.T))  # H^-1 J^T
-        acceleration = weighted @ np.linalg.solve(J @ weighted, required)
+        weighted = cholesky_solve(cholesky(H), J.T)  # H^-1 J^T
+        acceleration = weighted @ cholesky_solve(cholesky(J @ weighted), required)
         return N @ (N.T @ (acceleration - particular))

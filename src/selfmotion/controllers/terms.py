@@ -1,0 +1,116 @@
+"""The model terms a control step needs, ``J``, ``Jdot qd``, ``H`` and ``c + g``, in as few calls as possible.
+
+:func:`model_terms` picks, once per controller:
+
+* for a :class:`~selfmotion.robots.urdf.UrdfArm`, :class:`PinocchioTerms`: one
+  ``pinocchio.computeAllTerms(q, qd)`` per step on the controller's own ``pinocchio.Data``
+  gives ``H`` (CRBA), the nonlinear effects ``c(q, qd) + g(q)``, the joint Jacobians
+  (the tip's ``J``, ``LOCAL_WORLD_ALIGNED``, rows ``[v; w]``), the joint placements
+  (the tip's pose, for the task error) and the joint velocities and accelerations at
+  ``qdd = 0``, from which the tip's classical acceleration is the bias ``Jdot qd`` (5);
+* for any other arm, :class:`ArmTerms`: the arm's own methods.
+
+Both give the same numbers (the arm's methods call the same Pinocchio algorithms;
+tested to 1e-12). ``update(q, qd)`` returns ``(J, Jdot qd, H, c + g)``; the arrays
+may be views into the workspace, valid until the next ``update``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .base import Array
+
+_WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class ArmTerms:
+    """The terms from the arm's methods (any arm of the :class:`~selfmotion.robots.base.Arm` protocol)."""
+
+    def __init__(self, arm: Any) -> None:
+        self.arm = arm
+
+    def update(self, q: Array, qd: Array) -> tuple[Array, Array, Array, Array]:
+        """``(J, Jdot qd, H, c + g)`` at ``(q, qd)``: (m, n), (m,), (n, n), (n,)."""
+        arm = self.arm
+        return arm.jacobian(q), arm.bias_acceleration(q, qd), arm.inertia(q), arm.coriolis(q, qd) + arm.gravity(q)
+
+    def task_error(self, q: Array, target: Any) -> Array:
+        """The arm's ``task_error(q, target)`` (target minus current), at the ``q`` of the last ``update``."""
+        result: Array = self.arm.task_error(q, target)
+        return result
+
+    def gravity(self, q: Array) -> Array:
+        """``g(q)``, (n,)."""
+        result: Array = self.arm.gravity(q)
+        return result
+
+
+class PinocchioTerms(ArmTerms):
+    """The terms of a URDF arm from one ``computeAllTerms(q, qd)`` (see the module docstring)."""
+
+    def __init__(self, arm: Any) -> None:
+        super().__init__(arm)
+        self._model = arm.model
+        self._data = self._model.createData()
+        self._gravity_data = self._model.createData()  # g(q) apart, without disturbing the step's terms
+        self._tip = arm.tip_frame_id
+        self._pose = arm.m == 6
+        self._symmetric = bool(arm._symmetric_terms)
+        self._configuration = arm._configuration
+        self._identity = bool(arm._identity_map)
+        self._target: Any = None
+        self._target_rotation = np.eye(3)
+        self._target_position = np.zeros(3)
+
+    def update(self, q: Array, qd: Array) -> tuple[Array, Array, Array, Array]:
+        model, data, tip = self._model, self._data, self._tip
+        configuration = q if self._identity else self._configuration(q)
+        pin.computeAllTerms(model, data, configuration, qd)
+        J = pin.getFrameJacobian(model, data, tip, _WORLD)
+        acceleration = pin.getFrameClassicalAcceleration(model, data, tip, _WORLD)
+        H = data.M if self._symmetric else np.triu(data.M) + np.triu(data.M, 1).T
+        if self._pose:
+            return J, acceleration.vector, H, data.nle
+        return J[:3], acceleration.linear, H, data.nle
+
+    def task_error(self, q: Array, target: Any) -> Array:
+        """``p* - p`` or ``[p* - p; log3(R* R^T)]`` (the arm's ``task_error``) from the last ``update``'s placements.
+
+        A target is checked by the arm's ``task_error`` the first time it is seen (by identity);
+        then its rotation and position are reused.
+        """
+        placement = pin.updateFramePlacement(self._model, self._data, self._tip)
+        if target is not self._target:
+            self.arm.task_error(q, target)  # the arm's checks (raises for a bad target)
+            if self._pose:
+                if isinstance(target, pin.SE3):
+                    self._target_rotation, self._target_position = target.rotation.copy(), target.translation.copy()
+                else:
+                    matrix = np.asarray(target, dtype=float)
+                    self._target_rotation, self._target_position = matrix[:3, :3].copy(), matrix[:3, 3].copy()
+            else:
+                self._target_position = np.asarray(target, dtype=float).copy()
+            self._target = target
+        if not self._pose:
+            result: Array = self._target_position - placement.translation
+            return result
+        error = np.empty(6)
+        error[:3] = self._target_position - placement.translation
+        error[3:] = pin.log3(self._target_rotation @ placement.rotation.T)
+        return error
+
+    def gravity(self, q: Array) -> Array:
+        configuration = q if self._identity else self._configuration(q)
+        result: Array = pin.computeGeneralizedGravity(self._model, self._gravity_data, configuration)
+        return result
+
+
+def model_terms(arm: Any) -> ArmTerms:
+    """:class:`PinocchioTerms` for a URDF arm, :class:`ArmTerms` for any other."""
+    from ..robots.urdf import UrdfArm
+
+    return PinocchioTerms(arm) if isinstance(arm, UrdfArm) else ArmTerms(arm)
