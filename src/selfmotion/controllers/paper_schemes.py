@@ -71,6 +71,8 @@ class SchemeController:
         self._eye = np.eye(n)
         self._m = arm.m
         self._padded = np.zeros((n, n), order="F")
+        self._moving = task is not None
+        self._closed_form = scheme != "inertia-weighted"
         self._terms = model_terms(arm)
 
     def reset(self) -> None:
@@ -81,15 +83,41 @@ class SchemeController:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         J, bias, H, nonlinear = self._terms.update(q, qd)
         x, xd, xdd = self.reference(q, t)
-        if self.gains is not None:
+        if self.gains is None:
+            required = xdd - bias
+        elif self._moving:
             kp, kd = self.gains
-            xdd = xdd + kd * (xd - J @ qd) + kp * self._terms.task_error(q, x)
-        required = xdd - bias
+            required = xdd + kd * (xd - J @ qd) + kp * self._terms.task_error(q, x) - bias
+        else:  # held still: xd = xdd = 0
+            kp, kd = self.gains
+            required = kp * self._terms.task_error(q, x) - kd * (J @ qd) - bias
         particular, N = self._solve(J, required, q)
-        qdd = particular + self._homogeneous(J, N, H, nonlinear, particular, required, qd)
-        tau = H @ qdd + nonlinear
+        if self._closed_form and N.shape[1] == 1:
+            qdd, tau = self._redundancy_one(N[:, 0], H, nonlinear, particular, qd)
+        else:
+            qdd = particular + self._homogeneous(J, N, H, nonlinear, particular, required, qd)
+            tau = H @ qdd + nonlinear
         self.last_qdd, self.last_tau = qdd, tau
         return tau
+
+    def _redundancy_one(self, u: Array, H: Array, nonlinear: Array, particular: Array,
+                        qd: Array) -> tuple[Array, Array]:
+        """``(qdd, tau)`` for r = 1, ``N = u``: ``qdd = J+ xddbar + a u``, ``tau = tau_bar + a H u``.
+
+        ``tau_bar = H J+ xddbar + c + g``; torque-min (22): ``a = -(Hu . tau_bar) / (Hu . Hu)``;
+        stabilized: ``a = 0`` where ``(u . qd) a > 0`` ((19)/(20)); null-space damping: ``a - K (u . qd)``.
+        """
+        tau_bar = H @ particular + nonlinear
+        if self.name == "pseudoinverse":
+            return particular, tau_bar
+        Hu = H @ u
+        a = -float(Hu.dot(tau_bar)) / float(Hu.dot(Hu))
+        if self.name == "stabilized":
+            if float(u.dot(qd)) * a > 0.0:
+                return particular, tau_bar
+        elif self.name == "null-space-damping":
+            a -= self.damping * float(u.dot(qd))
+        return particular + a * u, tau_bar + a * Hu
 
     def _solve(self, J: Array, required: Array, q: Array) -> tuple[Array, Array]:
         """``(J+ required, N)``: the minimum-norm solution and an orthonormal null-space basis (n, n - m).
@@ -102,8 +130,8 @@ class SchemeController:
         padded = self._padded
         padded[:, :m] = J.T
         qr, tau = _dgeqrf(padded)[:2]
-        diagonal = np.abs(qr.diagonal()[:m])
-        if not diagonal.min() > _SCREEN * diagonal.max():
+        diagonal = [abs(value) for value in qr.diagonal()[:m].tolist()]
+        if not min(diagonal) > _SCREEN * max(diagonal):
             return self._solve_by_svd(J, required, q)
         Q = _dorgqr(qr, tau)[0]
         projected = _dtrtrs(qr[:m, :m], required, lower=0, trans=1)[0]  # R^T y = required
@@ -140,6 +168,11 @@ class SchemeController:
     def _stabilized(self, J: Array, N: Array, H: Array, nonlinear: Array, particular: Array, required: Array,
                     qd: Array) -> Array:
         homogeneous = self._torque_min(J, N, H, nonlinear, particular, required, qd)
+        if N.shape[1] == 1:  # N N^T qd . qdd_H = (u . qd)(u . qdd_H)
+            u = N[:, 0]
+            if float(u @ qd) * float(u @ homogeneous) > 0.0:
+                return np.zeros_like(particular)
+            return homogeneous
         if float((N @ (N.T @ qd)) @ homogeneous) > 0.0:
             return np.zeros_like(particular)
         return homogeneous
