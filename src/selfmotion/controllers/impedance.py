@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike
 from ..linalg import pseudoinverse
 from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, forward_acceleration,
                    gain_vector, non_negative)
+from .terms import compensation, model_terms
 
 #: Franka example defaults: translational (N/m) and rotational (N m/rad) stiffness.
 FRANKA_STIFFNESS = (200.0, 10.0)
@@ -83,6 +84,7 @@ class CartesianImpedanceController:
         self.last_qdd: Array = np.zeros(arm.n)
         self.last_tau: Array = np.zeros(arm.n)
         self._eye = np.eye(arm.n)
+        self._terms = model_terms(arm)
 
     def reset(self) -> None:
         """Forget the held target (and posture): the next ``step`` takes them again."""
@@ -99,17 +101,13 @@ class CartesianImpedanceController:
 
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
-        arm = self.arm
+        terms = self._terms
+        J, _, H, nonlinear = terms.update(q, qd)
         x, xd, _ = self.reference(q, t)
-        J = arm.jacobian(q)
-        error = -arm.task_error(q, x)  # Franka's e = x - x_d
+        error = -terms.task_error(q, x)  # Franka's e = x - x_d
         force = -self.stiffness * error - self.task_damping * (J @ qd - xd)
-        tau = J.T @ force + self._project(J, self.posture_law(q, qd))
-        coriolis, gravity = arm.coriolis(q, qd), arm.gravity(q)
-        if self.compensate_coriolis:
-            tau = tau + coriolis
-        if self.compensate_gravity:
-            tau = tau + gravity
-        self.last_qdd = forward_acceleration(arm.inertia(q), tau - coriolis - gravity)
+        tau = (J.T @ force + self._project(J, self.posture_law(q, qd))
+               + compensation(terms, q, nonlinear, self.compensate_coriolis, self.compensate_gravity))
+        self.last_qdd = forward_acceleration(H, tau - nonlinear)
         self.last_tau = tau
         return tau

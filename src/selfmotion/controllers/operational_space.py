@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import SingularConfigurationError
 from .base import Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
+from .terms import model_terms
 
 #: Default task gains: stiffness 1/s^2 and damping 1/s (critically damped, 10 rad/s).
 DEFAULT_GAINS = (100.0, 20.0)
@@ -68,6 +69,7 @@ class OperationalSpaceController:
         self.last_qdd: Array = np.zeros(arm.n)
         self.last_tau: Array = np.zeros(arm.n)
         self._eye = np.eye(arm.n)
+        self._terms = model_terms(arm)
 
     def reset(self) -> None:
         """Forget the held target (and posture): the next ``step`` takes them again."""
@@ -76,11 +78,9 @@ class OperationalSpaceController:
 
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
-        arm = self.arm
+        terms = self._terms
+        J, bias, H, nonlinear = terms.update(q, qd)
         x, xd, xdd = self.reference(q, t)
-        J = arm.jacobian(q)
-        H = arm.inertia(q)
-        coriolis, gravity = arm.coriolis(q, qd), arm.gravity(q)
         factor = cholesky(H)
         weighted = cholesky_solve(factor, J.T)  # H^-1 J^T
         try:
@@ -88,15 +88,15 @@ class OperationalSpaceController:
         except np.linalg.LinAlgError:
             raise SingularConfigurationError(
                 f"J H^-1 J^T is singular at q={np.round(q, 6).tolist()}: the task Jacobian has lost rank") from None
-        commanded = xdd + self.stiffness * arm.task_error(q, x) + self.task_damping * (xd - J @ qd)
-        commanded = commanded - arm.bias_acceleration(q, qd)
+        commanded = xdd + self.stiffness * terms.task_error(q, x) + self.task_damping * (xd - J @ qd) - bias
+        gravity = terms.gravity(q)  # g apart: c = (c + g) - g
         if self.compensate_coriolis:
-            commanded = commanded + weighted.T @ coriolis  # J H^-1 c (H symmetric)
+            commanded = commanded + weighted.T @ (nonlinear - gravity)  # J H^-1 c (H symmetric)
         force = cholesky_solve(inverse_lambda, commanded)  # Lambda (...)
         jbar = cholesky_solve(inverse_lambda, weighted.T).T  # H^-1 J^T Lambda
         tau = J.T @ force + (self._eye - J.T @ jbar.T) @ self.posture_law(q, qd)
         if self.compensate_gravity:
             tau = tau + gravity
-        self.last_qdd = cholesky_solve(factor, tau - coriolis - gravity)
+        self.last_qdd = cholesky_solve(factor, tau - nonlinear)
         self.last_tau = tau
         return tau

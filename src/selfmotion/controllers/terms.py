@@ -109,6 +109,16 @@ class PinocchioTerms(ArmTerms):
         return result
 
 
+def compensation(terms: ArmTerms, q: Array, nonlinear: Array, coriolis: bool, gravity: bool) -> Array | float:
+    """The compensating torque ``c`` and/or ``g`` (N m) from ``nonlinear = c + g`` (``g`` apart only when one is off)."""
+    if coriolis and gravity:
+        return nonlinear
+    if not (coriolis or gravity):
+        return 0.0
+    g = terms.gravity(q)
+    return g if gravity else nonlinear - g
+
+
 def model_terms(arm: Any) -> ArmTerms:
     """:class:`PinocchioTerms` for a URDF arm, :class:`ArmTerms` for any other."""
     from ..robots.urdf import UrdfArm
