@@ -29,7 +29,7 @@ def test_pinocchio_terms_equal_the_arm_methods(panda, task):
     for q, qd in _states(arm):
         for a, b in zip(fast.update(q, qd), slow.update(q, qd)):
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * max(1.0, float(np.abs(b).max())))
-        np.testing.assert_allclose(fast.task_error(q, target), arm.task_error(q, target), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(fast.task_error(q, target, True), arm.task_error(q, target), rtol=0, atol=1e-12)
         np.testing.assert_allclose(fast.gravity(q), arm.gravity(q), rtol=0, atol=1e-12)
 
 
@@ -40,14 +40,17 @@ def test_task_error_takes_a_new_target_and_checks_it(panda):
     first = panda.task(q)
     moved = first.copy()
     moved[:3, 3] += [0.1, -0.2, 0.05]
-    np.testing.assert_allclose(terms.task_error(q, first), 0.0, atol=1e-12)
-    np.testing.assert_allclose(terms.task_error(q, moved)[:3], [0.1, -0.2, 0.05], atol=1e-12)
+    np.testing.assert_allclose(terms.task_error(q, first, True), 0.0, atol=1e-12)
+    np.testing.assert_allclose(terms.task_error(q, moved, True)[:3], [0.1, -0.2, 0.05], atol=1e-12)
     se3 = pin.SE3(moved[:3, :3], moved[:3, 3])
-    np.testing.assert_allclose(terms.task_error(q, se3), panda.task_error(q, moved), atol=1e-12)
+    np.testing.assert_allclose(terms.task_error(q, se3, True), panda.task_error(q, moved), atol=1e-12)
     bad = moved.copy()
     bad[:3, :3] *= 2.0
     with pytest.raises(InvalidInputError):
-        terms.task_error(q, bad)
+        terms.task_error(q, bad, True)
+    # a user's target changed in place is read afresh (not held)
+    moved[:3, 3] += 0.3
+    np.testing.assert_allclose(terms.task_error(q, moved), panda.task_error(q, moved), atol=1e-12)
 
 
 def test_compensation_splits_c_and_g(panda):

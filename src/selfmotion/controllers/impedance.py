@@ -83,6 +83,7 @@ class CartesianImpedanceController:
         self._lambda_squared = np.eye(m) * self.projector_damping ** 2
         self.last_qdd: Array = np.zeros(arm.n)
         self.last_tau: Array = np.zeros(arm.n)
+        self._held = task is None and target is None  # the tip's first value, the reference's own array
         self._eye = np.eye(arm.n)
         self._terms = model_terms(arm)
 
@@ -104,7 +105,7 @@ class CartesianImpedanceController:
         terms = self._terms
         J, _, H, nonlinear = terms.update(q, qd)
         x, xd, _ = self.reference(q, t)
-        error = -terms.task_error(q, x)  # Franka's e = x - x_d
+        error = -terms.task_error(q, x, self._held)  # Franka's e = x - x_d
         force = -self.stiffness * error - self.task_damping * (J @ qd - xd)
         tau = (J.T @ force + self._project(J, self.posture_law(q, qd))
                + compensation(terms, q, nonlinear, self.compensate_coriolis, self.compensate_gravity))

@@ -68,6 +68,7 @@ class OperationalSpaceController:
         self.compensate_gravity = bool(compensate_gravity)
         self.last_qdd: Array = np.zeros(arm.n)
         self.last_tau: Array = np.zeros(arm.n)
+        self._held = task is None and target is None  # the tip's first value, the reference's own array
         self._eye = np.eye(arm.n)
         self._terms = model_terms(arm)
 
@@ -88,7 +89,8 @@ class OperationalSpaceController:
         except np.linalg.LinAlgError:
             raise SingularConfigurationError(
                 f"J H^-1 J^T is singular at q={np.round(q, 6).tolist()}: the task Jacobian has lost rank") from None
-        commanded = xdd + self.stiffness * terms.task_error(q, x) + self.task_damping * (xd - J @ qd) - bias
+        commanded = (xdd + self.stiffness * terms.task_error(q, x, self._held)
+                     + self.task_damping * (xd - J @ qd) - bias)
         gravity = terms.gravity(q)  # g apart: c = (c + g) - g
         if self.compensate_coriolis:
             commanded = commanded + weighted.T @ (nonlinear - gravity)  # J H^-1 c (H symmetric)

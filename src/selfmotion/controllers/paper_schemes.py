@@ -68,6 +68,7 @@ class SchemeController:
         n = arm.n
         self.last_qdd: Array = np.zeros(n)
         self.last_tau: Array = np.zeros(n)
+        self._held = task is None and target is None  # the tip's first value, the reference's own array
         self._eye = np.eye(n)
         self._m = arm.m
         self._padded = np.zeros((n, n), order="F")
@@ -87,10 +88,10 @@ class SchemeController:
             required = xdd - bias
         elif self._moving:
             kp, kd = self.gains
-            required = xdd + kd * (xd - J @ qd) + kp * self._terms.task_error(q, x) - bias
+            required = xdd + kd * (xd - J @ qd) + kp * self._terms.task_error(q, x, self._held) - bias
         else:  # held still: xd = xdd = 0
             kp, kd = self.gains
-            required = kp * self._terms.task_error(q, x) - kd * (J @ qd) - bias
+            required = kp * self._terms.task_error(q, x, self._held) - kd * (J @ qd) - bias
         particular, N = self._solve(J, required, q)
         if self._closed_form and N.shape[1] == 1:
             qdd, tau = self._redundancy_one(N[:, 0], H, nonlinear, particular, qd)

@@ -38,8 +38,11 @@ class ArmTerms:
         arm = self.arm
         return arm.jacobian(q), arm.bias_acceleration(q, qd), arm.inertia(q), arm.coriolis(q, qd) + arm.gravity(q)
 
-    def task_error(self, q: Array, target: Any) -> Array:
-        """The arm's ``task_error(q, target)`` (target minus current), at the ``q`` of the last ``update``."""
+    def task_error(self, q: Array, target: Any, held: bool = False) -> Array:
+        """The arm's ``task_error(q, target)`` (target minus current), at the ``q`` of the last ``update``.
+
+        ``held``: the target is the controller's own copy of the tip's first value (never changed in place).
+        """
         result: Array = self.arm.task_error(q, target)
         return result
 
@@ -77,12 +80,17 @@ class PinocchioTerms(ArmTerms):
             return J, acceleration.vector, H, data.nle
         return J[:3], acceleration.linear, H, data.nle
 
-    def task_error(self, q: Array, target: Any) -> Array:
-        """``p* - p`` or ``[p* - p; log3(R* R^T)]`` (the arm's ``task_error``) from the last ``update``'s placements.
+    def task_error(self, q: Array, target: Any, held: bool = False) -> Array:
+        """``p* - p`` or ``[p* - p; log3(R* R^T)]`` (the arm's ``task_error``).
 
-        A target is checked by the arm's ``task_error`` the first time it is seen (by identity);
-        then its rotation and position are reused.
+        A ``held`` target (the controller's own, never changed in place) is checked by the arm's
+        ``task_error`` once, then its rotation and position are reused with the last ``update``'s
+        placements; any other target (a user's, which may change in place) goes through the arm's
+        ``task_error`` every time.
         """
+        if not held:
+            result: Array = self.arm.task_error(q, target)
+            return result
         placement = pin.updateFramePlacement(self._model, self._data, self._tip)
         if target is not self._target:
             self.arm.task_error(q, target)  # the arm's checks (raises for a bad target)
@@ -96,8 +104,8 @@ class PinocchioTerms(ArmTerms):
                 self._target_position = np.asarray(target, dtype=float).copy()
             self._target = target
         if not self._pose:
-            result: Array = self._target_position - placement.translation
-            return result
+            position_error: Array = self._target_position - placement.translation
+            return position_error
         error = np.empty(6)
         error[:3] = self._target_position - placement.translation
         error[3:] = pin.log3(self._target_rotation @ placement.rotation.T)
@@ -110,7 +118,7 @@ class PinocchioTerms(ArmTerms):
 
 
 def compensation(terms: ArmTerms, q: Array, nonlinear: Array, coriolis: bool, gravity: bool) -> Array | float:
-    """The compensating torque ``c`` and/or ``g`` (N m) from ``nonlinear = c + g`` (``g`` apart only when one is off)."""
+    """The compensating torque ``c`` and/or ``g`` (N m) from ``nonlinear = c + g`` (``g`` apart when one is off)."""
     if coriolis and gravity:
         return nonlinear
     if not (coriolis or gravity):
