@@ -55,7 +55,7 @@ class _Series:
 def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration: float, *,
                     control_rate: float = 1000.0, physics_substeps: int = DEFAULT_SUBSTEPS,
                     speed_cap: float = 100.0, torque_cap: float = 1e6, samples: int = 501,
-                    progress: bool = False, commanded: Callable[[float], tuple[Any, Array, Array]] | None = None,
+                    progress: bool | None = False, commanded: Callable[[float], tuple[Any, Array, Array]] | None = None,
                     keep_damping: bool = True) -> Any:
     """Run ``ctl`` on MuJoCo's model of ``arm`` from ``(q0, qd0)`` for ``duration`` s (see the module docstring).
 
