@@ -74,8 +74,8 @@ def _cases() -> list[tuple[str, list[str], list[str], list[str]]]:
          []),
         ("samples-too-many", ["simulate", "--q", *Q3, "--samples", "1000000", "--csv", "{tmp}/s.csv"],
          ["--samples 1000000", "--allow-long"], []),
-        ("direction-search-too-long", ["kinetics", "--robot", "planar40", "--q", *(["0.3", "-0.2"] * 20)],
-         ["r = 38", "--allow-long"], []),
+        ("direction-search-too-long", ["kinetics", "--robot", "planar100", "--q", *(["0.3", "-0.2"] * 50)],
+         ["r = 98", "--allow-long"], []),
         # numerical trouble that used to be an internal error
         ("q-huge", ["kinetics", "--q", "1e308", "1e308", "1e308"], ["--q", "modulo 2 pi"], ["LinAlgError"]),
         ("simulate-q-huge", ["simulate", "--q", "1e308", "1e308", "1e308"], ["--q", "modulo 2 pi"], ["LinAlgError"]),
