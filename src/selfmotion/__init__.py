@@ -62,7 +62,8 @@ _PUBLIC = {
 # ``kinetics`` and ``atlas`` are both a module and its main function: import them
 # eagerly so that the package attribute is the function, whatever is imported first
 # (``from selfmotion.atlas import grid`` still reaches the module).
-from .kinetics import Kinetics, KineticsBatch, MaxSpeed, MaxSpeedBatch, kinetics, kinetics_batch  # noqa: E402
+from .kinetics import Kinetics, KineticsBatch, kinetics, kinetics_batch  # noqa: E402
+from .speed_limits import MaxSpeed, MaxSpeedBatch  # noqa: E402
 from .atlas import Atlas, atlas  # noqa: E402
 
 __all__ = sorted([*_PUBLIC, "Atlas", "Kinetics", "KineticsBatch", "MaxSpeed", "MaxSpeedBatch", "atlas", "kinetics",

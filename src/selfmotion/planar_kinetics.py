@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import require_redundancy
-from .kinetics import KineticsBatch, max_speed_batch, with_singular_rows
+from .kinetics import KineticsBatch, with_singular_rows
+from .speed_limits import max_speed_batch
 from .linalg import SINGULARITY_TOLERANCE
 from .typing import Array
 

@@ -33,7 +33,8 @@ from numpy.typing import NDArray
 from scipy.linalg import lapack
 
 from ..errors import singular_configuration_error
-from ..kinetics import KineticsBatch, max_speed, max_speed_batch, unchecked_kinetics, with_singular_rows
+from ..kinetics import KineticsBatch, unchecked_kinetics, with_singular_rows
+from ..speed_limits import max_speed, max_speed_batch
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
 from .base import Array
 
