@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import shutil
+from pathlib import Path
 
 import pytest
 from hypothesis import settings
@@ -20,3 +22,58 @@ settings.load_profile("selfmotion")
 @pytest.fixture(scope="session")
 def arm():
     return paper_arm()
+
+
+# -- headless Chromium (Debian's), shared by the browser tests ---------------------------------------
+
+REQUIRED = os.environ.get("SELFMOTION_REQUIRE_BROWSER") == "1"
+HOW_TO_INSTALL = ("the browser tests need Chromium, Playwright and Plotly: `apt-get install chromium` (Debian's "
+                  "Chromium), `pip install playwright plotly` (do not run `playwright install`: the system Chromium "
+                  "is used; SELFMOTION_CHROMIUM=/path/to/chromium picks another one)")
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def unavailable(reason: str) -> None:
+    message = f"{reason}; {HOW_TO_INSTALL}"
+    if REQUIRED:
+        pytest.fail(f"{message} (SELFMOTION_REQUIRE_BROWSER=1 requires the browser tests)", pytrace=False)
+    pytest.skip(message)
+
+
+def chromium_path() -> str | None:
+    override = os.environ.get("SELFMOTION_CHROMIUM")
+    if override:
+        return override if Path(override).exists() else None
+    for candidate in (shutil.which("chromium"), shutil.which("chromium-browser"), "/usr/bin/chromium"):
+        if candidate and Path(candidate).exists():
+            return candidate
+    return None
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    try:
+        import plotly  # noqa: F401  (the report bundles plotly.js)
+    except ImportError:
+        unavailable("Plotly is not installed")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        unavailable("Playwright is not installed")
+    path = chromium_path()
+    if path is None:
+        where = os.environ.get("SELFMOTION_CHROMIUM") or "no `chromium` on PATH, no /usr/bin/chromium"
+        unavailable(f"Chromium is not installed ({where})")
+    try:
+        manager = sync_playwright().start()
+    except Exception as exc:  # Playwright's driver cannot start
+        unavailable(f"Playwright cannot start its driver ({exc})")
+    try:
+        browser = manager.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
+    except Exception as exc:
+        manager.stop()
+        unavailable(f"Chromium at {path} does not start under Playwright ({str(exc).splitlines()[0]})")
+    yield browser
+    browser.close()
+    manager.stop()

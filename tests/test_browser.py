@@ -16,7 +16,6 @@ keeps the screenshots.
 from __future__ import annotations
 
 import os
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -25,13 +24,6 @@ import pytest
 from selfmotion import simulate, trace, trace_all
 from selfmotion.styles import DIRECTION_COLORS
 from selfmotion.simulation import initial_self_motion
-
-REQUIRED = os.environ.get("SELFMOTION_REQUIRE_BROWSER") == "1"
-HOW_TO_INSTALL = ("the browser tests need Chromium, Playwright and Plotly: `apt-get install chromium` (Debian's "
-                  "Chromium), `pip install playwright plotly` (do not run `playwright install`: the system Chromium "
-                  "is used; SELFMOTION_CHROMIUM=/path/to/chromium picks another one)")
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
 # Screen position (viewport px) of a joint-space point (deg), from Plotly's gl3d camera: the same
 # projection Plotly uses to place its hover labels (model, view, projection matrices; data scaled by dataScale).
@@ -48,23 +40,6 @@ PROJECT = """(point) => {
 HOVER_TEXT = "() => Array.from(document.querySelectorAll('#joint-space .hovertext')).map(e => e.textContent).join(' | ')"
 
 
-def unavailable(reason: str) -> None:
-    message = f"{reason}; {HOW_TO_INSTALL}"
-    if REQUIRED:
-        pytest.fail(f"{message} (SELFMOTION_REQUIRE_BROWSER=1 requires the browser tests)", pytrace=False)
-    pytest.skip(message)
-
-
-def chromium_path() -> str | None:
-    override = os.environ.get("SELFMOTION_CHROMIUM")
-    if override:
-        return override if Path(override).exists() else None
-    for candidate in (shutil.which("chromium"), shutil.which("chromium-browser"), "/usr/bin/chromium"):
-        if candidate and Path(candidate).exists():
-            return candidate
-    return None
-
-
 def wrapped_degrees(q) -> np.ndarray:
     # The report's own wrap: an angle within round-off of -180 degrees is drawn at +180.
     from selfmotion.styles import wrap_degrees
@@ -76,32 +51,6 @@ def degrees_text(q) -> str:
     return "q = (" + ", ".join(f"{round(v, 2) + 0.0:.2f}°" for v in wrapped_degrees(q)) + ")"
 
 
-@pytest.fixture(scope="module")
-def chromium():
-    try:
-        import plotly  # noqa: F401  (the report bundles plotly.js)
-    except ImportError:
-        unavailable("Plotly is not installed")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        unavailable("Playwright is not installed")
-    path = chromium_path()
-    if path is None:
-        where = os.environ.get("SELFMOTION_CHROMIUM") or "no `chromium` on PATH, no /usr/bin/chromium"
-        unavailable(f"Chromium is not installed ({where})")
-    try:
-        manager = sync_playwright().start()
-    except Exception as exc:  # Playwright's driver cannot start
-        unavailable(f"Playwright cannot start its driver ({exc})")
-    try:
-        browser = manager.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
-    except Exception as exc:
-        manager.stop()
-        unavailable(f"Chromium at {path} does not start under Playwright ({str(exc).splitlines()[0]})")
-    yield browser
-    browser.close()
-    manager.stop()
 
 
 @pytest.fixture(scope="module")
@@ -131,25 +80,9 @@ class LoadedPage:
 @pytest.fixture(scope="module")
 def loaded(chromium, report):
     path, _ = report
-    context = chromium.new_context(viewport={"width": 1280, "height": 900})
-    blocked: list[str] = []
-
-    def offline(route):
-        if route.request.url.startswith(("file:", "data:", "blob:")):
-            route.continue_()
-        else:
-            blocked.append(route.request.url)
-            route.abort()
-
-    context.route("**/*", offline)
-    page = context.new_page()
-    console, errors = [], []
-    page.on("console", lambda message: console.append((message.type, message.text)))
-    page.on("pageerror", lambda error: errors.append(str(error)))
-    page.goto(path.resolve().as_uri())
-    page.wait_for_function("window.selfmotionReport && window.selfmotionReport.ready", timeout=30_000)
-    yield LoadedPage(page, console, errors, blocked)
-    context.close()
+    page = open_page(chromium, path, timeout=30_000)
+    yield page
+    page.page.context.close()
 
 
 def hover_3d(page, point_deg, predicate: str, arg, timeout: float = 4000) -> None:
@@ -299,7 +232,7 @@ def test_a_page_with_another_figure_and_script_runs_it_once_everything_is_drawn(
 TIP_RGB = np.array([255, 0, 255])  # selfmotion.robot_view.figure.TIP_COLOR
 
 
-def open_page(chromium, path: Path) -> LoadedPage:
+def open_page(chromium, path: Path, timeout: float = 60_000) -> LoadedPage:
     """``path`` opened offline (every non-file request blocked and recorded), once its report is ready."""
     context = chromium.new_context(viewport={"width": 1280, "height": 900})
     blocked: list[str] = []
@@ -317,7 +250,7 @@ def open_page(chromium, path: Path) -> LoadedPage:
     page.on("console", lambda message: console.append((message.type, message.text)))
     page.on("pageerror", lambda error: errors.append(str(error)))
     page.goto(path.resolve().as_uri())
-    page.wait_for_function("window.selfmotionReport && window.selfmotionReport.ready", timeout=60_000)
+    page.wait_for_function("window.selfmotionReport && window.selfmotionReport.ready", timeout=timeout)
     return LoadedPage(page, console, errors, blocked)
 
 

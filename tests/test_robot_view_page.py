@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import base64
 import os
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -23,38 +22,8 @@ from selfmotion.robot_view.page import DIV_ID, robot_view_html, write_robot_view
 from selfmotion.robots.planar_urdf import planar_urdf
 from selfmotion.robots.urdf import UrdfArm
 
-REQUIRED = os.environ.get("SELFMOTION_REQUIRE_BROWSER") == "1"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 VIEW = f"selfmotionRobotView.views['{DIV_ID}']"
 MAX_PAGE_BYTES = 15_000_000
-
-
-def unavailable(reason: str) -> None:
-    message = f"{reason}; the browser tests need Chromium (apt-get install chromium) and Playwright (pip install playwright)"
-    if REQUIRED:
-        pytest.fail(f"{message} (SELFMOTION_REQUIRE_BROWSER=1 requires the browser tests)", pytrace=False)
-    pytest.skip(message)
-
-
-@pytest.fixture(scope="module")
-def chromium():
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        unavailable("Playwright is not installed")
-    path = os.environ.get("SELFMOTION_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
-    if not Path(path).exists():
-        unavailable(f"Chromium is not installed ({path})")
-    manager = sync_playwright().start()
-    try:
-        browser = manager.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
-    except Exception as exc:
-        manager.stop()
-        unavailable(f"Chromium at {path} does not start under Playwright ({str(exc).splitlines()[0]})")
-    yield browser
-    browser.close()
-    manager.stop()
 
 
 class Opened:
