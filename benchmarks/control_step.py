@@ -34,24 +34,12 @@ from typing import Any, Callable  # noqa: E402
 import numpy as np  # noqa: E402
 
 import selfmotion as sm  # noqa: E402
+from harness import rounds  # noqa: E402  (benchmarks/ is on the path when run as a script)
 from selfmotion.controllers import PAPER_SCHEMES  # noqa: E402
 
 SCHEMES = ("pseudoinverse", "torque-min", "stabilized", "inertia-weighted", "null-space-damping",
            "cartesian-impedance", "operational-space")
 CYCLE_BUDGET_US = 200.0  # the low end of a Franka's user budget per 1 kHz cycle
-
-
-def rounds(cases: dict[str, Callable[[], Any]], count: int, clock: Callable[[], float]) -> dict[str, list[float]]:
-    """Time of each case per round on ``clock``, the cases interleaved; one untimed warm-up."""
-    for case in cases.values():
-        case()
-    times: dict[str, list[float]] = {name: [] for name in cases}
-    for _ in range(count):
-        for name, case in cases.items():
-            start = clock()
-            case()
-            times[name].append(clock() - start)
-    return times
 
 
 def main() -> None:

@@ -82,6 +82,19 @@ def median_times(cases: dict[str, Callable[[], Any]], repeats: int) -> dict[str,
     return {name: statistics.median(values) for name, values in times.items()}
 
 
+def rounds(cases: dict[str, Callable[[], Any]], count: int, clock: Callable[[], float]) -> dict[str, list[float]]:
+    """Time of each case per round on ``clock``, the cases interleaved; one untimed warm-up."""
+    for case in cases.values():
+        case()
+    times: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(count):
+        for name, case in cases.items():
+            start = clock()
+            case()
+            times[name].append(clock() - start)
+    return times
+
+
 def regular_configurations(arm: Any, count: int, seed: int, low: float = -np.pi, high: float = np.pi) -> np.ndarray:
     """``count`` random configurations away from singularities (measure > 1e-3)."""
     rng = np.random.default_rng(seed)
@@ -141,9 +154,9 @@ class cpu_accounting:
 
     def __exit__(self, *exc: Any) -> None:
         wall, ours, busy = self._start
-        machine_busy = machine_busy()
+        busy_now = machine_busy()
         ours_now = own_cpu()
-        others = None if busy is None or machine_busy is None else max(0.0, machine_busy - busy - (ours_now - ours))
+        others = None if busy is None or busy_now is None else max(0.0, busy_now - busy - (ours_now - ours))
         self.use = CpuUse(time.perf_counter() - wall, ours_now - ours, others)
 
 

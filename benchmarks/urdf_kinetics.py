@@ -33,24 +33,12 @@ if __name__ == "__main__":
 import argparse  # noqa: E402
 import statistics  # noqa: E402
 import time  # noqa: E402
-from typing import Any, Callable  # noqa: E402
+
 
 import numpy as np  # noqa: E402
 
 import selfmotion as sm  # noqa: E402
-
-
-def rounds(cases: dict[str, Callable[[], Any]], count: int, clock: Callable[[], float]) -> dict[str, list[float]]:
-    """Time of each case per round on ``clock``, the cases interleaved; one untimed warm-up."""
-    for case in cases.values():
-        case()
-    times: dict[str, list[float]] = {name: [] for name in cases}
-    for _ in range(count):
-        for name, case in cases.items():
-            start = clock()
-            case()
-            times[name].append(clock() - start)
-    return times
+from harness import rounds  # noqa: E402  (benchmarks/ is on the path when run as a script)
 
 
 def main() -> None:
