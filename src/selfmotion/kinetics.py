@@ -212,25 +212,28 @@ def kinetics(
     """
     if isinstance(arm, (str, bytes)) or not hasattr(arm, "jacobian"):
         as_arm(arm, "kinetics()")  # e.g. a catalog name: say to pass sm.load(name)
-    if arm.n - arm.m != 1:
+    n = arm.n
+    if n - arm.m != 1:
         require_redundancy(arm, 1, "kinetics()", hint=_redundancy_hint(arm))
-    if not (isinstance(q, np.ndarray) and q.__class__ is np.ndarray and q.dtype == _FLOAT and q.shape == (arm.n,)
-            and math.isfinite(q.dot(q))):
-        q = as_configuration(q, arm.n, "q", batch=True)
+    if not (q.__class__ is np.ndarray and q.dtype == _FLOAT and q.shape == (n,) and math.isfinite(q.dot(q))):
+        q = as_configuration(q, n, "q", batch=True)
         if q.ndim == 2:
             return kinetics_batch(arm, q, on_singular=on_singular, joint_limits=joint_limits)
     assert isinstance(q, np.ndarray)
+    fast: Callable[[Array, bool], Kinetics] | None = getattr(arm, "fast_kinetics", None)
+    if on_singular == "raise" and joint_limits == "warn":
+        if fast is not None:
+            return fast(q, True)  # the arm checks the limits in its own fast path
+        warn_outside_limits(arm, q, "kinetics()")
+        return _kinetics_one(arm, q)
+    _check_on_singular(on_singular, joint_limits)
     if joint_limits == "warn":
         warn_outside_limits(arm, q, "kinetics()")
-    fast: Callable[[Array], Kinetics] | None = getattr(arm, "fast_kinetics", None)
-    if on_singular == "raise" and joint_limits == "warn":
-        return fast(q) if fast is not None else _kinetics_one(arm, q)
-    _check_on_singular(on_singular, joint_limits)
-    if on_singular == "raise":
-        return fast(q) if fast is not None else _kinetics_one(arm, q)
     try:
-        return fast(q) if fast is not None else _kinetics_one(arm, q)
+        return fast(q, False) if fast is not None else _kinetics_one(arm, q)
     except SingularConfigurationError:
+        if on_singular == "raise":
+            raise
         return _singular_kinetics(arm, q)
 
 

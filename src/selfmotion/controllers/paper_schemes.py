@@ -30,6 +30,7 @@ from scipy.linalg import lapack
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..linalg import RANK_TOLERANCE, torque_minimizing_inverse
 from .base import Array, TaskReference, cholesky, cholesky_solve, TaskTrajectory, feedback_pair, non_negative
+from ..kernels import LAW_CODES, redundancy_one_step
 from .terms import model_terms
 
 _dgeqrf, _dorgqr, _dtrtrs = lapack.dgeqrf, lapack.dorgqr, lapack.dtrtrs
@@ -75,6 +76,12 @@ class SchemeController:
         self._moving = task is not None
         self._closed_form = scheme != "inertia-weighted"
         self._terms = model_terms(arm)
+        # r = 1 and a closed-form law: the whole step after the model terms is one compiled call.
+        self._law = LAW_CODES.get(scheme, -1) if n - arm.m == 1 else -1
+        if self._law >= 0:
+            self._factors, self._u = np.empty((n + 2, arm.m)), np.empty(n)
+            self._kernel_gains = np.zeros((2, arm.m)) if self.gains is None else np.stack(self.gains)
+            self._still = np.zeros(arm.m)
 
     def reset(self) -> None:
         """Forget the held target (and posture): the next ``step`` takes them again."""
@@ -84,6 +91,15 @@ class SchemeController:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         J, bias, H, nonlinear = self._terms.update(q, qd)
         x, xd, xdd = self.reference(q, t)
+        if self._law >= 0:
+            tau = self._compiled_step(q, qd, J, bias, H, nonlinear, x, xd, xdd)
+            if tau is not None:
+                return tau
+        return self._numpy_step(q, qd, J, bias, H, nonlinear, x, xd, xdd)
+
+    def _numpy_step(self, q: Array, qd: Array, J: Array, bias: Array, H: Array, nonlinear: Array, x: Any,
+                    xd: Array, xdd: Array) -> Array:
+        """Any law and redundancy, in NumPy/LAPACK (also where the compiled step declines)."""
         if self.gains is None:
             required = xdd - bias
         elif self._moving:
@@ -100,6 +116,21 @@ class SchemeController:
             tau = H @ qdd + nonlinear
         self.last_qdd, self.last_tau = qdd, tau
         return tau
+
+    def _compiled_step(self, q: Array, qd: Array, J: Array, bias: Array, H: Array, nonlinear: Array, x: Any,
+                       xd: Array, xdd: Array) -> Array | None:
+        """The r = 1 closed-form laws in one call (:func:`selfmotion.kernels.redundancy_one_step`); ``None``
+        where ``J`` is near rank loss (``s_min <= 1e-10 s_max``) or the rotations did not converge: the
+        NumPy path then decides (and raises for a rank below m)."""
+        error = self._still if self.gains is None else self._terms.task_error(q, x, self._held)
+        out = np.empty((3, q.shape[0]))
+        smallest, largest, sweeps = redundancy_one_step(J, bias, H, nonlinear, qd, error, xd, xdd,
+                                                        self._kernel_gains, self._law, self.damping,
+                                                        self._factors, self._u, out)
+        if not smallest > RANK_TOLERANCE * largest or sweeps < 0:
+            return None
+        self.last_qdd, self.last_tau = out[0], out[1]
+        return out[1]
 
     def _redundancy_one(self, u: Array, H: Array, nonlinear: Array, particular: Array,
                         qd: Array) -> tuple[Array, Array]:

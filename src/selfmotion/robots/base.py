@@ -177,12 +177,14 @@ class BatchedKinetics(Protocol):
 class FastKinetics(Protocol):
     """Optional capability: self-motion kinetics of one configuration faster than the general path.
 
-    :func:`selfmotion.kinetics` calls ``arm.fast_kinetics(q)`` for one ``q`` (n,) when the arm
-    has this method (e.g. :class:`~selfmotion.robots.urdf.UrdfArm`); it must give the general
-    path's values (to round-off) and raise its ``SingularConfigurationError``.
+    :func:`selfmotion.kinetics` calls ``arm.fast_kinetics(q, check_limits)`` for one ``q`` (n,)
+    when the arm has this method (e.g. :class:`~selfmotion.robots.urdf.UrdfArm`); it must give
+    the general path's values (to round-off), raise its ``SingularConfigurationError`` and, with
+    ``check_limits``, warn as :func:`selfmotion.joint_space.warn_outside_limits` does (the check
+    is then part of the fast path's own compiled work).
     """
 
-    def fast_kinetics(self, q: Array) -> "Kinetics":
+    def fast_kinetics(self, q: Array, check_limits: bool = False) -> "Kinetics":
         """:class:`~selfmotion.kinetics.Kinetics` at validated ``q`` (n,)."""
 
 

@@ -41,7 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInputError, UrdfError, UrdfWarning
 from ..validation import as_vector
 from .base import Array, JointLimits
-from .urdf_kinetics import batch_kinetics, one_kinetics, symmetric_after_all_terms
+from .urdf_kinetics import batch_kinetics, gravity_after_all_terms, one_kinetics, symmetric_after_all_terms
 from .urdf_model import CONTINUOUS_JOINTS, build_model, default_tip, find_frame, parse_xml, read_source
 
 from .urdf_reduce import (MIN_TOTAL_MASS, PLACEHOLDER_LIMIT,  # noqa: F401 (re-exported)
@@ -198,11 +198,14 @@ class UrdfArm:
         self._inertial_model.gravity = pin.Motion.Zero()
         self._inertial_data = self._inertial_model.createData()
         self._zero_v = np.zeros(self._model.nv)
+        # The kernels' scratch arrays (factors of J^T, scalars) of one_kinetics: reused, like self._data.
+        self._kernel_work = (np.empty((self._model.nv + 2, 6 if self._pose else 3)), np.empty(9))
         self._shape = (self._model.nv,)
         # Pinocchio's Python crba returns the full matrix; symmetrize only if this build does not.
         probe = pin.crba(self._model, self._data, pin.neutral(self._model))
         self._symmetric_crba = self._model.nv < 2 or bool(np.any(np.tril(probe, -1) != 0.0))
         self._symmetric_terms = symmetric_after_all_terms(self)
+        self._gravity_in_all_terms = gravity_after_all_terms(self)
         self._neutral_inertia = np.triu(probe) + np.triu(probe, 1).T
 
     # -- pickling and copies ---------------------------------------------------
@@ -362,10 +365,11 @@ class UrdfArm:
         """
         return batch_kinetics(self, q)
 
-    def fast_kinetics(self, q: Array) -> "Kinetics":
+    def fast_kinetics(self, q: Array, check_limits: bool = False) -> "Kinetics":
         """Self-motion kinetics of one validated ``q`` (n,), the :class:`~.base.FastKinetics` capability
-        (:func:`selfmotion.robots.urdf_kinetics.one_kinetics`); raises where ``J`` is singular."""
-        return one_kinetics(self, q)
+        (:func:`selfmotion.robots.urdf_kinetics.one_kinetics`); raises where ``J`` is singular and,
+        with ``check_limits``, warns where ``q`` is outside the position limits."""
+        return one_kinetics(self, q, check_limits)
 
     # Per-call validation is the Python overhead over bare Pinocchio. The fast paths accept float64
     # arrays of the right shape whose dot product is finite: a NaN or inf in either factor makes

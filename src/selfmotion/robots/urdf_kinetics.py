@@ -1,24 +1,23 @@
-"""Self-motion kinetics of a URDF arm: Pinocchio terms per configuration, the rest as array arithmetic.
+"""Self-motion kinetics of a URDF arm: Pinocchio terms per configuration, compiled arithmetic in between.
 
 The quantities and equations are those of :mod:`selfmotion.kinetics` (Section II,
 r = 1); this module only computes them faster than its general path, which is
-the check. Per configuration, Pinocchio is called three times:
+the check. Per configuration:
 
-1. ``computeAllTerms(q, 0)``: ``H`` (CRBA), the nonlinear effects at rest, which are
-   the gravity torques ``g``, and the joint Jacobians, from which the tip's ``J``
-   (``LOCAL_WORLD_ALIGNED``, rows ``[v; w]``) is read;
-2. ``forwardKinematics(q, u, 0)`` and the tip's classical acceleration: ``Jdot(q, u) u``
-   (the bias acceleration at ``qd = u``, eq (5));
-3. ``nonLinearEffects(q, u)`` of the gravity-free model: ``c(q, u)`` (8).
+1. ``computeFrameJacobian(q)``: the tip's ``J`` (``LOCAL_WORLD_ALIGNED``, rows ``[v; w]``);
+2. one compiled call (:func:`selfmotion.kernels.factor_jacobian`): the
+   oriented unit null vector ``u``, the singularity measure ``s_min / s_max`` and the QR
+   factors of ``J^T`` (for ``J+``);
+3. ``computeAllTerms(q, u)``: ``H`` (CRBA), the nonlinear effects ``c(q, u) + g(q)``, the
+   generalized gravity ``g(q)`` (``computeGeneralizedGravity`` where a Pinocchio build does
+   not fill ``data.g`` there), and the joint velocities and accelerations at ``qd = u``,
+   ``qdd = 0``, from which the tip's classical acceleration is ``Jdot(q, u) u`` (5);
+4. one compiled call (:func:`~selfmotion.kernels.kinetic_terms`): ``c(q, u)``
+   (8), ``kappa = -J+ Jdot u`` (12)/(13), the torques (15)-(17), the dot products of the
+   indicator (24) and of ``k``, the max-speed bounds and the position-limit check.
 
-In between, the oriented unit null vector ``u`` of ``J`` and the singularity measure
-``s_min / s_max`` are computed; afterwards ``kappa = -J+ Jdot u`` (12)/(13), the
-torques (15)-(17), the indicator (24) and ``k``. :func:`batch_kinetics` does steps 1
-and 2-3 in two loops and everything else on the whole batch at once (stacked QR and
-singular values, ``einsum``); :func:`one_kinetics` does the linear algebra of one configuration with
-direct LAPACK calls (a QR of ``J^T`` for ``u`` and ``J+``, a singular-value-only SVD
-for the measure), since for one 6 x 7 matrix NumPy's wrappers cost more than the
-factorizations.
+:func:`batch_kinetics` does the same with two Pinocchio loops (1; 3) and each compiled
+call once over the whole batch.
 """
 
 from __future__ import annotations
@@ -30,75 +29,112 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from scipy.linalg import lapack
-
 from ..errors import singular_configuration_error
-from ..kinetics import KineticsBatch, unchecked_kinetics, with_singular_rows
-from ..speed_limits import max_speed, max_speed_batch
+from ..joint_space import warn_outside_limits
+from ..kinetics import Kinetics, KineticsBatch, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
-from .base import Array
+from ..speed_limits import MaxSpeed, MaxSpeedBatch
+from .base import Array, JointLimits
+from ..kernels import factor_jacobian, factor_jacobians, kinetic_terms, kinetic_terms_batch
 
 if TYPE_CHECKING:
-    from ..kinetics import Kinetics
     from .urdf import UrdfArm
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_dgesvd, _dgeqrf, _dorgqr, _dtrtrs = lapack.dgesvd, lapack.dgeqrf, lapack.dorgqr, lapack.dtrtrs
 
 
-def one_kinetics(arm: UrdfArm, q: Array) -> Kinetics:
+def limit_rows(arm: UrdfArm) -> Array:
+    """The arm's effort (N m), velocity (rad/s), lower and upper position limits as one (4, n) array for
+    the kernels, a NaN row for a limit the arm does not have (cached on the arm for its current
+    :class:`JointLimits`)."""
+    limits: JointLimits = arm.limits
+    cached = arm.__dict__.get("_kernel_limits")
+    if cached is not None and cached[0] is limits:
+        rows: Array = cached[1]
+        return rows
+    rows = np.full((4, arm.n), np.nan)
+    for row, values in enumerate((limits.effort, limits.velocity, limits.lower, limits.upper)):
+        if values is not None:
+            rows[row] = values
+    arm.__dict__["_kernel_limits"] = (limits, rows)
+    return rows
+
+
+def _speeds(limits: JointLimits, scalars: list[float]) -> MaxSpeed:
+    """:class:`~selfmotion.speed_limits.MaxSpeed` from the kernel's bounds (as :func:`~selfmotion.speed_limits.max_speed`)."""
+    velocity = scalars[4] if limits.velocity is not None else None
+    torque = torque_no_gravity = None
+    if limits.effort is not None:
+        torque_no_gravity = math.sqrt(scalars[5])
+        torque = math.sqrt(scalars[6]) if scalars[7] == 1.0 else math.nan
+    overall: float | None
+    if torque is not None and velocity is not None:
+        overall = (torque if torque < velocity else velocity) if not math.isnan(torque) else math.nan
+    else:
+        overall = torque if torque is not None else velocity
+    result = object.__new__(MaxSpeed)
+    result.__dict__.update(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
+    return result
+
+
+def _not_converged(arm: UrdfArm, q: Array) -> RuntimeError:
+    return RuntimeError(
+        f"the singular values of the Jacobian of {arm.name} at q={np.round(q, 6).tolist()} did not converge"
+        " (Jacobi rotations); please report this configuration")
+
+
+def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics:
     """:class:`~selfmotion.kinetics.Kinetics` of ``arm`` at one validated ``q`` (n,).
 
+    ``check_limits``: warn :class:`~selfmotion.errors.JointLimitWarning` (as
+    :func:`selfmotion.kinetics` does) where ``q`` is outside the position limits.
     Raises :class:`~selfmotion.errors.SingularConfigurationError` where the singularity measure
     of ``J`` is at or below :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`.
     """
-    model, data, tip, zero = arm._model, arm._data, arm._tip_id, arm._zero_v
+    model, data, tip = arm._model, arm._data, arm._tip_id
+    n = arm.n
     configuration = arm._configuration(q)
-    pin.computeAllTerms(model, data, configuration, zero)
-    J = pin.getFrameJacobian(model, data, tip, _WORLD)
+    J = pin.computeFrameJacobian(model, data, configuration, tip, _WORLD)
     if not arm._pose:
         J = J[:3]
-    m, n = J.shape
-    singular_values = _dgesvd(J, compute_uv=0)[1]
-    measure = float(singular_values[-1] / singular_values[0])
+    factors, scalars_array = arm._kernel_work
+    u = np.empty(n)
+    smallest, largest, sweeps = factor_jacobian(J, factors, u)
+    measure = smallest / largest if largest > 0.0 else 0.0
     if not measure > SINGULARITY_TOLERANCE:
+        if check_limits:
+            warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
         raise singular_configuration_error(
             arm.name, q.tolist(), measure, SINGULARITY_TOLERANCE,
-            rank=numerical_rank(singular_values, SINGULARITY_TOLERANCE), task_dimension=m,
+            rank=numerical_rank(np.linalg.svd(J, compute_uv=False), SINGULARITY_TOLERANCE), task_dimension=J.shape[0],
         )
-    # QR of [J^T 0] (n x n): Q's first m columns span the row space (J+ = Q1 R^-T), its last column
-    # the null space. det([u^T; J]) = (-1)^(n-1) det(R) det(Q) with det(Q) = (-1)^(nonzero tau): the
-    # orientation of the generalized cross product (linalg.oriented_null_vector_and_measure).
-    padded = np.zeros((n, n), order="F")
-    padded[:, :m] = J.T
-    qr, tau = _dgeqrf(padded, overwrite_a=1)[:2]
-    flips = n - 1 + sum(1 for x in tau.tolist() if x) + sum(1 for x in qr.diagonal()[:m].tolist() if x < 0)
-    Q = _dorgqr(qr, tau)[0]
-    u = -Q[:, -1] if flips % 2 else Q[:, -1].copy()
-    H = data.M if arm._symmetric_terms else np.triu(data.M) + np.triu(data.M, 1).T
-    gravity = data.nle.copy()
-    pin.forwardKinematics(model, data, configuration, u, zero)
+    if sweeps < 0:
+        raise _not_converged(arm, q)
+    # At qd = u, qdd = 0: H, the nonlinear effects c(q, u) + g(q), g(q) and the tip's Jdot u.
+    pin.computeAllTerms(model, data, configuration, u)
     acceleration = pin.getFrameClassicalAcceleration(model, data, tip, _WORLD)
     bias = acceleration.vector if arm._pose else acceleration.linear
-    coriolis = pin.nonLinearEffects(arm._inertial_model, arm._inertial_data, configuration, u)
-    y = _dtrtrs(qr[:m, :m], bias, lower=0, trans=1)[0]  # R^T y = Jdot u (reads the upper triangle only)
-    kappa = Q[:, :m] @ -y
-    torque_inertial = H @ kappa
-    sustaining = torque_inertial + coriolis
-    Hu = H @ u
-    Hu_squared = float(Hu @ Hu)
-    indicator = float(Hu @ sustaining)
+    gravity = data.g.copy() if arm._gravity_in_all_terms else pin.computeGeneralizedGravity(model, data, configuration)
+    out = np.empty((4, n))
+    kinetic_terms(data.M, factors, bias, data.nle, gravity, u, q, limit_rows(arm), out, scalars_array)
+    kappa, torque_inertial, sustaining, coriolis = out
+    scalars = scalars_array.tolist()
+    if check_limits and scalars[8]:
+        warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
+    indicator, Hu_squared = scalars[0], scalars[1]
     decay = indicator / Hu_squared
-    curvature_norm = math.sqrt(float(kappa @ kappa))
-    return unchecked_kinetics(
+    curvature_norm = math.sqrt(scalars[3])
+    result = object.__new__(Kinetics)  # as unchecked_kinetics, without one more call on this path
+    result.__dict__.update(
         q=q, null_vector=u, curvature=kappa,
         radius_of_curvature=1.0 / curvature_norm if curvature_norm > 0 else math.inf,
         torque_inertial=torque_inertial, torque_coriolis=coriolis, torque_gravity=gravity,
         sustaining_torque=sustaining, indicator=indicator, speed_decay_rate=decay,
-        gravity_coefficient=float(Hu @ gravity) / Hu_squared, homogeneous_acceleration=-decay * u,
+        gravity_coefficient=scalars[2] / Hu_squared, homogeneous_acceleration=-decay * u,
         slowed_direction="+" if decay >= 0 else "-", singularity=measure,
-        max_speed=max_speed(arm.limits, u, sustaining, gravity),
+        max_speed=_speeds(arm.limits, scalars),
     )
+    return result
 
 
 def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
@@ -109,63 +145,72 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
     whether to raise for them).
     """
     model, data, tip = arm._model, arm._data, arm._tip_id
-    inertial_model, inertial_data, zero = arm._inertial_model, arm._inertial_data, arm._zero_v
     size, n, m, pose = len(q), arm.n, arm.m, arm._pose
     configurations = arm._configurations(q)
-    H = np.empty((size, n, n))
-    gravity = np.empty((size, n))
     J = np.empty((size, m, n))
-    all_terms, frame_jacobian = pin.computeAllTerms, pin.getFrameJacobian
+    frame_jacobian = pin.computeFrameJacobian
     for i in range(size):
-        all_terms(model, data, configurations[i], zero)
-        H[i] = data.M
-        gravity[i] = data.nle
-        J[i] = frame_jacobian(model, data, tip, _WORLD)[:m]
-    if not arm._symmetric_terms:
-        H = np.triu(H) + np.swapaxes(np.triu(H, 1), 1, 2)
-
-    # Stacked: singular values for the measure; QR of J^T (complete) for u (Q's last column) and J+ = Q1 R1^-T.
-    singular_values = np.linalg.svd(J, compute_uv=False)
-    measure = singular_values[:, -1] / singular_values[:, 0]
+        J[i] = frame_jacobian(model, data, configurations[i], tip, _WORLD)[:m]
+    factors, u, measure, failed = factor_jacobians(J)
     singular = ~(measure > SINGULARITY_TOLERANCE)
-    orthogonal, triangular = np.linalg.qr(np.swapaxes(J, 1, 2), mode="complete")
-    u = orthogonal[:, :, -1]
-    u = u * np.sign(np.linalg.det(np.concatenate([u[:, None, :], J], axis=1)))[:, None]
+    if failed >= 0 and not singular[failed]:
+        raise _not_converged(arm, q[failed])
     u[singular] = np.nan
-    R1 = triangular[:, :m, :]
-    if singular.any():  # keep the stacked solve below regular; these rows are NaN anyway
-        R1 = R1.copy()
-        R1[singular] = np.eye(m)
+    regular = np.flatnonzero(~singular)
 
+    H = np.full((size, n, n), np.nan)
     bias = np.full((size, m), np.nan)
-    coriolis = np.full((size, n), np.nan)
-    classical, effects, kinematics = pin.getFrameClassicalAcceleration, pin.nonLinearEffects, pin.forwardKinematics
-    for i in np.flatnonzero(~singular).tolist():
-        kinematics(model, data, configurations[i], u[i], zero)
+    nonlinear = np.full((size, n), np.nan)
+    gravity = np.full((size, n), np.nan)
+    all_terms, classical, generalized_gravity = pin.computeAllTerms, pin.getFrameClassicalAcceleration, \
+        pin.computeGeneralizedGravity
+    for i in regular.tolist():
+        all_terms(model, data, configurations[i], u[i])
+        H[i] = data.M
+        nonlinear[i] = data.nle
+        gravity[i] = data.g if arm._gravity_in_all_terms else generalized_gravity(model, data, configurations[i])
         acceleration = classical(model, data, tip, _WORLD)
         bias[i] = acceleration.vector if pose else acceleration.linear
-        coriolis[i] = effects(inertial_model, inertial_data, configurations[i], u[i])
-
-    # kappa = -J+ (Jdot u) = -Q1 R1^-T (Jdot u).
+    out, scalars = kinetic_terms_batch(H, factors, bias, nonlinear, gravity, u, q, limit_rows(arm), regular)
+    kappa, torque_inertial, sustaining, coriolis = out[:, 0], out[:, 1], out[:, 2], out[:, 3]
     with np.errstate(divide="ignore", invalid="ignore"):
-        projected = np.linalg.solve(np.swapaxes(R1, 1, 2), bias[:, :, None])[:, :, 0]
-        kappa = -np.einsum("bnk,bk->bn", orthogonal[:, :, :m], projected)
-        torque_inertial = np.einsum("bij,bj->bi", H, kappa)
-        sustaining = torque_inertial + coriolis
-        Hu = np.einsum("bij,bj->bi", H, u)
-        Hu_squared = np.einsum("bi,bi->b", Hu, Hu)
-        indicator = np.einsum("bi,bi->b", Hu, sustaining)
-        decay = indicator / Hu_squared
-        radius = 1.0 / np.sqrt(np.einsum("bi,bi->b", kappa, kappa))
-        gravity_coefficient = np.einsum("bi,bi->b", Hu, gravity) / Hu_squared
+        decay = scalars[:, 0] / scalars[:, 1]
+        radius = 1.0 / np.sqrt(scalars[:, 3])
+        gravity_coefficient = scalars[:, 2] / scalars[:, 1]
     batch = KineticsBatch(
         q=q, null_vector=u, curvature=kappa, radius_of_curvature=radius, torque_inertial=torque_inertial,
-        torque_coriolis=coriolis, torque_gravity=gravity, sustaining_torque=sustaining, indicator=indicator,
+        torque_coriolis=coriolis, torque_gravity=gravity, sustaining_torque=sustaining, indicator=scalars[:, 0],
         speed_decay_rate=decay, gravity_coefficient=gravity_coefficient,
         homogeneous_acceleration=-decay[:, None] * u, slowed_direction=np.where(decay >= 0, "+", "-"),
-        singularity=measure, max_speed=max_speed_batch(arm.limits, u, sustaining, gravity), singular=singular,
+        singularity=measure, max_speed=_speeds_batch(arm.limits, scalars), singular=singular,
     )
     return with_singular_rows(batch, singular) if singular.any() else batch
+
+
+def _speeds_batch(limits: JointLimits, scalars: Array) -> MaxSpeedBatch:
+    """:class:`~selfmotion.speed_limits.MaxSpeedBatch` from the kernel's bounds (B, 8)."""
+    velocity = scalars[:, 4] if limits.velocity is not None else None
+    torque = torque_no_gravity = None
+    if limits.effort is not None:
+        torque_no_gravity = np.sqrt(scalars[:, 5])
+        torque = np.where(scalars[:, 7] == 1.0, np.sqrt(np.where(scalars[:, 7] == 1.0, scalars[:, 6], 0.0)), np.nan)
+    overall: Array | None
+    if torque is not None and velocity is not None:
+        overall = np.minimum(torque, velocity)
+    else:
+        overall = torque if torque is not None else velocity
+    return MaxSpeedBatch(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
+
+
+def gravity_after_all_terms(arm: UrdfArm) -> bool:
+    """Whether this Pinocchio build's ``computeAllTerms`` fills ``data.g`` with the generalized gravity
+    (probed once, against ``computeGeneralizedGravity`` at a configuration off the neutral one)."""
+    model = arm._model
+    data, reference = model.createData(), model.createData()
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq)) if model.nq else pin.neutral(model)
+    pin.computeAllTerms(model, data, q, np.ones(model.nv))
+    g = np.asarray(pin.computeGeneralizedGravity(model, reference, q))
+    return bool(np.allclose(np.asarray(data.g), g, rtol=1e-12, atol=1e-12 * max(1.0, float(np.abs(g).max(initial=0.0)))))
 
 
 def symmetric_after_all_terms(arm: UrdfArm) -> bool:
