@@ -96,8 +96,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"ready-pose loop: {curve.samples} samples, {curve.length:.3f} rad, closed {curve.closed}")
     trace_s, trace_cpu = median_times(lambda: sm.trace(panda, READY), args.repeats)
     follow_s = median_time(lambda: follow_curve(panda, READY, target), args.repeats)
-    batch_s = median_time(lambda: sm.kinetics(panda, curve.q), args.repeats)
-    loop_s = median_time(lambda: [sm.kinetics(panda, q) for q in curve.q], args.repeats)
+    # The ready-pose loop leaves the joint limits (the trace records within_limits): no warnings here.
+    batch_s = median_time(lambda: sm.kinetics(panda, curve.q, joint_limits="ignore"), args.repeats)
+    loop_s = median_time(lambda: [sm.kinetics(panda, q, joint_limits="ignore") for q in curve.q], args.repeats)
     print(f"  trace (whole loop)                 {trace_s * 1e3:8.1f} ms   target < 100 ms "
           f"(CPU time {trace_cpu * 1e3:.1f} ms)")
     print(f"  continuation alone                 {follow_s * 1e3:8.1f} ms")

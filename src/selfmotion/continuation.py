@@ -185,11 +185,21 @@ class _Tracer:
 
     def oriented_direction(self, q: Array, reference: Array) -> tuple[Array, float] | None:
         """As :meth:`direction`, and the sign of the convention's u against it (+1 or -1)."""
-        w = generalized_cross_product(self.arm.jacobian(q))
-        norm = np.linalg.norm(w)
-        if norm == 0.0 or not np.isfinite(norm):
-            return None
-        w = w / norm
+        J = self.arm.jacobian(q)
+        m, n = J.shape
+        if m > 2:  # one compiled call instead of n determinants (the same unit vector)
+            from .kernels import factor_jacobian  # numba loads on first use, not with selfmotion
+
+            w = np.empty(n)
+            smallest, _, sweeps = factor_jacobian(J, np.empty((n + 2, m)), w)
+            if not (smallest > 0.0 and sweeps > 0):
+                return None
+        else:  # 2 x 3: the closed-form cross product
+            w = generalized_cross_product(J)
+            norm = math.sqrt(float(w @ w))
+            if norm == 0.0 or not math.isfinite(norm):
+                return None
+            w = w / norm
         return (w, 1.0) if w @ reference >= 0 else (-w, -1.0)
 
     def measure(self, q: Array) -> float:
@@ -227,7 +237,8 @@ class _Tracer:
 
 
 def _angle(a: Array, b: Array) -> float:
-    return float(np.arccos(np.clip(a @ b, -1.0, 1.0)))
+    """Angle between unit vectors, rad."""
+    return math.acos(max(-1.0, min(1.0, float(a @ b))))
 
 
 def follow_curve(arm: Arm, q0: Array, target: Any, options: TraceOptions = TraceOptions(),
