@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Panda atlases: the time per traced loop and the targets per second per worker (1 vs 2 workers).
 
-    python benchmarks/panda_atlas.py                 # 7 repeats of the loop, 16 atlas targets
+    python benchmarks/panda_atlas.py                 # 7 repeats of the loop, 32 atlas targets
     python benchmarks/panda_atlas.py --targets 8 --repeats 3
 
 Loop: ``selfmotion.trace(panda, READY)`` (continuation, kinetics at every
@@ -87,7 +87,7 @@ def atlas_seconds(arm: sm.UrdfArm, targets: np.ndarray, workers: int) -> tuple[f
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=7, help="repeats of each loop case (the median is printed)")
-    parser.add_argument("--targets", type=int, default=16, help="atlas targets per worker-count run")
+    parser.add_argument("--targets", type=int, default=32, help="atlas targets per worker-count run")
     args = parser.parse_args(argv)
     panda = sm.load("panda")
     curve = sm.trace(panda, READY)
