@@ -142,3 +142,31 @@ def test_franka_damped_projector_option(panda):
         tau = controller(panda, "cartesian-impedance", projector_damping=damping, **options).step(q, qd, 0.0)
         jt_pinv = np.linalg.inv(J @ J.T + damping ** 2 * np.eye(6)) @ J
         np.testing.assert_allclose(tau, tau0 - J.T @ (jt_pinv @ tau0), atol=1e-10)
+
+
+@pytest.mark.parametrize("name", ["cartesian-impedance", "operational-space"])
+@pytest.mark.parametrize("robot", ["planar3", "panda"])
+def test_the_compiled_torque_laws_equal_their_numpy_path(name, robot, panda, monkeypatch):
+    """The one-call kernels of impedance and operational-space control against the NumPy/LAPACK code they replace
+    (taken where a kernel declines: forced here), with every option that changes the law."""
+    import sys
+
+    arm = ARM if robot == "planar3" else panda
+    module = sys.modules[f"selfmotion.controllers.{'impedance' if name == 'cartesian-impedance' else 'operational_space'}"]
+    kernel = "impedance_step" if name == "cartesian-impedance" else "operational_space_step"
+    extra = {"projector_damping": 0.2} if name == "cartesian-impedance" else {}
+    for coriolis in (True, False):
+        for gravity in (True, False):
+            options = dict(nullspace_stiffness=5.0, compensate_coriolis=coriolis, compensate_gravity=gravity, **extra)
+            for q, qd in _states(arm, 3):
+                target = arm.task(q + RNG.uniform(-0.02, 0.02, arm.n))
+                compiled = controller(arm, name, target=target, posture=q + 0.1, **options)
+                tau = compiled.step(q, qd, 0.0)
+                with monkeypatch.context() as patch:
+                    patch.setattr(module, kernel, lambda *args: 1)
+                    reference = controller(arm, name, target=target, posture=q + 0.1, **options)
+                    expected = reference.step(q, qd, 0.0)
+                scale = max(1.0, float(np.abs(expected).max()))
+                np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-12 * scale)
+                np.testing.assert_allclose(compiled.last_qdd, reference.last_qdd, rtol=0,
+                                           atol=1e-11 * max(1.0, float(np.abs(reference.last_qdd).max())))

@@ -156,10 +156,29 @@ def test_redundancy_one_step_against_numpy(law):
     tau_bar = H @ particular + nonlinear
     Hu = H @ u
     a = -(Hu @ tau_bar) / (Hu @ Hu)
+    weighted = np.linalg.solve(H, J.T)  # H^-1 J^T
+    inertia_weighted = weighted @ np.linalg.solve(J @ weighted, required)
     a = {"pseudoinverse": 0.0, "torque-min": a, "stabilized": 0.0 if (u @ qd) * a > 0 else a,
-         "null-space-damping": a - 0.7 * (u @ qd)}[law]
+         "null-space-damping": a - 0.7 * (u @ qd), "inertia-weighted": u @ (inertia_weighted - particular)}[law]
     np.testing.assert_allclose(out[0], particular + a * u, rtol=1e-12, atol=1e-13)
     np.testing.assert_allclose(out[1], H @ (particular + a * u) + nonlinear, rtol=1e-12, atol=1e-12)
+    if law == "inertia-weighted":
+        np.testing.assert_allclose(out[0], inertia_weighted, rtol=1e-12, atol=1e-13)
+
+
+def test_cholesky_based_steps_refuse_what_is_not_positive_definite():
+    """Statuses, not wrong numbers: 1 where the task matrix is singular, 2 where H is not positive definite."""
+    J = np.array([[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])  # rank 1
+    H, n = np.eye(3), np.zeros(3)
+    two, out = np.zeros(2), np.empty((2, 3))
+    gains = np.ones(2)
+    assert kernels.impedance_step(J, H, n, n, n, two, two, gains, gains, n, 0.0, 3, out) == 1
+    assert kernels.operational_space_step(J, two, H, n, n, n, two, two, two, gains, gains, n, True, True, out) == 1
+    J = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    indefinite = np.diag([1.0, -1.0, 1.0])
+    assert kernels.impedance_step(J, indefinite, n, n, n, two, two, gains, gains, n, 0.0, 3, out) == 2
+    assert kernels.operational_space_step(J, two, indefinite, n, n, n, two, two, two, gains, gains, n, True, True,
+                                          out) == 2
 
 
 def test_batched_kernels_equal_the_single_ones():

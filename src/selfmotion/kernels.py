@@ -17,7 +17,15 @@ These kernels do the arithmetic between the Pinocchio calls in one compiled call
   max-speed bounds of :func:`selfmotion.speed_limits.max_speed` and the position-limit check;
 * :func:`redundancy_one_step`: one step of the r = 1 acceleration-level schemes of
   :mod:`selfmotion.controllers.paper_schemes` (task feedback, minimum-norm particular
-  solution, the homogeneous part of each law, the computed torque).
+  solution, the homogeneous part of each law, the computed torque);
+* :func:`impedance_step` and :func:`operational_space_step`: the torque laws of
+  :mod:`selfmotion.controllers.impedance` and :mod:`selfmotion.controllers.operational_space`
+  (Cholesky factorizations of ``H``, ``J H^-1 J^T`` or ``J J^T + lambda^2 I``).
+
+A kernel never returns a wrong number for a matrix it cannot factor: it returns a
+status (a failed Cholesky factorization, Jacobi rotations that did not converge, the
+singular values for the caller's rank test), and the caller takes its NumPy/LAPACK
+path, which decides and raises the documented errors.
 
 Batched variants loop over the leading axis inside the compiled code. Each is tested
 against NumPy/LAPACK (tests/test_kernels.py). The kernels are compiled once per machine
@@ -371,7 +379,8 @@ def kinetic_terms_batch(H: Array, factors: Array, bias: Array, nonlinear: Array,
 
 
 #: Laws of :func:`redundancy_one_step` (the r = 1 schemes of selfmotion.controllers.paper_schemes).
-LAW_CODES = {"pseudoinverse": 0, "torque-min": 1, "stabilized": 2, "null-space-damping": 3}
+LAW_CODES = {"pseudoinverse": 0, "torque-min": 1, "stabilized": 2, "null-space-damping": 3,
+             "inertia-weighted": 4}
 
 
 @_jit
@@ -387,10 +396,12 @@ def redundancy_one_step(J: Array, bias: Array, H: Array, nonlinear: Array, qd: A
     ``tau = H qdd + nonlinear`` (7), where ``a = 0`` (pseudoinverse, (6) with psi = 0),
     ``a = -(Hu . tau_bar) / (Hu . Hu)`` (torque-min, (22)), that ``a`` unless
     ``(u . qd) a > 0`` (stabilized, (19)/(20)), or that ``a`` minus ``damping (u . qd)``
-    (null-space damping); ``tau_bar = H J+ required + nonlinear``. ``H`` is read from its
-    upper triangle; ``factors`` (n + 2, m) and ``u`` (n,) are work arrays. Returns
-    ``(s_min, s_max, sweeps)`` of ``J``: the caller checks the rank and the convergence
-    (``sweeps`` -1) before using ``out``.
+    (null-space damping); ``tau_bar = H J+ required + nonlinear``. The inertia-weighted
+    scheme takes ``qdd = J+ required + u u^T (H^-1 J^T (J H^-1 J^T)^-1 required - J+ required)``
+    (its null-space part; two Cholesky factorizations). ``H`` is read from its upper
+    triangle; ``factors`` (n + 2, m) and ``u`` (n,) are work arrays. Returns
+    ``(s_min, s_max, sweeps)`` of ``J``: the caller checks the rank and ``sweeps`` (-1: the
+    rotations did not converge or a Cholesky factorization failed) before using ``out``.
     """
     m, n = J.shape
     smallest, largest, sweeps = factor_jacobian(J, factors, u)
@@ -403,12 +414,14 @@ def redundancy_one_step(J: Array, bias: Array, H: Array, nonlinear: Array, qd: A
     qdd = out[0]
     tau = out[1]
     _minimum_norm(factors, required, qdd)
+    if law == 4 and not _inertia_weighted(J, H, required, u, qdd):
+        return smallest, largest, -1
     for i in range(n):
         total = nonlinear[i]
         for j in range(n):
             total += (H[i, j] if i <= j else H[j, i]) * qdd[j]
         tau[i] = total
-    if law == 0:
+    if law == 0 or law == 4:
         return smallest, largest, sweeps
     hu = out[2]
     hu_t = 0.0
@@ -431,3 +444,209 @@ def redundancy_one_step(J: Array, bias: Array, H: Array, nonlinear: Array, qd: A
         qdd[i] += coefficient * u[i]
         tau[i] += coefficient * hu[i]
     return smallest, largest, sweeps
+
+
+# -- Cholesky-based laws: the inertia-weighted scheme, Cartesian impedance, operational space ------------------
+@_jit
+def _cholesky(A: Array, L: Array) -> bool:
+    """Lower Cholesky factor ``L`` of the symmetric ``A`` (read from its upper triangle); False where ``A``
+    is not numerically positive definite (a pivot at or below 0, or not finite)."""
+    n = A.shape[0]
+    for j in range(n):
+        total = A[j, j]
+        for k in range(j):
+            total -= L[j, k] * L[j, k]
+        if not total > 0.0:
+            return False
+        pivot = math.sqrt(total)
+        L[j, j] = pivot
+        for i in range(j + 1, n):
+            total = A[j, i]
+            for k in range(j):
+                total -= L[i, k] * L[j, k]
+            L[i, j] = total / pivot
+        for i in range(j):
+            L[i, j] = 0.0
+    return True
+
+
+@_jit
+def _cholesky_solve(L: Array, b: Array, out: Array) -> None:
+    """``out <- A^-1 b`` from the factor of :func:`_cholesky` (``out`` may be ``b``)."""
+    n = L.shape[0]
+    for i in range(n):
+        total = b[i]
+        for k in range(i):
+            total -= L[i, k] * out[k]
+        out[i] = total / L[i, i]
+    for i in range(n - 1, -1, -1):
+        total = out[i]
+        for k in range(i + 1, n):
+            total -= L[k, i] * out[k]
+        out[i] = total / L[i, i]
+
+
+@_jit
+def _symmetric_product(H: Array, x: Array, out: Array) -> None:
+    """``out <- H x`` with ``H`` read from its upper triangle."""
+    n = x.shape[0]
+    for i in range(n):
+        total = 0.0
+        for j in range(n):
+            total += (H[i, j] if i <= j else H[j, i]) * x[j]
+        out[i] = total
+
+
+@_jit
+def _upper_product(A: Array, B: Array, shift: float, G: Array) -> None:
+    """The upper triangle of ``G <- A B + shift I`` (m x m, for a symmetric product such as ``J H^-1 J^T``)."""
+    m, inner = A.shape
+    for i in range(m):
+        for j in range(i, m):
+            total = 0.0
+            for k in range(inner):
+                total += A[i, k] * B[k, j]
+            G[i, j] = total + (shift if i == j else 0.0)
+
+
+@_jit
+def _task_space_inertia(J: Array, L: Array, W: Array, M: Array) -> bool:
+    """From ``L``, the Cholesky factor of ``H``: ``W <- H^-1 J^T`` (n x m) and ``M`` <- the Cholesky factor
+    of ``J H^-1 J^T`` (the inverse of the task-space inertia ``Lambda``); False where that is not positive
+    definite (``J`` lost rank)."""
+    m, n = J.shape
+    column = np.empty(n)
+    for c in range(m):
+        for r in range(n):
+            column[r] = J[c, r]
+        _cholesky_solve(L, column, column)
+        for r in range(n):
+            W[r, c] = column[r]
+    G = np.empty((m, m))
+    _upper_product(J, W, 0.0, G)
+    return _cholesky(G, M)
+
+
+@_jit
+def _inertia_weighted(J: Array, H: Array, required: Array, u: Array, qdd: Array) -> bool:
+    """``qdd <- qdd + u u^T (H^-1 J^T (J H^-1 J^T)^-1 required - qdd)`` (the inertia-weighted solution's
+    null-space part added to the particular ``qdd``); False where a Cholesky factorization fails."""
+    m, n = J.shape
+    L, W, M = np.empty((n, n)), np.empty((n, m)), np.empty((m, m))
+    if not (_cholesky(H, L) and _task_space_inertia(J, L, W, M)):
+        return False
+    y = np.empty(m)
+    _cholesky_solve(M, required, y)
+    along = 0.0
+    for r in range(n):
+        total = 0.0
+        for c in range(m):
+            total += W[r, c] * y[c]
+        along += u[r] * (total - qdd[r])
+    for r in range(n):
+        qdd[r] += along * u[r]
+    return True
+
+
+#: ``compensation`` codes of :func:`impedance_step`: which of ``c`` and ``g`` the torque adds.
+COMPENSATION_CODES = {(False, False): 0, (False, True): 1, (True, False): 2, (True, True): 3}
+
+
+@_jit
+def _forward_acceleration(H: Array, tau: Array, nonlinear: Array, qdd: Array) -> bool:
+    """``qdd <- H^-1 (tau - nonlinear)`` by Cholesky; False where ``H`` is not positive definite."""
+    n = tau.shape[0]
+    L = np.empty((n, n))
+    if not _cholesky(H, L):
+        return False
+    for i in range(n):
+        qdd[i] = tau[i] - nonlinear[i]
+    _cholesky_solve(L, qdd, qdd)
+    return True
+
+
+@_jit
+def impedance_step(J: Array, H: Array, nonlinear: Array, gravity: Array, qd: Array, error: Array, xd: Array,
+                   stiffness: Array, damping: Array, posture_torque: Array, lambda_squared: float,
+                   compensation: int, out: Array) -> int:
+    """Cartesian impedance with a null-space posture torque, into ``out`` (2, n): ``out[0] = tau`` (N m),
+    ``out[1] = qdd = H^-1 (tau - c - g)`` (rad/s^2).
+
+    ``tau = J^T (K e - D (J qd - xd)) + tau_0 - J^T (J J^T + lambda^2 I)^-1 J tau_0 + comp``
+    (:mod:`selfmotion.controllers.impedance`; ``e`` = ``error`` is target minus current, so
+    ``K e`` is Franka's ``-K e_F``),
+    ``comp`` = 0, ``g``, ``c = nonlinear - g`` or ``nonlinear`` for ``compensation`` 0-3
+    (:data:`COMPENSATION_CODES`). Returns 0, 1 where ``J J^T + lambda^2 I`` is not positive
+    definite (a singular ``J`` without damping: the caller takes the SVD pseudoinverse), or
+    2 where ``H`` is not.
+    """
+    m, n = J.shape
+    tau = out[0]
+    force = np.empty(m)
+    projected = np.empty(m)
+    for i in range(m):
+        velocity = 0.0
+        moment = 0.0
+        for j in range(n):
+            velocity += J[i, j] * qd[j]
+            moment += J[i, j] * posture_torque[j]
+        force[i] = stiffness[i] * error[i] - damping[i] * (velocity - xd[i])
+        projected[i] = moment
+    G = np.empty((m, m))
+    _upper_product(J, J.T, lambda_squared, G)
+    L = np.empty((m, m))
+    if not _cholesky(G, L):
+        return 1
+    _cholesky_solve(L, projected, projected)
+    for j in range(n):
+        total = posture_torque[j]
+        for i in range(m):
+            total += J[i, j] * (force[i] - projected[i])
+        if compensation == 3:
+            total += nonlinear[j]
+        elif compensation == 2:
+            total += nonlinear[j] - gravity[j]
+        elif compensation == 1:
+            total += gravity[j]
+        tau[j] = total
+    return 0 if _forward_acceleration(H, tau, nonlinear, out[1]) else 2
+
+
+@_jit
+def operational_space_step(J: Array, bias: Array, H: Array, nonlinear: Array, gravity: Array, qd: Array,
+                           error: Array, xd: Array, xdd: Array, stiffness: Array, damping: Array,
+                           posture_torque: Array, coriolis: bool, add_gravity: bool, out: Array) -> int:
+    """Khatib's operational-space control, into ``out`` (2, n): ``out[0] = tau`` (N m), ``out[1] = qdd``.
+
+    With ``W = H^-1 J^T`` and ``Lambda = (J W)^-1``: ``tau = J^T Lambda (xdd_cmd - Jdot qd
+    [+ W^T c] - W^T tau_0) + tau_0 [+ g]``, ``xdd_cmd = xdd + K e + D (xd - J qd)`` (``e``
+    target minus current), which is ``J^T F + (I - J^T Jbar^T) tau_0`` of
+    :mod:`selfmotion.controllers.operational_space` (``Jbar^T tau_0 = Lambda W^T tau_0``).
+    Returns 0, 1 where ``J H^-1 J^T`` is not positive definite (``J`` lost rank), 2 where ``H`` is not.
+    """
+    m, n = J.shape
+    L, W, M = np.empty((n, n)), np.empty((n, m)), np.empty((m, m))
+    if not _cholesky(H, L):
+        return 2
+    if not _task_space_inertia(J, L, W, M):
+        return 1
+    commanded = np.empty(m)
+    for i in range(m):
+        velocity = 0.0
+        through = 0.0  # W^T (c - tau_0) or W^T (-tau_0)
+        for k in range(n):
+            velocity += J[i, k] * qd[k]
+            through += W[k, i] * ((nonlinear[k] - gravity[k] if coriolis else 0.0) - posture_torque[k])
+        commanded[i] = xdd[i] + stiffness[i] * error[i] + damping[i] * (xd[i] - velocity) - bias[i] + through
+    _cholesky_solve(M, commanded, commanded)
+    tau = out[0]
+    for j in range(n):
+        total = posture_torque[j] + (gravity[j] if add_gravity else 0.0)
+        for i in range(m):
+            total += J[i, j] * commanded[i]
+        tau[j] = total
+    qdd = out[1]
+    for i in range(n):
+        qdd[i] = tau[i] - nonlinear[i]
+    _cholesky_solve(L, qdd, qdd)
+    return 0

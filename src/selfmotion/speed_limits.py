@@ -74,7 +74,10 @@ def max_speed(limits: JointLimits, u: Array, t: Array, g: Array) -> MaxSpeed:
     Plain Python floats (no NumPy call per joint): this is on the single-configuration hot path.
     """
     inf = math.inf
-    velocity = torque = torque_no_gravity = None
+    velocity: float | None = None
+    squared_no_gravity: float | None = None
+    squared: float | None = None
+    holdable = True
     if limits.velocity is not None:
         velocity = inf
         for v, x in zip(limits.velocity.tolist(), u.tolist()):
@@ -84,7 +87,6 @@ def max_speed(limits: JointLimits, u: Array, t: Array, g: Array) -> MaxSpeed:
                     velocity = bound
     if limits.effort is not None:
         squared_no_gravity = squared = inf
-        holdable = True
         for tau, ti, gi in zip(limits.effort.tolist(), t.tolist(), g.tolist()):
             if ti:
                 magnitude = ti if ti > 0 else -ti
@@ -95,6 +97,19 @@ def max_speed(limits: JointLimits, u: Array, t: Array, g: Array) -> MaxSpeed:
                     squared = bound
             if gi > tau or -gi > tau:
                 holdable = False
+    return speeds_from_bounds(velocity, squared_no_gravity, squared, holdable)
+
+
+def speeds_from_bounds(velocity: float | None, squared_no_gravity: float | None, squared: float | None,
+                       holdable: bool) -> MaxSpeed:
+    """:class:`MaxSpeed` from the bounds of :func:`max_speed` (also those of a compiled fast path).
+
+    ``velocity``: ``min_i qd_max_i / |u_i|``; ``squared_no_gravity``: ``min_i tau_max_i / |t_i|``;
+    ``squared``: ``min_i (sign(t_i) tau_max_i - g_i) / t_i``; ``holdable``: every ``|g_i| <= tau_max_i``
+    (``None`` for the bounds of a limit the arm does not have; inf where no joint binds).
+    """
+    torque = torque_no_gravity = None
+    if squared_no_gravity is not None and squared is not None:
         torque_no_gravity = math.sqrt(squared_no_gravity)
         torque = math.sqrt(squared) if holdable else math.nan
     overall: float | None

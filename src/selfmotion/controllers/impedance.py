@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..kernels import COMPENSATION_CODES, impedance_step
 from ..linalg import pseudoinverse
 from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, forward_acceleration,
                    gain_vector, non_negative)
@@ -86,6 +87,10 @@ class CartesianImpedanceController:
         self._held = task is None and target is None  # the tip's first value, the reference's own array
         self._eye = np.eye(arm.n)
         self._terms = model_terms(arm)
+        self._compensation = COMPENSATION_CODES[self.compensate_coriolis, self.compensate_gravity]
+        self._needs_gravity = self.compensate_coriolis != self.compensate_gravity  # g apart from c + g
+        self._no_gravity = np.zeros(arm.n)
+        self._damping_squared = self.projector_damping ** 2
 
     def reset(self) -> None:
         """Forget the held target (and posture): the next ``step`` takes them again."""
@@ -105,9 +110,17 @@ class CartesianImpedanceController:
         terms = self._terms
         J, _, H, nonlinear = terms.update(q, qd)
         x, xd, _ = self.reference(q, t)
-        error = -terms.task_error(q, x, self._held)  # Franka's e = x - x_d
-        force = -self.stiffness * error - self.task_damping * (J @ qd - xd)
-        tau = (J.T @ force + self._project(J, self.posture_law(q, qd))
+        error = terms.task_error(q, x, self._held)  # target minus current: Franka's -e
+        posture_torque = self.posture_law(q, qd)
+        gravity = terms.gravity(q) if self._needs_gravity else self._no_gravity
+        out = np.empty((2, q.shape[0]))
+        # One compiled call; the NumPy path below where J J^T + lambda^2 I or H is not positive definite.
+        if impedance_step(J, H, nonlinear, gravity, qd, error, xd, self.stiffness, self.task_damping, posture_torque,
+                          self._damping_squared, self._compensation, out) == 0:
+            self.last_tau, self.last_qdd = out[0], out[1]
+            return out[0]
+        force = self.stiffness * error - self.task_damping * (J @ qd - xd)
+        tau = (J.T @ force + self._project(J, posture_torque)
                + compensation(terms, q, nonlinear, self.compensate_coriolis, self.compensate_gravity))
         self.last_qdd = forward_acceleration(H, tau - nonlinear)
         self.last_tau = tau

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import SingularConfigurationError
+from ..kernels import operational_space_step
 from .base import Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
 from .terms import model_terms
 
@@ -82,6 +83,15 @@ class OperationalSpaceController:
         terms = self._terms
         J, bias, H, nonlinear = terms.update(q, qd)
         x, xd, xdd = self.reference(q, t)
+        error = terms.task_error(q, x, self._held)
+        gravity = terms.gravity(q)  # g apart: c = (c + g) - g
+        posture_torque = self.posture_law(q, qd)
+        out = np.empty((2, q.shape[0]))
+        # One compiled call; the NumPy path below decides (and raises) where H or J H^-1 J^T is not positive definite.
+        if operational_space_step(J, bias, H, nonlinear, gravity, qd, error, xd, xdd, self.stiffness, self.task_damping,
+                                  posture_torque, self.compensate_coriolis, self.compensate_gravity, out) == 0:
+            self.last_tau, self.last_qdd = out[0], out[1]
+            return out[0]
         factor = cholesky(H)
         weighted = cholesky_solve(factor, J.T)  # H^-1 J^T
         try:
@@ -89,14 +99,12 @@ class OperationalSpaceController:
         except np.linalg.LinAlgError:
             raise SingularConfigurationError(
                 f"J H^-1 J^T is singular at q={np.round(q, 6).tolist()}: the task Jacobian has lost rank") from None
-        commanded = (xdd + self.stiffness * terms.task_error(q, x, self._held)
-                     + self.task_damping * (xd - J @ qd) - bias)
-        gravity = terms.gravity(q)  # g apart: c = (c + g) - g
+        commanded = xdd + self.stiffness * error + self.task_damping * (xd - J @ qd) - bias
         if self.compensate_coriolis:
             commanded = commanded + weighted.T @ (nonlinear - gravity)  # J H^-1 c (H symmetric)
         force = cholesky_solve(inverse_lambda, commanded)  # Lambda (...)
         jbar = cholesky_solve(inverse_lambda, weighted.T).T  # H^-1 J^T Lambda
-        tau = J.T @ force + (self._eye - J.T @ jbar.T) @ self.posture_law(q, qd)
+        tau = J.T @ force + (self._eye - J.T @ jbar.T) @ posture_torque
         if self.compensate_gravity:
             tau = tau + gravity
         self.last_qdd = cholesky_solve(factor, tau - nonlinear)

@@ -68,11 +68,14 @@ class PinocchioTerms(ArmTerms):
         self._target: Any = None
         self._target_rotation = np.eye(3)
         self._target_position = np.zeros(3)
+        self._updated_q: Any = None
+        self._gravity_in_all_terms = bool(arm._gravity_in_all_terms)
 
     def update(self, q: Array, qd: Array) -> tuple[Array, Array, Array, Array]:
         model, data, tip = self._model, self._data, self._tip
         configuration = q if self._identity else self._configuration(q)
         pin.computeAllTerms(model, data, configuration, qd)
+        self._updated_q = q
         J = pin.getFrameJacobian(model, data, tip, _WORLD)
         acceleration = pin.getFrameClassicalAcceleration(model, data, tip, _WORLD)
         H = data.M if self._symmetric else np.triu(data.M) + np.triu(data.M, 1).T
@@ -112,6 +115,11 @@ class PinocchioTerms(ArmTerms):
         return error
 
     def gravity(self, q: Array) -> Array:
+        """``g(q)``: from the last ``update`` where that was at this very ``q`` and the Pinocchio build fills
+        ``data.g`` in ``computeAllTerms``; else one ``computeGeneralizedGravity``."""
+        if q is self._updated_q and self._gravity_in_all_terms:
+            copy: Array = self._data.g.copy()
+            return copy
         configuration = q if self._identity else self._configuration(q)
         result: Array = pin.computeGeneralizedGravity(self._model, self._gravity_data, configuration)
         return result

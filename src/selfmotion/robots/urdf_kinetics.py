@@ -33,7 +33,7 @@ from ..errors import singular_configuration_error
 from ..joint_space import warn_outside_limits
 from ..kinetics import Kinetics, KineticsBatch, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
-from ..speed_limits import MaxSpeed, MaxSpeedBatch
+from ..speed_limits import MaxSpeed, MaxSpeedBatch, speeds_from_bounds
 from .base import Array, JointLimits
 from ..kernels import factor_jacobian, factor_jacobians, kinetic_terms, kinetic_terms_batch
 
@@ -62,19 +62,9 @@ def limit_rows(arm: UrdfArm) -> Array:
 
 def _speeds(limits: JointLimits, scalars: list[float]) -> MaxSpeed:
     """:class:`~selfmotion.speed_limits.MaxSpeed` from the kernel's bounds (as :func:`~selfmotion.speed_limits.max_speed`)."""
-    velocity = scalars[4] if limits.velocity is not None else None
-    torque = torque_no_gravity = None
-    if limits.effort is not None:
-        torque_no_gravity = math.sqrt(scalars[5])
-        torque = math.sqrt(scalars[6]) if scalars[7] == 1.0 else math.nan
-    overall: float | None
-    if torque is not None and velocity is not None:
-        overall = (torque if torque < velocity else velocity) if not math.isnan(torque) else math.nan
-    else:
-        overall = torque if torque is not None else velocity
-    result = object.__new__(MaxSpeed)
-    result.__dict__.update(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
-    return result
+    effort = limits.effort is not None
+    return speeds_from_bounds(scalars[4] if limits.velocity is not None else None, scalars[5] if effort else None,
+                              scalars[6] if effort else None, scalars[7] == 1.0)
 
 
 def _not_converged(arm: UrdfArm, q: Array) -> RuntimeError:
