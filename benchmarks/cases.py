@@ -80,8 +80,8 @@ def bench_panda(sizes: Sizes, notes: list[str]) -> list[Row]:
     cases["selfmotion.kinetics(panda, q), loop"] = loop(lambda q: sm.kinetics(arm, q), configurations)
     meta["selfmotion.kinetics(panda, q), loop"] = (len(configurations), 0.0, "validation, u, kappa, t, k, g, max speed")
     bare = panda_pinocchio(arm)
-    cases["bare Pinocchio calls (lower bound), loop"] = loop(bare, configurations)
-    meta["bare Pinocchio calls (lower bound), loop"] = (len(configurations), check(bare, arm, configurations[:25]),
+    cases["bare Pinocchio calls + NumPy glue, loop"] = loop(bare, configurations)
+    meta["bare Pinocchio calls + NumPy glue, loop"] = (len(configurations), check(bare, arm, configurations[:25]),
                                                         "same model; J, u, Jdot u, H, c, g, kappa, t, k")
     try:
         import roboticstoolbox as rtb

@@ -111,7 +111,7 @@ def test_kinetic_terms_against_numpy():
     q = rng.uniform(-1, 1, n)
     effort, velocity = rng.uniform(5, 50, n), rng.uniform(1, 3, n)
     limits = np.stack([effort, velocity, -np.ones(n), np.ones(n)])
-    out, scalars = np.empty((4, n)), np.empty(9)
+    out, scalars = np.empty((5, n)), np.empty(10)
     kernels.kinetic_terms(H_upper, factors, bias, coriolis + gravity, gravity, u, q, limits, out, scalars)
     kappa = -np.linalg.pinv(J) @ bias
     t = H @ kappa + coriolis
@@ -121,6 +121,9 @@ def test_kinetic_terms_against_numpy():
     np.testing.assert_allclose(out[3], coriolis, rtol=1e-12, atol=1e-13)
     Hu = H @ u
     np.testing.assert_allclose(scalars[:4], [Hu @ t, Hu @ Hu, Hu @ gravity, kappa @ kappa], rtol=1e-12)
+    k = (Hu @ t) / (Hu @ Hu)
+    assert scalars[9] == pytest.approx(k, rel=1e-12)
+    np.testing.assert_allclose(out[4], -k * u, rtol=1e-12, atol=1e-15)
     speeds = max_speed(JointLimits(velocity=velocity, effort=effort), u, t, gravity)
     assert scalars[4] == pytest.approx(speeds.velocity, rel=1e-14)
     assert np.sqrt(scalars[5]) == pytest.approx(speeds.torque_without_gravity, rel=1e-14)
@@ -179,6 +182,23 @@ def test_cholesky_based_steps_refuse_what_is_not_positive_definite():
     assert kernels.impedance_step(J, indefinite, n, n, n, two, two, gains, gains, n, 0.0, 3, out) == 2
     assert kernels.operational_space_step(J, two, indefinite, n, n, n, two, two, two, gains, gains, n, True, True,
                                           out) == 2
+
+
+def test_kernels_refuse_work_arrays_too_small_instead_of_writing_past_them():
+    J = jacobian_with(np.array([2.0, 1.0]), 3, seed=1)
+    with pytest.raises(ValueError, match="work arrays"):
+        kernels.factor_jacobian(J, np.empty((4, 2)), np.empty(3))
+    factors, u, *_ = factor(J)
+    n3 = np.ones(3)
+    with pytest.raises(ValueError, match="work arrays"):
+        kernels.kinetic_terms(np.eye(3), factors, np.ones(2), n3, n3, u, n3, np.ones((4, 3)), np.empty((4, 3)),
+                              np.empty(10))
+    with pytest.raises(ValueError, match="work arrays"):
+        kernels.kinetic_terms(np.eye(3), factors, np.ones(2), n3, n3, u, n3, np.ones((4, 3)), np.empty((5, 3)),
+                              np.empty(9))
+    with pytest.raises(ValueError, match="work arrays"):
+        kernels.redundancy_one_step(J, np.ones(2), np.eye(3), n3, n3, np.ones(2), np.ones(2), np.ones(2),
+                                    np.ones((2, 2)), 1, 0.0, factors, u, np.empty((2, 3)))
 
 
 def test_batched_kernels_equal_the_single_ones():

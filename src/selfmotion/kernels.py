@@ -22,7 +22,8 @@ These kernels do the arithmetic between the Pinocchio calls in one compiled call
   :mod:`selfmotion.controllers.impedance` and :mod:`selfmotion.controllers.operational_space`
   (Cholesky factorizations of ``H``, ``J H^-1 J^T`` or ``J J^T + lambda^2 I``).
 
-A kernel never returns a wrong number for a matrix it cannot factor: it returns a
+The kernels check the sizes of the work arrays they write (numba does not check
+indices), and a kernel never returns a wrong number for a matrix it cannot factor: it returns a
 status (a failed Cholesky factorization, Jacobi rotations that did not converge, the
 singular values for the caller's rank test), and the caller takes its NumPy/LAPACK
 path, which decides and raises the documented errors.
@@ -231,6 +232,8 @@ def factor_jacobian(J: Array, F: Array, u: Array) -> tuple[float, float, int]:
     :func:`_jacobi_rows`. ``sweeps`` is -1 where the rotations did not converge.
     """
     m, n = J.shape
+    if F.shape[0] < n + 2 or F.shape[1] < m or u.shape[0] < n or n < m:
+        raise ValueError("factor_jacobian: work arrays too small (factors (n + 2, m), u (n,)) or J is tall")
     A = F[:n]
     for i in range(m):
         for k in range(n):
@@ -292,19 +295,25 @@ def factor_jacobians(J: Array) -> tuple[Array, Array, Array, int]:
 @_jit
 def kinetic_terms(H: Array, factors: Array, bias: Array, nonlinear: Array, gravity: Array, u: Array, q: Array,
                   limits: Array, out: Array, scalars: Array) -> None:
-    """At one configuration ``q`` factored by :func:`factor_jacobian`, fill ``out`` (4, n) with
+    """At one configuration ``q`` factored by :func:`factor_jacobian`, fill ``out`` (5, n) with
     ``kappa = -J+ Jdot u`` (rad per unit speed squared, (12)/(13)), ``H kappa`` (15),
-    ``t = H kappa + c`` (17) and ``c = nonlinear - gravity`` (N m; ``nonlinear`` = ``c(q, u) + g(q)``,
-    Pinocchio's nonlinear effects at ``qd = u``), and ``scalars`` (9,).
+    ``t = H kappa + c`` (17), ``c = nonlinear - gravity`` (N m; ``nonlinear`` = ``c(q, u) + g(q)``,
+    Pinocchio's nonlinear effects at ``qd = u``) and the homogeneous acceleration ``-k u``
+    (rad/s^2 per unit speed squared), and ``scalars`` (10,).
 
     ``H`` is read from its upper triangle only. ``limits`` (4, n): effort (N m), velocity
     (rad/s), lower and upper position (rad or m) limits, a NaN row where the arm has no such
     limit. ``scalars``: the dot products ``[Hu.t, Hu.Hu, Hu.g, kappa.kappa]``, the max-speed
     bounds of :func:`selfmotion.speed_limits.max_speed`, ``[min qd_max/|u|, min tau_max/|t|,
     min (sign(t) tau_max - g)/t, holdable]`` (inf where no joint binds; NaN without limits),
-    and 1.0 where ``q`` is outside the position limits (else 0.0).
+    1.0 where ``q`` is outside the position limits (else 0.0), and ``k = Hu.t / Hu.Hu`` (24).
     """
     n = u.shape[0]
+    if out.shape[0] < 5 or out.shape[1] < n or scalars.shape[0] < 10 or limits.shape[0] < 4 or limits.shape[1] < n:
+        raise ValueError("kinetic_terms: work arrays too small (out (5, n), scalars (10,), limits (4, n))")
+    if (H.shape[0] < n or H.shape[1] < n or factors.shape[0] != n + 2 or bias.shape[0] < factors.shape[1]
+            or nonlinear.shape[0] < n or gravity.shape[0] < n or q.shape[0] < n):
+        raise ValueError("kinetic_terms: inputs of the wrong sizes for u (n,)")
     kappa = out[0]
     inertial = out[1]
     sustaining = out[2]
@@ -335,6 +344,11 @@ def kinetic_terms(H: Array, factors: Array, bias: Array, nonlinear: Array, gravi
     scalars[1] = hu_hu
     scalars[2] = hu_g
     scalars[3] = kk
+    decay = hu_t / hu_hu
+    scalars[9] = decay
+    homogeneous = out[4]
+    for i in range(n):
+        homogeneous[i] = -decay * u[i]
     velocity = math.inf
     without_gravity = math.inf
     squared = math.inf
@@ -370,10 +384,10 @@ def _terms_batch(H: Array, factors: Array, bias: Array, nonlinear: Array, gravit
 
 def kinetic_terms_batch(H: Array, factors: Array, bias: Array, nonlinear: Array, gravity: Array,
                         u: Array, q: Array, limits: Array, rows: NDArray[np.intp]) -> tuple[Array, Array]:
-    """:func:`kinetic_terms` for the ``rows`` (indices) of a batch: ``out`` (B, 4, n) and ``scalars`` (B, 9),
+    """:func:`kinetic_terms` for the ``rows`` (indices) of a batch: ``out`` (B, 5, n) and ``scalars`` (B, 10),
     NaN in the other rows."""
     size, n = u.shape
-    out, scalars = np.full((size, 4, n), np.nan), np.full((size, 9), np.nan)
+    out, scalars = np.full((size, 5, n), np.nan), np.full((size, 10), np.nan)
     _terms_batch(H, factors, bias, nonlinear, gravity, u, q, limits, out, scalars, rows)
     return out, scalars
 
@@ -404,6 +418,11 @@ def redundancy_one_step(J: Array, bias: Array, H: Array, nonlinear: Array, qd: A
     rotations did not converge or a Cholesky factorization failed) before using ``out``.
     """
     m, n = J.shape
+    if out.shape[0] < 3 or out.shape[1] < n or gains.shape[0] < 2:
+        raise ValueError("redundancy_one_step: work arrays too small (out (3, n), gains (2, m))")
+    if (H.shape[0] < n or H.shape[1] < n or bias.shape[0] < m or nonlinear.shape[0] < n or qd.shape[0] < n
+            or error.shape[0] < m or xd.shape[0] < m or xdd.shape[0] < m or gains.shape[1] < m):
+        raise ValueError("redundancy_one_step: inputs of the wrong sizes for J (m, n)")
     smallest, largest, sweeps = factor_jacobian(J, factors, u)
     required = out[2, :m]
     for i in range(m):
@@ -581,6 +600,12 @@ def impedance_step(J: Array, H: Array, nonlinear: Array, gravity: Array, qd: Arr
     2 where ``H`` is not.
     """
     m, n = J.shape
+    if out.shape[0] < 2 or out.shape[1] < n:
+        raise ValueError("impedance_step: work array too small (out (2, n))")
+    if (H.shape[0] < n or H.shape[1] < n or nonlinear.shape[0] < n or gravity.shape[0] < n or qd.shape[0] < n
+            or error.shape[0] < m or xd.shape[0] < m or stiffness.shape[0] < m or damping.shape[0] < m
+            or posture_torque.shape[0] < n):
+        raise ValueError("impedance_step: inputs of the wrong sizes for J (m, n)")
     tau = out[0]
     force = np.empty(m)
     projected = np.empty(m)
@@ -625,6 +650,12 @@ def operational_space_step(J: Array, bias: Array, H: Array, nonlinear: Array, gr
     Returns 0, 1 where ``J H^-1 J^T`` is not positive definite (``J`` lost rank), 2 where ``H`` is not.
     """
     m, n = J.shape
+    if out.shape[0] < 2 or out.shape[1] < n:
+        raise ValueError("operational_space_step: work array too small (out (2, n))")
+    if (H.shape[0] < n or H.shape[1] < n or bias.shape[0] < m or nonlinear.shape[0] < n or gravity.shape[0] < n
+            or qd.shape[0] < n or error.shape[0] < m or xd.shape[0] < m or xdd.shape[0] < m
+            or stiffness.shape[0] < m or damping.shape[0] < m or posture_torque.shape[0] < n):
+        raise ValueError("operational_space_step: inputs of the wrong sizes for J (m, n)")
     L, W, M = np.empty((n, n)), np.empty((n, m)), np.empty((m, m))
     if not _cholesky(H, L):
         return 2

@@ -199,7 +199,8 @@ class UrdfArm:
         self._inertial_data = self._inertial_model.createData()
         self._zero_v = np.zeros(self._model.nv)
         # The kernels' scratch arrays (factors of J^T, scalars) of one_kinetics: reused, like self._data.
-        self._kernel_work = (np.empty((self._model.nv + 2, 6 if self._pose else 3)), np.empty(9))
+        self._kernel_work = (np.empty((self._model.nv + 2, 6 if self._pose else 3)), np.empty(10))
+        self._kernel_limits: tuple[Any, Array] = (None, np.empty((4, 0)))  # (limits, their rows): limit_rows
         self._shape = (self._model.nv,)
         # Pinocchio's Python crba returns the full matrix; symmetrize only if this build does not.
         probe = pin.crba(self._model, self._data, pin.neutral(self._model))

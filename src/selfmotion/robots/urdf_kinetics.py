@@ -33,7 +33,7 @@ from ..errors import singular_configuration_error
 from ..joint_space import warn_outside_limits
 from ..kinetics import Kinetics, KineticsBatch, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
-from ..speed_limits import MaxSpeed, MaxSpeedBatch, speeds_from_bounds
+from ..speed_limits import MaxSpeedBatch, speeds_from_bounds
 from .base import Array, JointLimits
 from ..kernels import factor_jacobian, factor_jacobians, kinetic_terms, kinetic_terms_batch
 
@@ -48,23 +48,15 @@ def limit_rows(arm: UrdfArm) -> Array:
     the kernels, a NaN row for a limit the arm does not have (cached on the arm for its current
     :class:`JointLimits`)."""
     limits: JointLimits = arm.limits
-    cached = arm.__dict__.get("_kernel_limits")
-    if cached is not None and cached[0] is limits:
-        rows: Array = cached[1]
+    cached, rows = arm._kernel_limits
+    if cached is limits:
         return rows
     rows = np.full((4, arm.n), np.nan)
     for row, values in enumerate((limits.effort, limits.velocity, limits.lower, limits.upper)):
         if values is not None:
             rows[row] = values
-    arm.__dict__["_kernel_limits"] = (limits, rows)
+    arm._kernel_limits = (limits, rows)
     return rows
-
-
-def _speeds(limits: JointLimits, scalars: list[float]) -> MaxSpeed:
-    """:class:`~selfmotion.speed_limits.MaxSpeed` from the kernel's bounds (as :func:`~selfmotion.speed_limits.max_speed`)."""
-    effort = limits.effort is not None
-    return speeds_from_bounds(scalars[4] if limits.velocity is not None else None, scalars[5] if effort else None,
-                              scalars[6] if effort else None, scalars[7] == 1.0)
 
 
 def _not_converged(arm: UrdfArm, q: Array) -> RuntimeError:
@@ -105,24 +97,27 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
     acceleration = pin.getFrameClassicalAcceleration(model, data, tip, _WORLD)
     bias = acceleration.vector if arm._pose else acceleration.linear
     gravity = data.g.copy() if arm._gravity_in_all_terms else pin.computeGeneralizedGravity(model, data, configuration)
-    out = np.empty((4, n))
-    kinetic_terms(data.M, factors, bias, data.nle, gravity, u, q, limit_rows(arm), out, scalars_array)
-    kappa, torque_inertial, sustaining, coriolis = out
-    scalars = scalars_array.tolist()
-    if check_limits and scalars[8]:
+    out = np.empty((5, n))
+    rows = arm._kernel_limits
+    kinetic_terms(data.M, factors, bias, data.nle, gravity, u, q,
+                  rows[1] if rows[0] is arm._limits else limit_rows(arm), out, scalars_array)
+    kappa, torque_inertial, sustaining, coriolis, homogeneous = out
+    (indicator, Hu_squared, gravity_dot, kappa_squared, velocity, squared_no_gravity, squared, holdable,
+     outside, decay) = scalars_array.tolist()
+    if check_limits and outside:
         warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
-    indicator, Hu_squared = scalars[0], scalars[1]
-    decay = indicator / Hu_squared
-    curvature_norm = math.sqrt(scalars[3])
+    effort = arm._limits.effort is not None
     result = object.__new__(Kinetics)  # as unchecked_kinetics, without one more call on this path
     result.__dict__.update(
         q=q, null_vector=u, curvature=kappa,
-        radius_of_curvature=1.0 / curvature_norm if curvature_norm > 0 else math.inf,
+        radius_of_curvature=1.0 / math.sqrt(kappa_squared) if kappa_squared > 0 else math.inf,
         torque_inertial=torque_inertial, torque_coriolis=coriolis, torque_gravity=gravity,
         sustaining_torque=sustaining, indicator=indicator, speed_decay_rate=decay,
-        gravity_coefficient=scalars[2] / Hu_squared, homogeneous_acceleration=-decay * u,
+        gravity_coefficient=gravity_dot / Hu_squared, homogeneous_acceleration=homogeneous,
         slowed_direction="+" if decay >= 0 else "-", singularity=measure,
-        max_speed=_speeds(arm.limits, scalars),
+        max_speed=speeds_from_bounds(velocity if arm._limits.velocity is not None else None,
+                                     squared_no_gravity if effort else None, squared if effort else None,
+                                     holdable == 1.0),
     )
     return result
 
@@ -162,16 +157,16 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
         acceleration = classical(model, data, tip, _WORLD)
         bias[i] = acceleration.vector if pose else acceleration.linear
     out, scalars = kinetic_terms_batch(H, factors, bias, nonlinear, gravity, u, q, limit_rows(arm), regular)
-    kappa, torque_inertial, sustaining, coriolis = out[:, 0], out[:, 1], out[:, 2], out[:, 3]
+    kappa, torque_inertial, sustaining, coriolis, homogeneous = (out[:, row] for row in range(5))
+    decay = scalars[:, 9]
     with np.errstate(divide="ignore", invalid="ignore"):
-        decay = scalars[:, 0] / scalars[:, 1]
         radius = 1.0 / np.sqrt(scalars[:, 3])
         gravity_coefficient = scalars[:, 2] / scalars[:, 1]
     batch = KineticsBatch(
         q=q, null_vector=u, curvature=kappa, radius_of_curvature=radius, torque_inertial=torque_inertial,
         torque_coriolis=coriolis, torque_gravity=gravity, sustaining_torque=sustaining, indicator=scalars[:, 0],
         speed_decay_rate=decay, gravity_coefficient=gravity_coefficient,
-        homogeneous_acceleration=-decay[:, None] * u, slowed_direction=np.where(decay >= 0, "+", "-"),
+        homogeneous_acceleration=homogeneous, slowed_direction=np.where(decay >= 0, "+", "-"),
         singularity=measure, max_speed=_speeds_batch(arm.limits, scalars), singular=singular,
     )
     return with_singular_rows(batch, singular) if singular.any() else batch
