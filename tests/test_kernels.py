@@ -204,8 +204,8 @@ def test_kernels_refuse_work_arrays_too_small_instead_of_writing_past_them():
 def test_batched_kernels_equal_the_single_ones():
     rng = np.random.default_rng(1)
     J = np.stack([jacobian_with(np.sort(rng.uniform(0.1, 2.0, 6))[::-1], 7, seed=s) for s in range(5)])
-    factors, u, measure, failed = kernels.factor_jacobians(J)
-    assert failed == -1
+    factors, u, measure = kernels.factor_jacobians(J)
+    assert not np.isnan(measure).any()
     for i in range(5):
         single_factors, single_u, smallest, largest, _ = factor(J[i])
         np.testing.assert_array_equal(factors[i], single_factors)

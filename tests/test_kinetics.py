@@ -330,6 +330,36 @@ def test_urdf_batch_is_the_arms_capability_in_blocks(monkeypatch):
         np.testing.assert_allclose(getattr(general, name), getattr(whole, name), rtol=1e-8, atol=1e-8)
 
 
+def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not_converge(monkeypatch):
+    """Jacobi rotations that fail to converge (forced) never give a wrong measure: LAPACK's SVD gives it."""
+    import sys
+
+    from selfmotion import kernels
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    Q = urdf_configurations(arm, 6, seed=2)
+    normal_single, normal_batch = [kinetics(arm, q) for q in Q], kinetics(arm, Q)
+    module = sys.modules["selfmotion.robots.urdf_kinetics"]
+
+    def failing(J, factors, u):
+        smallest, largest, _ = kernels.factor_jacobian(J, factors, u)
+        return smallest, largest, -1
+
+    def failing_batch(J):
+        factors, u, measure = kernels.factor_jacobians(J)
+        return factors, u, np.full_like(measure, np.nan)
+
+    monkeypatch.setattr(module, "factor_jacobian", failing)
+    monkeypatch.setattr(module, "factor_jacobians", failing_batch)
+    batch = kinetics(arm, Q)
+    for i, q in enumerate(Q):
+        single = kinetics(arm, q)
+        assert_same(single, normal_single[i], 1e-12)
+        assert_same(batch.at(i), normal_batch.at(i), 1e-12)
+        assert single.singularity == pytest.approx(normal_single[i].singularity, rel=1e-12)
+
+
 def test_urdf_single_path_keeps_the_tip_still_to_second_order():
     """Independent of every kinetics path: Pinocchio's own classical acceleration at (q, u, kappa) is 0."""
     import pinocchio as pin

@@ -187,14 +187,14 @@ class _Tracer:
         """As :meth:`direction`, and the sign of the convention's u against it (+1 or -1)."""
         J = self.arm.jacobian(q)
         m, n = J.shape
+        w, sweeps = np.empty(n), -1
         if m > 2:  # one compiled call instead of n determinants (the same unit vector)
             from .kernels import factor_jacobian  # numba loads on first use, not with selfmotion
 
-            w = np.empty(n)
             smallest, _, sweeps = factor_jacobian(J, np.empty((n + 2, m)), w)
-            if not (smallest > 0.0 and sweeps > 0):
+            if sweeps > 0 and not smallest > 0.0:
                 return None
-        else:  # 2 x 3: the closed-form cross product
+        if m <= 2 or sweeps < 0:  # 2 x 3: the closed-form cross product; or the kernel's rotations failed
             w = generalized_cross_product(J)
             norm = math.sqrt(float(w @ w))
             if norm == 0.0 or not math.isfinite(norm):

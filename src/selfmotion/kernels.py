@@ -223,13 +223,15 @@ def _minimum_norm(F: Array, b: Array, out: Array) -> None:
 
 @_jit
 def factor_jacobian(J: Array, F: Array, u: Array) -> tuple[float, float, int]:
-    """Factor the Jacobian ``J`` (m x n) in one compiled call: ``F`` (n + 2, m) <- the pivoted QR of ``J^T`` (rows :n, the layout of
-    :func:`_householder_qr`; row n its ``tau``; row n + 1 its column order), ``u`` (n,) <- the oriented
-    unit null vector (n = m + 1); returns ``(s_min, s_max, sweeps)`` of ``J``.
+    """Factor the Jacobian ``J`` (m x n, n >= m) in one compiled call.
 
-    ``u`` is the last column of the full ``Q`` (orthogonal to the range of ``J^T``), signed
-    so that ``det([u^T; J]) > 0``. The singular values are those of ``R^T``, from
-    :func:`_jacobi_rows`. ``sweeps`` is -1 where the rotations did not converge.
+    ``F`` (n + 2, m) <- the pivoted QR of ``J^T`` (rows :n, the layout of :func:`_householder_qr`;
+    row n its ``tau``; row n + 1 its column order), for ``J+`` (:func:`_minimum_norm`); ``u``
+    (n,) <- the oriented unit null vector (n = m + 1): the last column of the full ``Q``
+    (orthogonal to the range of ``J^T``), signed so that ``det([u^T; J]) > 0``. Returns
+    ``(s_min, s_max, sweeps)``: the singular values of ``J`` are those of ``R^T``, from
+    :func:`_jacobi_rows`; ``sweeps`` is -1 where the rotations did not converge (then
+    ``s_min``, ``s_max`` are not to be used; ``F`` and ``u``, from the QR, still are).
     """
     m, n = J.shape
     if F.shape[0] < n + 2 or F.shape[1] < m or u.shape[0] < n or n < m:
@@ -271,25 +273,23 @@ def factor_jacobian(J: Array, F: Array, u: Array) -> tuple[float, float, int]:
 
 
 @_jit
-def _factor_batch(J: Array, factors: Array, u: Array, measure: Array) -> int:
-    """:func:`factor_jacobian` for every row of ``J`` (B, m, n); ``measure`` <- ``s_min / s_max`` (0 where
-    ``s_max = 0``). Returns the first row that did not converge, or -1."""
-    failed = -1
+def _factor_batch(J: Array, factors: Array, u: Array, measure: Array) -> None:
     for b in range(J.shape[0]):
         smallest, largest, sweeps = factor_jacobian(J[b], factors[b], u[b])
-        measure[b] = smallest / largest if largest > 0.0 else 0.0
-        if sweeps < 0 and failed < 0:
-            failed = b
-    return failed
+        if sweeps < 0:
+            measure[b] = math.nan
+        else:
+            measure[b] = smallest / largest if largest > 0.0 else 0.0
 
 
-def factor_jacobians(J: Array) -> tuple[Array, Array, Array, int]:
-    """:func:`factor_jacobian` over a batch ``J`` (B, m, n): ``(factors (B, n + 2, m), u (B, n), measure (B,),
-    failed)``, ``failed`` the first row whose rotations did not converge, or -1."""
+def factor_jacobians(J: Array) -> tuple[Array, Array, Array]:
+    """:func:`factor_jacobian` over a batch ``J`` (B, m, n): ``(factors (B, n + 2, m), u (B, n), measure (B,))``,
+    ``measure = s_min / s_max`` (0 where ``s_max = 0``; NaN where the rotations did not converge: the
+    factors and ``u``, from the QR, are still valid, and the caller takes the measure from LAPACK)."""
     size, m, n = J.shape
     factors, u, measure = np.empty((size, n + 2, m)), np.empty((size, n)), np.empty(size)
-    failed = int(_factor_batch(J, factors, u, measure))
-    return factors, u, measure, failed
+    _factor_batch(J, factors, u, measure)
+    return factors, u, measure
 
 
 @_jit

@@ -59,10 +59,10 @@ def limit_rows(arm: UrdfArm) -> Array:
     return rows
 
 
-def _not_converged(arm: UrdfArm, q: Array) -> RuntimeError:
-    return RuntimeError(
-        f"the singular values of the Jacobian of {arm.name} at q={np.round(q, 6).tolist()} did not converge"
-        " (Jacobi rotations); please report this configuration")
+def _measure_by_lapack(J: Array) -> float:
+    """``s_min / s_max`` of ``J`` by LAPACK's SVD: where the kernel's Jacobi rotations did not converge."""
+    values = np.linalg.svd(J, compute_uv=False)
+    return float(values[-1] / values[0]) if values[0] > 0 else 0.0
 
 
 def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics:
@@ -82,7 +82,7 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
     factors, scalars_array = arm._kernel_work
     u = np.empty(n)
     smallest, largest, sweeps = factor_jacobian(J, factors, u)
-    measure = smallest / largest if largest > 0.0 else 0.0
+    measure = (smallest / largest if largest > 0.0 else 0.0) if sweeps > 0 else _measure_by_lapack(J)
     if not measure > SINGULARITY_TOLERANCE:
         if check_limits:
             warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
@@ -90,8 +90,6 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
             arm.name, q.tolist(), measure, SINGULARITY_TOLERANCE,
             rank=numerical_rank(np.linalg.svd(J, compute_uv=False), SINGULARITY_TOLERANCE), task_dimension=J.shape[0],
         )
-    if sweeps < 0:
-        raise _not_converged(arm, q)
     # At qd = u, qdd = 0: H, the nonlinear effects c(q, u) + g(q), g(q) and the tip's Jdot u.
     pin.computeAllTerms(model, data, configuration, u)
     acceleration = pin.getFrameClassicalAcceleration(model, data, tip, _WORLD)
@@ -136,10 +134,10 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
     frame_jacobian = pin.computeFrameJacobian
     for i in range(size):
         J[i] = frame_jacobian(model, data, configurations[i], tip, _WORLD)[:m]
-    factors, u, measure, failed = factor_jacobians(J)
+    factors, u, measure = factor_jacobians(J)
+    for i in np.flatnonzero(np.isnan(measure)).tolist():
+        measure[i] = _measure_by_lapack(J[i])
     singular = ~(measure > SINGULARITY_TOLERANCE)
-    if failed >= 0 and not singular[failed]:
-        raise _not_converged(arm, q[failed])
     u[singular] = np.nan
     regular = np.flatnonzero(~singular)
 
