@@ -16,7 +16,10 @@ from selfmotion.robots.planar import paper_arm
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 settings.register_profile("selfmotion", max_examples=40, deadline=None)
-settings.load_profile("selfmotion")
+# CI (.ci/run): the same examples every run, so that a landing is never decided by the draw of one run; a
+# property search with fresh random examples is the default everywhere else.
+settings.register_profile("ci", parent=settings.get_profile("selfmotion"), derandomize=True)
+settings.load_profile(os.environ.get("SELFMOTION_HYPOTHESIS_PROFILE", "selfmotion"))
 
 
 @pytest.fixture(scope="session")

@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.stats import special_ortho_group
 
@@ -26,6 +26,8 @@ def test_one_coordinate_is_the_sign_of_the_coefficient():
 
 @settings(max_examples=40, deadline=None)
 @given(arrays(np.float64, (2, 2, 2), elements=st.floats(-2, 2, allow_nan=False)))
+@example(np.array([[[1.0, 2.22507386e-311], [2.22507386e-311, 2.22507386e-311]],
+                   [[2.22507386e-311, 2.22507386e-311], [2.22507386e-311, 2.22507386e-311]]]))  # np.roots overflowed
 def test_circle_maximum_beats_a_dense_scan(F):
     F = symmetric(F)
     a, best, residual = maximize_cubic_on_sphere(F)

@@ -77,10 +77,15 @@ def _circle_stationary_points(F: Array) -> list[Array]:
     ``F122 t^3 + (2 F112 - F222) t^2 + (F111 - 2 F122) t - F112 = 0``, ``t = tan th``.
     ``c = 0`` (``th = pi/2``) is covered by the axes.
     """
-    polynomial = [F[0, 1, 1], 2.0 * F[0, 0, 1] - F[1, 1, 1], F[0, 0, 0] - 2.0 * F[0, 1, 1], -F[0, 0, 1]]
+    polynomial = np.array([F[0, 1, 1], 2.0 * F[0, 0, 1] - F[1, 1, 1], F[0, 0, 0] - 2.0 * F[0, 1, 1], -F[0, 0, 1]])
     points = [np.array([1.0, 0.0]), np.array([0.0, 1.0])]
-    if np.any(np.asarray(polynomial) != 0.0):
-        for root in np.roots(polynomial):
+    scale = float(np.abs(polynomial).max())
+    if scale > 0.0:
+        # Relative to its largest coefficient, a leading coefficient below round-off is a root at
+        # t = inf (the axis th = pi/2, a candidate already); np.roots would overflow dividing by it.
+        polynomial = polynomial / scale
+        leading = int(np.argmax(np.abs(polynomial) > 1e-14))
+        for root in np.roots(polynomial[leading:]):
             # Real parts of all roots: a nearly-double real root may come out slightly complex;
             # an extra candidate costs nothing, since every candidate is a point of the circle.
             points.append(np.array([1.0, float(root.real)]) / np.hypot(1.0, root.real))
