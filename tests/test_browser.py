@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import OfflinePage, open_offline
 from selfmotion import simulate, trace, trace_all
 from selfmotion.styles import DIRECTION_COLORS
 from selfmotion.simulation import initial_self_motion
@@ -70,11 +71,6 @@ def report(tmp_path_factory, arm, curves):
     path = tmp_path_factory.mktemp("browser") / "report.html"
     write_html_report(path, [far, *through_singular], fig4_curve=far, simulations=runs)
     return path, runs
-
-
-class LoadedPage:
-    def __init__(self, page, console, errors, blocked):
-        self.page, self.console, self.errors, self.blocked = page, console, errors, blocked
 
 
 @pytest.fixture(scope="module")
@@ -232,26 +228,9 @@ def test_a_page_with_another_figure_and_script_runs_it_once_everything_is_drawn(
 TIP_RGB = np.array([255, 0, 255])  # selfmotion.robot_view.figure.TIP_COLOR
 
 
-def open_page(chromium, path: Path, timeout: float = 60_000) -> LoadedPage:
+def open_page(chromium, path: Path, timeout: float = 60_000) -> OfflinePage:
     """``path`` opened offline (every non-file request blocked and recorded), once its report is ready."""
-    context = chromium.new_context(viewport={"width": 1280, "height": 900})
-    blocked: list[str] = []
-
-    def offline(route):
-        if route.request.url.startswith(("file:", "data:", "blob:")):
-            route.continue_()
-        else:
-            blocked.append(route.request.url)
-            route.abort()
-
-    context.route("**/*", offline)
-    page = context.new_page()
-    console, errors = [], []
-    page.on("console", lambda message: console.append((message.type, message.text)))
-    page.on("pageerror", lambda error: errors.append(str(error)))
-    page.goto(path.resolve().as_uri())
-    page.wait_for_function("window.selfmotionReport && window.selfmotionReport.ready", timeout=timeout)
-    return LoadedPage(page, console, errors, blocked)
+    return open_offline(chromium, path, "window.selfmotionReport && window.selfmotionReport.ready", timeout=timeout)
 
 
 @pytest.fixture(scope="module")

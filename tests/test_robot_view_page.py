@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import selfmotion as sm
+from helpers import OfflinePage, open_offline
 from selfmotion.errors import InvalidInputError
 from selfmotion.robot_view.figure import TIP_COLOR
 from selfmotion.robot_view.geometry import DEFAULT_COLOR
@@ -26,30 +27,8 @@ VIEW = f"selfmotionRobotView.views['{DIV_ID}']"
 MAX_PAGE_BYTES = 15_000_000
 
 
-class Opened:
-    def __init__(self, page, problems, blocked, context):
-        self.page, self.problems, self.blocked, self.context = page, problems, blocked, context
-
-
-def open_page(chromium, path: Path) -> Opened:
-    context = chromium.new_context(viewport={"width": 1100, "height": 800})
-    blocked: list[str] = []
-
-    def offline(route):
-        if route.request.url.startswith(("file:", "data:", "blob:")):
-            route.continue_()
-        else:
-            blocked.append(route.request.url)
-            route.abort()
-
-    context.route("**/*", offline)
-    page = context.new_page()
-    problems: list[str] = []
-    page.on("console", lambda message: problems.append(message.text) if message.type == "error" else None)
-    page.on("pageerror", lambda error: problems.append(str(error)))
-    page.goto(path.resolve().as_uri())
-    page.wait_for_function(f"window.selfmotionRobotView && {VIEW} && {VIEW}.ready", timeout=60_000)
-    return Opened(page, problems, blocked, context)
+def open_page(chromium, path: Path) -> OfflinePage:
+    return open_offline(chromium, path, f"window.selfmotionRobotView && {VIEW} && {VIEW}.ready", viewport=(1100, 800))
 
 
 def screenshot(page, tmp_path: Path, name: str) -> np.ndarray:
