@@ -63,7 +63,8 @@ def configuration(args: argparse.Namespace, arm: Arm, flag: str = "q") -> Array:
     return as_configuration(q, arm.n, f"--{flag}")
 
 
-def _limit(values: list[float] | None, arm: Arm, name: str) -> float | Array | None:
+def per_joint_limit(values: list[float] | None, arm: Arm, name: str) -> float | Array | None:
+    """A limit option's values: ``None`` (not given), one value for every joint, or one per joint."""
     if values is None:
         return None
     if len(values) not in (1, arm.n):
@@ -83,8 +84,8 @@ def load_robot(args: argparse.Namespace) -> LoadedArm:
     arm = catalog.load(args.robot, **options)
     if args.gravity is not None:
         arm = arm.with_gravity(args.gravity)
-    torque = _limit(args.torque_limit, arm, "--torque-limit")
-    velocity = _limit(args.velocity_limit, arm, "--velocity-limit")
+    torque = per_joint_limit(args.torque_limit, arm, "--torque-limit")
+    velocity = per_joint_limit(args.velocity_limit, arm, "--velocity-limit")
     if torque is not None or velocity is not None:
         arm = arm.with_limits(effort=torque, velocity=velocity)
     return arm

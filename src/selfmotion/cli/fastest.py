@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
-
-import numpy as np
 
 from ..errors import InvalidInputError, RedundancyError
-from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+from .common import (HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot,
+                     per_joint_limit, print_json)
 
 EXAMPLE = ("selfmotion fastest --robot planar3 --q 0.297493017 0.426569247 -1.995607451 "
            "--to -1.171081599 1.308271672 0.764557327 "
@@ -59,14 +57,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _acceleration_limit(values: list[float] | None, arm: Any) -> Any:
-    if values is None:
-        return None
-    if len(values) not in (1, arm.n):
-        raise InvalidInputError(f"--acceleration-limit needs 1 value or {arm.n} (one per joint), got {len(values)}")
-    return values[0] if len(values) == 1 else np.asarray(values)
-
-
 def run(args: argparse.Namespace) -> int:
     from .. import trace
     from ..fastest import fastest_self_motion
@@ -84,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     curve = trace(arm, q, max_step=args.max_step)
     motion = fastest_self_motion(
         arm, curve, q, end, args.direction, distance=args.to_arc, loop=args.loop,
-        acceleration_limit=_acceleration_limit(args.acceleration_limit, arm),
+        acceleration_limit=per_joint_limit(args.acceleration_limit, arm, "--acceleration-limit"),
         start_speed=args.start_speed, end_speed=args.end_speed, grid_points=args.grid_points,
     )
     if args.csv:

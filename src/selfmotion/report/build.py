@@ -110,15 +110,14 @@ def build_html_report(
     if placed:
         sections.append(Section("The arm along the motion", robot_help(placed), tuple(r.figure for r in placed)))
         links["robots"] = [r.link for r in placed]
-    if fig4_curve is not None:
-        index = next(i for i, c in enumerate(items) if c is fig4_curve)
+    if fig4_curve is not None and fig4_index is not None:
+        index = fig4_index
         figure = fig4_figure(fig4_curve, names[index], [m for m in markers if m.curve_index == index])
         sections.append(Section("Kinetics along one curve (the paper's Fig. 4)", _FIG4_HELP, (PageFigure("fig4", figure),)))
         links["fig4"] = dict(curve=index, arc_length=fig4_curve.arc_length,
                              points=wrap_degrees(fig4_curve.q[:, list(picked)]))
     panels = []
-    for number, (name, results) in enumerate(runs.items()):
-        panel_id = f"simulation-{number + 1}"
+    for name, (panel_id, results) in panel_ids.items():
         panels.append(PageFigure(panel_id, simulation_figure(name, results)))
         links["simulations"].append(dict(id=panel_id, runs=[
             dict(t=np.asarray(r.t, dtype=float), points=wrap_degrees(np.asarray(r.q)[:, list(picked)])) for r in results]))
