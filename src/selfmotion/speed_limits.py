@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .robots.base import JointLimits
 from .typing import Array
@@ -53,13 +54,31 @@ def max_speed_batch(
     limits: JointLimits, null_vector: Array, sustaining_torque: Array, gravity_torque: Array
 ) -> MaxSpeedBatch:
     """:func:`max_speed` batched over the leading axes of ``null_vector`` (batch, n) and the torques."""
-    velocity = torque = torque_no_gravity = None
+    velocity = squared_no_gravity = squared = holdable = None
     with np.errstate(divide="ignore", invalid="ignore"):
         if limits.velocity is not None:
             velocity = (limits.velocity / np.abs(null_vector)).min(axis=-1)
         if limits.effort is not None:
-            torque_no_gravity = np.sqrt((limits.effort / np.abs(sustaining_torque)).min(axis=-1))
-            torque = _speed_limit_with_gravity(limits.effort, sustaining_torque, gravity_torque)
+            t, g, tau_max = sustaining_torque, gravity_torque, limits.effort
+            squared_no_gravity = (tau_max / np.abs(t)).min(axis=-1)
+            # Joint i allows w = s^2 up to (sign(t_i) tau_max_i - g_i) / t_i (inf where t_i = 0); holding still
+            # (w = 0) must be allowed too, else no speed is sustainable from rest.
+            upper = (np.copysign(tau_max, t) - g) / t
+            upper[t == 0] = np.inf
+            squared = upper.min(axis=-1)
+            holdable = (np.abs(g) <= tau_max).all(axis=-1)
+    return speeds_from_bounds_batch(velocity, squared_no_gravity, squared, holdable)
+
+
+def speeds_from_bounds_batch(velocity: Array | None, squared_no_gravity: Array | None, squared: Array | None,
+                             holdable: NDArray[np.bool_] | np.bool_ | None) -> MaxSpeedBatch:
+    """:func:`speeds_from_bounds` for a batch: each bound an array (batch,), or ``None`` (no such limit)."""
+    torque = torque_no_gravity = None
+    if squared_no_gravity is not None and squared is not None and holdable is not None:
+        with np.errstate(invalid="ignore"):
+            torque_no_gravity = np.sqrt(squared_no_gravity)
+            torque = np.where(holdable, np.sqrt(np.where(holdable, squared, 0.0)), np.nan)
+    overall: Array | None
     if torque is not None and velocity is not None:
         overall = np.minimum(torque, velocity)
     else:
@@ -120,16 +139,3 @@ def speeds_from_bounds(velocity: float | None, squared_no_gravity: float | None,
     result = object.__new__(MaxSpeed)
     result.__dict__.update(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
     return result
-
-
-def _speed_limit_with_gravity(tau_max: Array, t: Array, g: Array) -> Array:
-    """Largest ``sqrt(w)`` such that every ``w' in [0, w]`` keeps ``|w' t_i + g_i| <= tau_max_i``.
-
-    Each joint allows ``w`` in an interval; holding still (``w = 0``) must be
-    allowed, otherwise no speed is sustainable from rest and the result is NaN.
-    The bound of joint i is ``(sign(t_i) tau_max_i - g_i) / t_i`` (inf where ``t_i = 0``).
-    """
-    upper = (np.copysign(tau_max, t) - g) / t
-    upper[t == 0] = np.inf
-    holdable = (np.abs(g) <= tau_max).all(axis=-1)
-    return np.where(holdable, np.sqrt(upper.min(axis=-1)), np.nan)

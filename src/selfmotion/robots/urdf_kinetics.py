@@ -31,9 +31,9 @@ from numpy.typing import NDArray
 
 from ..errors import singular_configuration_error
 from ..joint_space import warn_outside_limits
-from ..kinetics import Kinetics, KineticsBatch, with_singular_rows
+from ..kinetics import Kinetics, KineticsBatch, unchecked_kinetics, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
-from ..speed_limits import MaxSpeedBatch, speeds_from_bounds
+from ..speed_limits import speeds_from_bounds, speeds_from_bounds_batch
 from .base import Array, JointLimits
 from ..kernels import factor_jacobian, factor_jacobians, kinetic_terms, kinetic_terms_batch
 
@@ -96,17 +96,14 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
     bias = acceleration.vector if arm._pose else acceleration.linear
     gravity = data.g.copy() if arm._gravity_in_all_terms else pin.computeGeneralizedGravity(model, data, configuration)
     out = np.empty((5, n))
-    rows = arm._kernel_limits
-    kinetic_terms(data.M, factors, bias, data.nle, gravity, u, q,
-                  rows[1] if rows[0] is arm._limits else limit_rows(arm), out, scalars_array)
+    kinetic_terms(data.M, factors, bias, data.nle, gravity, u, q, limit_rows(arm), out, scalars_array)
     kappa, torque_inertial, sustaining, coriolis, homogeneous = out
     (indicator, Hu_squared, gravity_dot, kappa_squared, velocity, squared_no_gravity, squared, holdable,
      outside, decay) = scalars_array.tolist()
     if check_limits and outside:
         warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
     effort = arm._limits.effort is not None
-    result = object.__new__(Kinetics)  # as unchecked_kinetics, without one more call on this path
-    result.__dict__.update(
+    return unchecked_kinetics(
         q=q, null_vector=u, curvature=kappa,
         radius_of_curvature=1.0 / math.sqrt(kappa_squared) if kappa_squared > 0 else math.inf,
         torque_inertial=torque_inertial, torque_coriolis=coriolis, torque_gravity=gravity,
@@ -117,7 +114,6 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
                                      squared_no_gravity if effort else None, squared if effort else None,
                                      holdable == 1.0),
     )
-    return result
 
 
 def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
@@ -157,6 +153,10 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
     out, scalars = kinetic_terms_batch(H, factors, bias, nonlinear, gravity, u, q, limit_rows(arm), regular)
     kappa, torque_inertial, sustaining, coriolis, homogeneous = (out[:, row] for row in range(5))
     decay = scalars[:, 9]
+    limits, effort = arm.limits, arm.limits.effort is not None
+    speeds = speeds_from_bounds_batch(scalars[:, 4] if limits.velocity is not None else None,
+                                      scalars[:, 5] if effort else None, scalars[:, 6] if effort else None,
+                                      scalars[:, 7] == 1.0 if effort else None)
     with np.errstate(divide="ignore", invalid="ignore"):
         radius = 1.0 / np.sqrt(scalars[:, 3])
         gravity_coefficient = scalars[:, 2] / scalars[:, 1]
@@ -165,24 +165,9 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
         torque_coriolis=coriolis, torque_gravity=gravity, sustaining_torque=sustaining, indicator=scalars[:, 0],
         speed_decay_rate=decay, gravity_coefficient=gravity_coefficient,
         homogeneous_acceleration=homogeneous, slowed_direction=np.where(decay >= 0, "+", "-"),
-        singularity=measure, max_speed=_speeds_batch(arm.limits, scalars), singular=singular,
+        singularity=measure, max_speed=speeds, singular=singular,
     )
     return with_singular_rows(batch, singular) if singular.any() else batch
-
-
-def _speeds_batch(limits: JointLimits, scalars: Array) -> MaxSpeedBatch:
-    """:class:`~selfmotion.speed_limits.MaxSpeedBatch` from the kernel's bounds (B, 8)."""
-    velocity = scalars[:, 4] if limits.velocity is not None else None
-    torque = torque_no_gravity = None
-    if limits.effort is not None:
-        torque_no_gravity = np.sqrt(scalars[:, 5])
-        torque = np.where(scalars[:, 7] == 1.0, np.sqrt(np.where(scalars[:, 7] == 1.0, scalars[:, 6], 0.0)), np.nan)
-    overall: Array | None
-    if torque is not None and velocity is not None:
-        overall = np.minimum(torque, velocity)
-    else:
-        overall = torque if torque is not None else velocity
-    return MaxSpeedBatch(torque=torque, torque_without_gravity=torque_no_gravity, velocity=velocity, overall=overall)
 
 
 def gravity_after_all_terms(arm: UrdfArm) -> bool:
