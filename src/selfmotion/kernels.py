@@ -222,6 +222,17 @@ def _minimum_norm(F: Array, b: Array, out: Array) -> None:
 
 
 @_jit
+def _symmetric_product(H: Array, x: Array, out: Array) -> None:
+    """``out <- H x`` with ``H`` read from its upper triangle."""
+    n = x.shape[0]
+    for i in range(n):
+        total = 0.0
+        for j in range(n):
+            total += (H[i, j] if i <= j else H[j, i]) * x[j]
+        out[i] = total
+
+
+@_jit
 def factor_jacobian(J: Array, F: Array, u: Array) -> tuple[float, float, int]:
     """Factor the Jacobian ``J`` (m x n, n >= m) in one compiled call.
 
@@ -435,24 +446,19 @@ def redundancy_one_step(J: Array, bias: Array, H: Array, nonlinear: Array, qd: A
     _minimum_norm(factors, required, qdd)
     if law == 4 and not _inertia_weighted(J, H, required, u, qdd):
         return smallest, largest, -1
+    _symmetric_product(H, qdd, tau)
     for i in range(n):
-        total = nonlinear[i]
-        for j in range(n):
-            total += (H[i, j] if i <= j else H[j, i]) * qdd[j]
-        tau[i] = total
+        tau[i] += nonlinear[i]
     if law == 0 or law == 4:
         return smallest, largest, sweeps
     hu = out[2]
+    _symmetric_product(H, u, hu)
     hu_t = 0.0
     hu_hu = 0.0
     u_qd = 0.0
     for i in range(n):
-        b = 0.0
-        for j in range(n):
-            b += (H[i, j] if i <= j else H[j, i]) * u[j]
-        hu[i] = b
-        hu_t += b * tau[i]
-        hu_hu += b * b
+        hu_t += hu[i] * tau[i]
+        hu_hu += hu[i] * hu[i]
         u_qd += u[i] * qd[i]
     coefficient = -hu_t / hu_hu
     if law == 2 and u_qd * coefficient > 0.0:
@@ -503,17 +509,6 @@ def _cholesky_solve(L: Array, b: Array, out: Array) -> None:
         for k in range(i + 1, n):
             total -= L[k, i] * out[k]
         out[i] = total / L[i, i]
-
-
-@_jit
-def _symmetric_product(H: Array, x: Array, out: Array) -> None:
-    """``out <- H x`` with ``H`` read from its upper triangle."""
-    n = x.shape[0]
-    for i in range(n):
-        total = 0.0
-        for j in range(n):
-            total += (H[i, j] if i <= j else H[j, i]) * x[j]
-        out[i] = total
 
 
 @_jit

@@ -81,7 +81,6 @@ class CartesianImpedanceController:
         self.compensate_coriolis = bool(compensate_coriolis)
         self.compensate_gravity = bool(compensate_gravity)
         self.projector_damping = non_negative(projector_damping, "projector_damping")
-        self._lambda_squared = np.eye(m) * self.projector_damping ** 2
         self.last_qdd: Array = np.zeros(arm.n)
         self.last_tau: Array = np.zeros(arm.n)
         self._held = task is None and target is None  # the tip's first value, the reference's own array
@@ -100,7 +99,7 @@ class CartesianImpedanceController:
     def _project(self, J: Array, torque: Array) -> Array:
         """``(I - J^T (J^T)^#) torque``: ``(J^T)^# = (J J^T + lambda^2 I)^-1 J`` (``J+^T`` at lambda = 0)."""
         try:
-            factor = cholesky(J @ J.T + self._lambda_squared)
+            factor = cholesky(J @ J.T + self._damping_squared * np.eye(J.shape[0]))
         except np.linalg.LinAlgError:  # a singular J without damping: the SVD pseudoinverse
             return torque - J.T @ (pseudoinverse(J).T @ torque)
         return torque - J.T @ cholesky_solve(factor, J @ torque)
