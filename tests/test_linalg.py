@@ -72,6 +72,26 @@ def test_singularity_measure_is_inverse_condition_number():
     assert singularity_measure(np.array([[0.0, 0.0, 0.0], [3.0, 2.0, 1.0]])) == 0.0
 
 
+@given(st.sampled_from([(2, 3), (2, 4), (3, 4), (6, 7)]), st.floats(0.0, 1e-6), st.integers(0, 10_000))
+def test_singularity_measure_is_accurate_to_round_off_near_a_singularity(shape, smallest, seed):
+    """Built with known singular values down to 0: the measure is within a few eps of ``s_min / s_max``.
+
+    The Gram-matrix eigenvalues it once used could not resolve anything below ``sqrt(eps) ~ 1.5e-8``
+    (the Panda's zero configuration, ``s_min = 2e-17``, was reported as 1.4e-8).
+    """
+    m, n = shape
+    rng = np.random.default_rng(seed)
+    U, _ = np.linalg.qr(rng.normal(size=(m, m)))
+    V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    s = np.sort(rng.uniform(0.5, 2.0, m))[::-1]
+    s[-1] = smallest
+    J = (U * s) @ V[:m]
+    exact = smallest / s[0]
+    assert abs(singularity_measure(J) - exact) < 20 * np.finfo(float).eps
+    batched = singularity_measure(np.stack([J, J]))
+    assert batched.shape == (2,) and np.all(np.abs(batched - exact) < 20 * np.finfo(float).eps)
+
+
 @given(st.integers(1, 3), st.integers(0, 10_000))
 def test_torque_minimizing_inverse_equals_rank_aware_pseudoinverse(r, seed):
     rng = np.random.default_rng(seed)

@@ -168,15 +168,28 @@ def _minor_columns(n: int) -> tuple[NDArray[np.intp], Array]:
 def singularity_measure(jacobian: ArrayLike) -> Array:
     """Inverse condition number ``s_min / s_max`` of ``J`` in [0, 1]: 0 exactly at a singularity.
 
-    Dimensionless and scale-free, so one tolerance serves every arm. From the
-    eigenvalues of the m x m Gram matrix ``J J^T`` (batched).
+    Dimensionless and scale-free, so one tolerance serves every arm. From the singular values of
+    ``J`` itself (batched), accurate to round-off relative to ``s_max``: the eigenvalues of the Gram
+    matrix ``J J^T`` would put a floor of ``sqrt(eps) ~ 1.5e-8`` under it. For a 2 x 3 ``J`` (the
+    paper's arm) the closed form ``s_1 s_2 / s_1^2 = |row_1 x row_2| / lambda_max(J J^T)``: both
+    factors are accurate to round-off, and it costs no SVD.
     """
     J = np.asarray(jacobian, dtype=float)
-    gram = np.einsum("...ik,...jk->...ij", J, J)
-    eigenvalues = np.linalg.eigvalsh(gram)
-    largest = eigenvalues[..., -1]
-    ratio = np.divide(np.clip(eigenvalues[..., 0], 0.0, None), largest, out=np.zeros_like(largest), where=largest > 0)
-    return np.sqrt(ratio)
+    m, n = J.shape[-2:]
+    if m == 2 and n == 3:
+        product = np.linalg.norm(generalized_cross_product(J), axis=-1)  # s_1 s_2 = sqrt(det J J^T)
+        a = np.einsum("...k,...k->...", J[..., 0, :], J[..., 0, :])
+        c = np.einsum("...k,...k->...", J[..., 1, :], J[..., 1, :])
+        b = np.einsum("...k,...k->...", J[..., 0, :], J[..., 1, :])
+        largest = 0.5 * (a + c) + np.hypot(0.5 * (a - c), b)  # s_1^2, no cancellation
+        numerator = product  # s_min s_max, over s_max^2
+    else:
+        singular_values = np.linalg.svd(J, compute_uv=False)  # min(m, n) values, descending
+        largest = singular_values[..., 0]
+        numerator = singular_values[..., -1]
+    ratio = np.divide(numerator, largest, out=np.zeros_like(np.asarray(largest, dtype=float)),
+                      where=largest > 0)
+    return np.asarray(np.clip(ratio, 0.0, 1.0))
 
 
 def oriented_null_vector_and_measure(

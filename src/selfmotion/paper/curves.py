@@ -65,7 +65,7 @@ def distinct_singular_points(curves: Iterable[SelfMotionCurve], revolute: NDArra
     return {f"S{i + 1}": q for i, q in enumerate(found)}
 
 
-def _take(value: Any, order: Array, size: int) -> Any:
+def _take(value: Any, order: NDArray[np.intp], size: int) -> Any:
     if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == size:
         return value[order]
     return value
