@@ -37,6 +37,7 @@ from ..kernels import COMPENSATION_CODES, impedance_step
 from ..linalg import pseudoinverse
 from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, forward_acceleration,
                    gain_vector, non_negative)
+from .nullspace_law import NullspaceLaw
 from .terms import compensation, model_terms
 
 #: Franka example defaults: translational (N/m) and rotational (N m/rad) stiffness.
@@ -95,6 +96,17 @@ class CartesianImpedanceController:
         """Forget the held target (and posture): the next ``step`` takes them again."""
         self.reference.reset()
         self.posture_law.reset()
+
+    @property
+    def nullspace_law(self) -> NullspaceLaw:
+        """The posture spring, projector and compensations as data (:mod:`~selfmotion.controllers.nullspace_law`)."""
+        n, law = self.arm.n, self.posture_law
+        return NullspaceLaw(
+            posture_kind="joint-spring", stiffness=np.full(n, law.stiffness), damping=np.full(n, law.damping),
+            posture=None if law.posture is None else law.posture.copy(),
+            projector="damped" if self.projector_damping > 0 else "kinematic",
+            projector_damping=self.projector_damping, compensates_gravity=self.compensate_gravity,
+            compensates_coriolis=self.compensate_coriolis)
 
     def _project(self, J: Array, torque: Array) -> Array:
         """``(I - J^T (J^T)^#) torque``: ``(J^T)^# = (J J^T + lambda^2 I)^-1 J`` (``J+^T`` at lambda = 0)."""

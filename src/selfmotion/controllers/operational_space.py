@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike
 from ..errors import SingularConfigurationError
 from ..kernels import operational_space_step
 from .base import Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
+from .nullspace_law import NullspaceLaw
 from .terms import model_terms
 
 #: Default task gains: stiffness 1/s^2 and damping 1/s (critically damped, 10 rad/s).
@@ -77,6 +78,18 @@ class OperationalSpaceController:
         """Forget the held target (and posture): the next ``step`` takes them again."""
         self.reference.reset()
         self.posture_law.reset()
+
+    @property
+    def nullspace_law(self) -> NullspaceLaw:
+        """The posture spring, projector and compensations as data (:mod:`~selfmotion.controllers.nullspace_law`).
+
+        Khatib's Coriolis compensation is the task-space force ``J^T mu``, invisible to the self-motion mode.
+        """
+        n, law = self.arm.n, self.posture_law
+        return NullspaceLaw(
+            posture_kind="joint-spring", stiffness=np.full(n, law.stiffness), damping=np.full(n, law.damping),
+            posture=None if law.posture is None else law.posture.copy(), projector="dynamically-consistent",
+            projector_damping=0.0, compensates_gravity=self.compensate_gravity, compensates_coriolis=False)
 
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
