@@ -206,6 +206,34 @@ def compile_mjcf(path: str, text: str | None = None) -> Any:
         raise UrdfError(f"MuJoCo cannot compile {path}: {' '.join(str(exc).split())}") from None
 
 
+def _remove_locked(root: ET.Element, locked: set[str]) -> list[str]:
+    """Remove the locked joints from MJCF ``root``, and what names them or a tendon over them (actuators,
+    fixed tendons, equality constraints); sensors and keyframes go too (their sizes change). Returns
+    what was removed besides the joints, for the description."""
+    removed: list[str] = []
+    tendons = set()
+    for tendon in root.iter("fixed"):
+        if any(joint.get("joint") in locked for joint in tendon.iter("joint")):
+            tendons.add(str(tendon.get("name")))
+    references = {"joint": locked, "joint1": locked, "joint2": locked, "tendon": tendons, "tendon1": tendons,
+                  "tendon2": tendons}
+    for parent in list(root.iter()):
+        for child in list(parent):
+            if child.tag == "joint" and child.get("name") in locked and parent.tag == "body":
+                parent.remove(child)
+            elif child.tag in ("sensor", "keyframe") and parent is root:
+                parent.remove(child)
+                removed.append(f"<{child.tag}>")
+            elif child.tag == "fixed" and child.get("name") in tendons:
+                parent.remove(child)
+                removed.append(f"tendon {child.get('name')}")
+            elif parent.tag in ("actuator", "equality") and any(
+                    child.get(key) in names for key, names in references.items()):
+                parent.remove(child)
+                removed.append(f"{parent.tag} {child.get('name') or '<' + child.tag + '>'}")
+    return removed
+
+
 def _mjcf_model(arm: Any) -> tuple[Any, str]:
     """MuJoCo's model of an :class:`~selfmotion.robots.mjcf.MjcfArm`: its file, locked joints removed (welded at 0)."""
     state = arm.__getstate__()
@@ -219,12 +247,10 @@ def _mjcf_model(arm: Any) -> tuple[Any, str]:
         raise UrdfError(f"the MuJoCo engine welds the locked MJCF joints at 0; {', '.join(sorted(moved))} are locked"
                         " elsewhere: lock them at 0 or edit the MJCF")
     root = ET.fromstring(state["text"])
-    for parent in list(root.iter()):
-        for child in list(parent):
-            if child.tag == "joint" and child.get("name") in locked:
-                parent.remove(child)
+    removed = _remove_locked(root, locked)
     return (compile_mjcf(origin, ET.tostring(root, encoding="unicode")),
-            f"{origin} (locked joints {', '.join(sorted(locked))} welded at 0)")
+            f"{origin} (locked joints {', '.join(sorted(locked))} welded at 0"
+            + (f"; removed with them: {', '.join(removed)}" if removed else "") + ")")
 
 
 def _urdf_text(arm: Any) -> tuple[str, str]:
@@ -263,8 +289,9 @@ def _gravity(arm: Any) -> Array:
     return np.array([0.0, -float(getattr(arm, "gravity_acceleration", 0.0)), 0.0])
 
 
-def _check_same_inertia(mujoco: Any, model: Any, arm: Any, qpos: np.ndarray, dofs: np.ndarray, source: str) -> None:
-    """MuJoCo's mass matrix must be the controller's at a probe configuration (else the engines model two arms)."""
+def _check_same_dynamics(mujoco: Any, model: Any, arm: Any, qpos: np.ndarray, dofs: np.ndarray, source: str) -> None:
+    """MuJoCo's mass matrix and net gravity torque (gravity less ``gravcomp``) must be the controller's at a
+    probe configuration (else the engines model two arms)."""
     data = mujoco.MjData(model)
     q = np.full(arm.n, 0.3)
     data.qpos[qpos] = q
@@ -272,10 +299,22 @@ def _check_same_inertia(mujoco: Any, model: Any, arm: Any, qpos: np.ndarray, dof
     full = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, full)
     mine, theirs = full[np.ix_(dofs, dofs)], np.asarray(arm.inertia(q), dtype=float)
-    if np.abs(mine - theirs).max() > 1e-8 * max(1.0, float(np.abs(theirs).max())):
+    difference = np.abs(mine - theirs)
+    if difference.max() > 1e-8 * max(1.0, float(np.abs(theirs).max())):
+        row, column = np.unravel_index(int(np.argmax(difference)), difference.shape)
+        names = arm.joint_names
+        where = names[row] if row == column else f"{names[row]} and {names[column]}"
         raise UrdfError(f"MuJoCo and Pinocchio read different inertias from {source}"
-                        f" (mass matrices differ by {np.abs(mine - theirs).max():.3g} at q = 0.3 rad);"
-                        " give every moving body an explicit <inertial>")
+                        f" (mass matrices differ by {difference.max():.3g} kg m^2 at q = 0.3 rad, most at {where});"
+                        " give every moving body an explicit <inertial>" + (
+                            " (MuJoCo infers missing ones from the geoms, Pinocchio does not)"
+                            if source.endswith(".xml") or ".xml " in source else ""))
+    # at qd = 0: qfrc_bias is g(q), qfrc_passive the gravcomp force (damping is zero)
+    gravity = data.qfrc_bias[dofs] - data.qfrc_passive[dofs]
+    expected = np.asarray(arm.gravity(q), dtype=float)
+    if np.abs(gravity - expected).max() > 1e-8 * max(1.0, float(np.abs(expected).max())):
+        raise UrdfError(f"MuJoCo and Pinocchio compute different gravity torques from {source}"
+                        f" (differ by {np.abs(gravity - expected).max():.3g} N m at q = 0.3 rad)")
 
 
 def _controller_side(arm: Any) -> str:
@@ -288,6 +327,9 @@ def _controller_side(arm: Any) -> str:
                   limits.upper if limits.upper is not None else np.full(arm.n, np.inf))) + " rad")
     effort = "no effort limits" if limits.effort is None else "effort limits " + ", ".join(
         f"{value:.4g}" for value in limits.effort) + " N m"
+    sources = getattr(arm, "effort_sources", ())
+    if sources and limits.effort is not None:
+        effort += " (" + "; ".join(sources) + ")"
     where = f"tip frame {tip}" if tip else "tip at the end of the last link"
     return f"; the controller's model: {where}, {ranges}, {effort} (reported, not enforced)"
 
@@ -298,6 +340,7 @@ def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
 
     mujoco = _mujoco()
     if isinstance(arm, MjcfArm):
+        arm.check_simulable()
         model, source = _mjcf_model(arm)
     else:
         text, source = _urdf_text(arm)
@@ -310,8 +353,7 @@ def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
     model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)  # a blow-up is reported, not reset
-    model.dof_armature[:] = 0.0
-    model.jnt_stiffness[:] = 0.0
+    model.jnt_stiffness[:] = 0.0  # a URDF has none; an MjcfArm refuses joint springs
     if not keep_damping:
         model.dof_damping[:] = 0.0
     names = list(arm.joint_names)
@@ -322,17 +364,27 @@ def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
         raise UrdfError(f"MuJoCo's model of {arm.name} has joints {mujoco_names}, the arm {names}:"
                         f" extra {extra}, missing {missing}")
     ids = [mujoco_names.index(name) for name in names]
+    dofs = np.array([model.jnt_dofadr[i] for i in ids])
+    armature = np.asarray(getattr(getattr(arm, "model", None), "armature", np.zeros(arm.n)), dtype=float)
+    model.dof_armature[:] = 0.0
+    model.dof_armature[dofs] = armature  # the controller's: 0 for URDF and planar arms, MuJoCo's own for MJCF
     allowed = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
     if any(int(model.jnt_type[i]) not in allowed for i in ids):
         raise UrdfError(f"MuJoCo's model of {arm.name} has a joint that is neither a hinge nor a slide")
-    _check_same_inertia(mujoco, model, arm, np.array([model.jnt_qposadr[i] for i in ids]),
+    _check_same_dynamics(mujoco, model, arm, np.array([model.jnt_qposadr[i] for i in ids]),
                         np.array([model.jnt_dofadr[i] for i in ids]), source)
     damped = [names[k] for k, i in enumerate(ids) if model.dof_damping[model.jnt_dofadr[i]] > 0]
+    fmt = "MJCF" if isinstance(arm, MjcfArm) else "URDF"
+    gravcomp = float(getattr(arm, "gravcomp", 0.0))
     description = (
         f"MuJoCo model of {arm.name} from {source}: joints {', '.join(names)} (hinges/slides, no limits, no contacts),"
         f" {model.nbody - 1} bodies after fusing fixed links, gravity {np.round(model.opt.gravity, 6).tolist()} m/s^2,"
-        + (f" URDF joint damping kept on {', '.join(damped)}" if damped else " no joint damping")
-        + ", no armature, RK4"
+        + (f" {fmt} joint damping kept on {', '.join(damped)} (not in the controller's model)" if damped
+           else " no joint damping")
+        + (", armature " + ", ".join(f"{value:.4g}" for value in armature) + " (in both models)"
+           if np.any(armature != 0.0) else ", no armature")
+        + (f", gravcomp {gravcomp:g} (both models: gravity scaled by {1.0 - gravcomp:g})" if gravcomp else "")
+        + ", RK4"
         + _controller_side(arm)
     )
     return MujocoArm(model=model, qpos_index=np.array([model.jnt_qposadr[i] for i in ids]),

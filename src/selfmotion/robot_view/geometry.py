@@ -7,7 +7,8 @@ moves it by the body's placement at each frame.
 * Planar arms: link ``i`` is the segment from joint ``i`` (the origin of body
   ``i``) to ``(l_i, 0, 0)``, drawn as a thick line with discs at the joints.
 * URDF arms: the URDF's ``<visual>`` geometry, read by Pinocchio
-  (``buildGeomFromUrdfString`` on the full model; coal reads the mesh files
+  (``buildGeomFromUrdfString`` on the full model; for an MJCF arm its geoms,
+  ``buildGeomFromMJCF`` on the file; coal reads the mesh files
   through assimp; boxes, spheres and cylinders are triangulated here) and
   decimated (:mod:`~selfmotion.robot_view.decimation`) to share ``face_budget`` triangles. A part
   attached to a link that the arm locks (fingers, a head, another arm) is
@@ -182,10 +183,29 @@ def _visual_model(text: str, source: str) -> tuple[Any, Any, list[str]]:
         messages.append(f"mesh of {', '.join(dropped)} not drawn: {_reason(failure)}")
 
 
+def _mjcf_visual_model(path: str) -> tuple[Any, Any, list[str]]:
+    """Pinocchio's full model and VISUAL geometry model of an MJCF file (``buildGeomFromMJCF``)."""
+    import pinocchio as pin
+
+    from ..robots.urdf_model import native_stderr
+
+    with native_stderr():
+        model = pin.buildModelFromMJCF(path)
+        try:
+            return model, pin.buildGeomFromMJCF(model, path, pin.GeometryType.VISUAL), []
+        except Exception as exc:  # coal and Pinocchio raise ValueError/RuntimeError from C++
+            return model, None, [f"the MJCF's visual geometry cannot be read ({_reason(str(exc))})"]
+
+
 def _mesh_parts(arm: Any, face_budget: int) -> tuple[list[GeometryPart], list[str]]:
     import pinocchio as pin
 
-    full, visuals, messages = _visual_model(arm.urdf_text, arm.urdf_source)
+    from ..robots.mjcf import MjcfArm
+
+    if isinstance(arm, MjcfArm):
+        full, visuals, messages = _mjcf_visual_model(arm.urdf_source)
+    else:
+        full, visuals, messages = _visual_model(arm.urdf_text, arm.urdf_source)
     if visuals is None:
         return [], messages
     reduced = arm.model

@@ -1,19 +1,37 @@
-"""An arm described by an MJCF file (MuJoCo's format), read by Pinocchio for the controller's model.
+"""An arm described by an MJCF file (MuJoCo's format), read as MuJoCo compiles it.
 
 :class:`MjcfArm` is a :class:`~selfmotion.robots.urdf.UrdfArm` whose full model
-comes from ``pinocchio.buildModelFromMJCF`` instead of the URDF parser; everything
-else (the chain to the tip, locked joints, limits, the task) is the same, so the
-MuJoCo engine and the controller use one description. What is taken:
+comes from ``pinocchio.buildModelFromMJCF``; everything else (the chain to the
+tip, locked joints, the task) is the same, so the MuJoCo engine and the
+controller use one description. What MuJoCo compiled (``mujoco.MjModel``, so
+defaults classes, ``angle="degree"`` and ``autolimits`` mean what they mean to
+MuJoCo) replaces Pinocchio's reading where the two could differ:
 
 * joints: the chain from the world to the tip frame (default: the deepest body of
   the unbranched chain, like URDF arms); every other joint is locked at 0
   clipped into its range (the MuJoCo engine removes locked joints from the MJCF
   and needs that value to be 0);
 * tip frame: a body of the MJCF (Pinocchio names body frames after the bodies);
-* limits: the joints' ``range`` (position); MJCF has no velocity limits, and
-  ``actuatorfrcrange`` is what Pinocchio reads as effort, if given;
-* gravity: the MJCF's ``<option gravity>``, as MuJoCo compiles it (Pinocchio's
-  reader would take its own default), unless ``gravity`` is given.
+* position limits: the ``range`` of the joints MuJoCo compiled as limited (rad or m);
+  MJCF has no velocity limits;
+* effort limits (:func:`joint_effort`): what the actuators on the joint can
+  deliver, ``gear`` times the actuator force bound (its ``forcerange``, or for a
+  motor ``gainprm[0]`` times its ``ctrlrange``), summed over the joint's actuators,
+  then clipped by the joint's ``actuatorfrcrange``, as MuJoCo clamps
+  ``qfrc_actuator``; an asymmetric range gives its smaller magnitude.
+  :attr:`MjcfArm.effort_sources` says which element gave each limit;
+* armature: MuJoCo's ``dof_armature`` as Pinocchio's ``model.armature`` (added to the
+  diagonal of ``H`` by CRBA, and ``armature * qdd`` to RNEA's torque);
+* ``gravcomp``: one value ``c`` for every body the arm's joints carry, modelled as
+  gravity scaled by ``1 - c`` in Pinocchio's model (MuJoCo applies ``-c m g`` at each
+  body's centre of mass, a passive force), so ``g(q)`` is the uncompensated part;
+  :attr:`~selfmotion.robots.urdf.UrdfArm.gravity_vector` stays the world's gravity;
+* gravity: the MJCF's ``<option gravity>``, unless ``gravity`` is given.
+
+What neither engine models is refused at load with one line naming the element
+(:func:`selfmotion.robots.mjcf_dynamics.dynamics_refusals`); actuators that push
+the joints by themselves (servos) only when simulated
+(:meth:`MjcfArm.check_simulable`).
 """
 
 from __future__ import annotations
@@ -27,6 +45,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import UrdfError
+from .mjcf_dynamics import (actuation_refusals, dynamics_refusals, gravcomp_fraction, joint_effort, joint_id,
+                            moving_bodies)
 from .urdf import UrdfArm
 from .urdf_model import native_stderr, read_source
 
@@ -45,15 +65,32 @@ class MjcfArm(UrdfArm):
     Args:
         mjcf: path to an MJCF ``.xml`` file (a path, so that its includes and assets resolve).
         **options: ``tip``, ``task``, ``locked_joints``, ``gravity``, ``name``.
+
+    Raises:
+        UrdfError: what :class:`~selfmotion.robots.urdf.UrdfArm` refuses, a file MuJoCo cannot
+            compile, and an element whose dynamics neither engine models (one line naming it).
     """
 
+    _FORMAT = "MJCF"
+
     def __init__(self, mjcf: str | os.PathLike[str], **options: Any) -> None:
-        text, origin = read_source(mjcf)
+        text, origin = read_source(mjcf, "MJCF")
         if not is_mjcf(text):
             raise UrdfError(f"{origin} is not an MJCF file: its root element is not <mujoco>")
+        if not Path(origin).is_file():
+            raise UrdfError("an MJCF arm needs its file path (includes and assets are relative to it)")
         if options.get("gravity") is None:
-            options["gravity"] = _mujoco_gravity(origin)
+            options["gravity"] = np.array(self._compiled(origin).opt.gravity, dtype=float)
         self._build(text, origin, **options)
+
+    def _compiled(self, origin: str) -> Any:
+        """MuJoCo's model of the file (compiled once per arm; never modified)."""
+        compiled = self.__dict__.get("_mujoco_model")
+        if compiled is None:
+            from ..engines.mujoco_model import compile_mjcf
+
+            compiled = self.__dict__["_mujoco_model"] = compile_mjcf(origin)
+        return compiled
 
     def _read_model(self, text: str, origin: str) -> tuple[ET.Element, pin.Model]:
         root = ET.fromstring(text)
@@ -69,10 +106,67 @@ class MjcfArm(UrdfArm):
         if failure is not None:
             raise UrdfError(f"Pinocchio cannot build a model from {origin}: {'; '.join(log) or failure}") from None
         root.set("name", root.get("model", Path(origin).stem))
+        self._read_origin = origin
+        self._all_effort_sources = _take_mujoco_reading(self._compiled(origin), model, origin)
         return root, model
 
+    def _felt_gravity_fraction(self, model: pin.Model) -> float:
+        """1 - the bodies' ``gravcomp``, after refusing what neither engine models (called by the build,
+        after :meth:`_read_model`)."""
+        origin = self._read_origin
+        compiled = self._compiled(origin)
+        joints = [joint_id(compiled, name) for name in model.names[1:]]
+        refusals = dynamics_refusals(compiled, joints)
+        if refusals:
+            raise UrdfError(f"{origin}: {refusals[0]}"
+                            + (f" (and {len(refusals) - 1} more such elements)" if len(refusals) > 1 else ""))
+        return 1.0 - gravcomp_fraction(compiled, moving_bodies(compiled, joints))
 
-def _mujoco_gravity(origin: str) -> np.ndarray:
-    from ..engines.mujoco_model import compile_mjcf
+    @property
+    def effort_sources(self) -> tuple[str, ...]:
+        """Where each joint's effort limit came from, one line per joint (``"joint1: 87 N m = ..."``)."""
+        return tuple(self._all_effort_sources[name] for name in self.joint_names)
 
-    return np.array(compile_mjcf(origin).opt.gravity, dtype=float)
+    @property
+    def gravcomp(self) -> float:
+        """The MJCF's ``gravcomp`` of the bodies the arm moves (0: none); the model feels ``1 - gravcomp``."""
+        return 1.0 - self._gravity_fraction
+
+    def unmodelled_actuation(self) -> tuple[str, ...]:
+        """One line per actuator that pushes the arm's joints by itself at zero control (a servo's
+        ``kp (ctrl - q) - kv qd``, a bias force): MuJoCo would apply it, the controller's model and the
+        built-in engine do not."""
+        compiled = self._compiled(self._origin)
+        return tuple(actuation_refusals(compiled, [joint_id(compiled, name) for name in self.joint_names]))
+
+    def check_simulable(self) -> None:
+        """Raise :class:`~selfmotion.errors.UrdfError` (one line, naming the actuator) if a simulation would
+        run two different arms (:meth:`unmodelled_actuation`)."""
+        refusals = self.unmodelled_actuation()
+        if refusals:
+            raise UrdfError(f"{self._origin}: {refusals[0]}"
+                            + (f" (and {len(refusals) - 1} more such actuators)" if len(refusals) > 1 else ""))
+
+
+def _take_mujoco_reading(compiled: Any, model: pin.Model, origin: str) -> dict[str, str]:
+    """Put MuJoCo's armature, position ranges and effort limits into Pinocchio's full ``model``
+    (in place); returns where each joint's effort limit came from."""
+    sources: dict[str, str] = {}
+    for index in range(1, model.njoints):
+        name = model.names[index]
+        joint = model.joints[index]
+        mujoco_id = joint_id(compiled, name)
+        if mujoco_id < 0:
+            raise UrdfError(f"{origin}: Pinocchio reads a joint {name!r} that MuJoCo's model of the file does not have")
+        if joint.nv != 1:
+            continue  # a free or ball joint: refused later, on the chain, or locked
+        dof = int(compiled.jnt_dofadr[mujoco_id])
+        model.armature[joint.idx_v] = float(compiled.dof_armature[dof])
+        if joint.nq == 1:
+            limited = bool(compiled.jnt_limited[mujoco_id])
+            low, high = compiled.jnt_range[mujoco_id] if limited else (-np.inf, np.inf)
+            model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q] = low, high
+        effort, source = joint_effort(compiled, mujoco_id)
+        model.effortLimit[joint.idx_v] = effort
+        sources[name] = source
+    return sources

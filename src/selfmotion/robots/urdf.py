@@ -100,6 +100,9 @@ class UrdfArm:
             several links on the last joint (named), or messages of the URDF parser.
     """
 
+    #: The description format, as messages name it (:class:`~selfmotion.robots.mjcf.MjcfArm`: ``"MJCF"``).
+    _FORMAT = "URDF"
+
     def __init__(
         self,
         urdf: str | os.PathLike[str],
@@ -140,14 +143,16 @@ class UrdfArm:
         if full.nv == 0:
             raise UrdfError(f"{origin} has no movable joints: nothing to analyse")
 
-        tip_index = default_tip(full) if tip is None else find_frame(full, tip)  # warns: stacklevel from here
-        model, tip_frame, locked = reduced_model(full, root, origin, tip_index, locked_joints)
+        fmt = self._FORMAT
+        tip_index = default_tip(full, fmt) if tip is None else find_frame(full, tip, fmt)  # warns: stacklevel here
+        model, tip_frame, locked = reduced_model(full, root, origin, tip_index, locked_joints, fmt)
 
         if gravity is None:
             gravity_vector = np.array(model.gravity.linear, dtype=float)
         else:
             gravity_vector = as_vector(gravity, 3, "gravity")
-        model.gravity = pin.Motion(gravity_vector, np.zeros(3))
+        self._gravity_fraction = self._felt_gravity_fraction(model)
+        model.gravity = pin.Motion(self._gravity_fraction * gravity_vector, np.zeros(3))
 
         self._text = text
         self._origin = origin
@@ -163,11 +168,17 @@ class UrdfArm:
         self._set_joint_maps()
         self._limits = model_limits(model, self._plain_q, self._plain_v)
         self._make_workspaces()
-        check_model_quality(self._name, model, root, self._neutral_inertia)
+        check_model_quality(self._name, model, root, self._neutral_inertia, fmt)
 
     def _read_model(self, text: str, origin: str) -> tuple[ET.Element, pin.Model]:
         """The parsed XML and the full Pinocchio model of the description (a URDF here)."""
         return parse_xml(text, origin), build_model(text, origin)
+
+    def _felt_gravity_fraction(self, model: pin.Model) -> float:
+        """The fraction of gravity the arm's bodies feel, given its reduced ``model``: 1 for a URDF
+        (:class:`~selfmotion.robots.mjcf.MjcfArm`: 1 - its bodies' ``gravcomp``). Pinocchio's model
+        carries ``fraction * gravity``, so ``g(q)`` is the uncompensated part everywhere."""
+        return 1.0
 
     def _set_joint_maps(self) -> None:
         """Index maps between user angles ``q`` (n,) and Pinocchio configurations (nq,)."""
@@ -244,7 +255,7 @@ class UrdfArm:
         vector = as_vector(vector, 3, "gravity")
         clone = copy.copy(self)
         clone._model = pin.Model(self._model)
-        clone._model.gravity = pin.Motion(vector, np.zeros(3))
+        clone._model.gravity = pin.Motion(self._gravity_fraction * vector, np.zeros(3))
         clone._gravity_vector = vector
         clone._make_workspaces()  # again: the new model needs its own Data
         return clone
@@ -312,12 +323,12 @@ class UrdfArm:
 
     @property
     def urdf_text(self) -> str:
-        """The URDF XML the arm was built from (its visual geometry is drawn by :mod:`selfmotion.robot_view`)."""
+        """The XML the arm was built from, URDF (or MJCF for an MJCF arm); :mod:`selfmotion.robot_view` draws it."""
         return self._text
 
     @property
     def urdf_source(self) -> str:
-        """Path of the URDF file, or ``"the URDF text"`` for an arm built from XML text."""
+        """Path of the URDF (or MJCF) file, or ``"the URDF text"`` for an arm built from XML text."""
         return self._origin
 
     @property
@@ -326,7 +337,8 @@ class UrdfArm:
         return self._gravity_vector.copy()
 
     def __repr__(self) -> str:
-        return f"UrdfArm(name={self._name!r}, n={self.n}, tip={self._tip_name!r}, task={self._task_kind!r})"
+        return (f"{type(self).__name__}(name={self._name!r}, n={self.n}, tip={self._tip_name!r},"
+                f" task={self._task_kind!r})")
 
     # -- configurations ----------------------------------------------------------
     def to_pinocchio(self, q: ArrayLike) -> Array:

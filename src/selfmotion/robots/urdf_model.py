@@ -26,21 +26,29 @@ CONTINUOUS_JOINTS = {"JointModelRUBX", "JointModelRUBY", "JointModelRUBZ", "Join
 
 
 # -- reading -------------------------------------------------------------------
-def read_source(urdf: str | os.PathLike[str]) -> tuple[str, str]:
-    """The URDF text and a label for messages; a ``str`` starting with ``<`` is the text itself."""
+#: The words messages use for a description format's bodies: (one, several).
+BODY_WORDS = {"URDF": ("link", "links"), "MJCF": ("body", "bodies")}
+
+
+def read_source(urdf: str | os.PathLike[str], fmt: str = "URDF") -> tuple[str, str]:
+    """The text and a label for messages; a ``str`` starting with ``<`` is the text itself.
+
+    ``fmt``: ``"URDF"`` or ``"MJCF"``, the format named in the messages.
+    """
     if isinstance(urdf, str) and urdf.lstrip().startswith("<"):
-        return urdf, "the URDF text"
+        return urdf, f"the {fmt} text"
     if not isinstance(urdf, (str, os.PathLike)):
-        raise UrdfError(f"a URDF is given as a file path or as XML text, got {type(urdf).__name__}")
+        raise UrdfError(f"a{'n' if fmt == 'MJCF' else ''} {fmt} is given as a file path or as XML text,"
+                        f" got {type(urdf).__name__}")
     path = Path(urdf)
     try:
         return path.read_text(encoding="utf-8"), str(path)
     except FileNotFoundError:
-        raise UrdfError(f"URDF file not found: {path}; check the path") from None
+        raise UrdfError(f"{fmt} file not found: {path}; check the path") from None
     except IsADirectoryError:
-        raise UrdfError(f"{path} is a directory, not a URDF file") from None
+        raise UrdfError(f"{path} is a directory, not a{'n' if fmt == 'MJCF' else ''} {fmt} file") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise UrdfError(f"cannot read URDF file {path}: {exc}") from None
+        raise UrdfError(f"cannot read {fmt} file {path}: {exc}") from None
 
 
 def parse_xml(text: str, origin: str) -> ET.Element:
@@ -179,14 +187,15 @@ def few_names(names: Sequence[str], limit: int = 15) -> str:
     return shown + (f", ... ({len(names)} in all)" if len(names) > limit else "")
 
 
-def find_frame(model: pin.Model, name: str) -> int:
-    """Index of the frame called ``name``, links (BODY frames) first."""
+def find_frame(model: pin.Model, name: str, fmt: str = "URDF") -> int:
+    """Index of the frame called ``name``, links (BODY frames) first; ``fmt`` names the format in messages."""
     matches = [index for index, frame in enumerate(model.frames) if frame.name == name]
     if not matches:
         links = [frame.name for frame in model.frames if frame.type == pin.FrameType.BODY]
         close = difflib.get_close_matches(name, links, n=3)
         hint = f" Did you mean {', '.join(close)}?" if close else ""
-        raise UnknownFrameError(f"no frame named {name!r} in the URDF.{hint} Links: {few_names(links)}")
+        raise UnknownFrameError(f"no frame named {name!r} in the {fmt}.{hint}"
+                                f" {BODY_WORDS[fmt][1].capitalize()}: {few_names(links)}")
     bodies = [index for index in matches if model.frames[index].type == pin.FrameType.BODY]
     return (bodies or matches)[0]
 
@@ -202,8 +211,9 @@ def _frame_depth(model: pin.Model, index: int) -> int:
     return depth
 
 
-def default_tip(model: pin.Model) -> int:
+def default_tip(model: pin.Model, fmt: str = "URDF") -> int:
     """The deepest link rigidly attached to the last joint before the kinematic tree first branches."""
+    link, links = BODY_WORDS[fmt]
     children: list[list[int]] = [[] for _ in range(model.njoints)]
     for joint in range(1, model.njoints):
         children[model.parents[joint]].append(joint)
@@ -212,7 +222,7 @@ def default_tip(model: pin.Model) -> int:
         joint = children[joint][0]
     if joint == 0:
         if not children[0]:
-            raise UrdfError("the URDF has no movable joints: nothing to analyse")
+            raise UrdfError(f"the {fmt} has no movable joints: nothing to analyse")
         leaves = [
             frame.name for frame in model.frames
             if frame.type == pin.FrameType.BODY and frame.parentJoint > 0 and not children[frame.parentJoint]
@@ -220,7 +230,7 @@ def default_tip(model: pin.Model) -> int:
         branches = ", ".join(model.names[child] for child in children[0])
         raise UrdfError(
             f"cannot choose a default tip: the kinematic tree branches at the base (into {branches});"
-            f" pass tip=<link name>, for example one of: {few_names(leaves, 10)}"
+            f" pass tip=<{link} name>, for example one of: {few_names(leaves, 10)}"
         )
     carried = [
         index for index, frame in enumerate(model.frames)
@@ -230,9 +240,9 @@ def default_tip(model: pin.Model) -> int:
     if len(carried) > 1:
         others = [model.frames[index].name for index in carried if index != chosen]
         warnings.warn(
-            f"no tip given: chose {model.frames[chosen].name!r}, the deepest of the {len(carried)} links fixed to"
+            f"no tip given: chose {model.frames[chosen].name!r}, the deepest of the {len(carried)} {links} fixed to"
             f" the last joint before the tree branches ({model.names[joint]}; the others: {few_names(others, 6)});"
-            " pass tip=<link name> to choose another",
+            f" pass tip=<{link} name> to choose another",
             UrdfWarning, stacklevel=4,
         )
     return chosen

@@ -18,6 +18,7 @@ from ..errors import InvalidInputError, UrdfError, UrdfWarning
 from ..typing import Array
 from .base import JointLimits
 from .urdf_model import (
+    BODY_WORDS,
     CONTINUOUS_JOINTS,
     check_mimic_joints,
     couple_locked_mimics,
@@ -44,10 +45,11 @@ def reduced_model(
     origin: str,
     tip_index: int,
     locked_joints: Mapping[str, float | Sequence[float]] | None,
+    fmt: str = "URDF",
 ) -> tuple[pin.Model, pin.Frame, list[int]]:
     """The arm's model: ``full`` with every joint off the chain to the tip frame ``tip_index``
     (and every joint of ``locked_joints``) locked; returns it, the tip frame and the locked joint
-    ids of ``full``.
+    ids of ``full``. ``fmt`` (``"URDF"`` or ``"MJCF"``) names the description format in messages.
 
     Raises:
         UrdfError: no joint moves the tip, every joint is locked, a joint type other than
@@ -96,13 +98,16 @@ def reduced_model(
     moving_mass = sum(model.inertias[j].mass for j in range(1, model.njoints))
     if moving_mass < 0.0:
         raise UrdfError(
-            f"the links moved by the arm's joints have a negative total mass ({moving_mass:g} kg): a mass is"
-            " not physical; fix the <mass value=...> of the links"
+            f"the {BODY_WORDS[fmt][1]} moved by the arm's joints have a negative total mass ({moving_mass:g} kg):"
+            f" a mass is not physical; fix the {'<mass value=...>' if fmt == 'URDF' else '<inertial mass=...>'}"
+            f" of the {BODY_WORDS[fmt][1]}"
         )
     if moving_mass < MIN_TOTAL_MASS:
+        links = BODY_WORDS[fmt][1]
+        fix = "add <mass> and <inertia> to the links" if fmt == "URDF" else "add <inertial mass=... > to the bodies"
         raise UrdfError(
-            f"the links moved by the arm's joints have total mass {moving_mass:g} kg: the URDF lacks"
-            " <inertial> data, so there are no dynamics to analyse; add <mass> and <inertia> to the links"
+            f"the {links} moved by the arm's joints have total mass {moving_mass:g} kg: the {fmt} lacks"
+            f" <inertial> data, so there are no dynamics to analyse; {fix}"
         )
     return model, tip_frame, locked
 
@@ -137,10 +142,12 @@ def model_limits(model: pin.Model, plain_q: NDArray[np.int_], plain_v: NDArray[n
     )
 
 
-def check_model_quality(name: str, model: pin.Model, root: ET.Element, neutral_inertia: Array) -> None:
+def check_model_quality(name: str, model: pin.Model, root: ET.Element, neutral_inertia: Array,
+                        fmt: str = "URDF") -> None:
     """Warn (:class:`~selfmotion.errors.UrdfWarning`) about link inertias that are not positive definite,
     a joint-space inertia ``neutral_inertia`` singular at the neutral configuration, and joints without
-    effort limits. Called by the arm's constructor: ``stacklevel`` points at its caller.
+    effort limits. Called by the arm's constructor: ``stacklevel`` points at its caller. ``fmt``
+    (``"URDF"`` or ``"MJCF"``) names the description format in the messages.
     """
     inertias = link_inertias(root)
     moving_links = [
@@ -166,7 +173,7 @@ def check_model_quality(name: str, model: pin.Model, root: ET.Element, neutral_i
         warnings.warn(
             f"{name}: the joint-space inertia H is singular at the neutral configuration"
             f" (smallest eigenvalue {eigenvalues[0]:.3g}): some joint moves no inertia;"
-            " check the links' <inertial>",
+            f" check the {BODY_WORDS[fmt][1]}' <inertial>",
             UrdfWarning, stacklevel=4,
         )
     effort = model.effortLimit
@@ -176,7 +183,9 @@ def check_model_quality(name: str, model: pin.Model, root: ET.Element, neutral_i
     ]
     if no_effort:
         warnings.warn(
-            f"{name}: joint(s) {', '.join(no_effort)} have no (or zero) effort limit in the URDF, so torque"
-            " limits are unknown; give them with arm.with_limits(effort=...)",
+            f"{name}: joint(s) {', '.join(no_effort)} have no (or zero) effort limit in the {fmt}"
+            + (" (no actuatorfrcrange, and no actuator with a forcerange, or a motor with a ctrlrange)"
+               if fmt == "MJCF" else "")
+            + ", so torque limits are unknown; give them with arm.with_limits(effort=...)",
             UrdfWarning, stacklevel=4,
         )
