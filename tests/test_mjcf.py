@@ -315,3 +315,18 @@ def test_cli_html_of_an_mjcf_arm(tmp_path, capsys):
             "--animation", str(gif), "--fps", "10", "--animation-duration", "0.2"]
     assert main(argv) == 0, capsys.readouterr().err
     assert "link4_geom" in html.read_text() and gif.read_bytes()[:6] == b"GIF89a"
+
+
+def test_an_arm_pinocchio_reads_otherwise_than_mujoco_is_refused_at_load(monkeypatch):
+    import selfmotion.engines.mujoco_model as mujoco_model
+
+    compile_mjcf = mujoco_model.compile_mjcf
+
+    def heavier_link4(path, text=None):  # stands for any element Pinocchio's reader would miss
+        model = compile_mjcf(path, text)
+        model.body_mass[model.body("link4").id] *= 1.1
+        return model
+
+    monkeypatch.setattr(mujoco_model, "compile_mjcf", heavier_link4)
+    with pytest.raises(UrdfError, match="Pinocchio and MuJoCo read .*panda_like.xml differently: their mass matrices"):
+        _panda_like()

@@ -59,7 +59,7 @@ def _mujoco() -> Any:
     try:
         import mujoco
     except ImportError:  # pragma: no cover - mujoco is a dependency
-        raise MissingDependencyError("the MuJoCo engine needs the mujoco package: pip install 'mujoco>=3'") from None
+        raise MissingDependencyError("the MuJoCo engine needs the mujoco package: pip install 'mujoco>=3.14'") from None
     return mujoco
 
 

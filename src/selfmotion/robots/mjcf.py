@@ -48,7 +48,7 @@ from ..errors import UrdfError
 from .mjcf_dynamics import (actuation_refusals, dynamics_refusals, gravcomp_fraction, joint_effort, joint_id,
                             moving_bodies)
 from .urdf import UrdfArm
-from .urdf_model import native_stderr, read_source
+from .urdf_model import lock_configuration, native_stderr, read_source
 
 
 def is_mjcf(text: str) -> bool:
@@ -82,6 +82,7 @@ class MjcfArm(UrdfArm):
         if options.get("gravity") is None:
             options["gravity"] = np.array(self._compiled(origin).opt.gravity, dtype=float)
         self._build(text, origin, **options)
+        self._check_same_reading()
 
     def _compiled(self, origin: str) -> Any:
         """MuJoCo's model of the file (compiled once per arm; never modified)."""
@@ -107,6 +108,7 @@ class MjcfArm(UrdfArm):
             raise UrdfError(f"Pinocchio cannot build a model from {origin}: {'; '.join(log) or failure}") from None
         root.set("name", root.get("model", Path(origin).stem))
         self._read_origin = origin
+        self._full_model = model
         self._all_effort_sources = _take_mujoco_reading(self._compiled(origin), model, origin)
         return root, model
 
@@ -121,6 +123,49 @@ class MjcfArm(UrdfArm):
             raise UrdfError(f"{origin}: {refusals[0]}"
                             + (f" (and {len(refusals) - 1} more such elements)" if len(refusals) > 1 else ""))
         return 1.0 - gravcomp_fraction(compiled, moving_bodies(compiled, joints))
+
+    def _check_same_reading(self) -> None:
+        """Pinocchio's model must be MuJoCo's at a probe configuration: the mass matrix (with armature),
+        the gravity torque less gravcomp and the tip body's placement; else one line saying what differs."""
+        import mujoco
+
+        compiled = self._compiled(self._origin)
+        data = mujoco.MjData(compiled)
+        full = self._full_model
+        q_lock = lock_configuration(full, {full.getJointId(name): value
+                                           for name, value in dict(self._options["locked_joints"]).items()})
+        for name in self.locked_joint_names:  # the locked joints where Pinocchio locked them
+            joint, index = full.joints[full.getJointId(name)], joint_id(compiled, name)
+            if joint.nv == 1 and int(compiled.jnt_type[index]) in (int(mujoco.mjtJoint.mjJNT_HINGE),
+                                                                   int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                start = joint.idx_q
+                value = q_lock[start] if joint.nq == 1 else np.arctan2(q_lock[start + 1], q_lock[start])
+                data.qpos[compiled.jnt_qposadr[index]] = value
+        joints = [joint_id(compiled, name) for name in self.joint_names]
+        dofs = np.array([compiled.jnt_dofadr[index] for index in joints])
+        q = 0.3 + 0.1 * np.arange(self.n)
+        data.qpos[[compiled.jnt_qposadr[index] for index in joints]] = q
+        mujoco.mj_forward(compiled, data)
+        mass = np.zeros((compiled.nv, compiled.nv))
+        mujoco.mj_fullM(compiled, data, mass)
+        # at qd = 0: qfrc_bias is g(q) and qfrc_passive the gravcomp force (damping is zero)
+        differences = {
+            "mass matrices": (mass[np.ix_(dofs, dofs)], self.inertia(q),
+                              "check the moving bodies' <inertial> (or the geoms MuJoCo infers them from)"),
+            "gravity torques": (data.qfrc_bias[dofs] - data.qfrc_passive[dofs], self.gravity(q),
+                                "an element Pinocchio does not read"),
+        }
+        tip = int(mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_BODY, self.tip_frame))
+        if tip >= 0:
+            placement = self._placement(q)
+            differences["tip placements"] = (np.concatenate([data.xpos[tip], data.xmat[tip]]),
+                                             np.concatenate([placement.translation, placement.rotation.ravel()]),
+                                             "check the joints' ref and the bodies' frames")
+        for what, (theirs, mine, hint) in differences.items():
+            worst = float(np.abs(theirs - mine).max(initial=0.0))
+            if worst > 1e-8 * max(1.0, float(np.abs(mine).max(initial=0.0))):
+                raise UrdfError(f"Pinocchio and MuJoCo read {self._origin} differently: their {what} differ by"
+                                f" {worst:.3g} at q = 0.3 + 0.1 k rad; {hint}")
 
     @property
     def effort_sources(self) -> tuple[str, ...]:
