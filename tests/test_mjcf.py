@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import selfmotion
 import selfmotion.errors
@@ -125,7 +127,7 @@ Q7 = np.array([0.1, -0.5, 0.2, -2.0, 0.3, 1.8, 0.6])
 
 
 def _variant(tmp_path, old, new, name="variant.xml"):
-    """The Panda-like MJCF with ``old`` replaced by ``new`` (once), written next to nothing else."""
+    """The Panda-like MJCF with ``old`` replaced by ``new`` (once), written in ``tmp_path``."""
     text = PANDA_LIKE.read_text()
     assert old in text, old
     path = tmp_path / name
@@ -330,3 +332,40 @@ def test_an_arm_pinocchio_reads_otherwise_than_mujoco_is_refused_at_load(monkeyp
     monkeypatch.setattr(mujoco_model, "compile_mjcf", heavier_link4)
     with pytest.raises(UrdfError, match="Pinocchio and MuJoCo read .*panda_like.xml differently: their mass matrices"):
         _panda_like()
+
+
+@settings(max_examples=25, deadline=None)
+@given(actuators=st.lists(st.tuples(st.sampled_from([-3.0, -1.0, 0.5, 2.0, 10.0]),  # gear
+                                    st.one_of(st.none(), st.tuples(st.floats(-9, 0), st.floats(0.5, 9))),  # ctrl
+                                    st.one_of(st.none(), st.tuples(st.floats(-20, -0.5), st.floats(0, 20)))),  # force
+                          min_size=0, max_size=2),
+       joint_range=st.one_of(st.none(), st.tuples(st.floats(-30, -1), st.floats(1, 30))))
+def test_joint_effort_is_the_smaller_end_of_the_torque_mujoco_can_deliver(actuators, joint_range):
+    import itertools
+
+    import mujoco
+
+    from selfmotion.robots.mjcf_dynamics import joint_effort
+
+    def attribute(name, pair):
+        return "" if pair is None else f' {name}="{pair[0]!r} {pair[1]!r}"'
+
+    motors = "".join(f'<motor joint="hinge" gear="{gear!r}"{attribute("ctrlrange", ctrl)}{attribute("forcerange", force)}/>'
+                     for gear, ctrl, force in actuators)
+    model = mujoco.MjModel.from_xml_string(
+        f'<mujoco><worldbody><body><joint name="hinge"{attribute("actuatorfrcrange", joint_range)}/>'
+        f'<geom size="0.1"/></body></worldbody><actuator>{motors}</actuator></mujoco>')
+    effort, source = joint_effort(model, 0)
+    data = mujoco.MjData(model)
+    torques = []
+    for signs in itertools.product((-1.0, 1.0), repeat=model.nu):  # every actuator saturated either way
+        data.ctrl[:] = np.array(signs) * 1e9
+        mujoco.mj_forward(model, data)
+        torques.append(float(data.qfrc_actuator[0]))
+    if not actuators:
+        torques = [joint_range[0], joint_range[1]] if joint_range else [-1e18, 1e18]
+    expected = min(-min(torques), max(torques))
+    if expected >= 1e8 or not expected > 0:  # an unbounded actuator (no ctrlrange, no forcerange): no limit
+        assert effort == np.inf and "no" in source.split(":")[1][:12]
+    else:
+        assert effort == pytest.approx(expected, rel=1e-12), source

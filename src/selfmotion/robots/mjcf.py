@@ -122,7 +122,8 @@ class MjcfArm(UrdfArm):
         if refusals:
             raise UrdfError(f"{origin}: {refusals[0]}"
                             + (f" (and {len(refusals) - 1} more such elements)" if len(refusals) > 1 else ""))
-        return 1.0 - gravcomp_fraction(compiled, moving_bodies(compiled, joints))
+        self._gravcomp = gravcomp_fraction(compiled, moving_bodies(compiled, joints))
+        return 1.0 - self._gravcomp
 
     def _check_same_reading(self) -> None:
         """Pinocchio's model must be MuJoCo's at a probe configuration: the mass matrix (with armature),
@@ -175,7 +176,7 @@ class MjcfArm(UrdfArm):
     @property
     def gravcomp(self) -> float:
         """The MJCF's ``gravcomp`` of the bodies the arm moves (0: none); the model feels ``1 - gravcomp``."""
-        return 1.0 - self._gravity_fraction
+        return self._gravcomp
 
     def unmodelled_actuation(self) -> tuple[str, ...]:
         """One line per actuator that pushes the arm's joints by itself at zero control (a servo's
