@@ -5,6 +5,10 @@
   locks (fingers, a torso, joints beyond the tip) made ``fixed`` at their lock
   values, so MuJoCo's URDF importer fuses their bodies into the parent exactly as
   ``pinocchio.buildReducedModel`` merges their inertias.
+* :class:`~selfmotion.robots.mjcf.MjcfArm`: its own MJCF file, as MuJoCo compiles it, with
+  the locked joints removed (welded at 0) and with them the fixed tendons, equality
+  constraints and actuators that name them, and the ``<sensor>`` and ``<keyframe>``
+  sections; an arm with a servo on its joints is refused (:meth:`~selfmotion.robots.mjcf.MjcfArm.check_simulable`).
 * :class:`~selfmotion.robots.planar.PlanarArm`: the URDF of
   :func:`~selfmotion.robots.planar_urdf.planar_urdf`, with the out-of-plane moments
   ``ixx = iyy`` set to ``izz / 2`` (a thin plate: MuJoCo rejects inertias that
@@ -15,8 +19,9 @@ MuJoCo's compiler options: ``discardvisual``, ``fusestatic`` (fixed links merged
 ``inertiafromgeom="false"`` (inertia only from ``<inertial>``, never from geoms),
 ``angle="radian"``. After compilation: gravity set to the arm's, every constraint
 disabled (no contacts, no joint limits: limits are the analysis's business, not the
-plant's), armature and joint stiffness zero; the URDF's ``<dynamics damping>`` is
-kept (``keep_damping=False`` drops it; the controller's model never has it), and
+plant's), the controller's armature (0 for URDF and planar arms), joint stiffness zero;
+the joint damping (a URDF's ``<dynamics damping>``, an MJCF's ``damping``) is kept
+(``keep_damping=False`` drops it; the controller's model never has it), and
 ``frictionloss`` (a constraint) is off with the constraints. Integrator: RK4.
 """
 
@@ -305,10 +310,8 @@ def _check_same_dynamics(mujoco: Any, model: Any, arm: Any, qpos: np.ndarray, do
         names = arm.joint_names
         where = names[row] if row == column else f"{names[row]} and {names[column]}"
         raise UrdfError(f"MuJoCo and Pinocchio read different inertias from {source}"
-                        f" (mass matrices differ by {difference.max():.3g} kg m^2 at q = 0.3 rad, most at {where});"
-                        " give every moving body an explicit <inertial>" + (
-                            " (MuJoCo infers missing ones from the geoms, Pinocchio does not)"
-                            if source.endswith(".xml") or ".xml " in source else ""))
+                        f" (mass matrices differ by {difference.max():.3g} at q = 0.3, most at {where});"
+                        " give every moving body an explicit <inertial>")
     # at qd = 0: qfrc_bias is g(q), qfrc_passive the gravcomp force (damping is zero)
     gravity = data.qfrc_bias[dofs] - data.qfrc_passive[dofs]
     expected = np.asarray(arm.gravity(q), dtype=float)
