@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pickle
 import re
 from pathlib import Path
 
@@ -227,6 +228,9 @@ def test_gravcomp_is_gravity_scaled_in_both_engines(tmp_path):
                                atol=1e-12)
     np.testing.assert_allclose(arm.with_gravity(5.0).gravity(Q7), 0.75 * plain.with_gravity(5.0).gravity(Q7),
                                rtol=1e-12, atol=1e-12)
+    clone = pickle.loads(pickle.dumps(arm))  # a worker's copy (an atlas) models it too
+    assert clone.gravcomp == 0.25 and clone.effort_sources == arm.effort_sources
+    np.testing.assert_array_equal(clone.gravity(Q7), arm.gravity(Q7))
     built = build_mujoco_arm(arm)
     assert "gravcomp 0.25" in built.description
     data = mujoco.MjData(built.model)
