@@ -186,6 +186,14 @@ def test_an_mjcf_without_effort_limits_is_told_so_in_mjcf_terms(tmp_path):
     messages = " ".join(str(item.message) for item in caught)
     assert arm.limits.effort[0] == np.inf and "joint(s) joint1 have no (or zero) effort limit in the MJCF" in messages
     assert "URDF" not in messages and "no effort limit (no actuator on it" in arm.effort_sources[0]
+    tendon = _variant(tmp_path, '<fixed name="split">', '<fixed name="wrist"><joint joint="joint6" coef="1"/>'
+                      '<joint joint="joint7" coef="1"/></fixed><fixed name="split">', "tendon.xml")
+    tendon.write_text(tendon.read_text().replace('<motor name="actuator7" class="wrist" joint="joint7"/>',
+                                                 '<motor name="actuator7" tendon="wrist" gear="2" ctrlrange="-6 6"/>'))
+    with pytest.warns(UrdfWarning, match="joint7 have no"):
+        sources = _panda_like(tendon).effort_sources
+    assert sources[6] == "'joint7': no effort limit (actuator 'actuator7' drives it through a tendon (not counted))"
+    assert sources[5].endswith("x gear 2; actuator 'actuator7' drives it through a tendon (not counted)")
     with pytest.raises(UrdfError, match="^MJCF file not found: .*missing.xml"):
         MjcfArm(tmp_path / "missing.xml")
     with pytest.raises(selfmotion.errors.UnknownFrameError, match="in the MJCF.* Bodies: .*link1"):

@@ -117,8 +117,13 @@ def joint_effort(model: Any, joint: int) -> tuple[float, str]:
         parts.append(f"{'clipped by ' if binding and actuators else ''}the joint's actuatorfrcrange"
                      f" [{range_low:g}, {range_high:g}]" + ("" if binding else " (not binding)"))
     effort = min(-low, high)
+    uncounted = [f"actuator {_name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator)} drives it through a tendon"
+                 " (not counted)" for actuator in range(model.nu)
+                 if int(model.actuator_trntype[actuator]) == int(mujoco.mjtTrn.mjTRN_TENDON)
+                 and joint in _tendon_bodies_and_joints(model, int(model.actuator_trnid[actuator, 0]))[1]]
     if not parts:
-        return math.inf, f"{name}: no effort limit (no actuator on it, no actuatorfrcrange)"
+        return math.inf, f"{name}: no effort limit ({'; '.join(uncounted) or 'no actuator on it, no actuatorfrcrange'})"
+    parts.extend(uncounted)
     if not effort > 0.0:
         return math.inf, f"{name}: no usable effort limit (torque range [{low:g}, {high:g}] {unit} from {'; '.join(parts)})"
     if not math.isfinite(effort):
