@@ -9,7 +9,7 @@ import pytest
 
 import selfmotion
 from selfmotion import schemes
-from selfmotion.controllers import CONTROLLERS, PAPER_SCHEMES, controller
+from selfmotion.controllers import CONTROLLERS, PAPER_SCHEMES, PRESETS, controller
 from selfmotion.errors import InvalidInputError, SingularConfigurationError
 from selfmotion.robots.planar import paper_arm
 
@@ -128,7 +128,7 @@ def test_bad_options_and_singular_operational_space():
         controller(ARM, "operational-space").step(stretched, np.zeros(3), 0.0)
     with pytest.raises(SingularConfigurationError):
         controller(ARM, "torque-min").step(stretched, np.zeros(3), 0.0)
-    assert set(PAPER_SCHEMES) == set(schemes.SCHEMES) and len(CONTROLLERS) == 7
+    assert set(PAPER_SCHEMES) == set(schemes.SCHEMES) and len(CONTROLLERS) == 7 + len(PRESETS)
 
 
 def test_franka_damped_projector_option(panda):

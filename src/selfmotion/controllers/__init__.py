@@ -5,7 +5,15 @@ integrates ``ctl.last_qdd``) and by the MuJoCo engine (which applies the torque)
 
 * the paper's schemes (:mod:`~selfmotion.controllers.paper_schemes`) as computed-torque controllers;
 * ``cartesian-impedance`` (:mod:`~selfmotion.controllers.impedance`, Franka's example controller);
-* ``operational-space`` (:mod:`~selfmotion.controllers.operational_space`, Khatib 1987).
+* ``operational-space`` (:mod:`~selfmotion.controllers.operational_space`, Khatib 1987);
+* the presets, each a published controller exactly as written (:data:`PRESETS`): ``franka-ros``,
+  ``franka-ros2``, ``libfranka`` (:mod:`~selfmotion.controllers.franka`) and ``robosuite-osc``
+  (:mod:`~selfmotion.controllers.robosuite`); each names its source (``ctl.source``), its control
+  rate (``ctl.control_rate``, Hz) and who compensates gravity.
+
+``step()`` returns the torque the arm's joints feel (what a simulator applies); ``command_torque()``
+what is sent to the robot's interface: a Franka adds ``g(q)`` itself, so a Franka preset's
+``command_torque()`` is ``step() - g(q)``; elsewhere the two are the same torque.
 """
 
 from __future__ import annotations
@@ -14,26 +22,48 @@ import inspect
 from typing import Any
 
 from ..errors import InvalidInputError
+from ..robots.base import Arm
 from .base import Controller, PostureLaw, TaskReference
+from .franka import FRANKA_PRESETS
 from .impedance import CartesianImpedanceController
 from .operational_space import OperationalSpaceController
 from .paper_schemes import PAPER_SCHEMES, SchemeController
+from .robosuite import RobosuiteOscController
 
-__all__ = ["CONTROLLERS", "PAPER_SCHEMES", "TORQUE_CONTROLLERS", "Controller", "controller",
+__all__ = ["CONTROLLERS", "PAPER_SCHEMES", "PRESETS", "TORQUE_CONTROLLERS", "controller_class", "Controller", "controller",
            "SchemeController", "CartesianImpedanceController", "OperationalSpaceController",
-           "PostureLaw", "TaskReference"]
+           "PostureLaw", "TaskReference", "controller_options"]
 
 _TORQUE_CLASSES = {"cartesian-impedance": CartesianImpedanceController,
                    "operational-space": OperationalSpaceController}
 #: Controllers that compute a torque law directly (not an acceleration-level scheme).
 TORQUE_CONTROLLERS: tuple[str, ...] = tuple(_TORQUE_CLASSES)
+_PRESET_CLASSES: dict[str, type] = {**FRANKA_PRESETS, RobosuiteOscController.name: RobosuiteOscController}
+#: Published controllers exactly as written, each with its own options and defaults (``ctl.source``).
+PRESETS: tuple[str, ...] = tuple(_PRESET_CLASSES)
 #: Every name :func:`controller` accepts.
-CONTROLLERS: tuple[str, ...] = PAPER_SCHEMES + TORQUE_CONTROLLERS
+CONTROLLERS: tuple[str, ...] = PAPER_SCHEMES + TORQUE_CONTROLLERS + PRESETS
 
 
 def _options_of(cls: type) -> list[str]:
     return [name for name, p in inspect.signature(cls).parameters.items()
             if p.kind is inspect.Parameter.KEYWORD_ONLY]
+
+
+def controller_class(scheme: str) -> type:
+    """The class behind the controller called ``scheme``; an unknown name is an :class:`InvalidInputError`."""
+    if scheme in PAPER_SCHEMES:
+        return SchemeController
+    if scheme in _TORQUE_CLASSES:
+        return _TORQUE_CLASSES[scheme]
+    if scheme in _PRESET_CLASSES:
+        return _PRESET_CLASSES[scheme]
+    raise InvalidInputError(f"unknown controller {scheme!r}; choose one of: {', '.join(CONTROLLERS)}")
+
+
+def controller_options(scheme: str) -> list[str]:
+    """The keyword options the controller ``scheme`` takes."""
+    return _options_of(controller_class(scheme))
 
 
 def controller(arm: Any, scheme: str, **options: Any) -> Controller:
@@ -46,17 +76,17 @@ def controller(arm: Any, scheme: str, **options: Any) -> Controller:
             (:class:`SchemeController`): ``task``, ``target``, ``feedback_gains``,
             ``damping``. ``cartesian-impedance`` / ``operational-space``: ``task``,
             ``target``, ``stiffness``, ``task_damping``, ``nullspace_stiffness``,
-            ``nullspace_damping``, ``posture``, ``compensate_coriolis``, ``compensate_gravity``.
+            ``nullspace_damping``, ``posture``, ``compensate_coriolis``, ``compensate_gravity``
+            (``cartesian-impedance`` also ``projector_damping``, ``orientation_error``). A preset
+            (:data:`PRESETS`): its own (``selfmotion controllers`` lists them).
 
     Raises:
-        InvalidInputError: an unknown scheme or an option it does not take.
+        InvalidInputError: not an arm model, an unknown scheme, or an option it does not take.
     """
-    if scheme in PAPER_SCHEMES:
-        cls: type = SchemeController
-    elif scheme in _TORQUE_CLASSES:
-        cls = _TORQUE_CLASSES[scheme]
-    else:
-        raise InvalidInputError(f"unknown controller {scheme!r}; choose one of: {', '.join(CONTROLLERS)}")
+    if not isinstance(arm, Arm):
+        hint = f" (load it first: sm.load({arm!r}))" if isinstance(arm, str) else ""
+        raise InvalidInputError(f"controller needs an arm model, got {type(arm).__name__} {arm!r}{hint}")
+    cls = controller_class(scheme)
     allowed = _options_of(cls)
     unknown = sorted(set(options) - set(allowed))
     if unknown:

@@ -15,12 +15,20 @@ representation, or (the default) the tip held still at its value at the first
 call to ``step`` (:meth:`TaskReference.reset` forgets it).
 
 The arrays returned by ``step`` and ``last_qdd`` are fresh each call (safe to keep).
-Input checks are what is cheap: shapes come from the arm, values are trusted.
+
+``step`` checks what is cheap (:func:`checked_step`): ``q`` and ``qd`` are one state each, ``(n,)``
+finite numbers (lists are converted; a batch ``(k, n)`` is refused, a controller carries state
+between calls), ``t`` a number. One controller object may be shared between threads: its ``step``
+calls run one at a time (a lock per controller: the model workspace, the held target and the
+filters are per controller), so each returns the torque of its own state; ``last_qdd``/``last_tau``
+are those of whichever call finished last, so threads should use the returned torque (or one
+controller each, which also runs in parallel where the model code releases the GIL).
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable, Protocol, Sequence, runtime_checkable
+import functools
+from typing import Any, Callable, Protocol, Sequence, TypeVar, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -76,6 +84,49 @@ class TaskReference:
         if self._hold is None:
             self._hold = self._arm.task(q)
         return self._hold, self._still, self._still
+
+
+def joint_state(value: Any, n: int, name: str) -> Array:
+    """``value`` as one finite joint vector (n,); a list is converted, anything else is a one-line error."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
+        array = value
+    else:
+        try:
+            array = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{name} must be {n} numbers (rad, rad/s), got {value!r}") from None
+        if array.ndim == 2 and array.shape[1] == n:
+            raise InvalidInputError(f"step takes one state: {name} of shape ({n},), got a batch {array.shape};"
+                                    f" call step once per state (a controller keeps its target and filters)")
+        if array.shape != (n,):
+            raise InvalidInputError(f"{name} must have shape ({n},), got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise InvalidInputError(f"{name} contains NaN or infinite values: {array.tolist()}")
+    return array
+
+
+StepMethod = TypeVar("StepMethod", bound=Callable[..., Array])
+
+
+def checked_step(method: StepMethod) -> StepMethod:
+    """``step(q, qd, t)`` with its inputs checked (:func:`joint_state`) and run under the controller's lock.
+
+    The controller sets ``self._step_lock = threading.Lock()`` in ``__init__``.
+    """
+
+    @functools.wraps(method)
+    def step(self: Any, q: Any, qd: Any, t: Any = 0.0) -> Array:
+        n = self.arm.n
+        q, qd = joint_state(q, n, "q"), joint_state(qd, n, "qd")
+        try:
+            time = float(t)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"t must be a number (s), got {t!r}") from None
+        with self._step_lock:
+            result: Array = method(self, q, qd, time)
+        return result
+
+    return step  # type: ignore[return-value]
 
 
 def gain_vector(value: ArrayLike | None, size: int, name: str, *, pose: bool = False) -> Array:

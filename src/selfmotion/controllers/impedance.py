@@ -1,51 +1,56 @@
-"""Cartesian impedance control with a null-space posture spring (Franka's example controller).
+"""Cartesian impedance control with a null-space posture spring: the textbook law, every term an option.
 
-Source: franka_ros, ``franka_example_controllers/src/cartesian_impedance_example_controller.cpp``
-(``CartesianImpedanceExampleController::update``), github.com/frankaemika/franka_ros. Its law:
+This is the general law (Hogan's impedance with a kinematic null-space projector, as in Ott's
+*Cartesian Impedance Control of Redundant and Flexible-Joint Robots*, 2008), not a copy of any one
+robot's code: the Franka example controllers, exactly as written, are the presets ``franka-ros``,
+``franka-ros2`` and ``libfranka`` (:mod:`~selfmotion.controllers.franka`). The law:
 
-    tau = J^T (-K e - D (J qd - xd)) + (I - J^T (J^+)^T) (K_n (q_n - q) - D_n qd) + c(q, qd) [+ g(q)]
+    tau = J^T (K e - D (J qd - xd)) + (I - J^T (J^T)^#) (K_n (q_n - q) - D_n qd) + c(q, qd) [+ g(q)]
 
-* ``e = x - x_d`` is *current minus desired* (Franka's sign; ``= -task_error(q, x_d)``):
-  position ``p - p_d``, orientation the axis-angle vector of ``R R_d^T`` (Franka
-  computes it from the quaternion ``orientation * orientation_d.inverse()`` after
-  aligning the hemispheres; older versions used that quaternion's vector part,
-  ``sin(theta/2)`` instead of ``theta``: the same to first order). World axes, like ``J``.
-* ``J^+`` is the kinematic (Moore-Penrose) pseudoinverse, so the null-space
-  projector ``I - J^T (J^+)^T`` is *not* dynamically consistent: a posture torque
-  far from ``q_n`` pushes the tip (the task spring then balances it). Franka's code
-  takes ``(J^T)^+`` from its ``pseudoInverse`` (``pseudo_inversion.h``), which is
-  *damped* by default, ``(J^T)^# = (J J^T + lambda^2 I)^-1 J`` with ``lambda = 0.2``;
-  ``projector_damping=0.2`` reproduces that (default 0: the exact projector of
-  THEORY.md). Either way a null-space velocity ``qd = s u`` is projected exactly
-  (``J u = 0``); only the posture spring leaks into the task with damping.
-* ``K``, ``D`` (N/m, N s/m for positions; N m/rad, N m s/rad for orientation),
-  ``D`` default ``2 sqrt(K)`` (Franka's "damping ratio 1"); Franka's default
-  stiffnesses are 200 N/m and 10 N m/rad (its dynamic-reconfigure file), used here.
-* ``c`` is compensated (Franka adds ``coriolis``; option ``compensate_coriolis``);
-  gravity is compensated by the robot itself on a Franka (``+g`` here, option
-  ``compensate_gravity``). ``xd`` (zero when holding) is the commanded task velocity.
+* ``e`` is *target minus current* (``= task_error(q, x_d)``): position ``p_d - p``; orientation
+  (option ``orientation_error``) ``"log"`` (default), ``log3(R_d R^T) = theta a``, or ``"quaternion"``,
+  the error quaternion's vector part ``sin(theta/2) a`` (what Franka's code uses; see
+  :mod:`~selfmotion.controllers.orientation`). World axes, like ``J``.
+* ``(J^T)^# = (J J^T + lambda^2 I)^-1 J`` with ``lambda = projector_damping`` (default 0: the exact
+  kinematic projector ``I - J^T (J^+)^T`` of THEORY.md; Franka's code damps with 0.2). The projector
+  is not dynamically consistent: a posture torque far from ``q_n`` pushes the tip (the task spring then
+  balances it). A null-space velocity ``qd = s u`` is projected exactly (``J u = 0``) either way.
+* ``K``, ``D`` (N/m, N s/m for positions; N m/rad, N m s/rad for orientation), ``D`` default ``2 sqrt(K)``
+  (damping ratio 1 with unit inertia); default stiffnesses 200 N/m and 10 N m/rad. ``K_n`` default 0
+  (no posture spring), ``D_n`` default ``2 sqrt(K_n)``.
+* ``c`` is compensated (option ``compensate_coriolis``), and ``g`` too (option ``compensate_gravity``,
+  default True): ``step()`` is the torque the joints feel. On a Franka the robot adds ``g`` itself; use
+  the Franka presets there, whose ``command_torque()`` is what the robot is sent.
+* ``xd`` (zero when holding) is the commanded task velocity.
 """
 
 from __future__ import annotations
+
+import threading
 
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..errors import InvalidInputError
 from ..kernels import COMPENSATION_CODES, impedance_step
 from ..linalg import pseudoinverse
-from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, forward_acceleration,
+from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, checked_step, cholesky, cholesky_solve, forward_acceleration,
                    gain_vector, non_negative)
 from .nullspace_law import NullspaceLaw
+from .orientation import quaternion_error, target_rotation
 from .terms import compensation, model_terms
+
+#: The orientation errors of option ``orientation_error`` (:mod:`~selfmotion.controllers.orientation`).
+ORIENTATION_ERRORS = ("log", "quaternion")
 
 #: Franka example defaults: translational (N/m) and rotational (N m/rad) stiffness.
 FRANKA_STIFFNESS = (200.0, 10.0)
 
 
 class CartesianImpedanceController:
-    """Franka-style Cartesian impedance with null-space posture (see the module docstring).
+    """Cartesian impedance with a null-space posture spring, the textbook law (see the module docstring).
 
     Args:
         arm: the arm model.
@@ -62,6 +67,7 @@ class CartesianImpedanceController:
         compensate_gravity: add ``g(q)`` (default True: a Franka compensates gravity itself).
         projector_damping: ``lambda`` of the pseudoinverse in the projector (0: exact;
             Franka's code: 0.2).
+        orientation_error: ``"log"`` (``theta a``, default) or ``"quaternion"`` (``sin(theta/2) a``), pose tasks.
     """
 
     name = "cartesian-impedance"
@@ -70,9 +76,11 @@ class CartesianImpedanceController:
                  stiffness: ArrayLike | None = None, task_damping: ArrayLike | None = None,
                  nullspace_stiffness: float = 0.0, nullspace_damping: float | None = None,
                  posture: ArrayLike | None = None, compensate_coriolis: bool = True,
-                 compensate_gravity: bool = True, projector_damping: float = 0.0) -> None:
+                 compensate_gravity: bool = True, projector_damping: float = 0.0,
+                 orientation_error: str = "log") -> None:
         m, pose = arm.m, arm.m == 6
         self.arm = arm
+        self._step_lock = threading.Lock()
         self.reference = TaskReference(arm, task, target)
         default = FRANKA_STIFFNESS if pose else FRANKA_STIFFNESS[0]
         self.stiffness = gain_vector(default if stiffness is None else stiffness, m, "stiffness", pose=pose)
@@ -82,6 +90,12 @@ class CartesianImpedanceController:
         self.compensate_coriolis = bool(compensate_coriolis)
         self.compensate_gravity = bool(compensate_gravity)
         self.projector_damping = non_negative(projector_damping, "projector_damping")
+        if orientation_error not in ORIENTATION_ERRORS:
+            raise InvalidInputError(f"orientation_error must be one of {', '.join(ORIENTATION_ERRORS)},"
+                                    f" got {orientation_error!r}")
+        if orientation_error == "quaternion" and not pose:
+            raise InvalidInputError(f"orientation_error applies to pose tasks (m = 6); {arm.name} has m = {m}")
+        self.orientation_error = orientation_error
         self.last_qdd: Array = np.zeros(arm.n)
         self.last_tau: Array = np.zeros(arm.n)
         self._held = task is None and target is None  # the tip's first value, the reference's own array
@@ -116,12 +130,16 @@ class CartesianImpedanceController:
             return torque - J.T @ (pseudoinverse(J).T @ torque)
         return torque - J.T @ cholesky_solve(factor, J @ torque)
 
+    @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         terms = self._terms
         J, _, H, nonlinear = terms.update(q, qd)
         x, xd, _ = self.reference(q, t)
         error = terms.task_error(q, x, self._held)  # target minus current: Franka's -e
+        if self.orientation_error == "quaternion":
+            error = error.copy()
+            error[3:] = quaternion_error(target_rotation(x), self.arm.task(q)[:3, :3])
         posture_torque = self.posture_law(q, qd)
         gravity = terms.gravity(q) if self._needs_gravity else self._no_gravity
         out = np.empty((2, q.shape[0]))

@@ -21,6 +21,8 @@ operational space formulation", IEEE J. Robotics and Automation 3(1), 1987. The 
 
 from __future__ import annotations
 
+import threading
+
 from typing import Any
 
 import numpy as np
@@ -28,7 +30,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import SingularConfigurationError
 from ..kernels import operational_space_step
-from .base import Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
+from .base import checked_step, Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
 from .nullspace_law import NullspaceLaw
 from .terms import model_terms
 
@@ -61,6 +63,7 @@ class OperationalSpaceController:
                  compensate_gravity: bool = True) -> None:
         m, pose = arm.m, arm.m == 6
         self.arm = arm
+        self._step_lock = threading.Lock()
         self.reference = TaskReference(arm, task, target)
         self.stiffness = gain_vector(DEFAULT_GAINS[0] if stiffness is None else stiffness, m, "stiffness", pose=pose)
         self.task_damping = gain_vector(DEFAULT_GAINS[1] if task_damping is None else task_damping, m,
@@ -91,6 +94,7 @@ class OperationalSpaceController:
             posture=None if law.posture is None else law.posture.copy(), projector="dynamically-consistent",
             projector_damping=0.0, compensates_gravity=self.compensate_gravity, compensates_coriolis=False)
 
+    @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         terms = self._terms

@@ -21,6 +21,8 @@ A Jacobian that has lost rank raises :class:`~selfmotion.errors.SingularConfigur
 
 from __future__ import annotations
 
+import threading
+
 from typing import Any, Sequence
 
 import numpy as np
@@ -29,7 +31,7 @@ from scipy.linalg import lapack
 
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..linalg import RANK_TOLERANCE, torque_minimizing_inverse
-from .base import Array, TaskReference, cholesky, cholesky_solve, TaskTrajectory, feedback_pair, non_negative
+from .base import checked_step, Array, TaskReference, cholesky, cholesky_solve, TaskTrajectory, feedback_pair, non_negative
 from ..kernels import LAW_CODES, redundancy_one_step
 from .terms import model_terms
 
@@ -59,6 +61,7 @@ class SchemeController:
             raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(PAPER_SCHEMES)}")
         self.name = scheme
         self.arm = arm
+        self._step_lock = threading.Lock()
         self.reference = TaskReference(arm, task, target)
         self.gains = feedback_pair(feedback_gains, arm.m)
         self.damping = non_negative(damping, "damping")
@@ -87,6 +90,7 @@ class SchemeController:
         """Forget the held target (and posture): the next ``step`` takes them again."""
         self.reference.reset()
 
+    @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         J, bias, H, nonlinear = self._terms.update(q, qd)
