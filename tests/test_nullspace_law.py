@@ -37,20 +37,24 @@ def test_the_self_motion_mode_sees_exactly_the_reported_posture_law(panda, schem
 
 
 PRESET_OPTIONS = {"franka-ros": {"nullspace_stiffness": 3.0}, "franka-ros2": {"nullspace_stiffness": 3.0},
-                  "libfranka": {}, "robosuite-osc": {"nullspace_kp": 7.0}}
+                  "libfranka": {}, "robosuite-osc": {"nullspace_kp": 7.0},
+                  "isaaclab-osc": {"nullspace_control": "position", "inertial_dynamics_decoupling": True}}
+CORIOLIS_COMPENSATED = {"franka-ros", "franka-ros2", "libfranka", "robosuite-osc"}
 
 
 @pytest.mark.parametrize("preset", sorted(PRESET_OPTIONS))
 def test_every_preset_reports_the_posture_law_its_torque_contains(panda, preset):
     """u^T tau = u^T (tau_0 + g + c) for the presets too, with the mass-weighted law of robosuite (tau_0 = H ...)
-    and none at all for libfranka; the projector (damped, dynamically consistent) is invisible along u."""
+    (IsaacLab's too) and none at all for libfranka; the projector (damped, dynamically consistent) is invisible along u."""
     assert set(PRESET_OPTIONS) == set(sm.controllers.PRESETS)
     rng = np.random.default_rng(5)
     posture = READY + rng.uniform(-0.3, 0.3, 7)
     ctl = sm.controller(panda, preset, posture=posture, target=panda.task(READY), **PRESET_OPTIONS[preset])
     law = ctl.nullspace_law
     expected_kind = {"libfranka": "none", "robosuite-osc": "mass-weighted"}.get(preset, "joint-spring")
-    assert law.posture_kind == expected_kind and law.compensates_gravity and law.compensates_coriolis
+    expected_kind = "mass-weighted" if preset == "isaaclab-osc" else expected_kind
+    assert law.posture_kind == expected_kind and law.compensates_gravity
+    assert law.compensates_coriolis == (preset in CORIOLIS_COMPENSATED)
     if expected_kind != "none":
         np.testing.assert_array_equal(law.posture, posture)
     for _ in range(5):
@@ -58,7 +62,8 @@ def test_every_preset_reports_the_posture_law_its_torque_contains(panda, preset)
         qd = rng.uniform(-0.3, 0.3, 7)
         tau = ctl.step(q, qd, 0.0)
         u = oriented_null_vector(panda.jacobian(q))
-        expected = u @ (law.posture_torque(q, qd, panda.inertia(q)) + panda.gravity(q) + panda.coriolis(q, qd))
+        compensation = panda.gravity(q) + (panda.coriolis(q, qd) if law.compensates_coriolis else 0.0)
+        expected = u @ (law.posture_torque(q, qd, panda.inertia(q)) + compensation)
         assert u @ tau == pytest.approx(expected, abs=1e-9 * max(1.0, np.abs(tau).max()))
 
 

@@ -7,8 +7,8 @@ integrates ``ctl.last_qdd``) and by the MuJoCo engine (which applies the torque)
 * ``cartesian-impedance`` (:mod:`~selfmotion.controllers.impedance`, Franka's example controller);
 * ``operational-space`` (:mod:`~selfmotion.controllers.operational_space`, Khatib 1987);
 * the presets, each a published controller exactly as written (:data:`PRESETS`): ``franka-ros``,
-  ``franka-ros2``, ``libfranka`` (:mod:`~selfmotion.controllers.franka`) and ``robosuite-osc``
-  (:mod:`~selfmotion.controllers.robosuite`); each names its source (``ctl.source``), its control
+  ``franka-ros2``, ``libfranka`` (:mod:`~selfmotion.controllers.franka`), ``robosuite-osc``
+  (:mod:`~selfmotion.controllers.robosuite`) and ``isaaclab-osc`` (:mod:`~selfmotion.controllers.isaaclab`); each names its source (``ctl.source``), its control
   rate (``ctl.control_rate``, Hz) and who compensates gravity.
 
 ``step()`` returns the torque the arm's joints feel (what a simulator applies); ``command_torque()``
@@ -28,6 +28,7 @@ from .franka import FRANKA_PRESETS
 from .impedance import CartesianImpedanceController
 from .operational_space import OperationalSpaceController
 from .paper_schemes import PAPER_SCHEMES, SchemeController
+from .isaaclab import IsaacLabOscController
 from .robosuite import RobosuiteOscController
 
 __all__ = ["CONTROLLERS", "PAPER_SCHEMES", "PRESETS", "TORQUE_CONTROLLERS", "controller_class", "Controller", "controller",
@@ -38,7 +39,8 @@ _TORQUE_CLASSES = {"cartesian-impedance": CartesianImpedanceController,
                    "operational-space": OperationalSpaceController}
 #: Controllers that compute a torque law directly (not an acceleration-level scheme).
 TORQUE_CONTROLLERS: tuple[str, ...] = tuple(_TORQUE_CLASSES)
-_PRESET_CLASSES: dict[str, type] = {**FRANKA_PRESETS, RobosuiteOscController.name: RobosuiteOscController}
+_PRESET_CLASSES: dict[str, type] = {**FRANKA_PRESETS, RobosuiteOscController.name: RobosuiteOscController,
+                                    IsaacLabOscController.name: IsaacLabOscController}
 #: Published controllers exactly as written, each with its own options and defaults (``ctl.source``).
 PRESETS: tuple[str, ...] = tuple(_PRESET_CLASSES)
 #: Every name :func:`controller` accepts.

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-GravityBy = Literal["robot", "controller", "nobody"]
+GravityBy = Literal["robot", "controller", "simulator"]
 
 
 @dataclass(frozen=True)
@@ -24,7 +24,8 @@ class ControllerSource:
         path: the file whose update function the preset is.
         commit: the commit read (40 hex digits), or the release read where the package is the source.
         delegates_to: the other files of that commit the law comes from (helpers, defaults).
-        gravity_by: ``"robot"`` (the robot adds ``g``; not in the command), ``"controller"`` (in the command).
+        gravity_by: ``"robot"`` (the robot adds ``g``; not in the command), ``"controller"`` (in the command),
+            ``"simulator"`` (the source's simulation disables gravity on the arm; not in the command).
         control_rate: the rate the source runs at, Hz (the MuJoCo engine's default for the preset).
         orientation_error: the orientation error it uses, in words.
         projector: the null-space projector, in words.
