@@ -26,11 +26,11 @@ import selfmotion as sm
 
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 COUNT = 50
-SETTINGS = {"cfg defaults": {},
-            "reach task": {"inertial_dynamics_decoupling": True, "nullspace_control": "position"},
+SETTINGS = {"cfg class defaults": {"inertial_dynamics_decoupling": False, "nullspace_control": "none"},
+            "reach task (the preset's defaults)": {"inertial_dynamics_decoupling": True, "nullspace_control": "position"},
             "partial": {"inertial_dynamics_decoupling": True, "partial_inertial_dynamics_decoupling": True,
                         "nullspace_control": "position"},
-            "no decoupling, position null space": {"nullspace_control": "position"},
+            "no decoupling, position null space": {"inertial_dynamics_decoupling": False},
             "decoupled, gravity compensated": {"inertial_dynamics_decoupling": True, "gravity_compensation": True}}
 
 
@@ -113,10 +113,10 @@ def compute(arm, q, qd, desired_pose, cfg):
     kp = np.broadcast_to(cfg.get("motion_stiffness", 100.0), (6,))
     p_gains = np.diag(kp)
     d_gains = np.diag(2 * np.sqrt(kp) * cfg.get("motion_damping_ratio", 1.0))
-    decoupling = cfg.get("inertial_dynamics_decoupling", False)
+    decoupling = cfg["inertial_dynamics_decoupling"]
     partial = cfg.get("partial_inertial_dynamics_decoupling", False)
     thresholds = (1.0e-5, 1.0e-4)
-    nullspace = cfg.get("nullspace_control", "none")
+    nullspace = cfg.get("nullspace_control", "position")
     k_ns = cfg.get("nullspace_stiffness", 10.0)
     d_ns = 2 * np.sqrt(k_ns) * cfg.get("nullspace_damping_ratio", 1.0)
     target = cfg["posture"]
@@ -207,3 +207,13 @@ def test_isaaclab_options_are_checked(panda):
     with pytest.raises(sm.InvalidInputError, match="0 < lower < upper <= 1"):
         sm.controller(panda, "isaaclab-osc", inertia_conditioning_thresholds=(1e-3, 1e-4))
     assert sm.controller(panda, "isaaclab-osc").control_rate == 120.0
+
+
+def test_the_preset_defaults_are_the_reach_task(panda):
+    rng = np.random.default_rng(41)
+    q, qd, goal = random_case(panda, rng)
+    ctl = sm.controller(panda, "isaaclab-osc", target=goal, posture=READY)
+    ctl.step(q, qd, 0.0)
+    expected, _ = compute(panda, q, qd, goal, {"inertial_dynamics_decoupling": True, "posture": READY})
+    assert close(ctl.command_torque(), expected)
+    assert ctl.nullspace_law.projector == "dynamically-consistent"

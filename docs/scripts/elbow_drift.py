@@ -7,6 +7,11 @@ simulated in MuJoCo (1 kHz, torque held) and by the built-in engine, with the
 final speed the speed law predicts (``selfmotion.controller_speed_law``), for
 continuous control and with the first-order term of the 1 kHz hold.
 
+Table P: every published preset (``selfmotion.controllers.PRESETS``) and the two general laws at the
+same start, 0.1 rad/s along ``+u``, 5 s: MuJoCo at the preset's own control rate (and with its per-cycle
+options, franka-ros's torque-rate saturation and filter, as its robot runs them), the speed law's
+prediction for continuous control and with the first-order term of that rate's hold.
+
 Table 2: the paper's arm under torque minimization from the E and F points of
 the x = 2 m curve that Figs. 6 and 7 use (``selfmotion.paper``), 1 rad/s either
 way, in both engines (MuJoCo with task feedback Kp = 100 1/s^2, Kd = 20 1/s).
@@ -47,6 +52,45 @@ def panda_table() -> list[str]:
                 for engine, kept in (("mujoco", True), ("mujoco", False), ("builtin", True))]
         rows.append(f"| {label}: {damping:g} | {runs[0].speed[-1]:.4g} | {runs[1].speed[-1]:.4g} |"
                     f" {runs[2].speed[-1]:.4g} | {predicted:.4g} | {sampled:.4g} | {runs[0].max_task_error:.2g} |")
+    return rows
+
+
+#: (label, scheme, options): the presets with their defaults, and the settings worth a row of their own.
+PRESET_ROWS = (
+    ("franka-ros, as the robot runs it (delta_tau_max 1.0, filter 0.005)", "franka-ros", {}),
+    ("franka-ros, per-cycle options off", "franka-ros", {"delta_tau_max": None, "filter_params": None}),
+    ("franka-ros2", "franka-ros2", {}),
+    ("libfranka", "libfranka", {}),
+    ("robosuite-osc (uncouple_pos_ori=True)", "robosuite-osc", {}),
+    ("robosuite-osc (uncouple_pos_ori=False)", "robosuite-osc", {"uncouple_pos_ori": False}),
+    ("isaaclab-osc (reach task: full decoupling, position null space)", "isaaclab-osc", {}),
+    ("isaaclab-osc (partial decoupling)", "isaaclab-osc", {"partial_inertial_dynamics_decoupling": True}),
+    ("operational-space (Khatib, no posture spring)", "operational-space", {}),
+    ("cartesian-impedance (textbook, log3, no posture spring)", "cartesian-impedance", {}),
+)
+
+
+def presets_table() -> list[str]:
+    """Each preset at the ready pose: MuJoCo at its own rate, the speed law beside it."""
+    from selfmotion.controllers import controller_class, default_control_rate
+
+    panda = sm.load("panda")
+    curve = sm.trace(panda, READY)
+    qd0 = initial_self_motion(panda, READY, PANDA_SPEED, "+")
+    rows = ["| controller | rate (Hz) | MuJoCo elbow speed at 5 s (rad/s) | speed law | speed law, with the hold |"
+            " MuJoCo max tip error (m) |", "|---|---|---|---|---|---|"]
+    for label, scheme, options in PRESET_ROWS:
+        rate = default_control_rate(controller_class(scheme))
+        # MuJoCo adds the preset's per-cycle options (an explicit None turns one off); the law has none.
+        run = sm.simulate(panda, READY, qd0, scheme, PANDA_DURATION, engine="mujoco", samples=11, **options)
+        law_options = {key: value for key, value in options.items() if value is not None}
+        law = speed_law_coefficients(panda, curve, scheme, **law_options)
+        predicted = predict_speed(law, 0.0, PANDA_SPEED, PANDA_DURATION, samples=2).final_speed
+        held = speed_law_coefficients(panda, curve, scheme, control_period=1.0 / rate, **law_options)
+        sampled = predict_speed(held, 0.0, PANDA_SPEED, PANDA_DURATION, samples=2).final_speed
+        status = "" if run.status == "completed" else f" ({run.status})"
+        rows.append(f"| {label} | {rate:g} | {run.speed[-1]:.4g}{status} | {predicted:.4g} | {sampled:.4g} |"
+                    f" {run.max_task_error:.2g} |")
     return rows
 
 
@@ -101,6 +145,8 @@ def paper_table() -> list[str]:
 
 if __name__ == "__main__":
     print("\n".join(panda_table()))
+    print()
+    print("\n".join(presets_table()))
     print()
     print("\n".join(sources_table()))
     print()

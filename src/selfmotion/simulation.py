@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike
 from scipy import integrate, optimize
 
 from ._progress import progress_bar
-from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller
+from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller, default_control_rate, sampled_options
 from .errors import InvalidInputError, SelfMotionError, require_redundancy
 from .joint_space import warn_outside_limits
 from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
@@ -134,7 +134,7 @@ def simulate(
     method: str = "DOP853",
     progress: bool | None = False,
     engine: str = "builtin",
-    control_rate: float = 1000.0,
+    control_rate: float | None = None,
     joint_damping: bool = True,
     **controller_options: Any,
 ) -> SimulationResult:
@@ -167,7 +167,9 @@ def simulate(
             MuJoCo integrates the arm under the controller's torque, sampled at
             ``control_rate`` and held between updates; ``rtol``/``atol``/``method``/``max_step``
             do not apply there).
-        control_rate: control updates per second of the MuJoCo engine, Hz.
+        control_rate: control updates per second of the MuJoCo engine, Hz; default the preset's own rate
+            (``ctl.control_rate``: Franka 1000, robosuite 500, IsaacLab 120), else 1000. The MuJoCo engine
+            also runs a preset with its per-cycle options (:func:`~selfmotion.controllers.sampled_options`).
         joint_damping: MuJoCo engine: keep the URDF's ``<dynamics damping>``
             (the controller's model never has it); ``False`` simulates the
             same plant as the built-in engine.
@@ -204,11 +206,14 @@ def simulate(
         raise InvalidInputError(f"unknown integrator {method!r}; choose one of: {', '.join(METHODS)}")
     if engine not in ENGINES:
         raise InvalidInputError(f"unknown engine {engine!r}; choose one of: {', '.join(ENGINES)}")
+    if engine == "mujoco":  # a preset's per-cycle options as its robot runs them (controllers.sampled_options)
+        controller_options = {**sampled_options(scheme), **controller_options}
     ctl = build_controller(arm, q0, scheme, task, feedback_gains, damping, controller_options)
     if engine == "mujoco":
         from .engines.mujoco import simulate_mujoco
 
-        return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=control_rate, speed_cap=speed_cap,
+        rate = default_control_rate(ctl) if control_rate is None else control_rate
+        return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=rate, speed_cap=speed_cap,
                                torque_cap=torque_cap, samples=samples, progress=progress,
                                commanded=_commanded_task(arm, q0, task), keep_damping=joint_damping)
     loop = _ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)

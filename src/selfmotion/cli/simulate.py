@@ -81,8 +81,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run_group.add_argument("--engine", choices=ENGINES, default="builtin",
                            help="builtin: the controller's qdd integrated as an ODE; mujoco: MuJoCo integrates the "
                                 "arm under the controller's torque, held between control updates")
-    run_group.add_argument("--control-rate", type=float, default=1000.0, metavar="HZ",
-                           help="control updates per second of the MuJoCo engine")
+    run_group.add_argument("--control-rate", type=float, default=None, metavar="HZ",
+                           help="control updates per second of the MuJoCo engine (default: the preset's own rate, "
+                                "see `selfmotion controllers`; else 1000)")
     run_group.add_argument("--no-joint-damping", action="store_true",
                            help="MuJoCo engine: drop the URDF's joint damping (the controller's model has none)")
     run_group.add_argument("--feedback", nargs=2, type=float, metavar=("KP", "KD"), default=None,
@@ -187,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
                 controller_options.pop("feedback_gains")
             if name == "null-space-damping":
                 controller_options["damping"] = args.damping
-            period = 1.0 / args.control_rate if args.engine == "mujoco" else None
+            period = 1.0 / _control_rate(args, name) if args.engine == "mujoco" else None
             summary["speed_law_final_speed"] = predicted_final_speed(
                 arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap, control_period=period,
                 **controller_options)
@@ -261,7 +262,7 @@ def _check_flags(args: argparse.Namespace, names: list[str]) -> None:
     if args.feedback is not None and all(name in TORQUE_CONTROLLERS for name in names):
         raise InvalidInputError("--feedback sets the task feedback of the paper's schemes; the torque controllers"
                                 " have --stiffness and --task-damping")
-    if args.engine != "mujoco" and (args.control_rate != 1000.0 or args.no_joint_damping):
+    if args.engine != "mujoco" and (args.control_rate is not None or args.no_joint_damping):
         raise InvalidInputError("--control-rate and --no-joint-damping apply to --engine mujoco only")
 
 
@@ -290,6 +291,15 @@ def _engine_options(args: argparse.Namespace, arm: Any, scheme: str) -> dict[str
     options["compensate_coriolis"] = not args.no_coriolis_compensation
     options["compensate_gravity"] = not args.no_gravity_compensation
     return options
+
+
+def _control_rate(args: argparse.Namespace, scheme: str) -> float:
+    """``--control-rate``, or the preset's own rate (``control_rate`` of its class), else 1000 Hz."""
+    from ..controllers import controller_class, default_control_rate
+
+    if args.control_rate is not None:
+        return float(args.control_rate)
+    return default_control_rate(controller_class(scheme))
 
 
 def _suffixed(path: str, scheme: str) -> str:

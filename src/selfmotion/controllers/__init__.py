@@ -33,7 +33,8 @@ from .robosuite import RobosuiteOscController
 
 __all__ = ["CONTROLLERS", "PAPER_SCHEMES", "PRESETS", "TORQUE_CONTROLLERS", "controller_class", "Controller", "controller",
            "SchemeController", "CartesianImpedanceController", "OperationalSpaceController",
-           "PostureLaw", "TaskReference", "controller_options"]
+           "PostureLaw", "TaskReference", "controller_options", "default_control_rate", "sampled_options",
+           "DEFAULT_CONTROL_RATE"]
 
 _TORQUE_CLASSES = {"cartesian-impedance": CartesianImpedanceController,
                    "operational-space": OperationalSpaceController}
@@ -66,6 +67,21 @@ def controller_class(scheme: str) -> type:
 def controller_options(scheme: str) -> list[str]:
     """The keyword options the controller ``scheme`` takes."""
     return _options_of(controller_class(scheme))
+
+
+#: The MuJoCo engine's control rate where a controller names none (Hz).
+DEFAULT_CONTROL_RATE = 1000.0
+
+
+def default_control_rate(ctl: Any) -> float:
+    """The rate ``ctl`` runs at on its robot (a preset's ``control_rate``, Hz), else :data:`DEFAULT_CONTROL_RATE`."""
+    return float(getattr(ctl, "control_rate", DEFAULT_CONTROL_RATE))
+
+
+def sampled_options(scheme: str) -> dict[str, Any]:
+    """The per-cycle options a preset runs with on its robot (franka-ros: torque-rate saturation and filter),
+    which a sampled engine passes by default; ``{}`` for every other controller."""
+    return dict(getattr(_PRESET_CLASSES.get(scheme), "sampled_options", {}))
 
 
 def controller(arm: Any, scheme: str, **options: Any) -> Controller:

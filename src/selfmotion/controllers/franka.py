@@ -88,6 +88,9 @@ class _FrankaImpedance:
     """The shared update of the three Franka presets (module docstring); a subclass fixes the variant."""
 
     name = ""
+    source: ControllerSource
+    #: The rate the Franka runs the update at, Hz.
+    control_rate = 1000.0
     #: (k_t N/m, k_r N m/rad), k_ns N m/rad (None: no null-space term), k_ns before the filter starts.
     defaults: tuple[tuple[float, float], float | None, float | None] = ((0.0, 0.0), None, None)
     gains_start_at_zero = False  # franka_ros initialises K = D = 0 and lets the filter raise them
@@ -100,8 +103,6 @@ class _FrankaImpedance:
                                     f" load it with a pose task")
         self.arm = arm
         self._step_lock = threading.Lock()
-        self.source = SOURCES[self.name]
-        self.control_rate = self.source.control_rate
         self.reference = TaskReference(arm, task, target)
         gains, k_ns, k_ns_start = self.defaults
         self.stiffness = gain_vector(gains if stiffness is None else stiffness, 6, "stiffness", pose=True)
@@ -211,6 +212,7 @@ class FrankaRosController(_FrankaImpedance):
     """
 
     name = "franka-ros"
+    source = SOURCES["franka-ros"]
     defaults = ((200.0, 10.0), 0.5, 20.0)
     gains_start_at_zero = True
     #: The per-cycle options as the robot runs them (1 kHz): what a sampled engine should pass.
@@ -232,6 +234,7 @@ class FrankaRos2Controller(_FrankaImpedance):
     """
 
     name = "franka-ros2"
+    source = SOURCES["franka-ros2"]
     defaults = ((150.0, 10.0), 20.0, None)
     sampled_options = {"filter_params": FRANKA_FILTER}
 
@@ -252,6 +255,7 @@ class LibfrankaController(_FrankaImpedance):
     """
 
     name = "libfranka"
+    source = SOURCES["libfranka"]
     defaults = ((150.0, 10.0), None, None)
     sampled_options: dict[str, float] = {}
 

@@ -8,8 +8,8 @@ the task frame the root frame, all six motion axes, no contact wrench:
     e   = [p_d - p; axis_angle(q_d q^-1)] = [p_d - p; log3(R_d R^T)],    a = K e - D J qd,  D = 2 sqrt(K) zeta
     a_n = k_ns (q_n - q) - d_ns qd,   d_ns = 2 sqrt(k_ns) zeta_ns                       (nullspace_control="position")
 
-* ``inertial_dynamics_decoupling=False`` (the cfg default): ``tau = J^T a`` (``K`` acts as a force gain);
-* ``True`` with ``partial_inertial_dynamics_decoupling=False`` (IsaacLab's Franka reach-OSC task):
+* ``inertial_dynamics_decoupling=False`` (the cfg class default): ``tau = J^T a`` (``K`` acts as a force gain);
+* ``True`` with ``partial_inertial_dynamics_decoupling=False`` (IsaacLab's Franka reach-OSC task, the preset default):
   ``Lambda^-1 = J H^-1 J^T`` (symmetrized), ``[F, F_n] = solve(Lambda^-1, [a, J a_n])``,
   ``tau = J^T F + H a_n - J^T F_n`` (the null term ``(I - J^T Jbar^T) H a_n``, dynamically consistent);
 * ``True`` with partial decoupling: the translational and rotational 3x3 blocks of ``Lambda^-1`` solved apart;
@@ -21,8 +21,12 @@ the task frame the root frame, all six motion axes, no contact wrench:
   Franka OSC task disables gravity on the arm's links, so the simulator removes ``g``: ``step()`` is
   ``command_torque() + g`` (the joints feel ``g`` cancelled); with ``gravity_compensation=True`` the
   command includes ``g`` and the two are the same.
-* Defaults (the cfg): ``K = 100`` (six axes), ``zeta = 1``, ``nullspace_control="none"``, ``k_ns = 10``,
-  ``zeta_ns = 1``. IsaacLab computes in float32 (float64 inside the decoupling solve); here float64 throughout.
+* Defaults: the one Franka configuration IsaacLab ships, ``franka_reach_osc_env_cfg.py``:
+  ``inertial_dynamics_decoupling=True``, ``partial_inertial_dynamics_decoupling=False``,
+  ``gravity_compensation=False``, ``nullspace_control="position"``, ``K = 100`` (six axes), ``zeta = 1``, and the
+  cfg's ``k_ns = 10``, ``zeta_ns = 1``. (The cfg class alone defaults to no decoupling and no null-space control,
+  ``inertial_dynamics_decoupling=False, nullspace_control="none"``: ``tau = J^T (K e - D J qd)`` with ``K`` in
+  N/m, which at ``K = 100``, ``D = 20`` on the Panda's light wrist is unstable under sampled control.) IsaacLab computes in float32 (float64 inside the decoupling solve); here float64 throughout.
 * Rate: the reach-OSC task runs the controller every physics step, ``sim.dt = 1/120`` s (120 Hz,
   ``decimation = 4``: a 30 Hz policy). ``xd``, ``xdd`` of a task trajectory are unused (zero target velocity).
 """
@@ -51,8 +55,8 @@ SOURCE = ControllerSource(
                   "source/isaaclab/isaaclab/envs/mdp/actions/task_space_actions.py",
                   "source/isaaclab_tasks/isaaclab_tasks/core/reach/config/franka/franka_reach_osc_env_cfg.py"),
     gravity_by="simulator", control_rate=120.0, orientation_error="log3(R_d R^T) = theta a (axis_angle_from_quat)",
-    projector="none by default; position null space: I - J^T Jbar^T (full decoupling) or I - J^T (J^+)^T",
-    posture_law="none by default; position: H (k_ns (q_n - q) - 2 sqrt(k_ns) qd), k_ns = 10",
+    projector="I - J^T Jbar^T (full decoupling, default) or I - J^T (J^+)^T (partial or none)",
+    posture_law="mass-weighted H (k_ns (q_n - q) - 2 sqrt(k_ns) qd), k_ns = 10 (nullspace_control='position')",
     compensates="nothing (no Coriolis); g removed by the simulator (gravity_compensation=False)")
 
 NULLSPACE_CONTROLS = ("none", "position")
@@ -89,11 +93,11 @@ class IsaacLabOscController:
         target: a fixed target pose (4x4 or ``pinocchio.SE3``); default the tip at the first step.
         motion_stiffness: ``motion_stiffness_task``, scalar or 6 values (default 100).
         motion_damping_ratio: ``motion_damping_ratio_task``, scalar or 6 values (default 1).
-        inertial_dynamics_decoupling: default False (IsaacLab's Franka reach-OSC task: True).
+        inertial_dynamics_decoupling: default True (the reach-OSC task; the cfg class: False).
         partial_inertial_dynamics_decoupling: default False.
         inertia_conditioning_thresholds: ``(lower, upper)``, ``0 < lower < upper <= 1`` (default (1e-5, 1e-4)).
         gravity_compensation: add ``g`` to the command (default False: the simulator disables gravity).
-        nullspace_control: ``"none"`` (default) or ``"position"`` (task: ``"position"``).
+        nullspace_control: ``"position"`` (default, the reach-OSC task) or ``"none"`` (the cfg class default).
         nullspace_stiffness: ``k_ns`` (default 10); nullspace_damping_ratio: ``zeta_ns`` (default 1).
         posture: ``nullspace_joint_pos_target`` (n,), rad; default the configuration at the first step
             (IsaacLab's action term picks zeros, the joint-range centre or the default joints).
@@ -106,9 +110,9 @@ class IsaacLabOscController:
 
     def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
                  motion_stiffness: ArrayLike = 100.0, motion_damping_ratio: ArrayLike = 1.0,
-                 inertial_dynamics_decoupling: bool = False, partial_inertial_dynamics_decoupling: bool = False,
+                 inertial_dynamics_decoupling: bool = True, partial_inertial_dynamics_decoupling: bool = False,
                  inertia_conditioning_thresholds: tuple[float, float] = (1.0e-5, 1.0e-4),
-                 gravity_compensation: bool = False, nullspace_control: str = "none",
+                 gravity_compensation: bool = False, nullspace_control: str = "position",
                  nullspace_stiffness: float = 10.0, nullspace_damping_ratio: float = 1.0,
                  posture: ArrayLike | None = None) -> None:
         if arm.m != 6:
