@@ -35,6 +35,7 @@ nav:
   - Which scheme should I use?: which-scheme.md
   - Fastest self-motion: fastest.md
   - Why does my elbow drift?: elbow-drift.md
+  - Which law is which: controllers.md
   - Command line: cli.md
   - Panda atlases on a cluster: atlas-cluster.md
   - Guarantees: guarantees.md

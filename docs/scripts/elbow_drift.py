@@ -146,8 +146,8 @@ def paper_table() -> list[str]:
 if __name__ == "__main__":
     print("\n".join(panda_table()))
     print()
-    print("\n".join(presets_table()))
-    print()
     print("\n".join(sources_table()))
     print()
     print("\n".join(paper_table()))
+    print()
+    print("\n".join(presets_table()))  # last: the page's tables in the order tests/test_docs.py reads them

@@ -58,6 +58,7 @@ FRANKA_DELTA_TAU_MAX, FRANKA_FILTER = 1.0, 0.005
 _COMMON = dict(gravity_by="robot", control_rate=1000.0,
                orientation_error="quaternion vector part, -R vec(q^-1 q_d) = -sin(theta/2) a",
                compensates="c(q, qd) (libfranka coriolis); g(q) added by the robot")
+#: Each Franka preset's source: repository, file, commit, rate, projector and compensations.
 SOURCES = {
     "franka-ros": ControllerSource(
         repository="frankaemika/franka_ros",
@@ -248,7 +249,9 @@ class LibfrankaController(_FrankaImpedance):
     """``libfranka``: ``examples/cartesian_impedance_control.cpp``, no null-space term (module docstring).
 
     Args:
-        arm, task, target: as :class:`FrankaRosController`.
+        arm: a pose-task arm (m = 6).
+        task: the equilibrium pose over time, as :class:`FrankaRosController`.
+        target: a fixed equilibrium pose; default the tip at the first step.
         stiffness: ``(k_t, k_r)`` or 6 values; default (150 N/m, 10 N m/rad).
         posture: accepted for a uniform interface (the speed law passes one) and recorded in nothing:
             this law has no posture term.
