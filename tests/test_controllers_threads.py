@@ -66,7 +66,9 @@ def test_step_converts_lists_and_refuses_a_batch(panda, scheme):
     with pytest.raises(InvalidInputError, match=r"shape \(7,\)"):
         ctl.step(READY[:6], np.zeros(7), 0.0)
     with pytest.raises(InvalidInputError, match="NaN"):
-        ctl.step(READY, np.full(7, np.nan), 0.0)
+        ctl.step(READY, [float("nan")] * 7, 0.0)
+    with pytest.raises(InvalidInputError, match="numbers"):
+        ctl.step(READY, ["fast"] * 7, 0.0)
     with pytest.raises(InvalidInputError, match="t must be a number"):
         ctl.step(READY, np.zeros(7), "now")
 

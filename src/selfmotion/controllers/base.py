@@ -17,8 +17,9 @@ call to ``step`` (:meth:`TaskReference.reset` forgets it).
 The arrays returned by ``step`` and ``last_qdd`` are fresh each call (safe to keep).
 
 ``step`` checks what is cheap (:func:`checked_step`): ``q`` and ``qd`` are one state each, ``(n,)``
-finite numbers (lists are converted; a batch ``(k, n)`` is refused, a controller carries state
-between calls), ``t`` a number. One controller object may be shared between threads: its ``step``
+(lists and other sequences are converted and must be finite; a batch ``(k, n)`` is refused, a
+controller carries state between calls), ``t`` a number. The values of a float64 ``(n,)`` array
+are trusted, as on a 1 kHz loop (a NaN there gives a NaN torque). One controller object may be shared between threads: its ``step``
 calls run one at a time (a lock per controller: the model workspace, the held target and the
 filters are per controller), so each returns the torque of its own state; ``last_qdd``/``last_tau``
 are those of whichever call finished last, so threads should use the returned torque (or one
@@ -86,23 +87,24 @@ class TaskReference:
         return self._hold, self._still, self._still
 
 
+_FLOAT = np.dtype(np.float64)
+
+
 def joint_state(value: Any, n: int, name: str) -> Array:
     """``value`` as one finite joint vector (n,); a list is converted, anything else is a one-line error."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
-        array = value
-    else:
+    if not (type(value) is np.ndarray and value.dtype is _FLOAT and value.shape == (n,)):
         try:
-            array = np.asarray(value, dtype=float)
+            value = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
             raise InvalidInputError(f"{name} must be {n} numbers (rad, rad/s), got {value!r}") from None
-        if array.ndim == 2 and array.shape[1] == n:
-            raise InvalidInputError(f"step takes one state: {name} of shape ({n},), got a batch {array.shape};"
+        if value.ndim == 2 and value.shape[1] == n:
+            raise InvalidInputError(f"step takes one state: {name} of shape ({n},), got a batch {value.shape};"
                                     f" call step once per state (a controller keeps its target and filters)")
-        if array.shape != (n,):
-            raise InvalidInputError(f"{name} must have shape ({n},), got shape {array.shape}")
-    if not np.isfinite(array).all():
-        raise InvalidInputError(f"{name} contains NaN or infinite values: {array.tolist()}")
-    return array
+        if value.shape != (n,):
+            raise InvalidInputError(f"{name} must have shape ({n},), got shape {value.shape}")
+    if not np.isfinite(value).all():
+        raise InvalidInputError(f"{name} contains NaN or infinite values: {value.tolist()}")
+    return value
 
 
 StepMethod = TypeVar("StepMethod", bound=Callable[..., Array])
@@ -116,14 +118,20 @@ def checked_step(method: StepMethod) -> StepMethod:
 
     @functools.wraps(method)
     def step(self: Any, q: Any, qd: Any, t: Any = 0.0) -> Array:
-        n = self.arm.n
-        q, qd = joint_state(q, n, "q"), joint_state(qd, n, "qd")
-        try:
-            time = float(t)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"t must be a number (s), got {t!r}") from None
+        n = self.last_tau.shape[0]  # the arm's n (arm.n may be a property: this runs every cycle)
+        # The 1 kHz path inline: float64 (n,) arrays pass on their type and shape alone (their values are
+        # trusted: a NaN gives a NaN torque); anything else is converted and checked, finiteness included.
+        if not (type(q) is np.ndarray and q.dtype is _FLOAT and q.shape == (n,)):
+            q = joint_state(q, n, "q")
+        if not (type(qd) is np.ndarray and qd.dtype is _FLOAT and qd.shape == (n,)):
+            qd = joint_state(qd, n, "qd")
+        if type(t) is not float:
+            try:
+                t = float(t)
+            except (TypeError, ValueError):
+                raise InvalidInputError(f"t must be a number (s), got {t!r}") from None
         with self._step_lock:
-            result: Array = method(self, q, qd, time)
+            result: Array = method(self, q, qd, t)
         return result
 
     return step  # type: ignore[return-value]
