@@ -76,3 +76,12 @@ def test_step_converts_lists_and_refuses_a_batch(panda, scheme):
 def test_controller_refuses_a_robot_name_with_the_fix():
     with pytest.raises(InvalidInputError, match=r"sm.load\('panda'\)"):
         sm.controller("panda", "cartesian-impedance")
+
+
+@pytest.mark.parametrize("scheme", CONTROLLERS)
+def test_every_controller_has_a_command_torque_which_differs_from_step_by_what_its_robot_adds(panda, scheme):
+    ctl = sm.controller(panda, scheme, target=panda.task(READY))
+    q = READY + 0.05
+    tau = ctl.step(q, np.full(7, 0.1), 0.0)
+    robot_adds = panda.gravity(q) if scheme in ("franka-ros", "franka-ros2", "libfranka", "isaaclab-osc") else 0.0
+    np.testing.assert_allclose(tau - ctl.command_torque(), robot_adds, rtol=0, atol=1e-12)

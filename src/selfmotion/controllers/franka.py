@@ -24,7 +24,8 @@ The presets differ in (each file at the commit in its :data:`SOURCES` entry):
   ``k_r = 10`` N m/rad, ``k_ns = 0.5`` N m/rad (``compliance_param.cfg``). Two per-cycle options, off by
   default (they make ``step`` a function of the previous calls, which the speed law cannot probe):
   ``delta_tau_max`` (the file's ``saturateTorqueRate``: ``tau_d`` kept within ``delta_tau_max`` = 1.0 N m of
-  the last commanded ``tau_d``) and ``filter_params`` (the file's first-order filter, 0.005 per cycle, of
+  ``tau_J_d``, the robot's last commanded ``tau_d``, taken here as this controller's last command, zero before
+  the first call and after ``reset()``) and ``filter_params`` (the file's first-order filter, 0.005 per cycle, of
   ``K``, ``D``, ``k_ns`` toward their targets, ``p_d`` toward the target position and ``q_d`` by ``slerp``
   toward the target orientation, applied after each command; the file starts ``K = D = 0`` and ``k_ns = 20``).
 * ``franka-ros2`` (franka_ros2, FR3 ``cartesian_impedance_example_controller.cpp``): ``k_t = 150``,
@@ -142,7 +143,8 @@ class _FrankaImpedance:
 
     @property
     def nullspace_law(self) -> NullspaceLaw:
-        """The posture spring (``k_ns``, ``2 sqrt(k_ns)``), damped projector and compensations, as data."""
+        """The posture spring (``k_ns``, ``2 sqrt(k_ns)``; the filtered value where ``filter_params`` is on),
+        the damped projector and the compensations, as data."""
         n = self.arm.n
         if self._k_ns is None:
             return NullspaceLaw(posture_kind="none", stiffness=np.zeros(n), damping=np.zeros(n), posture=None,

@@ -130,6 +130,10 @@ class CartesianImpedanceController:
             return torque - J.T @ (pseudoinverse(J).T @ torque)
         return torque - J.T @ cholesky_solve(factor, J @ torque)
 
+    def command_torque(self) -> Array:
+        """The torque of the last ``step`` (N m): a general law names no robot, so what it sends is what the joints feel."""
+        return self.last_tau.copy()
+
     @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""

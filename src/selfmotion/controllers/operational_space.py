@@ -94,6 +94,10 @@ class OperationalSpaceController:
             posture=None if law.posture is None else law.posture.copy(), projector="dynamically-consistent",
             projector_damping=0.0, compensates_gravity=self.compensate_gravity, compensates_coriolis=False)
 
+    def command_torque(self) -> Array:
+        """The torque of the last ``step`` (N m): a general law names no robot, so what it sends is what the joints feel."""
+        return self.last_tau.copy()
+
     @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""

@@ -90,6 +90,10 @@ class SchemeController:
         """Forget the held target (and posture): the next ``step`` takes them again."""
         self.reference.reset()
 
+    def command_torque(self) -> Array:
+        """The torque of the last ``step`` (N m): a general law names no robot, so what it sends is what the joints feel."""
+        return self.last_tau.copy()
+
     @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
