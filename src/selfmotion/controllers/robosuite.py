@@ -17,7 +17,12 @@ with ``robosuite/utils/control_utils.py`` and ``robosuite/controllers/parts/cont
   the same LAPACK SVD); ``inv`` is ``np.linalg.inv``.
 * The posture law is ``nullspace_torques``: mass-weighted, ``kp_ns = 10`` (1/s^2), ``kv = 2 sqrt(kp_ns)``,
   ``q_0`` the initial joints; the projector ``N^T = I - J^T Jbar^T`` is dynamically consistent.
-* Defaults: ``kp = 150`` (all six axes), ``damping_ratio = 1``, ``uncouple_pos_ori = True``.
+* Defaults: ``kp = 150`` (all six axes), ``damping_ratio = 1``, ``uncouple_pos_ori = True`` (the
+  constructor's and ``controllers/config/default/parts/osc_pose.json``'s).
+* The goal is the reference's pose, held between steps: robosuite's ``input_type="absolute"``, or
+  ``"delta"`` with ``goal_update_mode="desired"``. With robosuite's default ``"delta"`` input and
+  ``"achieved"`` update mode, a zero action re-anchors the goal at the tip's current pose at every policy
+  step (20 Hz); that re-anchoring is the policy's, not the law's, and is not modelled here.
 * Gravity is the controller's (in the command): ``step()`` and ``command_torque()`` are the same torque.
 * Rate: robosuite runs the controller every simulation step, ``SIMULATION_TIMESTEP = 0.002`` s (500 Hz);
   the policy sets the goal at ``control_freq = 20`` Hz. A task trajectory's pose is the goal (``xd``,
@@ -43,7 +48,7 @@ SOURCE = ControllerSource(
     repository="ARISE-Initiative/robosuite", path="robosuite/controllers/parts/arm/osc.py",
     commit="v1.5.2 (PyPI wheel; osc.py sha256 5AbAYgsDkVbkZD-uaJg6bKGSNGMol7ioe9YGK5iGl5Y)",
     delegates_to=("robosuite/utils/control_utils.py", "robosuite/controllers/parts/controller.py",
-                  "robosuite/macros.py"),
+                  "robosuite/controllers/config/default/parts/osc_pose.json", "robosuite/macros.py"),
     gravity_by="controller", control_rate=500.0,
     orientation_error="1/2 sum r_i x r_goal,i = sin(theta) a",
     projector="N^T = I - J^T Jbar^T, dynamically consistent (pinv of J H^-1 J^T)",
