@@ -274,3 +274,30 @@ def test_cartesian_impedance_with_frankas_four_settings_is_franka_ros(panda):
         assert not close(log.step(q, qd, 0.0), expected), "log3 is not Franka's error away from the target"
     with pytest.raises(sm.InvalidInputError, match="orientation_error must be one of log, quaternion"):
         sm.controller(panda, "cartesian-impedance", orientation_error="euler")
+
+
+def test_franka_ros2_demo_motion_is_update_motion_target(panda):
+    """The file's updateMotionTarget (elapsed_time_ += period; a 0.1 m arc) then the filter toward it, per cycle."""
+    rng = np.random.default_rng(12)
+    q0 = READY + rng.uniform(-0.1, 0.1, 7)
+    ctl = sm.controller(panda, "franka-ros2", posture=READY, filter_params=0.005, demo_motion=True)
+    K, D = gains(150.0, 10.0)
+    period, elapsed_time = 1e-3, 0.0
+    position_d = orientation_d = None
+    for cycle in range(COUNT):
+        q, qd = q0 + rng.uniform(-0.02, 0.02, 7), rng.uniform(-0.5, 0.5, 7)
+        if position_d is None:
+            start = panda.task(q)
+            initial_position, position_d = start[:3, 3].copy(), start[:3, 3].copy()
+            orientation_d = target_orientation = eigen_quaternion(start[:3, :3])
+        elapsed_time += period
+        angle = np.pi / 4.0 * (1 - np.cos(np.pi / 5.0 * elapsed_time))
+        target_position = initial_position + np.array([0.1 * np.sin(angle), 0.0, 0.1 * (np.cos(angle) - 1)])
+        expected = franka_update(panda, q, qd, position_d, orientation_d, K, D, 20.0, READY)
+        ctl.step(q, qd, elapsed_time)  # the file's clock: the periods summed, one ahead of a loop's t
+        assert close(ctl.command_torque(), expected), cycle
+        position_d = 0.005 * target_position + 0.995 * position_d
+        orientation_d = eigen_slerp(orientation_d, 0.005, target_orientation)
+    assert np.linalg.norm(position_d - initial_position) > 0, "the equilibrium moved"
+    with pytest.raises(sm.InvalidInputError, match="demo_motion"):
+        sm.controller(panda, "franka-ros2", demo_motion=True, target=panda.task(READY))

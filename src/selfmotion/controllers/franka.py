@@ -163,8 +163,7 @@ class _FrankaImpedance:
         gravity = self._terms.gravity(q)
         pose = self.arm.task(q)
         rotation, position = pose[:3, :3], pose[:3, 3]
-        x, _, _ = self.reference(q, t)
-        goal = (target_position(x), target_rotation(x))
+        goal = self._goal(q, t, position, rotation)
         if self._pose_d is None:  # starting(): the equilibrium is the tip where the controller starts
             self._pose_d = (position.copy(), rotation.copy()) if self.filter_params is not None else goal
         if self.filter_params is None:
@@ -188,6 +187,11 @@ class _FrankaImpedance:
         self.last_qdd = forward_acceleration(H, tau - nonlinear)
         self.last_tau = tau
         return tau
+
+    def _goal(self, q: Array, t: float, position: Array, rotation: Array) -> tuple[Array, Array]:
+        """The target pose ``(p, R)`` at ``t``: the reference's (a subclass may run the file's own motion)."""
+        x, _, _ = self.reference(q, t)
+        return target_position(x), target_rotation(x)
 
     def _filter(self, goal: tuple[Array, Array]) -> None:
         """The files' first-order filter, one cycle: gains and equilibrium a fraction ``f`` toward their targets."""
@@ -233,7 +237,11 @@ class FrankaRos2Controller(_FrankaImpedance):
 
     Args: as :class:`FrankaRosController`, with defaults ``(150 N/m, 10 N m/rad)``, ``k_ns = 20`` N m/rad,
     no ``delta_tau_max`` (the file does not saturate the torque rate); ``filter_params`` (the file: 0.005)
-    filters the equilibrium only, the gains start at their targets.
+    filters the equilibrium only, the gains start at their targets; and ``demo_motion``: the file's
+    ``updateMotionTarget``, which overwrites the target every cycle with the pose at activation moved by
+    ``(0.1 sin(phi), 0, 0.1 (cos(phi) - 1))`` m, ``phi = pi/4 (1 - cos(pi t / 5))`` (orientation kept), ``t``
+    the controller's time (the file sums the periods from activation, so its clock leads by one period).
+    Default False: the target is the reference's (hold the tip); ``demo_motion`` excludes ``task`` and ``target``.
     """
 
     name = "franka-ros2"
@@ -243,8 +251,27 @@ class FrankaRos2Controller(_FrankaImpedance):
 
     def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
                  stiffness: ArrayLike | None = None, nullspace_stiffness: float | None = None,
-                 posture: ArrayLike | None = None, filter_params: float | None = None) -> None:
+                 posture: ArrayLike | None = None, filter_params: float | None = None,
+                 demo_motion: bool = False) -> None:
+        if demo_motion and (task is not None or target is not None):
+            raise InvalidInputError("demo_motion is the file's own target motion: give no task or target with it")
+        self.demo_motion = bool(demo_motion)
+        self._demo_origin: tuple[Array, Array] | None = None
         self._setup(arm, task, target, stiffness, nullspace_stiffness, posture, None, filter_params)
+
+    def reset(self) -> None:
+        """Forget the held target, posture, filter state, last command and the demo motion's start pose."""
+        super().reset()
+        self._demo_origin = None
+
+    def _goal(self, q: Array, t: float, position: Array, rotation: Array) -> tuple[Array, Array]:
+        if not self.demo_motion:
+            return super()._goal(q, t, position, rotation)
+        if self._demo_origin is None:  # on_activate(): initial_position_ and the target orientation
+            self._demo_origin = (position.copy(), rotation.copy())
+        angle = np.pi / 4.0 * (1.0 - np.cos(np.pi / 5.0 * t))
+        offset = np.array([0.1 * np.sin(angle), 0.0, 0.1 * (np.cos(angle) - 1.0)])
+        return self._demo_origin[0] + offset, self._demo_origin[1]
 
 
 class LibfrankaController(_FrankaImpedance):
