@@ -1,7 +1,7 @@
 """Simulations behind docs/elbow-drift.md: the Panda's drifting elbow, and Figs. 6/7 in MuJoCo.
 
 Table 1: the Franka Panda at its ready pose, tip held by ``cartesian-impedance``
-(Franka's example controller and gains, 200 N/m and 10 N m/rad, no posture
+(the textbook law with Franka's example gains, 200 N/m and 10 N m/rad, no posture
 spring), a self-motion of 0.1 rad/s along ``+u``, 5 s, three null-space dampings;
 simulated in MuJoCo (1 kHz, torque held) and by the built-in engine, with the
 final speed the speed law predicts (``selfmotion.controller_speed_law``), for

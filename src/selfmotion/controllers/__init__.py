@@ -4,7 +4,7 @@ One implementation of each law, used by the built-in simulator (which
 integrates ``ctl.last_qdd``) and by the MuJoCo engine (which applies the torque):
 
 * the paper's schemes (:mod:`~selfmotion.controllers.paper_schemes`) as computed-torque controllers;
-* ``cartesian-impedance`` (:mod:`~selfmotion.controllers.impedance`, Franka's example controller);
+* ``cartesian-impedance`` (:mod:`~selfmotion.controllers.impedance`, the textbook Cartesian impedance law);
 * ``operational-space`` (:mod:`~selfmotion.controllers.operational_space`, Khatib 1987);
 * the presets, each a published controller exactly as written (:data:`PRESETS`): ``franka-ros``,
   ``franka-ros2``, ``libfranka`` (:mod:`~selfmotion.controllers.franka`), ``robosuite-osc``
