@@ -50,14 +50,17 @@ def test_an_unknown_option_lists_that_presets_options():
 
 @pytest.mark.parametrize("scheme,rate", [("robosuite-osc", 500.0), ("isaaclab-osc", 120.0)])
 def test_simulate_runs_a_preset_at_its_own_control_rate(capsys, scheme, rate):
-    runs = []
-    for extra in ([], ["--control-rate", f"{rate:g}"], ["--control-rate", "1000"]):
-        assert main(["simulate", *READY, "--speed", "0.1", "--scheme", scheme, "--engine", "mujoco",
-                     "--duration", "0.1", "--samples", "3", "--json", *extra]) == 0
-        runs.append(json.loads(capsys.readouterr().out))
-    assert runs[0]["status"] == "completed" and runs[0]["speed_law_final_speed"] is not None
-    assert runs[0]["steps"] == runs[1]["steps"] < runs[2]["steps"]  # MuJoCo steps scale with the control rate
-    assert runs[0]["final"]["speed"] == runs[1]["final"]["speed"]
+    assert main(["simulate", *READY, "--speed", "0.1", "--scheme", scheme, "--engine", "mujoco",
+                 "--duration", "0.1", "--samples", "3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["status"] == "completed" and data["speed_law_final_speed"] is not None
+    panda = sm.load("panda")
+    q0 = np.array([float(value) for value in READY[3:]])
+    qd0 = sm.initial_self_motion(panda, q0, 0.1, "+")
+    runs = [sm.simulate(panda, q0, qd0, scheme, 0.1, engine="mujoco", samples=3, **extra)
+            for extra in ({}, {"control_rate": rate}, {"control_rate": 1000.0})]
+    assert data["steps"] == runs[0].steps == runs[1].steps < runs[2].steps  # MuJoCo's steps follow the rate
+    assert data["final"]["speed"] == pytest.approx(runs[1].speed[-1], rel=1e-12)
 
 
 def test_the_mujoco_engine_runs_franka_ros_with_its_per_cycle_options():
