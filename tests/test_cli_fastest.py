@@ -88,11 +88,29 @@ def test_panda_half_loop_with_the_urdf_limits(capsys):
     (["--q", "0.3", "0.4", "-1.9", *LIMITS], "exactly one of --to"),
     (["--q", "0.3", "0.4", "-1.9", "--loop", *LIMITS, "--gravity", "9.81"], "even at rest"),
     (["--q", "0.3", "0.4", "-1.9", "--loop", "--direction", "shorter", *LIMITS], "shorter"),
+    # the library's messages in the command's words (issue 18, item 6)
+    (["--q", "0.3", "0.4", "-1.9", "--loop", *LIMITS, "--end-speed", "-1"], "--end-speed must be"),
+    (["--q", "0.3", "0.4", "-1.9", "--loop", *LIMITS, "--start-speed", "nan"], "--start-speed must be"),
+    (["--q", "0.3", "0.4", "-1.9", "--to-arc", "-2", *LIMITS], "--to-arc must be a finite positive"),
+    (["--q", "0.3", "0.4", "-1.9", "--to", "0.3", "0.4", "-1.9", *LIMITS], "use --loop to go once round"),
+    (["--q", "0.3", "0.4", "-1.9", "--loop"], "give --torque-limit, --velocity-limit or --acceleration-limit"),
+    (["--q", "0.3", "0.4", "-1.9", "--loop", *LIMITS, "--grid-points", "5"], "--grid-points must be"),
+    # many laps: a grid sized to the distance, refused before it starts (issue 18, item 4)
+    (["--q", "0.3", "0.4", "-1.9", "--to-arc", "13000", *LIMITS], "grid intervals"),
+    (["--q", "0.3", "0.4", "-1.9", "--to-arc", "13000", *LIMITS, "--grid-points", "1000"], "coarser than 0.1 rad"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, argv, message):
     code, _, err = run(capsys, *argv)
     assert code == 2
     assert message in err and err.count("\n") == 1 and err.startswith("selfmotion fastest: error:")
+    assert "_speed" not in err and "loop=True" not in err and "grid_points" not in err and "allow_long" not in err
+
+
+def test_huge_velocity_limits_are_no_slower_than_the_pseudoinverse(capsys, e_points):
+    code, out, err = run(capsys, "--q", *e_points[0], "--to-arc", "2", "--velocity-limit", "1e9", "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["time"] <= data["pseudoinverse_time"] and data["max_velocity_ratio"] == pytest.approx(1.0, abs=1e-6)
 
 
 def test_help_says_what_units_and_example(capsys):

@@ -364,3 +364,69 @@ def test_an_open_curve_is_travelled_only_where_it_was_traced(paper, curve):
         fastest_self_motion(paper, stub, loop=True, torque_limit=PAPER_LIMITS)
     with pytest.raises(InvalidInputError, match="outside the traced curve"):
         fastest_self_motion(paper, stub, 5.0, distance=0.1, torque_limit=PAPER_LIMITS)
+
+
+# -- at the edges: long travels, huge limits (issue 18, item 4) ---------------------------------
+
+from selfmotion.errors import WorkEstimateError  # noqa: E402
+from selfmotion.fastest import solve as fastest_solve  # noqa: E402
+from selfmotion.fastest.sizing import GRID_STEP, MAX_GRID_STEP  # noqa: E402
+
+
+def test_many_laps_get_a_grid_sized_to_the_distance(paper, curve):
+    """Rest to rest over whole laps of a closed curve, every lap after the ramps takes the same time:
+    T(4) - T(3) = T(3) - T(2). A fixed grid (coarser for longer travels) breaks this by its own error."""
+    times = {}
+    for laps in (2, 3, 4):
+        motion = fastest_self_motion(paper, curve, distance=laps * curve.length, torque_limit=PAPER_LIMITS)
+        assert motion.distance == pytest.approx(laps * curve.length, rel=1e-8)
+        assert np.max(np.diff(motion.arc)) <= GRID_STEP * (1 + 1e-6)
+        times[laps] = motion.time
+    assert times[4] - times[3] == pytest.approx(times[3] - times[2], rel=1e-5)
+
+
+def test_a_grid_too_coarse_or_too_large_is_refused(paper, curve):
+    with pytest.raises(InvalidInputError, match=rf"grid_points 1000 over 14000 rad .* coarser than {MAX_GRID_STEP}"):
+        fastest_self_motion(paper, curve, distance=14000.0, torque_limit=PAPER_LIMITS, grid_points=1000)
+    with pytest.raises(WorkEstimateError, match=r"987.7 laps.*700000 grid intervals.*allow_long=True"):
+        fastest_self_motion(paper, curve, distance=14000.0, torque_limit=PAPER_LIMITS)
+
+
+def test_huge_velocity_limits_scale_the_time_exactly(paper, curve):
+    """Velocity limits only: times scale as 1 / k, bounded by the pointwise cap and the pseudoinverse."""
+    unit = fastest_self_motion(paper, curve, distance=5.0, velocity_limit=1.0, grid_points=200)
+    huge = fastest_self_motion(paper, curve, distance=5.0, velocity_limit=1e9, grid_points=200)
+    assert huge.time == pytest.approx(unit.time / 1e9, rel=1e-9)
+    u = huge.path(huge.arc, 1)
+    cap = np.min(1e9 / np.abs(u), axis=1)  # the largest speed each grid point allows
+    assert np.allclose(huge.max_speed_curve, cap, rtol=1e-9, atol=0.0)
+    assert float(np.sum(np.diff(huge.arc) / np.maximum(cap[1:], cap[:-1]))) < huge.time <= huge.pseudoinverse_time
+    assert huge.max_velocity_ratio == pytest.approx(1.0, abs=1e-6)
+
+
+def test_huge_torque_limits_follow_the_scaling_law(paper, curve, e_to_e):
+    e1, e2 = curve.stable_points[:2]
+    huge = fastest_self_motion(paper, curve, e1.arc_length, e2.arc_length, torque_limit=1e12 * PAPER_LIMITS,
+                               grid_points=400)
+    assert huge.time == pytest.approx(e_to_e.time / 1e6, rel=1e-6)
+    assert huge.constant_speed_time == pytest.approx(e_to_e.constant_speed_time / 1e6, rel=1e-6)
+
+
+def test_toppra_caps_the_squared_speed_where_the_module_says():
+    """The solver bound the module guards against, measured on toppra itself (an unscaled problem)."""
+    import toppra.algorithm
+    from toppra.interpolator import SplineInterpolator
+
+    from selfmotion.fastest.constraints import SquaredSpeedBound
+
+    grid = np.linspace(0.0, 1.0, 21)
+    path = SplineInterpolator(grid, np.stack([grid, grid], axis=1))
+    bound = SquaredSpeedBound(grid, np.full(grid.size, 1e18), 2)
+    sd = toppra.algorithm.TOPPRA([bound], path, gridpoints=grid, solver_wrapper="seidel").compute_parameterization(0, 0)[1]
+    assert np.max(sd) ** 2 == pytest.approx(fastest_solve.SOLVER_SQUARED_SPEED_CAP, rel=1e-6)
+
+
+def test_a_profile_at_the_solver_bound_is_refused(paper, curve, monkeypatch):
+    monkeypatch.setattr(fastest_solve, "SOLVER_SQUARED_SPEED_CAP", 1.0)
+    with pytest.raises(fastest_solve.SolverRangeError, match="internal bound"):
+        fastest_self_motion(paper, curve, distance=1.0, torque_limit=PAPER_LIMITS, grid_points=50)

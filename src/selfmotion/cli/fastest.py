@@ -5,12 +5,19 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InvalidInputError, RedundancyError
-from .common import (HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot,
-                     per_joint_limit, print_json)
+from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_robot_arguments,
+                     configuration, load_robot, per_joint_limit, print_json)
 
 EXAMPLE = ("selfmotion fastest --robot planar3 --q 0.297493017 0.426569247 -1.995607451 "
            "--to -1.171081599 1.308271672 0.764557327 "
            "--direction + --torque-limit 30 20 10 --json")
+
+#: The library's parameter names as this command's options, for its messages (selfmotion.fastest.names).
+OPTION_NAMES = {
+    "end": "--to", "distance": "--to-arc", "loop=True": "--loop", "start_speed": "--start-speed",
+    "end_speed": "--end-speed", "grid_points": "--grid-points", "allow_long=True": "--allow-long",
+    "torque_limit": "--torque-limit", "velocity_limit": "--velocity-limit", "acceleration_limit": "--acceleration-limit",
+}
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -46,8 +53,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--start-speed", type=float, default=0.0, metavar="RAD_S",
                         help="path speed |qd| at the start, rad/s")
     parser.add_argument("--end-speed", type=float, default=0.0, metavar="RAD_S", help="path speed |qd| at the end, rad/s")
-    parser.add_argument("--grid-points", type=int, default=1000, metavar="N",
-                        help="intervals of the path's grid (the profile has N + 1 samples)")
+    parser.add_argument("--grid-points", type=int, default=None, metavar="N",
+                        help="intervals of the path's grid (the profile has N + 1 samples); default 1000, or more for "
+                             "a long travel (at most 0.02 rad per interval); at most 0.1 rad per interval")
+    add_allow_long_argument(parser)
     parser.add_argument("--max-step", type=float, default=0.04, help="largest arc-length step of the tracing, rad")
     parser.add_argument("--json", action="store_true", help="print one JSON object (with the profile)")
     parser.add_argument("--csv", metavar="FILE", help="write the profile (t, arc, speed, q, qd, qdd, torque) as CSV")
@@ -60,6 +69,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from .. import trace
     from ..fastest import fastest_self_motion
+    from ..fastest.names import worded_as
     from ..io import FIGURE_SUFFIXES, check_output_paths, save_figure, write_csv
 
     check_output_paths([("--csv", args.csv, (".csv",)), ("--plot", args.plot, FIGURE_SUFFIXES)])
@@ -72,11 +82,13 @@ def run(args: argparse.Namespace) -> int:
     q = configuration(args, arm)
     end = configuration(args, arm, "to") if args.to is not None else None
     curve = trace(arm, q, max_step=args.max_step)
-    motion = fastest_self_motion(
-        arm, curve, q, end, args.direction, distance=args.to_arc, loop=args.loop,
-        acceleration_limit=per_joint_limit(args.acceleration_limit, arm, "--acceleration-limit"),
-        start_speed=args.start_speed, end_speed=args.end_speed, grid_points=args.grid_points,
-    )
+    with worded_as(OPTION_NAMES):
+        motion = fastest_self_motion(
+            arm, curve, q, end, args.direction, distance=args.to_arc, loop=args.loop,
+            acceleration_limit=per_joint_limit(args.acceleration_limit, arm, "--acceleration-limit"),
+            start_speed=args.start_speed, end_speed=args.end_speed, grid_points=args.grid_points,
+            allow_long=args.allow_long,
+        )
     if args.csv:
         header, table = motion.table()
         write_csv(args.csv, header, table.tolist())

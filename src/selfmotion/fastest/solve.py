@@ -15,6 +15,15 @@ package: reachability analysis on a grid of the path, one small linear program
 per grid point (toppra's Seidel solver). Without gravity the problem is
 homogeneous: scaling every torque limit by ``k`` scales the speeds by
 ``sqrt(k)`` and the time by ``1 / sqrt(k)``.
+
+toppra's Seidel solver bounds ``s_dot^2`` internally (by 1e8, and the feasible
+sets by ``toppra.constants.CVXPY_MAXX`` = 1e4), so the problem is solved in the
+time unit of a reference speed ``v`` (the best constant speed, or a larger
+start or end speed): with ``s_dot = v s_dot'`` and ``s_ddot = v^2 s_ddot'`` every
+constraint ``|a s_ddot + b s_dot^2 + c| <= limit`` becomes
+``|a s_ddot' + b s_dot'^2 + c / v^2| <= limit / v^2`` (exact, gravity included)
+and the time is ``T' / v``; the speeds toppra sees are of order 1 whatever the
+limits. A profile that still reaches the solver's bound is refused.
 """
 
 from __future__ import annotations
@@ -26,17 +35,28 @@ from typing import Any, Iterator
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInputError, RedundancyError
+from ..errors import InvalidInputError, RedundancyError, SelfMotionError
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
                           velocity_bound)
+from .names import option
 from .path import CurveSpline, PathGrid, SelfMotionPath, build_grid
+from .sizing import grid_intervals
 from .stretch import place, refuse_singular_points, sign_of_u_along_arc, travel_to
 from .result import ACTIVE_TOLERANCE, FastestSelfMotion, InfeasibleMotionError
 from ..typing import Array
 
 
 DIRECTIONS = ("+", "-", "shorter")
+
+#: toppra's Seidel solver caps ``s_dot^2`` in its parameterization at this (measured, toppra 0.6: ``s_dot <= 1e4``).
+SOLVER_SQUARED_SPEED_CAP = 1e8
+#: A scaled profile above this fraction of the cap is taken as capped (the solver's answer, not the limits').
+CAP_MARGIN = 0.25
+
+
+class SolverRangeError(SelfMotionError):
+    """The limits span more orders of magnitude along the path than toppra's internal speed bound can hold."""
 
 
 def fastest_self_motion(
@@ -53,7 +73,8 @@ def fastest_self_motion(
     acceleration_limit: ArrayLike | float | None = None,
     start_speed: float = 0.0,
     end_speed: float = 0.0,
-    grid_points: int = 1000,
+    grid_points: int | None = None,
+    allow_long: bool = False,
 ) -> FastestSelfMotion:
     """The fastest motion along a self-motion curve between two of its points (tip held still).
 
@@ -74,7 +95,10 @@ def fastest_self_motion(
         acceleration_limit: ``|qdd_j| <= qdd_max_j``, rad/s^2; default none.
         start_speed: path speed ``|qd|`` at the start, rad/s (default 0: from rest).
         end_speed: path speed at the end, rad/s (default 0: to rest).
-        grid_points: number of intervals N of the path's grid (the profile has N + 1 samples).
+        grid_points: number of intervals N of the path's grid (the profile has N + 1 samples); default
+            sized to the distance (:func:`~selfmotion.fastest.sizing.grid_intervals`: 1000, or at most
+            0.02 rad per interval); an explicit N coarser than 0.1 rad per interval is refused.
+        allow_long: accept a grid of more than 100000 intervals (a travel of many laps).
 
     Returns:
         a :class:`FastestSelfMotion`: the minimum time, the profile, the active limits and the comparisons.
@@ -86,6 +110,8 @@ def fastest_self_motion(
         SingularConfigurationError: the path passes through a singular configuration.
         InfeasibleMotionError: the limits cannot be met (e.g. not even holding still against
             gravity), with where along the curve.
+        WorkEstimateError: the travel needs more than 100000 grid intervals and not ``allow_long``.
+        SolverRangeError: the optimal profile reaches toppra's internal speed bound even in scaled units.
     """
     from .. import trace
 
@@ -95,8 +121,9 @@ def fastest_self_motion(
             "(a one-dimensional self-motion curve to travel along)")
     if direction not in DIRECTIONS:
         raise InvalidInputError(f"direction must be one of {', '.join(DIRECTIONS)}; got {direction!r}")
-    if int(grid_points) != grid_points or grid_points < 10:
-        raise InvalidInputError(f"grid_points must be an integer of at least 10, got {grid_points!r}")
+    if grid_points is not None and (isinstance(grid_points, bool) or int(grid_points) != grid_points
+                                    or grid_points < 10):
+        raise InvalidInputError(f"{option('grid_points')} must be an integer of at least 10, got {grid_points!r}")
     speeds = [_speed(start_speed, "start_speed"), _speed(end_speed, "end_speed")]
     limits = {
         "torque": joint_limit(arm.limits.effort if torque_limit is None else torque_limit, arm.n, "torque", "N m"),
@@ -106,7 +133,8 @@ def fastest_self_motion(
     }
     if all(value is None for value in limits.values()):
         raise InvalidInputError(f"{arm.name} has no torque or velocity limits and none were given: the motion could "
-                                "be arbitrarily fast; give torque_limit, velocity_limit or acceleration_limit")
+                                "be arbitrarily fast; give "
+                                f"{option('torque_limit')}, {option('velocity_limit')} or {option('acceleration_limit')}")
     if isinstance(curve_or_q, (list, tuple, np.ndarray)):
         q_first = as_vector(curve_or_q, arm.n, "the start configuration")
         curve = trace(arm, q_first)
@@ -118,8 +146,9 @@ def fastest_self_motion(
     start_sigma, start_q = place(arm, curve, spline, start, "start", default=(0.0, q_first))
     sign_of_u = sign_of_u_along_arc(arm, start_q if start_q is not None else spline(start_sigma), spline(start_sigma, 1))
     sign, travel, end_q = travel_to(arm, curve, spline, start_sigma, sign_of_u, end, direction, distance, loop)
+    intervals = grid_intervals(travel, grid_points, allow_long, travel / curve.length if curve.closed else None)
     refuse_singular_points(curve, start_sigma, sign, travel)
-    grid = build_grid(arm, curve, spline, start_sigma, sign, travel, int(grid_points), start_q, end_q)
+    grid = build_grid(arm, curve, spline, start_sigma, sign, travel, intervals, start_q, end_q)
     with _quiet_toppra():  # its warnings are about states this module reports as errors itself
         return _solve(arm, curve, grid, limits, speeds, start_sigma, "+" if sign == sign_of_u else "-", spline)
 
@@ -138,7 +167,7 @@ def _quiet_toppra() -> Iterator[None]:
 def _speed(value: float, name: str) -> float:
     speed = float(value)
     if not np.isfinite(speed) or speed < 0.0:
-        raise InvalidInputError(f"{name} must be a finite non-negative path speed (rad/s), got {value!r}")
+        raise InvalidInputError(f"{option(name)} must be a finite non-negative path speed (rad/s), got {value!r}")
     return speed
 
 
@@ -157,31 +186,37 @@ def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None]
         linear.append((a, t, g, torque_limit, "torque"))
     if acceleration_limit is not None:
         linear.append((grid.tangent, grid.curvature, np.zeros_like(g), acceleration_limit, "acceleration"))
-    constraints: list[Any] = [PathLinearConstraint(arc, *terms) for terms in linear]
     squared_speed_bound = velocity_bound(grid.tangent, velocity_limit) if velocity_limit is not None else None
+    cruise_bound = constant_speed_bound(arc.size, [(b, c, limit) for _, b, c, limit, _ in linear], squared_speed_bound)
+    constant_speed = float(np.sqrt(np.min(cruise_bound)))
+    # toppra solves in the time unit of the reference speed v (module docstring): x' = x / v^2.
+    reference = max([constant_speed if np.isfinite(constant_speed) and constant_speed > 0.0 else 1.0, *speeds])
+    unit = reference**2
+    constraints: list[Any] = [PathLinearConstraint(arc, a_, b_, c_ / unit, limit / unit, name)
+                              for a_, b_, c_, limit, name in linear]
     if squared_speed_bound is not None:
-        constraints.append(SquaredSpeedBound(arc, squared_speed_bound, n))
+        constraints.append(SquaredSpeedBound(arc, squared_speed_bound / unit, n))
+    scaled_speeds = [speed / reference for speed in speeds]
 
     def parameterize(instance: Any) -> tuple[Any, Any]:
-        _, sd, _, controllable = instance.compute_parameterization(speeds[0], speeds[1], return_data=True)
+        _, sd, _, controllable = instance.compute_parameterization(*scaled_speeds, return_data=True)
         return sd, controllable
 
     instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=arc, solver_wrapper="seidel")
-    feasible = instance.compute_feasible_sets()
+    feasible = _unscaled_feasible_sets(instance.compute_feasible_sets(), unit)
     _refuse_infeasible(grid, feasible, speeds)
     sd, controllable = parameterize(instance)
     if sd is None or np.any(~np.isfinite(sd)):
-        raise _uncontrollable(grid, controllable, speeds)
-    profile = _profile(grid, np.asarray(sd, dtype=float), linear)
-    cruise_bound = constant_speed_bound(arc.size, [(b, c, limit) for _, b, c, limit, _ in linear], squared_speed_bound)
-    constant_speed = float(np.sqrt(np.min(cruise_bound)))
+        raise _uncontrollable(grid, None if controllable is None else np.asarray(controllable) * unit, speeds)
+    _refuse_solver_cap(grid, np.asarray(sd, dtype=float), reference)
+    profile = _profile(grid, reference * np.asarray(sd, dtype=float), linear)
     constant_time = None
     if np.isfinite(constant_speed) and max(speeds) <= constant_speed:
-        cap = SquaredSpeedBound(arc, np.full(arc.size, constant_speed**2 * (1.0 - 1e-12)), n)
+        cap = SquaredSpeedBound(arc, np.full(arc.size, constant_speed**2 / unit * (1.0 - 1e-12)), n)
         capped, _ = parameterize(toppra.algorithm.TOPPRA(constraints + [cap], path, gridpoints=arc,
                                                          solver_wrapper="seidel"))
         if capped is not None and np.all(np.isfinite(capped)):
-            constant_time = _duration(arc, np.asarray(capped, dtype=float))
+            constant_time = _duration(arc, reference * np.asarray(capped, dtype=float))
     pinv_speed = pinv_time = pinv_ratio = None
     if squared_speed_bound is not None:
         pinv_speed = float(np.sqrt(np.min(squared_speed_bound)))
@@ -211,6 +246,27 @@ def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None]
         pseudoinverse_speed=pinv_speed, pseudoinverse_time=pinv_time, pseudoinverse_torque_ratio=pinv_ratio,
         path=path,
     )
+
+
+def _unscaled_feasible_sets(scaled: Any, unit: float) -> Array:
+    """toppra's feasible sets of ``x' = x / unit`` in ``x``; ``inf`` where the upper end is toppra's bound, not the limits'."""
+    from toppra.constants import CVXPY_MAXX
+
+    feasible = np.asarray(scaled, dtype=float) * unit
+    with np.errstate(invalid="ignore"):
+        feasible[:, 1] = np.where(np.asarray(scaled)[:, 1] >= CVXPY_MAXX * (1.0 - 1e-9), np.inf, feasible[:, 1])
+    return feasible
+
+
+def _refuse_solver_cap(grid: PathGrid, scaled_speed: Array, reference: float) -> None:
+    """Refuse a profile that reached toppra's internal speed bound: the limits did not decide it there."""
+    capped = scaled_speed**2 >= CAP_MARGIN * SOLVER_SQUARED_SPEED_CAP
+    if np.any(capped):
+        raise SolverRangeError(
+            f"the path speed reaches toppra's internal bound ({np.sqrt(SOLVER_SQUARED_SPEED_CAP):g} x the reference "
+            f"speed {reference:.6g} rad/s) {_where(grid, int(np.argmax(capped)))}: the limits do not bound the speed "
+            "there within four orders of magnitude of the best constant speed; give limits that bound it everywhere "
+            "(a velocity limit)")
 
 
 def _duration(arc: Array, sd: Array) -> float:

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from .names import option
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..ik import project_to_task
 from ..robots.base import wrap_angles
@@ -89,7 +90,8 @@ def travel_to(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sig
     """``(sign in the curve's arc length, distance travelled, end configuration or None)``."""
     given = sum([end is not None, distance is not None, bool(loop)])
     if given != 1:
-        raise InvalidInputError("give exactly one of: an end (configuration or arc length), a distance, or loop=True")
+        raise InvalidInputError(f"give exactly one of: {option('end')} (a configuration or arc length), "
+                                f"{option('distance')} or {option('loop=True')}")
     if end is None:
         if direction == "shorter":
             raise InvalidInputError("direction 'shorter' needs an end to be shorter to; use '+' or '-'")
@@ -100,12 +102,12 @@ def travel_to(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sig
             return sign, curve.length, None
         travel = float(distance)  # type: ignore[arg-type]
         if not np.isfinite(travel) or travel <= 0.0:
-            raise InvalidInputError(f"the distance must be a finite positive arc length (rad), got {distance!r}")
+            raise InvalidInputError(f"{option('distance')} must be a finite positive arc length (rad), got {distance!r}")
         if travel <= 1e-9:  # the tolerance of "the end is the start"
-            raise InvalidInputError(f"the distance {travel:g} rad is too short to travel: give at least 1e-9 rad")
+            raise InvalidInputError(f"{option('distance')} {travel:g} rad is too short to travel: give at least 1e-9 rad")
         if curve.closed and travel > MAX_LAPS * curve.length:
             raise InvalidInputError(
-                f"the distance {travel:g} rad is {travel / curve.length:.3g} laps of this closed curve "
+                f"{option('distance')} {travel:g} rad is {travel / curve.length:.3g} laps of this closed curve "
                 f"(length {curve.length:.6g} rad); give at most {MAX_LAPS} laps")
         _check_open_range(curve, start_sigma, sign, travel)
         return sign, travel, None
@@ -114,7 +116,7 @@ def travel_to(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sig
     if curve.closed:
         ahead = float(np.mod(ahead, curve.length))
         if min(ahead, curve.length - ahead) <= 1e-9:
-            raise InvalidInputError("the end is the start: use loop=True to go once round, or give another end")
+            raise InvalidInputError(f"the end is the start: use {option('loop=True')} to go once round, or give another end")
         options = [(ahead, 1.0), (curve.length - ahead, -1.0)]
     elif abs(ahead) <= 1e-9:
         raise InvalidInputError("the end is the start: give another end")
