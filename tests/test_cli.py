@@ -154,3 +154,19 @@ def test_trace_scheme_gives_the_speed_law_table_and_summary(capsys):
     curve = curve[0] if isinstance(curve, list) else curve
     np.testing.assert_allclose(table[:, 3], -curve.kinetics.speed_decay_rate, atol=1e-9)
     assert main(["trace", "--target", "2", "0", "--scheme", "pd"]) == 2
+
+
+@pytest.mark.parametrize("values", [["-1e-3", "0.5", "0.2"], ["-1E-3", "-.5", "-2.0e+0"], ["1e-3", "-5e-1", "-2"]])
+def test_negative_numbers_in_any_notation_are_values(capsys, values):
+    """``--q -1e-3 ...`` was "expected at least one argument" (issue 18, item 6): every number the tool prints parses."""
+    code, out, err = run(capsys, "kinetics", "--robot", "planar3", "--q", *values, "--json")
+    assert code == 0, err
+    assert json.loads(out)["q"] == pytest.approx([float(v) for v in values], rel=1e-15)
+
+
+def test_negative_numbers_after_other_options_and_limits(capsys):
+    code, _, err = run(capsys, "fastest", "--q", "-1e-1", "0.5", "-2.0", "--to-arc", "1e-1", "--torque-limit", "3e1",
+                       "--start-speed", "0", "--json")
+    assert code == 0, err
+    code, _, err = run(capsys, "kinetics", "--q", "-inf", "0", "0")
+    assert code == 2 and "NaN or infinite" in err

@@ -24,6 +24,8 @@ import errno
 import importlib
 import os
 import pkgutil
+import re
+import signal
 import sys
 import warnings
 from typing import Any, NoReturn, Sequence, TextIO
@@ -40,7 +42,18 @@ class OneLineParser(argparse.ArgumentParser):
     argparse's own messages already name the valid choices of a ``choices=``
     option (``invalid choice: 'foo' (choose from ...)``); the usage block that
     argparse prints before them is left out.
+
+    Every negative number is a value, not an option, as the tool prints them:
+    ``-1e-3``, ``-2.5E+02``, ``-.5``, ``-inf`` too (argparse takes only ``-1`` and ``-0.5``
+    for numbers, and ``--q -1e-3 0.5`` failed with "expected at least one argument").
     """
+
+    #: A negative number in any notation ``float()`` reads (no option of the tool looks like one).
+    NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self.NEGATIVE_NUMBER
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
