@@ -76,6 +76,18 @@ def _cases() -> list[tuple[str, list[str], list[str], list[str]]]:
          ["--samples 1000000", "--allow-long"], []),
         ("direction-search-too-long", ["kinetics", "--robot", "planar100", "--q", *(["0.3", "-0.2"] * 50)],
          ["r = 98", "--allow-long"], []),
+        # issue 18, item 5: frames x image and mesh size, orientations x positions
+        ("animation-too-large", ["trace", "--q", *Q3, "--animation", "{tmp}/a.gif", "--fps", "1e4",
+                                 "--animation-duration", "1e4"], ["1e+08 frames", "memory", "lower --fps"], []),
+        ("animation-too-long", ["trace", "--q", *Q3, "--animation", "{tmp}/a.gif", "--fps", "100",
+                                "--animation-duration", "60"], ["6000 frames", "--allow-long"], []),
+        ("simulate-animation-too-long", ["simulate", "--q", *Q3, "--animation", "{tmp}/a.gif", "--fps", "100",
+                                         "--duration", "60"], ["6000 frames", "--allow-long"], []),
+        ("atlas-orientations-too-many", ["atlas", "--robot", "panda", "--grid", "3", "--orientations",
+                                         "sphere:1000000000", "--out", "{tmp}/atlas"],
+         ["sphere:1000000000", "memory", "fewer"], []),
+        ("atlas-orientations-planar", ["atlas", "--grid", "3", "--orientations", "sphere:8", "--out", "{tmp}/atlas"],
+         ["--orientations", "pose tasks", "planar3"], []),
         # numerical trouble that used to be an internal error
         ("q-huge", ["kinetics", "--q", "1e308", "1e308", "1e308"], ["--q", "modulo 2 pi"], ["LinAlgError"]),
         ("simulate-q-huge", ["simulate", "--q", "1e308", "1e308", "1e308"], ["--q", "modulo 2 pi"], ["LinAlgError"]),

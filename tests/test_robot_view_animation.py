@@ -7,7 +7,7 @@ import pytest
 from PIL import Image, ImageSequence
 
 import selfmotion as sm
-from selfmotion.errors import InvalidInputError, MissingDependencyError
+from selfmotion.errors import InvalidInputError, MissingDependencyError, WorkEstimateError
 from selfmotion.robot_view import animation
 from selfmotion.robot_view.animation import resample, save_animation, shading
 
@@ -160,3 +160,30 @@ def re_search(pattern: str, text: str) -> bool:
     import re
 
     return re.search(pattern, text) is not None
+
+
+# -- work refused before a frame is drawn (issue 18, item 5) ---------------------------------------
+
+
+def test_a_clip_that_cannot_fit_in_memory_is_refused_before_drawing(arm, curve, tmp_path, monkeypatch):
+    def no_drawing(*args, **kwargs):
+        raise AssertionError("drew frames of a clip that was to be refused")
+
+    monkeypatch.setattr(animation, "motion_frames", no_drawing)
+    with pytest.raises(InvalidInputError, match=r"1e\+08 frames would need about .* memory"):
+        save_animation(tmp_path / "huge.gif", arm, curve.q, fps=1e4, duration=1e4)
+    with pytest.raises(WorkEstimateError, match=r"6000 frames would take about 5 min.*allow_long=True"):
+        save_animation(tmp_path / "long.gif", arm, curve.q, fps=100, duration=60)
+    with pytest.raises(AssertionError, match="drew frames"):  # allowed: it starts drawing
+        save_animation(tmp_path / "long.gif", arm, curve.q, fps=100, duration=60, allow_long=True)
+    assert not list(tmp_path.iterdir())
+
+
+def test_the_memory_estimate_counts_every_gif_image(monkeypatch):
+    needed = []
+    monkeypatch.setattr("selfmotion.validation.check_memory", lambda bytes_, what, fix: needed.append(bytes_))
+    animation.check_animation_work(100, True, 5, True, 600 * 500, False, "f", "fix", "allow")
+    animation.check_animation_work(100, True, 5, False, 600 * 500, False, "f", "fix", "allow")
+    # a GIF holds its 100 RGB images and their palette copies until it is encoded; an MP4 streams them
+    assert needed[0] == pytest.approx(100 * (600 * 500 * 4 + 5 * animation.POSE_BYTES_PER_BODY))
+    assert needed[1] == pytest.approx(100 * 5 * animation.POSE_BYTES_PER_BODY)

@@ -81,6 +81,16 @@ def orientations_from_rpy(rpy: ArrayLike) -> Array:
     return np.asarray(Rotation.from_euler("xyz", angles).as_matrix())
 
 
+def orientation_count(spec: str) -> int | None:
+    """How many orientations ``spec`` names, without making them: 1 for ``"down"``, N for ``"sphere:N"``,
+    ``None`` for a file (or a bad spec: :func:`orientation_set` says what is wrong)."""
+    text = spec.strip()
+    if text == "down":
+        return 1
+    count = text.split(":", 1)[1] if text.startswith("sphere:") else ""
+    return int(count) if count.isdigit() else None
+
+
 def orientation_set(spec: str) -> Array:
     """Rotation matrices (K, 3, 3) for ``"down"``, ``"sphere:N"`` or a file of roll/pitch/yaw rows (see the module doc)."""
     text = spec.strip()

@@ -93,20 +93,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _targets(args: argparse.Namespace, arm: Arm) -> Array:
     from ..atlas import grid, orientation_set, pose_grid, position_grid, poses_at, task_kind, workspace_grid
+    from ..atlas.poses import orientation_count
 
     if args.grid < 2:
         raise InvalidInputError(f"--grid needs at least 2 points per side, got {args.grid}")
     check_memory(ATLAS_BYTES_PER_TARGET * float(args.grid) ** 2, f"--grid {args.grid} ({args.grid ** 2} targets)",
                  "choose a smaller --grid")
     kind = task_kind(arm)
+    if args.orientations is not None and kind != "pose":
+        raise InvalidInputError(f"--orientations is for pose tasks; {arm.name} holds only its tip position"
+                                + (" (a planar arm)" if kind == "planar" else ""))
     if kind == "planar":
         if args.bounds is not None:
             raise InvalidInputError(
                 "--bounds is for URDF arms; a planar arm's grid covers its reachable disc (see --margin)"
             )
         return grid(arm, args.grid, margin=args.margin)
-    if args.orientations is not None and kind != "pose":
-        raise InvalidInputError(f"--orientations is for pose tasks; {arm.name} holds only its tip position")
     if args.bounds is None:
         positions = workspace_grid(arm, args.grid)
     elif len(args.bounds) == 4:
@@ -126,6 +128,11 @@ def _targets(args: argparse.Namespace, arm: Arm) -> Array:
     if kind == "position":
         return positions
     if args.orientations is not None:
+        count = orientation_count(args.orientations)
+        if count is not None:  # before the orientations themselves are made: sphere:N costs N rotations
+            check_memory(ATLAS_BYTES_PER_TARGET * float(count) * len(positions),
+                         f"--orientations {args.orientations} x {len(positions)} positions "
+                         f"({float(count) * len(positions):.4g} targets)", "choose fewer orientations or a smaller --grid")
         return pose_grid(positions, orientation_set(args.orientations))
     return poses_at(positions, np.asarray(args.rpy, dtype=float))
 

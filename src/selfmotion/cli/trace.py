@@ -10,7 +10,8 @@ import numpy as np
 from ..continuation import TraceOptions
 from ..errors import InvalidInputError
 from ._animation import add_animation_arguments, check_animation, write_animation
-from .common import HelpFormatter, add_configuration_argument, add_robot_arguments, configuration, load_robot, print_json
+from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_robot_arguments,
+                     configuration, load_robot, print_json)
 
 EXAMPLE = "selfmotion trace --robot planar3 --target 2 0 --json --plot fig4.png"
 #: Curves drawn with a robot view in --html (the first ones; a URDF arm's meshes weigh ~1.5 MB per view).
@@ -49,6 +50,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="write an interactive, self-contained HTML report (3D joint space, Fig. 4 panels, "
                              f"the arm animated along each curve, the first {ROBOT_VIEWS})")
     add_animation_arguments(parser, "5 s")
+    add_allow_long_argument(parser)
     parser.set_defaults(func=run)
 
 
@@ -78,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     arm = load_robot(args)
     if (args.q is None) == (args.target is None):
         raise InvalidInputError("give either --q (a start configuration) or --target (a tip target)")
-    check_animation(args)
+    check_animation(args, arm)
     from ..tracing import trace, trace_all
 
     options = TraceOptions(max_step=args.max_step, max_steps=args.max_steps)

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import InvalidInputError, MissingDependencyError
+from ..errors import InvalidInputError, MissingDependencyError, WorkEstimateError
 from ..io import write_bytes
 from ..robots.base import Array, wrap_angles
 from .figure import JOINT_COLOR, TIP_COLOR, TIP_TRACE_COLOR, view_bounds
@@ -43,6 +43,15 @@ from .geometry import DEFAULT_COLOR, RobotGeometry, robot_geometry
 DEFAULT_DURATION = 5.0
 #: Triangles for a URDF arm's meshes in an animation (Matplotlib sorts every one, every frame).
 ANIMATION_FACE_BUDGET = 2500
+#: Render time of one frame, s: the planar arm's blitted frame and a URDF arm's sorted meshes (measured on one
+#: core, Matplotlib Agg and Pillow's encoder included; about).
+SECONDS_PER_FRAME = {"planar": 0.05, "spatial": 0.25}
+#: Render time allowed without ``allow_long``, s.
+RENDER_BUDGET_S = 60.0
+#: Bytes a GIF frame holds until the file is written, per pixel: its RGB copy and its palette image.
+GIF_BYTES_PER_PIXEL = 4
+#: Bytes of the poses of one frame, per body (a 4 x 4 transform, and the joint and tip points).
+POSE_BYTES_PER_BODY = 160
 #: Unit direction the light comes from (world axes), and the brightness of a face turned away from it.
 LIGHT = np.array([0.4, -0.5, 0.77]) / np.linalg.norm([0.4, -0.5, 0.77])
 AMBIENT = 0.35
@@ -88,6 +97,43 @@ def check_animation_output(path: str | os.PathLike[str], fps: float = 20.0, dura
     if duration is not None and not (np.isfinite(duration) and duration > 0):
         raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
     return target
+
+
+def frame_count(fps: float, duration: float) -> int:
+    """Frames of a clip of ``duration`` s at ``fps``: ``round(duration * fps)``, at least one."""
+    return max(1, int(round(duration * fps)))
+
+
+def check_animation_work(count: int, planar: bool, bodies: int, gif: bool, pixels: float, allow_long: bool,
+                         frames: str, fix: str, allow: str) -> None:
+    """Refuse, before a frame is drawn, a clip that cannot fit in memory or would render for long.
+
+    Memory: every frame's poses (``POSE_BYTES_PER_BODY`` per body), and a GIF's images
+    (``GIF_BYTES_PER_PIXEL`` per pixel: they are all held until the file is encoded). Time:
+    ``SECONDS_PER_FRAME`` each, more than ``RENDER_BUDGET_S`` refused unless ``allow_long``.
+    ``frames`` says where the count comes from (``"fps 100 x duration 60 s"``), ``fix`` what to
+    change, ``allow`` how to allow a long render (``"allow_long=True"``).
+
+    Raises:
+        InvalidInputError: more memory than is available.
+        WorkEstimateError: a render longer than ``RENDER_BUDGET_S`` without ``allow_long``.
+    """
+    from ..validation import check_memory
+
+    per_frame = POSE_BYTES_PER_BODY * bodies + (GIF_BYTES_PER_PIXEL * pixels if gif else 0.0)
+    check_memory(per_frame * float(count), f"{frames} = {count:.4g} frames", fix)
+    seconds = SECONDS_PER_FRAME["planar" if planar else "spatial"] * count
+    if seconds > RENDER_BUDGET_S and not allow_long:
+        budget = int(RENDER_BUDGET_S / SECONDS_PER_FRAME["planar" if planar else "spatial"])
+        raise WorkEstimateError(
+            f"{frames} = {count:.4g} frames would take about {_minutes(seconds)} to render "
+            f"(at most {budget} frames of this arm without {allow}): {fix}, or {allow} to render it anyway")
+
+
+def _minutes(seconds: float) -> str:
+    if seconds >= 86400:
+        return f"{seconds / 86400:.3g} days"
+    return f"{seconds / 3600:.2g} h" if seconds >= 3600 else f"{seconds / 60:.2g} min"
 
 
 def _writer(path: Path, fps: float) -> Any:
@@ -168,6 +214,7 @@ def save_animation(
     face_budget: int = ANIMATION_FACE_BUDGET,
     size: tuple[float, float] = (6.0, 5.0),
     dpi: int = 100,
+    allow_long: bool = False,
 ) -> Path:
     """Write the animation of ``arm`` along ``Q`` (T, n) to ``path`` (``.gif``, or ``.mp4`` with ffmpeg).
 
@@ -182,10 +229,13 @@ def save_animation(
         title: title above the arm; default its name.
         face_budget: triangles for a URDF arm's meshes.
         size: figure size, inches; ``dpi``: its resolution.
+        allow_long: render even when estimated to take more than ``RENDER_BUDGET_S``.
 
     Raises:
-        InvalidInputError: a bad suffix, ``fps``/``duration`` not positive, ``times`` not increasing.
+        InvalidInputError: a bad suffix, ``fps``/``duration`` not positive, ``times`` not increasing,
+            more frames than fit in memory (:func:`check_animation_work`).
         MissingDependencyError: ``.mp4`` without ``ffmpeg`` on the PATH.
+        WorkEstimateError: a render estimated longer than ``RENDER_BUDGET_S`` without ``allow_long``.
     """
     target = check_animation_output(path, fps, duration)
     writer = _writer(target, float(fps))
@@ -194,7 +244,11 @@ def save_animation(
         duration = span if span > 0 else DEFAULT_DURATION
     if not (np.isfinite(duration) and duration > 0):
         raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
-    count = max(1, int(round(duration * fps)))
+    count = frame_count(fps, duration)
+    planar = arm_is_planar(arm)
+    check_animation_work(count, planar, _bodies(arm), target.suffix.lower() == ".gif", size[0] * size[1] * dpi**2,
+                         allow_long, f"fps {fps:g} x duration {duration:g} s", "give a lower fps or a shorter duration",
+                         "allow_long=True")
     frames = motion_frames(arm, resample(arm, Q, count, times))
     geometry = robot_geometry(arm, face_budget)
 
@@ -240,6 +294,18 @@ def save_animation(
                 update(k)
                 writer.grab_frame()
     return target
+
+
+def arm_is_planar(arm: Any) -> bool:
+    """Whether ``arm`` is drawn in its plane (a closed-form planar arm) rather than in 3D."""
+    from ..robots.planar import PlanarArm
+
+    return isinstance(arm, PlanarArm)
+
+
+def _bodies(arm: Any) -> int:
+    model = getattr(arm, "model", None)
+    return int(getattr(model, "nbodies", arm.n + 2))
 
 
 def _write_gif(target: Path, figure: Any, update: Any, count: int, fps: float, moving: list[Any] | None) -> None:
