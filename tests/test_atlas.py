@@ -589,3 +589,44 @@ def test_cli_exit_statuses(tmp_path, capsys, monkeypatch, raised, status, text):
     assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "a"), "--no-progress"]) == status
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and text in err
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="watches processes through /proc")
+def test_sigterm_ends_the_run_and_its_workers_with_one_line(tmp_path):
+    """SIGTERM is Ctrl-C's cleanup (issue 18, item 6): workers ended, no resource_tracker warning, one line that ends."""
+    run = _cli("atlas", "--grid", "12", "--out", str(tmp_path / "atlas"), "--workers", "2", *CLI_FAST,
+               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    workers: list[int] = []
+    try:
+        _wait_for(lambda: any((tmp_path / "atlas" / "chunks").glob("chunk-*.npz")))
+        workers = _children(run.pid)
+        run.send_signal(signal.SIGTERM)
+        _, stderr = run.communicate(timeout=30)
+        text = stderr.decode()
+        assert run.returncode == 143, text
+        assert text == "selfmotion atlas: terminated\n"  # nothing else: no warning, no traceback
+        _wait_for(lambda: not any(_running(pid) for pid in workers), timeout=5.0)
+    finally:
+        for pid in workers:
+            if _running(pid):
+                os.kill(pid, signal.SIGKILL)
+        if run.poll() is None:
+            run.kill()
+
+
+def test_cli_exit_status_of_sigterm(tmp_path, capsys, monkeypatch):
+    import importlib
+
+    from selfmotion.cli import main
+
+    def terminated(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(5)  # the handler raises before this ends
+        raise AssertionError("SIGTERM was not turned into an exception")
+
+    previous = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(importlib.import_module("selfmotion.atlas"), "atlas", terminated)
+    assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "a"), "--no-progress"]) == 143
+    assert capsys.readouterr().err == "selfmotion atlas: terminated\n"
+    assert signal.getsignal(signal.SIGTERM) is previous  # the caller's handler comes back

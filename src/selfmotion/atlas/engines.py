@@ -110,6 +110,15 @@ def _dask_engine(scheduler: Any) -> Engine:
     return Engine(client.get_executor(), f"dask {address}", lambda failed: client.close())
 
 
+def _close_pool(pool: Any, failed: bool) -> None:
+    """Shut the pool down; after a failure (an error, Ctrl-C, SIGTERM) end its workers first, so that the
+    exit neither waits for their running chunks nor leaves their semaphores to the resource tracker."""
+    if failed:
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
 def open_engine(executor: Any, scheduler: Any, workers: int | None, chunks: int) -> Engine:
     """The engine for :func:`~selfmotion.atlas.atlas`'s ``executor``/``scheduler``/``workers`` (``chunks`` pending)."""
     if scheduler is not None:
@@ -132,7 +141,7 @@ def open_engine(executor: Any, scheduler: Any, workers: int | None, chunks: int)
         pool = futures.ProcessPoolExecutor(max_workers=count, mp_context=multiprocessing.get_context("spawn"),
                                            initializer=exit_with_parent, initargs=(os.getpid(),))
         return Engine(pool, f"process pool ({count} worker{'s' if count > 1 else ''})",
-                       lambda failed: pool.shutdown(wait=not failed, cancel_futures=True))
+                       lambda failed: _close_pool(pool, failed))
     if hasattr(executor, "submit"):
         return Engine(executor, type(executor).__name__)
     raise InvalidInputError(

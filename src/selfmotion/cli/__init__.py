@@ -10,7 +10,9 @@ Errors and exit codes (docs/guarantees.md, "Errors and exit codes"):
   unwritable output, a computation too large to start): one line on stderr,
   ``selfmotion COMMAND: error: ...``, no traceback, nothing written;
 * 1: a bug (``internal error``), one line unless ``SELFMOTION_DEBUG=1``;
-* 130: interrupted (Ctrl-C).
+* 130: interrupted (Ctrl-C);
+* 143: terminated (SIGTERM): handled as Ctrl-C is (partial outputs kept where the command
+  promises them, worker processes shut down), then ``selfmotion COMMAND: terminated``.
 
 Warnings (NumPy's, :class:`~selfmotion.robots.urdf_model.UrdfWarning`, ...)
 are printed as one line each, ``selfmotion COMMAND: warning: ...``, never as
@@ -27,6 +29,7 @@ import pkgutil
 import re
 import signal
 import sys
+import threading
 import warnings
 from typing import Any, NoReturn, Sequence, TextIO
 
@@ -34,6 +37,14 @@ from ..errors import SelfMotionError
 
 #: Order of sub-commands in ``--help``; modules not named here come after.
 ORDER = ("paper", "kinetics", "trace", "fastest", "simulate", "atlas")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread: every ``except KeyboardInterrupt`` cleans up after it as after Ctrl-C."""
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    raise Terminated()
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -140,9 +151,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), _terminate_as_interrupt():
         warnings.showwarning = _WarningPrinter(args.command)
         return _run(args)
+
+
+class _terminate_as_interrupt:
+    """SIGTERM raises :class:`Terminated` while a command runs (main thread only); the old handler comes back after.
+
+    Without it SIGTERM ended the process on the spot: an atlas's pool left its semaphores to
+    ``multiprocessing``'s resource tracker (a two-line ``UserWarning`` after the progress bar) and no
+    partial output was written."""
+
+    def __enter__(self) -> None:
+        self.previous: Any = None
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGTERM, _terminate)
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
 
 
 def _run(args: Any) -> int:
@@ -159,9 +187,10 @@ def _run(args: Any) -> int:
     except SelfMotionError as exc:
         print(f"selfmotion {command}: error: {_one_line(str(exc))}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"selfmotion {command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        terminated = isinstance(exc, Terminated)
+        print(f"selfmotion {command}: {'terminated' if terminated else 'interrupted'}", file=sys.stderr)
+        return 143 if terminated else 130
     except MemoryError as exc:
         print(f"selfmotion {command}: error: out of memory ({_one_line(str(exc)) or 'MemoryError'}); "
               "choose a smaller problem", file=sys.stderr)
