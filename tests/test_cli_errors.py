@@ -233,3 +233,40 @@ def test_allow_long_lifts_the_direction_search_budget(monkeypatch, capsys):
     assert main(["kinetics", *arm_q, "--json"]) == 2
     assert "--allow-long" in capsys.readouterr().err
     assert main(["kinetics", *arm_q, "--json", "--allow-long", "--quiet"]) == 0
+
+
+@pytest.mark.parametrize("raised, text", [(None, "error: the bar was still running"),
+                                          (KeyboardInterrupt(), "interrupted")])
+def test_an_error_after_a_progress_bar_is_a_line_of_its_own(monkeypatch, capsys, raised, text):
+    """A bar left open by an exception redraws its line with \\r and no newline: the error line continued it."""
+    import importlib
+
+    from tqdm import tqdm
+
+    from selfmotion.errors import InvalidInputError
+
+    def failing(*args, **kwargs):
+        bar = tqdm(total=10, desc="tracing", file=sys.stderr, disable=False)
+        bar.update(3)
+        raise raised or InvalidInputError("the bar was still running")
+
+    parser_module = importlib.import_module("selfmotion.cli")
+    parser = parser_module.build_parser()
+    args = parser.parse_args(["kinetics", "--q", *Q3])
+    args.func = failing
+    monkeypatch.setattr(parser_module, "build_parser", lambda: _Fixed(args))
+    main(["kinetics", "--q", *Q3])
+    err = capsys.readouterr().err
+    assert err.endswith("\n")
+    last = err.splitlines()[-1]
+    assert last.startswith("selfmotion kinetics: ") and text in last, repr(err)
+
+
+class _Fixed:
+    """A parser that returns the given arguments."""
+
+    def __init__(self, args):
+        self.args = args
+
+    def parse_args(self, argv):
+        return self.args

@@ -173,13 +173,31 @@ class _terminate_as_interrupt:
             signal.signal(signal.SIGTERM, self.previous)
 
 
+def _close_progress_bars() -> None:
+    """End every progress bar still on stderr (an exception left it open), so that the next line starts a line.
+
+    A bar redraws its line with ``\\r`` and no newline: an error printed after it continued the bar's line."""
+    tqdm_module = sys.modules.get("tqdm")
+    if tqdm_module is None:  # no bar was ever made
+        return
+    for bar in list(getattr(tqdm_module.tqdm, "_instances", ())):
+        try:
+            bar.close()
+        except Exception:  # a bar on a closed stream: nothing to end
+            pass
+
+
 def _run(args: Any) -> int:
     from .common import check_arguments
 
     command = args.command
     try:
-        check_arguments(args)
-        status = int(args.func(args) or 0)
+        try:
+            check_arguments(args)
+            status = int(args.func(args) or 0)
+        except BaseException:
+            _close_progress_bars()  # before the message below, which must start a line of its own
+            raise
         failure = _flush_stdout()
         if failure is not None:
             raise failure
