@@ -138,3 +138,31 @@ def test_mount_script_carries_the_payload(arm, curve):
     assert script.startswith(prefix) and script.endswith(");")
     assert json.loads(script[len(prefix):-2]) == json.loads(json.dumps(view.payload))
     assert "</" not in script
+
+
+def _lowest_corner(eye):
+    """Vertical position of the lowest corner of the scene's cube in the view (-1 is the bottom edge).
+
+    Plotly's 3D camera: perspective with a 45 degree vertical field of view, looking at the centre
+    from ``eye``, z up; with aspectmode "cube" the cube's corners are at +-0.5 in these units
+    (calibrated on headless-Chromium screenshots: from (1.25, 1.25, 0.75) the x and y titles were cut off)."""
+    import itertools
+
+    eye = np.array([eye["x"], eye["y"], eye["z"]], dtype=float)
+    forward = -eye / np.linalg.norm(eye)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    heights = []
+    for corner in itertools.product((-0.5, 0.5), repeat=3):
+        ray = np.array(corner) - eye
+        heights.append((ray @ up) / (ray @ forward) / np.tan(np.pi / 8))
+    return min(heights)
+
+
+def test_the_3d_axis_titles_stay_inside_the_view(panda):
+    view = robot_view(panda, np.zeros((2, panda.n)), face_budget=500)
+    eye = view.figure.layout.scene.camera.eye
+    eye = {"x": eye.x, "y": eye.y, "z": eye.z}
+    assert _lowest_corner({"x": 1.25, "y": 1.25, "z": 0.75}) < -1.0  # the old camera: the corner below the view
+    assert _lowest_corner(eye) > -0.85  # room below the corner for the ticks and the axis titles

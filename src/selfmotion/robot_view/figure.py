@@ -72,6 +72,13 @@ class RobotView:
         return f"selfmotionRobotView.mount({json.dumps(div_id)}, {data});"
 
 
+#: Where the 3D camera looks from (Plotly's scene units). Far enough that the cube's lowest corner, with the
+#: x and y ticks and axis titles beside it, stays inside the scene: from (1.25, 1.25, 0.75) it projected below
+#: the bottom of the view and the titles were cut off (seen in headless Chromium); the arm is drawn a little
+#: smaller (scroll to zoom).
+CAMERA_EYE = dict(x=1.7, y=1.7, z=1.0)
+
+
 def _base64(values: Array) -> str:
     return base64.b64encode(np.ascontiguousarray(values, dtype="<f8").tobytes()).decode("ascii")
 
@@ -254,7 +261,7 @@ def robot_view(
                                       x=0.0, y=1.0, xanchor="left", yanchor="bottom", align="left",
                                       font=dict(size=11))]
     if three:
-        layout["scene"] = dict(aspectmode="cube", domain=dict(x=[0.0, 1.0], y=[0.1, 1.0]), camera=dict(eye=dict(x=1.25, y=1.25, z=0.75)),
+        layout["scene"] = dict(aspectmode="cube", domain=dict(x=[0.0, 1.0], y=[0.1, 1.0]), camera=dict(eye=CAMERA_EYE),
                                **{f"{axis}axis": dict(range=[float(low[i]), float(high[i])], title=f"{axis} (m)")
                                   for i, axis in enumerate("xyz")})
     else:
