@@ -55,7 +55,9 @@ class FastestSelfMotion:
         qdd: joint accelerations (N+1, n), rad/s^2.
         torque: joint torques (N+1, n), N m (gravity included).
         max_speed_curve: the maximum-velocity curve: the largest path speed at which some path
-            acceleration meets every limit, at each sample (N+1,), rad/s.
+            acceleration meets every limit, at each sample (N+1,), rad/s; ``inf`` where it is
+            beyond what toppra's feasible sets hold (100 x the reference speed of
+            :mod:`~selfmotion.fastest.solve`).
         torque_active: where ``|tau_j| >= (1 - ACTIVE_TOLERANCE) tau_max_j`` (N+1, n), with the path
             acceleration before or after the sample; all False without torque limits.
         velocity_active: the same for ``|qd_j|`` against ``qd_max_j`` (N+1, n).
