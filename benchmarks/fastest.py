@@ -52,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     paper = sm.load("planar3")
     paper_curve = sm.trace(paper, target=[2.0, 0.0])
     e1, e2 = paper_curve.stable_points[:2]
-    sm.fastest_self_motion(panda, panda_curve, distance=panda_curve.length / 2, grid_points=50)  # imports, warm-up
+    sm.fastest_self_motion(panda, panda_curve, distance=panda_curve.length / 2, grid_points=100)  # imports, warm-up
     cases = [
         ("panda half loop, 1000 grid points (curve traced before)",
          lambda: sm.fastest_self_motion(panda, panda_curve, distance=panda_curve.length / 2, grid_points=GRID)),
