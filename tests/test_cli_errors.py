@@ -8,6 +8,7 @@ folder that must stay empty).
 
 from __future__ import annotations
 
+import csv
 import os
 import subprocess
 import sys
@@ -270,3 +271,28 @@ class _Fixed:
 
     def parse_args(self, argv):
         return self.args
+
+
+def test_sigterm_during_a_simulation_keeps_the_partial_csv_and_exits_143(tmp_path):
+    """SIGTERM (a scheduler's stop, `kill`) is cleaned up as Ctrl-C: the series so far is written, status 143."""
+    import signal
+    import time
+
+    table = tmp_path / "long.csv"
+    process = subprocess.Popen([sys.executable, "-m", "selfmotion", "simulate", "--q", *Q3, "--scheme", "pseudoinverse",
+                                "--duration", "100000", "--csv", str(table), "--progress"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env={**os.environ, "PYTHONPATH": _source()})
+    assert process.stderr is not None
+    seen = ""
+    while "simulating" not in seen:  # the progress bar appears once the integration runs
+        character = process.stderr.read(1)
+        assert character, "the simulation ended before it was terminated"
+        seen += character
+    time.sleep(1.0)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 143, err
+    assert err.endswith("\n") and "Traceback" not in err
+    rows = list(csv.reader(table.open()))
+    assert len(rows) > 2 and float(rows[-1][0]) > 0.0

@@ -43,7 +43,13 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised in the main thread: every ``except KeyboardInterrupt`` cleans up after it as after Ctrl-C."""
 
 
+#: Set when SIGTERM arrived during this command: a command that handles the interrupt itself (simulate and
+#: paper keep their partial outputs and return 130) still ends with 143.
+_SIGTERM_RECEIVED = threading.Event()
+
+
 def _terminate(signum: int, frame: Any) -> None:
+    _SIGTERM_RECEIVED.set()
     raise Terminated()
 
 
@@ -165,6 +171,7 @@ class _terminate_as_interrupt:
 
     def __enter__(self) -> None:
         self.previous: Any = None
+        _SIGTERM_RECEIVED.clear()
         if threading.current_thread() is threading.main_thread():
             self.previous = signal.signal(signal.SIGTERM, _terminate)
 
@@ -195,6 +202,8 @@ def _run(args: Any) -> int:
         try:
             check_arguments(args)
             status = int(args.func(args) or 0)
+            if status == 130 and _SIGTERM_RECEIVED.is_set():
+                status = 143
         except BaseException:
             _close_progress_bars()  # before the message below, which must start a line of its own
             raise
