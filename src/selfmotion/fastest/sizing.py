@@ -49,11 +49,10 @@ def grid_intervals(distance: float, grid_points: int | None, allow_long: bool, l
         WorkEstimateError: more than :data:`GRID_BUDGET` intervals without ``allow_long``.
     """
     name = option("grid_points")
+    check_grid_points(grid_points)
     if grid_points is None:
         intervals = max(DEFAULT_GRID_POINTS, math.ceil(distance / GRID_STEP))
     else:
-        if isinstance(grid_points, bool) or int(grid_points) != grid_points or grid_points < 10:
-            raise InvalidInputError(f"{name} must be an integer of at least 10, got {grid_points!r}")
         intervals = int(grid_points)
         if distance / intervals > MAX_GRID_STEP:
             needed = math.ceil(distance / MAX_GRID_STEP)
@@ -68,6 +67,13 @@ def grid_intervals(distance: float, grid_points: int | None, allow_long: bool, l
             f"{_duration(intervals * SECONDS_PER_INTERVAL)} (at most {GRID_BUDGET} without {option('allow_long=True')}): "
             f"travel a shorter distance, or give {option('allow_long=True')} to run it anyway")
     return intervals
+
+
+def check_grid_points(grid_points: int | None) -> None:
+    """``None`` or an integer of at least 10 (checked before any work)."""
+    if grid_points is not None and (isinstance(grid_points, bool) or int(grid_points) != grid_points
+                                    or grid_points < 10):
+        raise InvalidInputError(f"{option('grid_points')} must be an integer of at least 10, got {grid_points!r}")
 
 
 def _laps(laps: float | None) -> str:

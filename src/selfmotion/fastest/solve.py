@@ -41,7 +41,7 @@ from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_spee
                           velocity_bound)
 from .names import option
 from .path import CurveSpline, PathGrid, SelfMotionPath, build_grid
-from .sizing import grid_intervals
+from .sizing import check_grid_points, grid_intervals
 from .stretch import place, refuse_singular_points, sign_of_u_along_arc, travel_to
 from .result import ACTIVE_TOLERANCE, FastestSelfMotion, InfeasibleMotionError
 from ..typing import Array
@@ -49,7 +49,8 @@ from ..typing import Array
 
 DIRECTIONS = ("+", "-", "shorter")
 
-#: toppra's Seidel solver caps ``s_dot^2`` in its parameterization at this (measured, toppra 0.6: ``s_dot <= 1e4``).
+#: toppra's Seidel solver caps ``s_dot^2`` in its parameterization at this (``s_dot <= 1e4``; measured on
+#: toppra 0.6.10, and checked by a test).
 SOLVER_SQUARED_SPEED_CAP = 1e8
 #: A scaled profile above this fraction of the cap is taken as capped (the solver's answer, not the limits').
 CAP_MARGIN = 0.25
@@ -121,9 +122,7 @@ def fastest_self_motion(
             "(a one-dimensional self-motion curve to travel along)")
     if direction not in DIRECTIONS:
         raise InvalidInputError(f"direction must be one of {', '.join(DIRECTIONS)}; got {direction!r}")
-    if grid_points is not None and (isinstance(grid_points, bool) or int(grid_points) != grid_points
-                                    or grid_points < 10):
-        raise InvalidInputError(f"{option('grid_points')} must be an integer of at least 10, got {grid_points!r}")
+    check_grid_points(grid_points)
     speeds = [_speed(start_speed, "start_speed"), _speed(end_speed, "end_speed")]
     limits = {
         "torque": joint_limit(arm.limits.effort if torque_limit is None else torque_limit, arm.n, "torque", "N m"),
