@@ -8,6 +8,7 @@ folder that must stay empty).
 
 from __future__ import annotations
 
+import csv
 import os
 import subprocess
 import sys
@@ -76,6 +77,18 @@ def _cases() -> list[tuple[str, list[str], list[str], list[str]]]:
          ["--samples 1000000", "--allow-long"], []),
         ("direction-search-too-long", ["kinetics", "--robot", "planar100", "--q", *(["0.3", "-0.2"] * 50)],
          ["r = 98", "--allow-long"], []),
+        # issue 18, item 5: frames x image and mesh size, orientations x positions
+        ("animation-too-large", ["trace", "--q", *Q3, "--animation", "{tmp}/a.gif", "--fps", "1e4",
+                                 "--animation-duration", "1e4"], ["1e+08 frames", "memory", "lower --fps"], []),
+        ("animation-too-long", ["trace", "--q", *Q3, "--animation", "{tmp}/a.gif", "--fps", "100",
+                                "--animation-duration", "60"], ["6000 frames", "--allow-long"], []),
+        ("simulate-animation-too-long", ["simulate", "--q", *Q3, "--animation", "{tmp}/a.gif", "--fps", "100",
+                                         "--duration", "60"], ["6000 frames", "--allow-long"], []),
+        ("atlas-orientations-too-many", ["atlas", "--robot", "panda", "--grid", "3", "--orientations",
+                                         "sphere:1000000000", "--out", "{tmp}/atlas"],
+         ["sphere:1000000000", "memory", "fewer"], []),
+        ("atlas-orientations-planar", ["atlas", "--grid", "3", "--orientations", "sphere:8", "--out", "{tmp}/atlas"],
+         ["--orientations", "pose tasks", "planar3"], []),
         # numerical trouble that used to be an internal error
         ("q-huge", ["kinetics", "--q", "1e308", "1e308", "1e308"], ["--q", "modulo 2 pi"], ["LinAlgError"]),
         ("simulate-q-huge", ["simulate", "--q", "1e308", "1e308", "1e308"], ["--q", "modulo 2 pi"], ["LinAlgError"]),
@@ -221,3 +234,65 @@ def test_allow_long_lifts_the_direction_search_budget(monkeypatch, capsys):
     assert main(["kinetics", *arm_q, "--json"]) == 2
     assert "--allow-long" in capsys.readouterr().err
     assert main(["kinetics", *arm_q, "--json", "--allow-long", "--quiet"]) == 0
+
+
+@pytest.mark.parametrize("raised, text", [(None, "error: the bar was still running"),
+                                          (KeyboardInterrupt(), "interrupted")])
+def test_an_error_after_a_progress_bar_is_a_line_of_its_own(monkeypatch, capsys, raised, text):
+    """A bar left open by an exception redraws its line with \\r and no newline: the error line continued it."""
+    import importlib
+
+    from tqdm import tqdm
+
+    from selfmotion.errors import InvalidInputError
+
+    def failing(*args, **kwargs):
+        bar = tqdm(total=10, desc="tracing", file=sys.stderr, disable=False)
+        bar.update(3)
+        raise raised or InvalidInputError("the bar was still running")
+
+    parser_module = importlib.import_module("selfmotion.cli")
+    parser = parser_module.build_parser()
+    args = parser.parse_args(["kinetics", "--q", *Q3])
+    args.func = failing
+    monkeypatch.setattr(parser_module, "build_parser", lambda: _Fixed(args))
+    main(["kinetics", "--q", *Q3])
+    err = capsys.readouterr().err
+    assert err.endswith("\n")
+    last = err.splitlines()[-1]
+    assert last.startswith("selfmotion kinetics: ") and text in last, repr(err)
+
+
+class _Fixed:
+    """A parser that returns the given arguments."""
+
+    def __init__(self, args):
+        self.args = args
+
+    def parse_args(self, argv):
+        return self.args
+
+
+def test_sigterm_during_a_simulation_keeps_the_partial_csv_and_exits_143(tmp_path):
+    """SIGTERM (a scheduler's stop, `kill`) is cleaned up as Ctrl-C: the series so far is written, status 143."""
+    import signal
+    import time
+
+    table = tmp_path / "long.csv"
+    process = subprocess.Popen([sys.executable, "-m", "selfmotion", "simulate", "--q", *Q3, "--scheme", "pseudoinverse",
+                                "--duration", "100000", "--csv", str(table), "--progress"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env={**os.environ, "PYTHONPATH": _source()})
+    assert process.stderr is not None
+    seen = ""
+    while "simulating" not in seen:  # the progress bar appears once the integration runs
+        character = process.stderr.read(1)
+        assert character, "the simulation ended before it was terminated"
+        seen += character
+    time.sleep(1.0)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 143, err
+    assert err.endswith("\n") and "Traceback" not in err
+    rows = list(csv.reader(table.open()))
+    assert len(rows) > 2 and float(rows[-1][0]) > 0.0

@@ -10,7 +10,9 @@ Errors and exit codes (docs/guarantees.md, "Errors and exit codes"):
   unwritable output, a computation too large to start): one line on stderr,
   ``selfmotion COMMAND: error: ...``, no traceback, nothing written;
 * 1: a bug (``internal error``), one line unless ``SELFMOTION_DEBUG=1``;
-* 130: interrupted (Ctrl-C).
+* 130: interrupted (Ctrl-C);
+* 143: terminated (SIGTERM): handled as Ctrl-C is (partial outputs kept where the command
+  promises them, worker processes shut down), then ``selfmotion COMMAND: terminated``.
 
 Warnings (NumPy's, :class:`~selfmotion.robots.urdf_model.UrdfWarning`, ...)
 are printed as one line each, ``selfmotion COMMAND: warning: ...``, never as
@@ -24,7 +26,10 @@ import errno
 import importlib
 import os
 import pkgutil
+import re
+import signal
 import sys
+import threading
 import warnings
 from typing import Any, NoReturn, Sequence, TextIO
 
@@ -34,13 +39,38 @@ from ..errors import SelfMotionError
 ORDER = ("paper", "kinetics", "trace", "fastest", "simulate", "controllers", "atlas")
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread: every ``except KeyboardInterrupt`` cleans up after it as after Ctrl-C."""
+
+
+#: Set when SIGTERM arrived during this command: a command that handles the interrupt itself (simulate and
+#: paper keep their partial outputs and return 130) still ends with 143.
+_SIGTERM_RECEIVED = threading.Event()
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    _SIGTERM_RECEIVED.set()
+    raise Terminated()
+
+
 class OneLineParser(argparse.ArgumentParser):
     """An argument parser whose errors are one line: ``PROG: error: MESSAGE (see PROG --help)``.
 
     argparse's own messages already name the valid choices of a ``choices=``
     option (``invalid choice: 'foo' (choose from ...)``); the usage block that
     argparse prints before them is left out.
+
+    Every negative number is a value, not an option, as the tool prints them:
+    ``-1e-3``, ``-2.5E+02``, ``-.5``, ``-inf`` too (argparse takes only ``-1`` and ``-0.5``
+    for numbers, and ``--q -1e-3 0.5`` failed with "expected at least one argument").
     """
+
+    #: A negative number in any notation ``float()`` reads (no option of the tool looks like one).
+    NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self.NEGATIVE_NUMBER
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -127,9 +157,41 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), _terminate_as_interrupt():
         warnings.showwarning = _WarningPrinter(args.command)
         return _run(args)
+
+
+class _terminate_as_interrupt:
+    """SIGTERM raises :class:`Terminated` while a command runs (main thread only); the old handler comes back after.
+
+    Without it SIGTERM ended the process on the spot: an atlas's pool left its semaphores to
+    ``multiprocessing``'s resource tracker (a two-line ``UserWarning`` after the progress bar) and no
+    partial output was written."""
+
+    def __enter__(self) -> None:
+        self.previous: Any = None
+        _SIGTERM_RECEIVED.clear()
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGTERM, _terminate)
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+
+
+def _close_progress_bars() -> None:
+    """End every progress bar still on stderr (an exception left it open), so that the next line starts a line.
+
+    A bar redraws its line with ``\\r`` and no newline: an error printed after it continued the bar's line."""
+    tqdm_module = sys.modules.get("tqdm")
+    if tqdm_module is None:  # no bar was ever made
+        return
+    for bar in list(getattr(tqdm_module.tqdm, "_instances", ())):
+        try:
+            bar.close()
+        except Exception:  # a bar on a closed stream: nothing to end
+            pass
 
 
 def _run(args: Any) -> int:
@@ -137,8 +199,14 @@ def _run(args: Any) -> int:
 
     command = args.command
     try:
-        check_arguments(args)
-        status = int(args.func(args) or 0)
+        try:
+            check_arguments(args)
+            status = int(args.func(args) or 0)
+            if status == 130 and _SIGTERM_RECEIVED.is_set():
+                status = 143
+        except BaseException:
+            _close_progress_bars()  # before the message below, which must start a line of its own
+            raise
         failure = _flush_stdout()
         if failure is not None:
             raise failure
@@ -146,9 +214,10 @@ def _run(args: Any) -> int:
     except SelfMotionError as exc:
         print(f"selfmotion {command}: error: {_one_line(str(exc))}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"selfmotion {command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        terminated = isinstance(exc, Terminated)
+        print(f"selfmotion {command}: {'terminated' if terminated else 'interrupted'}", file=sys.stderr)
+        return 143 if terminated else 130
     except MemoryError as exc:
         print(f"selfmotion {command}: error: out of memory ({_one_line(str(exc)) or 'MemoryError'}); "
               "choose a smaller problem", file=sys.stderr)
