@@ -1,12 +1,10 @@
 """The predictor-corrector continuation and the tracer's settings (selfmotion.continuation)."""
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
 from selfmotion import TraceOptions, trace
-from selfmotion.continuation import CLOSURE_GAP, STEP_CAP, compare_traces, expected_steps, follow_curve
+from selfmotion.continuation import CLOSURE_GAP, STEP_CAP, expected_steps, follow_curve
 from selfmotion.errors import InvalidInputError
 from selfmotion.ik import project_to_task, solve
 from selfmotion.linalg import oriented_null_vector, singularity_measure
@@ -157,7 +155,7 @@ def test_steps_fit_a_loop_smaller_than_max_step():
     assert np.max(turns) <= TraceOptions().max_turn
 
 
-# -- the work estimate and the self-check comparison --------------------------------------------------------
+# -- the work estimate --------------------------------------------------------
 
 
 def test_the_work_estimate_predicts_the_steps_of_a_finer_trace():
@@ -166,38 +164,6 @@ def test_the_work_estimate_predicts_the_steps_of_a_finer_trace():
         actual = follow_curve(ARM, Q_START, ARM.task(Q_START), options)
         assert expected_steps(pilot, options) == pytest.approx(actual.arcs.size - 1, rel=0.1)
         assert actual.steps >= actual.arcs.size - 1  # tried = accepted + rejected
-
-
-def test_compare_traces_accepts_agreeing_traces_and_rejects_a_second_lap():
-    fine = follow_curve(ARM, Q_START, ARM.task(Q_START))
-    coarse = follow_curve(ARM, Q_START, ARM.task(Q_START), TraceOptions(max_step=0.08, max_turn=0.08))
-    check = compare_traces(fine, coarse, 1e-4)
-    assert check.passed and check.difference == abs(fine.arcs[-1] - coarse.arcs[-1]) < 1e-6
-    assert (check.length, check.check_length, check.check_closed) == (fine.arcs[-1], coarse.arcs[-1], True)
-    twice = replace(coarse, arcs=np.concatenate([coarse.arcs, coarse.arcs[1:] + coarse.arcs[-1]]),
-                    points=np.concatenate([coarse.points, coarse.points[1:]]),
-                    tangents=np.concatenate([coarse.tangents, coarse.tangents[1:]]))
-    assert not compare_traces(fine, twice, 1e-4).passed
-    assert not compare_traces(fine, replace(coarse, closed=False), 1e-4).passed
-
-
-def test_compare_traces_of_open_curves_compares_the_configurations():
-    fine = follow_curve(ARM, Q_START, ARM.task(Q_START), TraceOptions(max_length=3.0))
-    coarse = follow_curve(ARM, Q_START, ARM.task(Q_START), TraceOptions(max_length=3.0, max_step=0.08,
-                                                                        max_turn=0.08))
-    check = compare_traces(fine, coarse, 1e-4)
-    assert check.passed and check.difference < 1e-6 and not check.check_closed
-    # Another curve with the same length limit is told apart, and so is a trace that stopped for another reason.
-    other = follow_curve(ARM, *_start_of([1.5, 0.0]), TraceOptions(max_length=3.0))
-    assert not compare_traces(other, coarse, 1e-4).passed
-    assert not compare_traces(fine, replace(coarse, reason="step size collapsed (the curve cannot be followed)"),
-                              1e-4).passed
-
-
-def _start_of(target):
-    target = np.asarray(target, dtype=float)
-    q = max((s.q for s in solve(ARM, target)), key=lambda q: float(singularity_measure(ARM.jacobian(q))))
-    return q, target
 
 
 def test_self_check_option_must_be_a_boolean():

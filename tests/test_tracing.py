@@ -225,31 +225,31 @@ def test_running_out_of_steps_is_an_error_not_an_open_curve(monkeypatch):
 def test_the_self_check_is_recorded_and_reported(curve2):
     check = curve2.self_check
     assert check.passed and check.check_closed and check.length == curve2.length
-    assert check.difference == abs(check.length - check.check_length) < 1e-5 < check.tolerance
+    assert abs(check.length - check.check_length) <= check.difference < 1e-5 < check.tolerance
+    assert check.first_return and check.segments >= 8
     assert curve2.summary()["self_check"] == {"length": check.length, "check_length": check.check_length,
                                               "check_closed": True, "difference": check.difference,
-                                              "tolerance": check.tolerance, "passed": True}
+                                              "tolerance": check.tolerance, "passed": True,
+                                              "segments": check.segments, "first_return": True}
     assert trace(ARM, target=[3.0, 0.0]).summary()["self_check"] is None  # a single point
     assert trace(ARM, curve2.q[0], self_check=False).self_check is None
 
 
 def test_a_step_dependent_trace_fails_its_self_check_and_its_atlas_row(monkeypatch):
-    """A tracer that goes round twice at one of the two steps (the old closure bug) is caught."""
+    """A tracer that goes round twice (the old closure bug) is caught."""
     import selfmotion.tracing as tracing
     from selfmotion.atlas.analysis import analyze_target
 
     real = tracing.follow_curve
 
-    def twice_at_the_check_step(arm, q0, target, options, progress=None):
+    def going_round_twice(arm, q0, target, options, progress=None):
         samples = real(arm, q0, target, options, progress)
-        if options.max_step != 0.08:
-            return samples
         return replace(samples, arcs=np.concatenate([samples.arcs, samples.arcs[1:] + samples.arcs[-1]]),
                        points=np.concatenate([samples.points, samples.points[1:]]),
                        tangents=np.concatenate([samples.tangents, samples.tangents[1:]]))
 
-    monkeypatch.setattr(tracing, "follow_curve", twice_at_the_check_step)
-    with pytest.raises(tracing.TracingCheckError, match=r"self-check failed.*length 14\.17.*length 28\.34"):
+    monkeypatch.setattr(tracing, "follow_curve", going_round_twice)
+    with pytest.raises(tracing.TracingCheckError, match=r"self-check failed.*length 28\.34.*a lap counted twice"):
         trace(ARM, target=[2.0, 0.0])
     row = analyze_target(ARM, np.array([2.0, 0.0]))
     assert row.status != "ok" and "self-check failed" in row.reason

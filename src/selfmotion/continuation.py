@@ -34,9 +34,9 @@ from typing import Any, Callable
 import numpy as np
 
 from .errors import InvalidInputError
-from .ik import project_to_task
+from .continuation_step import Stepper, stepper
 from .kinetics import SINGULARITY_TOLERANCE
-from .linalg import generalized_cross_product, oriented_null_vector, singularity_measure
+from .linalg import oriented_null_vector
 from .robots.base import Arm, wrap_angles
 from .typing import Array
 
@@ -53,8 +53,8 @@ TURN_TARGET = 0.7
 #: The curve has returned to its start when its end, moved onto the start's normal hyperplane, is
 #: this close to the start relative to the last step.
 CLOSURE_GAP = 1e-3
-#: The self-check passes when the length traced at twice the step differs by at most this fraction
-#: (the default settings differ by ~2e-7; a lap counted twice or a skipped step by 1e-3 or more).
+#: The self-check passes when its bound on the length's error is at most this fraction of the length
+#: (the default settings give ~1e-8; a lap counted twice or a skipped step is infinite or 1e-3 or more).
 CHECK_TOLERANCE = 1e-4
 #: Steps tried between two calls of the progress callback.
 PROGRESS_EVERY = 256
@@ -76,10 +76,9 @@ class TraceOptions:
         tolerance: Newton tolerance on the task error (m; m and rad for poses).
         seeds: inverse-kinematics starts when tracing from a target
             (see :func:`selfmotion.ik.seeds`).
-        self_check: compare every curve with its trace at twice the step and
-            turn and require the same length (:class:`TracingCheck`; a failure is
-            an error). ``False`` skips the comparison only: that coarse trace still
-            runs first, for the work estimate.
+        self_check: trace the steps where the step size matters most again at
+            half the step and bound the length's error; require the first return to
+            the start to be the end (:class:`TracingCheck`; a failure is an error).
     """
 
     max_step: float = 0.04
@@ -132,23 +131,29 @@ class ContinuationSamples:
 
 @dataclass(frozen=True)
 class TracingCheck:
-    """The tracer's self-check: the curve traced again at twice the step must have the same length.
+    """The tracer's self-check (:func:`selfmotion.tracing_check.check_samples`): step-size sensitivity where it can fail.
 
-    The second trace doubles ``max_step`` and ``max_turn`` (so it takes about
-    half the steps, at half the cost); Richardson's estimate of the error of the
-    reported length is then ``difference / (2^4 - 1)`` (classical Runge-Kutta).
-    A step-dependent failure (a lap counted twice, a stretch skipped, a closure
-    missed) changes the length by at least one step, far more than ``tolerance``.
-    For an open curve (stopped at ``max_length``) ``difference`` is the distance
-    between the two traces' configurations at the shorter one's end.
+    The steps where the step size matters most (the largest turns of the tangent and the
+    largest changes of curvature, the ones next to a singular point, the first and the
+    closing one) are traced again as two steps of half the length from the same sample.
+    Classical Runge-Kutta's local error is O(h^5), so the full step's error is
+    ``16/15`` of the distance between the two ends (Richardson), and after the
+    corrector it lies along the curve: an error of the step's arc length. The curve must
+    also return to its start only at its end (no lap counted twice).
 
     Attributes:
         length: the curve's length, rad.
-        check_length: the length traced at twice the step and turn, rad.
-        check_closed: whether that second trace closed.
-        difference: ``|length - check_length|`` (or the configuration gap of an open curve), rad.
-        tolerance: the largest difference that passes, rad.
-        passed: whether the check passed (the traces agree to ``tolerance``).
+        check_length: the length with the re-checked steps' arcs corrected by their
+            Richardson estimates, rad.
+        check_closed: whether the curve closed and its closing step, traced at half the step,
+            returns to the start too (False for an open curve).
+        difference: the bound on the length's error, rad: ``length`` times the largest relative
+            error (error / arc) of a re-checked step (every step as bad as the worst checked);
+            infinite if a half step failed or the curve passes through its start before its end.
+        tolerance: the largest difference that passes, rad (:data:`CHECK_TOLERANCE` of the length).
+        passed: whether the check passed.
+        segments: how many steps were traced again at half the step.
+        first_return: whether the curve meets its start only at its end (False: a lap counted twice).
     """
 
     length: float
@@ -157,88 +162,14 @@ class TracingCheck:
     difference: float
     tolerance: float
     passed: bool
+    segments: int = 0
+    first_return: bool = True
 
     def summary(self) -> dict[str, Any]:
         """The JSON form (the ``self_check`` key of :meth:`selfmotion.curve.SelfMotionCurve.summary`)."""
         return {"length": self.length, "check_length": self.check_length, "check_closed": self.check_closed,
-                "difference": self.difference, "tolerance": self.tolerance, "passed": self.passed}
-
-
-@dataclass(frozen=True)
-class _Step:
-    q: Array
-    tangent: Array
-    orientation: float  # sign of the convention's u along the tangent
-    turn: float  # largest angle of a Runge-Kutta stage's tangent from the start tangent, rad
-
-
-@dataclass
-class _Tracer:
-    arm: Arm
-    target: Any
-    tolerance: float
-
-    def direction(self, q: Array, reference: Array) -> Array | None:
-        """Unit null vector at ``q`` oriented along ``reference`` (continuity, not the sign convention)."""
-        oriented = self.oriented_direction(q, reference)
-        return None if oriented is None else oriented[0]
-
-    def oriented_direction(self, q: Array, reference: Array) -> tuple[Array, float] | None:
-        """As :meth:`direction`, and the sign of the convention's u against it (+1 or -1)."""
-        J = self.arm.jacobian(q)
-        m, n = J.shape
-        w, sweeps = np.empty(n), -1
-        if m > 2:  # one compiled call instead of n determinants (the same unit vector)
-            from .kernels import factor_jacobian  # numba loads on first use, not with selfmotion
-
-            smallest, _, sweeps = factor_jacobian(J, np.empty((n + 2, m)), w)
-            if sweeps > 0 and not smallest > 0.0:
-                return None
-        if m <= 2 or sweeps < 0:  # 2 x 3: the closed-form cross product; or the kernel's rotations failed
-            w = generalized_cross_product(J)
-            norm = math.sqrt(float(w @ w))
-            if norm == 0.0 or not math.isfinite(norm):
-                return None
-            w = w / norm
-        return (w, 1.0) if w @ reference >= 0 else (-w, -1.0)
-
-    def measure(self, q: Array) -> float:
-        return float(singularity_measure(self.arm.jacobian(q)))
-
-    def curvature(self, q: Array, tangent: Array) -> float:
-        """``|du/dsigma|`` at ``q`` (1/rad) by a central difference of ``u`` along ``tangent``."""
-        delta = 1e-6
-        ahead, behind = self.direction(q + delta * tangent, tangent), self.direction(q - delta * tangent, tangent)
-        if ahead is None or behind is None:
-            return math.inf
-        return float(np.linalg.norm(ahead - behind)) / (2 * delta)
-
-    def rk4(self, q: Array, tangent: Array, h: float) -> _Step | None:
-        """One predictor (classical Runge-Kutta along u) and corrector (Newton onto the task) step."""
-        k1 = tangent
-        k2 = self.direction(q + 0.5 * h * k1, k1)
-        if k2 is None:
-            return None
-        k3 = self.direction(q + 0.5 * h * k2, k2)
-        if k3 is None:
-            return None
-        k4 = self.direction(q + h * k3, k3)
-        if k4 is None:
-            return None
-        predicted = q + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        corrected = project_to_task(self.arm, predicted, self.target, self.tolerance, max_iterations=8)
-        if corrected.error > max(1e3 * self.tolerance, 1e-10):
-            return None  # Newton did not reach the task: the step left the curve's neighbourhood
-        oriented = self.oriented_direction(corrected.q, k4)
-        if oriented is None:
-            return None
-        turn = max(_angle(k1, k) for k in (k2, k3, k4, oriented[0]))
-        return _Step(corrected.q, oriented[0], oriented[1], turn)
-
-
-def _angle(a: Array, b: Array) -> float:
-    """Angle between unit vectors, rad."""
-    return math.acos(max(-1.0, min(1.0, float(a @ b))))
+                "difference": self.difference, "tolerance": self.tolerance, "passed": self.passed,
+                "segments": self.segments, "first_return": self.first_return}
 
 
 def follow_curve(arm: Arm, q0: Array, target: Any, options: TraceOptions = TraceOptions(),
@@ -252,7 +183,7 @@ def follow_curve(arm: Arm, q0: Array, target: Any, options: TraceOptions = Trace
     ``progress`` (if given) is called with the number of steps tried so far,
     every :data:`PROGRESS_EVERY` steps and at the end.
     """
-    tracer = _Tracer(arm, target, options.tolerance)
+    tracer = stepper(arm, target, options.tolerance)
     max_step, max_turn, max_length = min(options.max_step, STEP_CAP), options.max_turn, options.max_length
     u0 = oriented_null_vector(arm.jacobian(q0), SINGULARITY_TOLERANCE)
     points, arcs, tangents = [q0], [0.0], [u0]
@@ -263,6 +194,7 @@ def follow_curve(arm: Arm, q0: Array, target: Any, options: TraceOptions = Trace
     orientation = 1.0  # sign of (convention u) . (direction of travel)
     shortest_chord = math.cos(min(max_turn, 1.0))
     tried = 0
+    revolute = arm.revolute
 
     def finish(closed: bool, reason: str, closure: float = np.nan) -> ContinuationSamples:
         if progress is not None:
@@ -276,12 +208,12 @@ def follow_curve(arm: Arm, q0: Array, target: Any, options: TraceOptions = Trace
         tried += 1
         if progress is not None and tried % PROGRESS_EVERY == 0:
             progress(tried)
-        step = tracer.rk4(q, tangent, h)
+        step = tracer.step(q, tangent, h)
         corner = h <= CORNER_STEP
         if step is not None and step.turn > max_turn and not corner:
             h *= max(0.2, TURN_TARGET * max_turn / step.turn)
             continue
-        if step is None or not (corner or shortest_chord * h <= np.linalg.norm(step.q - q) <= (2 - shortest_chord) * h):
+        if step is None or not (corner or shortest_chord * h <= _norm(step.q - q) <= (2 - shortest_chord) * h):
             h *= 0.25  # no null vector, Newton failed, or the chord is not the arc: the step left the curve
             if h < MIN_STEP:
                 return finish(False, "step size collapsed (the curve cannot be followed)")
@@ -290,16 +222,16 @@ def follow_curve(arm: Arm, q0: Array, target: Any, options: TraceOptions = Trace
             # The convention's u flipped against the travel direction: a singular point lies in this step.
             singular.append(_locate_singularity(tracer, q, step.q, sigma, h))
             orientation = step.orientation
-        offset_vector = wrap_angles(step.q - q0, arm.revolute)
+        offset_vector = wrap_angles(step.q - q0, revolute)
         offset = float(offset_vector @ u0)
-        if previous_offset < 0.0 <= offset and np.linalg.norm(offset_vector) < 2.0 * h:
+        if previous_offset < 0.0 <= offset and _norm(offset_vector) < 2.0 * h:
             # Crossed the start's normal hyperplane next to it: land on the hyperplane and compare with the start.
             landing = _land(tracer, q, tangent, h, previous_offset, offset, q0, u0)
             if landing is not None:
                 fraction, end = landing
-                gap = float(np.linalg.norm(wrap_angles(end - q0, arm.revolute)))
+                gap = _norm(wrap_angles(end - q0, revolute))
                 if gap <= CLOSURE_GAP * h:
-                    points.append(end - wrap_angles(end - q0, arm.revolute))  # the start, unwrapped
+                    points.append(end - wrap_angles(end - q0, revolute))  # the start, unwrapped
                     arcs.append(sigma + fraction * h)
                     tangents.append(u0)
                     return finish(True, "closed", gap)
@@ -311,6 +243,10 @@ def follow_curve(arm: Arm, q0: Array, target: Any, options: TraceOptions = Trace
     return finish(False, f"step limit ({options.max_steps} steps) reached")
 
 
+def _norm(vector: Array) -> float:
+    return math.sqrt(float(vector @ vector))
+
+
 def _capped(step: float, max_turn: float, curvature: float) -> float:
     """``step`` capped so that the tangent turns by about ``TURN_TARGET * max_turn`` at ``curvature`` (1/rad)."""
     if curvature > 0:
@@ -318,7 +254,7 @@ def _capped(step: float, max_turn: float, curvature: float) -> float:
     return max(step, 2 * MIN_STEP)
 
 
-def _land(tracer: _Tracer, q: Array, tangent: Array, h: float, before: float, after: float, q0: Array,
+def _land(tracer: Stepper, q: Array, tangent: Array, h: float, before: float, after: float, q0: Array,
           u0: Array) -> tuple[float, Array] | None:
     """The fraction of the step from ``q`` that ends on the hyperplane ``u0 . (q - q0) = 0``, and that end.
 
@@ -329,7 +265,7 @@ def _land(tracer: _Tracer, q: Array, tangent: Array, h: float, before: float, af
     fraction, end = 1.0, None
     for _ in range(8):
         fraction = low - f_low * (high - low) / (f_high - f_low)
-        step = tracer.rk4(q, tangent, fraction * h)
+        step = tracer.step(q, tangent, fraction * h)
         if step is None:
             return None
         end = step.q
@@ -361,42 +297,7 @@ def expected_steps(pilot: ContinuationSamples, options: TraceOptions) -> float:
     return float(np.sum(ds / local) + remaining / min(options.max_step, STEP_CAP))
 
 
-def compare_traces(main: ContinuationSamples, check: ContinuationSamples, relative_tolerance: float) -> TracingCheck:
-    """Compare a trace with the one at twice the step (see :class:`TracingCheck`).
-
-    Closed curves compare lengths; open ones (both stopped by the length limit)
-    the configurations at the shorter one's end, each interpolated by cubic
-    Hermite segments on its samples and tangents (error O(step^4)). One closed
-    and one open, or two stopped for different reasons, fails. The tolerance is ``relative_tolerance`` times the length
-    (at least ``1e-9`` rad).
-    """
-    length, check_length = float(main.arcs[-1]), float(check.arcs[-1])
-    tolerance = max(relative_tolerance * length, 1e-9)
-    if main.closed and check.closed:
-        difference = abs(length - check_length)
-    elif not main.closed and main.reason == check.reason:
-        common = min(length, check_length)
-        difference = float(np.linalg.norm(_hermite_point(main, common) - _hermite_point(check, common)))
-    else:
-        difference = math.inf
-    return TracingCheck(length, check_length, check.closed, difference, tolerance,
-                        bool(difference <= tolerance))
-
-
-def _hermite_point(samples: ContinuationSamples, sigma: float) -> Array:
-    """The configuration at arc length ``sigma`` by cubic Hermite interpolation of the samples (q and dq/dsigma)."""
-    arcs = samples.arcs
-    i = int(np.clip(np.searchsorted(arcs, sigma), 1, arcs.size - 1))
-    h = float(arcs[i] - arcs[i - 1])
-    if h <= 0:
-        return samples.points[i]
-    s = (sigma - float(arcs[i - 1])) / h
-    q_a, q_b, t_a, t_b = samples.points[i - 1], samples.points[i], samples.tangents[i - 1], samples.tangents[i]
-    return ((2 * s**3 - 3 * s**2 + 1) * q_a + (s**3 - 2 * s**2 + s) * h * t_a
-            + (-2 * s**3 + 3 * s**2) * q_b + (s**3 - s**2) * h * t_b)
-
-
-def _locate_singularity(tracer: _Tracer, q_a: Array, q_b: Array, sigma: float, h: float) -> tuple[float, Array]:
+def _locate_singularity(tracer: Stepper, q_a: Array, q_b: Array, sigma: float, h: float) -> tuple[float, Array]:
     """The singular configuration between two consecutive samples: least singularity measure on the chord."""
     from scipy.optimize import minimize_scalar
 
@@ -404,5 +305,5 @@ def _locate_singularity(tracer: _Tracer, q_a: Array, q_b: Array, sigma: float, h
         return tracer.measure(q_a + fraction * (q_b - q_a))
 
     best = minimize_scalar(measure, bounds=(0.0, 1.0), method="bounded", options={"xatol": 1e-10})
-    q_s = project_to_task(tracer.arm, q_a + best.x * (q_b - q_a), tracer.target, tracer.tolerance).q
+    q_s = tracer.project(q_a + best.x * (q_b - q_a), max_iterations=50)[0]
     return sigma + float(best.x) * h, q_s

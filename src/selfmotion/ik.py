@@ -7,8 +7,9 @@ to start self-motion curves from a target instead of a configuration.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -47,25 +48,43 @@ def project_to_task(
     """Newton-project ``q`` onto ``{q : x(q) = target}`` (minimum-norm corrections).
 
     Each correction is ``dq = J+ e``, its norm capped at ``step_limit`` rad so
-    that far seeds converge instead of jumping between branches.
+    that far seeds converge instead of jumping between branches (:func:`newton_project`
+    on the arm's public, checked ``jacobian`` and ``task_error``).
     """
-    q = np.array(q, dtype=float, copy=True)
-    error = arm.task_error(q, target)
-    norm = float(np.linalg.norm(error))
+    start = np.array(q, dtype=float, copy=True)
+    solution, norm, iterations = _newton(arm.jacobian, lambda x: arm.task_error(x, target), start, tolerance,
+                                         max_iterations, step_limit)
+    return IkSolution(solution, norm, norm <= tolerance, iterations)
+
+
+def newton_project(jacobian: Callable[[Array], Array], task_error: Callable[[Array], Array], q: Array,
+                   tolerance: float, max_iterations: int = 50, step_limit: float = 0.5) -> tuple[Array, float, int]:
+    """:func:`project_to_task` on unchecked kernels: ``(configuration, remaining error norm, iterations)``.
+
+    ``jacobian(q)`` and ``task_error(q)`` (the target bound in) are called on
+    the iterates without further checks: the continuation's inner loop.
+    """
+    return _newton(jacobian, task_error, q, tolerance, max_iterations, step_limit)
+
+
+def _newton(jacobian: Callable[[Array], Array], task_error: Callable[[Array], Array], q: Array, tolerance: float,
+            max_iterations: int, step_limit: float) -> tuple[Array, float, int]:
+    error = task_error(q)
+    norm = math.sqrt(float(error @ error))
     for iteration in range(1, max_iterations + 1):
         if norm <= tolerance:
-            return IkSolution(q, norm, True, iteration - 1)
-        dq = minimum_norm_solve(arm.jacobian(q), error, STEP_RANK_TOLERANCE)
-        size = float(np.linalg.norm(dq))
+            return q, norm, iteration - 1
+        dq = minimum_norm_solve(jacobian(q), error, STEP_RANK_TOLERANCE)
+        size = math.sqrt(float(dq @ dq))
         if size > step_limit:
             dq *= step_limit / size
         q = q + dq
-        error = arm.task_error(q, target)
-        new_norm = float(np.linalg.norm(error))
+        error = task_error(q)
+        new_norm = math.sqrt(float(error @ error))
         if new_norm >= norm and size < 1e-15:
             break
         norm = new_norm
-    return IkSolution(q, norm, norm <= tolerance, max_iterations)
+    return q, norm, max_iterations
 
 
 def seeds(arm: Arm, count: int, rng_seed: int = 0) -> Array:
@@ -81,7 +100,13 @@ def solve(arm: Arm, target: Any, count: int = 24, tolerance: float = 1e-12, rng_
 
     Raises :class:`UnreachableTargetError` when no seed converges.
     """
-    results = [project_to_task(arm, seed, target, tolerance) for seed in seeds(arm, count, rng_seed)]
+    from .continuation_step import stepper  # the unchecked kernels (the target checked once)
+
+    kernels = stepper(arm, target, tolerance)
+    results = []
+    for seed in seeds(arm, count, rng_seed):
+        q, error, iterations = kernels.project(seed, max_iterations=50)
+        results.append(IkSolution(q, error, error <= tolerance, iterations))
     converged = [r for r in results if r.converged]
     if not converged:
         best = min(results, key=lambda r: r.error)

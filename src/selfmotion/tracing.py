@@ -8,16 +8,20 @@ evaluates the kinetics at every sample and finds the curve's landmarks
 curve that reaches a target. Both return :class:`~selfmotion.curve.SelfMotionCurve`
 records; the settings and their defaults are in :class:`TraceOptions`.
 
-Every curve is traced twice: first at twice ``max_step`` and ``max_turn``
-(the *check* trace, at least :data:`PILOT_STEP`, about half the cost), then
-at the requested settings. The first one gives the work estimate (the steps
-the second will need, :func:`~selfmotion.continuation.expected_steps`): above
-``max_steps`` tracing is refused up front (:class:`StepBudgetError`, naming
-``max_steps``), and a trace expected to take more than :data:`PROGRESS_SECONDS`
-shows a progress bar when asked (``progress=True``). The two lengths must then
-agree (the self-check, :class:`~selfmotion.continuation.TracingCheck`, recorded
-on the curve): if they do not, the result depends on the step and tracing
-fails with :class:`TracingCheckError` (never a curve that silently looks fine).
+A curve traced at fine settings (``max_step`` or ``max_turn`` at most
+:data:`PILOT_STEP` / :data:`PILOT_RATIO`) is traced first at :data:`PILOT_STEP`,
+a quarter of the cost or less: the work estimate (the steps the trace will need,
+:func:`~selfmotion.continuation.expected_steps`); above ``max_steps`` tracing is
+refused up front (:class:`StepBudgetError`, naming ``max_steps``), and a trace
+expected to take more than :data:`PROGRESS_SECONDS` shows a progress bar when
+asked (``progress=True``). A coarser trace costs about what its pilot would: it
+runs at once, and stops with the same error at ``max_steps``. Every curve then
+passes the self-check (:mod:`selfmotion.tracing_check`, recorded on the curve as
+:class:`~selfmotion.continuation.TracingCheck`): the steps where the step size
+matters most, traced again at half the step, bound the length's error, and the
+curve meets its start only at its end; if not, the result depends on the step
+and tracing fails with :class:`TracingCheckError` (never a curve that silently
+looks fine).
 """
 
 from __future__ import annotations
@@ -29,8 +33,8 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .continuation import (CHECK_TOLERANCE, ContinuationSamples, TraceOptions, TracingCheck, compare_traces,
-                           expected_steps, follow_curve)
+from .continuation import STEP_CAP, ContinuationSamples, TraceOptions, TracingCheck, expected_steps, follow_curve
+from .continuation_step import stepper
 from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
 from .errors import (InvalidInputError, SeveralCurvesError, StepBudgetError,  # noqa: F401 (re-exported)
                      TracingCheckError, UnreachableTargetError, require_redundancy, singular_configuration_error)
@@ -39,6 +43,7 @@ from .kinetics import SINGULARITY_TOLERANCE, KineticsBatch, kinetics_batch
 from .landmarks import with_landmarks
 from .linalg import singularity_measure
 from .robots.base import Arm, wrap_angles
+from .tracing_check import check_samples
 from .validation import as_vector
 
 
@@ -48,9 +53,12 @@ from .validation import as_vector
 POINT_TOLERANCE = 1e-4
 
 
-#: The first trace (the self-check's, and the work estimate's) is at least this coarse (max_step and
-#: max_turn, rad), so that it is cheap whatever the requested step.
+#: The pilot trace (the work estimate's) is this coarse (max_step and max_turn, rad).
 PILOT_STEP = 0.08
+#: The pilot runs when the requested max_step or max_turn is at least this many times finer than
+#: :data:`PILOT_STEP` (it then costs at most about a quarter of the trace); a coarser trace costs
+#: little more than its pilot would, and its loop stops at ``max_steps`` (a budget error).
+PILOT_RATIO = 4.0
 
 #: With ``progress=True``, a trace expected to take longer than this (s) shows a progress bar.
 PROGRESS_SECONDS = 2.0
@@ -205,44 +213,43 @@ def _trace_from(arm: Arm, q0: Array, target: Any, options: TraceOptions, progres
 
 def _checked_samples(arm: Arm, q0: Array, target: Any, options: TraceOptions,
                      progress: bool) -> tuple[ContinuationSamples, TracingCheck | None]:
-    """The continuation at ``options``, after the check trace, the work estimate and the budget; then the self-check."""
-    doubled = replace(options, max_step=2 * options.max_step, max_turn=2 * options.max_turn)
-    pilot_options = replace(doubled, max_step=max(doubled.max_step, PILOT_STEP),
-                            max_turn=max(doubled.max_turn, PILOT_STEP))
-    checking = bool(options.self_check)
-    started = time.perf_counter()
-    pilot = follow_curve(arm, q0, target, pilot_options)
-    seconds_per_step = (time.perf_counter() - started) / max(pilot.steps, 1)
-    needed = expected_steps(pilot, options)
-    if needed > options.max_steps:
-        raise StepBudgetError(
-            f"tracing this curve needs about {_count(needed)} steps (length about {pilot.arcs[-1]:.4g} rad at "
-            f"max_step {options.max_step:g} rad and max_turn {options.max_turn:g} rad; about "
-            f"{_duration(1.5 * needed * seconds_per_step)}), more than max_steps = {options.max_steps:,}: "
-            + (f"raise max_steps (--max-steps) to at least {_round_up(1.1 * needed):,} to allow it, or use a larger "
-               "max_step" if needed < 1e12 else "no budget allows that: use a larger max_step"))
-    check_samples: ContinuationSamples | None = pilot if checking and pilot_options == doubled else None
-    more = expected_steps(pilot, doubled) if checking and check_samples is None else 0.0
-    bar = _Progress(needed + more, seconds_per_step, progress)
+    """The continuation at ``options`` within the step budget (a coarse pilot trace first where that is
+    cheap: the work estimate, refused up front if over budget), then the self-check."""
+    pilot_options = replace(options, max_step=PILOT_STEP, max_turn=PILOT_STEP)
+    needed, seconds_per_step = None, 0.0
+    if min(options.max_step, STEP_CAP, options.max_turn) * PILOT_RATIO <= PILOT_STEP:
+        started = time.perf_counter()
+        pilot = follow_curve(arm, q0, target, pilot_options)
+        seconds_per_step = (time.perf_counter() - started) / max(pilot.steps, 1)
+        needed = expected_steps(pilot, options)
+        if needed > options.max_steps:
+            raise StepBudgetError(
+                f"tracing this curve needs about {_count(needed)} steps (length about {pilot.arcs[-1]:.4g} rad at "
+                f"max_step {options.max_step:g} rad and max_turn {options.max_turn:g} rad; about "
+                f"{_duration(1.5 * needed * seconds_per_step)}), more than max_steps = {options.max_steps:,}: "
+                + (f"raise max_steps (--max-steps) to at least {_round_up(1.1 * needed):,} to allow it, or use a "
+                   "larger max_step" if needed < 1e12 else "no budget allows that: use a larger max_step"))
+    bar = _Progress(needed, seconds_per_step, progress)
     try:
-        if checking and check_samples is None:
-            check_samples = follow_curve(arm, q0, target, doubled, bar.follower())
         samples = follow_curve(arm, q0, target, options, bar.follower())
     finally:
         bar.close()
     if samples.reason.startswith("step limit"):
+        expected = "" if needed is None else f", about {needed:,.0f} steps expected"
         raise StepBudgetError(
             f"the curve did not close within max_steps = {options.max_steps:,} steps (traced {samples.arcs[-1]:.4g} "
-            f"rad, about {needed:,.0f} steps expected): raise max_steps (--max-steps), or use a larger max_step")
-    if check_samples is None:
+            f"rad{expected}): raise max_steps (--max-steps), or use a larger max_step")
+    if not options.self_check:
         return samples, None
-    check = compare_traces(samples, check_samples, CHECK_TOLERANCE)
+    check = check_samples(stepper(arm, target, options.tolerance), samples, options.max_turn)
     if not check.passed:
+        what = ("it passes through its start before its end (a lap counted twice)" if not check.first_return
+                else f"its length is uncertain by {check.difference:.3g} rad (tolerance {check.tolerance:.3g} rad) "
+                     f"at the {check.segments} steps traced again at half the step")
         raise TracingCheckError(
             f"the tracing self-check failed: at max_step {options.max_step:g} rad, max_turn {options.max_turn:g} rad "
-            f"the curve is {_described(samples)}, at twice the step and turn {_described(check_samples)} "
-            f"(difference {check.difference:.3g} rad > tolerance {check.tolerance:.3g} rad): the result depends on "
-            "the step; trace with a smaller max_turn (and max_step)")
+            f"the curve is {_described(samples)}, and {what}: the result depends on the step; trace with a smaller "
+            "max_turn (and max_step)")
     return samples, check
 
 
@@ -276,25 +283,38 @@ def _count(value: float) -> str:
 
 
 class _Progress:
-    """A tqdm bar over the steps of the traces of one curve, shown only for a long trace."""
+    """A tqdm bar over the steps of a trace, shown only for a long one.
 
-    def __init__(self, expected: float, seconds_per_step: float, enabled: bool) -> None:
+    With a work estimate (``expected`` steps, ``seconds_per_step``) the bar is shown from the start when
+    the trace is expected to take more than :data:`PROGRESS_SECONDS`; without one (no pilot trace) it
+    appears, counting steps, once the trace has run that long.
+    """
+
+    def __init__(self, expected: float | None, seconds_per_step: float, enabled: bool) -> None:
         self._bar: Any = None
-        self._done = 0
-        if enabled and expected * seconds_per_step > PROGRESS_SECONDS:
-            from tqdm.auto import tqdm
+        self._enabled = enabled
+        self._started = time.perf_counter()
+        if enabled and expected is not None and expected * seconds_per_step > PROGRESS_SECONDS:
+            self._open(int(np.ceil(expected)))
+        self._lazy = enabled and expected is None
 
-            self._bar = tqdm(total=int(np.ceil(expected)), unit="step", desc="tracing", leave=False)
+    def _open(self, total: int | None) -> None:
+        from tqdm.auto import tqdm
+
+        self._bar = tqdm(total=total, unit="step", desc="tracing", leave=False)
 
     def follower(self) -> Callable[[int], None] | None:
-        """A :func:`follow_curve` progress callback that adds to the bar (None without a bar)."""
-        if self._bar is None:
+        """A :func:`follow_curve` progress callback that moves the bar (None without a bar)."""
+        if self._bar is None and not self._lazy:
             return None
-        base = self._done
 
         def update(steps: int) -> None:
-            self._done = base + steps
-            self._bar.update(min(self._done, self._bar.total) - self._bar.n)
+            if self._bar is None:
+                if time.perf_counter() - self._started < PROGRESS_SECONDS:
+                    return
+                self._open(None)
+            total = self._bar.total
+            self._bar.update((steps if total is None else min(steps, total)) - self._bar.n)
 
         return update
 
@@ -324,7 +344,7 @@ def _along_travel(kin: KineticsBatch, tangents: Array) -> KineticsBatch:
 def _build_curve(arm: Arm, target: Any, samples: ContinuationSamples, check: TracingCheck | None) -> SelfMotionCurve:
     keep = np.concatenate([[True], np.diff(samples.arcs) > 1e-12])
     points, arcs, tangents = samples.points[keep], samples.arcs[keep], samples.tangents[keep]
-    errors = np.array([np.linalg.norm(arm.task_error(p, target)) for p in points])
+    errors = stepper(arm, target, 1.0).task_errors(points)
     singular = [SingularPoint(float(s), qs, float(singularity_measure(arm.jacobian(qs)))) for s, qs in samples.singular]
     return SelfMotionCurve(
         arm_name=arm.name, target=target, q=points, arc_length=arcs, length=float(arcs[-1]), closed=samples.closed,
