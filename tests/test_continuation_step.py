@@ -69,6 +69,10 @@ def test_the_urdf_step_is_the_numpy_step():
     tangent = slow.direction(ready, np.ones(7))
     for h in (0.01, 0.1):
         a, b = fast.step(ready, tangent, h), slow.step(ready, tangent, h)
-        assert np.array_equal(a.q, b.q) and np.array_equal(a.tangent, b.tangent) and a.turn == b.turn
-    assert np.array_equal(fast.task_errors(np.array([ready, ready + 0.1])),
-                          slow.task_errors(np.array([ready, ready + 0.1])))
+        # The same null vectors; Newton by QR instead of the Gram matrix's Cholesky factor: round-off apart.
+        assert np.max(np.abs(a.q - b.q)) < 1e-13 and np.max(np.abs(a.tangent - b.tangent)) < 1e-12
+        assert a.orientation == b.orientation and a.turn == pytest.approx(b.turn, abs=1e-12)
+    points = np.array([ready, ready + 0.1, ready - 0.3])
+    assert np.max(np.abs(fast.task_errors(points) - slow.task_errors(points))) < 1e-15
+    for point in points:
+        assert np.max(np.abs(fast.task_error(point) - panda.task_error(point, target))) < 1e-15

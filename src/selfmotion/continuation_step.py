@@ -30,8 +30,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .ik import newton_project
-from .linalg import GRAM_CONDITION_LIMIT, generalized_cross_product, singularity_measure
+from .ik import STEP_RANK_TOLERANCE, newton_project
+from .linalg import GRAM_CONDITION_LIMIT, generalized_cross_product, minimum_norm_solve, singularity_measure
 from .robots.base import Arm
 from .typing import Array
 
@@ -58,24 +58,33 @@ class Stepper:
         self.tolerance = tolerance
         self._m, self._n = arm.m, arm.n
         self._factors = np.empty((self._n + 2, self._m))
+        self._solve: Callable[[Array, Array], Array] | None = None
+        if self._m > 2:
+            from . import step_kernels  # numba loads on first use, not with selfmotion
+
+            self._kernels = step_kernels
+            self._solve = self._compiled_solve
+
+    def _compiled_solve(self, J: Array, error: Array) -> Array:
+        """``J+ e`` by the compiled QR; LAPACK's rank-tolerant path where ``J`` is ill-conditioned."""
+        out = np.empty(self._n)
+        if self._kernels.minimum_norm_step(J, error, self._factors, out):
+            return out
+        return minimum_norm_solve(J, error, STEP_RANK_TOLERANCE)
 
     def oriented_direction(self, q: Array, reference: Array) -> tuple[Array, float] | None:
         """The unit null vector at ``q`` oriented along ``reference``, and the sign of the convention's u
         against it (+1 or -1); None where ``J`` has no one-dimensional null space (or is not finite)."""
         J = self.jacobian(q)
-        w, sweeps = np.empty(self._n), -1
-        if self._m > 2:  # one compiled call instead of n determinants (the same unit vector)
-            from .kernels import factor_jacobian  # numba loads on first use, not with selfmotion
-
-            smallest, _, sweeps = factor_jacobian(J, self._factors, w)
-            if sweeps > 0 and not smallest > 0.0:
-                return None
-        if self._m <= 2 or sweeps < 0:  # 2 x 3: the closed-form cross product; or the kernel's rotations failed
-            w = generalized_cross_product(J)
-            norm = math.sqrt(float(w @ w))
-            if norm == 0.0 or not math.isfinite(norm):
-                return None
-            w = w / norm
+        if self._m > 2:  # one compiled call (selfmotion.step_kernels) instead of n determinants
+            w = np.empty(self._n)
+            sign = self._kernels.oriented_null_direction(J, reference, self._factors, w)
+            return None if sign == 0.0 else (w, sign)
+        w = generalized_cross_product(J)  # 2 x 3: the closed-form cross product
+        norm = math.sqrt(float(w @ w))
+        if norm == 0.0 or not math.isfinite(norm):
+            return None
+        w = w / norm
         return (w, 1.0) if w @ reference >= 0 else (-w, -1.0)
 
     def direction(self, q: Array, reference: Array) -> Array | None:
@@ -97,7 +106,7 @@ class Stepper:
 
     def project(self, q: Array, max_iterations: int = 8) -> tuple[Array, float, int]:
         """Newton-project ``q`` onto the task: the configuration, the remaining error norm and the iterations."""
-        return newton_project(self.jacobian, self.task_error, q, self.tolerance, max_iterations)
+        return newton_project(self.jacobian, self.task_error, q, self.tolerance, max_iterations, solve=self._solve)
 
     def task_errors(self, points: Array) -> Array:
         """``|task_error|`` at each configuration (S, n)."""
@@ -171,11 +180,10 @@ def _urdf_kernels(arm: Any, target: Any) -> tuple[Callable[[Array], Array], Call
     world, pose = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED, arm._pose
     arm.task_error(np.zeros(arm.n), target)  # validates the target once (a clear error if it is not one)
     if pose:
-        rotation, position = (target.rotation, target.translation) if isinstance(target, pin.SE3) else (
-            np.asarray(target, dtype=float)[:3, :3], np.asarray(target, dtype=float)[:3, 3])
-        rotation, position = np.array(rotation), np.array(position)
+        goal = target if isinstance(target, pin.SE3) else pin.SE3(np.asarray(target, dtype=float))
+        goal, position = pin.SE3(goal), np.array(goal.translation)
     else:
-        rotation, position = None, np.asarray(target, dtype=float).copy()
+        position = np.asarray(target, dtype=float).copy()
 
     def jacobian(q: Array) -> Array:
         J = pin.computeFrameJacobian(model, data, configuration(q), tip, world)
@@ -184,9 +192,12 @@ def _urdf_kernels(arm: Any, target: Any) -> tuple[Callable[[Array], Array], Call
     def task_error(q: Array) -> Array:
         pin.forwardKinematics(model, data, configuration(q))
         placement = pin.updateFramePlacement(model, data, tip)
-        if rotation is None:
+        if not pose:
             return position - placement.translation
-        return np.concatenate([position - placement.translation, pin.log3(rotation @ placement.rotation.T)])
+        # [p* - p; log3(R* R^T)]: log6's angular part is log3 of the rotation of goal * placement^-1.
+        error = pin.log6(goal * placement.inverse()).vector
+        error[:3] = position - placement.translation
+        return error
 
     return jacobian, task_error
 

@@ -58,23 +58,32 @@ def project_to_task(
 
 
 def newton_project(jacobian: Callable[[Array], Array], task_error: Callable[[Array], Array], q: Array,
-                   tolerance: float, max_iterations: int = 50, step_limit: float = 0.5) -> tuple[Array, float, int]:
+                   tolerance: float, max_iterations: int = 50, step_limit: float = 0.5,
+                   solve: Callable[[Array, Array], Array] | None = None) -> tuple[Array, float, int]:
     """:func:`project_to_task` on unchecked kernels: ``(configuration, remaining error norm, iterations)``.
 
     ``jacobian(q)`` and ``task_error(q)`` (the target bound in) are called on
     the iterates without further checks: the continuation's inner loop.
+    ``solve(J, e)`` gives ``J+ e`` (default: :func:`~selfmotion.linalg.minimum_norm_solve`
+    with :data:`STEP_RANK_TOLERANCE`).
     """
-    return _newton(jacobian, task_error, q, tolerance, max_iterations, step_limit)
+    return _newton(jacobian, task_error, q, tolerance, max_iterations, step_limit, solve)
+
+
+def _rank_tolerant_solve(J: Array, error: Array) -> Array:
+    return minimum_norm_solve(J, error, STEP_RANK_TOLERANCE)
 
 
 def _newton(jacobian: Callable[[Array], Array], task_error: Callable[[Array], Array], q: Array, tolerance: float,
-            max_iterations: int, step_limit: float) -> tuple[Array, float, int]:
+            max_iterations: int, step_limit: float,
+            solve: Callable[[Array, Array], Array] | None = None) -> tuple[Array, float, int]:
+    solve = _rank_tolerant_solve if solve is None else solve
     error = task_error(q)
     norm = math.sqrt(float(error @ error))
     for iteration in range(1, max_iterations + 1):
         if norm <= tolerance:
             return q, norm, iteration - 1
-        dq = minimum_norm_solve(jacobian(q), error, STEP_RANK_TOLERANCE)
+        dq = solve(jacobian(q), error)
         size = math.sqrt(float(dq @ dq))
         if size > step_limit:
             dq *= step_limit / size
