@@ -245,7 +245,8 @@ def kinetics_batch(
     An arm with the :class:`~selfmotion.robots.base.BatchedKinetics` capability (a
     ``closed_form_kinetics`` method, e.g. :class:`~selfmotion.robots.PlanarArm` or
     :class:`~selfmotion.robots.urdf.UrdfArm`) evaluates the batch itself, in blocks of
-    :data:`BLOCK` rows; any other arm is evaluated row by row. A singular row raises one
+    :data:`BLOCK` rows (or of the arm's ``closed_form_block``; ``None``: one call, for a compiled
+    closed form that makes no temporaries); any other arm is evaluated row by row. A singular row raises one
     :class:`~selfmotion.errors.SingularConfigurationError` with its index in ``q`` and its
     configuration (``on_singular="raise"``) or comes back as a NaN row flagged in
     ``KineticsBatch.singular`` (``on_singular="nan"``).
@@ -259,11 +260,12 @@ def kinetics_batch(
     if joint_limits == "warn":
         warn_outside_limits(arm, q, "kinetics()")
     closed_form: Callable[[Array], KineticsBatch] | None = getattr(arm, "closed_form_kinetics", None)
+    block: int | None = getattr(arm, "closed_form_block", BLOCK)
     if closed_form is None:
         result = _row_by_row(arm, q)
-    elif len(q) > BLOCK:
+    elif block is not None and len(q) > block:
         # Blocks that stay in cache: one pass over 1e6 configurations is ~3x slower per configuration.
-        result = _concatenate([closed_form(q[i:i + BLOCK]) for i in range(0, len(q), BLOCK)])
+        result = _concatenate([closed_form(q[i:i + block]) for i in range(0, len(q), block)])
     else:
         result = closed_form(q)
     if on_singular == "raise" and result.singular.any():

@@ -153,3 +153,128 @@ def planar3_step(q: Array, tangent: Array, h: float, lengths: Array, target: Arr
         return STEP_FAILED, 0.0, 0.0
     turn = max(max(_angle(tangent, k2), _angle(tangent, k3)), max(_angle(tangent, k4), _angle(tangent, out_tangent)))
     return STEP_OK, orientation, turn
+
+
+@_jit
+def _least(a: float, b: float) -> float:
+    """``min(a, b)`` propagating NaN (NumPy's ``minimum`` and ``.min()``)."""
+    if a != a or b != b:
+        return math.nan
+    return a if a < b else b
+
+
+@_jit
+def planar3_kinetics_kernel(q: Array, lengths: Array, M: Array, inertias: Array, gravity: float, mu: Array,
+                            limits: Array, singular_tolerance: float, vectors: Array, scalars: Array) -> None:
+    """The closed-form kinetics of :func:`selfmotion.planar_kinetics.planar3_kinetics_reference`, one fused loop.
+
+    ``q`` (B, 3); ``M`` the arm's ``mass_matrix``, ``mu`` its ``gravity_moment``, ``gravity`` its
+    ``gravity_acceleration``; ``limits`` (2, 3): velocity (rad/s) and effort (N m) rows, NaN rows for
+    a limit the arm does not have. Writes ``vectors`` (7, B, 3): u, kappa, H kappa, c(q, u), g, t and
+    the homogeneous acceleration ``-k u``; ``scalars`` (9, B): the radius of
+    curvature, the indicator ``u^T H t``, ``k``, the gravity coefficient, the singularity measure,
+    then the speed bounds of :func:`selfmotion.speed_limits.max_speed_batch` (velocity, torque
+    without gravity squared, torque squared) and whether gravity alone is holdable (1.0 or 0.0).
+    A singular row (measure at or below ``singular_tolerance``) is NaN but for its measure and ``g``.
+    """
+    nan = math.nan
+    l1, l2, l3 = lengths[0], lengths[1], lengths[2]
+    a11, a22, a33 = M[0, 0] + inertias[0], M[1, 1] + inertias[1], M[2, 2] + inertias[2]
+    if q.shape[1] != 3 or vectors.shape[0] != 7 or vectors.shape[1] < q.shape[0] or scalars.shape[0] != 9 \
+            or scalars.shape[1] < q.shape[0] or limits.shape != (2, 3):
+        raise ValueError("planar3_kinetics_kernel: q (B, 3), vectors (7, B, 3), scalars (9, B), limits (2, 3)")
+    has_velocity = limits[0, 0] == limits[0, 0]
+    has_effort = limits[1, 0] == limits[1, 0]
+    for b in range(q.shape[0]):
+        t1 = q[b, 0]
+        t2 = t1 + q[b, 1]
+        t3 = t2 + q[b, 2]
+        c1, s1, c2, s2, c3, s3 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2), math.cos(t3), math.sin(t3)
+        jx3, jy3 = -l3 * s3, l3 * c3
+        jx2, jy2 = jx3 - l2 * s2, jy3 + l2 * c2
+        jx1, jy1 = jx2 - l1 * s1, jy2 + l1 * c1
+        w1 = jx2 * jy3 - jx3 * jy2
+        w2 = jx3 * jy1 - jx1 * jy3
+        w3 = jx1 * jy2 - jx2 * jy1
+        gram_xx = jx1 * jx1 + jx2 * jx2 + jx3 * jx3
+        gram_xy = jx1 * jy1 + jx2 * jy2 + jx3 * jy3
+        gram_yy = jy1 * jy1 + jy2 * jy2 + jy3 * jy3
+        det = w1 * w1 + w2 * w2 + w3 * w3
+        spread = math.sqrt(0.25 * (gram_xx - gram_yy) ** 2 + gram_xy * gram_xy)
+        largest = 0.5 * (gram_xx + gram_yy) + spread
+        measure = math.sqrt(max(det / (largest * largest), 0.0))
+        scalars[4, b] = measure
+        g3 = gravity * mu[2] * c3 if gravity != 0.0 else 0.0
+        g2 = (gravity * mu[1] * c2 + g3) if gravity != 0.0 else 0.0
+        g1 = (gravity * mu[0] * c1 + g2) if gravity != 0.0 else 0.0
+        vectors[4, b, 0], vectors[4, b, 1], vectors[4, b, 2] = g1, g2, g3
+        if not measure > singular_tolerance:
+            for k in range(7):
+                if k != 4:
+                    vectors[k, b, 0] = vectors[k, b, 1] = vectors[k, b, 2] = nan
+            for k in range(9):
+                if k != 4:
+                    scalars[k, b] = nan
+            continue
+        norm = math.sqrt(det)
+        u1, u2, u3 = w1 / norm, w2 / norm, w3 / norm
+        o1 = u1
+        o2 = o1 + u2
+        o3 = o2 + u3
+        e1, e2, e3 = l1 * o1 * o1, l2 * o2 * o2, l3 * o3 * o3
+        bx = -(e1 * c1 + e2 * c2 + e3 * c3)
+        by = -(e1 * s1 + e2 * s2 + e3 * s3)
+        yx = (gram_yy * bx - gram_xy * by) / det
+        yy = (gram_xx * by - gram_xy * bx) / det
+        k1 = -(jx1 * yx + jy1 * yy)
+        k2 = -(jx2 * yx + jy2 * yy)
+        k3 = -(jx3 * yx + jy3 * yy)
+        cos12, cos13, cos23 = c1 * c2 + s1 * s2, c1 * c3 + s1 * s3, c2 * c3 + s2 * s3
+        sin12, sin13, sin23 = s1 * c2 - c1 * s2, s1 * c3 - c1 * s3, s2 * c3 - c2 * s3
+        a12, a13, a23 = M[0, 1] * cos12, M[0, 2] * cos13, M[1, 2] * cos23
+        h33 = a33
+        h23 = a23 + a33
+        h22 = a22 + 2.0 * a23 + a33
+        h13 = a13 + h23
+        h12 = a12 + a13 + h22
+        h11 = a11 + 2.0 * (a12 + a13) + h22
+        o1s, o2s, o3s = o1 * o1, o2 * o2, o3 * o3
+        m12, m13, m23 = M[0, 1] * sin12, M[0, 2] * sin13, M[1, 2] * sin23
+        cc3 = -m13 * o1s - m23 * o2s
+        cc2 = (-m12 * o1s + m23 * o3s) + cc3
+        cc1 = (m12 * o2s + m13 * o3s) + cc2
+        hk1 = h11 * k1 + h12 * k2 + h13 * k3
+        hk2 = h12 * k1 + h22 * k2 + h23 * k3
+        hk3 = h13 * k1 + h23 * k2 + h33 * k3
+        tt1, tt2, tt3 = hk1 + cc1, hk2 + cc2, hk3 + cc3
+        hu1 = h11 * u1 + h12 * u2 + h13 * u3
+        hu2 = h12 * u1 + h22 * u2 + h23 * u3
+        hu3 = h13 * u1 + h23 * u2 + h33 * u3
+        hu_squared = hu1 * hu1 + hu2 * hu2 + hu3 * hu3
+        indicator = hu1 * tt1 + hu2 * tt2 + hu3 * tt3
+        decay = indicator / hu_squared
+        vectors[0, b, 0], vectors[0, b, 1], vectors[0, b, 2] = u1, u2, u3
+        vectors[1, b, 0], vectors[1, b, 1], vectors[1, b, 2] = k1, k2, k3
+        vectors[2, b, 0], vectors[2, b, 1], vectors[2, b, 2] = hk1, hk2, hk3
+        vectors[3, b, 0], vectors[3, b, 1], vectors[3, b, 2] = cc1, cc2, cc3
+        vectors[5, b, 0], vectors[5, b, 1], vectors[5, b, 2] = tt1, tt2, tt3
+        vectors[6, b, 0], vectors[6, b, 1], vectors[6, b, 2] = -decay * u1, -decay * u2, -decay * u3
+        scalars[0, b] = 1.0 / math.sqrt(k1 * k1 + k2 * k2 + k3 * k3)
+        scalars[1, b] = indicator
+        scalars[2, b] = decay
+        scalars[3, b] = (hu1 * g1 + hu2 * g2 + hu3 * g3) / hu_squared if gravity != 0.0 else 0.0
+        velocity = squared_no_gravity = squared = nan
+        holdable = 1.0
+        if has_velocity:
+            velocity = math.inf
+            for i in range(3):
+                velocity = _least(velocity, limits[0, i] / abs(vectors[0, b, i]))
+        if has_effort:
+            squared_no_gravity = squared = math.inf
+            for i in range(3):
+                tau, ti, gi = limits[1, i], vectors[5, b, i], vectors[4, b, i]
+                squared_no_gravity = _least(squared_no_gravity, tau / abs(ti))
+                squared = _least(squared, (math.copysign(tau, ti) - gi) / ti if ti != 0.0 else math.inf)
+                if not abs(gi) <= tau:
+                    holdable = 0.0
+        scalars[5, b], scalars[6, b], scalars[7, b], scalars[8, b] = velocity, squared_no_gravity, squared, holdable

@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import require_redundancy
 from .kinetics import KineticsBatch, with_singular_rows
-from .speed_limits import max_speed_batch
+from .speed_limits import max_speed_batch, speeds_from_bounds_batch
 from .linalg import SINGULARITY_TOLERANCE
 from .typing import Array
 
@@ -33,7 +33,47 @@ if TYPE_CHECKING:
 
 
 def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
-    """:class:`~selfmotion.kinetics.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3).
+    """:class:`~selfmotion.kinetics.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), compiled.
+
+    One fused loop over the configurations (:func:`selfmotion.planar_kernels.planar3_kinetics_kernel`),
+    the formulas of :func:`planar3_kinetics_reference` (the NumPy path it is tested against); singular
+    rows as there.
+    """
+    require_redundancy(arm, 1, "the closed-form planar kinetics")
+    from .planar_kernels import planar3_kinetics_kernel  # numba loads on first use
+
+    size = q.shape[0]
+    limits = np.full((2, 3), np.nan)
+    velocity_limits, effort_limits = arm.limits.velocity, arm.limits.effort
+    if velocity_limits is not None:
+        limits[0] = velocity_limits
+    if effort_limits is not None:
+        limits[1] = effort_limits
+    vectors, scalars = np.empty((7, size, 3)), np.empty((9, size))
+    planar3_kinetics_kernel(np.ascontiguousarray(q, dtype=float), arm.lengths, arm.mass_matrix, arm.inertias,
+                            arm.gravity_acceleration, arm.gravity_moment, limits, SINGULARITY_TOLERANCE, vectors,
+                            scalars)
+    u, kappa, inertial, coriolis, gravity, sustaining, homogeneous = vectors
+    radius, indicator, decay, gravity_coefficient, measure, velocity, squared_no_gravity, squared, holdable = scalars
+    singular = ~(measure > SINGULARITY_TOLERANCE)
+    effort = effort_limits is not None
+    batch = KineticsBatch(
+        q=q, null_vector=u, curvature=kappa, radius_of_curvature=radius, torque_inertial=inertial,
+        torque_coriolis=coriolis, torque_gravity=gravity, sustaining_torque=sustaining, indicator=indicator,
+        speed_decay_rate=decay, gravity_coefficient=gravity_coefficient, homogeneous_acceleration=homogeneous,
+        slowed_direction=np.where(decay >= 0, "+", "-"), singularity=measure,
+        max_speed=speeds_from_bounds_batch(velocity if velocity_limits is not None else None,
+                                           squared_no_gravity if effort else None, squared if effort else None,
+                                           holdable > 0.5 if effort else None),
+        singular=singular,
+    )
+    return with_singular_rows(batch, singular) if singular.any() else batch
+
+
+def planar3_kinetics_reference(arm: PlanarArm, q: Array) -> KineticsBatch:
+    """:class:`~selfmotion.kinetics.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), in NumPy.
+
+    The reference of :func:`planar3_kinetics` (each formula written once more, on arrays of shape (B,)).
 
     A configuration whose singularity measure is at or below
     :data:`selfmotion.linalg.SINGULARITY_TOLERANCE` comes back as a NaN row flagged in ``singular``

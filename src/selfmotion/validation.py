@@ -13,6 +13,14 @@ def as_vector(value: ArrayLike, size: int, name: str, *, batch: bool = False) ->
 
     Raises :class:`InvalidInputError` for a wrong length or a NaN/inf entry.
     """
+    array = _as_array(value, size, name, batch)
+    if not np.all(np.isfinite(array)):
+        _refuse_non_finite(array, name)
+    return array
+
+
+def _as_array(value: ArrayLike, size: int, name: str, batch: bool) -> NDArray[np.float64]:
+    """``value`` as a float array of shape ``(size,)`` (or ``(B, size)``), not yet checked for finiteness."""
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -23,9 +31,11 @@ def as_vector(value: ArrayLike, size: int, name: str, *, batch: bool = False) ->
         raise InvalidInputError(
             f"{name} must have shape {expected}, got shape {array.shape}: give exactly {size} values"
         )
-    if not np.all(np.isfinite(array)):
-        raise InvalidInputError(f"{name} contains NaN or infinite values: {array.tolist()}")
     return array
+
+
+def _refuse_non_finite(array: NDArray[np.float64], name: str) -> None:
+    raise InvalidInputError(f"{name} contains NaN or infinite values: {array.tolist()}")
 
 
 def as_positive(value: float, name: str) -> float:
@@ -48,9 +58,12 @@ def as_configuration(value: ArrayLike, size: int, name: str = "q", *, batch: boo
     1e-10 rad, and near 1e308 the sums of joint angles overflow to infinity
     (NumPy warnings, then a failed SVD) instead of giving an answer.
     """
-    array = as_vector(value, size, name, batch=batch)
-    largest = float(np.max(np.abs(array))) if array.size else 0.0
-    if largest > MAX_JOINT_VALUE:
+    array = _as_array(value, size, name, batch)
+    # Two reductions without temporaries (the batched hot path): NaN fails both comparisons.
+    if array.size and not (-MAX_JOINT_VALUE <= array.min() and array.max() <= MAX_JOINT_VALUE):
+        if not np.all(np.isfinite(array)):
+            _refuse_non_finite(array, name)
+        largest = float(np.max(np.abs(array)))
         raise InvalidInputError(
             f"{name} has a joint value of magnitude {largest:.3g}, beyond {MAX_JOINT_VALUE:.0e} rad (or m), where "
             "floating point loses the angle; reduce revolute angles modulo 2 pi"

@@ -27,7 +27,7 @@ horizontal plane.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -81,6 +81,9 @@ class PlanarArm:
     gravity_acceleration: float = 0.0
     limits: JointLimits = field(default_factory=JointLimits)
     name: str = "planar"
+    #: :func:`selfmotion.kinetics` hands a batch to :meth:`closed_form_kinetics` whole (no blocks):
+    #: the compiled closed form makes no temporaries, so blocks would only add a concatenation.
+    closed_form_block: ClassVar[int | None] = None
     # Constant matrices of the closed form, derived in __init__ (not arguments).
     _mass_matrix: Array = field(init=False, repr=False)
     _gravity_moment: Array = field(init=False, repr=False)
