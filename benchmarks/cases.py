@@ -19,6 +19,25 @@ from selfmotion.linalg import singularity_measure
 from selfmotion.robots.planar import paper_arm
 
 PANDA_START = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.7])
+#: The Panda's ready pose (example-robot-data's "qready"): the loop of issue 23's table.
+PANDA_READY = np.array([0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4])
+#: The section and row names of the peer every ratio of issue 23 is taken against.
+COMPUTE_ALL_TERMS = "bare Pinocchio computeAllTerms(q, u), loop"
+
+
+def all_terms_loop(arm: Any, configurations: np.ndarray) -> Callable[[], None]:
+    """A bare loop of ``pinocchio.computeAllTerms(q, u)`` (the least a model-based step needs)."""
+    import pinocchio as pin
+
+    model, data = arm.model, arm.model.createData()
+    velocities = np.random.default_rng(5).normal(size=configurations.shape)
+    pairs = list(zip(configurations, velocities))
+
+    def run() -> None:
+        for q, qd in pairs:
+            pin.computeAllTerms(model, data, q, qd)
+
+    return run
 
 
 def bench_planar(sizes: Sizes, notes: list[str]) -> list[Row]:
@@ -79,6 +98,8 @@ def bench_panda(sizes: Sizes, notes: list[str]) -> list[Row]:
     meta: dict[str, tuple[int, float | None, str]] = {}
     cases["selfmotion.kinetics(panda, q), loop"] = loop(lambda q: sm.kinetics(arm, q), configurations)
     meta["selfmotion.kinetics(panda, q), loop"] = (len(configurations), 0.0, "validation, u, kappa, t, k, g, max speed")
+    cases[COMPUTE_ALL_TERMS] = all_terms_loop(arm, configurations)
+    meta[COMPUTE_ALL_TERMS] = (len(configurations), None, "H, nonlinear effects, Jacobians: the peer of issue 23's ratio")
     bare = panda_pinocchio(arm)
     cases["bare Pinocchio calls + NumPy glue, loop"] = loop(bare, configurations)
     meta["bare Pinocchio calls + NumPy glue, loop"] = (len(configurations), check(bare, arm, configurations[:25]),
@@ -111,26 +132,30 @@ def bench_panda(sizes: Sizes, notes: list[str]) -> list[Row]:
 
 
 def bench_tracing(sizes: Sizes, notes: list[str]) -> list[Row]:
+    """The traces, and a computeAllTerms loop interleaved with them: x time is per computeAllTerms call."""
     from selfmotion.robots.catalog import load
 
     planar = paper_arm()
     panda = load("panda")
-    planar_curve = sm.trace(planar, target=[2.0, 0.0])
-    panda_curve = sm.trace(panda, PANDA_START)
-    cases = {
-        "selfmotion.trace(planar3, target=[2, 0])": lambda: sm.trace(planar, target=[2.0, 0.0]),
-        "selfmotion.trace(panda, q0)": lambda: sm.trace(panda, PANDA_START),
-    }
+    curves = {"selfmotion.trace(planar3, target=[2, 0])": (lambda: sm.trace(planar, target=[2.0, 0.0]),
+                                                          "x = 2.00 curve", "; IK from 24 seeds included"),
+              "selfmotion.trace(panda, q0)": (lambda: sm.trace(panda, PANDA_START), f"q0 = {PANDA_START.tolist()}",
+                                              ""),
+              "selfmotion.trace(panda, ready pose)": (lambda: sm.trace(panda, PANDA_READY), "the ready pose's loop",
+                                                      "")}
+    calls = 1000
+    cases: dict[str, Callable[[], Any]] = {COMPUTE_ALL_TERMS: all_terms_loop(panda, np.tile(PANDA_READY, (calls, 1)))}
+    cases.update({name: run for name, (run, _, _) in curves.items()})
     times = median_times(cases, sizes.trace_repeats)
-    return [
-        Row("tracing (one curve)", "selfmotion.trace(planar3, target=[2, 0])", 1,
-            times["selfmotion.trace(planar3, target=[2, 0])"],
-            note=f"x = 2.00 curve: {planar_curve.samples} samples, length {planar_curve.length:.4f} rad, "
-                 f"{'closed' if planar_curve.closed else planar_curve.stop_reason}; IK from 24 seeds included"),
-        Row("tracing (one curve)", "selfmotion.trace(panda, q0)", 1, times["selfmotion.trace(panda, q0)"],
-            note=f"q0 = {PANDA_START.tolist()}: {panda_curve.samples} samples, length {panda_curve.length:.4f} rad, "
-                 f"{'closed' if panda_curve.closed else panda_curve.stop_reason}"),
-    ]
+    per_call = times[COMPUTE_ALL_TERMS] / calls
+    rows = [Row("tracing (one curve)", COMPUTE_ALL_TERMS, calls, times[COMPUTE_ALL_TERMS], ratio=1.0,
+                note="Panda, the reference of x time in this section")]
+    for name, (run, label, extra) in curves.items():
+        curve = run()
+        rows.append(Row("tracing (one curve)", name, 1, times[name], ratio=times[name] / per_call,
+                        note=f"{label}: {curve.samples} samples, length {curve.length:.4f} rad, "
+                             f"{'closed' if curve.closed else curve.stop_reason}{extra}; self-check included"))
+    return rows
 
 
 def bench_paper(notes: list[str]) -> list[Row]:

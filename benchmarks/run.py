@@ -3,6 +3,11 @@
 
     python benchmarks/run.py            # full run (a few minutes on 2 cores)
     python benchmarks/run.py --quick    # smaller sizes, one atlas repeat (about a minute)
+    python benchmarks/run.py --only planar panda tracing --compare      # and the change from the previous run
+    python benchmarks/run.py --no-run --compare 3f2a1b0 --markdown       # the last run against a named one
+
+Every run appends one line (date, commit, machine, every row and ratio, issue 23's
+headline numbers) to benchmarks/results/history.jsonl, which git ignores (history.py).
 
 Every implementation computes the *same* quantities of the self-motion
 kinetics at a configuration (eqs 12-24 of the paper; docs/theory.md): the Jacobian J, the
@@ -52,6 +57,7 @@ from dataclasses import asdict  # noqa: E402
 
 from cases import bench_atlas, bench_panda, bench_paper, bench_planar, bench_tracing  # noqa: E402
 from harness import FULL, QUICK, Row, format_table, machine  # noqa: E402
+import history  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,7 +69,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="FILE", help="also write the machine and every row as JSON")
     parser.add_argument("--keep-openblas-env", action="store_true",
                         help="keep OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE (removed from this process by default)")
+    parser.add_argument("--compare", nargs="?", const="", metavar="RUN",
+                        help="print the change of every ratio from the previous run (or RUN: an index into the "
+                             "history, a commit or a date prefix)")
+    parser.add_argument("--no-run", action="store_true", help="measure nothing: use the last recorded run")
+    parser.add_argument("--markdown", action="store_true", help="print issue 23's table of the run in Markdown")
+    parser.add_argument("--no-record", action="store_true", help="do not append this run to the history")
     args = parser.parse_args(argv)
+    if args.no_run:
+        runs = history.load()
+        if not runs:
+            raise SystemExit(f"no recorded run in {history.RESULTS}")
+        _report(runs, runs[-1], args)
+        return 0
     sizes = QUICK if args.quick else FULL
     info = machine(_REMOVED_ENVIRONMENT, _THREAD_VARIABLES)
     print("# selfmotion benchmarks" + (" (--quick)" if args.quick else ""))
@@ -93,7 +111,29 @@ def main(argv: list[str] | None = None) -> int:
             json.dump({"machine": info, "quick": args.quick, "notes": notes,
                        "rows": [asdict(row) | {"per_item_us": row.per_item_us, "rate": row.rate} for row in rows]},
                       stream, indent=2, default=str)
+    if args.no_record:
+        entry = {"date": "now", "commit": "this run", "headline": history.headline(rows), "rows": {
+            f"{r.section} | {r.implementation}": {"ratio": r.ratio} for r in rows}}
+        runs = history.load() + [entry]
+    else:
+        entry = history.record(info, rows, args.quick)
+        runs = history.load()
+        print(f"recorded in {history.RESULTS} (run {len(runs) - 1})")
+    _report(runs, entry, args)
     return 0
+
+
+def _report(runs: list[dict], entry: dict, args: argparse.Namespace) -> None:
+    """Issue 23's headline numbers of ``entry``, and the comparison and Markdown table if asked."""
+    print("\n## issue 23 headline (ratios against computeAllTerms measured in the same run)")
+    for key, value in entry["headline"].items():
+        print(f"{key:50s} {value:.4g}")
+    if args.compare is not None:
+        print()
+        print(history.compare(entry, history.select(runs, args.compare or None, before=runs.index(entry))))
+    if args.markdown:
+        print()
+        print(history.markdown(entry))
 
 
 if __name__ == "__main__":
