@@ -69,16 +69,22 @@ class Row:
         return self.items / self.seconds
 
 
+#: The clock of :func:`median_times`: this process's CPU time by default (on a shared machine the wall
+#: clock also counts the time other processes run: a loop longer than a scheduler slice measured up to 3x
+#: its CPU time under load); ``run.py --wall`` sets the wall clock.
+CLOCK: Callable[[], float] = time.process_time
+
+
 def median_times(cases: dict[str, Callable[[], Any]], repeats: int) -> dict[str, float]:
-    """Median wall time of each case; one untimed warm-up, then the cases interleaved repeat by repeat."""
+    """Median time of each case on :data:`CLOCK`; one untimed warm-up, then the cases interleaved repeat by repeat."""
     for case in cases.values():
         case()
     times: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(repeats):
         for name, case in cases.items():
-            start = time.perf_counter()
+            start = CLOCK()
             case()
-            times[name].append(time.perf_counter() - start)
+            times[name].append(CLOCK() - start)
     return {name: statistics.median(values) for name, values in times.items()}
 
 

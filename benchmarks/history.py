@@ -78,11 +78,11 @@ def _commit() -> str:
     return head.stdout.strip() + ("-dirty" if dirty else "")
 
 
-def record(info: dict[str, Any], rows: list[Row], quick: bool, path: Path = RESULTS) -> dict[str, Any]:
+def record(info: dict[str, Any], rows: list[Row], quick: bool, label: str = "", path: Path = RESULTS) -> dict[str, Any]:
     """Append this run to the history (one JSON line, written whole) and return it."""
     entry = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "commit": _commit(), "quick": quick, "machine": info, "headline": headline(rows),
+        "commit": _commit(), "label": label, "selfmotion_path": _selfmotion_path(), "quick": quick, "machine": info, "headline": headline(rows),
         "rows": {f"{r.section} | {r.implementation}": {"seconds": r.seconds, "per_item_us": r.per_item_us,
                                                           "ratio": r.ratio} for r in rows},
     }
@@ -91,6 +91,13 @@ def record(info: dict[str, Any], rows: list[Row], quick: bool, path: Path = RESU
     with open(path, "a", encoding="utf-8") as stream:
         stream.write(line)
     return entry
+
+
+def _selfmotion_path() -> str:
+    """Where the measured selfmotion was imported from (a checkout other than this one's shows here)."""
+    import selfmotion
+
+    return str(Path(selfmotion.__file__).resolve().parent)
 
 
 def load(path: Path = RESULTS) -> list[dict[str, Any]]:
@@ -102,7 +109,8 @@ def load(path: Path = RESULTS) -> list[dict[str, Any]]:
 
 def select(history: list[dict[str, Any]], reference: str | None, before: int | None = None) -> dict[str, Any]:
     """A run of the history: ``None`` the one before ``before`` (default: before the last); an integer its index
-    (negative from the end); otherwise the last run whose commit or date starts with ``reference``."""
+    (negative from the end); otherwise the last run whose commit or date starts with ``reference``, or whose
+    label is ``reference``."""
     last = len(history) - 1 if before is None else before
     if reference is None:
         if last < 1:
@@ -115,7 +123,7 @@ def select(history: list[dict[str, Any]], reference: str | None, before: int | N
     except IndexError:
         raise SystemExit(f"no run {reference} in the history ({len(history)} runs)") from None
     matches = [entry for entry in history[:last + 1] if entry["commit"].startswith(reference)
-               or entry["date"].startswith(reference)]
+               or entry["date"].startswith(reference) or entry.get("label") == reference]
     if not matches:
         raise SystemExit(f"no run with commit or date {reference!r} in {RESULTS}")
     return matches[-1]
@@ -129,7 +137,10 @@ def _change(old: float | None, new: float | None) -> str:
 
 def compare(new: dict[str, Any], old: dict[str, Any]) -> str:
     """The change of every headline number and every row's ratio from ``old`` to ``new``."""
-    lines = [f"# change from {old['commit']} ({old['date']}) to {new['commit']} ({new['date']})",
+    def name(entry: dict[str, Any]) -> str:
+        return f"{entry['commit']}{' ' + entry['label'] if entry.get('label') else ''} ({entry['date']})"
+
+    lines = [f"# change from {name(old)} to {name(new)}",
              f"{'quantity':78s} {'before':>11s} {'after':>11s} {'change':>9s}"]
     for key in sorted(set(old["headline"]) | set(new["headline"])):
         a, b = old["headline"].get(key), new["headline"].get(key)

@@ -57,6 +57,7 @@ from dataclasses import asdict  # noqa: E402
 
 from cases import bench_atlas, bench_panda, bench_paper, bench_planar, bench_tracing  # noqa: E402
 from harness import FULL, QUICK, Row, format_table, machine  # noqa: E402
+import harness  # noqa: E402
 import history  # noqa: E402
 
 
@@ -74,6 +75,9 @@ def main(argv: list[str] | None = None) -> int:
                              "history, a commit or a date prefix)")
     parser.add_argument("--no-run", action="store_true", help="measure nothing: use the last recorded run")
     parser.add_argument("--markdown", action="store_true", help="print issue 23's table of the run in Markdown")
+    parser.add_argument("--wall", action="store_true",
+                        help="time on the wall clock (default: this process's CPU time, robust on a shared machine)")
+    parser.add_argument("--label", default="", help="a name for this run in the history (--compare LABEL finds it)")
     parser.add_argument("--no-record", action="store_true", help="do not append this run to the history")
     args = parser.parse_args(argv)
     if args.no_run:
@@ -83,7 +87,10 @@ def main(argv: list[str] | None = None) -> int:
         _report(runs, runs[-1], args)
         return 0
     sizes = QUICK if args.quick else FULL
+    if args.wall:
+        harness.CLOCK = time.perf_counter
     info = machine(_REMOVED_ENVIRONMENT, _THREAD_VARIABLES)
+    info["clock"] = "wall" if args.wall else "CPU time of this process (atlas and paper: wall)"
     print("# selfmotion benchmarks" + (" (--quick)" if args.quick else ""))
     for key, value in info.items():
         print(f"{key:22s} {value}")
@@ -116,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{r.section} | {r.implementation}": {"ratio": r.ratio} for r in rows}}
         runs = history.load() + [entry]
     else:
-        entry = history.record(info, rows, args.quick)
+        entry = history.record(info, rows, args.quick, args.label)
         runs = history.load()
         print(f"recorded in {history.RESULTS} (run {len(runs) - 1})")
     _report(runs, entry, args)

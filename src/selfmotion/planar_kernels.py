@@ -31,9 +31,12 @@ from .typing import Array
 
 _jit = njit(cache=True, error_model="numpy", nogil=True)
 
-#: :func:`planar3_step` statuses: the step was computed; it failed (no null vector, or Newton did not
-#: reach the task: the caller shrinks the step); the Gram matrix is ill-conditioned (take the NumPy path).
-STEP_OK, STEP_FAILED, STEP_FALLBACK = 0, 1, 2
+#: :func:`planar3_step` status: the step was computed.
+STEP_OK = 0
+#: :func:`planar3_step` status: no null vector, or Newton did not reach the task (the caller shrinks the step).
+STEP_FAILED = 1
+#: :func:`planar3_step` status: a Gram matrix is ill-conditioned (the caller takes the NumPy path).
+STEP_FALLBACK = 2
 
 
 @_jit
