@@ -676,3 +676,11 @@ def operational_space_step(J: Array, bias: Array, H: Array, nonlinear: Array, gr
         qdd[i] = tau[i] - nonlinear[i]
     _cholesky_solve(L, qdd, qdd)
     return 0
+
+
+#: The QR building blocks, public for the continuation's kernels (:mod:`selfmotion.step_kernels`):
+#: the pivoted Householder QR, applying its ``Q``, the sign of a determinant and ``J+ b`` from the factors.
+householder_qr = _householder_qr
+apply_q = _apply_q
+determinant_sign = _determinant_sign
+minimum_norm = _minimum_norm

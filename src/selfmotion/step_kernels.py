@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernels import _apply_q, _determinant_sign, _householder_qr, _minimum_norm
+from .kernels import apply_q, determinant_sign, householder_qr, minimum_norm
 from .linalg import GRAM_CONDITION_LIMIT
 from .typing import Array
 
@@ -53,7 +53,7 @@ def _factor(J: Array, F: Array) -> float:
     if not math.isfinite(total):
         return math.nan
     order = np.empty(m, dtype=np.int64)
-    _householder_qr(A, F[n], order)
+    householder_qr(A, F[n], order)
     largest, smallest = 0.0, math.inf
     for i in range(m):
         F[n + 1, i] = order[i]
@@ -78,13 +78,13 @@ def oriented_null_direction(J: Array, reference: Array, F: Array, u: Array) -> f
     for r in range(n):
         u[r] = 0.0
     u[n - 1] = 1.0
-    _apply_q(A, F[n], u)
+    apply_q(A, F[n], u)
     augmented = np.empty((n, n))
     for r in range(n):
         augmented[0, r] = u[r]
         for i in range(m):
             augmented[i + 1, r] = J[i, r]
-    convention = _determinant_sign(augmented)
+    convention = determinant_sign(augmented)
     if convention == 0.0:
         return 0.0
     along = 0.0
@@ -105,5 +105,5 @@ def minimum_norm_step(J: Array, error: Array, F: Array, out: Array) -> bool:
         raise ValueError("minimum_norm_step: error must be (m,), out (n,)")
     if not _factor(J, F) >= QR_CONDITION_FLOOR:
         return False
-    _minimum_norm(F, error, out)
+    minimum_norm(F, error, out)
     return True
