@@ -169,10 +169,13 @@ def test_torque_controller_flags(capsys):
     assert data["speed_law_final_speed"] == pytest.approx(data["final"]["speed"], rel=1e-3)
     soft = run_json(capsys, *START, "--scheme", "cartesian-impedance", "--stiffness", "400", "--nullspace-damping",
                     "2", "--duration", "0.5", "--samples", "11")
-    # a soft spring lets the tip sag (2 cm here): the law, which assumes the tip still, is then 9 % off
-    assert soft["max_task_error"] > 0.01
-    assert soft["speed_law_final_speed"] == pytest.approx(data["speed_law_final_speed"], rel=1e-9)
-    assert abs(soft["final"]["speed"] / soft["speed_law_final_speed"] - 1) > 0.05
+    # a soft spring lets the tip sag (2 cm here): the law, which assumes the tip still (its number does not
+    # depend on the stiffness: e = 0 on the curve), would be 9 % off, so the run is flagged and gets no number
+    assert soft["max_task_error"] > 0.01 and soft["max_position_error"] == soft["max_task_error"]
+    assert not soft["tip_held"] and "tip drifted" in soft["warnings"][0]
+    assert abs(soft["final"]["speed"] / data["speed_law_final_speed"] - 1) > 0.05
+    assert soft["speed_law_final_speed"] is None and "tip on its target" in soft["speed_law_reason"]
+    assert data["tip_held"] and data["speed_law_reason"] is None
     posture = run_json(capsys, *START, "--scheme", "operational-space", "--nullspace-stiffness", "5",
                        "--posture", "-1", "2", "-1", "--duration", "0.3", "--samples", "4", "--speed", "0")
     assert posture["max_task_error"] < 1e-6 and posture["final"]["speed"] > 0  # pulled toward the posture

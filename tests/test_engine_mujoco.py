@@ -120,7 +120,8 @@ def test_torque_and_qdd_are_the_held_controller_output():
     q0 = np.array([-1.0, 2.0, -1.0])
     qd0 = initial_self_motion(ARM, q0, 1.0, "+")
     result = simulate(ARM, q0, qd0, "torque-min", 0.05, engine="mujoco", samples=51)
-    ctl = selfmotion.controller(ARM, "torque-min", target=ARM.task(q0))
+    assert result.feedback_gains is not None  # the engine's default task feedback, recorded
+    ctl = selfmotion.controller(ARM, "torque-min", target=ARM.task(q0), feedback_gains=result.feedback_gains)
     for k in (0, 17, 50):
         np.testing.assert_allclose(ctl.step(result.q[k], result.qd[k], result.t[k]), result.torque[k], atol=1e-9)
         np.testing.assert_allclose(ctl.last_qdd, result.qdd[k], atol=1e-9)

@@ -18,7 +18,12 @@ which is what a stiff task spring or task feedback supplies (its force enters as
 operational-space control the correction is zero (they enforce the task
 acceleration). The coefficients are fitted exactly from ``qdd`` at ``s = 0, +-1/2, +-1``,
 separately for travel along ``+u`` and ``-u`` (they coincide for controllers
-quadratic in ``qd``; the stabilized scheme switches on the direction of travel).
+quadratic in ``qd``; the stabilized scheme switches on the direction of travel),
+and checked at a fourth probe ``s = +-1/4``: a controller that is not quadratic in
+the speed on each side (the stabilized scheme with gravity switches between
+(10) and ``qdd_H = 0`` at ``s = 0`` itself) has no such law
+(``SpeedLawCoefficients.quadratic_in_speed`` is false and
+:func:`final_speed_prediction` gives no number).
 
 Known cases (tested): torque minimization ``a0 = -k_g, a1 = 0, a2 = -k``; null-space
 damping adds ``a1 = -K``; a controller that compensates gravity only, with no
@@ -53,11 +58,16 @@ from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
 from .errors import InvalidInputError, RedundancyError
+from .simulation_result import SimulationResult
 from .tracing import SelfMotionCurve
 from .typing import Array
 
 
 _PROBES = (0.0, 0.5, 1.0)
+#: The check of the fit: a speed between the probes, where a switch at s = 0 or a cubic term shows.
+_CHECK_PROBE = 0.25
+#: Largest deviation of the check probe from the fitted quadratic, relative to the coefficients' scale.
+QUADRATIC_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,6 +83,9 @@ class SpeedLawCoefficients:
         quadratic: whether one quadratic serves both directions (to 1e-9 relative).
         closed: whether the curve is closed (the coefficients are periodic in sigma).
         length: the curve's length, rad.
+        check_residual: the largest deviation of ``u^T qdd`` at the check probe
+            ``s = +-1/4`` from the fitted quadratic, relative to the coefficients'
+            scale (0 for a controller quadratic in the speed, up to round-off).
     """
 
     scheme: str
@@ -82,6 +95,12 @@ class SpeedLawCoefficients:
     quadratic: bool
     closed: bool
     length: float
+    check_residual: float
+
+    @property
+    def quadratic_in_speed(self) -> bool:
+        """Whether ``u^T qdd`` is a quadratic in ``s`` on each side (the law's premise; to :data:`QUADRATIC_TOLERANCE`)."""
+        return self.check_residual <= QUADRATIC_TOLERANCE
 
     def table(self) -> tuple[list[str], Array]:
         """Per-sample table: header and rows (sigma, a0, a1, a2 along +u, then along -u)."""
@@ -90,7 +109,8 @@ class SpeedLawCoefficients:
 
     def summary(self) -> dict[str, Any]:
         """Ranges of the coefficients (JSON-ready)."""
-        out: dict[str, Any] = {"scheme": self.scheme, "quadratic": self.quadratic, "samples": int(self.arc_length.size)}
+        out: dict[str, Any] = {"scheme": self.scheme, "quadratic": self.quadratic, "samples": int(self.arc_length.size),
+                               "quadratic_in_speed": self.quadratic_in_speed, "check_residual": self.check_residual}
         for side, values in (("plus", self.plus), ("minus", self.minus)):
             for name, array in zip(("a0", "a1", "a2"), values):
                 out[f"{name}_{side}"] = {"min": float(array.min()), "max": float(array.max()),
@@ -153,13 +173,17 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, *, con
     ctl = controller(arm, scheme, target=curve.target, **options)
     tangents = np.asarray(curve.kinetics.null_vector, dtype=float)
     rows: dict[float, list[tuple[float, float, float]]] = {1.0: [], -1.0: []}
+    misfit: list[float] = []
     for q, u in zip(curve.q, tangents):
         at_rest = float(u @ _closed_loop_acceleration(arm, ctl, q, 0.0 * u))
         for sign in (1.0, -1.0):
             f = [at_rest] + [float(u @ _closed_loop_acceleration(arm, ctl, q, sign * probe * u))
                              for probe in _PROBES[1:]]
             a2 = 2.0 * f[2] - 4.0 * f[1] + 2.0 * f[0]
-            rows[sign].append((f[0], sign * (f[2] - f[0] - a2), a2))
+            a1 = f[2] - f[0] - a2  # along sign * u, per unit of |s|
+            rows[sign].append((f[0], sign * a1, a2))
+            checked = float(u @ _closed_loop_acceleration(arm, ctl, q, sign * _CHECK_PROBE * u))
+            misfit.append(abs(checked - (f[0] + a1 * _CHECK_PROBE + a2 * _CHECK_PROBE ** 2)))
     sides: dict[float, tuple[Array, Array, Array]] = {}
     for sign, values in rows.items():
         table = np.array(values)
@@ -173,10 +197,11 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, *, con
             sides[sign] = (constant, linear + correction, quadratic_term)
     plus, minus = sides[1.0], sides[-1.0]
     scale = max(1.0, *(float(np.abs(a).max()) for a in plus))
+    coefficient_scale = max(scale, *(float(np.abs(a).max()) for a in minus))
     quadratic = all(np.allclose(p, m, rtol=0, atol=1e-9 * scale) for p, m in zip(plus, minus))
     return SpeedLawCoefficients(scheme=ctl.name, arc_length=np.asarray(curve.arc_length, dtype=float),
                                 plus=plus, minus=minus, quadratic=quadratic, closed=curve.closed,
-                                length=float(curve.length))
+                                length=float(curve.length), check_residual=max(misfit) / coefficient_scale)
 
 
 @dataclass(frozen=True, eq=False)
@@ -269,14 +294,38 @@ def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
     return float(curve.arc_length[index]), float(distances[index])
 
 
+@dataclass(frozen=True)
+class FinalSpeedPrediction:
+    """The law's final ``|s|`` of a run, or why it has none.
+
+    Attributes:
+        final_speed: rad/s, or ``None`` where the law does not apply.
+        reason: ``None`` with a number; otherwise a sentence saying which premise fails.
+    """
+
+    final_speed: float | None
+    reason: str | None
+
+
 def predicted_final_speed(arm: Any, q0: Array, qd0: Array, scheme: str, time: float, *,
                           speed_cap: float = 100.0, control_period: float | None = None,
                           **options: Any) -> float | None:
-    """The law's ``|s|`` after ``time`` s of a run from ``(q0, qd0)`` with the tip held, or ``None`` where it does not apply.
+    """``final_speed_prediction(...).final_speed``: the number alone, ``None`` where the law does not apply."""
+    return final_speed_prediction(arm, q0, qd0, scheme, time, speed_cap=speed_cap, control_period=control_period,
+                                  **options).final_speed
 
-    It applies when r = 1, ``qd0`` is a pure self-motion (``qd0 = s0 u`` to 1e-9) and
-    the curve through ``q0`` can be traced; ``None`` otherwise (a moving tip, r > 1,
-    a start at a singularity). ``control_period`` (s): a sampled controller with held
+
+def final_speed_prediction(arm: Any, q0: Array, qd0: Array, scheme: str, time: float, *,
+                           speed_cap: float = 100.0, control_period: float | None = None,
+                           run: SimulationResult | None = None, **options: Any) -> FinalSpeedPrediction:
+    """The law's ``|s|`` after ``time`` s of a run from ``(q0, qd0)`` with the tip held, where its premises hold.
+
+    They hold when r = 1, ``qd0`` is a pure self-motion (``qd0 = s0 u`` to 1e-9), the
+    curve through ``q0`` can be traced, the controller's acceleration along it is
+    quadratic in the speed on each side (:attr:`SpeedLawCoefficients.quadratic_in_speed`)
+    and, given the simulated ``run``, its tip stayed on the curve (``run.tip_held``:
+    the law assumes the task error zero). Otherwise ``final_speed`` is ``None`` and
+    ``reason`` says which failed. ``control_period`` (s): a sampled controller with held
     torque (:func:`speed_law_coefficients`). ``options`` are the controller's (its ``posture``
     defaults to ``q0``, as in :func:`selfmotion.simulation.simulate`).
     """
@@ -284,27 +333,38 @@ def predicted_final_speed(arm: Any, q0: Array, qd0: Array, scheme: str, time: fl
     from .linalg import oriented_null_vector
     from .tracing import trace
 
-    if arm.n - arm.m != 1 or "task" in options:
-        return None
+    def none(reason: str) -> FinalSpeedPrediction:
+        return FinalSpeedPrediction(None, reason)
+
+    if arm.n - arm.m != 1:
+        return none(f"the law is along a self-motion curve (r = 1); {arm.name} has r = {arm.n - arm.m}")
+    if "task" in options:
+        return none("the law holds the tip still; this run follows a task trajectory")
+    if run is not None and run.task_warning is not None:
+        return none(f"the law assumes the tip on its target, but {run.task_warning.split(';')[0]}")
     try:
         u = oriented_null_vector(arm.jacobian(q0))
         s0 = float(u @ qd0)
         if np.linalg.norm(qd0 - s0 * u) > 1e-9 * max(1.0, float(np.linalg.norm(qd0))):
-            return None
+            return none("the start velocity is not a pure self-motion (it moves the tip)")
         if s0 == 0.0:
-            return 0.0
+            return FinalSpeedPrediction(0.0, None)
         curve = trace(arm, q0)
         if isinstance(curve, list):  # pragma: no cover - trace from a configuration gives one curve
             curve = curve[0]
         if curve.kinetics is None or curve.samples < 4:
-            return None
+            return none("the self-motion curve through the start could not be traced")
         from .controllers import PAPER_SCHEMES
 
         if scheme not in PAPER_SCHEMES:
             options = {"posture": q0, **options}
         law = speed_law_coefficients(arm, curve, scheme, control_period=control_period, **options)
+        if not law.quadratic_in_speed:
+            return none(f"{scheme}'s acceleration along the curve is not quadratic in the speed (the check at "
+                        f"s = +-{_CHECK_PROBE:g} rad/s is {law.check_residual:.2g} off, relative)")
         start, _ = nearest_arc(curve, q0)
         sign = 1.0 if float(curve.kinetics.null_vector[0] @ u) > 0 else -1.0
-        return predict_speed(law, start, sign * s0, time, speed_cap=speed_cap, samples=2).final_speed
-    except SelfMotionError:
-        return None
+        return FinalSpeedPrediction(predict_speed(law, start, sign * s0, time, speed_cap=speed_cap,
+                                                  samples=2).final_speed, None)
+    except SelfMotionError as exc:
+        return none(f"the law could not be formed: {exc}")

@@ -13,6 +13,10 @@ Task: by default the end effector is held still at its initial position
 (``xd = xdd = 0``, the paper's Section IV); or a trajectory ``t -> (x, xd, xdd)``.
 Optional task-space feedback ``xdd_cmd = xdd + Kd (xd - J qd) + Kp e``, with
 ``e = task_error(q, x)``, corrects drift; without it the drift is only reported.
+The MuJoCo engine runs the paper's schemes with :data:`DEFAULT_SAMPLED_FEEDBACK`
+unless told otherwise (a sampled feedforward drifts: the torque is held between
+updates). Every run reports its position (m) and orientation (rad) errors, and a
+run whose error passes ``task_tolerance`` says so (``SimulationResult.task_warning``).
 
 Integration is adaptive and high order (SciPy's DOP853 by default, with
 ``rtol = atol = 1e-10``), stepped here rather than through ``solve_ivp`` so
@@ -37,18 +41,25 @@ from .errors import InvalidInputError, SelfMotionError, require_redundancy
 from .joint_space import warn_outside_limits
 from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
 from .robots.base import Arm
-from .simulation_result import SimulationResult, TorqueLimitViolation
+from .simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from .typing import Array
 from .validation import as_arm, as_configuration, as_positive, as_vector
 
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
-           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller"]
+           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller",
+           "DEFAULT_SAMPLED_FEEDBACK", "DEFAULT_TASK_TOLERANCE"]
 
 #: Default divergence cap on the joint-velocity norm ``|qd|``, rad/s (generous: 100x the paper's 1 rad/s).
 DEFAULT_SPEED_CAP = 100.0
 #: Default divergence cap on the torque norm ``|tau|``, N m (far beyond any real actuator of the paper's arm).
 DEFAULT_TORQUE_CAP = 1e6
+
+#: Task feedback ``(Kp, Kd)`` (1/s^2, 1/s) of the paper's schemes in the MuJoCo engine when none is given:
+#: critically damped at 10 rad/s (``Kd = 2 sqrt(Kp)``), well below a 1 kHz control rate. Without it the
+#: held torque lets the tip drift (Panda pseudoinverse self-motion, 1 rad/s, 3 s: 0.6 m and rad combined).
+#: ``feedback_gains=(0, 0)`` (``--feedback 0 0``) runs the pure feedforward.
+DEFAULT_SAMPLED_FEEDBACK = (100.0, 20.0)
 
 #: Loosest integrator tolerance accepted (``rtol``, ``atol``).
 MAX_TOLERANCE = 1e-2
@@ -136,6 +147,7 @@ def simulate(
     engine: str = "builtin",
     control_rate: float = 1000.0,
     joint_damping: bool = True,
+    task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE,
     **controller_options: Any,
 ) -> SimulationResult:
     """Simulate the arm from ``(q0, qd0)`` for ``duration`` s under ``scheme``.
@@ -152,7 +164,9 @@ def simulate(
             arm's task representation, for ``task_error``); default: the tip
             held still at ``arm.task(q0)``.
         feedback_gains: ``(Kp, Kd)`` (1/s^2, 1/s; scalars or one per task row)
-            of the task-space feedback; default ``None`` = pure feedforward.
+            of the task-space feedback of the paper's schemes; default ``None`` = pure
+            feedforward in the built-in engine, :data:`DEFAULT_SAMPLED_FEEDBACK` in
+            the MuJoCo engine (``(0, 0)`` for none).
         damping: gain of the "null-space-damping" scheme, 1/s.
         speed_cap: the run stops as diverged when ``|qd|`` passes it, rad/s.
         torque_cap: ... when ``|tau|`` passes it, N m.
@@ -171,6 +185,8 @@ def simulate(
         joint_damping: MuJoCo engine: keep the URDF's ``<dynamics damping>``
             (the controller's model never has it); ``False`` simulates the
             same plant as the built-in engine.
+        task_tolerance: ``(m, rad)``: a run whose position or orientation error
+            passes it is flagged (``result.task_warning``, ``result.tip_held``).
         **controller_options: further keywords of :func:`selfmotion.controllers.controller`
             (e.g. ``nullspace_stiffness`` of ``cartesian-impedance``).
 
@@ -204,13 +220,18 @@ def simulate(
         raise InvalidInputError(f"unknown integrator {method!r}; choose one of: {', '.join(METHODS)}")
     if engine not in ENGINES:
         raise InvalidInputError(f"unknown engine {engine!r}; choose one of: {', '.join(ENGINES)}")
+    tolerance = _task_tolerance(task_tolerance)
+    if engine == "mujoco" and scheme in PAPER_SCHEMES and feedback_gains is None:
+        feedback_gains = DEFAULT_SAMPLED_FEEDBACK
     ctl = build_controller(arm, q0, scheme, task, feedback_gains, damping, controller_options)
+    gains = _feedback(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
     if engine == "mujoco":
         from .engines.mujoco import simulate_mujoco
 
         return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=control_rate, speed_cap=speed_cap,
                                torque_cap=torque_cap, samples=samples, progress=progress,
-                               commanded=_commanded_task(arm, q0, task), keep_damping=joint_damping)
+                               commanded=_commanded_task(arm, q0, task), keep_damping=joint_damping,
+                               feedback_gains=gains, task_tolerance=tolerance)
     loop = _ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])
@@ -242,13 +263,13 @@ def simulate(
 
     n = arm.n
     solutions: list[_Sample] = []
-    errors: list[float] = []
+    errors: list[Array] = []
     try:  # a long series takes a while to evaluate: Ctrl-C here keeps the samples evaluated so far
         for time, state in zip(t, y):
             solution = loop.solve(time, state)
-            error_norm = float(np.linalg.norm(arm.task_error(state[:n], loop.commanded(time)[0])))
+            error_vector = np.asarray(arm.task_error(state[:n], loop.commanded(time)[0]), dtype=float)
             solutions.append(solution)
-            errors.append(error_norm)
+            errors.append(error_vector)
     except KeyboardInterrupt:
         if len(solutions) < 1:
             raise
@@ -256,15 +277,29 @@ def simulate(
         status, reason = "interrupted", f"interrupted (Ctrl-C) while evaluating the samples, at t={t[-1]:.6g} s"
     q, qd = y[:, :n], y[:, n:2 * n]
     torque = np.array([solution.torque for solution in solutions])
-    error = np.asarray(errors)
+    error = np.asarray(errors).reshape(len(errors), arm.m)
+    position_error, orientation_error = task_error_parts(arm, error)
     violations = tuple(TorqueLimitViolation(float(when), joint)
                        for joint, when in sorted(loop.violations.items(), key=lambda item: (item[1], item[0])))
     return SimulationResult(
         scheme=scheme, status=status, reason=reason, t=t, q=q, qd=qd,
         qdd=np.array([solution.acceleration for solution in solutions]), torque=torque,
-        speed=np.linalg.norm(qd, axis=1), torque_norm=np.linalg.norm(torque, axis=1), task_error=error,
-        arc_length=y[:, 2 * n], torque_limit_violations=violations, steps=steps, evaluations=int(solver.nfev),
+        speed=np.linalg.norm(qd, axis=1), torque_norm=np.linalg.norm(torque, axis=1),
+        task_error=np.linalg.norm(error, axis=1), arc_length=y[:, 2 * n], torque_limit_violations=violations,
+        steps=steps, evaluations=int(solver.nfev), position_error=position_error,
+        orientation_error=orientation_error, feedback_gains=gains, task_tolerance=tolerance,
     )
+
+
+def _task_tolerance(value: Sequence[float]) -> tuple[float, float]:
+    """``(m, rad)``, both positive (inf allowed: never flag)."""
+    try:
+        position, orientation = (float(item) for item in value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"task_tolerance must be a pair (position m, orientation rad), got {value!r}") from None
+    if not (position > 0.0 and orientation > 0.0):
+        raise InvalidInputError(f"task_tolerance must be positive (m, rad), got {value!r}")
+    return position, orientation
 
 
 def build_controller(arm: Arm, q0: Array, scheme: str, task: TaskTrajectory | None,

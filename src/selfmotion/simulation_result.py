@@ -8,13 +8,29 @@ integration) and :mod:`selfmotion.engines.mujoco`. Importable from
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from .typing import Array
 
-__all__ = ["SimulationResult", "TorqueLimitViolation"]
+__all__ = ["SimulationResult", "TorqueLimitViolation", "DEFAULT_TASK_TOLERANCE", "task_error_parts"]
+
+#: Largest task error of a run that still counts as "tip held" (or on its trajectory): (position m, orientation rad).
+#: A run past either is flagged (:attr:`SimulationResult.task_warning`).
+DEFAULT_TASK_TOLERANCE = (1e-3, 1e-2)
+
+
+def task_error_parts(arm: Any, errors: Array) -> tuple[Array, Array | None]:
+    """Position (m) and orientation (rad) norms of the task-error rows ``errors`` (T, m).
+
+    A pose task (``arm.task_kind == "pose"``) has rows ``[p* - p; log3(R* R^T)]``: the
+    first three are metres, the last three radians. Every other task is a position (m).
+    """
+    errors = np.asarray(errors, dtype=float).reshape(-1, arm.m)
+    if getattr(arm, "task_kind", None) == "pose":
+        return np.linalg.norm(errors[:, :3], axis=1), np.linalg.norm(errors[:, 3:], axis=1)
+    return np.linalg.norm(errors, axis=1), None
 
 
 class TorqueLimitViolation(NamedTuple):
@@ -43,8 +59,10 @@ class SimulationResult:
         torque: ``tau = H qdd + c + g`` of that acceleration (T, n), N m.
         speed: joint-velocity norm ``|qd|`` (T,), rad/s.
         torque_norm: ``|tau|`` (T,), N m.
-        task_error: ``|task_error(q, x(t))|`` (T,), task units (m for positions):
-            the tip's drift from its commanded value.
+        task_error: ``|task_error(q, x(t))|`` (T,), the norm of the whole error
+            vector: m for position tasks, metres and radians *combined* for pose
+            tasks (kept for compatibility; read ``position_error`` and
+            ``orientation_error`` instead).
         arc_length: ``sigma`` (T,), rad: for r = 1 the signed arc length along
             the oriented null vector, ``dsigma/dt = u(q) . qd``; otherwise the
             joint-space path length, ``dsigma/dt = |qd|``.
@@ -53,6 +71,14 @@ class SimulationResult:
         steps: accepted integrator steps.
         evaluations: scheme evaluations by the integrator (MuJoCo engine: control updates).
         engine: ``"builtin"`` or ``"mujoco"``.
+        position_error: the tip's position error ``|p* - p|`` (T,), m.
+        orientation_error: the tip's orientation error ``|log3(R* R^T)|`` (T,),
+            rad, for pose tasks; ``None`` for position tasks.
+        feedback_gains: the task feedback ``(Kp, Kd)`` the paper's schemes ran
+            with (each (m,), 1/s^2 and 1/s), ``None`` for pure feedforward or a
+            torque controller (which has its own task gains).
+        task_tolerance: ``(m, rad)``: the largest errors of a held tip; a run
+            past either has a :attr:`task_warning`.
     """
 
     scheme: str
@@ -71,6 +97,14 @@ class SimulationResult:
     steps: int
     evaluations: int
     engine: str = "builtin"
+    position_error: Array | None = None
+    orientation_error: Array | None = None
+    feedback_gains: tuple[Array, Array] | None = None
+    task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE
+
+    def __post_init__(self) -> None:
+        if self.position_error is None:  # a position task built without the split: the norm is in metres
+            object.__setattr__(self, "position_error", self.task_error)
 
     @property
     def diverged(self) -> bool:
@@ -84,5 +118,41 @@ class SimulationResult:
 
     @property
     def max_task_error(self) -> float:
-        """Largest task error over the run (m; m and rad for poses)."""
+        """Largest combined task error over the run (m; m and rad combined for poses: see ``task_error``)."""
         return float(np.max(self.task_error))
+
+    @property
+    def max_position_error(self) -> float:
+        """Largest tip position error over the run, m."""
+        assert self.position_error is not None  # set in __post_init__
+        return float(np.max(self.position_error))
+
+    @property
+    def max_orientation_error(self) -> float | None:
+        """Largest tip orientation error over the run, rad (``None`` for position tasks)."""
+        return None if self.orientation_error is None else float(np.max(self.orientation_error))
+
+    @property
+    def tip_held(self) -> bool:
+        """Whether the tip stayed within :attr:`task_tolerance` of its command over the whole run."""
+        return self.task_warning is None
+
+    @property
+    def task_warning(self) -> str | None:
+        """A sentence if the task error passed :attr:`task_tolerance` (the tip drifted), else ``None``."""
+        position, orientation = self.task_tolerance
+        parts = []
+        if not self.max_position_error <= position:
+            parts.append(f"position error {self.max_position_error:.3g} m > {position:g} m")
+        worst = self.max_orientation_error
+        if worst is not None and not worst <= orientation:
+            parts.append(f"orientation error {worst:.3g} rad > {orientation:g} rad")
+        if not parts:
+            return None
+        from .controllers import TORQUE_CONTROLLERS
+
+        remedy = ("a stiffer task spring (stiffness, --stiffness)" if self.scheme in TORQUE_CONTROLLERS
+                  else "stiffer task feedback (feedback_gains, --feedback)")
+        if self.engine == "mujoco":
+            remedy += " or a higher control rate"
+        return f"the tip drifted from its command: max {' and '.join(parts)}; try {remedy}"

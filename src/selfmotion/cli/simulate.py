@@ -21,6 +21,11 @@ EXAMPLE = "selfmotion simulate --robot planar3 --q -1.047 2.094 -1.047 --speed 1
 SAMPLES_BUDGET = 100_000
 #: Measured cost of one output sample of planar3, s (for the estimate in the refusal).
 SECONDS_PER_SAMPLE = 5e-4
+#: Control updates (over all compared schemes) of the MuJoCo engine allowed without --allow-long: each is a
+#: controller step and the physics substeps (0.4-1.1 ms measured for planar3 and the Panda on one shared core).
+CONTROL_UPDATES_BUDGET = 100_000
+#: Typical cost of one MuJoCo control update, s (for the estimate in the refusal).
+SECONDS_PER_CONTROL_UPDATE = 6e-4
 #: Schemes overlaid by a bare ``--compare``.
 DEFAULT_COMPARISON = ("pseudoinverse", "torque-min", "stabilized")
 
@@ -86,7 +91,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run_group.add_argument("--no-joint-damping", action="store_true",
                            help="MuJoCo engine: drop the URDF's joint damping (the controller's model has none)")
     run_group.add_argument("--feedback", nargs=2, type=float, metavar=("KP", "KD"), default=None,
-                           help="paper schemes: task-space feedback gains Kp (1/s^2) and Kd (1/s); default none")
+                           help="paper schemes: task-space feedback gains Kp (1/s^2) and Kd (1/s); default none in "
+                                "the builtin engine, 100 20 in the mujoco engine (--feedback 0 0: none)")
     control = parser.add_argument_group("torque controllers (cartesian-impedance, operational-space)")
     control.add_argument("--stiffness", nargs="+", type=float, metavar="K", default=None,
                          help="task stiffness K: one value, (translation rotation) for pose tasks, or one per task row "
@@ -104,7 +110,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object")
     output.add_argument("--csv", metavar="FILE",
-                        help="write the series (t, q_i, qd_i, tau_i, speed, torque_norm, task_error) as CSV; "
+                        help="write the series (t, q_i, qd_i, tau_i, speed, torque_norm, task_error; pose tasks also "
+                             "position_error in m and orientation_error in rad) as CSV; "
                              "with --compare one file per scheme, FILE-<scheme>.csv")
     output.add_argument("--plot", metavar="FILE",
                         help="draw joint-velocity norm and torque norm against time (PNG, SVG or PDF by suffix)")
@@ -150,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
     qd0 = _initial_velocity(args, arm, q0)
     names = [args.scheme] if args.compare is None else list(dict.fromkeys(args.compare or DEFAULT_COMPARISON))
     _check_flags(args, names)
-    _check_budget(args, len(names))
+    _check_budget(args, len(names), arm.n)
     results: list[SimulationResult] = []
     for name in names:
         results.append(simulate(arm, q0, qd0, name, args.duration, damping=args.damping, speed_cap=args.speed_cap,
@@ -158,6 +165,11 @@ def run(args: argparse.Namespace) -> int:
                                 **_engine_options(args, arm, name)))
         if results[-1].status == "interrupted":  # Ctrl-C: keep what was computed, run no further scheme
             break
+    import sys
+
+    for result in results:  # a drifting tip is said on stderr too, whatever the output format
+        if result.task_warning is not None:
+            print(f"selfmotion simulate: warning: {result.scheme}: {result.task_warning}", file=sys.stderr)
     if args.csv:
         for result in results:
             path = args.csv if args.compare is None else _suffixed(args.csv, result.scheme)
@@ -177,27 +189,28 @@ def run(args: argparse.Namespace) -> int:
             write_animation(args, path, arm, result.q, times=result.t)
     runs = [_run_summary(arm, result) for result in results]
     if args.json:
-        from ..controller_speed_law import predicted_final_speed
+        from ..controller_speed_law import final_speed_prediction
 
         for summary, name, result in zip(runs, names, results):
             options = _engine_options(args, arm, name)
             controller_options = {key: value for key, value in options.items()
                                   if key not in ("engine", "control_rate", "joint_damping")}
-            if "feedback_gains" in controller_options and controller_options["feedback_gains"] is None:
-                controller_options.pop("feedback_gains")
+            if result.feedback_gains is not None:
+                controller_options["feedback_gains"] = result.feedback_gains
             if name == "null-space-damping":
                 controller_options["damping"] = args.damping
             period = 1.0 / args.control_rate if args.engine == "mujoco" else None
-            summary["speed_law_final_speed"] = predicted_final_speed(
-                arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap, control_period=period,
-                **controller_options)
+            law = final_speed_prediction(arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap,
+                                         control_period=period, run=result, **controller_options)
+            summary["speed_law_final_speed"], summary["speed_law_reason"] = law.final_speed, law.reason
     start = {"robot": arm.name, "q0": q0, "qd0": qd0, "initial_speed": float(np.linalg.norm(qd0)),
              "duration": args.duration}
     if args.json:
         print_json({**start, **runs[0]} if args.compare is None else {**start, "runs": runs})
         return _interrupted(results, names)
     print(f"{arm.name}: start q = {np.round(q0, 6).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.6g} rad/s, "
-          f"tip held still, {args.duration:g} s, {args.engine} engine")
+          f"tip to be held still, {args.duration:g} s, {args.engine} engine")
+    print(f"  {_feedback_line(args, names, results)}")
     if args.engine == "mujoco":
         from ..engines.mujoco_model import build_mujoco_arm
 
@@ -205,6 +218,24 @@ def run(args: argparse.Namespace) -> int:
     for summary in runs:
         _print_run(summary)
     return _interrupted(results, names)
+
+
+def _feedback_line(args: argparse.Namespace, names: list[str], results: list[SimulationResult]) -> str:
+    """What task feedback the paper's schemes ran with (and where it came from)."""
+    from ..controllers import PAPER_SCHEMES
+
+    gains = next((result.feedback_gains for result in results if result.scheme in PAPER_SCHEMES), None)
+    if not any(name in PAPER_SCHEMES for name in names):
+        return "task gains: the torque controllers' own (--stiffness, --task-damping)"
+    if gains is None:
+        return "task feedback: none (pure feedforward; --feedback KP KD adds it)"
+    origin = "given" if args.feedback is not None else "the mujoco engine's default; --feedback 0 0 for none"
+    return f"task feedback: Kp {_gain_text(gains[0])} 1/s^2, Kd {_gain_text(gains[1])} 1/s ({origin})"
+
+
+def _gain_text(values: Array) -> str:
+    values = np.asarray(values, dtype=float)
+    return f"{values[0]:g}" if np.all(values == values[0]) else str([float(f"{v:g}") for v in values])
 
 
 def _interrupted(results: list[SimulationResult], names: list[str]) -> int:
@@ -219,10 +250,24 @@ def _interrupted(results: list[SimulationResult], names: list[str]) -> int:
     return 130
 
 
-def _check_budget(args: argparse.Namespace, schemes: int) -> None:
-    """Refuse up front more output samples than :data:`SAMPLES_BUDGET` unless ``--allow-long``."""
+def _check_budget(args: argparse.Namespace, schemes: int, joints: int) -> None:
+    """Refuse up front more output samples than :data:`SAMPLES_BUDGET` (MuJoCo: more control updates than
+    :data:`CONTROL_UPDATES_BUDGET`) unless ``--allow-long``, and a MuJoCo record that cannot fit in memory."""
     from ..errors import WorkEstimateError
 
+    if args.engine == "mujoco" and np.isfinite(args.duration) and args.duration > 0 and np.isfinite(
+            args.control_rate) and args.control_rate > 0:
+        from ..engines.mujoco import check_memory_of_run, control_updates
+
+        updates = control_updates(args.duration, args.control_rate)
+        check_memory_of_run(joints, args.duration, args.control_rate)
+        if updates * schemes > CONTROL_UPDATES_BUDGET and not args.allow_long:
+            raise WorkEstimateError(
+                f"--duration {args.duration:g} s at --control-rate {args.control_rate:g} Hz x {schemes} scheme(s) = "
+                f"{updates * schemes:.3g} MuJoCo control updates would take about "
+                f"{updates * schemes * SECONDS_PER_CONTROL_UPDATE / 60:.2g} min or more; give a shorter --duration "
+                f"or a lower --control-rate (at most {CONTROL_UPDATES_BUDGET} updates in all), or --allow-long to "
+                "run it anyway")
     total = int(args.samples) * schemes
     if total > SAMPLES_BUDGET and not args.allow_long:
         raise WorkEstimateError(
@@ -301,8 +346,11 @@ def _table(arm: Arm, result: SimulationResult) -> tuple[list[str], list[list[flo
     n = arm.n
     header = (["t"] + [f"q{i + 1}" for i in range(n)] + [f"qd{i + 1}" for i in range(n)]
               + [f"tau{i + 1}" for i in range(n)] + ["speed", "torque_norm", "task_error"])
-    columns = np.column_stack([result.t, result.q, result.qd, result.torque,
-                               result.speed, result.torque_norm, result.task_error])
+    parts = [result.t, result.q, result.qd, result.torque, result.speed, result.torque_norm, result.task_error]
+    if result.orientation_error is not None:  # a pose task: task_error mixes m and rad, so also each alone
+        header += ["position_error", "orientation_error"]
+        parts += [result.position_error, result.orientation_error]
+    columns = np.column_stack(parts)
     return header, columns.tolist()
 
 
@@ -322,6 +370,15 @@ def _run_summary(arm: Arm, result: SimulationResult) -> dict[str, Any]:
         "torque_norm": result.torque_norm,
         "task_error": result.task_error,
         "max_task_error": result.max_task_error,
+        "position_error": result.position_error,
+        "orientation_error": result.orientation_error,
+        "max_position_error": result.max_position_error,
+        "max_orientation_error": result.max_orientation_error,
+        "task_tolerance": {"position": result.task_tolerance[0], "orientation": result.task_tolerance[1]},
+        "tip_held": result.tip_held,
+        "warnings": [] if result.task_warning is None else [result.task_warning],
+        "feedback_gains": None if result.feedback_gains is None else {
+            "kp": result.feedback_gains[0], "kd": result.feedback_gains[1]},
         "max_speed": float(result.speed.max()),
         "max_torque_norm": float(result.torque_norm.max()),
         "final": {"t": result.final_time, "q": result.q[-1], "qd": result.qd[-1],
@@ -338,7 +395,12 @@ def _print_run(summary: dict[str, Any]) -> None:
     print(f"  {summary['scheme']}: {state}")
     print(f"    speed |qd|      {summary['speed'][0]:.4g} -> {final['speed']:.4g} rad/s (max {summary['max_speed']:.4g}) at t = {final['t']:.4g} s")
     print(f"    torque |tau|    {summary['torque_norm'][0]:.4g} -> {final['torque_norm']:.4g} N m (max {summary['max_torque_norm']:.4g})")
-    print(f"    max task error  {summary['max_task_error']:.2g}")
+    errors = f"position {summary['max_position_error']:.2g} m"
+    if summary["max_orientation_error"] is not None:
+        errors += f", orientation {summary['max_orientation_error']:.2g} rad"
+    print(f"    max task error  {errors}" + ("" if summary["tip_held"] else " (tip NOT held)"))
+    for warning in summary["warnings"]:
+        print(f"    WARNING: {warning}")
     for item in summary["torque_limit_violations"]:
         print(f"    torque limit    {item['name']} passed {item['limit']:g} N m at t = {item['time']:.4g} s")
 

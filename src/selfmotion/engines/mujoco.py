@@ -14,7 +14,14 @@ and ``qdd`` the held values), ``engine="mujoco"``, ``steps`` the physics steps a
 ``evaluations`` the control updates. A run stops as ``diverged``, keeping its
 series, when ``|qd|`` or ``|tau|`` passes its cap (crossing time interpolated
 between control samples), when the controller fails (a singular Jacobian), or
-when MuJoCo reports a bad state (non-finite or huge accelerations).
+when MuJoCo reports a bad state (non-finite or huge accelerations). Ctrl-C
+(KeyboardInterrupt) ends it as ``interrupted`` with the series reached so far.
+
+Every sample is labelled with the time MuJoCo reached: a ``duration`` that is not a
+whole number of control periods ends on a shortened last period (timestep scaled
+down for it), never on an extra whole period labelled ``duration``. The record
+is preallocated (:data:`BYTES_PER_UPDATE_AND_JOINT`); a run that cannot fit in
+memory is refused before it starts.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError, SelfMotionError
 from ..linalg import oriented_null_vector
+from ..simulation_result import DEFAULT_TASK_TOLERANCE, task_error_parts
 from ..validation import as_positive, as_vector
 from .mujoco_model import Array, build_mujoco_arm
 
@@ -34,29 +42,60 @@ from .mujoco_model import Array, build_mujoco_arm
 DEFAULT_SUBSTEPS = 2
 
 
-class _Series:
-    """The control-rate record: times, states, held torques and the controller's qdd."""
+#: Bytes kept per control update and joint (t, q, qd, tau, qdd and the arc-length rate: about 4 n + 3 floats,
+#: with a copy of each while the output grid is formed).
+BYTES_PER_UPDATE_AND_JOINT = 2 * 8 * 4
 
-    def __init__(self) -> None:
-        self.t: list[float] = []
-        self.q: list[Array] = []
-        self.qd: list[Array] = []
-        self.tau: list[Array] = []
-        self.qdd: list[Array] = []
+
+def control_updates(duration: float, control_rate: float) -> int:
+    """Control updates of a run: one per period started, plus the one at the end (the last period may be partial)."""
+    return max(1, int(math.ceil(duration * control_rate - 1e-9))) + 1
+
+
+def check_memory_of_run(n: int, duration: float, control_rate: float) -> None:
+    """Refuse up front a run whose control-rate record would not fit in memory (any ``--allow-long``)."""
+    from ..validation import check_memory
+
+    updates = control_updates(duration, control_rate)
+    check_memory(float(updates) * BYTES_PER_UPDATE_AND_JOINT * (n + 1),
+                 f"a MuJoCo run of {duration:g} s at {control_rate:g} Hz ({updates:.3g} control updates)",
+                 "give a shorter --duration or a lower --control-rate")
+
+
+class _Series:
+    """The control-rate record (preallocated): times, states, held torques and the controller's qdd."""
+
+    def __init__(self, size: int, n: int) -> None:
+        self.size = 0
+        self._t = np.empty(size)
+        self._rows = {name: np.empty((size, n)) for name in ("q", "qd", "tau", "qdd")}
 
     def add(self, t: float, q: Array, qd: Array, tau: Array, qdd: Array) -> None:
-        self.t.append(t)
-        self.q.append(q)
-        self.qd.append(qd)
-        self.tau.append(tau)
-        self.qdd.append(qdd)
+        index = self.size
+        self._t[index] = t
+        for name, value in (("q", q), ("qd", qd), ("tau", tau), ("qdd", qdd)):
+            self._rows[name][index] = value
+        self.size = index + 1  # last: an interrupted add leaves the record whole
+
+    @property
+    def t(self) -> Array:
+        return self._t[:self.size]
+
+    def _kept(self, name: str) -> Array:
+        return self._rows[name][:self.size]
+
+    q = property(lambda self: self._kept("q"))
+    qd = property(lambda self: self._kept("qd"))
+    tau = property(lambda self: self._kept("tau"))
+    qdd = property(lambda self: self._kept("qdd"))
 
 
 def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration: float, *,
                     control_rate: float = 1000.0, physics_substeps: int = DEFAULT_SUBSTEPS,
                     speed_cap: float = 100.0, torque_cap: float = 1e6, samples: int = 501,
                     progress: bool | None = False, commanded: Callable[[float], tuple[Any, Array, Array]] | None = None,
-                    keep_damping: bool = True) -> Any:
+                    keep_damping: bool = True, feedback_gains: tuple[Array, Array] | None = None,
+                    task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE) -> Any:
     """Run ``ctl`` on MuJoCo's model of ``arm`` from ``(q0, qd0)`` for ``duration`` s (see the module docstring).
 
     Args:
@@ -64,7 +103,8 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
         q0: initial joints (n,), rad.
         qd0: initial joint velocities (n,), rad/s.
         ctl: a controller step object (:func:`selfmotion.controllers.controller`).
-        duration: simulated time, s.
+        duration: simulated time, s. When it is not a whole number of control
+            periods the last period is shortened so that the run ends at ``duration``.
         control_rate: control updates per second, Hz.
         physics_substeps: MuJoCo steps per control period (timestep = 1 / (rate * substeps)).
         speed_cap: divergence cap on ``|qd|``, rad/s.
@@ -73,6 +113,8 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
         progress: tqdm bar over simulated time.
         commanded: ``t -> (x, xd, xdd)`` for the reported task error (default: hold ``x(q0)``).
         keep_damping: keep the URDF's joint damping in MuJoCo's model.
+        feedback_gains: the controller's task feedback, recorded in the result.
+        task_tolerance: ``(m, rad)`` past which the result flags a drifting tip.
     """
     import mujoco
 
@@ -83,6 +125,7 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     if int(physics_substeps) < 1:
         raise InvalidInputError(f"physics_substeps must be a positive integer, got {physics_substeps!r}")
     substeps = int(physics_substeps)
+    check_memory_of_run(arm.n, duration, rate)
     built = build_mujoco_arm(arm, keep_damping=keep_damping)
     model, qpos_index, dof_index = built.model, built.qpos_index, built.dof_index
     period = 1.0 / rate
@@ -95,14 +138,15 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
         commanded = lambda t: (hold, still, still)  # noqa: E731
     effort = arm.limits.effort
     violations: dict[int, float] = {}
-    series = _Series()
-    total = int(math.ceil(duration * rate - 1e-9))
+    total = control_updates(duration, rate) - 1  # periods; the last one ends at duration, shortened if need be
+    last_period = duration - (total - 1) * period
+    series = _Series(total + 1, arm.n)
     status, reason, steps, evaluations = "completed", None, 0, 0
     bar = time_progress_bar(float(duration), progress)
     stop_time: float | None = None
     try:
         for k in range(total + 1):
-            t = min(k * period, duration)
+            t = k * period if k < total else duration  # the time MuJoCo has reached
             q, qd = data.qpos[qpos_index].copy(), data.qvel[dof_index].copy()
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
                 reason = f"non-finite state at t={t:.6g} s"
@@ -130,6 +174,8 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
                 break
             if k == total:
                 break
+            span = period if k < total - 1 else last_period
+            model.opt.timestep = span / substeps
             data.qfrc_applied[:] = 0.0
             data.qfrc_applied[dof_index] = tau
             for _ in range(substeps):
@@ -137,37 +183,44 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
             steps += substeps
             bad = _warning(mujoco, data)
             if bad is not None:
-                reason = f"MuJoCo reported {bad} near t={t + period:.6g} s"
+                reason = f"MuJoCo reported {bad} near t={t + span:.6g} s"
                 break
-            bar.update(period)
+            bar.update(span)
+    except KeyboardInterrupt:
+        if series.size == 0:
+            raise
+        status, reason = "interrupted", f"interrupted (Ctrl-C) at t={series.t[-1]:.6g} s"
     finally:
         bar.close()
-    if reason is not None:
+    if reason is not None and status == "completed":
         status = "diverged"
     if status == "diverged" and violations and stop_time is not None:
         violations = {joint: when for joint, when in violations.items() if when <= stop_time}
-    t_all = np.asarray(series.t)
-    grid = np.linspace(0.0, duration, int(samples))
+    t_all = series.t
     end = stop_time if stop_time is not None else float(t_all[-1])
+    grid = np.linspace(0.0, duration, int(samples))
     grid = grid[grid <= end + 1e-12]
-    if stop_time is not None and (grid.size == 0 or grid[-1] < stop_time):
-        grid = np.append(grid, stop_time)
-    q_all, qd_all = np.asarray(series.q), np.asarray(series.qd)
+    if status != "completed" and (grid.size == 0 or grid[-1] < end - 1e-12):  # a partial run ends where it stopped
+        grid = np.append(grid, end)
+    q_all, qd_all, tau_all = series.q, series.qd, series.tau
     q_grid, qd_grid = _interpolate(grid, t_all, q_all), _interpolate(grid, t_all, qd_all)
-    held = np.clip(np.floor(grid * rate + 1e-6).astype(int), 0, t_all.size - 1)
-    torque = np.asarray(series.tau)[held]
-    qdd = np.asarray(series.qdd)[held]
+    # The update in force at each grid time (a grid time on a control sample reads that sample's own update).
+    held = np.clip(np.searchsorted(t_all, grid + 1e-9 * period, side="right") - 1, 0, t_all.size - 1)
+    torque, qdd = tau_all[held], series.qdd[held]
     if stop_time is not None:  # the stopping sample: torque interpolated like the state, so caps read exactly
-        torque[-1] = _interpolate(np.array([stop_time]), t_all, np.asarray(series.tau))[0]
+        torque[-1] = _interpolate(np.array([stop_time]), t_all, tau_all)[0]
     arc = _interpolate(grid, t_all, _arc_length(arm, t_all, q_all, qd_all)[:, None])[:, 0]
-    error = np.array([np.linalg.norm(arm.task_error(qi, commanded(ti)[0])) for ti, qi in zip(grid, q_grid)])
+    errors = np.array([arm.task_error(qi, commanded(ti)[0]) for ti, qi in zip(grid, q_grid)], dtype=float)
+    errors = errors.reshape(grid.size, arm.m)
+    position_error, orientation_error = task_error_parts(arm, errors)
     return SimulationResult(
         scheme=ctl.name, status=status, reason=reason, t=grid, q=q_grid, qd=qd_grid, qdd=qdd, torque=torque,
-        speed=np.linalg.norm(qd_grid, axis=1), torque_norm=np.linalg.norm(torque, axis=1), task_error=error,
-        arc_length=arc,
+        speed=np.linalg.norm(qd_grid, axis=1), torque_norm=np.linalg.norm(torque, axis=1),
+        task_error=np.linalg.norm(errors, axis=1), arc_length=arc,
         torque_limit_violations=tuple(TorqueLimitViolation(float(when), joint) for joint, when in
                                       sorted(violations.items(), key=lambda item: (item[1], item[0]))),
-        steps=steps, evaluations=evaluations, engine="mujoco",
+        steps=steps, evaluations=evaluations, engine="mujoco", position_error=position_error,
+        orientation_error=orientation_error, feedback_gains=feedback_gains, task_tolerance=task_tolerance,
     )
 
 
@@ -182,9 +235,9 @@ def _check_start(qd: Array, tau: Array, speed_cap: float, torque_cap: float) -> 
 
 def _cap_crossing(series: _Series, speed_cap: float, torque_cap: float) -> tuple[float, str] | None:
     """The earliest cap crossing between the last two control samples (linear interpolation), if any."""
-    if len(series.t) < 2:
+    if series.size < 2:
         return None
-    t0, t1 = series.t[-2], series.t[-1]
+    t0, t1 = float(series.t[-2]), float(series.t[-1])
     found = []
     for values, cap, what, unit in ((series.qd, speed_cap, "speed", "rad/s"), (series.tau, torque_cap, "torque", "N m")):
         before, after = float(np.linalg.norm(values[-2])), float(np.linalg.norm(values[-1]))
