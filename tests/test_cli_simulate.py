@@ -266,3 +266,95 @@ def test_sigint_during_a_long_simulation_writes_the_partial_csv(tmp_path):
     rows = list(csv.reader(table.open()))
     assert len(rows) > 2 and float(rows[-1][0]) > 0.0
     assert "Traceback" not in err
+
+
+# -- issue 18 item 2: runs that say what happened ------------------------------------
+def test_the_feedback_is_shown_and_a_drifting_tip_is_flagged_in_text_json_and_stderr(capsys):
+    assert main(["simulate", *START, "--scheme", "pseudoinverse", "--duration", "0.1", "--samples", "3",
+                 "--engine", "mujoco"]) == 0
+    text = capsys.readouterr().out
+    assert "task feedback: Kp 100 1/s^2, Kd 20 1/s (the mujoco engine's default; --feedback 0 0 for none)" in text
+    assert "max task error  position" in text and "WARNING" not in text
+    sampled = run_json(capsys, *START, "--scheme", "pseudoinverse", "--duration", "0.1", "--samples", "3",
+                       "--engine", "mujoco")
+    assert sampled["feedback_gains"] == {"kp": [100.0, 100.0], "kd": [20.0, 20.0]} and sampled["tip_held"]
+    assert sampled["orientation_error"] is None and sampled["max_orientation_error"] is None  # a position task
+    assert sampled["task_tolerance"] == {"position": 1e-3, "orientation": 1e-2} and sampled["warnings"] == []
+    # a start that moves the tip (no feedback in the built-in engine): flagged everywhere
+    assert main(["simulate", *START, "--qd", "0.1", "0", "0", "--scheme", "pseudoinverse", "--duration", "0.2",
+                 "--samples", "3"]) == 0
+    captured = capsys.readouterr()
+    assert "task feedback: none (pure feedforward" in captured.out
+    assert "(tip NOT held)" in captured.out and "WARNING: the tip drifted from its command" in captured.out
+    assert captured.err.count("warning: pseudoinverse: the tip drifted") == 1
+    moved = run_json(capsys, *START, "--qd", "0.1", "0", "0", "--scheme", "pseudoinverse", "--duration", "0.2",
+                     "--samples", "3")
+    assert moved["feedback_gains"] is None and not moved["tip_held"]
+    assert moved["max_position_error"] == pytest.approx(moved["max_task_error"]) and moved["max_task_error"] > 1e-3
+    assert "position error" in moved["warnings"][0]
+
+
+def test_a_panda_csv_has_position_and_orientation_errors_apart(capsys, tmp_path):
+    table = tmp_path / "panda.csv"
+    data = run_json(capsys, "--robot", "panda", "--q", "0", "-0.785", "0", "-2.356", "0", "1.571", "0.785",
+                    "--scheme", "pseudoinverse", "--duration", "0.05", "--samples", "3", "--engine", "mujoco",
+                    "--csv", str(table))
+    rows = list(csv.reader(table.open()))
+    assert rows[0][-3:] == ["task_error", "position_error", "orientation_error"]
+    position, orientation = (np.array([float(row[i]) for row in rows[1:]]) for i in (-2, -1))
+    np.testing.assert_allclose(position, data["position_error"], rtol=1e-12)
+    np.testing.assert_allclose(orientation, data["orientation_error"], rtol=1e-12)
+    np.testing.assert_allclose(np.hypot(position, orientation), data["task_error"], rtol=1e-12)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--duration", "1e5"], "more than the"),  # 1e8 control updates: refused whatever --allow-long says
+    (["--control-rate", "1e6", "--duration", "10"], "--allow-long"),
+    (["--duration", "200", "--compare"], "3 scheme(s) = 6e+05 MuJoCo control updates"),
+])
+def test_long_mujoco_runs_are_refused_before_anything_runs(capsys, monkeypatch, argv, message):
+    import selfmotion.simulation as simulation
+    import selfmotion.validation as validation
+
+    def never(*args, **kwargs):
+        raise AssertionError("the run started")
+
+    monkeypatch.setattr(simulation, "simulate", never)
+    monkeypatch.setattr(validation, "available_memory", lambda: 8 * 10**9)
+    assert main(["simulate", *START, "--engine", "mujoco", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_mujoco_budget_is_lifted_by_allow_long(capsys, monkeypatch):
+    import selfmotion.cli.simulate as command
+
+    monkeypatch.setattr(command, "CONTROL_UPDATES_BUDGET", 50)
+    argv = [*START, "--engine", "mujoco", "--duration", "0.1", "--samples", "3"]
+    assert main(["simulate", *argv, "--json"]) == 2
+    assert "101 MuJoCo control updates" in capsys.readouterr().err
+    assert run_json(capsys, *argv, "--allow-long")["evaluations"] == 101
+
+
+def test_ctrl_c_in_the_mujoco_engine_writes_the_partial_series_and_exits_130(capsys, tmp_path, monkeypatch):
+    import mujoco
+
+    original, calls = mujoco.mj_step, []
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) > 100:
+            raise KeyboardInterrupt
+        return original(*args)
+
+    monkeypatch.setattr(mujoco, "mj_step", interrupted)
+    table = tmp_path / "run.csv"
+    code = main(["simulate", *START, "--engine", "mujoco", "--duration", "50", "--samples", "11",
+                 "--csv", str(table), "--json"])
+    captured = capsys.readouterr()
+    assert code == 130
+    data = json.loads(captured.out)
+    assert data["status"] == "interrupted" and data["reason"] == "interrupted (Ctrl-C) at t=0.05 s"
+    assert data["final"]["t"] == pytest.approx(0.05) and "interrupted" in captured.err.strip().splitlines()[-1]
+    rows = list(csv.reader(table.open()))
+    assert len(rows) - 1 == len(data["t"]) == 2 and float(rows[-1][0]) == pytest.approx(0.05)

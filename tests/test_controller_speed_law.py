@@ -173,3 +173,59 @@ def test_the_hold_term_vanishes_without_a_torque_at_rest(paper_curve):
     np.testing.assert_allclose(held.plus[1], 0.0, atol=1e-12)
     with pytest.raises(InvalidInputError, match="control_period"):
         speed_law_coefficients(ARM, paper_curve, "torque-min", control_period=0.0)
+
+
+# -- issue 18 item 2: the law only where its premises hold ---------------------------
+START = np.array([-1.047, 2.094, -1.047])
+
+
+@pytest.mark.parametrize("scheme", ["pseudoinverse", "torque-min", "stabilized", "null-space-damping",
+                                    "cartesian-impedance", "operational-space"])
+def test_the_fourth_probe_agrees_with_a_law_quadratic_in_the_speed(paper_curve, scheme):
+    """Without gravity every controller is quadratic in s on each side: the check at s = 1/4 is round-off."""
+    law = speed_law_coefficients(ARM, paper_curve, scheme)
+    assert law.quadratic_in_speed and law.check_residual < 1e-10
+
+
+@pytest.fixture(scope="module")
+def gravity_law():
+    arm = uniform_planar_arm(3, gravity=9.81)
+    curve = _one(trace(arm, START))
+    return arm, curve, speed_law_coefficients(arm, curve, "stabilized")
+
+
+@pytest.mark.parametrize("speed, direction", [(0.3, "+"), (1.0, "+"), (0.3, "-"), (1.0, "-")])
+def test_stabilized_with_gravity_is_not_quadratic_so_it_has_no_law(gravity_law, speed, direction):
+    """The stabilized scheme with gravity switches between (10) and qdd_H = 0 at s = 0 itself.
+
+    The three-probe fit through s = 0 then predicts 0.5 rad/s (or a blow-up) whatever the start,
+    against 0.3 rad/s or ~1e-9 simulated: the fourth probe sees it and the law gives no number.
+    """
+    from selfmotion.controller_speed_law import final_speed_prediction
+
+    arm, curve, law = gravity_law
+    assert not law.quadratic_in_speed and law.check_residual > 0.01
+    qd0 = initial_self_motion(arm, START, speed, direction)
+    run = simulate(arm, START, qd0, "stabilized", 3.0, samples=3)
+    start, _ = nearest_arc(curve, START)
+    sign = 1.0 if float(curve.kinetics.null_vector[0] @ qd0) > 0 else -1.0
+    unchecked = predict_speed(law, start, sign * speed, 3.0, samples=2).final_speed
+    assert abs(unchecked - run.speed[-1]) > 0.15  # what the unchecked fit would have reported
+    if speed == 1.0 and direction == "+":  # the whole check (it traces and fits again) once
+        verdict = final_speed_prediction(arm, START, qd0, "stabilized", 3.0, run=run)
+        assert verdict.final_speed is None and "not quadratic in the speed" in verdict.reason
+
+
+def test_a_run_whose_tip_drifted_gets_no_law():
+    from selfmotion.controller_speed_law import final_speed_prediction, predicted_final_speed
+
+    qd0 = initial_self_motion(ARM, START, 1.0, "+")
+    soft = simulate(ARM, START, qd0, "cartesian-impedance", 0.5, samples=3)  # Franka's 200 N/m: the tip sags
+    stiff = simulate(ARM, START, qd0, "cartesian-impedance", 0.5, samples=3, stiffness=1e5)
+    assert soft.max_position_error > 0.01 and stiff.tip_held
+    unchecked = predicted_final_speed(ARM, START, qd0, "cartesian-impedance", 0.5)
+    assert abs(unchecked / soft.speed[-1] - 1) > 0.05  # the law, which assumes the tip still, is off
+    verdict = final_speed_prediction(ARM, START, qd0, "cartesian-impedance", 0.5, run=soft)
+    assert verdict.final_speed is None and "position error" in verdict.reason
+    held = final_speed_prediction(ARM, START, qd0, "cartesian-impedance", 0.5, run=stiff, stiffness=1e5)
+    assert held.reason is None and held.final_speed == pytest.approx(stiff.speed[-1], rel=2e-3)

@@ -165,3 +165,77 @@ def test_panda_pseudoinverse_self_motion_keeps_the_tip_still_in_mujoco():
                       joint_damping=False, samples=31)
     assert result.status == "completed" and result.max_task_error < 1e-4
     assert abs(result.speed[-1] - 1.0) < 0.05  # constant speed up to the hold's drift
+
+
+# -- issue 18 item 2: runs that say what happened ------------------------------------
+def test_panda_default_feedback_holds_the_tip_and_open_loop_is_flagged():
+    """The paper's schemes get task feedback by default in MuJoCo; a drifting tip is flagged, in m and rad apart."""
+    panda = selfmotion.load("panda")
+    qd0 = initial_self_motion(panda, PANDA_READY, 1.0, "+")
+    held = simulate(panda, PANDA_READY, qd0, "pseudoinverse", 1.0, engine="mujoco", samples=11)
+    gains = held.feedback_gains
+    assert gains is not None and np.all(gains[0] == 100.0) and np.all(gains[1] == 20.0) and gains[0].shape == (6,)
+    assert held.tip_held and held.task_warning is None
+    assert held.max_position_error < 1e-4 and held.max_orientation_error < 2e-3
+    drifting = simulate(panda, PANDA_READY, qd0, "pseudoinverse", 1.0, engine="mujoco", samples=11,
+                        feedback_gains=(0.0, 0.0))
+    assert not drifting.tip_held and "the tip drifted" in drifting.task_warning
+    # the split is the arm's own error vector, each part alone; task_error stays their combined norm
+    target = panda.task(PANDA_READY)
+    vectors = np.array([panda.task_error(q, target) for q in drifting.q])
+    np.testing.assert_allclose(drifting.position_error, np.linalg.norm(vectors[:, :3], axis=1), rtol=1e-12)
+    np.testing.assert_allclose(drifting.orientation_error, np.linalg.norm(vectors[:, 3:], axis=1), rtol=1e-12)
+    np.testing.assert_allclose(drifting.task_error, np.hypot(drifting.position_error, drifting.orientation_error),
+                               rtol=1e-12)
+    assert drifting.max_orientation_error > 1e-2  # past the 1e-2 rad tolerance: named in the warning
+    assert "orientation error" in drifting.task_warning
+
+
+def test_a_partial_last_period_ends_at_the_duration():
+    """1.5 control periods end at 1.5 periods (shortened last period), not after a second whole one.
+
+    Checked against the built-in engine (the exact ODE): over 1.5 ms the hold changes q by ~1e-9 rad,
+    while a wrongly labelled end (2 ms) is 5e-4 rad away.
+    """
+    q0 = np.array([-1.0, 2.0, -1.0])
+    qd0 = initial_self_motion(ARM, q0, 1.0, "+")
+    exact = simulate(ARM, q0, qd0, "torque-min", 0.0015, samples=2)
+    sampled = simulate(ARM, q0, qd0, "torque-min", 0.0015, samples=2, engine="mujoco")
+    assert sampled.t[-1] == 0.0015 and sampled.evaluations == 3 and sampled.steps == 4
+    np.testing.assert_allclose(sampled.q[-1], exact.q[-1], atol=1e-7)
+    slow = simulate(ARM, q0, qd0, "torque-min", 1.5, samples=4, engine="mujoco", control_rate=1.0)
+    whole = simulate(ARM, q0, qd0, "torque-min", 2.0, samples=5, engine="mujoco", control_rate=1.0)
+    np.testing.assert_allclose(slow.t, [0.0, 0.5, 1.0, 1.5])
+    assert slow.status == "completed" and slow.evaluations == 3
+    # the default feedback slows down with the loop: critically damped at a tenth of the 1 Hz rate
+    np.testing.assert_allclose(slow.feedback_gains, [[0.01, 0.01], [0.2, 0.2]], rtol=1e-12)
+    np.testing.assert_allclose(slow.q[:3], whole.q[:3], atol=1e-12)  # the same first period
+    assert np.linalg.norm(slow.q[-1] - whole.q[-1]) > 0.1  # 1.5 s is not the 2 s state
+
+
+def test_ctrl_c_keeps_the_mujoco_series(monkeypatch):
+    original, calls = mujoco.mj_step, []
+
+    def interrupted_after_forty_steps(*args):
+        calls.append(1)
+        if len(calls) > 40:
+            raise KeyboardInterrupt
+        return original(*args)
+
+    monkeypatch.setattr(mujoco, "mj_step", interrupted_after_forty_steps)
+    q0 = np.array([-1.0, 2.0, -1.0])
+    qd0 = initial_self_motion(ARM, q0, 1.0, "+")
+    result = simulate(ARM, q0, qd0, "pseudoinverse", 100.0, engine="mujoco", samples=11)
+    assert result.status == "interrupted" and not result.diverged
+    assert result.reason == "interrupted (Ctrl-C) at t=0.02 s"  # 20 periods of 2 substeps were done
+    assert result.t[0] == 0.0 and result.t[-1] == pytest.approx(0.02) and result.evaluations == 21
+    np.testing.assert_allclose(result.speed, 1.0, rtol=1e-3)  # a real partial series
+
+
+def test_a_run_that_cannot_fit_in_memory_is_refused_before_it_starts(monkeypatch):
+    import selfmotion.validation as validation
+
+    monkeypatch.setattr(validation, "available_memory", lambda: 10**6)
+    q0 = np.array([-1.0, 2.0, -1.0])
+    with pytest.raises(InvalidInputError, match=r"1e\+06 control updates.*more than the"):
+        simulate(ARM, q0, np.zeros(3), "pseudoinverse", 1000.0, engine="mujoco")

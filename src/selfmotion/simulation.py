@@ -13,7 +13,7 @@ Task: by default the end effector is held still at its initial position
 (``xd = xdd = 0``, the paper's Section IV); or a trajectory ``t -> (x, xd, xdd)``.
 Optional task-space feedback ``xdd_cmd = xdd + Kd (xd - J qd) + Kp e``, with
 ``e = task_error(q, x)``, corrects drift; without it the drift is only reported.
-The MuJoCo engine runs the paper's schemes with :data:`DEFAULT_SAMPLED_FEEDBACK`
+The MuJoCo engine runs the paper's schemes with :func:`default_sampled_feedback`
 unless told otherwise (a sampled feedforward drifts: the torque is held between
 updates). Every run reports its position (m) and orientation (rad) errors, and a
 run whose error passes ``task_tolerance`` says so (``SimulationResult.task_warning``).
@@ -48,18 +48,28 @@ from .validation import as_arm, as_configuration, as_positive, as_vector
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
            "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller",
-           "DEFAULT_SAMPLED_FEEDBACK", "DEFAULT_TASK_TOLERANCE"]
+           "default_sampled_feedback", "DEFAULT_TASK_TOLERANCE"]
 
 #: Default divergence cap on the joint-velocity norm ``|qd|``, rad/s (generous: 100x the paper's 1 rad/s).
 DEFAULT_SPEED_CAP = 100.0
 #: Default divergence cap on the torque norm ``|tau|``, N m (far beyond any real actuator of the paper's arm).
 DEFAULT_TORQUE_CAP = 1e6
 
-#: Task feedback ``(Kp, Kd)`` (1/s^2, 1/s) of the paper's schemes in the MuJoCo engine when none is given:
-#: critically damped at 10 rad/s (``Kd = 2 sqrt(Kp)``), well below a 1 kHz control rate. Without it the
-#: held torque lets the tip drift (Panda pseudoinverse self-motion, 1 rad/s, 3 s: 0.6 m and rad combined).
-#: ``feedback_gains=(0, 0)`` (``--feedback 0 0``) runs the pure feedforward.
-DEFAULT_SAMPLED_FEEDBACK = (100.0, 20.0)
+#: Bandwidth of the MuJoCo engine's default task feedback, rad/s (at control rates of 100 Hz and up).
+SAMPLED_FEEDBACK_BANDWIDTH = 10.0
+
+
+def default_sampled_feedback(control_rate: float) -> tuple[float, float]:
+    """The MuJoCo engine's task feedback ``(Kp, Kd)`` (1/s^2, 1/s) for the paper's schemes when none is given.
+
+    Critically damped (``Kd = 2 w``, ``Kp = w^2``) at ``w = min(10 rad/s, control_rate / 10)``: at 1 kHz
+    ``(100, 20)``; slower loops get a bandwidth a tenth of their rate, so that the held feedback stays
+    stable (``w T <= 0.1``). Without feedback the held torque lets the tip drift (the Panda pseudoinverse
+    self-motion, 1 rad/s, 3 s: 0.6, m and rad combined). ``feedback_gains=(0, 0)`` runs the pure feedforward.
+    """
+    bandwidth = min(SAMPLED_FEEDBACK_BANDWIDTH, float(control_rate) / 10.0)
+    return bandwidth ** 2, 2.0 * bandwidth
+
 
 #: Loosest integrator tolerance accepted (``rtol``, ``atol``).
 MAX_TOLERANCE = 1e-2
@@ -165,8 +175,8 @@ def simulate(
             held still at ``arm.task(q0)``.
         feedback_gains: ``(Kp, Kd)`` (1/s^2, 1/s; scalars or one per task row)
             of the task-space feedback of the paper's schemes; default ``None`` = pure
-            feedforward in the built-in engine, :data:`DEFAULT_SAMPLED_FEEDBACK` in
-            the MuJoCo engine (``(0, 0)`` for none).
+            feedforward in the built-in engine, :func:`default_sampled_feedback` in
+            the MuJoCo engine (``(100, 20)`` at 1 kHz; ``(0, 0)`` for none).
         damping: gain of the "null-space-damping" scheme, 1/s.
         speed_cap: the run stops as diverged when ``|qd|`` passes it, rad/s.
         torque_cap: ... when ``|tau|`` passes it, N m.
@@ -222,7 +232,7 @@ def simulate(
         raise InvalidInputError(f"unknown engine {engine!r}; choose one of: {', '.join(ENGINES)}")
     tolerance = _task_tolerance(task_tolerance)
     if engine == "mujoco" and scheme in PAPER_SCHEMES and feedback_gains is None:
-        feedback_gains = DEFAULT_SAMPLED_FEEDBACK
+        feedback_gains = default_sampled_feedback(as_positive(control_rate, "control_rate"))
     ctl = build_controller(arm, q0, scheme, task, feedback_gains, damping, controller_options)
     gains = _feedback(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
     if engine == "mujoco":

@@ -92,19 +92,15 @@ class SimulationResult:
     speed: Array
     torque_norm: Array
     task_error: Array
+    position_error: Array
+    orientation_error: Array | None
     arc_length: Array
     torque_limit_violations: tuple[TorqueLimitViolation, ...]
     steps: int
     evaluations: int
     engine: str = "builtin"
-    position_error: Array | None = None
-    orientation_error: Array | None = None
     feedback_gains: tuple[Array, Array] | None = None
     task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE
-
-    def __post_init__(self) -> None:
-        if self.position_error is None:  # a position task built without the split: the norm is in metres
-            object.__setattr__(self, "position_error", self.task_error)
 
     @property
     def diverged(self) -> bool:
@@ -124,7 +120,6 @@ class SimulationResult:
     @property
     def max_position_error(self) -> float:
         """Largest tip position error over the run, m."""
-        assert self.position_error is not None  # set in __post_init__
         return float(np.max(self.position_error))
 
     @property

@@ -92,7 +92,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            help="MuJoCo engine: drop the URDF's joint damping (the controller's model has none)")
     run_group.add_argument("--feedback", nargs=2, type=float, metavar=("KP", "KD"), default=None,
                            help="paper schemes: task-space feedback gains Kp (1/s^2) and Kd (1/s); default none in "
-                                "the builtin engine, 100 20 in the mujoco engine (--feedback 0 0: none)")
+                                "the builtin engine; mujoco engine: critically damped at min(10 rad/s, control rate/10),"
+                                " 100 20 at 1 kHz (--feedback 0 0: none)")
     control = parser.add_argument_group("torque controllers (cartesian-impedance, operational-space)")
     control.add_argument("--stiffness", nargs="+", type=float, metavar="K", default=None,
                          help="task stiffness K: one value, (translation rotation) for pose tasks, or one per task row "
