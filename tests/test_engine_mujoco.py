@@ -235,7 +235,7 @@ def test_ctrl_c_keeps_the_mujoco_series(monkeypatch):
 def test_a_run_that_cannot_fit_in_memory_is_refused_before_it_starts(monkeypatch):
     import selfmotion.validation as validation
 
-    monkeypatch.setattr(validation, "available_memory", lambda: 10**6)
+    monkeypatch.setattr(validation, "available_memory", lambda: 10**5)
     q0 = np.array([-1.0, 2.0, -1.0])
-    with pytest.raises(InvalidInputError, match=r"1e\+06 control updates.*more than the"):
-        simulate(ARM, q0, np.zeros(3), "pseudoinverse", 1000.0, engine="mujoco")
+    with pytest.raises(InvalidInputError, match=r"1e\+04 control updates\) would need about 2.56 MB, more than the"):
+        simulate(ARM, q0, np.zeros(3), "pseudoinverse", 10.0, engine="mujoco")
