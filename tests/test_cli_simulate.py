@@ -202,7 +202,7 @@ def test_bad_controller_flags_exit_2(capsys, argv, message):
 def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path, monkeypatch):
     from selfmotion import simulation
 
-    original, calls = simulation._ClosedLoop.check_step, []
+    original, calls = simulation.ClosedLoop.check_step, []
 
     def interrupted_after_twenty_steps(self, *args):
         calls.append(1)
@@ -210,7 +210,7 @@ def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path,
             raise KeyboardInterrupt
         return original(self, *args)
 
-    monkeypatch.setattr(simulation._ClosedLoop, "check_step", interrupted_after_twenty_steps)
+    monkeypatch.setattr(simulation.ClosedLoop, "check_step", interrupted_after_twenty_steps)
     table = tmp_path / "run.csv"
     code = main(["simulate", *START, "--duration", "100", "--samples", "11", "--compare", "pseudoinverse", "torque-min",
                  "--csv", str(table), "--json"])

@@ -326,7 +326,7 @@ def test_a_run_that_diverges_between_two_grid_times_keeps_the_solvers_steps():
 def test_ctrl_c_returns_the_series_computed_so_far(monkeypatch):
     from selfmotion import simulation
 
-    original, calls = simulation._ClosedLoop.check_step, []
+    original, calls = simulation.ClosedLoop.check_step, []
 
     def interrupted_after_ten_steps(self, *args):
         calls.append(1)
@@ -334,7 +334,7 @@ def test_ctrl_c_returns_the_series_computed_so_far(monkeypatch):
             raise KeyboardInterrupt
         return original(self, *args)
 
-    monkeypatch.setattr(simulation._ClosedLoop, "check_step", interrupted_after_ten_steps)
+    monkeypatch.setattr(simulation.ClosedLoop, "check_step", interrupted_after_ten_steps)
     qd0 = initial_self_motion(ARM, POINT_F, 1.0, "+")
     result = simulate(ARM, POINT_F, qd0, "pseudoinverse", duration=100.0, samples=11)
     assert result.status == "interrupted" and not result.diverged

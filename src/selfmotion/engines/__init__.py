@@ -1,1 +1,1 @@
-"""Second simulation engines for :func:`selfmotion.simulation.simulate` (``engine="mujoco"``)."""
+"""The engines of :func:`selfmotion.simulation.simulate`: the built-in ODE loop (``engine="builtin"``) and MuJoCo (``engine="mujoco"``)."""

@@ -118,7 +118,8 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     """
     import mujoco
 
-    from ..simulation import SimulationResult, TorqueLimitViolation, time_progress_bar
+    from ..simulation_result import SimulationResult, TorqueLimitViolation
+    from ._builtin import time_progress_bar
 
     q0, qd0 = as_vector(q0, arm.n, "q0"), as_vector(qd0, arm.n, "qd0")
     rate = as_positive(control_rate, "control_rate")
