@@ -275,6 +275,9 @@ def test_the_feedback_is_shown_and_a_drifting_tip_is_flagged_in_text_json_and_st
     text = capsys.readouterr().out
     assert "task feedback: Kp 100 1/s^2, Kd 20 1/s (the mujoco engine's default; --feedback 0 0 for none)" in text
     assert "max task error  position" in text and "WARNING" not in text
+    assert main(["simulate", *START, "--scheme", "pseudoinverse", "--duration", "0.01", "--samples", "3",
+                 "--engine", "mujoco", "--feedback", "0", "0"]) == 0
+    assert "task feedback: none (pure feedforward" in capsys.readouterr().out
     sampled = run_json(capsys, *START, "--scheme", "pseudoinverse", "--duration", "0.1", "--samples", "3",
                        "--engine", "mujoco")
     assert sampled["feedback_gains"] == {"kp": [100.0, 100.0], "kd": [20.0, 20.0]} and sampled["tip_held"]

@@ -129,12 +129,12 @@ class SimulationResult:
 
     @property
     def tip_held(self) -> bool:
-        """Whether the tip stayed within :attr:`task_tolerance` of its command over the whole run."""
+        """Whether the tip stayed within ``task_tolerance`` of its command over the whole run."""
         return self.task_warning is None
 
     @property
     def task_warning(self) -> str | None:
-        """A sentence if the task error passed :attr:`task_tolerance` (the tip drifted), else ``None``."""
+        """A sentence if the task error passed ``task_tolerance`` (the tip drifted), else ``None``."""
         position, orientation = self.task_tolerance
         parts = []
         if not self.max_position_error <= position:

@@ -21,7 +21,7 @@ def feedback_line(args: argparse.Namespace, names: list[str], results: list[Simu
     gains = next((result.feedback_gains for result in results if result.scheme in PAPER_SCHEMES), None)
     if not any(name in PAPER_SCHEMES for name in names):
         return "task gains: the torque controllers' own (--stiffness, --task-damping)"
-    if gains is None:
+    if gains is None or not (np.any(gains[0]) or np.any(gains[1])):
         return "task feedback: none (pure feedforward; --feedback KP KD adds it)"
     origin = "given" if args.feedback is not None else "the mujoco engine's default; --feedback 0 0 for none"
     return f"task feedback: Kp {gain_text(gains[0])} 1/s^2, Kd {gain_text(gains[1])} 1/s ({origin})"
