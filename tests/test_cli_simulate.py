@@ -295,6 +295,11 @@ def test_the_feedback_is_shown_and_a_drifting_tip_is_flagged_in_text_json_and_st
     assert moved["feedback_gains"] is None and not moved["tip_held"]
     assert moved["max_position_error"] == pytest.approx(moved["max_task_error"]) and moved["max_task_error"] > 1e-3
     assert "position error" in moved["warnings"][0]
+    lenient = run_json(capsys, *START, "--qd", "0.1", "0", "0", "--scheme", "pseudoinverse", "--duration", "0.2",
+                       "--samples", "3", "--task-tolerance", "0.1", "0.1")
+    assert lenient["tip_held"] and lenient["task_tolerance"] == {"position": 0.1, "orientation": 0.1}
+    assert main(["simulate", *START, "--task-tolerance", "0", "1"]) == 2
+    assert "--task-tolerance takes two positive values" in capsys.readouterr().err
 
 
 def test_a_panda_csv_has_position_and_orientation_errors_apart(capsys, tmp_path):

@@ -95,6 +95,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            help="paper schemes: task-space feedback gains Kp (1/s^2) and Kd (1/s); default none in "
                                 "the builtin engine; mujoco engine: critically damped at min(10 rad/s, control rate/10),"
                                 " 100 20 at 1 kHz (--feedback 0 0: none)")
+    run_group.add_argument("--task-tolerance", nargs=2, type=float, metavar=("M", "RAD"), default=None,
+                           help="largest position (m) and orientation (rad) error of a held tip; a run past either "
+                                "is flagged (WARNING, JSON warnings/tip_held) and gets no speed-law prediction; "
+                                "default 1e-3 1e-2")
     control = parser.add_argument_group("torque controllers (cartesian-impedance, operational-space)")
     control.add_argument("--stiffness", nargs="+", type=float, metavar="K", default=None,
                          help="task stiffness K: one value, (translation rotation) for pose tasks, or one per task row "
@@ -164,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
     for name in names:
         results.append(simulate(arm, q0, qd0, name, args.duration, damping=args.damping, speed_cap=args.speed_cap,
                                 torque_cap=args.torque_cap, samples=args.samples, progress=progress_enabled(args),
-                                **_engine_options(args, arm, name)))
+                                **_tolerance_option(args), **_engine_options(args, arm, name)))
         if results[-1].status == "interrupted":  # Ctrl-C: keep what was computed, run no further scheme
             break
     import sys
@@ -319,6 +323,15 @@ def _engine_options(args: argparse.Namespace, arm: Any, scheme: str) -> dict[str
     options["compensate_coriolis"] = not args.no_coriolis_compensation
     options["compensate_gravity"] = not args.no_gravity_compensation
     return options
+
+
+def _tolerance_option(args: argparse.Namespace) -> dict[str, Any]:
+    if args.task_tolerance is None:
+        return {}
+    position, orientation = args.task_tolerance
+    if not (position > 0 and orientation > 0):  # NaN fails too
+        raise InvalidInputError(f"--task-tolerance takes two positive values (m, rad), got {position:g} {orientation:g}")
+    return {"task_tolerance": (position, orientation)}
 
 
 def _suffixed(path: str, scheme: str) -> str:
