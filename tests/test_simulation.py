@@ -354,3 +354,33 @@ def test_loose_tolerances_and_robot_names_are_refused_clearly():
         simulate(ARM, [1e308, 1e308, 1e308], qd0)
     with pytest.raises(InvalidInputError, match="overflows"):
         simulate(ARM, POINT_F, 1e160 * qd0, speed_cap=1e300)
+
+
+# -- issue 18 item 2: what a run reports ---------------------------------------------
+def test_a_pose_task_reports_position_and_orientation_apart_and_flags_the_drift():
+    import selfmotion
+
+    panda = selfmotion.load("panda")
+    ready = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    qd0 = np.full(7, 0.5)  # not a self-motion: the tip moves and turns
+    run = simulate(panda, ready, qd0, "pseudoinverse", 0.05, samples=6)
+    target = panda.task(ready)
+    vectors = np.array([panda.task_error(q, target) for q in run.q])
+    np.testing.assert_allclose(run.position_error, np.linalg.norm(vectors[:, :3], axis=1), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(run.orientation_error, np.linalg.norm(vectors[:, 3:], axis=1), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(run.task_error, np.hypot(run.position_error, run.orientation_error), rtol=1e-12)
+    assert run.max_position_error > 1e-3 and run.max_orientation_error > 1e-2 and not run.tip_held
+    assert "position error" in run.task_warning and "orientation error" in run.task_warning
+    assert run.feedback_gains is None  # the built-in engine runs the paper's schemes open loop unless asked
+    lenient = simulate(panda, ready, qd0, "pseudoinverse", 0.05, samples=6, task_tolerance=(1.0, 1.0))
+    assert lenient.tip_held and lenient.task_warning is None
+    with pytest.raises(InvalidInputError, match="task_tolerance must be positive"):
+        simulate(panda, ready, qd0, "pseudoinverse", 0.05, task_tolerance=(0.0, 1.0))
+
+
+def test_a_position_task_has_no_orientation_error():
+    qd0 = initial_self_motion(ARM, POINT_F, 1.0, "+")
+    run = simulate(ARM, POINT_F, qd0, "pseudoinverse", 0.5, samples=6, feedback_gains=(4.0, 4.0))
+    assert run.orientation_error is None and run.max_orientation_error is None
+    np.testing.assert_array_equal(run.position_error, run.task_error)
+    assert run.tip_held and run.feedback_gains is not None and np.all(run.feedback_gains[0] == 4.0)
