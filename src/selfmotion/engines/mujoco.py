@@ -35,12 +35,11 @@ from numpy.typing import ArrayLike
 from ..errors import InvalidInputError, SelfMotionError
 from ..linalg import oriented_null_vector
 from ..simulation_result import DEFAULT_TASK_TOLERANCE, task_error_parts
-from ..validation import as_positive, as_vector
+from ..validation import as_positive, as_vector, check_memory
 from .mujoco_model import Array, build_mujoco_arm
 
 #: Default number of physics steps per control period.
 DEFAULT_SUBSTEPS = 2
-
 
 #: Bytes kept per control update and joint (t, q, qd, tau, qdd and the arc-length rate: about 4 n + 3 floats,
 #: with a copy of each while the output grid is formed).
@@ -54,8 +53,6 @@ def control_updates(duration: float, control_rate: float) -> int:
 
 def check_memory_of_run(n: int, duration: float, control_rate: float) -> None:
     """Refuse up front a run whose control-rate record would not fit in memory (any ``--allow-long``)."""
-    from ..validation import check_memory
-
     updates = control_updates(duration, control_rate)
     check_memory(float(updates) * BYTES_PER_UPDATE_AND_JOINT * (n + 1),
                  f"a MuJoCo run of {duration:g} s at {control_rate:g} Hz ({updates:.3g} control updates)",
@@ -122,6 +119,7 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     from ._builtin import time_progress_bar
 
     q0, qd0 = as_vector(q0, arm.n, "q0"), as_vector(qd0, arm.n, "qd0")
+    duration = as_positive(duration, "duration")
     rate = as_positive(control_rate, "control_rate")
     if int(physics_substeps) < 1:
         raise InvalidInputError(f"physics_substeps must be a positive integer, got {physics_substeps!r}")
