@@ -169,10 +169,13 @@ def test_torque_controller_flags(capsys):
     assert data["speed_law_final_speed"] == pytest.approx(data["final"]["speed"], rel=1e-3)
     soft = run_json(capsys, *START, "--scheme", "cartesian-impedance", "--stiffness", "400", "--nullspace-damping",
                     "2", "--duration", "0.5", "--samples", "11")
-    # a soft spring lets the tip sag (2 cm here): the law, which assumes the tip still, is then 9 % off
-    assert soft["max_task_error"] > 0.01
-    assert soft["speed_law_final_speed"] == pytest.approx(data["speed_law_final_speed"], rel=1e-9)
-    assert abs(soft["final"]["speed"] / soft["speed_law_final_speed"] - 1) > 0.05
+    # a soft spring lets the tip sag (2 cm here): the law, which assumes the tip still (its number does not
+    # depend on the stiffness: e = 0 on the curve), would be 9 % off, so the run is flagged and gets no number
+    assert soft["max_task_error"] > 0.01 and soft["max_position_error"] == soft["max_task_error"]
+    assert not soft["tip_held"] and "tip drifted" in soft["warnings"][0]
+    assert abs(soft["final"]["speed"] / data["speed_law_final_speed"] - 1) > 0.05
+    assert soft["speed_law_final_speed"] is None and "tip on its target" in soft["speed_law_reason"]
+    assert data["tip_held"] and data["speed_law_reason"] is None
     posture = run_json(capsys, *START, "--scheme", "operational-space", "--nullspace-stiffness", "5",
                        "--posture", "-1", "2", "-1", "--duration", "0.3", "--samples", "4", "--speed", "0")
     assert posture["max_task_error"] < 1e-6 and posture["final"]["speed"] > 0  # pulled toward the posture
@@ -199,7 +202,7 @@ def test_bad_controller_flags_exit_2(capsys, argv, message):
 def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path, monkeypatch):
     from selfmotion import simulation
 
-    original, calls = simulation._ClosedLoop.check_step, []
+    original, calls = simulation.ClosedLoop.check_step, []
 
     def interrupted_after_twenty_steps(self, *args):
         calls.append(1)
@@ -207,7 +210,7 @@ def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path,
             raise KeyboardInterrupt
         return original(self, *args)
 
-    monkeypatch.setattr(simulation._ClosedLoop, "check_step", interrupted_after_twenty_steps)
+    monkeypatch.setattr(simulation.ClosedLoop, "check_step", interrupted_after_twenty_steps)
     table = tmp_path / "run.csv"
     code = main(["simulate", *START, "--duration", "100", "--samples", "11", "--compare", "pseudoinverse", "torque-min",
                  "--csv", str(table), "--json"])
@@ -263,3 +266,103 @@ def test_sigint_during_a_long_simulation_writes_the_partial_csv(tmp_path):
     rows = list(csv.reader(table.open()))
     assert len(rows) > 2 and float(rows[-1][0]) > 0.0
     assert "Traceback" not in err
+
+
+# -- issue 18 item 2: runs that say what happened ------------------------------------
+def test_the_feedback_is_shown_and_a_drifting_tip_is_flagged_in_text_json_and_stderr(capsys):
+    assert main(["simulate", *START, "--scheme", "pseudoinverse", "--duration", "0.1", "--samples", "3",
+                 "--engine", "mujoco"]) == 0
+    text = capsys.readouterr().out
+    assert "task feedback: Kp 100 1/s^2, Kd 20 1/s (the mujoco engine's default; --feedback 0 0 for none)" in text
+    assert "max task error  position" in text and "WARNING" not in text
+    assert main(["simulate", *START, "--scheme", "pseudoinverse", "--duration", "0.01", "--samples", "3",
+                 "--engine", "mujoco", "--feedback", "0", "0"]) == 0
+    assert "task feedback: none (pure feedforward" in capsys.readouterr().out
+    sampled = run_json(capsys, *START, "--scheme", "pseudoinverse", "--duration", "0.1", "--samples", "3",
+                       "--engine", "mujoco")
+    assert sampled["feedback_gains"] == {"kp": [100.0, 100.0], "kd": [20.0, 20.0]} and sampled["tip_held"]
+    assert sampled["orientation_error"] is None and sampled["max_orientation_error"] is None  # a position task
+    assert sampled["task_tolerance"] == {"position": 1e-3, "orientation": 1e-2} and sampled["warnings"] == []
+    # a start that moves the tip (no feedback in the built-in engine): flagged everywhere
+    assert main(["simulate", *START, "--qd", "0.1", "0", "0", "--scheme", "pseudoinverse", "--duration", "0.2",
+                 "--samples", "3"]) == 0
+    captured = capsys.readouterr()
+    assert "task feedback: none (pure feedforward" in captured.out
+    assert "(tip NOT held)" in captured.out and "WARNING: the tip drifted from its command" in captured.out
+    assert captured.err.count("warning: pseudoinverse: the tip drifted") == 1
+    moved = run_json(capsys, *START, "--qd", "0.1", "0", "0", "--scheme", "pseudoinverse", "--duration", "0.2",
+                     "--samples", "3")
+    assert moved["feedback_gains"] is None and not moved["tip_held"]
+    assert moved["max_position_error"] == pytest.approx(moved["max_task_error"]) and moved["max_task_error"] > 1e-3
+    assert "position error" in moved["warnings"][0]
+    lenient = run_json(capsys, *START, "--qd", "0.1", "0", "0", "--scheme", "pseudoinverse", "--duration", "0.2",
+                       "--samples", "3", "--task-tolerance", "0.1", "0.1")
+    assert lenient["tip_held"] and lenient["task_tolerance"] == {"position": 0.1, "orientation": 0.1}
+    assert main(["simulate", *START, "--task-tolerance", "0", "1"]) == 2
+    assert "--task-tolerance takes two positive values" in capsys.readouterr().err
+
+
+def test_a_panda_csv_has_position_and_orientation_errors_apart(capsys, tmp_path):
+    table = tmp_path / "panda.csv"
+    data = run_json(capsys, "--robot", "panda", "--q", "0", "-0.785", "0", "-2.356", "0", "1.571", "0.785",
+                    "--scheme", "pseudoinverse", "--duration", "0.05", "--samples", "3", "--engine", "mujoco",
+                    "--csv", str(table))
+    rows = list(csv.reader(table.open()))
+    assert rows[0][-3:] == ["task_error", "position_error", "orientation_error"]
+    position, orientation = (np.array([float(row[i]) for row in rows[1:]]) for i in (-2, -1))
+    np.testing.assert_allclose(position, data["position_error"], rtol=1e-12)
+    np.testing.assert_allclose(orientation, data["orientation_error"], rtol=1e-12)
+    np.testing.assert_allclose(np.hypot(position, orientation), data["task_error"], rtol=1e-12)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--duration", "1e5"], "more than the"),  # 1e8 control updates: refused whatever --allow-long says
+    (["--control-rate", "1e6", "--duration", "10"], "--allow-long"),
+    (["--duration", "200", "--compare"], "3 scheme(s) = 6e+05 MuJoCo control updates"),
+])
+def test_long_mujoco_runs_are_refused_before_anything_runs(capsys, monkeypatch, argv, message):
+    import selfmotion.simulation as simulation
+    import selfmotion.validation as validation
+
+    def never(*args, **kwargs):
+        raise AssertionError("the run started")
+
+    monkeypatch.setattr(simulation, "simulate", never)
+    monkeypatch.setattr(validation, "available_memory", lambda: 8 * 10**9)
+    assert main(["simulate", *START, "--engine", "mujoco", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_mujoco_budget_is_lifted_by_allow_long(capsys, monkeypatch):
+    import selfmotion.cli.simulate as command
+
+    monkeypatch.setattr(command, "CONTROL_UPDATES_BUDGET", 50)
+    argv = [*START, "--engine", "mujoco", "--duration", "0.1", "--samples", "3"]
+    assert main(["simulate", *argv, "--json"]) == 2
+    assert "101 MuJoCo control updates" in capsys.readouterr().err
+    assert run_json(capsys, *argv, "--allow-long")["evaluations"] == 101
+
+
+def test_ctrl_c_in_the_mujoco_engine_writes_the_partial_series_and_exits_130(capsys, tmp_path, monkeypatch):
+    import mujoco
+
+    original, calls = mujoco.mj_step, []
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) > 100:
+            raise KeyboardInterrupt
+        return original(*args)
+
+    monkeypatch.setattr(mujoco, "mj_step", interrupted)
+    table = tmp_path / "run.csv"
+    code = main(["simulate", *START, "--engine", "mujoco", "--duration", "50", "--samples", "11",
+                 "--csv", str(table), "--json"])
+    captured = capsys.readouterr()
+    assert code == 130
+    data = json.loads(captured.out)
+    assert data["status"] == "interrupted" and data["reason"] == "interrupted (Ctrl-C) at t=0.05 s"
+    assert data["final"]["t"] == pytest.approx(0.05) and "interrupted" in captured.err.strip().splitlines()[-1]
+    rows = list(csv.reader(table.open()))
+    assert len(rows) - 1 == len(data["t"]) == 2 and float(rows[-1][0]) == pytest.approx(0.05)

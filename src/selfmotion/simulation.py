@@ -13,6 +13,10 @@ Task: by default the end effector is held still at its initial position
 (``xd = xdd = 0``, the paper's Section IV); or a trajectory ``t -> (x, xd, xdd)``.
 Optional task-space feedback ``xdd_cmd = xdd + Kd (xd - J qd) + Kp e``, with
 ``e = task_error(q, x)``, corrects drift; without it the drift is only reported.
+The MuJoCo engine runs the paper's schemes with :func:`default_sampled_feedback`
+unless told otherwise (a sampled feedforward drifts: the torque is held between
+updates). Every run reports its position (m) and orientation (rad) errors, and a
+run whose error passes ``task_tolerance`` says so (``SimulationResult.task_warning``).
 
 Integration is adaptive and high order (SciPy's DOP853 by default, with
 ``rtol = atol = 1e-10``), stepped here rather than through ``solve_ivp`` so
@@ -24,31 +28,48 @@ Divergence caps on the joint speed and torque norms stop a run with status
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Callable, NamedTuple, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import integrate, optimize
+from scipy import integrate
 
-from ._progress import progress_bar
-from .controllers import CONTROLLERS, PAPER_SCHEMES, Controller, controller, default_control_rate, sampled_options
-from .errors import InvalidInputError, SelfMotionError, require_redundancy
+from .controllers import (CONTROLLERS, PAPER_SCHEMES, Controller, controller, controller_class, default_control_rate,
+                          sampled_options)
+from .engines._builtin import ClosedLoop, integrate_loop, Sample
+from .errors import InvalidInputError, require_redundancy
 from .joint_space import warn_outside_limits
-from .linalg import decompose, oriented_null_vector, oriented_null_vector_and_measure, require_nonsingular
+from .linalg import decompose, oriented_null_vector_and_measure, require_nonsingular
 from .robots.base import Arm
-from .simulation_result import SimulationResult, TorqueLimitViolation
+from .simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from .typing import Array
 from .validation import as_arm, as_configuration, as_positive, as_vector
 
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
-           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller"]
+           "DEFAULT_SPEED_CAP", "DEFAULT_TORQUE_CAP", "METHODS", "ENGINES", "build_controller",
+           "default_sampled_feedback", "DEFAULT_TASK_TOLERANCE"]
 
 #: Default divergence cap on the joint-velocity norm ``|qd|``, rad/s (generous: 100x the paper's 1 rad/s).
 DEFAULT_SPEED_CAP = 100.0
 #: Default divergence cap on the torque norm ``|tau|``, N m (far beyond any real actuator of the paper's arm).
 DEFAULT_TORQUE_CAP = 1e6
+
+#: Bandwidth of the MuJoCo engine's default task feedback, rad/s (at control rates of 100 Hz and up).
+SAMPLED_FEEDBACK_BANDWIDTH = 10.0
+
+
+def default_sampled_feedback(control_rate: float) -> tuple[float, float]:
+    """The MuJoCo engine's task feedback ``(Kp, Kd)`` (1/s^2, 1/s) for the paper's schemes when none is given.
+
+    Critically damped (``Kd = 2 w``, ``Kp = w^2``) at ``w = min(10 rad/s, control_rate / 10)``: at 1 kHz
+    ``(100, 20)``; slower loops get a bandwidth a tenth of their rate, so that the held feedback stays
+    stable (``w T <= 0.1``). Without feedback the held torque lets the tip drift (the Panda pseudoinverse
+    self-motion, 1 rad/s, 3 s: 0.6, m and rad combined). ``feedback_gains=(0, 0)`` runs the pure feedforward.
+    """
+    bandwidth = min(SAMPLED_FEEDBACK_BANDWIDTH, float(control_rate) / 10.0)
+    return bandwidth ** 2, 2.0 * bandwidth
+
 
 #: Loosest integrator tolerance accepted (``rtol``, ``atol``).
 MAX_TOLERANCE = 1e-2
@@ -96,10 +117,6 @@ def initial_self_motion(arm: Arm, q0: ArrayLike, speed: float, direction: str | 
     return speed * homogeneous / norm
 
 
-class _Stop(Exception):
-    """Raised inside the loop to end a run as diverged (carries the reason)."""
-
-
 def _feedback(gains: Sequence[ArrayLike] | None, m: int) -> tuple[Array, Array] | None:
     if gains is None:
         return None
@@ -136,6 +153,7 @@ def simulate(
     engine: str = "builtin",
     control_rate: float | None = None,
     joint_damping: bool = True,
+    task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE,
     **controller_options: Any,
 ) -> SimulationResult:
     """Simulate the arm from ``(q0, qd0)`` for ``duration`` s under ``scheme``.
@@ -152,7 +170,9 @@ def simulate(
             arm's task representation, for ``task_error``); default: the tip
             held still at ``arm.task(q0)``.
         feedback_gains: ``(Kp, Kd)`` (1/s^2, 1/s; scalars or one per task row)
-            of the task-space feedback; default ``None`` = pure feedforward.
+            of the task-space feedback of the paper's schemes; default ``None`` = pure
+            feedforward in the built-in engine, :func:`default_sampled_feedback` in
+            the MuJoCo engine (``(100, 20)`` at 1 kHz; ``(0, 0)`` for none).
         damping: gain of the "null-space-damping" scheme, 1/s.
         speed_cap: the run stops as diverged when ``|qd|`` passes it, rad/s.
         torque_cap: ... when ``|tau|`` passes it, N m.
@@ -173,6 +193,8 @@ def simulate(
         joint_damping: MuJoCo engine: keep the URDF's ``<dynamics damping>``
             (the controller's model never has it); ``False`` simulates the
             same plant as the built-in engine.
+        task_tolerance: ``(m, rad)``: a run whose position or orientation error
+            passes it is flagged (``result.task_warning``, ``result.tip_held``).
         **controller_options: further keywords of :func:`selfmotion.controllers.controller`
             (e.g. ``nullspace_stiffness`` of ``cartesian-impedance``).
 
@@ -206,17 +228,25 @@ def simulate(
         raise InvalidInputError(f"unknown integrator {method!r}; choose one of: {', '.join(METHODS)}")
     if engine not in ENGINES:
         raise InvalidInputError(f"unknown engine {engine!r}; choose one of: {', '.join(ENGINES)}")
+    tolerance = _task_tolerance(task_tolerance)
+    rate = None
     if engine == "mujoco":  # a preset's per-cycle options as its robot runs them (controllers.sampled_options)
         controller_options = {**sampled_options(scheme), **controller_options}
+        rate = as_positive(default_control_rate(controller_class(scheme)) if control_rate is None else control_rate,
+                           "control_rate")
+        if scheme in PAPER_SCHEMES and feedback_gains is None:
+            feedback_gains = default_sampled_feedback(rate)
     ctl = build_controller(arm, q0, scheme, task, feedback_gains, damping, controller_options)
+    gains = _feedback(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
     if engine == "mujoco":
         from .engines.mujoco import simulate_mujoco
 
-        rate = default_control_rate(ctl) if control_rate is None else control_rate
+        assert rate is not None  # resolved above for the sampled engine
         return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=rate, speed_cap=speed_cap,
                                torque_cap=torque_cap, samples=samples, progress=progress,
-                               commanded=_commanded_task(arm, q0, task), keep_damping=joint_damping)
-    loop = _ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
+                               commanded=_commanded_task(arm, q0, task), keep_damping=joint_damping,
+                               feedback_gains=gains, task_tolerance=tolerance)
+    loop = ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])
     with np.errstate(over="ignore", invalid="ignore"):
@@ -243,17 +273,17 @@ def simulate(
     if loop.effort is not None:
         loop.violations.update({int(joint): 0.0 for joint in np.flatnonzero(np.abs(start.torque) > loop.effort)})
     solver = METHODS[method](loop.rate, 0.0, y0, duration, rtol=rtol, atol=atol, max_step=max_step)
-    t, y, status, reason, steps = _integrate(loop, solver, np.linspace(0.0, duration, samples), progress)
+    t, y, status, reason, steps = integrate_loop(loop, solver, np.linspace(0.0, duration, samples), progress)
 
     n = arm.n
-    solutions: list[_Sample] = []
-    errors: list[float] = []
+    solutions: list[Sample] = []
+    errors: list[Array] = []
     try:  # a long series takes a while to evaluate: Ctrl-C here keeps the samples evaluated so far
         for time, state in zip(t, y):
             solution = loop.solve(time, state)
-            error_norm = float(np.linalg.norm(arm.task_error(state[:n], loop.commanded(time)[0])))
+            error_vector = np.asarray(arm.task_error(state[:n], loop.commanded(time)[0]), dtype=float)
             solutions.append(solution)
-            errors.append(error_norm)
+            errors.append(error_vector)
     except KeyboardInterrupt:
         if len(solutions) < 1:
             raise
@@ -261,15 +291,29 @@ def simulate(
         status, reason = "interrupted", f"interrupted (Ctrl-C) while evaluating the samples, at t={t[-1]:.6g} s"
     q, qd = y[:, :n], y[:, n:2 * n]
     torque = np.array([solution.torque for solution in solutions])
-    error = np.asarray(errors)
+    error = np.asarray(errors).reshape(len(errors), arm.m)
+    position_error, orientation_error = task_error_parts(arm, error)
     violations = tuple(TorqueLimitViolation(float(when), joint)
                        for joint, when in sorted(loop.violations.items(), key=lambda item: (item[1], item[0])))
     return SimulationResult(
         scheme=scheme, status=status, reason=reason, t=t, q=q, qd=qd,
         qdd=np.array([solution.acceleration for solution in solutions]), torque=torque,
-        speed=np.linalg.norm(qd, axis=1), torque_norm=np.linalg.norm(torque, axis=1), task_error=error,
-        arc_length=y[:, 2 * n], torque_limit_violations=violations, steps=steps, evaluations=int(solver.nfev),
+        speed=np.linalg.norm(qd, axis=1), torque_norm=np.linalg.norm(torque, axis=1),
+        task_error=np.linalg.norm(error, axis=1), arc_length=y[:, 2 * n], torque_limit_violations=violations,
+        steps=steps, evaluations=int(solver.nfev), position_error=position_error,
+        orientation_error=orientation_error, feedback_gains=gains, task_tolerance=tolerance,
     )
+
+
+def _task_tolerance(value: Sequence[float]) -> tuple[float, float]:
+    """``(m, rad)``, both positive (inf allowed: never flag)."""
+    try:
+        position, orientation = (float(item) for item in value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"task_tolerance must be a pair (position m, orientation rad), got {value!r}") from None
+    if not (position > 0.0 and orientation > 0.0):
+        raise InvalidInputError(f"task_tolerance must be positive (m, rad), got {value!r}")
+    return position, orientation
 
 
 def build_controller(arm: Arm, q0: Array, scheme: str, task: TaskTrajectory | None,
@@ -300,148 +344,3 @@ def _commanded_task(arm: Arm, q0: Array, task: TaskTrajectory | None) -> Callabl
         return x, as_vector(xd, m, "task velocity xd"), as_vector(xdd, m, "task acceleration xdd")
 
     return commanded
-
-
-class _Sample(NamedTuple):
-    """What the controller chose at one state: ``qdd`` (rad/s^2) and ``tau`` (N m)."""
-
-    acceleration: Array
-    torque: Array
-
-
-@dataclass(eq=False)
-class _ClosedLoop:
-    """The closed-loop model: state ``y = (q, qd, sigma)``, its rate, and the per-step checks."""
-
-    arm: Arm
-    controller: Controller
-    commanded: Callable[[float], tuple[Any, Array, Array]]
-    speed_cap: float
-    torque_cap: float
-    violations: dict[int, float] = field(default_factory=dict)  # joint -> first exceedance time, s
-
-    @property
-    def signed_arc(self) -> bool:
-        return self.arm.n - self.arm.m == 1
-
-    @property
-    def effort(self) -> Array | None:
-        return self.arm.limits.effort
-
-    def solve(self, t: float, y: Array) -> "_Sample":
-        n = self.arm.n
-        torque = self.controller.step(y[:n], y[n:2 * n], t)
-        return _Sample(self.controller.last_qdd, torque)
-
-    def rate(self, t: float, y: Array) -> Array:
-        n = self.arm.n
-        q, qd = y[:n], y[n:2 * n]
-        arc = oriented_null_vector(self.arm.jacobian(q)) @ qd if self.signed_arc else np.linalg.norm(qd)
-        return np.concatenate([qd, self.solve(t, y).acceleration, [arc]])
-
-    def check_step(self, dense: Any, t_old: float, t_new: float, y_new: Array) -> tuple[float, str | None]:
-        """Caps (terminal events) and first torque-limit exceedances in one accepted step.
-
-        Returns the time the series continues to (``t_new``, the earliest cap
-        crossing, or ``t_old`` if the new state has no finite torque) and the
-        stop reason (``None``: go on). Crossings are located on the step's dense output.
-        """
-        n = self.arm.n
-
-        def torque(s: float) -> Array:
-            return self.solve(s, dense(s)).torque
-
-        tau_new = self.solve(t_new, y_new).torque
-        if not np.all(np.isfinite(tau_new)):
-            return t_old, f"non-finite torque at t={t_new:.6g} s"
-        crossings = []
-        if np.linalg.norm(y_new[n:2 * n]) > self.speed_cap:
-            when = _crossing(lambda s: float(np.linalg.norm(dense(s)[n:2 * n])) - self.speed_cap, t_old, t_new)
-            crossings.append((when, f"speed cap {self.speed_cap:g} rad/s passed at t={when:.6g} s"))
-        if np.linalg.norm(tau_new) > self.torque_cap:
-            when = _crossing(lambda s: float(np.linalg.norm(torque(s))) - self.torque_cap, t_old, t_new)
-            crossings.append((when, f"torque cap {self.torque_cap:g} N m passed at t={when:.6g} s"))
-        stop_time, stop_reason = min(crossings) if crossings else (t_new, None)
-        effort = self.effort
-        if effort is not None:
-            for joint in map(int, np.flatnonzero(np.abs(tau_new) > effort)):
-                if joint not in self.violations:
-                    when = _crossing(lambda s: abs(torque(s)[joint]) - effort[joint], t_old, t_new)
-                    if when <= stop_time:
-                        self.violations[joint] = when
-        return stop_time, stop_reason
-
-
-def _integrate(loop: _ClosedLoop, solver: Any, grid: Array, progress: bool | None) -> tuple[Array, Array, str, str | None, int]:
-    """Step ``solver`` to the end (or a stop); returns the samples ``t``, ``y``, status, reason, steps.
-
-    The samples are the ``grid`` times reached; a run that stops early (diverged,
-    failed or interrupted) also keeps every step of the solver up to the stop,
-    so that a stop between two grid times (a long ``duration`` with few
-    samples) still shows how it came about.
-    """
-    kept_t: list[float] = [float(solver.t)]
-    kept_y: list[Array] = [solver.y.copy()]
-    solver_steps: list[tuple[float, Array]] = []  # every accepted step, merged in if the run stops early
-    status, reason, steps = "completed", None, 0
-    bar = time_progress_bar(float(grid[-1]), progress)
-
-    try:
-        while solver.status == "running":
-            t_old = solver.t
-            try:
-                message = solver.step()
-            except (SelfMotionError, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
-                raise _Stop(f"the scheme failed near t={t_old:.6g} s: {exc}") from exc
-            if solver.status == "failed":
-                raise _Stop(f"integrator failed at t={solver.t:.6g} s: {message}")
-            steps += 1
-            t_new, y_new = solver.t, solver.y
-            if not np.all(np.isfinite(y_new)):
-                raise _Stop(f"non-finite state at t={t_new:.6g} s")
-            dense = solver.dense_output()
-            try:
-                stop_time, stop_reason = loop.check_step(dense, t_old, t_new, y_new)
-            except (SelfMotionError, np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
-                raise _Stop(f"the scheme failed near t={t_new:.6g} s: {exc}") from exc
-            for time in grid[(grid > kept_t[-1]) & (grid <= stop_time)]:
-                kept_t.append(float(time))
-                kept_y.append(dense(time))
-            if stop_reason is not None and stop_time > kept_t[-1]:  # a diverged series ends at its stop time
-                kept_t.append(float(stop_time))
-                kept_y.append(dense(stop_time))
-            if stop_reason is None:
-                solver_steps.append((float(t_new), y_new.copy()))
-            bar.update(t_new - t_old)
-            if stop_reason is not None:
-                raise _Stop(stop_reason)
-    except _Stop as stop:
-        status, reason = "diverged", str(stop)
-    except KeyboardInterrupt:
-        last = max(kept_t[-1], solver_steps[-1][0] if solver_steps else 0.0)
-        status, reason = "interrupted", f"interrupted (Ctrl-C) at t={last:.6g} s"
-    finally:
-        bar.close()
-    if status != "completed":
-        on_grid = set(kept_t)
-        # Every recorded step is before the stop (the step that crosses a cap is not recorded).
-        extra = [(time, state) for time, state in solver_steps if time not in on_grid]
-        if extra:
-            merged = sorted(list(zip(kept_t, kept_y)) + extra, key=lambda item: item[0])
-            kept_t, kept_y = [time for time, _ in merged], [state for _, state in merged]
-    return np.asarray(kept_t), np.asarray(kept_y), status, reason, steps
-
-
-def _crossing(function: Callable[[float], float], lower: float, upper: float) -> float:
-    """The first root of ``function`` in ``[lower, upper]`` (negative at ``lower``, positive at ``upper``)."""
-    if function(lower) >= 0.0:
-        return float(lower)
-    return float(optimize.brentq(function, lower, upper, xtol=1e-12, rtol=4 * np.finfo(float).eps))
-
-
-def time_progress_bar(duration: float, enabled: bool | None) -> Any:
-    """A tqdm bar over simulated time (s): ``True`` always, ``None`` on a terminal after 2 s, ``False`` never.
-
-    Shared by both engines.
-    """
-    return progress_bar(duration, enabled, desc="simulating", unit="s", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s")

@@ -12,6 +12,7 @@ from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..typing import Array
 from ._animation import add_animation_arguments, check_animation, write_animation
+from ._simulate_output import feedback_line, print_run, run_summary, table
 from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_quiet_argument,
                      add_robot_arguments, configuration, load_robot, print_json, progress_enabled)
 
@@ -21,6 +22,11 @@ EXAMPLE = "selfmotion simulate --robot planar3 --q -1.047 2.094 -1.047 --speed 1
 SAMPLES_BUDGET = 100_000
 #: Measured cost of one output sample of planar3, s (for the estimate in the refusal).
 SECONDS_PER_SAMPLE = 5e-4
+#: Control updates (over all compared schemes) of the MuJoCo engine allowed without --allow-long: each is a
+#: controller step and the physics substeps (0.4-1.1 ms measured for planar3 and the Panda on one shared core).
+CONTROL_UPDATES_BUDGET = 100_000
+#: Typical cost of one MuJoCo control update, s (for the estimate in the refusal).
+SECONDS_PER_CONTROL_UPDATE = 6e-4
 #: Schemes overlaid by a bare ``--compare``.
 DEFAULT_COMPARISON = ("pseudoinverse", "torque-min", "stabilized")
 
@@ -87,7 +93,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run_group.add_argument("--no-joint-damping", action="store_true",
                            help="MuJoCo engine: drop the URDF's joint damping (the controller's model has none)")
     run_group.add_argument("--feedback", nargs=2, type=float, metavar=("KP", "KD"), default=None,
-                           help="paper schemes: task-space feedback gains Kp (1/s^2) and Kd (1/s); default none")
+                           help="paper schemes: task-space feedback gains Kp (1/s^2) and Kd (1/s); default none in "
+                                "the builtin engine; mujoco engine: critically damped at min(10 rad/s, control rate/10),"
+                                " 100 20 at 1 kHz (--feedback 0 0: none)")
+    run_group.add_argument("--task-tolerance", nargs=2, type=float, metavar=("M", "RAD"), default=None,
+                           help="largest position (m) and orientation (rad) error of a held tip; a run past either "
+                                "is flagged (WARNING, JSON warnings/tip_held) and gets no speed-law prediction; "
+                                "default 1e-3 1e-2")
     control = parser.add_argument_group("torque controllers (cartesian-impedance, operational-space)")
     control.add_argument("--stiffness", nargs="+", type=float, metavar="K", default=None,
                          help="task stiffness K: one value, (translation rotation) for pose tasks, or one per task row "
@@ -105,7 +117,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object")
     output.add_argument("--csv", metavar="FILE",
-                        help="write the series (t, q_i, qd_i, tau_i, speed, torque_norm, task_error) as CSV; "
+                        help="write the series (t, q_i, qd_i, tau_i, speed, torque_norm, task_error; pose tasks also "
+                             "position_error in m and orientation_error in rad) as CSV; "
                              "with --compare one file per scheme, FILE-<scheme>.csv")
     output.add_argument("--plot", metavar="FILE",
                         help="draw joint-velocity norm and torque norm against time (PNG, SVG or PDF by suffix)")
@@ -151,18 +164,23 @@ def run(args: argparse.Namespace) -> int:
     qd0 = _initial_velocity(args, arm, q0)
     names = [args.scheme] if args.compare is None else list(dict.fromkeys(args.compare or DEFAULT_COMPARISON))
     _check_flags(args, names)
-    _check_budget(args, len(names))
+    _check_budget(args, names, arm.n)
     results: list[SimulationResult] = []
     for name in names:
         results.append(simulate(arm, q0, qd0, name, args.duration, damping=args.damping, speed_cap=args.speed_cap,
                                 torque_cap=args.torque_cap, samples=args.samples, progress=progress_enabled(args),
-                                **_engine_options(args, arm, name)))
+                                **_tolerance_option(args), **_engine_options(args, arm, name)))
         if results[-1].status == "interrupted":  # Ctrl-C: keep what was computed, run no further scheme
             break
+    import sys
+
+    for result in results:  # a drifting tip is said on stderr too, whatever the output format
+        if result.task_warning is not None:
+            print(f"selfmotion simulate: warning: {result.scheme}: {result.task_warning}", file=sys.stderr)
     if args.csv:
         for result in results:
             path = args.csv if args.compare is None else _suffixed(args.csv, result.scheme)
-            write_csv(path, *_table(arm, result))
+            write_csv(path, *table(arm, result))
     if args.plot:
         import matplotlib.pyplot as plt
 
@@ -176,35 +194,36 @@ def run(args: argparse.Namespace) -> int:
         for result in results:
             path = args.animation if args.compare is None else _suffixed(args.animation, result.scheme)
             write_animation(args, path, arm, result.q, times=result.t)
-    runs = [_run_summary(arm, result) for result in results]
+    runs = [run_summary(arm, result) for result in results]
     if args.json:
-        from ..controller_speed_law import predicted_final_speed
+        from ..controller_speed_law import final_speed_prediction
 
         for summary, name, result in zip(runs, names, results):
             options = _engine_options(args, arm, name)
             controller_options = {key: value for key, value in options.items()
                                   if key not in ("engine", "control_rate", "joint_damping")}
-            if "feedback_gains" in controller_options and controller_options["feedback_gains"] is None:
-                controller_options.pop("feedback_gains")
+            if result.feedback_gains is not None:
+                controller_options["feedback_gains"] = result.feedback_gains
             if name == "null-space-damping":
                 controller_options["damping"] = args.damping
             period = 1.0 / _control_rate(args, name) if args.engine == "mujoco" else None
-            summary["speed_law_final_speed"] = predicted_final_speed(
-                arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap, control_period=period,
-                **controller_options)
+            law = final_speed_prediction(arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap,
+                                         control_period=period, run=result, **controller_options)
+            summary["speed_law_final_speed"], summary["speed_law_reason"] = law.final_speed, law.reason
     start = {"robot": arm.name, "q0": q0, "qd0": qd0, "initial_speed": float(np.linalg.norm(qd0)),
              "duration": args.duration}
     if args.json:
         print_json({**start, **runs[0]} if args.compare is None else {**start, "runs": runs})
         return _interrupted(results, names)
     print(f"{arm.name}: start q = {np.round(q0, 6).tolist()} rad, |qd0| = {np.linalg.norm(qd0):.6g} rad/s, "
-          f"tip held still, {args.duration:g} s, {args.engine} engine")
+          f"tip to be held still, {args.duration:g} s, {args.engine} engine")
+    print(f"  {feedback_line(args, names, results)}")
     if args.engine == "mujoco":
         from ..engines.mujoco_model import build_mujoco_arm
 
         print(f"  {build_mujoco_arm(arm, keep_damping=not args.no_joint_damping).description}")
     for summary in runs:
-        _print_run(summary)
+        print_run(summary)
     return _interrupted(results, names)
 
 
@@ -220,10 +239,27 @@ def _interrupted(results: list[SimulationResult], names: list[str]) -> int:
     return 130
 
 
-def _check_budget(args: argparse.Namespace, schemes: int) -> None:
-    """Refuse up front more output samples than :data:`SAMPLES_BUDGET` unless ``--allow-long``."""
+def _check_budget(args: argparse.Namespace, names: list[str], joints: int) -> None:
+    """Refuse up front more output samples than :data:`SAMPLES_BUDGET` (MuJoCo: more control updates than
+    :data:`CONTROL_UPDATES_BUDGET`, each scheme at its own rate) unless ``--allow-long``, and a MuJoCo record
+    that cannot fit in memory."""
     from ..errors import WorkEstimateError
 
+    schemes = len(names)
+    rates = [_control_rate(args, name) for name in names] if args.engine == "mujoco" else []
+    if rates and np.isfinite(args.duration) and args.duration > 0 and all(np.isfinite(r) and r > 0 for r in rates):
+        from ..engines.mujoco import check_memory_of_run, control_updates
+
+        updates = sum(control_updates(args.duration, rate) for rate in rates)
+        check_memory_of_run(joints, args.duration, max(rates))
+        if updates > CONTROL_UPDATES_BUDGET and not args.allow_long:
+            shown = f"{rates[0]:g} Hz" if len(set(rates)) == 1 else "/".join(f"{r:g}" for r in rates) + " Hz"
+            raise WorkEstimateError(
+                f"--duration {args.duration:g} s at a control rate of {shown} x {schemes} scheme(s) = "
+                f"{updates:.3g} MuJoCo control updates would take about "
+                f"{updates * SECONDS_PER_CONTROL_UPDATE / 60:.2g} min or more; give a shorter --duration "
+                f"or a lower --control-rate (at most {CONTROL_UPDATES_BUDGET} updates in all), or --allow-long to "
+                "run it anyway")
     total = int(args.samples) * schemes
     if total > SAMPLES_BUDGET and not args.allow_long:
         raise WorkEstimateError(
@@ -302,55 +338,18 @@ def _control_rate(args: argparse.Namespace, scheme: str) -> float:
     return default_control_rate(controller_class(scheme))
 
 
+def _tolerance_option(args: argparse.Namespace) -> dict[str, Any]:
+    if args.task_tolerance is None:
+        return {}
+    position, orientation = args.task_tolerance
+    if not (position > 0 and orientation > 0):  # NaN fails too
+        raise InvalidInputError(f"--task-tolerance takes two positive values (m, rad), got {position:g} {orientation:g}")
+    return {"task_tolerance": (position, orientation)}
+
+
 def _suffixed(path: str, scheme: str) -> str:
     p = Path(path)
     return str(p.with_name(f"{p.stem}-{scheme}{p.suffix}"))
-
-
-def _table(arm: Arm, result: SimulationResult) -> tuple[list[str], list[list[float]]]:
-    n = arm.n
-    header = (["t"] + [f"q{i + 1}" for i in range(n)] + [f"qd{i + 1}" for i in range(n)]
-              + [f"tau{i + 1}" for i in range(n)] + ["speed", "torque_norm", "task_error"])
-    columns = np.column_stack([result.t, result.q, result.qd, result.torque,
-                               result.speed, result.torque_norm, result.task_error])
-    return header, columns.tolist()
-
-
-def _run_summary(arm: Arm, result: SimulationResult) -> dict[str, Any]:
-    effort = arm.limits.effort
-    violations = [  # violations exist only under effort limits
-        {"time": time, "joint": joint, "name": arm.joint_names[joint], "limit": float(effort[joint])}
-        for time, joint in result.torque_limit_violations
-    ] if effort is not None else []
-    return {
-        "scheme": result.scheme,
-        "engine": result.engine,
-        "status": result.status,
-        "reason": result.reason,
-        "t": result.t,
-        "speed": result.speed,
-        "torque_norm": result.torque_norm,
-        "task_error": result.task_error,
-        "max_task_error": result.max_task_error,
-        "max_speed": float(result.speed.max()),
-        "max_torque_norm": float(result.torque_norm.max()),
-        "final": {"t": result.final_time, "q": result.q[-1], "qd": result.qd[-1],
-                  "speed": float(result.speed[-1]), "torque_norm": float(result.torque_norm[-1])},
-        "torque_limit_violations": violations,
-        "steps": result.steps,
-        "evaluations": result.evaluations,
-    }
-
-
-def _print_run(summary: dict[str, Any]) -> None:
-    final = summary["final"]
-    state = "completed" if summary["status"] == "completed" else f"{summary['status'].upper()}: {summary['reason']}"
-    print(f"  {summary['scheme']}: {state}")
-    print(f"    speed |qd|      {summary['speed'][0]:.4g} -> {final['speed']:.4g} rad/s (max {summary['max_speed']:.4g}) at t = {final['t']:.4g} s")
-    print(f"    torque |tau|    {summary['torque_norm'][0]:.4g} -> {final['torque_norm']:.4g} N m (max {summary['max_torque_norm']:.4g})")
-    print(f"    max task error  {summary['max_task_error']:.2g}")
-    for item in summary["torque_limit_violations"]:
-        print(f"    torque limit    {item['name']} passed {item['limit']:g} N m at t = {item['time']:.4g} s")
 
 
 def _figure(arm: Arm, q0: Array, qd0: Array, start: str, results: list[SimulationResult]) -> Any:
