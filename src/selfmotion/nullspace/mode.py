@@ -1,0 +1,153 @@
+"""``nullspace_mode``: where the elbow settles under a controller, how stiff and damped, how much room it has.
+
+THEORY.md, "The self-motion mode of a controller". Along the traced self-motion curve the controller's
+null-space law is a 1-D system ``m sigma_ddot + d sigma_dot = f(sigma)`` (:mod:`.along`); its equilibria,
+their stiffness ``k`` split into ``u^T K_n u`` and the curvature term (:mod:`.equilibria`), the margins to
+the joint limits (:mod:`.margins`) and the sampled-control limits (:mod:`.sampled`) follow.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..curve import SelfMotionCurve
+from ..errors import InvalidInputError, RedundancyError
+from ..robots.base import Arm
+from ..validation import as_arm, as_configuration, as_positive, as_vector
+from .along import along_curve, force_function
+from .equilibria import basins, find_equilibria, in_basin
+from .joint_dynamics import JointDynamics, declared_joint_dynamics
+from .law import resolve_law
+from .margins import limit_margins
+from .results import NullspaceMode, StableMode
+from .sampled import feedback_matrix, largest_rate, sampled_limits
+
+METHODS = ("auto", "analytic", "probe")
+
+
+def settle_time(omega: float, zeta: float) -> float:
+    """The 2 % settle time (THEORY.md): ``4 / (zeta omega)`` if ``zeta <= 1``, else ``4 / (omega (zeta - sqrt(zeta^2 - 1)))``."""
+    if omega <= 0 or zeta <= 0:
+        return float("inf")
+    if zeta <= 1.0:
+        return 4.0 / (zeta * omega)
+    return 4.0 / (omega * (zeta - np.sqrt(zeta * zeta - 1.0)))
+
+
+def _curve(arm: Arm, q_or_curve: Any) -> SelfMotionCurve:
+    if isinstance(q_or_curve, SelfMotionCurve):
+        return q_or_curve
+    from ..tracing import trace
+
+    return trace(arm, as_configuration(q_or_curve, arm.n, "q"))
+
+
+def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller: Any = "cartesian-impedance", *,
+                   posture: ArrayLike | None = None, control_rate: float = 1000.0, method: str = "auto",
+                   joint_dynamics: bool | JointDynamics = True, compensate_gravity: bool = True,
+                   **gains: Any) -> NullspaceMode:
+    """The self-motion mode of ``controller`` along the curve through ``q`` (or a traced ``curve``).
+
+    Args:
+        arm: an arm with one degree of redundancy.
+        q_or_curve: a start configuration (n,), rad (traced here), or a :class:`SelfMotionCurve` of ``arm``.
+        controller: a preset name (built with ``gains``, the curve's target and ``posture``), a controller step
+            object (its ``nullspace_law`` if it has one, probed otherwise), or a posture law ``tau_0(q, qd)``.
+        posture: ``q_n`` (n,), rad, for a preset; default the curve's start.
+        control_rate: the control loop's rate for the sampled-control check, Hz.
+        method: ``"analytic"`` (the controller's NullspaceLaw), ``"probe"`` (its torque), ``"auto"`` (analytic
+            where there is a law).
+        joint_dynamics: ``True``: the damping, armature, friction the arm's URDF/MJCF declares; ``False``: none;
+            or a :class:`JointDynamics`.
+        compensate_gravity: for a posture callable: add ``g`` (the usual robot-side compensation).
+        **gains: the preset's keywords (``nullspace_stiffness=...``, ...).
+
+    Raises:
+        InvalidInputError: bad input, a single-point curve, or an unknown preset / option.
+        RedundancyError: the arm is not of redundancy one.
+    """
+    as_arm(arm, "nullspace_mode")
+    if arm.n - arm.m != 1:
+        raise RedundancyError(f"nullspace_mode needs one degree of redundancy; {arm.name} has {arm.n - arm.m}")
+    if method not in METHODS:
+        raise InvalidInputError(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
+    rate = as_positive(control_rate, "control_rate")
+    curve = _curve(arm, q_or_curve)
+    if curve.arm is not arm and curve.arm_name != arm.name:
+        raise InvalidInputError(f"the curve is of {curve.arm_name}, not of {arm.name}")
+    if not curve.has_splines:
+        raise InvalidInputError("the self-motion curve is a single point (a target on the workspace boundary): "
+                                "there is no self-motion mode; start from a configuration inside the workspace")
+    start = curve.q[0]
+    posture_vector = None if posture is None else as_vector(posture, arm.n, "posture q_n")
+    resolved = resolve_law(arm, curve.target, start, controller, posture_vector, gains, compensate_gravity)
+    if method == "analytic" and resolved.law is None:
+        raise InvalidInputError(f"{resolved.name} reports no nullspace_law: use method='probe' (or 'auto')")
+    chosen = "analytic" if method != "probe" and resolved.law is not None else "probe"
+    if isinstance(joint_dynamics, JointDynamics):
+        dynamics = joint_dynamics
+    else:
+        dynamics = declared_joint_dynamics(arm) if joint_dynamics else JointDynamics.none(arm.n)
+    along = along_curve(curve, resolved, dynamics, chosen)
+    force = force_function(curve, resolved, chosen)
+    equilibria = find_equilibria(curve, along, resolved, force, chosen)
+    intervals = basins(curve, equilibria)
+    modes = []
+    for equilibrium, basin in zip(equilibria, intervals):
+        if equilibrium.stable:
+            modes.append(_stable_mode(curve, along, resolved, dynamics, equilibrium, basin, rate))
+    start_sampled = _sampled_at(resolved, arm, start, along, 0, rate, equilibria_k=None)
+    start_arc = float(curve.arc_length[0])
+    start_mode = next((m for m in modes if in_basin(start_arc, m.basin, curve.closed)), None)
+    # The work of f over a lap (0 for a conservative law); undefined where the physical angle wraps.
+    loop_work = (float(np.trapezoid(along.force, along.arc_length))
+                 if curve.closed and not np.any(along.jumps) else None)
+    return NullspaceMode(curve=curve, controller=resolved.name, law=resolved.law, method=chosen,
+                         posture=resolved.posture, arc_length=along.arc_length, q=along.q, force=along.force,
+                         potential=along.potential, gravity_potential=along.gravity_potential, mass=along.mass,
+                         damping=along.damping + along.arm_damping, equilibria=tuple(equilibria), modes=tuple(modes),
+                         start_arc=start_arc, start_mode=start_mode, start_sampled=start_sampled,
+                         loop_work=loop_work, joint_dynamics=dynamics)
+
+
+def _mode_damping(resolved: Any, arm: Arm, q: np.ndarray, u: np.ndarray, method: str) -> float:
+    from .along import analytic_damping, probe_damping
+
+    if method == "analytic" and resolved.law is not None:
+        return float(analytic_damping(resolved.law, u, arm.inertia(q)))
+    return probe_damping(resolved, q, u)
+
+
+def _stable_mode(curve: SelfMotionCurve, along: Any, resolved: Any, dynamics: JointDynamics, equilibrium: Any,
+                 basin: tuple[float, float], rate: float) -> StableMode:
+    arm, q, u, k = curve.arm, equilibrium.q, equilibrium.tangent, equilibrium.stiffness
+    method = "analytic" if resolved.law is not None else "probe"
+    H = arm.inertia(q)
+    mass = float(u @ H @ u + u @ (dynamics.armature * u))
+    controller_damping = _mode_damping(resolved, arm, q, u, method)
+    arm_damping = float(u @ (dynamics.damping * u))
+    damping = controller_damping + arm_damping
+    omega = float(np.sqrt(k / mass))
+    zeta = float(damping / (2.0 * np.sqrt(k * mass)))
+    minus, plus = limit_margins(arm, along, curve.closed, equilibrium.arc_length, q, k)
+    eigenvalue = largest_rate(H, feedback_matrix(resolved.controller, q))
+    return StableMode(equilibrium=equilibrium, mass=mass, damping=damping, controller_damping=controller_damping,
+                      arm_damping=arm_damping, omega=omega, damping_ratio=zeta, settle_time=settle_time(omega, zeta),
+                      deflection_per_torque=u / k, friction_band=float(np.abs(u) @ dynamics.friction / k),
+                      margin_minus=minus, margin_plus=plus, basin=basin,
+                      sampled=sampled_limits(rate, k, damping, controller_damping, mass, eigenvalue))
+
+
+def _sampled_at(resolved: Any, arm: Arm, q: np.ndarray, along: Any, index: int, rate: float,
+                equilibria_k: float | None) -> Any:
+    """The sampled-control check at sample ``index`` (the start): ``k`` from the force's slope there."""
+    sigma, force = along.arc_length, along.force
+    slope = float(np.gradient(force, sigma)[index]) if sigma.size > 2 else 0.0
+    k = -slope if equilibria_k is None else equilibria_k
+    H = along.inertia[index]
+    eigenvalue = largest_rate(H, feedback_matrix(resolved.controller, along.q[index]))
+    total = float(along.damping[index] + along.arm_damping[index])
+    return sampled_limits(rate, k, total, float(along.damping[index]), float(along.mass[index]), eigenvalue)

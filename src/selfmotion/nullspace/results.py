@@ -1,0 +1,124 @@
+"""The frozen results of :func:`selfmotion.nullspace_mode` (THEORY.md, "The self-motion mode of a controller")."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..controllers.nullspace_law import NullspaceLaw
+from ..curve import SelfMotionCurve
+from ..typing import Array
+from .equilibria import Equilibrium, in_basin
+from .joint_dynamics import JointDynamics
+from .margins import LimitMargin
+from .sampled import SampledLimits
+
+
+@dataclass(frozen=True)
+class StableMode:
+    """The linear mode at a stable equilibrium: ``m sigma_ddot + d sigma_dot + k sigma = 0``.
+
+    Attributes:
+        equilibrium: the :class:`Equilibrium`.
+        mass: ``m = u^T (H + diag(a)) u``, kg m^2 (armature ``a`` included).
+        damping: ``d`` = controller + joints, N m s/rad.  controller_damping: the controller's ``d``.
+        arm_damping: the joints' own ``u^T diag(b) u``.
+        omega: ``sqrt(k / m)``, rad/s.  damping_ratio: ``zeta = d / (2 sqrt(k m))``.
+        settle_time: 2 %: ``4 / (zeta omega)`` underdamped, ``4 / (omega (zeta - sqrt(zeta^2 - 1)))`` overdamped, s.
+        deflection_per_torque: ``u / k`` (n,): arc moved per N m of constant torque on each joint, rad/(N m).
+        friction_band: arc within which the joints' dry friction can hold the elbow, rad (``sum |u_i| f_i / k``).
+        margin_minus, margin_plus: :class:`LimitMargin` against / along the travel.
+        basin: ``(lo, hi)`` arc interval between the maxima around it (wrapping on a closed curve if ``hi < lo``).
+        sampled: :class:`SampledLimits` at the control rate, here.
+    """
+
+    equilibrium: Equilibrium
+    mass: float
+    damping: float
+    controller_damping: float
+    arm_damping: float
+    omega: float
+    damping_ratio: float
+    settle_time: float
+    deflection_per_torque: Array
+    friction_band: float
+    margin_minus: LimitMargin
+    margin_plus: LimitMargin
+    basin: tuple[float, float]
+    sampled: SampledLimits
+
+
+@dataclass(frozen=True, eq=False)
+class NullspaceMode:
+    """The self-motion mode of a controller along a traced curve (see :func:`selfmotion.nullspace_mode`).
+
+    Attributes:
+        curve: the traced :class:`~selfmotion.curve.SelfMotionCurve`.
+        controller: the controller's name.  law: its :class:`NullspaceLaw` (``None`` for a posture callable).
+        method: ``"analytic"`` (from the law) or ``"probe"`` (from the controller's torque).
+        posture: ``q_n`` (n,), rad, or ``None`` (a callable's own).
+        arc_length, q, force, potential, gravity_potential, mass, damping: along the curve (S,), see
+            :class:`~selfmotion.nullspace.along.AlongCurve`; ``q`` the physical angles.
+        equilibria: every :class:`Equilibrium`, by arc length.  modes: a :class:`StableMode` per stable one.
+        start_arc: the start's arc length.  start_mode: the stable mode whose basin holds the start (or None).
+        start_sampled: :class:`SampledLimits` at the start configuration.
+        loop_work: ``closed integral of f`` over a lap, J (0 for a conservative law; None if open or the angle wraps).
+        joint_dynamics: the joints' own damping, armature, friction used.
+    """
+
+    curve: SelfMotionCurve = field(repr=False)
+    controller: str
+    law: NullspaceLaw | None
+    method: str
+    posture: Array | None
+    arc_length: Array
+    q: Array
+    force: Array
+    potential: Array
+    gravity_potential: Array | None
+    mass: Array
+    damping: Array
+    equilibria: tuple[Equilibrium, ...]
+    modes: tuple[StableMode, ...]
+    start_arc: float
+    start_mode: StableMode | None
+    start_sampled: SampledLimits
+    loop_work: float | None
+    joint_dynamics: JointDynamics
+
+    def mode_at(self, sigma: float) -> StableMode | None:
+        """The stable mode whose basin holds ``sigma`` (a start at rest there ends at its minimum, with damping)."""
+        sigma = float(self.curve.wrap_arc(sigma))
+        for mode in self.modes:
+            if in_basin(sigma, mode.basin, self.curve.closed):
+                return mode
+        return None
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready summary (arrays as lists)."""
+
+        def plain(value: Any) -> Any:
+            if isinstance(value, np.ndarray):
+                return value.tolist()
+            if isinstance(value, float) and not np.isfinite(value):
+                return None if np.isnan(value) else ("inf" if value > 0 else "-inf")
+            if isinstance(value, (np.floating, np.integer, np.bool_)):
+                return plain(value.item())
+            if isinstance(value, tuple):
+                return [plain(v) for v in value]
+            if hasattr(value, "__dataclass_fields__"):
+                return {name: plain(getattr(value, name)) for name in value.__dataclass_fields__}
+            return value
+
+        start = None if self.start_mode is None else self.modes.index(self.start_mode)
+        return {
+            "robot": self.curve.arm_name, "controller": self.controller, "method": self.method,
+            "posture": plain(self.posture), "closed": self.curve.closed, "length": self.curve.length,
+            "start_arc": self.start_arc, "start_mode": start, "loop_work": plain(self.loop_work),
+            "equilibria": [plain(e) for e in self.equilibria],
+            "modes": [{name: plain(getattr(m, name)) for name in m.__dataclass_fields__ if name != "equilibrium"}
+                      | {"arc_length": m.equilibrium.arc_length} for m in self.modes],
+            "start_sampled": plain(self.start_sampled),
+        }
