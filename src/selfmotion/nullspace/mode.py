@@ -47,7 +47,7 @@ def _curve(arm: Arm, q_or_curve: Any) -> SelfMotionCurve:
 
 def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller: Any = "cartesian-impedance", *,
                    posture: ArrayLike | None = None, control_rate: float = 1000.0, method: str = "auto",
-                   joint_dynamics: bool | JointDynamics = True, compensate_gravity: bool = True,
+                   joint_dynamics: bool | JointDynamics = True, compensate_gravity: bool | None = None,
                    **gains: Any) -> NullspaceMode:
     """The self-motion mode of ``controller`` along the curve through ``q`` (or a traced ``curve``).
 
@@ -62,7 +62,8 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
             where there is a law).
         joint_dynamics: ``True``: the damping, armature, friction the arm's URDF/MJCF declares; ``False``: none;
             or a :class:`JointDynamics`.
-        compensate_gravity: for a posture callable: add ``g`` (the usual robot-side compensation).
+        compensate_gravity: the torque includes ``+g``: a preset's option of that name; for a posture callable,
+            default True (the usual robot-side compensation).
         **gains: the preset's keywords (``nullspace_stiffness=...``, ...).
 
     Raises:
@@ -83,7 +84,10 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
                                 "there is no self-motion mode; start from a configuration inside the workspace")
     start = curve.q[0]
     posture_vector = None if posture is None else as_vector(posture, arm.n, "posture q_n")
-    resolved = resolve_law(arm, curve.target, start, controller, posture_vector, gains, compensate_gravity)
+    if isinstance(controller, str) and compensate_gravity is not None:
+        gains = {**gains, "compensate_gravity": compensate_gravity}
+    resolved = resolve_law(arm, curve.target, start, controller, posture_vector, gains,
+                           True if compensate_gravity is None else compensate_gravity)
     if method == "analytic" and resolved.law is None:
         raise InvalidInputError(f"{resolved.name} reports no nullspace_law: use method='probe' (or 'auto')")
     chosen = "analytic" if method != "probe" and resolved.law is not None else "probe"
