@@ -13,7 +13,8 @@ from selfmotion.controllers.nullspace_law import NullspaceLaw
 class MassWeightedController:
     """Franka-style task impedance plus ``P H (kp (q_n - q) - kv qd)`` (robosuite's ``nullspace_torques``).
 
-    ``P = I - J^T (J^+)^T`` the kinematic projector; gravity and Coriolis compensated.
+    ``P = I - J^T Jbar^T`` the dynamically consistent projector (robosuite's OSC), ``Jbar = H^-1 J^T Lambda``;
+    gravity and Coriolis compensated.
     """
 
     name = "mass-weighted-test"
@@ -30,7 +31,7 @@ class MassWeightedController:
     def nullspace_law(self) -> NullspaceLaw:
         n = self.arm.n
         return NullspaceLaw("mass-weighted", np.full(n, self.kp), np.full(n, self.kv), self.posture.copy(),
-                            "kinematic", 0.0, True, True)
+                            "dynamically-consistent", 0.0, True, True)
 
     def reset(self) -> None:
         self.inner.reset()
@@ -39,7 +40,9 @@ class MassWeightedController:
         tau = self.inner.step(q, qd, t)
         J, H = self.arm.jacobian(q), self.arm.inertia(q)
         tau0 = H @ (self.kp * (self.posture - q) - self.kv * qd)
-        tau = tau + tau0 - J.T @ (np.linalg.pinv(J).T @ tau0)
+        weighted = np.linalg.solve(H, J.T)  # H^-1 J^T
+        jbar = weighted @ np.linalg.inv(J @ weighted)  # H^-1 J^T Lambda
+        tau = tau + tau0 - J.T @ (jbar.T @ tau0)
         self.last_tau = tau
         self.last_qdd = np.linalg.solve(H, tau - self.arm.coriolis(q, qd) - self.arm.gravity(q))
         return tau

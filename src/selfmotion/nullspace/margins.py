@@ -46,25 +46,30 @@ def _slack(arm: Arm, q: Array) -> Array:
     return np.minimum(q - lower, upper - q)
 
 
+def walk(sigma: Array, star: float, direction: int, closed: bool) -> tuple[list[int], list[float]]:
+    """The sample indices from ``star`` one way (one lap at most on a closed curve) and their arc distances."""
+    length = float(sigma[-1] - sigma[0])
+    if closed:
+        count = sigma.size - 1  # one lap: the duplicate end sample dropped
+        base = int(np.searchsorted(sigma, star, side="right")) - 1
+        order = [(base + direction * k + (1 if direction > 0 else 0)) % count for k in range(count)]
+        return order, [float((sigma[i] - star) * direction % length) if length > 0 else 0.0 for i in order]
+    if direction > 0:
+        order = list(range(int(np.searchsorted(sigma, star, side="right")), sigma.size))
+    else:
+        order = list(range(int(np.searchsorted(sigma, star, side="left")) - 1, -1, -1))
+    return order, [float(abs(sigma[i] - star)) for i in order]
+
+
 def limit_margins(arm: Arm, along: AlongCurve, closed: bool, star: float, q_star: Array,
                   stiffness: float) -> tuple[LimitMargin, LimitMargin]:
     """The margins against (-1) and along (+1) the travel from the equilibrium at ``star``."""
-    sigma, length = along.arc_length, float(along.arc_length[-1] - along.arc_length[0])
+    sigma = along.arc_length
     slack = _slack(arm, along.q)
     star_slack = _slack(arm, q_star[None, :])[0]
     out = []
     for direction in (-1, 1):
-        if closed:
-            count = sigma.size - 1  # one lap: the duplicate end sample dropped
-            base = int(np.searchsorted(sigma, star, side="right")) - 1
-            order = [(base + direction * k + (1 if direction > 0 else 0)) % count for k in range(count)]
-            arcs = [(sigma[i] - star) * direction % length if length > 0 else 0.0 for i in order]
-        else:
-            if direction > 0:
-                order = list(range(int(np.searchsorted(sigma, star, side="right")), sigma.size))
-            else:
-                order = list(range(int(np.searchsorted(sigma, star, side="left")) - 1, -1, -1))
-            arcs = [abs(sigma[i] - star) for i in order]
+        order, arcs = walk(sigma, star, direction, closed)
         previous_arc, previous = 0.0, star_slack
         arc, joint, capacity = float("inf"), None, 0.0
         for i, a in zip(order, arcs):

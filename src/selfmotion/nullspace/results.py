@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -87,6 +87,23 @@ class NullspaceMode:
     start_sampled: SampledLimits
     loop_work: float | None
     joint_dynamics: JointDynamics
+    along: Any = field(repr=False, default=None)
+    exact_force: Callable[[float], float] | None = field(repr=False, default=None)
+
+    def disturbed(self, torque: Any, mode: StableMode | None = None) -> Any:
+        """Where a constant joint torque ``tau_d`` (n,) N m moves ``mode`` (default the start's): a
+        :class:`~selfmotion.nullspace.disturbance.DisturbedEquilibrium`."""
+        from ..errors import InvalidInputError
+        from ..validation import as_vector
+        from .disturbance import disturbed_equilibrium
+
+        chosen = self.start_mode if mode is None else mode
+        if chosen is None:
+            raise InvalidInputError("the start lies in no stable equilibrium's basin: give the mode to disturb")
+        assert self.exact_force is not None
+        posture = self.posture if self.posture is not None else self.curve.q[0]
+        return disturbed_equilibrium(self.curve, self.along, self.exact_force, posture, chosen,
+                                     as_vector(torque, self.curve.arm.n, "disturbance torque"))
 
     def mode_at(self, sigma: float) -> StableMode | None:
         """The stable mode whose basin holds ``sigma`` (a start at rest there ends at its minimum, with damping)."""
