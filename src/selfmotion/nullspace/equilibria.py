@@ -162,14 +162,18 @@ def basins(curve: SelfMotionCurve, equilibria: list[Equilibrium]) -> list[tuple[
             out.append((below[-1] if below else ridges[-1], above[0] if above else ridges[0]))
         elif curve.closed:
             out.append((start, end))
-        else:
-            out.append((below[-1] if below else start, above[0] if above else end))
+        else:  # an open curve's ends bound a basin too (nudged outward: the ends belong to it)
+            out.append((below[-1] if below else start - 1e-9, above[0] if above else end + 1e-9))
     return out
 
 
 def in_basin(sigma: float, basin: tuple[float, float], closed: bool) -> bool:
-    """Whether ``sigma`` lies in ``basin`` (a wrapping interval on a closed curve, see :func:`basins`)."""
+    """Whether ``sigma`` lies inside ``basin`` (a wrapping interval on a closed curve, see :func:`basins`).
+
+    The bounding maxima themselves belong to no basin (a start there is an unstable equilibrium); an open
+    curve's ends do.
+    """
     lo, hi = basin
     if closed and hi <= lo:
-        return sigma >= lo or sigma <= hi
-    return lo <= sigma <= hi
+        return sigma > lo or sigma < hi
+    return lo < sigma < hi
