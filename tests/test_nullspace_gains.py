@@ -66,5 +66,5 @@ def test_refusals(panda, curve):
         nullspace_gains(panda, curve)
     with pytest.raises(InvalidInputError, match="settle_time must be"):
         nullspace_gains(panda, curve, settle_time=-1.0)
-    with pytest.raises(InvalidInputError, match="nullspace_stiffness"):
+    with pytest.raises(InvalidInputError, match="not a torque controller with a posture spring"):
         nullspace_gains(panda, curve, "torque-min", settle_time=1.0)

@@ -57,6 +57,15 @@ _PUBLIC = {
     "speed_law_coefficients": "selfmotion.controller_speed_law",
     "predict_speed": "selfmotion.controller_speed_law",
     "FastestSelfMotion": "selfmotion.fastest",
+    "nullspace_mode": "selfmotion.nullspace",
+    "nullspace_gains": "selfmotion.nullspace",
+    "NullspaceMode": "selfmotion.nullspace",
+    "StableMode": "selfmotion.nullspace",
+    "Equilibrium": "selfmotion.nullspace",
+    "LimitMargin": "selfmotion.nullspace",
+    "SampledLimits": "selfmotion.nullspace",
+    "GainAdvice": "selfmotion.nullspace",
+    "JointDynamics": "selfmotion.nullspace",
 }
 
 # ``kinetics`` and ``atlas`` are both a module and its main function: import them

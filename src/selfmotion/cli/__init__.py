@@ -31,7 +31,7 @@ from typing import Any, NoReturn, Sequence, TextIO
 from ..errors import SelfMotionError
 
 #: Order of sub-commands in ``--help``; modules not named here come after.
-ORDER = ("paper", "kinetics", "trace", "fastest", "simulate", "atlas")
+ORDER = ("paper", "kinetics", "trace", "fastest", "simulate", "atlas", "nullspace")
 
 
 class OneLineParser(argparse.ArgumentParser):

@@ -91,10 +91,14 @@ def gain_flags(mode: NullspaceMode) -> tuple[str, ...]:
     return tuple(flags)
 
 
-def _names(preset: str) -> tuple[str, str | None]:
-    from .law import _accepts
+def _names(arm: Arm, preset: str) -> tuple[str, str | None]:
+    from ..controllers import CONTROLLERS, PAPER_SCHEMES
+    from .law import accepted_options
 
-    accepted = _accepts(preset)
+    if preset not in CONTROLLERS or preset in PAPER_SCHEMES:
+        raise InvalidInputError(f"{preset!r} is not a torque controller with a posture spring; choose one of: "
+                                f"{', '.join(c for c in CONTROLLERS if c not in PAPER_SCHEMES)}")
+    accepted = accepted_options(arm, preset)
     if "nullspace_stiffness" not in accepted:
         raise InvalidInputError(f"{preset} takes no nullspace_stiffness: nullspace_gains needs a preset with a "
                                 "posture spring")
@@ -120,11 +124,11 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
     for value, name in ((settle_time, "settle_time"), (damping_ratio, "damping_ratio")):
         if value is not None and not (np.isfinite(value) and value > 0):
             raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
-    stiffness_name, damping_name = _names(controller)
+    stiffness_name, damping_name = _names(arm, controller)
     kept = fixed.pop(stiffness_name, None)
     fixed.pop(damping_name or "", None)
-    common = dict(posture=posture, control_rate=control_rate, joint_dynamics=joint_dynamics)
-    unit = {stiffness_name: 1.0, **({damping_name: 1.0} if damping_name else {})}
+    common: dict[str, Any] = dict(posture=posture, control_rate=control_rate, joint_dynamics=joint_dynamics)
+    unit: dict[str, Any] = {stiffness_name: 1.0, **({damping_name: 1.0} if damping_name else {})}
     base = nullspace_mode(arm, q_or_curve, controller, **common, **unit, **fixed)
     start = base.start_mode
     if start is None:
@@ -144,7 +148,8 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
     zeta = DEFAULT_DAMPING_RATIO if damping_ratio is None else float(damping_ratio)
     if damping_name is None:  # one gain, damping tied to it
         def settle_of(log_s: float) -> float:
-            trial = nullspace_mode(arm, curve, controller, **common, **{stiffness_name: float(np.exp(log_s))}, **fixed)
+            trial_gains: dict[str, Any] = {stiffness_name: float(np.exp(log_s))}
+            trial = nullspace_mode(arm, curve, controller, **common, **trial_gains, **fixed)
             assert trial.start_mode is not None
             return trial.start_mode.settle_time
         scale = need
@@ -160,7 +165,7 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
             scale = need
         if damping_ratio is not None:
             unmet.append(f"damping_ratio: {controller} ties its damping to {stiffness_name}; zeta is what it is")
-        gains = {stiffness_name: scale}
+        gains: dict[str, Any] = {stiffness_name: scale}
     else:
         if settle_time is not None:
             omega = 4.0 / (zeta * settle_time) if zeta <= 1 else 4.0 / (settle_time * (zeta - np.sqrt(zeta ** 2 - 1)))

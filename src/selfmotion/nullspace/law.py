@@ -68,12 +68,9 @@ class ResolvedLaw:
     name: str
 
 
-def _accepts(scheme: str) -> set[str]:
-    from ..controllers import _TORQUE_CLASSES
-
-    cls = _TORQUE_CLASSES.get(scheme)
-    if cls is None:
-        return set()
+def accepted_options(arm: Arm, scheme: str) -> set[str]:
+    """The keyword options of the torque controller ``scheme`` (built once with its defaults to find its class)."""
+    cls = type(controller(arm, scheme))
     return {name for name, p in inspect.signature(cls).parameters.items() if p.kind is inspect.Parameter.KEYWORD_ONLY}
 
 
@@ -88,7 +85,7 @@ def resolve_law(arm: Arm, target: Any, start: Array, given: Any, posture: Array 
             raise InvalidInputError(f"unknown controller {given!r}; choose one of: "
                                     f"{', '.join(c for c in CONTROLLERS if c not in PAPER_SCHEMES)}")
         options = dict(gains)
-        accepted = _accepts(given)
+        accepted = accepted_options(arm, given)
         if "target" in accepted:
             options.setdefault("target", target)
         if "posture" in accepted:

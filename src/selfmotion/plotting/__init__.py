@@ -21,6 +21,7 @@ _PUBLIC = {
     "plot_simulation_comparison": "selfmotion.plotting.simulation",
     "plot_atlas": "selfmotion.plotting.atlas",
     "plot_fastest": "selfmotion.plotting.fastest",
+    "plot_nullspace_mode": "selfmotion.plotting.nullspace",
 }
 
 __all__ = sorted(_PUBLIC)
