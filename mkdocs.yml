@@ -35,6 +35,7 @@ nav:
   - Which scheme should I use?: which-scheme.md
   - Fastest self-motion: fastest.md
   - Why does my elbow drift?: elbow-drift.md
+  - Choosing null-space gains: nullspace-gains.md
   - Command line: cli.md
   - Panda atlases on a cluster: atlas-cluster.md
   - Guarantees: guarantees.md
@@ -49,6 +50,7 @@ nav:
       - Simulation: api/simulation.md
       - Fastest self-motion: api/fastest.md
       - Controllers: api/controllers.md
+      - Null-space gains: api/nullspace.md
       - MuJoCo engine: api/engines.md
       - Paper reproduction: api/paper.md
       - Atlas: api/atlas.md
