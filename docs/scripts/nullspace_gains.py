@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 import selfmotion as sm
-from selfmotion.controllers import CartesianImpedanceController
+from selfmotion.controllers import OperationalSpaceController
 from selfmotion.controllers.nullspace_law import NullspaceLaw
 from selfmotion.engines.mujoco import simulate_mujoco
 from selfmotion.nullspace import nullspace_gains, nullspace_mode
@@ -41,13 +41,13 @@ PUSH = 0.2
 
 
 class MassWeighted:
-    """Task impedance plus ``(I - J^T Jbar^T) H (kp (q_n - q) - kv qd)``: robosuite's OSC null-space law."""
+    """Operational-space task control plus ``(I - J^T Jbar^T) H (kp (q_n - q) - kv qd)``: robosuite's OSC."""
 
     name = "mass-weighted"
 
     def __init__(self, arm: Any, posture: np.ndarray, kp: float, kv: float, target: Any, **task: Any) -> None:
         self.arm, self.posture, self.kp, self.kv = arm, posture, kp, kv
-        self.inner = CartesianImpedanceController(arm, target=target, **task)
+        self.inner = OperationalSpaceController(arm, target=target, **task)
         self.last_qdd, self.last_tau = np.zeros(arm.n), np.zeros(arm.n)
 
     @property
@@ -114,7 +114,7 @@ def settle_table() -> list[str]:
              ("panda", READY, "operational-space", dict(nullspace_stiffness=20.0, nullspace_damping=2.5), {}),
              ("panda", READY, "mass-weighted", dict(kp=64.0, kv=11.0), {}),
              ("baxter", BAXTER, "operational-space", dict(nullspace_stiffness=5.0, nullspace_damping=0.3), STIFF_TASK),
-             ("baxter", BAXTER, "mass-weighted", dict(kp=64.0, kv=5.0), dict(stiffness=(2000.0, 200.0))),
+             ("baxter", BAXTER, "mass-weighted", dict(kp=64.0, kv=5.0), STIFF_TASK),
              ("tiago_pro", TIAGO_PRO, "operational-space", dict(nullspace_stiffness=5.0, nullspace_damping=0.5),
               STIFF_TASK)]
     for robot, q, law, gains, task in cases:
@@ -229,35 +229,39 @@ def checks_table() -> list[str]:
 def isaac_table() -> list[str]:
     panda = sm.load("panda")
     centre = 0.5 * (panda.limits.lower + panda.limits.upper)
-    curve = sm.trace(panda, ISAAC)
     task = dict(stiffness=500.0, task_damping=2.0 * np.sqrt(500.0))
-    soft = nullspace_mode(panda, curve, "operational-space", nullspace_stiffness=1.0, posture=centre, **task)
-    stable = min(soft.modes, key=lambda m: m.margin_minus.arc)
-    star = stable.equilibrium
+    first = nullspace_mode(panda, ISAAC, "operational-space", nullspace_stiffness=1.0, posture=centre, **task)
+    near = min(first.modes, key=lambda m: m.margin_minus.arc).equilibrium
+    curve = sm.trace(panda, near.q)  # traced from that equilibrium: it is the start's
     bias = np.zeros(7)
     bias[0] = -0.2
     advice = nullspace_gains(panda, curve, "operational-space", damping_ratio=0.7, disturbance=bias,
                              posture=centre, **task)
     needed = advice.gains["nullspace_stiffness"]
-    rows = [f"Posture q_n = the joint-range centres, tip held at its pose at q = {np.round(ISAAC, 3).tolist()}; the "
-            f"equilibrium at sigma = {star.arc_length:.3f} rad is {stable.margin_minus.arc:.3f} rad of arc from joint"
-            f" {stable.margin_minus.joint + 1}'s limit. A -0.2 N m bias on joint 1 (friction, a cable, a model error);"
-            f" operational-space control, task stiffness 500 1/s^2. The linear rule asks K_n >= {needed:.3g} N m/rad.",
-            "", "| K_n (N m/rad) | zeta | predicted | MuJoCo, 8 s | max tip error (mm) |", "|---|---|---|---|---|"]
-    for stiffness in (1.0, 0.5 * needed, 1.5 * needed, 10.0):
-        mode = nullspace_mode(panda, curve, "operational-space", nullspace_stiffness=stiffness, posture=centre, **task)
-        here = mode.mode_at(star.arc_length)
+    start = advice.mode.start_mode
+    rows = [f"Posture q_n = the joint-range centres (off the curve), tip held at its pose at q ="
+            f" {np.round(ISAAC, 3).tolist()}; the equilibrium q* = {np.round(near.q, 3).tolist()} is"
+            f" {start.margin_minus.arc:.3f} rad of arc from joint {start.margin_minus.joint + 1}'s limit. A -0.2 N m"
+            " bias on joint 1 (friction, a cable, a model error); operational-space control, task stiffness 500"
+            f" 1/s^2, D_n for zeta = 0.7. The linear rule `K_n >= |u^T tau_d| / (k1 margin)` asks K_n >= {needed:.3g}"
+            " N m/rad.", "", "| K_n (N m/rad) | D_n (N m s/rad) | predicted | MuJoCo, 6 s | max tip error (mm) |",
+            "|---|---|---|---|---|"]
+    for stiffness in (0.1, 0.5 * needed, needed, 1.5 * needed, 10.0):
+        damping = nullspace_gains(panda, curve, "operational-space", damping_ratio=0.7, posture=centre,
+                                  nullspace_stiffness=stiffness, **task).gains["nullspace_damping"]
+        options = dict(nullspace_stiffness=stiffness, nullspace_damping=damping, posture=centre, **task)
+        mode = nullspace_mode(panda, curve, "operational-space", **options)
+        here = mode.start_mode
         pushed = mode.disturbed(bias, here)
         q0 = here.equilibrium.q
-        result = run(panda, q0, Biased(preset(panda, q0, "operational-space", nullspace_stiffness=stiffness,
-                                              posture=centre, **task), bias), 8.0)
+        result = run(panda, q0, Biased(preset(panda, q0, "operational-space", **options), bias), 6.0)
         joint = here.margin_minus.joint
         low, high = panda.limits.lower[joint], panda.limits.upper[joint]
-        crossed = bool(np.any((result.q[:, joint] < low) | (result.q[:, joint] > high)))
+        outside = (result.q[:, joint] < low) | (result.q[:, joint] > high)
         said = f"joint {joint + 1} reaches its limit" if pushed.reaches_limit else f"moves {pushed.shift:.4f} rad"
-        seen = (f"joint {joint + 1} passes its limit at t = {result.t[np.argmax((result.q[:, joint] < low) | (result.q[:, joint] > high))]:.2f} s"
-                if crossed else f"stays inside, moves {result.arc_length[-1]:.4f} rad")
-        rows.append(f"| {stiffness:.3g} | {here.damping_ratio:.2f} | {said} | {seen} | {1e3 * result.task_error.max():.2f} |")
+        seen = (f"joint {joint + 1} passes its limit at t = {result.t[np.argmax(outside)]:.2f} s" if outside.any()
+                else f"stays inside, moves {result.arc_length[-1]:.4f} rad")
+        rows.append(f"| {stiffness:.3g} | {damping:.3g} | {said} | {seen} | {1e3 * result.task_error.max():.2f} |")
     return rows
 
 

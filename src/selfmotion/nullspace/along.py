@@ -21,7 +21,7 @@ Angles: the traced curve's joints are continuous (a closed loop drifts by 2 pi i
 error is taken at the *physical* angle: a joint whose limits span less than 2 pi at the representative
 modulo 2 pi inside (or nearest) its limits; any other revolute joint (continuous) modulo 2 pi nearest
 to ``q_n``. Where that representative jumps (outside the limits) ``f`` jumps too: those intervals are
-marked (:attr:`AlongCurve.jumps`).
+marked (``AlongCurve.jumps``).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Fit a simulated elbow response to the linear mode ``m x'' + d x' + k x = 0``: ``omega``, ``zeta``, settle time.
 
-Used to check :func:`~selfmotion.nullspace_mode` against a simulation (MuJoCo): the arc position
+Used to check :func:`~selfmotion.nullspace.mode.nullspace_mode` against a simulation (MuJoCo): the arc position
 ``x(t) = sigma(t) - sigma*`` is fitted, by least squares, to the free response of
 ``x'' + 2 zeta omega x' + omega^2 x = 0`` from its own initial position and velocity (fitted too),
 ``x = A e^{r1 t} + B e^{r2 t}``, ``r = -zeta omega +- omega sqrt(zeta^2 - 1)`` (complex when underdamped).

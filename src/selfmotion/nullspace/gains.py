@@ -111,8 +111,10 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
                     control_rate: float = 1000.0, joint_dynamics: Any = True, **fixed: Any) -> GainAdvice:
     """The gains of ``controller``'s parameterization that meet the requests at the start's equilibrium.
 
+    ``arm``, ``q_or_curve``, ``posture``, ``control_rate``, ``joint_dynamics``: as
+    :func:`~selfmotion.nullspace.mode.nullspace_mode`.
+
     Args:
-        arm, q_or_curve, posture, control_rate, joint_dynamics: as :func:`~selfmotion.nullspace_mode`.
         controller: a preset name with a ``nullspace_stiffness`` option.
         settle_time: 2 % settle time, s.  damping_ratio: ``zeta``.
         disturbance: a constant joint torque budget ``tau_d`` (n,), N m, to keep inside the margin.

@@ -3,8 +3,8 @@
 THEORY.md, "How much room it has": the null-space margin is the arc length from ``sigma*`` to the first
 joint-limit crossing along the curve, each way. A constant unmodelled torque ``tau_d`` moves the
 equilibrium by ``u^T tau_d / k`` (linear), so the margin absorbs ``k * margin`` N m of generalized force
-(the linear estimate, :attr:`LimitMargin.linear_capacity`); the exact figure is the largest restoring force
-``|f|`` the law supplies between ``sigma*`` and the crossing (:attr:`LimitMargin.capacity`): a larger
+(the linear estimate, ``LimitMargin.linear_capacity``); the exact figure is the largest restoring force
+``|f|`` the law supplies between ``sigma*`` and the crossing (``LimitMargin.capacity``): a larger
 disturbance has no equilibrium before the limit and drives the elbow into it.
 """
 

@@ -1,4 +1,4 @@
-"""The frozen results of :func:`selfmotion.nullspace_mode` (THEORY.md, "The self-motion mode of a controller")."""
+"""The frozen results of :func:`~selfmotion.nullspace.mode.nullspace_mode` (THEORY.md, "The self-motion mode of a controller")."""
 
 from __future__ import annotations
 
@@ -52,7 +52,7 @@ class StableMode:
 
 @dataclass(frozen=True, eq=False)
 class NullspaceMode:
-    """The self-motion mode of a controller along a traced curve (see :func:`selfmotion.nullspace_mode`).
+    """The self-motion mode of a controller along a traced curve (see :func:`~selfmotion.nullspace.mode.nullspace_mode`).
 
     Attributes:
         curve: the traced :class:`~selfmotion.curve.SelfMotionCurve`.
