@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 import selfmotion as sm
 from selfmotion.errors import InvalidInputError, RedundancyError
@@ -199,3 +200,30 @@ def test_refusals(panda, curve, planar):
         nullspace_mode(panda, curve, nullspace_stiffness=-1.0)
     with pytest.raises(RedundancyError):
         nullspace_mode(sm.load("planar2"), np.array([0.3, 0.5]))
+
+
+@settings(max_examples=12, deadline=None)
+@given(offset=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3), stiffness=st.floats(0.5, 50.0),
+       damping=st.floats(0.0, 10.0))
+def test_analytic_and_probed_modes_agree_for_any_posture(planar, planar_curve, offset, stiffness, damping):
+    posture = planar_curve.q[0] + np.asarray(offset)
+    gains = dict(nullspace_stiffness=stiffness, nullspace_damping=damping, posture=posture)
+    analytic = nullspace_mode(planar, planar_curve, "operational-space", **gains)
+    probed = nullspace_mode(planar, planar_curve, "operational-space", method="probe", **gains)
+    scale = np.max(np.abs(analytic.force))
+    np.testing.assert_allclose(probed.force, analytic.force, atol=1e-8 * max(scale, 1.0))
+    np.testing.assert_allclose(probed.damping, analytic.damping, rtol=1e-6, atol=1e-9)
+    assert [e.kind for e in probed.equilibria] == [e.kind for e in analytic.equilibria]
+    for a, b in zip(analytic.equilibria, probed.equilibria):
+        assert a.arc_length == pytest.approx(b.arc_length, abs=1e-7)
+        if a.kind != "cusp":
+            assert a.stiffness == pytest.approx(b.stiffness, rel=1e-4, abs=1e-4 * stiffness)
+    # a stable equilibrium is a minimum of V = (q - q_n)^T K_n (q - q_n) / 2 against the samples around it
+    reference = 0.5 * stiffness * np.sum((analytic.q[0] - posture) ** 2)
+    for m in analytic.modes:
+        e = m.equilibrium
+        here = 0.5 * stiffness * np.sum((e.q - posture) ** 2) - reference
+        j = int(np.searchsorted(analytic.arc_length, e.arc_length))
+        for k in (j - 2, j + 2):
+            if 0 <= k < analytic.arc_length.size and not analytic.curve.singular_points:
+                assert here <= analytic.potential[k] + 1e-9
