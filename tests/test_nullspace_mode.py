@@ -224,6 +224,6 @@ def test_analytic_and_probed_modes_agree_for_any_posture(planar, planar_curve, o
         e = m.equilibrium
         here = 0.5 * stiffness * np.sum((e.q - posture) ** 2) - reference
         j = int(np.searchsorted(analytic.arc_length, e.arc_length))
-        for k in (j - 2, j + 2):
-            if 0 <= k < analytic.arc_length.size and not analytic.curve.singular_points:
-                assert here <= analytic.potential[k] + 1e-9
+        if j < 2 or j + 2 >= analytic.arc_length.size or analytic.along.jumps[j - 2:j + 2].any():
+            continue  # next to the curve's end or to a wrap of a posture angle (a cusp): V jumps there
+        assert here <= min(analytic.potential[j - 2], analytic.potential[j + 2]) + 1e-9
