@@ -55,7 +55,10 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
         arm: an arm with one degree of redundancy.
         q_or_curve: a start configuration (n,), rad (traced here), or a :class:`SelfMotionCurve` of ``arm``.
         controller: a preset name (built with ``gains``, the curve's target and ``posture``), a controller step
-            object (its ``nullspace_law`` if it has one, probed otherwise), or a posture law ``tau_0(q, qd)``.
+            object (its ``nullspace_law`` if it has one, probed otherwise; it is stepped once at the curve's start,
+            its first step, so that it takes its held tip and posture there), or a posture law ``tau_0(q, qd)``
+            (compared with the curve modulo 2 pi where a joint is continuous: a cusp of ``V`` where ``|q - q_n|``
+            passes pi, which a controller fed the raw angle does not have).
         posture: ``q_n`` (n,), rad, for a preset; default the curve's start.
         control_rate: the control loop's rate for the sampled-control check, Hz.
         method: ``"analytic"`` (the controller's NullspaceLaw), ``"probe"`` (its torque), ``"auto"`` (analytic
