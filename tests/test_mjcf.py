@@ -280,6 +280,8 @@ def test_a_position_servo_loads_for_kinetics_and_is_refused_for_simulation(tmp_p
     qd0 = initial_self_motion(arm, Q7, 0.2, "+")
     with pytest.raises(UrdfError, match="actuator 'servo3' is a position servo .*make it a <motor>"):
         simulate(arm, Q7, qd0, "pseudoinverse", 0.01, engine="mujoco", samples=3)
+    with pytest.raises(UrdfError, match="actuator 'servo3' is a position servo"):  # the built-in engine too
+        simulate(arm, Q7, qd0, "pseudoinverse", 0.01, samples=3)
     with pytest.raises(UrdfError, match="servo3"):
         arm.check_simulable()
     assert _panda_like().unmodelled_actuation() == ()  # motors push nothing at zero control; the gripper is locked

@@ -236,6 +236,9 @@ def simulate(
                            "control_rate")
         if scheme in PAPER_SCHEMES and feedback_gains is None:
             feedback_gains = default_sampled_feedback(rate)
+    check_simulable = getattr(arm, "check_simulable", None)  # an MJCF servo: neither engine may run it as a torque arm
+    if check_simulable is not None:
+        check_simulable()
     ctl = build_controller(arm, q0, scheme, task, feedback_gains, damping, controller_options)
     gains = _feedback(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
     if engine == "mujoco":
