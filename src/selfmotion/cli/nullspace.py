@@ -29,12 +29,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--controller", default="cartesian-impedance", metavar="PRESET",
                         help="a torque controller of `selfmotion simulate --scheme` (cartesian-impedance, ...)")
     parser.add_argument("--nullspace-stiffness", type=float, default=None, metavar="K",
-                        help="K_n, N m/rad (the preset's nullspace_stiffness)")
+                        help="the posture stiffness under the preset's own name: K_n, N m/rad (nullspace_stiffness; "
+                             "franka-ros k_ns), robosuite-osc's nullspace_kp, isaaclab-osc's nullspace_stiffness "
+                             "(1/s^2); default the preset's own (10 for cartesian-impedance / operational-space)")
     parser.add_argument("--nullspace-damping", type=float, default=None, metavar="D",
-                        help="D_n, N m s/rad (default the preset's, e.g. 2 sqrt(K_n))")
+                        help="D_n, N m s/rad (isaaclab-osc: 1/s, given to it as nullspace_damping_ratio "
+                             "D / (2 sqrt(K))); refused where the preset ties it (franka-ros, robosuite-osc)")
     parser.add_argument("--posture", nargs="+", type=float, default=None, metavar="Q",
                         help="posture q_n (n values, rad); default --q")
-    parser.add_argument("--control-rate", type=float, default=1000.0, help="control loop rate, Hz")
+    parser.add_argument("--control-rate", type=float, default=None,
+                        help="control loop rate, Hz (default the preset's own: Franka 1000, robosuite-osc 500, "
+                             "isaaclab-osc 120; else 1000)")
     parser.add_argument("--no-joint-dynamics", action="store_true",
                         help="leave out the joint damping/armature the robot's URDF/MJCF declares")
     parser.add_argument("--disturbance", type=float, default=None, metavar="NM",
@@ -48,12 +53,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _gains(args: argparse.Namespace) -> dict[str, Any]:
-    gains: dict[str, Any] = {}
-    if args.nullspace_stiffness is not None:
-        gains["nullspace_stiffness"] = args.nullspace_stiffness
-    if args.nullspace_damping is not None:
-        gains["nullspace_damping"] = args.nullspace_damping
-    return gains
+    """The --nullspace-* values under the controller's own option names (nullspace.parameterization)."""
+    from ..nullspace.parameterization import parameterization
+
+    names = parameterization(args.controller)
+    stiffness, damping = args.nullspace_stiffness, args.nullspace_damping
+    if names.stiffness is None:
+        if stiffness is not None or damping is not None:
+            raise InvalidInputError(f"{args.controller} has no null-space term: drop --nullspace-stiffness/"
+                                    "--nullspace-damping (its elbow is free)")
+        return {}
+    if damping is not None and names.damping_form == "tied":
+        raise InvalidInputError(f"{args.controller} ties its null-space damping to its stiffness "
+                                f"({names.tied_name}): drop --nullspace-damping")
+    if stiffness is None:
+        if damping is not None and names.damping_form == "ratio":
+            raise InvalidInputError(f"{args.controller} takes its damping as a ratio of 2 sqrt(K): give "
+                                    "--nullspace-stiffness with --nullspace-damping")
+        if damping is not None:
+            return {names.damping: damping}  # type: ignore[dict-item]
+        return {}
+    return names.options(stiffness, damping)
+
+
+def _default_gains(controller: str) -> dict[str, Any]:
+    """The general laws' K_n = 10 N m/rad default here (theirs is 0, a free elbow); a preset keeps its own."""
+    from ..controllers import TORQUE_CONTROLLERS
+
+    return {"nullspace_stiffness": 10.0} if controller in TORQUE_CONTROLLERS else {}
 
 
 def _disturbance(mode: Any, size: float | None) -> np.ndarray | None:
@@ -85,18 +112,19 @@ def run(args: argparse.Namespace) -> int:
     curve = trace(arm, q, progress=True)
     options: dict[str, Any] = dict(posture=posture, control_rate=args.control_rate,
                                    joint_dynamics=not args.no_joint_dynamics)
-    gains = _gains(args)
-    if "nullspace_stiffness" not in gains and args.settle_time is None:
-        gains["nullspace_stiffness"] = 10.0
-    first: dict[str, Any] = {"nullspace_stiffness": 1.0, **gains}
-    mode = nullspace_mode(arm, curve, args.controller, **options, **first)
-    torque = _disturbance(mode, args.disturbance)
+    from ..nullspace.parameterization import parameterization
+
+    stiffness_name = parameterization(args.controller).stiffness
+    given = _gains(args)
+    gains = {**_default_gains(args.controller), **given}
+    mode = nullspace_mode(arm, curve, args.controller, **options, **gains)
+    torque = None if mode.free is not None else _disturbance(mode, args.disturbance)
     advice = None
     if args.settle_time is not None or args.damping_ratio is not None:
-        fixed = {} if args.settle_time is not None else {k: v for k, v in gains.items() if k == "nullspace_stiffness"}
+        fixed = {} if args.settle_time is not None else {k: v for k, v in given.items() if k == stiffness_name}
         advice = nullspace_gains(arm, curve, args.controller, settle_time=args.settle_time,
                                  damping_ratio=args.damping_ratio, disturbance=torque, **options, **fixed)
-    if "nullspace_stiffness" not in _gains(args) and advice is not None:
+    if stiffness_name not in given and advice is not None and advice.mode.free is None:
         mode = advice.mode
     flags = gain_flags(mode)
     summary = mode.to_dict()
@@ -107,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
         summary["recommended"] = {"gains": advice.gains, "damping_ratio": advice.damping_ratio,
                                   "settle_time": advice.settle_time, "omega": advice.omega,
                                   "stiffness": advice.stiffness, "unmet": list(advice.unmet),
-                                  "flags": list(advice.flags)}
+                                  "flags": list(advice.flags), "tied": advice.tied}
     if args.plot:
         import matplotlib.pyplot as plt
 
@@ -143,7 +171,11 @@ def _print(mode: Any, summary: dict[str, Any]) -> None:
         bend = "" if e.stiffness_curvature is None else f"{e.stiffness_curvature:.4g}"
         print(f"  {e.arc_length:10.4f} {e.kind:>8} {e.stiffness:12.4g} {spring:>9} {bend:>10} {str(e.within_limits):>9}")
     start = mode.start_mode
-    if start is None:
+    if mode.free is not None:
+        free = mode.free
+        print(f"  {free.reason}: m {free.mass:.4g} kg m^2, joints' own damping {free.arm_damping:.3g} N m s/rad,"
+              f" a push coasts with time constant m/d {free.decay_time:.3g} s")
+    elif start is None:
         print("  the start lies in no stable basin")
     else:
         e = start.equilibrium
@@ -162,7 +194,7 @@ def _print(mode: Any, summary: dict[str, Any]) -> None:
         print(f"  disturbance {max(np.abs(d['torque'])):.4g} N m: the elbow {where} (linear {d['linear_shift']:.4g} rad)")
     if "recommended" in summary:
         r = summary["recommended"]
-        gains = ", ".join(f"{k} {v:.4g}" for k, v in r["gains"].items())
+        gains = ", ".join(f"{k} {v:.4g}" for k, v in {**r["gains"], **r["tied"]}.items()) or "none"
         print(f"  recommended: {gains} (zeta {r['damping_ratio']:.3g}, settle {r['settle_time']:.3g} s)")
         for text in r["unmet"]:
             print(f"    not met: {text}")

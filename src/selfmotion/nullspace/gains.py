@@ -10,8 +10,13 @@ at unit gains gives, at the start's equilibrium:
   ``s = m omega^2 / k1``, ``D = (2 zeta sqrt(k m) - d_arm) / d1``;
 * a damping ratio alone: ``D`` for the stiffness given (or the disturbance's);
 * a disturbance ``tau_d``: ``s >= |u^T tau_d| / (k1 margin)`` (the margin the way it pushes);
-* a preset whose damping is tied to its stiffness (franka_ros: ``D_n = 2 sqrt(k_ns)``) has one gain:
-  ``s`` is solved for the settle time, and a damping ratio is what it is (``zeta = 1 / sqrt(m)`` on the curve).
+* a preset whose damping is tied to its stiffness (franka_ros: ``D_n = 2 sqrt(k_ns)``; robosuite:
+  ``kv = 2 sqrt(kp)``) has one gain: ``s`` is solved for the settle time, and a damping ratio is what it is
+  (``zeta = 1 / sqrt(m)`` for Franka's, 1 for robosuite's, on the curve);
+* a preset that takes a damping ratio (IsaacLab's ``nullspace_damping_ratio``) gets ``D / (2 sqrt(s))``;
+* a preset with no posture term (libfranka) has no gain: the advice says the elbow is free.
+
+Gains come back under each preset's own option names (:mod:`.parameterization`).
 
 Then the recommended gains are analysed once more (:func:`gain_flags`): zero or negative damping,
 ``zeta < 0.3``, the sampled loop past its limit, ``k < 0`` are flagged.
@@ -29,6 +34,7 @@ from scipy.optimize import brentq
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from .mode import nullspace_mode, settle_time as settle_formula
+from .parameterization import GainParameterization, parameterization
 from .results import NullspaceMode
 
 #: Damping ratio of a settle-time request that names none.
@@ -48,6 +54,8 @@ class GainAdvice:
         unmet: the requests that cannot be met there, each with why (empty if all are met).
         flags: dangerous properties of the recommended gains (see :func:`gain_flags`).
         mode: the :class:`NullspaceMode` with the recommended gains.
+        tied: the damping the preset derives from the stiffness (franka-ros ``2 sqrt(k_ns)``, robosuite ``kv``),
+            under the source's name: not an option to pass.
     """
 
     gains: dict[str, float]
@@ -59,12 +67,16 @@ class GainAdvice:
     unmet: tuple[str, ...]
     flags: tuple[str, ...]
     mode: NullspaceMode = field(repr=False)
+    tied: dict[str, float] = field(default_factory=dict)
 
 
 def gain_flags(mode: NullspaceMode) -> tuple[str, ...]:
     """Dangerous gains, before anything runs: ``d <= 0``, ``zeta < 0.3``, a sampled loop past its limit, ``k < 0``."""
     flags: list[str] = []
     start = mode.start_mode
+    if mode.free is not None:
+        return (f"{mode.free.reason}: nothing holds it (decay time of a push m/d_arm = {mode.free.decay_time:.3g}"
+                " s; a constant torque drifts it without bound)",)
     if start is None:
         near = min(mode.equilibria, key=lambda e: abs(e.arc_length - mode.start_arc), default=None)
         if near is not None and near.kind == "maximum":
@@ -91,34 +103,55 @@ def gain_flags(mode: NullspaceMode) -> tuple[str, ...]:
     return tuple(flags)
 
 
-def _names(arm: Arm, preset: str) -> tuple[str, str | None]:
-    from ..controllers import CONTROLLERS, PAPER_SCHEMES
+def _checked_parameterization(arm: Arm, controller: str) -> GainParameterization:
+    """The controller's :class:`GainParameterization`, its option names checked against the controller's own."""
     from .law import accepted_options
 
-    if preset not in CONTROLLERS or preset in PAPER_SCHEMES:
-        raise InvalidInputError(f"{preset!r} is not a torque controller with a posture spring; choose one of: "
-                                f"{', '.join(c for c in CONTROLLERS if c not in PAPER_SCHEMES)}")
-    accepted = accepted_options(arm, preset)
-    if "nullspace_stiffness" not in accepted:
-        raise InvalidInputError(f"{preset} takes no nullspace_stiffness: nullspace_gains needs a preset with a "
-                                "posture spring")
-    return "nullspace_stiffness", ("nullspace_damping" if "nullspace_damping" in accepted else None)
+    names = parameterization(controller)
+    accepted = accepted_options(arm, controller)
+    missing = [n for n in (names.stiffness, names.damping) if n is not None and n not in accepted]
+    if missing:  # a controller renamed its options: fail loudly rather than pass a wrong keyword
+        raise InvalidInputError(f"{controller} no longer takes {', '.join(missing)}; its options: "
+                                f"{', '.join(sorted(accepted))}")
+    return names
+
+
+def _default_stiffness(arm: Arm, controller: str, fixed: dict[str, Any]) -> float:
+    """The preset's own posture stiffness ``s`` (its default), from the law it reports."""
+    from ..controllers import controller as build
+
+    options = {k: v for k, v in fixed.items() if k not in ("target", "task", "posture")}
+    law = getattr(build(arm, controller, **options), "nullspace_law", None)
+    return 0.0 if law is None else float(np.max(law.stiffness))
+
+
+def _free_advice(mode: NullspaceMode, names: GainParameterization, requests: list[str]) -> GainAdvice:
+    """No posture term (libfranka): nothing to tune; say so for every request."""
+    free = mode.free
+    assert free is not None
+    unmet = tuple(f"{request}: {free.reason}; {names.controller} has no null-space gain to set"
+                  for request in requests)
+    return GainAdvice(gains={}, stiffness=0.0, damping=free.arm_damping, damping_ratio=float("nan"),
+                      settle_time=float("inf"), omega=0.0, unmet=unmet, flags=gain_flags(mode), mode=mode)
 
 
 def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impedance", *,
                     settle_time: float | None = None, damping_ratio: float | None = None,
                     disturbance: ArrayLike | None = None, posture: ArrayLike | None = None,
-                    control_rate: float = 1000.0, joint_dynamics: Any = True, **fixed: Any) -> GainAdvice:
+                    control_rate: float | None = None, joint_dynamics: Any = True, **fixed: Any) -> GainAdvice:
     """The gains of ``controller``'s parameterization that meet the requests at the start's equilibrium.
 
     ``arm``, ``q_or_curve``, ``posture``, ``control_rate``, ``joint_dynamics``: as
     :func:`~selfmotion.nullspace.mode.nullspace_mode`.
 
     Args:
-        controller: a preset name with a ``nullspace_stiffness`` option.
+        controller: a torque controller or preset (:mod:`.parameterization`): the gains come back under its own
+            option names (``nullspace_stiffness`` and ``nullspace_damping``; franka-ros's one
+            ``nullspace_stiffness``; robosuite-osc's ``nullspace_kp``; isaaclab-osc's ``nullspace_stiffness`` and
+            ``nullspace_damping_ratio``); libfranka has none: the advice says the elbow is free.
         settle_time: 2 % settle time, s.  damping_ratio: ``zeta``.
         disturbance: a constant joint torque budget ``tau_d`` (n,), N m, to keep inside the margin.
-        **fixed: other options of the preset (task gains, ``nullspace_stiffness`` to keep when only a damping
+        **fixed: other options of the preset (task gains, the stiffness option to keep when only a damping
             ratio is asked).
     """
     if settle_time is None and damping_ratio is None and disturbance is None:
@@ -126,18 +159,23 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
     for value, name in ((settle_time, "settle_time"), (damping_ratio, "damping_ratio")):
         if value is not None and not (np.isfinite(value) and value > 0):
             raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
-    stiffness_name, damping_name = _names(arm, controller)
-    kept = fixed.pop(stiffness_name, None)
-    fixed.pop(damping_name or "", None)
+    names = _checked_parameterization(arm, controller)
     common: dict[str, Any] = dict(posture=posture, control_rate=control_rate, joint_dynamics=joint_dynamics)
-    unit: dict[str, Any] = {stiffness_name: 1.0, **({damping_name: 1.0} if damping_name else {})}
+    if names.stiffness is None:
+        requests = [name for name, value in (("settle_time", settle_time), ("damping_ratio", damping_ratio),
+                                             ("disturbance", disturbance)) if value is not None]
+        return _free_advice(nullspace_mode(arm, q_or_curve, controller, **common, **fixed), names, requests)
+    stiffness_name = names.stiffness
+    kept = fixed.pop(stiffness_name, None)
+    kept_damping = fixed.pop(names.damping or "", None)
+    unit = names.options(1.0, 1.0)
     base = nullspace_mode(arm, q_or_curve, controller, **common, **unit, **fixed)
     start = base.start_mode
     if start is None:
         raise InvalidInputError("the start lies in no stable equilibrium's basin for this posture: no gains make it "
                                 "settle there (move the posture onto the curve or toward the centre of curvature)")
     curve, k1, m, d_arm = base.curve, start.equilibrium.stiffness, start.mass, start.arm_damping
-    d1 = start.controller_damping
+    d1 = start.controller_damping / names.damping_gain(1.0, unit.get(names.damping or ""))  # d per unit D
     unmet: list[str] = []
     need = 0.0
     if disturbance is not None:
@@ -148,10 +186,9 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
         if margin.arc == 0:
             unmet.append("disturbance: the equilibrium is at a joint limit already")
     zeta = DEFAULT_DAMPING_RATIO if damping_ratio is None else float(damping_ratio)
-    if damping_name is None:  # one gain, damping tied to it
+    if names.damping_form == "tied":  # one gain, damping tied to it
         def settle_of(log_s: float) -> float:
-            trial_gains: dict[str, Any] = {stiffness_name: float(np.exp(log_s))}
-            trial = nullspace_mode(arm, curve, controller, **common, **trial_gains, **fixed)
+            trial = nullspace_mode(arm, curve, controller, **common, **names.options(float(np.exp(log_s))), **fixed)
             assert trial.start_mode is not None
             return trial.start_mode.settle_time
         scale = need
@@ -162,12 +199,14 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
                 unmet.append(f"settle_time: no {stiffness_name} in [1e-4, 1e5] gives {settle_time:g} s")
         elif kept is not None:
             scale = float(kept)
+        elif need == 0.0:
+            scale = _default_stiffness(arm, controller, fixed)
         if scale < need:
             unmet.append(f"settle_time: the disturbance needs {stiffness_name} >= {need:.4g} (settles faster)")
             scale = need
         if damping_ratio is not None:
             unmet.append(f"damping_ratio: {controller} ties its damping to {stiffness_name}; zeta is what it is")
-        gains: dict[str, Any] = {stiffness_name: scale}
+        gains: dict[str, Any] = names.options(scale)
     else:
         if settle_time is not None:
             omega = 4.0 / (zeta * settle_time) if zeta <= 1 else 4.0 / (settle_time * (zeta - np.sqrt(zeta ** 2 - 1)))
@@ -175,25 +214,27 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
         elif kept is not None:
             scale = float(kept)
         else:
-            scale = need
+            scale = max(need, _default_stiffness(arm, controller, fixed) if need == 0.0 else 0.0)
         if scale < need:
             unmet.append(f"settle_time: the disturbance needs {stiffness_name} >= {need:.4g}, which settles faster")
             scale = need
         if scale <= 0:
-            raise InvalidInputError("give a settle_time or a nullspace_stiffness with the damping ratio")
+            raise InvalidInputError(f"give a settle_time or a {stiffness_name} with the damping ratio")
         damping_gain = (2.0 * zeta * np.sqrt(scale * k1 * m) - d_arm) / d1
         if damping_gain < 0:
             unmet.append(f"damping_ratio: the joints' own damping {d_arm:.4g} N m s/rad alone gives more than "
                          f"zeta = {zeta:g}")
             damping_gain = 0.0
-        gains = {stiffness_name: float(scale), damping_name: float(damping_gain)}
+        del kept_damping  # replaced by the designed damping
+        gains = names.options(float(scale), float(damping_gain))
     final = nullspace_mode(arm, curve, controller, **common, **gains, **fixed)
     mode = final.start_mode
     if mode is None:
         raise InvalidInputError("the recommended gains leave the start in no stable basin")
     return GainAdvice(gains=gains, stiffness=mode.equilibrium.stiffness, damping=mode.damping,
                       damping_ratio=mode.damping_ratio, settle_time=mode.settle_time, omega=mode.omega,
-                      unmet=tuple(unmet), flags=gain_flags(final), mode=final)
+                      unmet=tuple(unmet), flags=gain_flags(final), mode=final,
+                      tied=names.tied(float(gains[stiffness_name])))
 
 
 __all__ = ["GainAdvice", "gain_flags", "nullspace_gains", "settle_formula"]

@@ -85,6 +85,7 @@ def resolve_law(arm: Arm, target: Any, start: Array, given: Any, posture: Array 
             raise InvalidInputError(f"unknown controller {given!r}; choose one of: "
                                     f"{', '.join(c for c in CONTROLLERS if c not in PAPER_SCHEMES)}")
         options = dict(gains)
+        _refuse_per_cycle(given, [name for name, value in options.items() if value is not None])
         accepted = accepted_options(arm, given)
         if "target" in accepted:
             options.setdefault("target", target)
@@ -104,7 +105,21 @@ def resolve_law(arm: Arm, target: Any, start: Array, given: Any, posture: Array 
                             "callable tau_0(q, qd)")
 
 
+def _refuse_per_cycle(name: str, given: list[str]) -> None:
+    """A preset's per-cycle options (franka-ros's ``delta_tau_max``, ``filter_params``) make ``step`` depend on
+    the previous calls: the analysis is of the law they converge to, so they are refused, not probed."""
+    from ..controllers import sampled_options
+
+    stateful = sorted(set(sampled_options(name)) & set(given))
+    if stateful:
+        raise InvalidInputError(f"{name}'s {', '.join(stateful)} act per cycle on the last command: the mode "
+                                "analysis is of the law itself (what they converge to); leave them out "
+                                "(docs/nullspace-gains.md measures what they change in MuJoCo)")
+
+
 def _from_controller(built: Any, start: Array, posture: Array | None) -> ResolvedLaw:
+    _refuse_per_cycle(str(getattr(built, "name", "")),
+                      [k for k in getattr(built, "sampled_options", {}) if getattr(built, k, None) is not None])
     law: NullspaceLaw | None = getattr(built, "nullspace_law", None)
     name = str(getattr(built, "name", type(built).__name__))
     if law is None:

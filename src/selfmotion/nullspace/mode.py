@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..controllers import default_control_rate
 from ..curve import SelfMotionCurve
 from ..errors import InvalidInputError, RedundancyError
 from ..robots.base import Arm
@@ -22,10 +23,12 @@ from .equilibria import basins, find_equilibria, in_basin
 from .joint_dynamics import JointDynamics, declared_joint_dynamics
 from .law import resolve_law
 from .margins import limit_margins
-from .results import NullspaceMode, StableMode
+from .results import FreeMode, NullspaceMode, StableMode
 from .sampled import feedback_matrix, largest_rate, sampled_limits
 
 METHODS = ("auto", "analytic", "probe")
+#: Largest ``|f|`` along the whole curve (N m) read as no restoring force at all (a probe's round-off is ~1e-12).
+FREE_FORCE = 1e-9
 
 
 def settle_time(omega: float, zeta: float) -> float:
@@ -46,7 +49,7 @@ def _curve(arm: Arm, q_or_curve: Any) -> SelfMotionCurve:
 
 
 def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller: Any = "cartesian-impedance", *,
-                   posture: ArrayLike | None = None, control_rate: float = 1000.0, method: str = "auto",
+                   posture: ArrayLike | None = None, control_rate: float | None = None, method: str = "auto",
                    joint_dynamics: bool | JointDynamics = True, compensate_gravity: bool | None = None,
                    **gains: Any) -> NullspaceMode:
     """The self-motion mode of ``controller`` along the curve through ``q`` (or a traced ``curve``).
@@ -60,7 +63,8 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
             (compared with the curve modulo 2 pi where a joint is continuous: a cusp of ``V`` where ``|q - q_n|``
             passes pi, which a controller fed the raw angle does not have).
         posture: ``q_n`` (n,), rad, for a preset; default the curve's start.
-        control_rate: the control loop's rate for the sampled-control check, Hz.
+        control_rate: the control loop's rate for the sampled-control check, Hz; default the controller's own
+            (a preset's ``control_rate``: Franka 1 kHz, robosuite 500 Hz, IsaacLab 120 Hz; else 1 kHz).
         method: ``"analytic"`` (the controller's NullspaceLaw), ``"probe"`` (its torque), ``"auto"`` (analytic
             where there is a law).
         joint_dynamics: ``True``: the damping, armature, friction the arm's URDF/MJCF declares; ``False``: none;
@@ -78,7 +82,8 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
         raise RedundancyError(f"nullspace_mode needs one degree of redundancy; {arm.name} has {arm.n - arm.m}")
     if method not in METHODS:
         raise InvalidInputError(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
-    rate = as_positive(control_rate, "control_rate")
+    if control_rate is not None:
+        as_positive(control_rate, "control_rate")
     curve = _curve(arm, q_or_curve)
     if curve.arm is not arm and curve.arm_name != arm.name:
         raise InvalidInputError(f"the curve is of {curve.arm_name}, not of {arm.name}")
@@ -94,13 +99,15 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
     if method == "analytic" and resolved.law is None:
         raise InvalidInputError(f"{resolved.name} reports no nullspace_law: use method='probe' (or 'auto')")
     chosen = "analytic" if method != "probe" and resolved.law is not None else "probe"
+    rate = default_control_rate(resolved.controller) if control_rate is None else float(control_rate)
     if isinstance(joint_dynamics, JointDynamics):
         dynamics = joint_dynamics
     else:
         dynamics = declared_joint_dynamics(arm) if joint_dynamics else JointDynamics.none(arm.n)
     along = along_curve(curve, resolved, dynamics, chosen)
     force = force_function(curve, resolved, chosen)
-    equilibria = find_equilibria(curve, along, resolved, force, chosen)
+    free = _free_mode(resolved, along)
+    equilibria = [] if free is not None else find_equilibria(curve, along, resolved, force, chosen)
     intervals = basins(curve, equilibria)
     modes = []
     for equilibrium, basin in zip(equilibria, intervals):
@@ -117,7 +124,27 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
                          potential=along.potential, gravity_potential=along.gravity_potential, mass=along.mass,
                          damping=along.damping + along.arm_damping, equilibria=tuple(equilibria), modes=tuple(modes),
                          start_arc=start_arc, start_mode=start_mode, start_sampled=start_sampled,
-                         loop_work=loop_work, joint_dynamics=dynamics, along=along, exact_force=force)
+                         loop_work=loop_work, joint_dynamics=dynamics, along=along, exact_force=force, free=free)
+
+
+def _free_mode(resolved: Any, along: Any) -> FreeMode | None:
+    """A :class:`FreeMode` where ``f`` vanishes along the whole curve (no posture spring, gravity compensated)."""
+    if float(np.max(np.abs(along.force))) > FREE_FORCE:
+        return None
+    law = resolved.law
+    if law is not None and law.posture_kind == "none":
+        reason = f"{resolved.name} has no null-space term"
+    elif law is not None:
+        reason = f"{resolved.name}'s posture stiffness is zero"
+    else:
+        reason = f"{resolved.name}'s torque has no component along the curve"
+    u = along.u[0]
+    mass, damping = float(along.mass[0]), float(along.arm_damping[0])
+    with np.errstate(divide="ignore"):
+        decay = mass / damping if damping > 0 else float("inf")
+        drift = u / damping if damping > 0 else np.full(u.shape, np.inf)
+    return FreeMode(reason=f"{reason}: no posture spring, the elbow is free (it drifts)", mass=mass,
+                    arm_damping=damping, decay_time=float(decay), drift_per_torque=np.asarray(drift))
 
 
 def _mode_damping(resolved: Any, arm: Arm, q: np.ndarray, u: np.ndarray, method: str) -> float:

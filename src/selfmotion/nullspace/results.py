@@ -50,6 +50,28 @@ class StableMode:
     sampled: SampledLimits
 
 
+@dataclass(frozen=True)
+class FreeMode:
+    """A self-motion with no restoring force: no posture spring and gravity compensated (``f = 0`` on the curve).
+
+    The elbow is free: it stays where it is put, drifts with any unmodelled torque and coasts after a push,
+    slowed only by the joints' own damping: ``m sigma_ddot + d_arm sigma_dot = u^T tau_d``.
+
+    Attributes:
+        reason: why (e.g. ``"libfranka has no null-space term"``).
+        mass: ``m`` at the start, kg m^2.  arm_damping: ``u^T diag(b) u`` at the start, N m s/rad.
+        decay_time: ``m / d_arm``, s, the time constant of a push's coasting (inf without joint damping).
+        drift_per_torque: ``u / d_arm`` (n,), the terminal elbow speed per N m of constant torque on each
+            joint, rad/s per N m (inf without joint damping: the elbow accelerates).
+    """
+
+    reason: str
+    mass: float
+    arm_damping: float
+    decay_time: float
+    drift_per_torque: Array
+
+
 @dataclass(frozen=True, eq=False)
 class NullspaceMode:
     """The self-motion mode of a controller along a traced curve (see :func:`~selfmotion.nullspace.mode.nullspace_mode`).
@@ -66,6 +88,7 @@ class NullspaceMode:
         start_sampled: :class:`SampledLimits` at the start configuration.
         loop_work: ``closed integral of f`` over a lap, J (0 for a conservative law; None if open or the angle wraps).
         joint_dynamics: the joints' own damping, armature, friction used.
+        free: a :class:`FreeMode` where nothing restores the elbow (no equilibria then), else ``None``.
     """
 
     curve: SelfMotionCurve = field(repr=False)
@@ -89,6 +112,7 @@ class NullspaceMode:
     joint_dynamics: JointDynamics
     along: Any = field(repr=False, default=None)
     exact_force: Callable[[float], float] | None = field(repr=False, default=None)
+    free: FreeMode | None = None
 
     def disturbed(self, torque: Any, mode: StableMode | None = None) -> Any:
         """Where a constant joint torque ``tau_d`` (n,) N m moves ``mode`` (default the start's): a
@@ -98,6 +122,9 @@ class NullspaceMode:
         from .disturbance import disturbed_equilibrium
 
         chosen = self.start_mode if mode is None else mode
+        if chosen is None and self.free is not None:
+            raise InvalidInputError(f"the elbow is free ({self.free.reason}): a constant torque drifts it without"
+                                    " bound; there is no equilibrium to move")
         if chosen is None:
             raise InvalidInputError("the start lies in no stable equilibrium's basin: give the mode to disturb")
         assert self.exact_force is not None
@@ -138,4 +165,5 @@ class NullspaceMode:
             "modes": [{name: plain(getattr(m, name)) for name in m.__dataclass_fields__ if name != "equilibrium"}
                       | {"arc_length": m.equilibrium.arc_length} for m in self.modes],
             "start_sampled": plain(self.start_sampled),
+            "free": plain(self.free),
         }
