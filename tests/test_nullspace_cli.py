@@ -48,3 +48,45 @@ def test_bad_input_is_one_line_and_exit_2(capsys, arguments, message):
     err = capsys.readouterr().err
     assert status == 2
     assert len(err.strip().splitlines()) == 1 and message in err
+
+
+PRESET_GAINS = {"franka-ros": {"nullspace_stiffness"}, "franka-ros2": {"nullspace_stiffness"}, "libfranka": set(),
+                "robosuite-osc": {"nullspace_kp"}, "isaaclab-osc": {"nullspace_stiffness", "nullspace_damping_ratio"}}
+
+
+@pytest.mark.parametrize("preset", sorted(PRESET_GAINS))
+def test_every_preset_runs_with_its_own_gain_names(capsys, tmp_path, preset):
+    figure = tmp_path / "mode.png"
+    status = main(["nullspace", "--robot", "panda", "--q", *READY, "--controller", preset, "--settle-time", "1",
+                   "--json", "--plot", str(figure)])
+    assert status == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out["recommended"]["gains"]) == PRESET_GAINS[preset]
+    assert out["start_sampled"]["control_rate"] == {"robosuite-osc": 500.0, "isaaclab-osc": 120.0}.get(preset, 1000.0)
+    if preset == "libfranka":
+        assert out["free"]["reason"].startswith("libfranka has no null-space term")
+        assert out["equilibria"] == [] and any("free" in f for f in out["flags"])
+    else:
+        assert out["free"] is None and out["recommended"]["settle_time"] == pytest.approx(1.0)
+    assert figure.stat().st_size > 10_000
+
+
+def test_preset_defaults_are_kept_and_named_in_the_table(capsys):
+    assert main(["nullspace", "--robot", "panda", "--q", *READY, "--controller", "franka-ros"]) == 0
+    out = capsys.readouterr().out
+    # franka_ros's k_ns = 0.5 (compliance_param.cfg) with 2 sqrt(k_ns), not the CLI's 10 for the general laws
+    assert "posture law: joint-spring, stiffness 0.5 N m/rad, damping 1.414 N m s/rad, projector damped" in out
+    assert main(["nullspace", "--robot", "panda", "--q", *READY, "--controller", "libfranka"]) == 0
+    assert "the elbow is free" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--controller", "libfranka", "--nullspace-stiffness", "1"], "no null-space term"),
+    (["--controller", "franka-ros", "--nullspace-damping", "1"], "ties its null-space damping"),
+    (["--controller", "robosuite-osc", "--nullspace-damping", "1"], "ties its null-space damping"),
+    (["--controller", "isaaclab-osc", "--nullspace-damping", "1"], "as a ratio"),
+])
+def test_preset_gain_refusals_are_one_line(capsys, arguments, message):
+    status = main(["nullspace", "--robot", "panda", "--q", *READY, *arguments])
+    err = capsys.readouterr().err
+    assert status == 2 and len(err.strip().splitlines()) == 1 and message in err

@@ -165,6 +165,11 @@ def _print(mode: Any, summary: dict[str, Any]) -> None:
     curve = mode.curve
     print(f"{curve.arm_name}, {mode.controller} ({mode.method}): self-motion curve "
           f"{'closed' if curve.closed else 'open'}, {curve.length:.4g} rad")
+    law = mode.law
+    if law is not None and law.posture_kind != "none":
+        units = ("1/s^2", "1/s") if law.posture_kind == "mass-weighted" else ("N m/rad", "N m s/rad")
+        print(f"  posture law: {law.posture_kind}, stiffness {np.max(law.stiffness):.4g} {units[0]}, damping "
+              f"{np.max(law.damping):.4g} {units[1]}, projector {law.projector}")
     print(f"  {'arc (rad)':>10} {'kind':>8} {'k (N m/rad)':>12} {'u^T K u':>9} {'curvature':>10} {'in limits':>9}")
     for e in mode.equilibria:
         spring = "" if e.stiffness_spring is None else f"{e.stiffness_spring:.4g}"
