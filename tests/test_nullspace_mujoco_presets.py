@@ -66,13 +66,23 @@ def test_osc_presets_settle_where_and_how_predicted(robot, preset, options, dura
     assert fitted.settle_time == pytest.approx(start.settle_time, rel=0.1)
 
 
+def test_franka_ros_defaults_damping_ratio_and_settle_time():
+    """franka-ros as shipped (k_ns = 0.5, D_n = 2 sqrt(k_ns), 200 N/m) at 1 kHz on the Panda: zeta = 1 / sqrt(m) =
+    2.53 and the 10.9 s settle time, fitted over the first 4 s (the slow pole is well inside them)."""
+    start, _, fitted = _pushed("panda", "franka-ros", {}, 4.0)
+    assert start.damping_ratio == pytest.approx(1.0 / np.sqrt(start.mass), rel=0.01)
+    assert fitted.damping_ratio == pytest.approx(start.damping_ratio, rel=0.1)
+    assert fitted.settle_time == pytest.approx(start.settle_time, rel=0.1)
+
+
 @pytest.mark.parametrize(("robot", "per_cycle"), [("panda", False), ("panda", True), ("baxter", False)])
 def test_franka_ros_settles_where_and_as_slowly_as_predicted(robot, per_cycle):
     """franka-ros at 1 kHz, k_ns = 20 (the value its filter starts from, so the filter leaves k_ns alone), with
     and without the torque-rate saturation and filter the MuJoCo engine turns on. The equilibrium and the
     settle time (the slow pole of zeta = 1 / sqrt(m) = 2.5) are met; the fitted damping ratio is not: the fast
     pole (55 1/s on the Panda) is faster than the 200 N/m task holds the tip, so it is a 7-D motion, not the
-    1-D mode (Panda: 2.12 without the per-cycle options, 1.59 with them, against 2.52; Baxter 1.16 against 3.66).
+    1-D mode (Panda: 2.12 without the per-cycle options, 1.59 with them, against 2.52; Baxter 1.16 against 3.66;
+    at the default k_ns = 0.5 the fast pole is 8.7 1/s and the gap 5 %, the test above).
     """
     start, x, fitted = _pushed(robot, "franka-ros", {"nullspace_stiffness": 20.0}, 3.0, per_cycle)
     assert start.sampled.control_rate == 1000.0 and start.damping_ratio > 2.0

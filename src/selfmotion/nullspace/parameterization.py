@@ -19,7 +19,7 @@ Every gain of these controllers is one scalar for all joints (``K_n = s I``), as
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -65,7 +65,7 @@ class GainParameterization:
             return 2.0 * float(np.sqrt(stiffness))
         return 0.0
 
-    def options(self, stiffness: float, damping: float | None = None) -> dict[str, float]:
+    def options(self, stiffness: float, damping: float | None = None) -> dict[str, Any]:
         """The controller's options for ``s`` and ``D`` (``damping`` ignored where tied; refused where impossible)."""
         if self.stiffness is None:
             raise InvalidInputError(f"{self.controller} has no null-space term: there are no gains to set")
@@ -89,19 +89,19 @@ class GainParameterization:
         return {str(self.tied_name): 2.0 * float(np.sqrt(stiffness))}
 
 
-_JOINT_SPRING = dict(posture_kind="joint-spring", stiffness="nullspace_stiffness")
+_JOINT_SPRING: dict[str, Any] = dict(posture_kind="joint-spring", stiffness="nullspace_stiffness")
 #: Every torque controller's parameterization, by name.
 PARAMETERIZATIONS: dict[str, GainParameterization] = {
     "cartesian-impedance": GainParameterization("cartesian-impedance", damping="nullspace_damping",
-                                                damping_form="gain", **_JOINT_SPRING),  # type: ignore[arg-type]
+                                                damping_form="gain", **_JOINT_SPRING),
     "operational-space": GainParameterization("operational-space", damping="nullspace_damping",
-                                              damping_form="gain", **_JOINT_SPRING),  # type: ignore[arg-type]
+                                              damping_form="gain", **_JOINT_SPRING),
     "franka-ros": GainParameterization("franka-ros", damping=None, damping_form="tied",
                                        tied_name="nullspace_damping (2 sqrt(nullspace_stiffness))",
-                                       **_JOINT_SPRING),  # type: ignore[arg-type]
+                                       **_JOINT_SPRING),
     "franka-ros2": GainParameterization("franka-ros2", damping=None, damping_form="tied",
                                         tied_name="nullspace_damping (2 sqrt(nullspace_stiffness))",
-                                        **_JOINT_SPRING),  # type: ignore[arg-type]
+                                        **_JOINT_SPRING),
     "libfranka": GainParameterization("libfranka", posture_kind="none", stiffness=None, damping=None,
                                       damping_form="none"),
     "robosuite-osc": GainParameterization("robosuite-osc", posture_kind="mass-weighted", stiffness="nullspace_kp",
