@@ -10,9 +10,11 @@ Prints the page's Markdown tables (every number of the page comes from here):
    limit of Franka's default task gains on light wrists;
 3. the IsaacLab-like case: a soft null space and a 0.2 N m bias on joint 1 drive joint 5 into its limit;
    the k_ns that stops it;
-4. Franka's zeta = 1 / sqrt(m) over an atlas of Panda poses (quantiles; the figure with --out DIR).
+4. Franka's zeta = 1 / sqrt(m) over an atlas of Panda poses (quantiles; the figure with --out DIR);
+5. the presets of the controllers (franka-ros, franka-ros2, libfranka, robosuite-osc, isaaclab-osc), each at
+   its own control rate, with and without the per-cycle options the MuJoCo engine turns on for franka-ros.
 
-Run: python docs/scripts/nullspace_gains.py [--out DIR]   (about two minutes on 2 cores)
+Run: python docs/scripts/nullspace_gains.py [--out DIR] [--only presets]   (about four minutes on 2 cores)
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from typing import Any
 import numpy as np
 
 import selfmotion as sm
-from selfmotion.controllers import OperationalSpaceController
+from selfmotion.controllers import OperationalSpaceController, sampled_options
 from selfmotion.controllers.nullspace_law import NullspaceLaw
 from selfmotion.engines.mujoco import simulate_mujoco
 from selfmotion.nullspace import nullspace_gains, nullspace_mode
@@ -35,6 +37,7 @@ from selfmotion.simulation import build_controller
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 BAXTER = np.array([0.0, -0.5, 0.0, 1.2, 0.0, 0.8, 0.0])
 TIAGO_PRO = np.array([0.0, 0.3, 0.0, 1.2, 0.0, 0.6, 0.0])
+G1_SEED = 0  # the G1 arm's pose: the xarm7 rule of checks_table (joint-range centres plus a seeded offset)
 ISAAC = np.array([-0.492, -0.057, -1.639, -1.094, -0.964, 2.987, -1.041])
 STIFF_TASK = dict(stiffness=2500.0, task_damping=100.0)
 PUSH = 0.2
@@ -302,15 +305,84 @@ def franka_atlas(out: Path | None) -> list[str]:
     return rows
 
 
+def mid_pose(arm: Any, seed: int = G1_SEED) -> np.ndarray:
+    lo, hi = np.maximum(arm.limits.lower, -np.pi), np.minimum(arm.limits.upper, np.pi)
+    return 0.5 * (lo + hi) + 0.3 * (hi - lo) * (np.random.default_rng(seed).random(arm.n) - 0.5)
+
+
+def presets_table() -> list[str]:
+    """Each preset at its own control rate: pushed 0.2 rad of arc, prediction beside MuJoCo."""
+    rows = ["| arm | preset | options | rate (Hz) | per-cycle options | sigma* predicted (rad) | MuJoCo end (rad) |"
+            " zeta predicted | zeta fitted | settle predicted (s) | settle fitted (s) | settle measured (s) |"
+            " max tip error (mm) |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    cases: list[tuple[str, str, dict[str, Any], float, bool]] = [
+        ("panda", "franka-ros", {}, 14.0, False), ("panda", "franka-ros", {}, 14.0, True),
+        ("panda", "franka-ros", {"nullspace_stiffness": 20.0}, 3.0, False),
+        ("panda", "franka-ros", {"nullspace_stiffness": 20.0}, 3.0, True),
+        ("panda", "franka-ros2", {}, 3.0, False), ("panda", "franka-ros2", {}, 3.0, True),
+        ("panda", "robosuite-osc", {}, 4.0, False), ("panda", "robosuite-osc", {"uncouple_pos_ori": False}, 4.0, False),
+        ("panda", "isaaclab-osc", {}, 4.0, False), ("panda", "isaaclab-osc", {"nullspace_damping_ratio": 0.7}, 3.0, False),
+        ("g1", "robosuite-osc", {}, 3.0, False), ("g1", "isaaclab-osc", {"nullspace_damping_ratio": 0.7}, 3.0, False),
+        ("baxter", "franka-ros", {"nullspace_stiffness": 20.0}, 3.0, False),
+        ("baxter", "robosuite-osc", {}, 8.0, False), ("baxter", "robosuite-osc", {"kp": 2500.0}, 8.0, False)]
+    for robot, name, options, duration, per_cycle in cases:
+        arm = sm.load(robot)
+        q = {"panda": READY, "baxter": BAXTER}.get(robot)
+        q = mid_pose(arm) if q is None else q
+        curve = sm.trace(arm, q)
+        mode = nullspace_mode(arm, curve, name, posture=q, **options).start_mode
+        rate = mode.sampled.control_rate
+        q0 = curve.configuration_at(PUSH)
+        extra = sampled_options(name) if per_cycle else {}
+        result = run(arm, q0, preset(arm, q0, name, posture=q, **options, **extra), duration, rate=rate)
+        x = PUSH + result.arc_length - mode.equilibrium.arc_length
+        fitted = fit_mode(result.t, x, mode.omega, mode.damping_ratio)
+        listed = ", ".join(f"{k} {v:g}" for k, v in options.items()) or "defaults"
+        cycle = ", ".join(f"{k} {v:g}" for k, v in extra.items()) or "off"
+        rows.append(f"| {robot} | {name} | {listed} | {rate:g} | {cycle} | {mode.equilibrium.arc_length:.4f} |"
+                    f" {mode.equilibrium.arc_length + x[-1]:.4f} | {mode.damping_ratio:.3f} | {fitted.damping_ratio:.3f} |"
+                    f" {mode.settle_time:.3f} | {fitted.settle_time:.3f} | {measured_settle(result.t, x):.3f} |"
+                    f" {1e3 * result.task_error.max():.2f} |")
+    rows += ["", "| arm | preset | check | prediction | MuJoCo |", "|---|---|---|---|---|"]
+    panda = sm.load("panda")
+    curve = sm.trace(panda, READY)
+    free = nullspace_mode(panda, curve, "libfranka")
+    assert free.free is not None
+    q0 = curve.configuration_at(PUSH)
+    tau, duration = free.free.decay_time, 3.0
+    u0 = curve.configuration_at(PUSH + 1e-5) - curve.configuration_at(PUSH - 1e-5)
+    u0 = u0 / np.linalg.norm(u0)  # the unit tangent along the travel
+    for label, speed in (("at rest, pushed 0.2 rad", 0.0), ("pushed 0.2 rad and nudged 0.1 rad/s", 0.1)):
+        result = run(panda, q0, preset(panda, q0, "libfranka"), duration, qd0=speed * u0)
+        said = PUSH + speed * tau * (1.0 - np.exp(-duration / tau))
+        rows.append(f"| panda | libfranka | {label} | free (no posture spring, m/d_arm = {tau:.3g} s): at"
+                    f" {said:.4f} rad after {duration:g} s | {PUSH + result.arc_length[-1]:.4f} rad, tip error"
+                    f" {1e3 * result.task_error.max():.2f} mm |")
+    g1 = sm.load("g1")
+    q = mid_pose(g1)
+    sampled = nullspace_mode(g1, q, "franka-ros", nullspace_stiffness=20.0, posture=q).start_sampled
+    slow = run(g1, q, preset(g1, q, "franka-ros", nullspace_stiffness=20.0), 0.1, qd0=0.01 * np.ones(g1.n))
+    fast_rate = 1.25 * sampled.controller_min_rate
+    fast = run(g1, q, preset(g1, q, "franka-ros", nullspace_stiffness=20.0), 0.05, rate=fast_rate,
+               qd0=0.01 * np.ones(g1.n))
+    rows.append(f"| g1 | franka-ros | sampled-control check at 1 kHz | largest eigenvalue of H^-1 G"
+                f" {sampled.controller_eigenvalue:.4g} 1/s: {'stable' if sampled.controller_stable else 'unstable'},"
+                f" stable above {sampled.controller_min_rate:.4g} Hz | 1 kHz: {slow.status}"
+                + (f" at t = {slow.t[-1] * 1e3:.1f} ms" if slow.status == "diverged" else "")
+                + f"; {fast_rate:.0f} Hz: {fast.status} |")
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=None, help="folder for the figures")
-    parser.add_argument("--only", choices=("settle", "checks", "isaac", "atlas"), nargs="*", default=None)
+    parser.add_argument("--only", choices=("settle", "checks", "isaac", "atlas", "presets"), nargs="*", default=None)
     args = parser.parse_args()
     sections = [("settle", "Where and how the elbow settles", settle_table),
                 ("checks", "The other checks", checks_table),
                 ("isaac", "A soft null space driven into a joint limit", isaac_table),
-                ("atlas", "Franka's damping ratio across the workspace", lambda: franka_atlas(args.out))]
+                ("atlas", "Franka's damping ratio across the workspace", lambda: franka_atlas(args.out)),
+                ("presets", "The presets, each at its own control rate", presets_table)]
     for key, title, table in sections:
         if args.only and key not in args.only:
             continue
