@@ -313,8 +313,8 @@ def mid_pose(arm: Any, seed: int = G1_SEED) -> np.ndarray:
 def presets_table() -> list[str]:
     """Each preset at its own control rate: pushed 0.2 rad of arc, prediction beside MuJoCo."""
     rows = ["| arm | preset | options | rate (Hz) | per-cycle options | sigma* predicted (rad) | MuJoCo end (rad) |"
-            " zeta predicted | zeta fitted | settle predicted (s) | settle fitted (s) | settle measured (s) |"
-            " max tip error (mm) |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+            " zeta predicted | zeta fitted | fast pole predicted (1/s) | settle predicted (s) | settle fitted (s) |"
+            " settle measured (s) | max tip error (mm) |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     cases: list[tuple[str, str, dict[str, Any], float, bool]] = [
         ("panda", "franka-ros", {}, 14.0, False), ("panda", "franka-ros", {}, 14.0, True),
         ("panda", "franka-ros", {"nullspace_stiffness": 20.0}, 3.0, False),
@@ -337,11 +337,13 @@ def presets_table() -> list[str]:
         result = run(arm, q0, preset(arm, q0, name, posture=q, **options, **extra), duration, rate=rate)
         x = PUSH + result.arc_length - mode.equilibrium.arc_length
         fitted = fit_mode(result.t, x, mode.omega, mode.damping_ratio)
-        listed = ", ".join(f"{k} {v:g}" for k, v in options.items()) or "defaults"
+        listed = ", ".join(f"{k} {v}" if isinstance(v, bool) else f"{k} {v:g}" for k, v in options.items()) or "defaults"
         cycle = ", ".join(f"{k} {v:g}" for k, v in extra.items()) or "off"
+        zeta = mode.damping_ratio
+        fast = mode.omega * (zeta + np.sqrt(zeta * zeta - 1.0)) if zeta > 1 else float("nan")  # over-damped only
         rows.append(f"| {robot} | {name} | {listed} | {rate:g} | {cycle} | {mode.equilibrium.arc_length:.4f} |"
                     f" {mode.equilibrium.arc_length + x[-1]:.4f} | {mode.damping_ratio:.3f} | {fitted.damping_ratio:.3f} |"
-                    f" {mode.settle_time:.3f} | {fitted.settle_time:.3f} | {measured_settle(result.t, x):.3f} |"
+                    f" {fast:.3g} | {mode.settle_time:.3f} | {fitted.settle_time:.3f} | {measured_settle(result.t, x):.3f} |"
                     f" {1e3 * result.task_error.max():.2f} |")
     rows += ["", "| arm | preset | check | prediction | MuJoCo |", "|---|---|---|---|---|"]
     panda = sm.load("panda")
@@ -358,6 +360,13 @@ def presets_table() -> list[str]:
         rows.append(f"| panda | libfranka | {label} | free (no posture spring, m/d_arm = {tau:.3g} s): at"
                     f" {said:.4f} rad after {duration:g} s | {PUSH + result.arc_length[-1]:.4f} rad, tip error"
                     f" {1e3 * result.task_error.max():.2f} mm |")
+    stiff = dict(nullspace_stiffness=20.0, stiffness=(800.0, 40.0))
+    sampled = nullspace_mode(panda, curve, "franka-ros", posture=READY, **stiff).start_sampled
+    slow = run(panda, READY, preset(panda, READY, "franka-ros", **stiff), 0.5, qd0=0.01 * np.ones(7))
+    rows.append(f"| panda | franka-ros | task stiffness (800 N/m, 40 N m/rad), sampled-control check at 1 kHz |"
+                f" {'stable' if sampled.controller_stable else 'unstable'}, stable above"
+                f" {sampled.controller_min_rate:.4g} Hz | 1 kHz: {slow.status}"
+                + (f" at t = {slow.t[-1] * 1e3:.1f} ms" if slow.status == "diverged" else "") + " |")
     g1 = sm.load("g1")
     q = mid_pose(g1)
     sampled = nullspace_mode(g1, q, "franka-ros", nullspace_stiffness=20.0, posture=q).start_sampled
