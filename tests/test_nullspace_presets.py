@@ -143,6 +143,11 @@ def test_libfranka_elbow_is_free_not_an_error(panda, curve):
     assert mode.to_dict()["free"]["reason"] == mode.free.reason
 
 
+def test_posture_term_switched_off_gives_free_advice(panda, curve):
+    advice = nullspace_gains(panda, curve, "isaaclab-osc", settle_time=1.0, nullspace_control="none")
+    assert advice.gains == {} and advice.mode.free is not None and "free" in advice.unmet[0]
+
+
 def test_zero_posture_stiffness_is_free(panda, curve):
     mode = nullspace_mode(panda, curve, "franka-ros", nullspace_stiffness=0.0)
     assert mode.free is not None and "zero" in mode.free.reason

@@ -161,15 +161,17 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
             raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
     names = _checked_parameterization(arm, controller)
     common: dict[str, Any] = dict(posture=posture, control_rate=control_rate, joint_dynamics=joint_dynamics)
+    requests = [name for name, value in (("settle_time", settle_time), ("damping_ratio", damping_ratio),
+                                         ("disturbance", disturbance)) if value is not None]
     if names.stiffness is None:
-        requests = [name for name, value in (("settle_time", settle_time), ("damping_ratio", damping_ratio),
-                                             ("disturbance", disturbance)) if value is not None]
         return _free_advice(nullspace_mode(arm, q_or_curve, controller, **common, **fixed), names, requests)
     stiffness_name = names.stiffness
     kept = fixed.pop(stiffness_name, None)
     kept_damping = fixed.pop(names.damping or "", None)
     unit = names.options(1.0, 1.0)
     base = nullspace_mode(arm, q_or_curve, controller, **common, **unit, **fixed)
+    if base.free is not None:  # a posture term switched off by another option (isaaclab nullspace_control="none")
+        return _free_advice(base, names, requests)
     start = base.start_mode
     if start is None:
         raise InvalidInputError("the start lies in no stable equilibrium's basin for this posture: no gains make it "
