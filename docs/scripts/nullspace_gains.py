@@ -37,7 +37,6 @@ from selfmotion.simulation import build_controller
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 BAXTER = np.array([0.0, -0.5, 0.0, 1.2, 0.0, 0.8, 0.0])
 TIAGO_PRO = np.array([0.0, 0.3, 0.0, 1.2, 0.0, 0.6, 0.0])
-G1_SEED = 0  # the G1 arm's pose: the xarm7 rule of checks_table (joint-range centres plus a seeded offset)
 ISAAC = np.array([-0.492, -0.057, -1.639, -1.094, -0.964, 2.987, -1.041])
 STIFF_TASK = dict(stiffness=2500.0, task_damping=100.0)
 PUSH = 0.2
@@ -207,10 +206,7 @@ def checks_table() -> list[str]:
                     f" settle fitted {fitted.settle_time:.3f} s, measured {measured_settle(result.t, x):.3f} s |")
     for robot, q in (("tiago_pro", TIAGO_PRO), ("xarm7", None), ("panda", READY)):
         arm = sm.load(robot)
-        if q is None:
-            rng = np.random.default_rng(0)
-            lo, hi = np.maximum(arm.limits.lower, -np.pi), np.minimum(arm.limits.upper, np.pi)
-            q = 0.5 * (lo + hi) + 0.3 * (hi - lo) * (rng.random(arm.n) - 0.5)
+        q = mid_pose(arm) if q is None else q
         mode = nullspace_mode(arm, q, "cartesian-impedance", nullspace_stiffness=10.0)
         s = mode.start_sampled
         qd0 = 0.01 * np.ones(arm.n)
@@ -305,7 +301,8 @@ def franka_atlas(out: Path | None) -> list[str]:
     return rows
 
 
-def mid_pose(arm: Any, seed: int = G1_SEED) -> np.ndarray:
+def mid_pose(arm: Any, seed: int = 0) -> np.ndarray:
+    """A pose inside the joint ranges: their centres plus a seeded offset (the xArm 7's and the G1's)."""
     lo, hi = np.maximum(arm.limits.lower, -np.pi), np.minimum(arm.limits.upper, np.pi)
     return 0.5 * (lo + hi) + 0.3 * (hi - lo) * (np.random.default_rng(seed).random(arm.n) - 0.5)
 
@@ -352,8 +349,8 @@ def presets_table() -> list[str]:
     assert free.free is not None
     q0 = curve.configuration_at(PUSH)
     tau, duration = free.free.decay_time, 3.0
-    u0 = curve.configuration_at(PUSH + 1e-5) - curve.configuration_at(PUSH - 1e-5)
-    u0 = u0 / np.linalg.norm(u0)  # the unit tangent along the travel
+    u0 = curve.configuration_at(PUSH + 1e-5) - curve.configuration_at(PUSH - 1e-5)  # along the travel
+    u0 /= np.linalg.norm(u0)
     for label, speed in (("at rest, pushed 0.2 rad", 0.0), ("pushed 0.2 rad and nudged 0.1 rad/s", 0.1)):
         result = run(panda, q0, preset(panda, q0, "libfranka"), duration, qd0=speed * u0)
         said = PUSH + speed * tau * (1.0 - np.exp(-duration / tau))
