@@ -1,0 +1,336 @@
+"""The tests of one bench case (one law, one arm, one pose): each simulated in MuJoCo AND predicted.
+
+Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the simulated value:
+
+* ``drift``: ``|qd|`` after ``drift_time`` s from ``qd0 = s0 u`` with the posture spring off, against the
+  controller speed law ``ds/dt = a0 + a1 s + a2 s^2`` integrated from ``s0`` (with the hold term of a
+  sampled controller, ``control_period = 1 / rate``; :mod:`selfmotion.controller_speed_law`), rad/s;
+* ``settle``: the 2 % settle time after a ``push`` along the curve with the preset's posture gains, against
+  :attr:`~selfmotion.nullspace.results.StableMode.settle_time` of the mode whose basin holds the push, s;
+  (the exact 2 % time of its linear response, :func:`linear_settle_time`; ``settle-envelope`` the same
+  run against the envelope formula ``4 / (zeta omega)``);
+* ``end``: the arc length where that run ends against the mode's equilibrium ``sigma*`` (met: within the
+  settle band, ``settle_band * push``), rad;
+* ``coupling-position`` / ``coupling-orientation``: the largest tip error per rad of self-motion travelled,
+  m/rad and rad/rad, against 0 (the 1-D law holds the tip exactly);
+* ``effort``: ``integral |tau|^2 dt``, N^2 m^2 s, against the controller's torque at rest at the predicted end
+  held for the run; ``peak-torque``: ``max_i |tau_i| / effort_i``, against the same torque at rest;
+* ``margin``: the smallest distance to a joint limit during the run, rad, against the smallest on the curve
+  over the arc the prediction travels;
+* ``rate``: stable (1) or not (0) at the preset's rate, predicted by the sampled-control check
+  (:attr:`~selfmotion.nullspace.results.NullspaceMode.start_sampled`) against the runs (none diverged);
+  ``min-rate``: the slowest stable rate predicted, Hz (nothing to simulate).
+
+The settle run provides coupling, effort and margin where the law has a posture law; the drift run otherwise.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import SelfMotionError
+from ..robots.base import Arm
+from ..typing import Array
+from .laws import control_rate, drift_options, settle_options
+from .options import BenchOptions
+
+TESTS = ("drift", "settle", "settle-envelope", "end", "coupling-position", "coupling-orientation", "effort", "peak-torque", "margin",
+         "rate", "min-rate")
+NAN = float("nan")
+
+
+@dataclass(frozen=True)
+class BenchRow:
+    """One test of one case: ``predicted`` and ``simulated`` in the test's unit (module docstring).
+
+    ``met``: for ``end`` and ``rate``, whether the prediction held (None elsewhere: judged in the summary);
+    ``note``: why a value is missing, or what the run showed; ``*_seconds``: wall time of the simulation and
+    of the prediction (the trace it needs included) behind this test, NaN where the test has no own run.
+    """
+
+    law: str
+    arm: str
+    pose: int
+    test: str
+    predicted: float
+    simulated: float
+    met: bool | None
+    note: str
+    control_rate: float
+    sim_seconds: float
+    predict_seconds: float
+
+
+def _simulate(arm: Arm, q0: Array, qd0: Array, law: str, duration: float, rate: float, options: dict[str, Any],
+              settings: BenchOptions, joint_damping: bool = True) -> Any:
+    """MuJoCo at the preset's rate with its per-cycle options, as ``simulate(engine="mujoco")`` runs it
+    (``joint_damping``: keep the damping the arm's URDF declares)."""
+    from ..controllers import PAPER_SCHEMES, sampled_options
+    from ..engines.mujoco import simulate_mujoco
+    from ..simulation import build_controller, default_sampled_feedback
+
+    feedback = default_sampled_feedback(rate) if law in PAPER_SCHEMES else None
+    ctl = build_controller(arm, q0, law, None, feedback, 1.0, {**sampled_options(law), **options})
+    return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=rate,
+                           physics_substeps=settings.substeps(arm.name), keep_damping=joint_damping,
+                           samples=max(2, int(duration * settings.output_rate) + 1))
+
+
+def _rest_torque(arm: Arm, q: Array, law: str, start: Array, options: dict[str, Any]) -> Array:
+    """The controller's torque at rest at ``q`` (no per-cycle filter), tip held at ``x(start)``."""
+    from ..controllers import PAPER_SCHEMES
+    from ..simulation import build_controller
+
+    opts = dict(options) if law in PAPER_SCHEMES else {"posture": start, **options}
+    ctl = build_controller(arm, start, law, None, None, 1.0, opts)
+    return np.asarray(ctl.step(q, np.zeros(arm.n), 0.0), dtype=float)
+
+
+def _slack(arm: Arm, q: Array) -> float:
+    """Smallest distance of ``q`` (.., n) to a finite joint limit, rad."""
+    lower, upper = arm.limits.lower, arm.limits.upper
+    lo = np.full(arm.n, -np.inf) if lower is None else lower
+    hi = np.full(arm.n, np.inf) if upper is None else upper
+    return float(np.min(np.minimum(q - lo, hi - q)))
+
+
+def _curve_slack(arm: Arm, curve: Any, a: float, b: float) -> float:
+    """Smallest joint-limit distance on the curve between arc lengths ``a`` and ``b``."""
+    grid = np.linspace(min(a, b), max(a, b), 16)
+    return min(_slack(arm, curve.configuration_at(float(s))) for s in grid)
+
+
+def _arc_gap(curve: Any, x: Array) -> Array:
+    """Arc differences ``x`` folded to ``[-L/2, L/2)`` on a closed curve of length ``L``."""
+    if not curve.closed:
+        return x
+    return (x + 0.5 * curve.length) % curve.length - 0.5 * curve.length
+
+
+def measured_settle(t: Array, x: Array, band: float) -> float:
+    """The last time ``|x| > band`` (s); NaN if the run ends outside the band (not settled within the run)."""
+    outside = np.flatnonzero(np.abs(x) > band)
+    if not outside.size:
+        return 0.0
+    return float(t[outside[-1]]) if outside[-1] + 1 < t.size else NAN
+
+
+def _coupling(run: Any) -> tuple[float, float, float]:
+    travelled = float(np.sum(np.abs(np.diff(run.arc_length))))
+    if travelled <= 0:
+        return NAN, NAN, travelled
+    orientation = NAN if run.orientation_error is None else float(np.max(run.orientation_error)) / travelled
+    return float(np.max(run.position_error)) / travelled, orientation, travelled
+
+
+#: The drift prediction first fits the law on this many times ``drift_speed * drift_time`` of arc ahead of the
+#: pose (a short trace); a path that leaves that window is predicted again on the whole curve.
+DRIFT_WINDOW = 4.0
+
+
+def _predict_drift(arm: Arm, q: Array, curve: Any, law: str, rate: float,
+                   settings: BenchOptions) -> tuple[float, str, Array, bool]:
+    """The speed law's ``|s|`` after ``drift_time``, the reason if none, the arc path it travels, and whether it
+    needed the whole ``curve`` (the path left the window)."""
+    from ..controller_speed_law import predict_speed, speed_law_coefficients
+    from ..tracing import trace
+
+    window = trace(arm, q, max_length=DRIFT_WINDOW * settings.drift_speed * settings.drift_time)
+    for piece in (window, curve):
+        whole = piece is curve
+        coefficients = speed_law_coefficients(arm, piece, law, control_period=1.0 / rate, **drift_options(law))
+        start = float(piece.arc_length[0])
+        if not coefficients.quadratic_in_speed:
+            return NAN, (f"{law}'s acceleration along the curve is not quadratic in the speed (the 1-D law does not "
+                         f"apply; check residual {coefficients.check_residual:.2g})"), np.array([start, start]), whole
+        path = predict_speed(coefficients, start, settings.drift_speed, settings.drift_time, samples=51)
+        if path.status != "left the curve" or piece is curve:
+            break
+    note = "" if path.status == "completed" else f"the law's path: {path.status}"
+    return path.final_speed, note, path.arc_length, whole
+
+
+def linear_settle_time(omega: float, zeta: float, band: float = 0.02) -> float:
+    """The exact 2 % settle time of ``x'' + 2 zeta omega x' + omega^2 x = 0`` from ``x(0) = 1, x'(0) = 0``, s.
+
+    The last time ``|x(t)| > band``, from the closed-form response on a fine grid (the envelope formula
+    ``4 / (zeta omega)`` of :func:`selfmotion.nullspace.mode.settle_time` bounds it, and is 30 % short at
+    ``zeta = 1``, where the response is ``(1 + omega t) e^(-omega t)``).
+    """
+    if not (omega > 0 and zeta > 0):
+        return float("inf")
+    from ..nullspace.mode import settle_time
+
+    horizon = 3.0 * settle_time(omega, zeta) + 10.0 / omega
+    t = np.linspace(0.0, horizon, 200_001)
+    if abs(zeta - 1.0) < 1e-9:
+        x = (1.0 + omega * t) * np.exp(-omega * t)
+    elif zeta < 1.0:
+        wd = omega * np.sqrt(1.0 - zeta * zeta)
+        x = np.exp(-zeta * omega * t) * (np.cos(wd * t) + zeta * omega / wd * np.sin(wd * t))
+    else:
+        root = omega * np.sqrt(zeta * zeta - 1.0)
+        fast, slow = -zeta * omega - root, -zeta * omega + root
+        x = (fast * np.exp(slow * t) - slow * np.exp(fast * t)) / (fast - slow)
+    outside = np.flatnonzero(np.abs(x) > band)
+    return float(t[outside[-1] + 1]) if outside.size else 0.0
+
+
+def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) -> tuple[BenchRow, ...]:
+    """Every test of :data:`TESTS` for ``law`` on ``arm`` from the pose ``q`` (module docstring)."""
+    from ..controllers import sampled_options
+    from ..linalg import oriented_null_vector
+    from ..nullspace import nullspace_mode
+    from ..tracing import trace
+
+    rate = control_rate(law)
+    rows: list[BenchRow] = []
+
+    def add(test: str, predicted: float, simulated: float, met: bool | None = None, note: str = "",
+            sim_s: float = NAN, pred_s: float = NAN) -> None:
+        rows.append(BenchRow(law, arm.name, pose, test, float(predicted), float(simulated), met, note, rate,
+                             float(sim_s), float(pred_s)))
+
+    clock = time.perf_counter()
+    curve = trace(arm, q)
+    trace_s = time.perf_counter() - clock
+    if curve.kinetics is None or not curve.has_splines:
+        for test in TESTS:
+            add(test, NAN, NAN, None, "the self-motion curve through the pose is a single point: nothing to test")
+        return tuple(rows)
+    u: Array = np.array(curve.kinetics.null_vector[0], dtype=float)
+
+    # drift: posture spring off, nudged along +u
+    clock = time.perf_counter()
+    try:
+        drift_pred, drift_note, drift_path, whole = _predict_drift(arm, q, curve, law, rate, settings)
+    except SelfMotionError as exc:
+        drift_pred, drift_note, drift_path, whole = NAN, f"no speed law: {exc}", np.zeros(2), False
+    drift_pred_s = (trace_s if whole else 0.0) + time.perf_counter() - clock  # the whole trace only if it needed it
+    clock = time.perf_counter()
+    # the controller's own null-space damping only: the URDF's joint damping off (the speed law has none)
+    drift_run = _simulate(arm, q, settings.drift_speed * u, law, settings.drift_time, rate, drift_options(law),
+                          settings, joint_damping=False)
+    drift_sim_s = time.perf_counter() - clock
+    drift_sim = float(drift_run.speed[-1]) if drift_run.status == "completed" else NAN
+    per_cycle = sampled_options(law)
+    if per_cycle:
+        drift_note = "; ".join(filter(None, [drift_note, f"MuJoCo runs the preset's per-cycle options "
+                                                         f"({', '.join(per_cycle)}), which the law leaves out"]))
+    if np.isfinite(drift_pred) and drift_pred > 2.0 * settings.drift_speed:
+        drift_note = "; ".join(filter(None, [drift_note, "the law speeds the elbow up (unstable self-motion): a "
+                                                         "small model error grows with it"]))
+    if drift_run.status != "completed":
+        drift_note = "; ".join(filter(None, [drift_note, f"MuJoCo run {drift_run.status}: {drift_run.reason}"]))
+    elif drift_run.task_warning:
+        drift_note = "; ".join(filter(None, [drift_note, f"task error too large for the 1-D law: "
+                                                         f"{drift_run.task_warning.split(';')[0]}"]))
+    add("drift", drift_pred, drift_sim, None, drift_note, drift_sim_s, drift_pred_s)
+
+    # the mode at the preset's posture gains (also the rate check); the paper's schemes have none
+    gains = settle_options(law)
+    clock = time.perf_counter()
+    try:
+        mode = nullspace_mode(arm, curve, law, control_rate=rate, **(gains or {}))  # posture: the curve's start, q
+        mode_note = ""
+    except SelfMotionError as exc:
+        mode, mode_note = None, f"no null-space mode: {exc}"
+    mode_s = trace_s + time.perf_counter() - clock
+
+    runs = [drift_run]
+    used, used_options, end_pred = drift_run, drift_options(law), float(drift_path[-1])
+    arc_range = (float(np.min(drift_path)), float(np.max(drift_path)))
+    if gains is None or mode is None:
+        why = mode_note or f"{law} has no posture law: nothing pulls the elbow back"
+        add("settle", NAN, NAN, None, why, NAN, mode_s)
+        add("settle-envelope", NAN, NAN, None, why, NAN, mode_s)
+        add("end", NAN, NAN, None, why, NAN, mode_s)
+    else:
+        stable = mode.mode_at(settings.push)
+        q0 = curve.configuration_at(settings.push)
+        predicted_settle = NAN if stable is None else linear_settle_time(stable.omega, stable.damping_ratio,
+                                                                          settings.settle_band)
+        envelope = NAN if stable is None else stable.settle_time
+        duration = settings.settle_cap if not np.isfinite(predicted_settle) else float(
+            min(settings.settle_cap, max(2.0, 1.5 * predicted_settle + 0.5)))
+        clock = time.perf_counter()
+        settle_run = _simulate(arm, q0, np.zeros(arm.n), law, duration, rate, {"posture": q, **gains}, settings)
+        settle_sim_s = time.perf_counter() - clock
+        runs.append(settle_run)
+        sign = 1.0 if float(oriented_null_vector(arm.jacobian(q0)) @ _tangent(curve, settings.push)) > 0 else -1.0
+        star = NAN if stable is None else float(stable.equilibrium.arc_length)
+        band = settings.settle_band * settings.push
+        note = "" if stable is not None else "the push lies in no stable equilibrium's basin"
+        if settle_run.status != "completed":
+            note = f"MuJoCo run {settle_run.status}: {settle_run.reason}"
+            add("settle", predicted_settle, NAN, None, note, settle_sim_s, mode_s)
+            add("settle-envelope", envelope, NAN, None, note, settle_sim_s, mode_s)
+            add("end", star, NAN, False, note, settle_sim_s, mode_s)
+        else:
+            x = _arc_gap(curve, settings.push + sign * settle_run.arc_length - (0.0 if stable is None else star))
+            settled = measured_settle(settle_run.t, x, band)
+            settle_note = note or ("" if np.isfinite(settled) else
+                                   f"not within {band:g} rad of sigma* after {duration:g} s (run length)")
+            if settle_run.task_warning:
+                settle_note = "; ".join(filter(None, [settle_note, "task error too large for the 1-D law: "
+                                                      + settle_run.task_warning.split(";")[0]]))
+            add("settle", predicted_settle, settled, None, settle_note, settle_sim_s, mode_s)
+            add("settle-envelope", envelope, settled, None, "the envelope formula 4 / (zeta omega) (THEORY.md)",
+                settle_sim_s, mode_s)
+            ended = bool(stable is not None and abs(x[-1]) <= band)
+            add("end", star, star + float(x[-1]) if stable is not None else NAN, ended, settle_note,
+                settle_sim_s, mode_s)
+        used, used_options = settle_run, {"posture": q, **gains}
+        end_pred = settings.push if stable is None else star
+        arc_range = (min(settings.push, end_pred), max(settings.push, end_pred))
+
+    completed = used.status == "completed"
+    source = "settle run" if used is not drift_run else "drift run"
+    position, orientation, travelled = _coupling(used) if completed else (NAN, NAN, 0.0)
+    add("coupling-position", 0.0, position, None, f"{source}, {travelled:.3g} rad travelled")
+    add("coupling-orientation", 0.0, orientation, None, f"{source}, {travelled:.3g} rad travelled")
+    end_q = curve.configuration_at(end_pred) if np.isfinite(end_pred) else q
+    rest = _rest_torque(arm, end_q, law, q, used_options)
+    duration = float(used.t[-1])
+    effort_sim = float(np.trapezoid(np.sum(used.torque ** 2, axis=1), used.t)) if completed else NAN
+    add("effort", duration * float(rest @ rest), effort_sim, None, f"{source}, {duration:g} s")
+    effort_limits = arm.limits.effort
+    if effort_limits is None:
+        add("peak-torque", NAN, NAN, None, f"{arm.name} declares no effort limits")
+    else:
+        peak = float(np.max(np.abs(used.torque) / effort_limits)) if completed else NAN
+        add("peak-torque", float(np.max(np.abs(rest) / effort_limits)), peak, None, source)
+    margin_sim = _slack(arm, used.q) if completed else NAN
+    if np.isfinite(arc_range[0]) and np.isfinite(arc_range[1]):
+        try:
+            margin_pred = _curve_slack(arm, curve, *arc_range)
+        except SelfMotionError:
+            margin_pred = NAN
+    else:
+        margin_pred = NAN
+    add("margin", margin_pred, margin_sim, None,
+        source + ("; a joint limit was reached" if completed and margin_sim <= 0 else ""))
+
+    diverged = [run for run in runs if run.status == "diverged"]
+    simulated_stable = 0.0 if diverged else 1.0
+    if mode is None:
+        add("rate", NAN, simulated_stable, None, mode_note)
+        add("min-rate", NAN, NAN, None, mode_note)
+    else:
+        sampled = mode.start_sampled
+        said = 1.0 if sampled.stable else 0.0
+        add("rate", said, simulated_stable, said == simulated_stable,
+            f"largest H^-1 G eigenvalue {sampled.controller_eigenvalue:.4g} 1/s at {rate:g} Hz")
+        add("min-rate", sampled.min_rate, NAN, None, "the slowest stable control rate predicted")
+    return tuple(rows)
+
+
+def _tangent(curve: Any, sigma: float, step: float = 1e-4) -> Array:
+    """The curve's unit tangent at ``sigma`` (+sigma direction) by a central difference."""
+    ahead, behind = curve.configuration_at(sigma + step), curve.configuration_at(sigma - step)
+    d = ahead - behind
+    return np.asarray(d / np.linalg.norm(d), dtype=float)

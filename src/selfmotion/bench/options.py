@@ -1,0 +1,54 @@
+"""The settings of a bench run (frozen: they are part of its fingerprint, so a resumed run uses the same)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from ..errors import InvalidInputError
+
+#: MuJoCo steps per control period by arm: the xArm 7's URDF declares 2 N m s/rad of damping on a light wrist,
+#: which MuJoCo's RK4 at 0.5 ms cannot integrate stably by itself (docs/nullspace-gains.md); 10 substeps can.
+ARM_SUBSTEPS = {"xarm7": 10}
+
+
+@dataclass(frozen=True)
+class BenchOptions:
+    """Durations and sizes of the tests (issue 22 item 1).
+
+    Attributes:
+        drift_speed: the self-motion nudge ``s0``, rad/s (``qd0 = s0 u``).
+        drift_time: how long the drift run lasts; its last ``|qd|`` is the drift, s.
+        push: arc length the settle run starts from its pose along the curve, rad.
+        settle_band: the settle band as a fraction of the push (2 %).
+        settle_cap: longest settle run, s (a run lasts ``1.5 T_settle + 0.5`` s predicted, at least 2 s).
+        output_rate: samples per simulated second of the recorded runs, Hz.
+        physics_substeps: MuJoCo steps per control period (an arm of ARM_SUBSTEPS takes at least its own).
+    """
+
+    drift_speed: float = 0.1
+    drift_time: float = 5.0
+    push: float = 0.2
+    settle_band: float = 0.02
+    settle_cap: float = 30.0
+    output_rate: float = 200.0
+    physics_substeps: int = 2
+
+    def __post_init__(self) -> None:
+        for name in ("drift_speed", "drift_time", "push", "settle_band", "settle_cap", "output_rate"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and value > 0 and value < float("inf")):
+                raise InvalidInputError(f"{name} must be a positive finite number, got {value!r}")
+        if not isinstance(self.physics_substeps, int) or self.physics_substeps < 1:
+            raise InvalidInputError(f"physics_substeps must be a positive integer, got {self.physics_substeps!r}")
+
+    def substeps(self, arm_name: str) -> int:
+        """MuJoCo steps per control period for ``arm_name``."""
+        return max(self.physics_substeps, ARM_SUBSTEPS.get(arm_name, 1))
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+#: The smoke bench's shorter runs (CI: 2 laws x 2 arms x 2 poses under a minute).
+SMOKE_OPTIONS = BenchOptions(drift_time=1.0, settle_cap=3.0)

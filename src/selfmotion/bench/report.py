@@ -1,0 +1,221 @@
+"""The bench's summary (Markdown), figures and HTML page, and the targets of issue 22 item 4.
+
+Targets: drift prediction median relative error <= 2 % and R^2 >= 0.99; settle-time prediction median
+relative error <= 10 %; the final equilibrium predicted (the run ends within the settle band of ``sigma*``) in
+>= 98 % of runs; each prediction >= 100 x faster than the simulation it predicts (median wall times of the
+same run). A target missed is said so, per law, with the runs that show why (their notes: a diverged run
+is a sampled-control effect, a task warning a task error too large for the 1-D law, a crossed limit).
+"""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .results import BenchResult, Statistic
+
+SUMMARY_TESTS = ("drift", "settle", "settle-envelope", "end", "coupling-position", "coupling-orientation", "effort", "peak-torque",
+                 "margin", "rate", "min-rate")
+UNITS = {"drift": "rad/s", "settle": "s", "settle-envelope": "s", "end": "rad", "coupling-position": "m/rad", "coupling-orientation":
+         "rad/rad", "effort": "N^2 m^2 s", "peak-torque": "of limit", "margin": "rad", "rate": "1 = stable",
+         "min-rate": "Hz"}
+
+
+def _g(value: float, digits: int = 3) -> str:
+    return "-" if not np.isfinite(value) else f"{value:.{digits}g}"
+
+
+def _pct(value: float) -> str:
+    return "-" if not np.isfinite(value) else f"{100 * value:.2f} %"
+
+
+def targets(result: BenchResult) -> list[tuple[str, str, bool, str]]:
+    """``(target, measured, met, reason)`` of item 4, over every law and arm of the run."""
+    out = []
+    laws = result.laws
+    drift = _pooled(result, "drift")
+    worst = _misses(result, "drift", 0.02)
+    out.append(("drift: median relative error <= 2 % and R^2 >= 0.99",
+                f"{_pct(drift.median_relative_error)}, R^2 {_g(drift.r_squared, 4)} ({drift.pairs} runs)",
+                bool(drift.median_relative_error <= 0.02 and drift.r_squared >= 0.99), worst))
+    settle = _pooled(result, "settle")
+    out.append(("settle time: median relative error <= 10 %",
+                f"{_pct(settle.median_relative_error)} ({settle.pairs} of {settle.runs} runs with both)",
+                bool(settle.median_relative_error <= 0.10), _misses(result, "settle", 0.10)))
+    end = [r for r in result.rows if r["test"] == "end" and np.isfinite(r["predicted"])]
+    met = sum(bool(r["met"]) for r in end)
+    share = met / len(end) if end else float("nan")
+    missed = [r for r in end if not r["met"]]
+    out.append(("final equilibrium predicted in >= 98 % of runs", f"{met} of {len(end)} ({_pct(share)})",
+                bool(share >= 0.98), _examples(missed)))
+    for test in ("drift", "settle"):
+        rows = [r for r in result.rows if r["test"] == test and np.isfinite(r["sim_seconds"])
+                and np.isfinite(r["predict_seconds"]) and r["law"] in laws]
+        if rows:
+            ratio = float(np.median([r["sim_seconds"] / r["predict_seconds"] for r in rows]))
+            slowest = min(rows, key=lambda r: r["sim_seconds"] / r["predict_seconds"])
+            out.append((f"{test} prediction >= 100 x faster than its simulation",
+                        f"median {ratio:.3g} x (simulation {np.median([r['sim_seconds'] for r in rows]):.3g} s, "
+                        f"prediction {np.median([r['predict_seconds'] for r in rows]):.3g} s incl. the trace)",
+                        bool(ratio >= 100), f"slowest ratio {slowest['sim_seconds'] / slowest['predict_seconds']:.2g}"
+                        f" x ({slowest['law']} on {slowest['arm']}): the prediction traces the curve and fits the "
+                        "law at every sample in Python"))
+    return out
+
+
+def _pooled(result: BenchResult, test: str) -> Statistic:
+    rows = [r for r in result.rows if r["test"] == test]
+    from .results import r_squared
+
+    p = np.array([r["predicted"] for r in rows], dtype=float)
+    s = np.array([r["simulated"] for r in rows], dtype=float)
+    both = np.isfinite(p) & np.isfinite(s)
+    errors = np.array([r["relative_error"] for r in rows], dtype=float)
+    errors = errors[np.isfinite(errors)]
+    return Statistic("all", "all", test, len(rows), int(both.sum()), float(np.median(s[both])) if both.any()
+                     else float("nan"), float("nan"), float(np.median(errors)) if errors.size else float("nan"),
+                     r_squared(p[both], s[both]), 0, 0)
+
+
+def _misses(result: BenchResult, test: str, tolerance: float) -> str:
+    rows = [r for r in result.rows if r["test"] == test]
+    bad = [r for r in rows if not (r["relative_error"] <= tolerance)]
+    return _examples(bad)
+
+
+def _examples(rows: list[dict[str, Any]], count: int = 4) -> str:
+    if not rows:
+        return ""
+    by_law: dict[str, int] = {}
+    for r in rows:
+        by_law[r["law"]] = by_law.get(r["law"], 0) + 1
+    listed = ", ".join(f"{law} {n}" for law, n in sorted(by_law.items(), key=lambda kv: -kv[1]))
+    shown = "; ".join(f"{r['law']}/{r['arm']}/pose {r['pose']}: predicted {_g(r['predicted'])}, simulated "
+                      f"{_g(r['simulated'])}" + (f" ({r['note']})" if r["note"] else "") for r in rows[:count])
+    return f"{len(rows)} runs outside (by law: {listed}); e.g. {shown}"
+
+
+def summary_markdown(result: BenchResult, figures: dict[str, str] | None = None) -> str:
+    """The Markdown summary: the run, the targets of item 4, and per law and arm each test's statistics."""
+    lines = [f"Bench: {len(result.laws)} laws x {len(result.arms)} arms x {result.poses} poses (seed {result.seed}),"
+             f" {len(result.rows)} rows; selfmotion {result.versions['selfmotion']}, MuJoCo "
+             f"{result.versions['mujoco']}, Pinocchio {result.versions['pinocchio']}; {result.wall_seconds:.0f} s on "
+             f"{result.engine}" + (f" ({result.resumed} cases resumed)" if result.resumed else "") + ".", "",
+             "### Targets (issue 22 item 4)", "", "| target | measured | | why missed (runs) |", "|---|---|---|---|"]
+    for target, measured, met, reason in targets(result):
+        lines.append(f"| {target} | {measured} | {'met' if met else 'missed'} | {'' if met else reason} |")
+    lines += ["", "### Per law (all arms)", "",
+              "| law | test | unit | runs | median | 90 % | median rel. error | R^2 | met |", "|---|---|---|---|---|---|---|---|---|"]
+    for law in result.laws:
+        for test in SUMMARY_TESTS:
+            lines.append(_stat_row(result.statistic(law, "all", test), law, test))
+    lines += ["", "### Per law and arm: drift and settle", "",
+              "| law | arm | test | runs | median | 90 % | median rel. error | R^2 | met |", "|---|---|---|---|---|---|---|---|---|"]
+    for law in result.laws:
+        for arm in result.arms:
+            for test in ("drift", "settle", "end"):
+                s = result.statistic(law, arm, test)
+                lines.append(f"| {law} | {arm} | {test} | {s.runs} | {_g(s.median)} | {_g(s.p90)} | "
+                             f"{_pct(s.median_relative_error)} | {_g(s.r_squared, 4)} | "
+                             f"{f'{s.met}/{s.judged}' if s.judged else ''} |")
+    for name, path in (figures or {}).items():
+        lines += ["", f"![{name}]({path})"]
+    return "\n".join(lines) + "\n"
+
+
+def _stat_row(s: Statistic, law: str, test: str) -> str:
+    return (f"| {law} | {test} | {UNITS[test]} | {s.runs} | {_g(s.median)} | {_g(s.p90)} | "
+            f"{_pct(s.median_relative_error)} | {_g(s.r_squared, 4)} | {f'{s.met}/{s.judged}' if s.judged else ''} |")
+
+
+def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
+    """Predicted vs simulated per test (coloured by law) and per-law box plots of drift and settle time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..io import save_figure
+
+    tests = ("drift", "settle", "end", "effort", "peak-torque", "margin")
+    figure, axes = plt.subplots(2, 3, figsize=(13, 8))
+    for axis, test in zip(axes.flat, tests):
+        for index, law in enumerate(result.laws):
+            p, s = result.column("predicted", law=law, test=test), result.column("simulated", law=law, test=test)
+            keep = np.isfinite(p) & np.isfinite(s)
+            axis.scatter(p[keep], s[keep], s=12, color=f"C{index % 10}", label=law, alpha=0.7)
+        finite = [v for r in result.rows if r["test"] == test for v in (r["predicted"], r["simulated"])
+                  if np.isfinite(v)]
+        if finite:
+            lo, hi = min(finite), max(finite)
+            axis.plot([lo, hi], [lo, hi], color="0.5", lw=0.8)
+        axis.set_title(f"{test} ({UNITS[test]})")
+        axis.set_xlabel("predicted")
+        axis.set_ylabel("MuJoCo")
+    axes.flat[0].legend(fontsize=7)
+    figure.tight_layout()
+    paths = {"predicted vs simulated": "bench_scatter.png"}
+    save_figure(figure, folder / paths["predicted vs simulated"])
+    plt.close(figure)
+    figure, axes = plt.subplots(1, 2, figsize=(12, 4))
+    for axis, test in zip(axes, ("drift", "settle")):
+        data = [result.column("simulated", law=law, test=test) for law in result.laws]
+        data = [d[np.isfinite(d)] for d in data]
+        axis.boxplot([d if d.size else np.array([np.nan]) for d in data], tick_labels=list(result.laws))
+        axis.set_title(f"{test} ({UNITS[test]}), MuJoCo")
+        axis.tick_params(axis="x", rotation=30)
+    figure.tight_layout()
+    paths["drift and settle by law"] = "bench_boxes.png"
+    save_figure(figure, folder / paths["drift and settle by law"])
+    plt.close(figure)
+    return paths
+
+
+def html_page(markdown: str) -> str:
+    """A self-contained HTML page of the summary (tables as HTML, images by relative path)."""
+    body: list[str] = []
+    table: list[list[str]] = []
+
+    def flush() -> None:
+        if table:
+            head, rows = table[0], table[2:]
+            body.append("<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in head) + "</tr>"
+                        + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+                        + "</table>")
+            table.clear()
+
+    for line in markdown.splitlines():
+        if line.startswith("|"):
+            table.append([cell.strip() for cell in line.strip("|").split("|")])
+            continue
+        flush()
+        if line.startswith("### "):
+            body.append(f"<h3>{html.escape(line[4:])}</h3>")
+        elif line.startswith("!["):
+            alt, src = line[2:].split("](")
+            body.append(f'<img src="{html.escape(src.rstrip(")"))}" alt="{html.escape(alt)}" style="max-width:100%">')
+        elif line.strip():
+            body.append(f"<p>{html.escape(line)}</p>")
+    flush()
+    style = "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}"
+    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Null-space laws compared</title><style>{style}"
+            f"</style></head><body><h1>Null-space laws compared</h1>{''.join(body)}</body></html>\n")
+
+
+def write_report(result: BenchResult, folder: str | Path, *, parquet: bool = False, figures: bool = True) -> Path:
+    """Write ``table.csv`` (and ``table.parquet``), the figures, ``summary.md`` and ``index.html`` into ``folder``."""
+    from ..io import write_text
+
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    result.write_csv(out / "table.csv")
+    if parquet:
+        result.write_parquet(out / "table.parquet")
+    drawn = draw_figures(result, out) if figures else {}
+    markdown = summary_markdown(result, drawn)
+    write_text(out / "summary.md", markdown)
+    write_text(out / "index.html", html_page(markdown))
+    return out
