@@ -36,7 +36,7 @@ from typing import Any, NoReturn, Sequence, TextIO
 from ..errors import SelfMotionError
 
 #: Order of sub-commands in ``--help``; modules not named here come after.
-ORDER = ("paper", "kinetics", "trace", "fastest", "simulate", "controllers", "atlas", "nullspace")
+ORDER = ("paper", "kinetics", "trace", "fastest", "simulate", "controllers", "atlas", "nullspace", "bench")
 
 
 class Terminated(KeyboardInterrupt):
