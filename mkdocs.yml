@@ -37,6 +37,7 @@ nav:
   - Why does my elbow drift?: elbow-drift.md
   - Which law is which: controllers.md
   - Choosing null-space gains: nullspace-gains.md
+  - Null-space laws compared: nullspace-laws.md
   - Command line: cli.md
   - Panda atlases on a cluster: atlas-cluster.md
   - Guarantees: guarantees.md
@@ -52,6 +53,7 @@ nav:
       - Fastest self-motion: api/fastest.md
       - Controllers: api/controllers.md
       - Null-space gains: api/nullspace.md
+      - Null-space benchmark: api/bench.md
       - MuJoCo engine: api/engines.md
       - Paper reproduction: api/paper.md
       - Atlas: api/atlas.md

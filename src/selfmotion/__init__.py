@@ -66,6 +66,7 @@ _PUBLIC = {
     "SampledLimits": "selfmotion.nullspace",
     "GainAdvice": "selfmotion.nullspace",
     "JointDynamics": "selfmotion.nullspace",
+    "nullspace_bench": "selfmotion.bench",
 }
 
 # ``kinetics`` and ``atlas`` are both a module and its main function: import them
