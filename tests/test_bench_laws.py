@@ -48,3 +48,12 @@ def test_settle_gains():
 def test_bad_laws_are_refused(laws, message):
     with pytest.raises(InvalidInputError, match=message):
         check_laws(laws)
+
+
+def test_substeps_keep_the_xarm7_timestep_at_0_1_ms_at_every_rate():
+    from selfmotion.bench.options import BenchOptions
+
+    options = BenchOptions()
+    assert options.substeps("xarm7", 1000.0) == 10 and options.substeps("xarm7", 120.0) == 84
+    assert options.substeps("panda", 120.0) == 2  # the default elsewhere
+    assert 1.0 / (120.0 * options.substeps("xarm7", 120.0)) <= 1e-4

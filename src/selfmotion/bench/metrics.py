@@ -76,7 +76,7 @@ def _simulate(arm: Arm, q0: Array, qd0: Array, law: str, duration: float, rate: 
     feedback = default_sampled_feedback(rate) if law in PAPER_SCHEMES else None
     ctl = build_controller(arm, q0, law, None, feedback, 1.0, {**sampled_options(law), **options})
     return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=rate,
-                           physics_substeps=settings.substeps(arm.name), keep_damping=joint_damping,
+                           physics_substeps=settings.substeps(arm.name, rate), keep_damping=joint_damping,
                            samples=max(2, int(duration * settings.output_rate) + 1))
 
 
@@ -281,8 +281,13 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
             add("settle", predicted_settle, settled, None, settle_note, settle_sim_s, mode_s)
             add("settle-envelope", envelope, settled, None, "the envelope formula 4 / (zeta omega) (THEORY.md)",
                 settle_sim_s, mode_s)
-            ended = bool(stable is not None and abs(x[-1]) <= band)
-            add("end", star, star + float(x[-1]) if stable is not None else NAN, ended, settle_note,
+            ended: bool | None = bool(stable is not None and abs(x[-1]) <= band)
+            end_note = settle_note
+            if not ended and predicted_settle > duration:  # the run is shorter than the predicted settle: censored
+                ended = None
+                end_note = (f"not judged: the predicted settle time {predicted_settle:.3g} s is longer than the "
+                            f"{duration:g} s run (settle_cap); " + settle_note)
+            add("end", star, star + float(x[-1]) if stable is not None else NAN, ended, end_note,
                 settle_sim_s, mode_s)
         used, used_options = settle_run, {"posture": q, **gains}
         end_pred = settings.push if stable is None else star

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
 from ..errors import InvalidInputError
 
-#: MuJoCo steps per control period by arm: the xArm 7's URDF declares 2 N m s/rad of damping on a light wrist,
-#: which MuJoCo's RK4 at 0.5 ms cannot integrate stably by itself (docs/nullspace-gains.md); 10 substeps can.
-ARM_SUBSTEPS = {"xarm7": 10}
+#: Longest MuJoCo timestep by arm, s: the xArm 7's URDF declares 2 N m s/rad of damping on a light wrist, which
+#: MuJoCo's RK4 at 0.5 ms cannot integrate stably by itself (docs/nullspace-gains.md: 10 substeps at 1 kHz, 0.1 ms);
+#: at 120 Hz that needs 84 substeps, not 10.
+ARM_TIMESTEP = {"xarm7": 1e-4}
 
 
 @dataclass(frozen=True)
@@ -23,7 +25,7 @@ class BenchOptions:
         settle_band: the settle band as a fraction of the push (2 %).
         settle_cap: longest settle run, s (a run lasts ``1.5 T_settle + 0.5`` s predicted, at least 2 s).
         output_rate: samples per simulated second of the recorded runs, Hz.
-        physics_substeps: MuJoCo steps per control period (an arm of ARM_SUBSTEPS takes at least its own).
+        physics_substeps: MuJoCo steps per control period (at least as many as an arm of ARM_TIMESTEP needs).
     """
 
     drift_speed: float = 0.1
@@ -42,9 +44,11 @@ class BenchOptions:
         if not isinstance(self.physics_substeps, int) or self.physics_substeps < 1:
             raise InvalidInputError(f"physics_substeps must be a positive integer, got {self.physics_substeps!r}")
 
-    def substeps(self, arm_name: str) -> int:
-        """MuJoCo steps per control period for ``arm_name``."""
-        return max(self.physics_substeps, ARM_SUBSTEPS.get(arm_name, 1))
+    def substeps(self, arm_name: str, control_rate: float) -> int:
+        """MuJoCo steps per control period for ``arm_name`` at ``control_rate`` (Hz)."""
+        longest = ARM_TIMESTEP.get(arm_name)
+        needed = 1 if longest is None else math.ceil(1.0 / (control_rate * longest) - 1e-9)
+        return max(self.physics_substeps, needed)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

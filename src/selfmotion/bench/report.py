@@ -45,15 +45,28 @@ def targets(result: BenchResult) -> list[tuple[str, str, bool, str]]:
     out.append(("settle time: median relative error <= 10 %",
                 f"{_pct(settle.median_relative_error)} ({settle.pairs} of {settle.runs} runs with both)",
                 bool(settle.median_relative_error <= 0.10), _misses(result, "settle", 0.10)))
-    end = [r for r in result.rows if r["test"] == "end" and np.isfinite(r["predicted"])]
+    predicted_ends = [r for r in result.rows if r["test"] == "end" and np.isfinite(r["predicted"])]
+    end = [r for r in predicted_ends if r["met"] is not None]
+    censored = len(predicted_ends) - len(end)
     met = sum(bool(r["met"]) for r in end)
     share = met / len(end) if end else float("nan")
     missed = [r for r in end if not r["met"]]
-    out.append(("final equilibrium predicted in >= 98 % of runs", f"{met} of {len(end)} ({_pct(share)})",
+    stable = _stable_cases(result)
+    calm = [r for r in end if (r["law"], r["arm"], r["pose"]) in stable]
+    calm_met = sum(bool(r["met"]) for r in calm)
+    out.append(("final equilibrium predicted in >= 98 % of runs",
+                f"{met} of {len(end)} ({_pct(share)}); of the runs the sampled-control check calls stable "
+                f"{calm_met} of {len(calm)}" + (f"; {censored} not judged (predicted settle longer than the run)"
+                                               if censored else ""),
                 bool(share >= 0.98), _examples(missed)))
+    rate = [r for r in result.rows if r["test"] == "rate" and r["met"] is not None]
+    agree = sum(bool(r["met"]) for r in rate)
+    out.append(("rate: the sampled-control check agrees with MuJoCo", f"{agree} of {len(rate)}",
+                bool(rate) and agree == len(rate), _examples([r for r in rate if not r["met"]])))
     for test in ("drift", "settle"):
+        # timed against runs that completed: a diverged run stops early, and its wall time says nothing
         rows = [r for r in result.rows if r["test"] == test and np.isfinite(r["sim_seconds"])
-                and np.isfinite(r["predict_seconds"]) and r["law"] in laws]
+                and np.isfinite(r["predict_seconds"]) and np.isfinite(r["simulated"]) and r["law"] in laws]
         if rows:
             ratio = float(np.median([r["sim_seconds"] / r["predict_seconds"] for r in rows]))
             slowest = min(rows, key=lambda r: r["sim_seconds"] / r["predict_seconds"])
@@ -64,6 +77,11 @@ def targets(result: BenchResult) -> list[tuple[str, str, bool, str]]:
                         f" x ({slowest['law']} on {slowest['arm']}): the prediction traces the curve and fits the "
                         "law at every sample in Python"))
     return out
+
+
+def _stable_cases(result: BenchResult) -> set[tuple[str, str, int]]:
+    """The cases whose sampled-control check predicts a stable loop at the preset's rate."""
+    return {(r["law"], r["arm"], r["pose"]) for r in result.rows if r["test"] == "rate" and r["predicted"] == 1.0}
 
 
 def _pooled(result: BenchResult, test: str) -> Statistic:
@@ -107,6 +125,11 @@ def summary_markdown(result: BenchResult, figures: dict[str, str] | None = None)
              "### Targets (issue 22 item 4)", "", "| target | measured | | why missed (runs) |", "|---|---|---|---|"]
     for target, measured, met, reason in targets(result):
         lines.append(f"| {target} | {measured} | {'met' if met else 'missed'} | {'' if met else reason} |")
+    lines += ["", "### Targets per law and per arm", "",
+              "| law / arm | drift median rel. error | drift R^2 | settle median rel. error | ends predicted | "
+              "rate check agrees | verdict |", "|---|---|---|---|---|---|---|"]
+    for key, value in [("law", law) for law in result.laws] + [("arm", arm) for arm in result.arms]:
+        lines.append(_target_row(result, key, value))
     lines += ["", "### Per law (all arms)", "",
               "| law | test | unit | runs | median | 90 % | median rel. error | R^2 | met |", "|---|---|---|---|---|---|---|---|---|"]
     for law in result.laws:
@@ -124,6 +147,40 @@ def summary_markdown(result: BenchResult, figures: dict[str, str] | None = None)
     for name, path in (figures or {}).items():
         lines += ["", f"![{name}]({path})"]
     return "\n".join(lines) + "\n"
+
+
+def _target_row(result: BenchResult, key: str, value: str) -> str:
+    """The item-4 targets over the rows with ``key == value`` (a law or an arm)."""
+    from .results import r_squared
+
+    def rows(test: str) -> list[dict[str, Any]]:
+        return [r for r in result.rows if r["test"] == test and r[key] == value]
+
+    def errors(test: str) -> np.ndarray:
+        e = np.array([r["relative_error"] for r in rows(test)], dtype=float)
+        return e[np.isfinite(e)]
+
+    drift = rows("drift")
+    p = np.array([r["predicted"] for r in drift], dtype=float)
+    s = np.array([r["simulated"] for r in drift], dtype=float)
+    both = np.isfinite(p) & np.isfinite(s)
+    drift_error = float(np.median(errors("drift"))) if errors("drift").size else float("nan")
+    drift_r2 = r_squared(p[both], s[both])
+    settle_error = float(np.median(errors("settle"))) if errors("settle").size else float("nan")
+    ends = [r for r in rows("end") if np.isfinite(r["predicted"]) and r["met"] is not None]
+    met = sum(bool(r["met"]) for r in ends)
+    rate = [r for r in rows("rate") if r["met"] is not None]
+    agreed = sum(bool(r["met"]) for r in rate)
+    verdict = []
+    if np.isfinite(drift_error):
+        verdict.append("drift " + ("met" if drift_error <= 0.02 and drift_r2 >= 0.99 else "missed"))
+    if np.isfinite(settle_error):
+        verdict.append("settle " + ("met" if settle_error <= 0.10 else "missed"))
+    if ends:
+        verdict.append("ends " + ("met" if met >= 0.98 * len(ends) else "missed"))
+    return (f"| {value} | {_pct(drift_error)} | {_g(drift_r2, 4)} | {_pct(settle_error)} | "
+            f"{f'{met}/{len(ends)}' if ends else '-'} | {f'{agreed}/{len(rate)}' if rate else '-'} | "
+            f"{', '.join(verdict) or 'no prediction'} |")
 
 
 def _stat_row(s: Statistic, law: str, test: str) -> str:
