@@ -53,4 +53,4 @@ def test_summary_figures_and_page(tmp_path):
     assert (tmp_path / "bench_scatter.png").stat().st_size > 1000 and (tmp_path / "bench_boxes.png").exists()
     page = (tmp_path / "index.html").read_text()
     assert page.startswith("<!DOCTYPE html>") and "<table>" in page and 'src="bench_boxes.png"' in page
-    assert html_page(summary_markdown(result)).count("<table>") == 3
+    assert html_page(summary_markdown(result)).count("<table>") == 4  # targets, per law and arm, per law, per arm
