@@ -4,7 +4,7 @@
     python benchmarks/nullspace_bench.py                       # the default: 8 laws x 4 arms x 25 poses
     python benchmarks/nullspace_bench.py --poses 3             # a medium bench (docs/nullspace-laws.md)
     python benchmarks/nullspace_bench.py --smoke               # 2 laws x 2 arms x 2 poses, short runs
-    python benchmarks/nullspace_bench.py --poses 3 --docs docs # also the figures and summary for the docs page
+    python benchmarks/nullspace_bench.py --poses 3 --docs docs # also the figures for the docs page
 
 Writes ``benchmarks/results/nullspace-bench[-smoke|-N]/`` (git ignores benchmarks/results/): ``table.csv``,
 ``table.parquet`` (with pyarrow), ``summary.md``, the figures and ``index.html``. A killed run resumes from
@@ -38,7 +38,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--smoke", action="store_true")
     parser.add_argument("--out", type=Path, default=None, help="default benchmarks/results/nullspace-bench...")
-    parser.add_argument("--docs", type=Path, default=None, help="copy summary.md and the figures into this folder")
+    parser.add_argument("--docs", type=Path, default=None, help="copy the figures into this folder (docs/)")
     args = parser.parse_args()
     name = "nullspace-bench" + ("-smoke" if args.smoke else "" if args.poses == 25 else f"-{args.poses}")
     out = args.out or RESULTS / name
@@ -57,7 +57,6 @@ def main() -> None:
         args.docs.mkdir(parents=True, exist_ok=True)
         for figure in ("bench_scatter.png", "bench_boxes.png"):
             shutil.copy(out / figure, args.docs / figure)
-        (args.docs / "nullspace-bench-summary.md").write_text(summary, encoding="utf-8")
 
 
 if __name__ == "__main__":

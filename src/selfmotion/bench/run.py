@@ -3,7 +3,8 @@
 A case is one law on one arm from one pose (:func:`~selfmotion.bench.metrics.run_case`); each runs as its own
 chunk on the atlas's executors (:func:`selfmotion.atlas.engines.open_engine`: this process, a local process
 pool, or Dask). With an output folder, each finished case is written whole to ``OUT/chunks/case-NNNNN.json``
-with the run's fingerprint (laws, arms, poses, seed, options, versions); a rerun into the same folder reads
+with the run's fingerprint (laws, arms, poses, seed, options, MuJoCo substeps, :data:`BENCH_FORMAT`,
+versions); a rerun into the same folder reads
 the cases already there and computes the rest, so a killed run continues where it stopped. The folder is
 locked for the run (:func:`selfmotion.atlas.lock.locked_folder`).
 """
@@ -22,7 +23,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..robots.base import Arm
-from .laws import DEFAULT_LAWS, check_laws
+from .laws import DEFAULT_LAWS, check_laws, control_rate
 from .options import SMOKE_OPTIONS, BenchOptions
 from .poses import sample_poses
 from .results import BenchResult, versions
@@ -33,6 +34,8 @@ DEFAULT_ARMS = ("panda", "xarm7", "tiago", "baxter")
 SMOKE_LAWS = ("isaaclab-osc", "robosuite-osc")
 SMOKE_ARMS = ("panda", "baxter")
 CHUNKS = "chunks"
+#: The tests' definition, in every chunk's fingerprint: bump it when a test changes, so that a rerun recomputes.
+BENCH_FORMAT = 2
 
 _WORKER_ARMS: dict[str, Arm] = {}
 
@@ -115,8 +118,9 @@ def nullspace_bench(laws: Sequence[str] = DEFAULT_LAWS, arms: Sequence[str] = DE
             raise InvalidInputError(f"the bench needs one degree of redundancy; {name} has {arm.n - arm.m}")
         for pose, q in enumerate(sample_poses(arm, poses, int(seed), arm_index)):
             cases.extend((name, law, pose, q.tolist()) for law in chosen_laws)
-    spec = {"laws": chosen_laws, "arms": chosen_arms, "cases": cases, "seed": int(seed),
-            "options": settings.to_dict(), "versions": versions()}
+    substeps = {arm: {law: settings.substeps(arm, control_rate(law)) for law in chosen_laws} for arm in chosen_arms}
+    spec = {"laws": chosen_laws, "arms": chosen_arms, "cases": cases, "seed": int(seed), "format": BENCH_FORMAT,
+            "options": settings.to_dict(), "substeps": substeps, "versions": versions()}
     fingerprint = _fingerprint(spec)
     started = time.perf_counter()
     folder = None if out is None else Path(out)

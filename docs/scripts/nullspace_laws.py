@@ -1,0 +1,45 @@
+"""Hermus et al.'s question from the bench's table (docs/nullspace-laws.md): does the projector's weighting matter?
+
+franka-ros2 and operational-space run the same posture gains in the bench (K_n = 20, D_n = 2 sqrt(K_n)) and
+differ in the task law and the projector: franka_ros2's kinematic damped-pseudoinverse projector
+``I - J^T (J^T)^#`` against Khatib's dynamically consistent ``I - J^T Jbar^T``. robosuite's and IsaacLab's OSC
+use the dynamically consistent projector with a mass-weighted posture law ``H (kp (q_n - q) - kv qd)``.
+For each pair of laws, per arm and pose where both runs completed, the ratio of the simulated values; printed
+as the median and the range over the cases, as a Markdown table.
+
+Run: python docs/scripts/nullspace_laws.py benchmarks/results/nullspace-bench-3/table.csv
+"""
+
+from __future__ import annotations
+
+import csv
+import sys
+from collections import defaultdict
+
+import numpy as np
+
+PAIRS = (("franka-ros2", "operational-space"), ("robosuite-osc", "operational-space"),
+         ("isaaclab-osc", "robosuite-osc"))
+TESTS = ("drift", "settle", "coupling-position", "coupling-orientation", "effort", "peak-torque")
+
+
+def main(path: str) -> None:
+    values: dict[tuple[str, str], dict[tuple[str, str], float]] = defaultdict(dict)
+    with open(path, newline="") as stream:
+        for row in csv.DictReader(stream):
+            values[(row["law"], row["test"])][(row["arm"], row["pose"])] = float(row["simulated"])
+    print("| law A / law B | " + " | ".join(TESTS) + " |")
+    print("|---|" + "---|" * len(TESTS))
+    for a, b in PAIRS:
+        cells = []
+        for test in TESTS:
+            first, second = values[(a, test)], values[(b, test)]
+            ratios = [first[k] / second[k] for k in first if k in second and np.isfinite(first[k])
+                      and np.isfinite(second[k]) and second[k] != 0]
+            cells.append("-" if not ratios else
+                         f"{np.median(ratios):.3g} ({min(ratios):.2g}-{max(ratios):.2g}, {len(ratios)})")
+        print(f"| {a} / {b} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
