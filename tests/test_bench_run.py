@@ -74,3 +74,11 @@ def test_another_seed_recomputes(tmp_path):
 def test_bad_input_is_refused(kwargs, message):
     with pytest.raises(InvalidInputError, match=message):
         nullspace_bench(**{"laws": ("isaaclab-osc",), "arms": ("panda",), "poses": 1, **kwargs})
+
+
+def test_a_changed_test_definition_recomputes(tmp_path, monkeypatch):
+    from selfmotion.bench import run as run_module
+
+    nullspace_bench(out=tmp_path, **{**SMALL, "poses": 1})
+    monkeypatch.setattr(run_module, "BENCH_FORMAT", run_module.BENCH_FORMAT + 1)
+    assert nullspace_bench(out=tmp_path, **{**SMALL, "poses": 1}).resumed == 0

@@ -4,7 +4,8 @@ franka-ros2 and operational-space run the same posture gains in the bench (K_n =
 differ in the task law and the projector: franka_ros2's kinematic damped-pseudoinverse projector
 ``I - J^T (J^T)^#`` against Khatib's dynamically consistent ``I - J^T Jbar^T``. robosuite's and IsaacLab's OSC
 use the dynamically consistent projector with a mass-weighted posture law ``H (kp (q_n - q) - kv qd)``.
-For each pair of laws, per arm and pose where both runs completed, the ratio of the simulated values; printed
+For each pair of laws, per arm and pose where both runs completed, the ratio of the simulated values (effort
+per second of run, ``integral |tau|^2 dt / T``); printed
 as the median and the range over the cases, as a Markdown table.
 
 Run: python docs/scripts/nullspace_laws.py benchmarks/results/nullspace-bench-3/table.csv
@@ -27,7 +28,10 @@ def main(path: str) -> None:
     values: dict[tuple[str, str], dict[tuple[str, str], float]] = defaultdict(dict)
     with open(path, newline="") as stream:
         for row in csv.DictReader(stream):
-            values[(row["law"], row["test"])][(row["arm"], row["pose"])] = float(row["simulated"])
+            value = float(row["simulated"])
+            if row["test"] == "effort":  # per second: the settle runs of two laws last differently long
+                value /= float(row["note"].rsplit(", ", 1)[1].split()[0])
+            values[(row["law"], row["test"])][(row["arm"], row["pose"])] = value
     print("| law A / law B | " + " | ".join(TESTS) + " |")
     print("|---|" + "---|" * len(TESTS))
     for a, b in PAIRS:

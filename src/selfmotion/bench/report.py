@@ -204,11 +204,15 @@ def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
             p, s = result.column("predicted", law=law, test=test), result.column("simulated", law=law, test=test)
             keep = np.isfinite(p) & np.isfinite(s)
             axis.scatter(p[keep], s[keep], s=12, color=f"C{index % 10}", label=law, alpha=0.7)
-        finite = [v for r in result.rows if r["test"] == test for v in (r["predicted"], r["simulated"])
-                  if np.isfinite(v)]
+        log = test in ("drift", "settle", "effort")  # positive, over decades
+        finite = [v for r in result.rows if r["test"] == test and np.isfinite(r["predicted"])
+                  and np.isfinite(r["simulated"]) for v in (r["predicted"], r["simulated"]) if not log or v > 0]
         if finite:
             lo, hi = min(finite), max(finite)
             axis.plot([lo, hi], [lo, hi], color="0.5", lw=0.8)
+        if log and finite:
+            axis.set_xscale("log")
+            axis.set_yscale("log")
         axis.set_title(f"{test} ({UNITS[test]})")
         axis.set_xlabel("predicted")
         axis.set_ylabel("MuJoCo")
@@ -223,6 +227,8 @@ def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
         data = [d[np.isfinite(d)] for d in data]
         axis.boxplot([d if d.size else np.array([np.nan]) for d in data], tick_labels=list(result.laws))
         axis.set_title(f"{test} ({UNITS[test]}), MuJoCo")
+        if any(d.size and np.all(d > 0) for d in data):
+            axis.set_yscale("log")  # drift spans 1e-5 to 50 rad/s across the laws
         axis.tick_params(axis="x", rotation=30)
     figure.tight_layout()
     paths["drift and settle by law"] = "bench_boxes.png"
