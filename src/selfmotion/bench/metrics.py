@@ -6,7 +6,7 @@ Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the
   controller speed law ``ds/dt = a0 + a1 s + a2 s^2`` integrated from ``s0`` (with the hold term of a
   sampled controller, ``control_period = 1 / rate``; :mod:`selfmotion.controller_speed_law`), rad/s;
 * ``settle``: the 2 % settle time after a ``push`` along the curve with the preset's posture gains, against
-  :attr:`~selfmotion.nullspace.results.StableMode.settle_time` of the mode whose basin holds the push, s;
+  the mode's ``settle_time`` of the mode whose basin holds the push, s;
   (the exact 2 % time of its linear response, :func:`linear_settle_time`; ``settle-envelope`` the same
   run against the envelope formula ``4 / (zeta omega)``);
 * ``end``: the arc length where that run ends against the mode's equilibrium ``sigma*`` (met: within the
@@ -18,7 +18,7 @@ Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the
 * ``margin``: the smallest distance to a joint limit during the run, rad, against the smallest on the curve
   over the arc the prediction travels;
 * ``rate``: stable (1) or not (0) at the preset's rate, predicted by the sampled-control check
-  (:attr:`~selfmotion.nullspace.results.NullspaceMode.start_sampled`) against the runs (none diverged);
+  (the mode's ``start_sampled``) against the runs (none diverged);
   ``min-rate``: the slowest stable rate predicted, Hz (nothing to simulate).
 
 The settle run provides coupling, effort and margin where the law has a posture law; the drift run otherwise.
@@ -38,6 +38,7 @@ from ..typing import Array
 from .laws import control_rate, drift_options, settle_options
 from .options import BenchOptions
 
+#: The tests of a case, in the order of its rows.
 TESTS = ("drift", "settle", "settle-envelope", "end", "coupling-position", "coupling-orientation", "effort", "peak-torque", "margin",
          "rate", "min-rate")
 NAN = float("nan")
@@ -181,7 +182,7 @@ def linear_settle_time(omega: float, zeta: float, band: float = 0.02) -> float:
 
 
 def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) -> tuple[BenchRow, ...]:
-    """Every test of :data:`TESTS` for ``law`` on ``arm`` from the pose ``q`` (module docstring)."""
+    """Every test of ``TESTS`` for ``law`` on ``arm`` from the pose ``q`` (module docstring)."""
     from ..controllers import sampled_options
     from ..linalg import oriented_null_vector
     from ..nullspace import nullspace_mode

@@ -95,7 +95,10 @@ def nullspace_bench(laws: Sequence[str] = DEFAULT_LAWS, arms: Sequence[str] = DE
         seed: the pose seed (written in every row).
         options: the tests' durations (:class:`BenchOptions`).
         out: a folder for resumable chunks (None: keep nothing, compute everything).
-        executor, scheduler, workers: as :func:`selfmotion.atlas.atlas` (``"serial"``, ``"process"``, Dask).
+        executor: as :func:`selfmotion.atlas.atlas`: ``"serial"``, ``"process"`` (default), a Dask address or an
+            Executor.
+        scheduler: a Dask scheduler (address, Client or cluster), as :func:`selfmotion.atlas.atlas`.
+        workers: processes of the local pool (default: all cores).
         progress: a bar over the cases (None: on a terminal).
         smoke: the smoke bench (2 laws x 2 arms x 2 poses, short runs), overriding laws, arms, poses, options.
     """
