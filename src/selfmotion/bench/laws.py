@@ -40,7 +40,8 @@ def check_laws(laws: Any) -> tuple[str, ...]:
         raise InvalidInputError("give at least one null-space law (e.g. franka-ros)")
     unknown = [law for law in chosen if law not in CONTROLLERS]
     if unknown:
-        raise InvalidInputError(f"unknown law(s) {', '.join(map(repr, unknown))}; choose from: {', '.join(CONTROLLERS)}")
+        raise InvalidInputError(f"unknown law(s) {', '.join(map(repr, unknown))}; "
+                                f"choose from: {', '.join(CONTROLLERS)}")
     if len(set(chosen)) != len(chosen):
         raise InvalidInputError("a law is named twice; name each once")
     return chosen

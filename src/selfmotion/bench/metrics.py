@@ -39,8 +39,8 @@ from .laws import control_rate, drift_options, settle_options
 from .options import BenchOptions
 
 #: The tests of a case, in the order of its rows.
-TESTS = ("drift", "settle", "settle-envelope", "end", "coupling-position", "coupling-orientation", "effort", "peak-torque", "margin",
-         "rate", "min-rate")
+TESTS = ("drift", "settle", "settle-envelope", "end", "coupling-position", "coupling-orientation", "effort",
+         "peak-torque", "margin", "rate", "min-rate")
 NAN = float("nan")
 
 

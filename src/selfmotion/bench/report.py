@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
+from .metrics import TESTS
 from .results import BenchResult, Statistic
 
-SUMMARY_TESTS = ("drift", "settle", "settle-envelope", "end", "coupling-position", "coupling-orientation", "effort", "peak-torque",
-                 "margin", "rate", "min-rate")
-UNITS = {"drift": "rad/s", "settle": "s", "settle-envelope": "s", "end": "rad", "coupling-position": "m/rad", "coupling-orientation":
-         "rad/rad", "effort": "N^2 m^2 s", "peak-torque": "of limit", "margin": "rad", "rate": "1 = stable",
-         "min-rate": "Hz"}
+SUMMARY_TESTS = TESTS
+UNITS = {"drift": "rad/s", "settle": "s", "settle-envelope": "s", "end": "rad", "coupling-position": "m/rad",
+         "coupling-orientation": "rad/rad", "effort": "N^2 m^2 s", "peak-torque": "of limit", "margin": "rad",
+         "rate": "1 = stable", "min-rate": "Hz"}
 
 
 def _g(value: float, digits: int = 3) -> str:
@@ -131,12 +131,14 @@ def summary_markdown(result: BenchResult, figures: dict[str, str] | None = None)
     for key, value in [("law", law) for law in result.laws] + [("arm", arm) for arm in result.arms]:
         lines.append(_target_row(result, key, value))
     lines += ["", "### Per law (all arms)", "",
-              "| law | test | unit | runs | median | 90 % | median rel. error | R^2 | met |", "|---|---|---|---|---|---|---|---|---|"]
+              "| law | test | unit | runs | median | 90 % | median rel. error | R^2 | met |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for law in result.laws:
         for test in SUMMARY_TESTS:
             lines.append(_stat_row(result.statistic(law, "all", test), law, test))
     lines += ["", "### Per law and arm: drift and settle", "",
-              "| law | arm | test | runs | median | 90 % | median rel. error | R^2 | met |", "|---|---|---|---|---|---|---|---|---|"]
+              "| law | arm | test | runs | median | 90 % | median rel. error | R^2 | met |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for law in result.laws:
         for arm in result.arms:
             for test in ("drift", "settle", "end"):
@@ -263,7 +265,8 @@ def html_page(markdown: str) -> str:
         elif line.strip():
             body.append(f"<p>{html.escape(line)}</p>")
     flush()
-    style = "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}"
+    style = ("body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+             "td,th{border:1px solid #ccc;padding:2px 6px}")
     return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Null-space laws compared</title><style>{style}"
             f"</style></head><body><h1>Null-space laws compared</h1>{''.join(body)}</body></html>\n")
 
