@@ -9,6 +9,8 @@ per second of run, ``integral |tau|^2 dt / T``); printed
 as the median and the range over the cases, as a Markdown table.
 
 Run: python docs/scripts/nullspace_laws.py benchmarks/results/nullspace-bench-3/table.csv
+     python docs/scripts/nullspace_laws.py --franka-filter   (franka-ros's drift with and without its per-cycle
+     options, Panda pose 0 of seed 0: the page's check of why franka-ros misses the drift target)
 """
 
 from __future__ import annotations
@@ -45,5 +47,27 @@ def main(path: str) -> None:
         print(f"| {a} / {b} | " + " | ".join(cells) + " |")
 
 
+def franka_filter() -> None:
+    """|qd| each second of franka-ros's drift run (spring off), with none, one or both of its per-cycle options."""
+    import selfmotion as sm
+    from selfmotion.bench.poses import sample_poses
+    from selfmotion.controllers import sampled_options
+    from selfmotion.engines.mujoco import simulate_mujoco
+    from selfmotion.simulation import build_controller
+
+    arm = sm.load("panda")
+    q = sample_poses(arm, 1, 0, 0)[0]
+    u = sm.trace(arm, q).kinetics.null_vector[0]
+    per_cycle = sampled_options("franka-ros")
+    for names in ((), ("delta_tau_max",), ("filter_params",), tuple(per_cycle)):
+        options = {"nullspace_stiffness": 0.0, **{name: per_cycle[name] for name in names}}
+        ctl = build_controller(arm, q, "franka-ros", None, None, 1.0, options)
+        run = simulate_mujoco(arm, q, 0.1 * u, ctl, 5.0, control_rate=1000.0, keep_damping=False, samples=6)
+        print(f"{', '.join(names) or 'no per-cycle option'}: {run.status}, |qd| = {np.round(run.speed, 4).tolist()}")
+
+
 if __name__ == "__main__":
-    main(sys.argv[1])
+    if sys.argv[1:] == ["--franka-filter"]:
+        franka_filter()
+    else:
+        main(sys.argv[1])
