@@ -480,7 +480,7 @@ def test_the_manifest_always_describes_the_tables_beside_it(limited_arm, tmp_pat
             raise selfmotion.io.OutputError("cannot write: No space left on device")
         return original(path, data, **options)
 
-    monkeypatch.setattr(selfmotion.io, "write_bytes", table_disk_full)
+    monkeypatch.setattr(sys.modules["selfmotion.atlas.results"], "write_bytes", table_disk_full)  # as the atlas writes
     with pytest.raises(selfmotion.io.OutputError):  # the tables of a second run cannot be written completely
         atlas(other, targets, executor="serial", progress=False, chunk_size=3, out_dir=tmp_path, **FAST)
     assert not (tmp_path / "manifest.json").exists()  # the folder does not claim to be complete

@@ -21,7 +21,7 @@ from selfmotion.directions import (
     growth_rate_form,
     most_unstable_direction,
 )
-from selfmotion.kinetics import kinetics
+from selfmotion.pointwise import kinetics
 from selfmotion.errors import InvalidInputError, RedundancyError, SingularConfigurationError
 from selfmotion.linalg import null_space, singularity_measure
 from selfmotion.robots.planar import paper_arm, uniform_planar_arm

@@ -72,7 +72,7 @@ def test_every_module_has_an_api_section(site: Path) -> None:
         if not info.name.startswith("selfmotion.cli") and info.name != "selfmotion.__main__"
         and not any(part.startswith("_") for part in info.name.split("."))
     ]
-    assert "selfmotion.kinetics" in modules and "selfmotion.robots.urdf" in modules
+    assert "selfmotion.pointwise.evaluate" in modules and "selfmotion.robots.urdf" in modules
     undocumented = [name for name in modules if f'id="{name}"' not in html]
     assert not undocumented, f"modules without a section in docs/api/: {undocumented}"
 
@@ -209,7 +209,7 @@ def test_the_griffe_extension_resolves_roles_like_a_reader() -> None:
                           resolve_aliases=False)
     assert "[`trace_all`][selfmotion.tracing.trace_all]" in package["tracing.trace"].docstring.value
     # :func:`selfmotion.kinetics` names the function, not the module of the same name.
-    assert "[`selfmotion.kinetics`][selfmotion.kinetics.kinetics]" in package["planar_kinetics"].docstring.value
+    assert "[`selfmotion.kinetics`][selfmotion.pointwise.evaluate.kinetics]" in package["pointwise.planar"].docstring.value
     # "~" shows the last component only.
     assert "[`UrdfArm`][selfmotion.robots.urdf.UrdfArm]" in package["robots.catalog.load"].docstring.value
     assert package["linalg.SINGULARITY_TOLERANCE"].docstring.value.startswith("Every analysis refuses")

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from selfmotion import kernels
 from selfmotion.linalg import generalized_cross_product
-from selfmotion.speed_limits import max_speed
+from selfmotion.pointwise.speed_limits import max_speed
 from selfmotion.robots.base import JointLimits
 
 EPS = np.finfo(float).eps

@@ -103,7 +103,7 @@ def test_batched_equals_per_configuration():
 
 def test_single_and_batched_results_have_honest_types():
     """One configuration: floats and a str; a batch: a KineticsBatch whose at(i) is the single result."""
-    from selfmotion.kinetics import Kinetics, KineticsBatch, MaxSpeed, MaxSpeedBatch, kinetics_batch
+    from selfmotion.pointwise import Kinetics, KineticsBatch, MaxSpeed, MaxSpeedBatch, kinetics_batch
 
     arm = paper_arm().with_limits(effort=[300, 200, 100], velocity=2.0)
     single = kinetics(arm, CONFIGS[3])
@@ -125,17 +125,16 @@ def test_single_and_batched_results_have_honest_types():
     assert kinetics_batch(arm, CONFIGS[0]).q.shape == (1, 3)  # one row is a batch of one
 
 
-def test_the_batched_path_is_the_arms_capability_not_its_class():
-    """An arm without closed_form_kinetics is evaluated row by row; one with it is asked for the batch."""
-    from selfmotion.kinetics import KineticsBatch
+def test_the_batched_path_is_the_one_registered_for_the_arm_type():
+    """An arm type with no registered fast path is evaluated row by row; one with it is asked for the batch."""
+    from selfmotion.pointwise import KineticsBatch, register_fast_path
+    from selfmotion.pointwise.planar import planar3_kinetics
 
-    class Wrapped:  # the paper arm's model, without the closed-form capability
+    class Wrapped:  # the paper arm's model, not a PlanarArm: no fast path registered
         def __init__(self, arm):
             self._arm = arm
 
         def __getattr__(self, name):
-            if name == "closed_form_kinetics":
-                raise AttributeError(name)
             return getattr(self._arm, name)
 
     arm = paper_arm()
@@ -148,10 +147,13 @@ def test_the_batched_path_is_the_arms_capability_not_its_class():
     calls = []
 
     class Asked(Wrapped):
-        def closed_form_kinetics(self, q):
-            calls.append(q.shape)
-            return arm.closed_form_kinetics(q)
+        pass
 
+    def batch(asked, q):
+        calls.append(q.shape)
+        return planar3_kinetics(arm, q)
+
+    register_fast_path(Asked, batch=batch)
     kinetics(Asked(arm), CONFIGS[:5])
     assert calls == [(5, 3)]
 
@@ -247,11 +249,16 @@ def test_batched_and_single_speed_limits_agree_with_gravity():
 def test_large_batches_are_evaluated_in_blocks_with_the_same_result(monkeypatch):
     import sys
 
-    module = sys.modules["selfmotion.kinetics"]
+    from dataclasses import replace
 
+    from selfmotion.pointwise import fast_path
+    from selfmotion.robots.planar import PlanarArm
+
+    registry = sys.modules["selfmotion.pointwise.fast_paths"]._REGISTRY
     arm = paper_arm().with_limits(effort=[300, 200, 100])
     whole = kinetics(arm, CONFIGS)
-    monkeypatch.setattr(module, "BLOCK", 7)
+    assert fast_path(arm).block is None  # the compiled closed form takes the stack whole
+    monkeypatch.setitem(registry, PlanarArm, replace(fast_path(arm), block=7))
     blocks = kinetics(arm, CONFIGS)
     for name in ("null_vector", "sustaining_torque", "speed_decay_rate", "slowed_direction", "singularity"):
         np.testing.assert_array_equal(getattr(blocks, name), getattr(whole, name))
@@ -265,14 +272,12 @@ FIELDS = ("null_vector", "curvature", "radius_of_curvature", "torque_inertial", 
 
 
 class GeneralPathOnly:
-    """An arm's model without its kinetics capabilities: selfmotion.kinetics takes the general path."""
+    """An arm's model in a type with no registered fast path: selfmotion.kinetics takes the general path."""
 
     def __init__(self, arm):
         self._arm = arm
 
     def __getattr__(self, name):
-        if name in ("closed_form_kinetics", "fast_kinetics"):
-            raise AttributeError(name)
         return getattr(self._arm, name)
 
 
@@ -297,7 +302,7 @@ def assert_same(a, b, rtol):
 
 @pytest.mark.parametrize("robot", ["panda", "pr2"])  # pr2: two continuous joints, stored as (cos, sin)
 def test_urdf_batch_equals_the_single_configuration_path(robot):
-    from selfmotion.kinetics import KineticsBatch, _kinetics_one
+    from selfmotion.pointwise.evaluate import KineticsBatch, _kinetics_one
     from selfmotion.robots.catalog import load
 
     arm = load(robot)
@@ -313,15 +318,21 @@ def test_urdf_batch_equals_the_single_configuration_path(robot):
     np.testing.assert_array_equal(batch.q, Q)
 
 
-def test_urdf_batch_is_the_arms_capability_in_blocks(monkeypatch):
+def test_urdf_batch_is_the_registered_path_in_blocks(monkeypatch):
     import sys
 
     from selfmotion.robots.catalog import load
 
     arm = load("panda")
     Q = urdf_configurations(arm, 9, seed=1)
+    from dataclasses import replace
+
+    from selfmotion.pointwise import fast_path
+    from selfmotion.robots.urdf import UrdfArm
+
     whole = kinetics(arm, Q)
-    monkeypatch.setattr(sys.modules["selfmotion.kinetics"], "BLOCK", 4)
+    registry = sys.modules["selfmotion.pointwise.fast_paths"]._REGISTRY
+    monkeypatch.setitem(registry, UrdfArm, replace(fast_path(arm), block=4))
     blocks = kinetics(arm, Q)
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(blocks, name), getattr(whole, name))
@@ -340,7 +351,7 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
     arm = load("panda")
     Q = urdf_configurations(arm, 6, seed=2)
     normal_single, normal_batch = [kinetics(arm, q) for q in Q], kinetics(arm, Q)
-    module = sys.modules["selfmotion.robots.urdf_kinetics"]
+    module = sys.modules["selfmotion.pointwise.urdf"]
 
     def failing(J, factors, u):
         smallest, largest, _ = kernels.factor_jacobian(J, factors, u)
@@ -462,7 +473,7 @@ def test_configurations_outside_the_joint_limits_warn_in_kinetics_and_simulate()
 def test_a_batch_built_without_a_singular_mask_has_none_singular():
     from dataclasses import fields
 
-    from selfmotion.kinetics import KineticsBatch
+    from selfmotion.pointwise import KineticsBatch
 
     batch = kinetics(ARM, CONFIGS[:4])
     rebuilt = KineticsBatch(**{f.name: getattr(batch, f.name) for f in fields(KineticsBatch) if f.name != "singular"})

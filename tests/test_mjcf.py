@@ -334,16 +334,16 @@ def test_cli_html_of_an_mjcf_arm(tmp_path, capsys):
 
 
 def test_an_arm_pinocchio_reads_otherwise_than_mujoco_is_refused_at_load(monkeypatch):
-    import selfmotion.engines.mujoco_model as mujoco_model
+    import selfmotion.robots.mjcf as mjcf
 
-    compile_mjcf = mujoco_model.compile_mjcf
+    compile_mjcf = mjcf.compile_mjcf
 
     def heavier_link4(path, text=None):  # stands for any element Pinocchio's reader would miss
         model = compile_mjcf(path, text)
         model.body_mass[model.body("link4").id] *= 1.1
         return model
 
-    monkeypatch.setattr(mujoco_model, "compile_mjcf", heavier_link4)
+    monkeypatch.setattr(mjcf, "compile_mjcf", heavier_link4)  # the arm's compiled model, as MjcfArm reads it
     with pytest.raises(UrdfError, match="Pinocchio and MuJoCo read .*panda_like.xml differently: their mass matrices"):
         _panda_like()
 

@@ -13,7 +13,7 @@ import pytest
 
 from selfmotion import trace, trace_all
 from selfmotion.cli import build_parser, main
-from selfmotion.kinetics import kinetics
+from selfmotion.pointwise import kinetics
 from selfmotion.paper import PaperSettings, distinct_singular_points, rolled_curve
 from selfmotion.robots.planar import paper_arm
 

@@ -205,7 +205,7 @@ def test_with_limits_and_with_gravity_change_only_what_they_name() -> None:
 
 def test_the_closed_form_returns_singular_rows_as_nan_and_flags_them() -> None:
     """The capability never raises for a singular row: kinetics() decides (tests/test_kinetics.py)."""
-    from selfmotion.planar_kinetics import planar3_kinetics
+    from selfmotion.pointwise.planar import planar3_kinetics
 
     arm = paper_arm()
     q = np.array([[0.3, 0.5, 0.7], [1.0, 0.0, 0.0], [-0.4, 1.1, -0.6]])  # row 1: stretched out, singular

@@ -13,8 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from selfmotion.kinetics import kinetics
-from selfmotion.planar_kinetics import planar3_kinetics, planar3_kinetics_reference
+from selfmotion.pointwise import kinetics
+from selfmotion.pointwise.planar import planar3_kinetics, planar3_kinetics_reference
 from selfmotion.planar_kernels import planar3_kinetics_kernel
 from selfmotion.robots.planar import PlanarArm, paper_arm
 

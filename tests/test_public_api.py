@@ -28,7 +28,7 @@ def _modules_after(statement: str) -> set[str]:
 
 def test_importing_selfmotion_imports_neither_matplotlib_nor_pinocchio():
     loaded = _modules_after("import selfmotion")
-    assert "selfmotion" in loaded and "selfmotion.kinetics" in loaded
+    assert "selfmotion" in loaded and "selfmotion.pointwise.evaluate" in loaded
     assert not {name for name in loaded if name.split(".")[0] in ("matplotlib", "pinocchio", "plotly", "scipy")}
 
 
@@ -65,10 +65,10 @@ def test_the_error_classes_are_all_selfmotion_errors():
 
 def test_atlas_and_kinetics_are_the_functions_whatever_was_imported_first():
     import selfmotion.atlas.run  # noqa: F401 - a submodule import must not rebind the top-level names
-    import selfmotion.kinetics  # noqa: F401
+    import selfmotion.pointwise.evaluate  # noqa: F401
 
     assert selfmotion.atlas is sys.modules["selfmotion.atlas.run"].atlas
-    assert selfmotion.kinetics is sys.modules["selfmotion.kinetics"].kinetics
+    assert selfmotion.kinetics is sys.modules["selfmotion.pointwise.evaluate"].kinetics
 
 
 def test_unknown_names_raise_attribute_error():

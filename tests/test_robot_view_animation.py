@@ -181,7 +181,7 @@ def test_a_clip_that_cannot_fit_in_memory_is_refused_before_drawing(arm, curve, 
 
 def test_the_memory_estimate_counts_every_gif_image(monkeypatch):
     needed = []
-    monkeypatch.setattr("selfmotion.validation.check_memory", lambda bytes_, what, fix: needed.append(bytes_))
+    monkeypatch.setattr("selfmotion.robot_view.animation.check_memory", lambda bytes_, what, fix: needed.append(bytes_))
     animation.check_animation_work(100, True, 5, True, 600 * 500, False, "f", "fix", "allow")
     animation.check_animation_work(100, True, 5, False, 600 * 500, False, "f", "fix", "allow")
     # a GIF holds its 100 RGB images and their palette copies until it is encoded; an MP4 streams them

@@ -1,4 +1,4 @@
-"""Tests of selfmotion.speed_limits: the largest sustainable self-motion speed under joint limits."""
+"""Tests of selfmotion.pointwise.speed_limits: the largest sustainable self-motion speed under joint limits."""
 
 import math
 
@@ -7,7 +7,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from selfmotion.robots.base import JointLimits
-from selfmotion.speed_limits import max_speed, max_speed_batch
+from selfmotion.pointwise.speed_limits import max_speed, max_speed_batch
 
 finite = st.one_of(st.just(0.0), st.floats(1e-3, 50.0), st.floats(-50.0, -1e-3))  # no subnormal torques
 nonzero_u = st.one_of(st.floats(0.01, 0.99), st.floats(-0.99, -0.01))

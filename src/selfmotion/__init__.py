@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 # Public names, imported on first use so that ``import selfmotion`` stays fast.
 _PUBLIC = {
@@ -71,8 +71,8 @@ _PUBLIC = {
 # ``kinetics`` and ``atlas`` are both a module and its main function: import them
 # eagerly so that the package attribute is the function, whatever is imported first
 # (``from selfmotion.atlas import grid`` still reaches the module).
-from .kinetics import Kinetics, KineticsBatch, kinetics, kinetics_batch  # noqa: E402
-from .speed_limits import MaxSpeed, MaxSpeedBatch  # noqa: E402
+from .pointwise import Kinetics, KineticsBatch, kinetics, kinetics_batch  # noqa: E402
+from .pointwise import MaxSpeed, MaxSpeedBatch  # noqa: E402
 from .atlas import Atlas, atlas  # noqa: E402
 
 __all__ = sorted([*_PUBLIC, "Atlas", "Kinetics", "KineticsBatch", "MaxSpeed", "MaxSpeedBatch", "atlas", "kinetics",

@@ -35,7 +35,7 @@ import numpy as np
 
 from .errors import InvalidInputError
 from .continuation_step import Stepper, stepper
-from .kinetics import SINGULARITY_TOLERANCE
+from .linalg import SINGULARITY_TOLERANCE
 from .linalg import oriented_null_vector
 from .robots.base import Arm, wrap_angles
 from .typing import Array

@@ -18,7 +18,7 @@ rejected). :func:`stepper` picks, per arm:
 The step is the one :mod:`selfmotion.continuation` documents: classical
 Runge-Kutta along the unit null vector ``u`` oriented by continuity (the
 predictor), then Newton steps ``dq = J+ e`` onto the task (the corrector,
-:func:`selfmotion.ik.newton_project`).
+:func:`selfmotion.newton.newton_project`).
 """
 
 from __future__ import annotations
@@ -30,10 +30,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .ik import STEP_RANK_TOLERANCE, newton_project
+from .newton import STEP_RANK_TOLERANCE, newton_project
 from .linalg import GRAM_CONDITION_LIMIT, generalized_cross_product, minimum_norm_solve, singularity_measure
 from .robots.base import Arm
 from .typing import Array
+from .robots.planar import PlanarArm
 
 
 @dataclass(frozen=True)
@@ -204,8 +205,6 @@ def _urdf_kernels(arm: Any, target: Any) -> tuple[Callable[[Array], Array], Call
 
 def stepper(arm: Arm, target: Any, tolerance: float) -> Stepper:
     """The fastest :class:`Stepper` for ``arm`` and ``target`` (see the module doc)."""
-    from .robots.planar import PlanarArm
-
     if isinstance(arm, PlanarArm) and arm.n == 3:
         return Planar3Stepper(arm, target, tolerance)
     urdf = sys.modules.get("selfmotion.robots.urdf")  # not loaded: the arm is not a URDF arm (no Pinocchio import)

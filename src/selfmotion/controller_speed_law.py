@@ -57,10 +57,14 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
-from .errors import InvalidInputError, RedundancyError
+from .errors import InvalidInputError, RedundancyError, SelfMotionError
 from .simulation_result import SimulationResult
-from .tracing import SelfMotionCurve
+from .tracing import SelfMotionCurve, trace
 from .typing import Array
+from .controllers import PAPER_SCHEMES, controller
+from .validation import as_positive
+from .robots.base import wrap_angles
+from .linalg import oriented_null_vector
 
 
 _PROBES = (0.0, 0.5, 1.0)
@@ -160,8 +164,6 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, *, con
         **options: the controller's options (:func:`selfmotion.controllers.controller`); the
             target is the curve's; ``posture`` defaults to the curve's first sample.
     """
-    from .controllers import PAPER_SCHEMES, controller
-
     if arm.n - arm.m != 1:
         raise RedundancyError(f"the speed law along a curve needs r = 1; {arm.name} has r = {arm.n - arm.m}")
     if curve.kinetics is None or curve.samples < 4:
@@ -189,8 +191,6 @@ def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, *, con
         table = np.array(values)
         sides[sign] = (table[:, 0], table[:, 1], table[:, 2])
     if control_period is not None:
-        from .validation import as_positive
-
         correction = _hold_correction(arm, ctl, curve, tangents, as_positive(control_period, "control_period"))
         for sign in (1.0, -1.0):
             constant, linear, quadratic_term = sides[sign]
@@ -287,8 +287,6 @@ def predict_speed(law: SpeedLawCoefficients, start_arc: float, speed: float, dur
 
 def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
     """The arc length of the sample nearest to ``q`` and that distance (rad), for starting a prediction."""
-    from .robots.base import wrap_angles
-
     distances = np.linalg.norm(wrap_angles(curve.q - q, np.ones(q.size, dtype=bool)), axis=1)
     index = int(np.argmin(distances))
     return float(curve.arc_length[index]), float(distances[index])
@@ -329,10 +327,6 @@ def final_speed_prediction(arm: Any, q0: Array, qd0: Array, scheme: str, time: f
     torque (:func:`speed_law_coefficients`). ``options`` are the controller's (its ``posture``
     defaults to ``q0``, as in :func:`selfmotion.simulation.simulate`).
     """
-    from .errors import SelfMotionError
-    from .linalg import oriented_null_vector
-    from .tracing import trace
-
     def none(reason: str) -> FinalSpeedPrediction:
         return FinalSpeedPrediction(None, reason)
 
@@ -354,7 +348,6 @@ def final_speed_prediction(arm: Any, q0: Array, qd0: Array, scheme: str, time: f
             curve = curve[0]
         if curve.kinetics is None or curve.samples < 4:
             return none("the self-motion curve through the start could not be traced")
-        from .controllers import PAPER_SCHEMES
 
         if scheme not in PAPER_SCHEMES:
             options = {"posture": q0, **options}

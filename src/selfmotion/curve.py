@@ -24,9 +24,10 @@ from .arc_splines import arc_spline, refined_extremum
 from .continuation import TracingCheck
 from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
-from .kinetics import KineticsBatch, kinetics
+from .pointwise import KineticsBatch, kinetics
 from .robots.base import Arm
 from .typing import Array
+from .curve_summary import curve_summary, unstable_fraction, curve_table, limit_crossings
 
 
 #: Points closer than this (rad of arc) to a singular point are not refined or
@@ -102,7 +103,7 @@ class SelfMotionCurve:
         closure_error: distance from the last predicted point to the start (rad), NaN if open.
         singular_points: singular configurations passed through.
         within_limits: whether each sample is inside the joint position limits (S,).
-        kinetics: :class:`~selfmotion.kinetics.KineticsBatch` at the samples, ``u``
+        kinetics: :class:`~selfmotion.pointwise.evaluate.KineticsBatch` at the samples, ``u``
             along the direction of travel (``None`` for a single singular point).
         arm: the arm (for points between the samples; not compared, not shown).
         curvature_extrema: local maxima and minima of ``|kappa|`` (the paper's A..D).
@@ -294,7 +295,7 @@ class SelfMotionCurve:
         return bool(np.min(gap) < SINGULAR_EXCLUSION)
 
     def norm_values(self, field_name: str) -> Array:
-        """Norm of a vector field of :class:`~selfmotion.kinetics.Kinetics` at the samples (S,)."""
+        """Norm of a vector field of :class:`~selfmotion.pointwise.evaluate.Kinetics` at the samples (S,)."""
         if self.kinetics is None:
             raise InvalidInputError("a single point has no kinetics along it")
         return np.linalg.norm(getattr(self.kinetics, field_name), axis=-1)
@@ -374,24 +375,16 @@ class SelfMotionCurve:
 
     def summary(self) -> dict[str, Any]:
         """The JSON summary (field names are part of the public interface); extremes are refined."""
-        from .curve_summary import curve_summary
-
         return curve_summary(self)
 
     def unstable_fraction(self) -> tuple[float, float]:
         """Fraction of arc length where travel along ``+u`` (resp. ``-u``) is unstable under torque minimization."""
-        from .curve_summary import unstable_fraction
-
         return unstable_fraction(self)
 
     def table(self) -> tuple[list[str], Array]:
         """Per-sample columns for CSV: arc length, q, and every kinetics quantity."""
-        from .curve_summary import curve_table
-
         return curve_table(self)
 
     def limit_crossings(self) -> list[float]:
         """Arc lengths where the curve leaves the joint position limits."""
-        from .curve_summary import limit_crossings
-
         return limit_crossings(self)

@@ -14,7 +14,7 @@ These kernels do the arithmetic between the Pinocchio calls in one compiled call
   ``s_min / s_max``;
 * :func:`kinetic_terms`: ``c(q, u)`` (8), ``kappa = -J+ Jdot u`` (12)/(13), ``t_i = H kappa``
   (15), ``t = t_i + c`` (17), the dot products of the indicator (24) and of ``k``, the
-  max-speed bounds of :func:`selfmotion.speed_limits.max_speed` and the position-limit check;
+  max-speed bounds of :func:`selfmotion.pointwise.speed_limits.max_speed` and the position-limit check;
 * :func:`redundancy_one_step`: one step of the r = 1 acceleration-level schemes of
   :mod:`selfmotion.controllers.paper_schemes` (task feedback, minimum-norm particular
   solution, the homogeneous part of each law, the computed torque);
@@ -315,7 +315,7 @@ def kinetic_terms(H: Array, factors: Array, bias: Array, nonlinear: Array, gravi
     ``H`` is read from its upper triangle only. ``limits`` (4, n): effort (N m), velocity
     (rad/s), lower and upper position (rad or m) limits, a NaN row where the arm has no such
     limit. ``scalars``: the dot products ``[Hu.t, Hu.Hu, Hu.g, kappa.kappa]``, the max-speed
-    bounds of :func:`selfmotion.speed_limits.max_speed`, ``[min qd_max/|u|, min tau_max/|t|,
+    bounds of :func:`selfmotion.pointwise.speed_limits.max_speed`, ``[min qd_max/|u|, min tau_max/|t|,
     min (sign(t) tau_max - g)/t, holdable]`` (inf where no joint binds; NaN without limits),
     1.0 where ``q`` is outside the position limits (else 0.0), and ``k = Hu.t / Hu.Hu`` (24).
     """

@@ -14,7 +14,7 @@ three links (absolute angles ``theta = cumsum(q)``, tip task ``(x, y)``):
   :data:`STEP_FALLBACK` and the caller takes the NumPy path, which passes
   through the singularity with a rank tolerance.
 * :func:`planar3_kinetics_kernel`: every quantity of
-  :func:`selfmotion.planar_kinetics.planar3_kinetics` (eqs 8-24 of the paper) in one fused loop
+  :func:`selfmotion.pointwise.planar.planar3_kinetics` (eqs 8-24 of the paper) in one fused loop
   over the configurations, no temporaries; the NumPy function is the reference it is tested
   against (tests/test_planar.py).
 
@@ -169,14 +169,14 @@ def _least(a: float, b: float) -> float:
 @_jit
 def planar3_kinetics_kernel(q: Array, lengths: Array, M: Array, inertias: Array, gravity: float, mu: Array,
                             limits: Array, singular_tolerance: float, vectors: Array, scalars: Array) -> None:
-    """The closed-form kinetics of :func:`selfmotion.planar_kinetics.planar3_kinetics_reference`, one fused loop.
+    """The closed-form kinetics of :func:`selfmotion.pointwise.planar.planar3_kinetics_reference`, one fused loop.
 
     ``q`` (B, 3); ``M`` the arm's ``mass_matrix``, ``mu`` its ``gravity_moment``, ``gravity`` its
     ``gravity_acceleration``; ``limits`` (2, 3): velocity (rad/s) and effort (N m) rows, NaN rows for
     a limit the arm does not have. Writes ``vectors`` (7, B, 3): u, kappa, H kappa, c(q, u), g, t and
     the homogeneous acceleration ``-k u``; ``scalars`` (9, B): the radius of
     curvature, the indicator ``u^T H t``, ``k``, the gravity coefficient, the singularity measure,
-    then the speed bounds of :func:`selfmotion.speed_limits.max_speed_batch` (velocity, torque
+    then the speed bounds of :func:`selfmotion.pointwise.speed_limits.max_speed_batch` (velocity, torque
     without gravity squared, torque squared) and whether gravity alone is holdable (1.0 or 0.0).
     A singular row (measure at or below ``singular_tolerance``) is NaN but for its measure and ``g``.
     """

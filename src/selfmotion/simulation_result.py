@@ -13,6 +13,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .typing import Array
+from .controllers import TORQUE_CONTROLLERS
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "DEFAULT_TASK_TOLERANCE", "task_error_parts"]
 
@@ -144,7 +145,6 @@ class SimulationResult:
             parts.append(f"orientation error {worst:.3g} rad > {orientation:g} rad")
         if not parts:
             return None
-        from .controllers import TORQUE_CONTROLLERS
 
         remedy = ("a stiffer task spring (stiffness, --stiffness)" if self.scheme in TORQUE_CONTROLLERS
                   else "stiffer task feedback (feedback_gains, --feedback)")

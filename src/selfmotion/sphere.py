@@ -15,6 +15,8 @@ import time
 
 import numpy as np
 from .typing import Array
+from ._progress import progress_bar
+from .errors import WorkEstimateError
 
 
 #: Target of the maximization on the sphere: KKT residual ``|grad f - 3 f a|``
@@ -38,9 +40,6 @@ def maximize_cubic_on_sphere(F: Array, *, max_seconds: float | None = None,
     them and a search projected past it raises :class:`~selfmotion.errors.WorkEstimateError`
     early (``None``: no budget). ``progress``: a tqdm bar over the starts (``None``: on a terminal).
     """
-    from ._progress import progress_bar
-    from .errors import WorkEstimateError
-
     r = F.shape[0]
     if r == 1:
         coefficient = float(F[0, 0, 0])

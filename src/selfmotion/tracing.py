@@ -39,7 +39,8 @@ from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401
 from .errors import (InvalidInputError, SeveralCurvesError, StepBudgetError,  # noqa: F401 (re-exported)
                      TracingCheckError, UnreachableTargetError, require_redundancy, singular_configuration_error)
 from .ik import solve
-from .kinetics import SINGULARITY_TOLERANCE, KineticsBatch, kinetics_batch
+from .linalg import SINGULARITY_TOLERANCE
+from .pointwise import KineticsBatch, kinetics_batch
 from .landmarks import with_landmarks
 from .linalg import singularity_measure
 from .robots.base import Arm, wrap_angles

@@ -11,6 +11,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..io import write_bytes
 from ..robots.base import Arm
 from ..typing import Array
 from .results import (
@@ -63,7 +64,6 @@ def chunk_path(out_dir: Path, index: int) -> Path:
 
 def write_chunk(path: Path, fingerprint: str, chunk: Chunk, results: Sequence[TargetResult]) -> None:
     """Write a computed chunk with its targets and the run's fingerprint (NPZ, atomically)."""
-    from ..io import write_bytes
 
     columns: dict[str, Any] = {name: np.array([getattr(row, name) for row in results], dtype=column_dtype(name))
                for name in RESULT_COLUMNS}

@@ -4,11 +4,13 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import pickle
 from typing import Any, Mapping
 
 import numpy as np
 
+from .._version import __version__
 from ..robots.base import Arm
 from .results import FORMAT_VERSION, AtlasOptions
 
@@ -50,10 +52,6 @@ def fingerprint(arm: Arm, options: AtlasOptions) -> str:
     Each chunk file also stores its own targets, so a run over more (or other)
     targets still reuses the chunks whose targets are unchanged.
     """
-    import hashlib
-
-    from .. import __version__
-
     sink = hashlib.sha256()
     _digest({"format": FORMAT_VERSION, "selfmotion": __version__, "arm_type": type(arm).__qualname__,
              "arm": arm, "options": dataclasses.asdict(options)}, sink)

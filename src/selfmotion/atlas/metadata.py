@@ -31,11 +31,11 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..io import to_jsonable
 from ..robots.base import Arm
+from .._version import __version__
+from .layout import MANIFEST_NAME, METADATA_KEY, file_digest  # noqa: F401 - file_digest: the manifest record
 from .results import FORMAT_VERSION, AtlasOptions
 
 #: Key of the metadata in the Parquet schema (and the name of the NPZ entry is ``metadata``).
-METADATA_KEY = "selfmotion.atlas"
-MANIFEST_NAME = "manifest.json"
 
 
 def _values(value: Any) -> Any:
@@ -78,8 +78,6 @@ def run_metadata(arm: Arm, task_kind: str, count: int, options: AtlasOptions, fi
     Raises:
         InvalidInputError: ``provenance`` holds a value that is not JSON (checked before the work).
     """
-    from .. import __version__
-
     try:
         json.dumps(to_jsonable(dict(provenance or {})), allow_nan=False)
     except (TypeError, ValueError) as exc:
@@ -91,12 +89,6 @@ def run_metadata(arm: Arm, task_kind: str, count: int, options: AtlasOptions, fi
         "options": dataclasses.asdict(options), "trace_options": dataclasses.asdict(options.trace_options()),
         "provenance": dict(provenance or {}),
     })
-
-
-def file_digest(path: Path) -> dict[str, Any]:
-    """Size (bytes) and SHA-256 of a file, as listed in the manifest."""
-    data = path.read_bytes()
-    return {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
 
 
 def read_metadata(path: str | Path) -> dict[str, Any]:

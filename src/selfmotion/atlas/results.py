@@ -17,8 +17,12 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..continuation import TraceOptions
+from .._version import __version__
 from ..errors import InvalidInputError, MissingDependencyError
+from ..io import OutputError, to_jsonable, write_bytes, write_csv, write_json
 from ..typing import Array
+from .layout import MANIFEST_NAME, METADATA_KEY, file_digest
+from .lock import locked_folder
 from .targets import target_coordinates
 
 #: Bumped when the chunk file layout or a column's meaning changes (old chunks are then recomputed).
@@ -236,9 +240,6 @@ class Atlas:
         ``metadata`` as :func:`~selfmotion.atlas.atlas` recorded it, or for an
         atlas built by hand the part known without the arm.
         """
-        from .. import __version__
-        from ..io import to_jsonable
-
         basic = {"format_version": FORMAT_VERSION, "selfmotion_version": __version__,
                  "fingerprint": self.fingerprint, "arm": self.arm_name, "task_kind": self.task_kind,
                  "targets": len(self.targets), "options": dataclasses.asdict(self.options),
@@ -258,10 +259,6 @@ class Atlas:
         format left by an earlier run is removed. The folder is locked meanwhile
         (:func:`~selfmotion.atlas.lock.locked_folder`).
         """
-        from ..io import OutputError, write_bytes, write_csv, write_json
-        from .lock import locked_folder
-        from .metadata import MANIFEST_NAME, file_digest
-
         folder = Path(out_dir)
         fmt = resolve_table_format(table_format)
         metadata = self.describe()
@@ -313,8 +310,6 @@ def resolve_table_format(requested: str) -> str:
 def _parquet_bytes(table: Mapping[str, np.ndarray], names: Sequence[str], metadata: str) -> bytes:
     import pyarrow as pa
     import pyarrow.parquet as pq
-
-    from .metadata import METADATA_KEY
 
     buffer = pa.BufferOutputStream()
     columns = pa.table({name: table[name] for name in names})

@@ -85,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
             "minimization is stable."
         ),
     )
-    from .. import __version__
+    from .._version import __version__
 
     parser.add_argument("--version", action="version", version=f"selfmotion {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)

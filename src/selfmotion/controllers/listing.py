@@ -11,6 +11,7 @@ import inspect
 from typing import Any
 
 from .sources import ControllerSource
+from . import PAPER_SCHEMES, PRESETS, controller_class, default_control_rate, sampled_options, CONTROLLERS
 
 #: The laws that are not a copy of one file: what they are, in the same terms as a preset's source.
 GENERAL = {
@@ -62,8 +63,6 @@ def _options(cls: type, name: str) -> dict[str, Any]:
 
 def describe(name: str) -> dict[str, Any]:
     """One controller as a JSON-able dictionary (see the module docstring)."""
-    from . import PAPER_SCHEMES, PRESETS, controller_class, default_control_rate, sampled_options
-
     cls = controller_class(name)
     entry: dict[str, Any] = {"name": name, "kind": ("preset" if name in PRESETS else
                                                     "paper scheme" if name in PAPER_SCHEMES else "general law")}
@@ -83,6 +82,4 @@ def describe(name: str) -> dict[str, Any]:
 
 def describe_all() -> list[dict[str, Any]]:
     """:func:`describe` of every name in :data:`~selfmotion.controllers.CONTROLLERS`."""
-    from . import CONTROLLERS
-
     return [describe(name) for name in CONTROLLERS]

@@ -39,6 +39,9 @@ import numpy as np
 
 from ..errors import InvalidInputError, MissingDependencyError, UrdfError
 from ..robots.base import Array
+from ..robots.mjcf_dynamics import compile_mjcf
+from ..robots.planar import PlanarArm
+from ..robots.planar_urdf import planar_urdf
 
 _COMPILER = {"discardvisual": "true", "fusestatic": "true", "inertiafromgeom": "false", "angle": "radian"}
 
@@ -191,26 +194,6 @@ def _add_compiler(root: ET.Element) -> None:
     root.insert(0, extension)
 
 
-def compile_mjcf(path: str, text: str | None = None) -> Any:
-    """MuJoCo's model of the MJCF file ``path`` (or of ``text``, its edited version, compiled next to it)."""
-    import tempfile
-
-    mujoco = _mujoco()
-    try:
-        if text is None:
-            return mujoco.MjModel.from_xml_path(str(path))
-        directory = Path(path).parent
-        try:
-            with tempfile.NamedTemporaryFile("w", suffix=".xml", dir=directory, delete=True) as handle:
-                handle.write(text)
-                handle.flush()
-                return mujoco.MjModel.from_xml_path(handle.name)
-        except OSError:  # a read-only folder: compile the text (relative assets may then be missing)
-            return mujoco.MjModel.from_xml_string(text)
-    except ValueError as exc:
-        raise UrdfError(f"MuJoCo cannot compile {path}: {' '.join(str(exc).split())}") from None
-
-
 def _remove_locked(root: ET.Element, locked: set[str]) -> list[str]:
     """Remove the locked joints from MJCF ``root``, and what names them or a tendon over them (actuators,
     fixed tendons, equality constraints); sensors and keyframes go too (their sizes change). Returns
@@ -259,8 +242,6 @@ def _mjcf_model(arm: Any) -> tuple[Any, str]:
 
 
 def _urdf_text(arm: Any) -> tuple[str, str]:
-    from ..robots.planar import PlanarArm
-    from ..robots.planar_urdf import planar_urdf
 
     if isinstance(arm, PlanarArm):
         root = ET.fromstring(planar_urdf(arm))

@@ -34,6 +34,8 @@ from toppra.interpolator import AbstractGeometricPath
 
 from ..errors import SingularConfigurationError
 from ..ik import project_to_task
+from ..pointwise import kinetics
+from ..robots.planar import PlanarArm
 from ..typing import Array
 
 
@@ -105,8 +107,6 @@ class PathGrid:
 def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sign: float, distance: float,
                points: int, start_q: Array | None, end_q: Array | None) -> PathGrid:
     """Project ``points + 1`` equally spaced curve points onto the task and take the kinetics there."""
-    from .. import kinetics
-
     sigma = start_sigma + sign * distance * np.linspace(0.0, 1.0, points + 1)
     target = curve.target
     projected = [project_to_task(arm, row, target, max_iterations=8) for row in spline(sigma)]
@@ -137,8 +137,6 @@ def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, si
 
 
 def _batched(arm: Any) -> bool:
-    from ..robots.planar import PlanarArm
-
     return isinstance(arm, PlanarArm)
 
 

@@ -69,7 +69,7 @@ class FastestSelfMotion:
         max_task_error: the path's largest task error, at the samples and midway between them (m).
         constant_speed: the largest speed ``v`` that can be *held* along the whole path
             (``s_ddot = 0`` and every speed up to ``v`` meet the limits at every point):
-            the smallest :class:`~selfmotion.speed_limits.MaxSpeed` ``overall`` along the path
+            the smallest :class:`~selfmotion.pointwise.speed_limits.MaxSpeed` ``overall`` along the path
             (with the acceleration limit ``|kappa_j| v^2 <= qdd_max_j`` too), rad/s.
         cruise_time: ``distance / constant_speed``, s: the travel at that constant speed if the
             arm could be at it from the first instant (it cannot from rest).

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, RedundancyError, SelfMotionError
+from ..tracing import trace
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
                           velocity_bound)
@@ -114,8 +115,6 @@ def fastest_self_motion(
         WorkEstimateError: the travel needs more than 100000 grid intervals and not ``allow_long``.
         SolverRangeError: the optimal profile reaches toppra's internal speed bound even in scaled units.
     """
-    from .. import trace
-
     if arm.n - arm.m != 1:
         raise RedundancyError(
             f"{arm.name} has redundancy r = {arm.n - arm.m}; the fastest self-motion needs r = 1 "

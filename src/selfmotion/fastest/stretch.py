@@ -21,6 +21,7 @@ from ..robots.base import wrap_angles
 from ..validation import as_vector
 from .path import CurveSpline
 from ..typing import Array
+from ..linalg import generalized_cross_product
 
 
 #: A configuration counts as on the curve within this distance (rad) of it.
@@ -76,8 +77,6 @@ def place(arm: Any, curve: Any, spline: CurveSpline, where: Any, name: str,
 
 def sign_of_u_along_arc(arm: Any, q: Array, tangent: Array) -> float:
     """+1 if the curve's increasing arc length runs along the oriented null vector u at ``q``, else -1."""
-    from ..linalg import generalized_cross_product
-
     return 1.0 if float(generalized_cross_product(arm.jacobian(q)) @ tangent) >= 0.0 else -1.0
 
 

@@ -9,7 +9,7 @@ first, the disturbance drives that joint into its limit.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 from scipy.optimize import brentq
@@ -18,7 +18,9 @@ from ..curve import SelfMotionCurve
 from ..typing import Array
 from .along import AlongCurve, exact_point
 from .margins import walk
-from .results import StableMode
+
+if TYPE_CHECKING:  # annotation only: results imports this module for StableMode.disturbed
+    from .results import StableMode
 
 
 @dataclass(frozen=True)

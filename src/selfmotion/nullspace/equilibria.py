@@ -19,7 +19,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..curve import SelfMotionCurve
-from ..kinetics import kinetics
+from ..pointwise import kinetics
 from ..typing import Array
 from .along import AlongCurve, exact_point
 from .law import ResolvedLaw

@@ -9,7 +9,10 @@ import numpy as np
 
 from ..controllers.nullspace_law import NullspaceLaw
 from ..curve import SelfMotionCurve
+from ..errors import InvalidInputError
 from ..typing import Array
+from ..validation import as_vector
+from .disturbance import disturbed_equilibrium
 from .equilibria import Equilibrium, in_basin
 from .joint_dynamics import JointDynamics
 from .margins import LimitMargin
@@ -93,9 +96,6 @@ class NullspaceMode:
     def disturbed(self, torque: Any, mode: StableMode | None = None) -> Any:
         """Where a constant joint torque ``tau_d`` (n,) N m moves ``mode`` (default the start's): a
         :class:`~selfmotion.nullspace.disturbance.DisturbedEquilibrium`."""
-        from ..errors import InvalidInputError
-        from ..validation import as_vector
-        from .disturbance import disturbed_equilibrium
 
         chosen = self.start_mode if mode is None else mode
         if chosen is None:

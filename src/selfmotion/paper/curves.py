@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
-from ..kinetics import KineticsBatch, MaxSpeedBatch, kinetics
+from ..pointwise import KineticsBatch, MaxSpeedBatch, kinetics
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
 from ..curve import Landmark, SelfMotionCurve

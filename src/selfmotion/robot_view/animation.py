@@ -38,6 +38,8 @@ from ..robots.base import Array, wrap_angles
 from .figure import JOINT_COLOR, TIP_COLOR, TIP_TRACE_COLOR, view_bounds
 from .frames import MotionFrames, configurations, motion_frames
 from .geometry import DEFAULT_COLOR, RobotGeometry, robot_geometry
+from ..validation import check_memory
+from ..robots.planar import PlanarArm
 
 #: Clip length when neither ``duration`` nor ``times`` says otherwise, s.
 DEFAULT_DURATION = 5.0
@@ -118,8 +120,6 @@ def check_animation_work(count: int, planar: bool, bodies: int, gif: bool, pixel
         InvalidInputError: more memory than is available.
         WorkEstimateError: a render longer than ``RENDER_BUDGET_S`` without ``allow_long``.
     """
-    from ..validation import check_memory
-
     per_frame = POSE_BYTES_PER_BODY * bodies + (GIF_BYTES_PER_PIXEL * pixels if gif else 0.0)
     check_memory(per_frame * float(count), f"{frames} = {count:.4g} frames", fix)
     seconds = SECONDS_PER_FRAME["planar" if planar else "spatial"] * count
@@ -298,8 +298,6 @@ def save_animation(
 
 def arm_is_planar(arm: Any) -> bool:
     """Whether ``arm`` is drawn in its plane (a closed-form planar arm) rather than in 3D."""
-    from ..robots.planar import PlanarArm
-
     return isinstance(arm, PlanarArm)
 
 

@@ -23,16 +23,13 @@ Conventions, shared by every model:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, TaskDimensions
 from ..typing import Array
-
-if TYPE_CHECKING:
-    from ..kinetics import Kinetics, KineticsBatch
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,37 +152,6 @@ class Arm(TaskDimensions, Protocol):
 
     def gravity(self, q: ArrayLike) -> Array:
         """Gravity torques ``g(q)``, shape (n,), N m."""
-
-
-class BatchedKinetics(Protocol):
-    """Optional capability of an arm with one degree of redundancy: self-motion kinetics of a batch.
-
-    :func:`selfmotion.kinetics` calls ``arm.closed_form_kinetics(q)`` for ``q`` of shape
-    ``(batch, n)`` when the arm has this method (:class:`~selfmotion.robots.PlanarArm` in closed
-    form, :class:`~selfmotion.robots.urdf.UrdfArm` vectorized over the batch), and evaluates
-    configuration by configuration otherwise.
-    """
-
-    def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
-        """Every field of :class:`~selfmotion.kinetics.KineticsBatch` for validated ``q`` (batch, n).
-
-        Never raises for a singular row: it comes back NaN with ``singular`` True
-        (:func:`selfmotion.kinetics.with_singular_rows`); the caller decides.
-        """
-
-
-class FastKinetics(Protocol):
-    """Optional capability: self-motion kinetics of one configuration faster than the general path.
-
-    :func:`selfmotion.kinetics` calls ``arm.fast_kinetics(q, check_limits)`` for one ``q`` (n,)
-    when the arm has this method (e.g. :class:`~selfmotion.robots.urdf.UrdfArm`); it must give
-    the general path's values (to round-off), raise its ``SingularConfigurationError`` and, with
-    ``check_limits``, warn as :func:`selfmotion.joint_space.warn_outside_limits` does (the check
-    is then part of the fast path's own compiled work).
-    """
-
-    def fast_kinetics(self, q: Array, check_limits: bool = False) -> "Kinetics":
-        """:class:`~selfmotion.kinetics.Kinetics` at validated ``q`` (n,)."""
 
 
 def inverse_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:

@@ -45,8 +45,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import UrdfError
-from .mjcf_dynamics import (actuation_refusals, dynamics_refusals, gravcomp_fraction, joint_effort, joint_id,
-                            moving_bodies)
+from .mjcf_dynamics import (actuation_refusals, compile_mjcf, dynamics_refusals, gravcomp_fraction, joint_effort,
+                            joint_id, moving_bodies)
 from .urdf import UrdfArm
 from .urdf_model import lock_configuration, native_stderr, read_source
 
@@ -88,8 +88,6 @@ class MjcfArm(UrdfArm):
         """MuJoCo's model of the file (compiled once per arm; never modified)."""
         compiled = self.__dict__.get("_mujoco_model")
         if compiled is None:
-            from ..engines.mujoco_model import compile_mjcf
-
             compiled = self.__dict__["_mujoco_model"] = compile_mjcf(origin)
         return compiled
 

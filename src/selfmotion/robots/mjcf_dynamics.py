@@ -26,15 +26,22 @@ Joint ``damping`` is kept in MuJoCo (like a URDF's) and not in the controller's 
 
 from __future__ import annotations
 
+import tempfile
+
 import math
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
+from ..errors import MissingDependencyError, UrdfError
+
 
 def _mujoco() -> Any:
-    import mujoco
-
+    try:
+        import mujoco
+    except ImportError:  # pragma: no cover - mujoco is a dependency
+        raise MissingDependencyError("reading an MJCF file needs the mujoco package: pip install 'mujoco>=3.14'") from None
     return mujoco
 
 
@@ -291,3 +298,21 @@ def actuation_refusals(model: Any, joint_ids: Sequence[int]) -> list[str]:
                      " selfmotion drives the joints with torques: make it a <motor> (same joint, gear and"
                      " forcerange) to simulate this MJCF")
     return lines
+
+
+def compile_mjcf(path: str, text: str | None = None) -> Any:
+    """MuJoCo's model of the MJCF file ``path`` (or of ``text``, its edited version, compiled next to it)."""
+    mujoco = _mujoco()
+    try:
+        if text is None:
+            return mujoco.MjModel.from_xml_path(str(path))
+        directory = Path(path).parent
+        try:
+            with tempfile.NamedTemporaryFile("w", suffix=".xml", dir=directory, delete=True) as handle:
+                handle.write(text)
+                handle.flush()
+                return mujoco.MjModel.from_xml_path(handle.name)
+        except OSError:  # a read-only folder: compile the text (relative assets may then be missing)
+            return mujoco.MjModel.from_xml_string(text)
+    except ValueError as exc:
+        raise UrdfError(f"MuJoCo cannot compile {path}: {' '.join(str(exc).split())}") from None

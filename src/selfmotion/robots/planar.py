@@ -27,7 +27,6 @@ horizontal plane.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -36,9 +35,6 @@ from ..errors import InvalidInputError
 from ..validation import as_vector
 from ..typing import Array
 from .base import JointLimits
-
-if TYPE_CHECKING:
-    from ..kinetics import KineticsBatch
 
 
 def _suffix_sum(values: Array, axis: int = -1) -> Array:
@@ -81,9 +77,6 @@ class PlanarArm:
     gravity_acceleration: float = 0.0
     limits: JointLimits = field(default_factory=JointLimits)
     name: str = "planar"
-    #: :func:`selfmotion.kinetics` hands a batch to :meth:`closed_form_kinetics` whole (no blocks):
-    #: the compiled closed form makes no temporaries, so blocks would only add a concatenation.
-    closed_form_block: ClassVar[int | None] = None
     # Constant matrices of the closed form, derived in __init__ (not arguments).
     _mass_matrix: Array = field(init=False, repr=False)
     _gravity_moment: Array = field(init=False, repr=False)
@@ -168,15 +161,6 @@ class PlanarArm:
     def gravity_moment(self) -> Array:
         """The constant ``mu_j = sum_{i >= j} m_i d[i, j]`` of the gravity torque, kg m."""
         return self._gravity_moment
-
-    def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
-        """Self-motion kinetics of a batch ``q`` (B, 3) in closed form (the :class:`~.base.BatchedKinetics` capability).
-
-        :func:`selfmotion.kinetics` uses it for batched ``q``; see :mod:`selfmotion.planar_kinetics`.
-        """
-        from ..planar_kinetics import planar3_kinetics
-
-        return planar3_kinetics(self, q)
 
     @property
     def reach(self) -> float:

@@ -32,7 +32,7 @@ import os
 import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence, TypeGuard
+from typing import Any, Literal, Mapping, Sequence, TypeGuard
 
 import numpy as np
 import pinocchio as pin
@@ -41,14 +41,10 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InvalidInputError, UrdfError, UrdfWarning
 from ..validation import as_vector
 from .base import Array, JointLimits
-from .urdf_kinetics import batch_kinetics, gravity_after_all_terms, one_kinetics, symmetric_after_all_terms
-from .urdf_model import CONTINUOUS_JOINTS, build_model, default_tip, find_frame, parse_xml, read_source
-
+from .urdf_model import (CONTINUOUS_JOINTS, build_model, default_tip, find_frame, gravity_after_all_terms, parse_xml,
+                         read_source, symmetric_after_all_terms)
 from .urdf_reduce import (MIN_TOTAL_MASS, PLACEHOLDER_LIMIT,  # noqa: F401 (re-exported)
                           PRISMATIC_JOINTS, check_model_quality, model_limits, reduced_model)
-
-if TYPE_CHECKING:
-    from ..kinetics import Kinetics, KineticsBatch
 
 TaskKind = Literal["pose", "position"]
 
@@ -216,8 +212,8 @@ class UrdfArm:
         # Pinocchio's Python crba returns the full matrix; symmetrize only if this build does not.
         probe = pin.crba(self._model, self._data, pin.neutral(self._model))
         self._symmetric_crba = self._model.nv < 2 or bool(np.any(np.tril(probe, -1) != 0.0))
-        self._symmetric_terms = symmetric_after_all_terms(self)
-        self._gravity_in_all_terms = gravity_after_all_terms(self)
+        self._symmetric_terms = symmetric_after_all_terms(self._model)
+        self._gravity_in_all_terms = gravity_after_all_terms(self._model)
         self._neutral_inertia = np.triu(probe) + np.triu(probe, 1).T
 
     # -- pickling and copies ---------------------------------------------------
@@ -367,22 +363,6 @@ class UrdfArm:
         return configurations
 
     _configuration = _configurations  # one configuration (n,) -> (nq,)
-
-    # -- self-motion kinetics (the capabilities selfmotion.kinetics dispatches to) ------------------
-    def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
-        """Self-motion kinetics of validated ``q`` (B, n), the :class:`~.base.BatchedKinetics` capability.
-
-        Pinocchio terms per configuration, everything else on the whole batch
-        (:func:`selfmotion.robots.urdf_kinetics.batch_kinetics`); singular rows come back NaN and
-        flagged. :func:`selfmotion.kinetics` uses it for batched ``q``.
-        """
-        return batch_kinetics(self, q)
-
-    def fast_kinetics(self, q: Array, check_limits: bool = False) -> "Kinetics":
-        """Self-motion kinetics of one validated ``q`` (n,), the :class:`~.base.FastKinetics` capability
-        (:func:`selfmotion.robots.urdf_kinetics.one_kinetics`); raises where ``J`` is singular and,
-        with ``check_limits``, warns where ``q`` is outside the position limits."""
-        return one_kinetics(self, q, check_limits)
 
     # Per-call validation is the Python overhead over bare Pinocchio. The fast paths accept float64
     # arrays of the right shape whose dot product is finite: a NaN or inf in either factor makes

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 import pinocchio as pin
 
 from ..errors import InvalidInputError, UnknownFrameError, UrdfError, UrdfWarning
@@ -274,3 +275,22 @@ def lock_configuration(model: pin.Model, locked: Mapping[int, Any]) -> Array:
             )
         q[start:start + nq] = value
     return q
+
+
+def gravity_after_all_terms(model: Any) -> bool:
+    """Whether this Pinocchio build's ``computeAllTerms`` fills ``data.g`` with the generalized gravity
+    (probed once, against ``computeGeneralizedGravity`` at a configuration off the neutral one)."""
+    data, reference = model.createData(), model.createData()
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq)) if model.nq else pin.neutral(model)
+    pin.computeAllTerms(model, data, q, np.ones(model.nv))
+    g = np.asarray(pin.computeGeneralizedGravity(model, reference, q))
+    return bool(np.allclose(np.asarray(data.g), g, rtol=1e-12, atol=1e-12 * max(1.0, float(np.abs(g).max(initial=0.0)))))
+
+
+def symmetric_after_all_terms(model: Any) -> bool:
+    """Whether this Pinocchio build's ``computeAllTerms`` fills both triangles of ``H`` (probed once)."""
+    data = model.createData()
+    q = pin.neutral(model)
+    pin.computeAllTerms(model, data, q, np.zeros(model.nv))
+    M: NDArray[np.float64] = np.asarray(data.M)
+    return model.nv < 2 or bool(np.any(np.tril(M, -1) != 0.0))

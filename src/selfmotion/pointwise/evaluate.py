@@ -20,12 +20,10 @@ scales with ``s^2``:
   sign of ``s`` (nor on the orientation of ``u``: flipping ``u`` flips ``k``).
 
 Batched: a ``q`` of shape ``(batch, n)`` gives a :class:`KineticsBatch`, every
-field with a leading batch axis. An arm that offers
-``closed_form_kinetics`` (:class:`~selfmotion.robots.base.BatchedKinetics`: a
-:class:`~selfmotion.robots.PlanarArm` through :mod:`selfmotion.planar_kinetics`, a
-:class:`~selfmotion.robots.urdf.UrdfArm` through :mod:`selfmotion.robots.urdf_kinetics`)
-computes the batch itself (the fast path); an arm that offers ``fast_kinetics``
-(:class:`~selfmotion.robots.base.FastKinetics`) computes one configuration itself.
+field with a leading batch axis. An arm type with a registered fast path
+(:mod:`selfmotion.pointwise.fast_paths`: a :class:`~selfmotion.robots.PlanarArm` through
+:mod:`selfmotion.pointwise.planar`, a :class:`~selfmotion.robots.urdf.UrdfArm` through
+:mod:`selfmotion.pointwise.urdf`) computes a batch, or one configuration, that way.
 Every other case takes the general path, built from the arm's J, Jdot, H, c and g,
 which is the check.
 
@@ -45,24 +43,23 @@ from typing import Any, Callable, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InvalidInputError, SingularConfigurationError, require_redundancy, singular_configuration_error
-from .joint_space import warn_outside_limits
-from .linalg import (
+from ..errors import InvalidInputError, SingularConfigurationError, require_redundancy, singular_configuration_error
+from ..joint_space import warn_outside_limits
+from ..linalg import (
     SINGULARITY_TOLERANCE,
     minimum_norm_solve,
     numerical_rank,
     oriented_null_vector_and_measure,
     singularity_measure,
 )
-from .robots.base import Arm
+from ..robots.base import Arm
 from .speed_limits import MaxSpeed, MaxSpeedBatch, max_speed  # noqa: F401 (MaxSpeed, MaxSpeedBatch: re-exported)
-from .validation import as_arm, as_configuration
+from ..validation import as_arm, as_configuration
+from .fast_paths import BLOCK, fast_path  # noqa: F401 - BLOCK: documented with kinetics_batch
 
 Array = NDArray[np.float64]
 _FLOAT = np.dtype(np.float64)
 
-#: Batches of configurations are handed to an arm's ``closed_form_kinetics`` in blocks of this size.
-BLOCK = 65536
 
 #: Whether :func:`kinetics` warns (:class:`~selfmotion.errors.JointLimitWarning`) for ``q`` outside the limits.
 JointLimitCheck = Literal["warn", "ignore"]
@@ -220,17 +217,17 @@ def kinetics(
         if q.ndim == 2:
             return kinetics_batch(arm, q, on_singular=on_singular, joint_limits=joint_limits)
     assert isinstance(q, np.ndarray)
-    fast: Callable[[Array, bool], Kinetics] | None = getattr(arm, "fast_kinetics", None)
+    fast = fast_path(arm).one
     if on_singular == "raise" and joint_limits == "warn":
         if fast is not None:
-            return fast(q, True)  # the arm checks the limits in its own fast path
+            return fast(arm, q, True)  # the fast path checks the limits in its own compiled work
         warn_outside_limits(arm, q, "kinetics()")
         return _kinetics_one(arm, q)
     _check_on_singular(on_singular, joint_limits)
     if joint_limits == "warn":
         warn_outside_limits(arm, q, "kinetics()")
     try:
-        return fast(q, False) if fast is not None else _kinetics_one(arm, q)
+        return fast(arm, q, False) if fast is not None else _kinetics_one(arm, q)
     except SingularConfigurationError:
         if on_singular == "raise":
             raise
@@ -242,10 +239,9 @@ def kinetics_batch(
 ) -> KineticsBatch:
     """:class:`KineticsBatch` of ``arm`` at every row of ``q`` (batch, n); raises as :func:`kinetics`.
 
-    An arm with the :class:`~selfmotion.robots.base.BatchedKinetics` capability (a
-    ``closed_form_kinetics`` method, e.g. :class:`~selfmotion.robots.PlanarArm` or
-    :class:`~selfmotion.robots.urdf.UrdfArm`) evaluates the batch itself, in blocks of
-    :data:`BLOCK` rows (or of the arm's ``closed_form_block``; ``None``: one call, for a compiled
+    An arm type with a registered batch path (:func:`~selfmotion.pointwise.fast_paths.register_fast_path`,
+    e.g. :class:`~selfmotion.robots.PlanarArm` or :class:`~selfmotion.robots.urdf.UrdfArm`) is evaluated
+    that way, in blocks of :data:`~selfmotion.pointwise.fast_paths.BLOCK` rows (or the registered block; ``None``: one call, for a compiled
     closed form that makes no temporaries); any other arm is evaluated row by row. A singular row raises one
     :class:`~selfmotion.errors.SingularConfigurationError` with its index in ``q`` and its
     configuration (``on_singular="raise"``) or comes back as a NaN row flagged in
@@ -259,15 +255,15 @@ def kinetics_batch(
         q = q[None, :]
     if joint_limits == "warn":
         warn_outside_limits(arm, q, "kinetics()")
-    closed_form: Callable[[Array], KineticsBatch] | None = getattr(arm, "closed_form_kinetics", None)
-    block: int | None = getattr(arm, "closed_form_block", BLOCK)
+    path = fast_path(arm)
+    closed_form, block = path.batch, path.block
     if closed_form is None:
         result = _row_by_row(arm, q)
     elif block is not None and len(q) > block:
         # Blocks that stay in cache: one pass over 1e6 configurations is ~3x slower per configuration.
-        result = _concatenate([closed_form(q[i:i + block]) for i in range(0, len(q), block)])
+        result = _concatenate([closed_form(arm, q[i:i + block]) for i in range(0, len(q), block)])
     else:
-        result = closed_form(q)
+        result = closed_form(arm, q)
     if on_singular == "raise" and result.singular.any():
         raise _batch_singular_error(arm, result)
     return result
@@ -337,7 +333,7 @@ def _singular_kinetics(arm: Arm, q: Array) -> Kinetics:
 
 def with_singular_rows(batch: KineticsBatch, singular: NDArray[np.bool_]) -> KineticsBatch:
     """``batch`` with the rows where ``singular`` is True set to NaN (``slowed_direction`` ``""``),
-    ``q`` and ``singularity`` kept, and ``singular`` recorded; for an arm's ``closed_form_kinetics``."""
+    ``q`` and ``singularity`` kept, and ``singular`` recorded; for a registered batch path."""
     if not singular.any():
         return replace(batch, singular=singular)
 

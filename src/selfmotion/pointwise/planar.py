@@ -3,11 +3,11 @@
 A planar arm with a tip-position task (m = 2) has one degree of redundancy
 exactly when it has three joints, so this covers every planar arm that
 :func:`selfmotion.kinetics` accepts. It is reached through the arm's
-capability, :meth:`~selfmotion.robots.planar.PlanarArm.closed_form_kinetics`
-(:class:`~selfmotion.robots.base.BatchedKinetics`), and reads only the arm's
+capability, the batch path registered for :class:`~selfmotion.robots.planar.PlanarArm`
+(:mod:`selfmotion.pointwise.fast_paths`), and reads only the arm's
 public constants (``lengths``, ``inertias``, ``mass_matrix``,
 ``gravity_moment``, ``gravity_acceleration``, ``limits``). Every quantity of
-:class:`~selfmotion.kinetics.KineticsBatch` is written out entry by entry on
+:class:`~selfmotion.pointwise.evaluate.KineticsBatch` is written out entry by entry on
 arrays of shape ``(batch,)``: no ``(batch, n, n)`` temporaries, no linear
 solvers, no Python loop per configuration. The formulas are those of
 :mod:`selfmotion.robots.planar` (Lagrange in absolute angles) and
@@ -17,30 +17,27 @@ solvers, no Python loop per configuration. The formulas are those of
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
-from .errors import require_redundancy
-from .kinetics import KineticsBatch, with_singular_rows
+from ..errors import require_redundancy
+from .evaluate import KineticsBatch, with_singular_rows
+from .fast_paths import register_fast_path
 from .speed_limits import max_speed_batch, speeds_from_bounds_batch
-from .linalg import SINGULARITY_TOLERANCE
-from .typing import Array
-
-if TYPE_CHECKING:
-    from .robots.planar import PlanarArm
+from ..linalg import SINGULARITY_TOLERANCE
+from ..robots.planar import PlanarArm
+from ..typing import Array
 
 
 
 def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
-    """:class:`~selfmotion.kinetics.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), compiled.
+    """:class:`~selfmotion.pointwise.evaluate.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), compiled.
 
     One fused loop over the configurations (:func:`selfmotion.planar_kernels.planar3_kinetics_kernel`),
     the formulas of :func:`planar3_kinetics_reference` (the NumPy path it is tested against); singular
     rows as there.
     """
     require_redundancy(arm, 1, "the closed-form planar kinetics")
-    from .planar_kernels import planar3_kinetics_kernel  # numba loads on first use
+    from ..planar_kernels import planar3_kinetics_kernel  # numba loads on first use
 
     size = q.shape[0]
     limits = np.full((2, 3), np.nan)
@@ -71,13 +68,13 @@ def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
 
 
 def planar3_kinetics_reference(arm: PlanarArm, q: Array) -> KineticsBatch:
-    """:class:`~selfmotion.kinetics.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), in NumPy.
+    """:class:`~selfmotion.pointwise.evaluate.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), in NumPy.
 
     The reference of :func:`planar3_kinetics` (each formula written once more, on arrays of shape (B,)).
 
     A configuration whose singularity measure is at or below
     :data:`selfmotion.linalg.SINGULARITY_TOLERANCE` comes back as a NaN row flagged in ``singular``
-    (:func:`selfmotion.kinetics.kinetics_batch` raises for it, or not, as its ``on_singular`` says).
+    (:func:`selfmotion.pointwise.evaluate.kinetics_batch` raises for it, or not, as its ``on_singular`` says).
     """
     require_redundancy(arm, 1, "the closed-form planar kinetics")
     singular_tolerance = SINGULARITY_TOLERANCE
@@ -193,3 +190,7 @@ def planar3_kinetics_reference(arm: PlanarArm, q: Array) -> KineticsBatch:
         singular=singular,
     )
     return with_singular_rows(batch, singular) if singular.any() else batch
+
+
+# The compiled closed form makes no temporaries: the whole stack in one call (blocks would only concatenate).
+register_fast_path(PlanarArm, batch=planar3_kinetics, block=None)

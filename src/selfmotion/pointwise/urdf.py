@@ -23,7 +23,6 @@ call once over the whole batch.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -31,14 +30,13 @@ from numpy.typing import NDArray
 
 from ..errors import singular_configuration_error
 from ..joint_space import warn_outside_limits
-from ..kinetics import Kinetics, KineticsBatch, unchecked_kinetics, with_singular_rows
+from .evaluate import Kinetics, KineticsBatch, unchecked_kinetics, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
-from ..speed_limits import speeds_from_bounds, speeds_from_bounds_batch
-from .base import Array, JointLimits
+from .fast_paths import register_fast_path
+from .speed_limits import speeds_from_bounds, speeds_from_bounds_batch
+from ..robots.base import Array, JointLimits
+from ..robots.urdf import UrdfArm
 from ..kernels import factor_jacobian, factor_jacobians, kinetic_terms, kinetic_terms_batch
-
-if TYPE_CHECKING:
-    from .urdf import UrdfArm
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -66,7 +64,7 @@ def _measure_by_lapack(J: Array) -> float:
 
 
 def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics:
-    """:class:`~selfmotion.kinetics.Kinetics` of ``arm`` at one validated ``q`` (n,).
+    """:class:`~selfmotion.pointwise.evaluate.Kinetics` of ``arm`` at one validated ``q`` (n,).
 
     ``check_limits``: warn :class:`~selfmotion.errors.JointLimitWarning` (as
     :func:`selfmotion.kinetics` does) where ``q`` is outside the position limits.
@@ -117,10 +115,10 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
 
 
 def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
-    """:class:`~selfmotion.kinetics.KineticsBatch` of ``arm`` at validated ``q`` (B, n).
+    """:class:`~selfmotion.pointwise.evaluate.KineticsBatch` of ``arm`` at validated ``q`` (B, n).
 
     Rows whose singularity measure is at or below :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`
-    come back as NaN rows flagged in ``singular`` (:func:`selfmotion.kinetics.kinetics_batch` decides
+    come back as NaN rows flagged in ``singular`` (:func:`selfmotion.pointwise.evaluate.kinetics_batch` decides
     whether to raise for them).
     """
     model, data, tip = arm._model, arm._data, arm._tip_id
@@ -170,22 +168,4 @@ def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
     return with_singular_rows(batch, singular) if singular.any() else batch
 
 
-def gravity_after_all_terms(arm: UrdfArm) -> bool:
-    """Whether this Pinocchio build's ``computeAllTerms`` fills ``data.g`` with the generalized gravity
-    (probed once, against ``computeGeneralizedGravity`` at a configuration off the neutral one)."""
-    model = arm._model
-    data, reference = model.createData(), model.createData()
-    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq)) if model.nq else pin.neutral(model)
-    pin.computeAllTerms(model, data, q, np.ones(model.nv))
-    g = np.asarray(pin.computeGeneralizedGravity(model, reference, q))
-    return bool(np.allclose(np.asarray(data.g), g, rtol=1e-12, atol=1e-12 * max(1.0, float(np.abs(g).max(initial=0.0)))))
-
-
-def symmetric_after_all_terms(arm: UrdfArm) -> bool:
-    """Whether this Pinocchio build's ``computeAllTerms`` fills both triangles of ``H`` (probed once)."""
-    model = arm._model
-    data = model.createData()
-    q = pin.neutral(model)
-    pin.computeAllTerms(model, data, q, np.zeros(model.nv))
-    M: NDArray[np.float64] = np.asarray(data.M)
-    return model.nv < 2 or bool(np.any(np.tril(M, -1) != 0.0))
+register_fast_path(UrdfArm, one=one_kinetics, batch=batch_kinetics)

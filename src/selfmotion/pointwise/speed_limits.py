@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .robots.base import JointLimits
-from .typing import Array
+from ..robots.base import JointLimits
+from ..typing import Array
 
 
 @dataclass(frozen=True)
