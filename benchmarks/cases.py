@@ -177,7 +177,7 @@ def bench_paper(notes: list[str]) -> list[Row]:
 
 
 def bench_atlas(sizes: Sizes, notes: list[str]) -> list[Row]:
-    from selfmotion.atlas import atlas, grid
+    from selfmotion.atlases import atlas, grid
 
     arm = paper_arm()
     targets = grid(arm, 18)[:sizes.atlas_targets]

@@ -34,7 +34,7 @@ from typing import Any, Callable  # noqa: E402
 import numpy as np  # noqa: E402
 
 import selfmotion as sm  # noqa: E402
-from selfmotion.atlas import atlas  # noqa: E402
+from selfmotion.atlases import atlas  # noqa: E402
 from selfmotion.continuation import follow_curve  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))

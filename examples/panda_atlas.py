@@ -37,7 +37,7 @@ panda = sm.load("panda")
 xs = np.linspace(0.1, 0.8, 6)
 zs = np.linspace(0.0, 0.9, 6)
 # Pose targets (T, 4, 4), x fastest: the tool pointing down is R = Rx(pi) = diag(1, -1, -1)
-# (as selfmotion.atlas.orientation_set("down"); pose_grid and workspace_grid build such grids too).
+# (as selfmotion.atlases.orientation_set("down"); pose_grid and workspace_grid build such grids too).
 targets = np.broadcast_to(np.eye(4), (zs.size * xs.size, 4, 4)).copy()
 targets[:, :3, :3] = np.diag([1.0, -1.0, -1.0])
 targets[:, 0, 3] = np.tile(xs, zs.size)

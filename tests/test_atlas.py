@@ -6,8 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from selfmotion.atlas import results as atlas_module
-from selfmotion.atlas import (
+from selfmotion.atlases import results as atlas_module
+from selfmotion.atlases import (
     analyze_target,
     as_targets,
     atlas,
@@ -322,8 +322,8 @@ import threading  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from selfmotion.atlas import FolderInUseError, WorkerLostError, read_metadata  # noqa: E402
-from selfmotion.atlas.lock import LOCK_NAME, locked_folder  # noqa: E402
+from selfmotion.atlases import FolderInUseError, WorkerLostError, read_metadata  # noqa: E402
+from selfmotion.atlases.lock import LOCK_NAME, locked_folder  # noqa: E402
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 CLI_FAST = ["--seeds", "8", "--max-step", "0.05", "--max-turn", "0.05", "--no-progress", "--no-plot"]
@@ -480,7 +480,7 @@ def test_the_manifest_always_describes_the_tables_beside_it(limited_arm, tmp_pat
             raise selfmotion.io.OutputError("cannot write: No space left on device")
         return original(path, data, **options)
 
-    monkeypatch.setattr(sys.modules["selfmotion.atlas.results"], "write_bytes", table_disk_full)  # as the atlas writes
+    monkeypatch.setattr(sys.modules["selfmotion.atlases.results"], "write_bytes", table_disk_full)  # as the atlas writes
     with pytest.raises(selfmotion.io.OutputError):  # the tables of a second run cannot be written completely
         atlas(other, targets, executor="serial", progress=False, chunk_size=3, out_dir=tmp_path, **FAST)
     assert not (tmp_path / "manifest.json").exists()  # the folder does not claim to be complete
@@ -532,7 +532,7 @@ def test_cli_exit_status_of_a_lost_worker(tmp_path, capsys, monkeypatch):
     def lost(*args, **kwargs):
         raise WorkerLostError("a worker process died; 3 of 7 chunks are saved in X: run the same command again")
 
-    monkeypatch.setattr(importlib.import_module("selfmotion.atlas"), "atlas", lost)
+    monkeypatch.setattr(importlib.import_module("selfmotion.atlases"), "atlas", lost)
     assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "a"), "--no-progress"]) == 3
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "3 of 7 chunks are saved" in err and "internal error" not in err
@@ -585,7 +585,7 @@ def test_cli_exit_statuses(tmp_path, capsys, monkeypatch, raised, status, text):
         raise raised
 
     monkeypatch.delenv("SELFMOTION_DEBUG", raising=False)
-    monkeypatch.setattr(importlib.import_module("selfmotion.atlas"), "atlas", failing)
+    monkeypatch.setattr(importlib.import_module("selfmotion.atlases"), "atlas", failing)
     assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "a"), "--no-progress"]) == status
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and text in err
@@ -626,7 +626,7 @@ def test_cli_exit_status_of_sigterm(tmp_path, capsys, monkeypatch):
         raise AssertionError("SIGTERM was not turned into an exception")
 
     previous = signal.getsignal(signal.SIGTERM)
-    monkeypatch.setattr(importlib.import_module("selfmotion.atlas"), "atlas", terminated)
+    monkeypatch.setattr(importlib.import_module("selfmotion.atlases"), "atlas", terminated)
     assert main(["atlas", "--grid", "3", "--out", str(tmp_path / "a"), "--no-progress"]) == 143
     assert capsys.readouterr().err == "selfmotion atlas: terminated\n"
     assert signal.getsignal(signal.SIGTERM) is previous  # the caller's handler comes back

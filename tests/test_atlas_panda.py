@@ -10,7 +10,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import selfmotion
-from selfmotion.atlas import (
+from selfmotion.atlases import (
     DOWN_RPY,
     analyze_target,
     atlas,
@@ -24,8 +24,8 @@ from selfmotion.atlas import (
     workspace_grid,
     workspace_samples,
 )
-from selfmotion.atlas.analysis import arc_weights, weighted_median
-from selfmotion.atlas.results import AtlasOptions
+from selfmotion.atlases.analysis import arc_weights, weighted_median
+from selfmotion.atlases.results import AtlasOptions
 from selfmotion.errors import InvalidInputError
 from selfmotion.ik import solve
 from selfmotion.robots.base import wrap_angles

@@ -28,7 +28,7 @@ LAZY_FOR_START_UP = {
     "selfmotion.robot_view": "Matplotlib / Plotly",
     "selfmotion.planar_kernels": "numba compiles on first use (seconds), not with selfmotion",
     "selfmotion.step_kernels": "numba compiles on first use (seconds), not with selfmotion",
-    "selfmotion.atlas.analysis": "SciPy (curve analysis): an atlas is read without it",
+    "selfmotion.atlases.analysis": "SciPy (curve analysis): an atlas is read without it",
     "selfmotion.paper.mujoco_claims": "MuJoCo",
 }
 

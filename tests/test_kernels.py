@@ -8,6 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from selfmotion import kernels
+from selfmotion.controllers import law_kernels
+from selfmotion.pointwise import kinetic_kernels
 from selfmotion.linalg import generalized_cross_product
 from selfmotion.pointwise.speed_limits import max_speed
 from selfmotion.robots.base import JointLimits
@@ -112,7 +114,7 @@ def test_kinetic_terms_against_numpy():
     effort, velocity = rng.uniform(5, 50, n), rng.uniform(1, 3, n)
     limits = np.stack([effort, velocity, -np.ones(n), np.ones(n)])
     out, scalars = np.empty((5, n)), np.empty(10)
-    kernels.kinetic_terms(H_upper, factors, bias, coriolis + gravity, gravity, u, q, limits, out, scalars)
+    kinetic_kernels.kinetic_terms(H_upper, factors, bias, coriolis + gravity, gravity, u, q, limits, out, scalars)
     kappa = -np.linalg.pinv(J) @ bias
     t = H @ kappa + coriolis
     np.testing.assert_allclose(out[0], kappa, rtol=1e-12, atol=1e-13)
@@ -132,14 +134,14 @@ def test_kinetic_terms_against_numpy():
         assert np.sqrt(scalars[6]) == pytest.approx(speeds.torque, rel=1e-14)
     assert scalars[8] == 0.0
     q[3] = 1.5  # above the upper limit
-    kernels.kinetic_terms(H_upper, factors, bias, coriolis + gravity, gravity, u, q, limits, out, scalars)
+    kinetic_kernels.kinetic_terms(H_upper, factors, bias, coriolis + gravity, gravity, u, q, limits, out, scalars)
     assert scalars[8] == 1.0
     limits[:] = np.nan  # no limits at all: NaN bounds, never outside
-    kernels.kinetic_terms(H_upper, factors, bias, coriolis + gravity, gravity, u, q, limits, out, scalars)
+    kinetic_kernels.kinetic_terms(H_upper, factors, bias, coriolis + gravity, gravity, u, q, limits, out, scalars)
     assert np.isnan(scalars[4:8]).all() and scalars[8] == 0.0
 
 
-@pytest.mark.parametrize("law", list(kernels.LAW_CODES))
+@pytest.mark.parametrize("law", list(law_kernels.LAW_CODES))
 def test_redundancy_one_step_against_numpy(law):
     rng = np.random.default_rng(8)
     m, n = 2, 3
@@ -150,7 +152,7 @@ def test_redundancy_one_step_against_numpy(law):
     error, xd, xdd = rng.normal(size=m), rng.normal(size=m), rng.normal(size=m)
     gains = np.array([[100.0, 90.0], [20.0, 15.0]])
     out = np.empty((3, n))
-    kernels.redundancy_one_step(J, bias, H, nonlinear, qd, error, xd, xdd, gains, kernels.LAW_CODES[law], 0.7,
+    law_kernels.redundancy_one_step(J, bias, H, nonlinear, qd, error, xd, xdd, gains, law_kernels.LAW_CODES[law], 0.7,
                                 np.empty((n + 2, m)), np.empty(n), out)
     required = xdd + gains[1] * (xd - J @ qd) + gains[0] * error - bias
     particular = np.linalg.pinv(J) @ required
@@ -175,12 +177,12 @@ def test_cholesky_based_steps_refuse_what_is_not_positive_definite():
     H, n = np.eye(3), np.zeros(3)
     two, out = np.zeros(2), np.empty((2, 3))
     gains = np.ones(2)
-    assert kernels.impedance_step(J, H, n, n, n, two, two, gains, gains, n, 0.0, 3, out) == 1
-    assert kernels.operational_space_step(J, two, H, n, n, n, two, two, two, gains, gains, n, True, True, out) == 1
+    assert law_kernels.impedance_step(J, H, n, n, n, two, two, gains, gains, n, 0.0, 3, out) == 1
+    assert law_kernels.operational_space_step(J, two, H, n, n, n, two, two, two, gains, gains, n, True, True, out) == 1
     J = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     indefinite = np.diag([1.0, -1.0, 1.0])
-    assert kernels.impedance_step(J, indefinite, n, n, n, two, two, gains, gains, n, 0.0, 3, out) == 2
-    assert kernels.operational_space_step(J, two, indefinite, n, n, n, two, two, two, gains, gains, n, True, True,
+    assert law_kernels.impedance_step(J, indefinite, n, n, n, two, two, gains, gains, n, 0.0, 3, out) == 2
+    assert law_kernels.operational_space_step(J, two, indefinite, n, n, n, two, two, two, gains, gains, n, True, True,
                                           out) == 2
 
 
@@ -191,13 +193,13 @@ def test_kernels_refuse_work_arrays_too_small_instead_of_writing_past_them():
     factors, u, *_ = factor(J)
     n3 = np.ones(3)
     with pytest.raises(ValueError, match="work arrays"):
-        kernels.kinetic_terms(np.eye(3), factors, np.ones(2), n3, n3, u, n3, np.ones((4, 3)), np.empty((4, 3)),
+        kinetic_kernels.kinetic_terms(np.eye(3), factors, np.ones(2), n3, n3, u, n3, np.ones((4, 3)), np.empty((4, 3)),
                               np.empty(10))
     with pytest.raises(ValueError, match="work arrays"):
-        kernels.kinetic_terms(np.eye(3), factors, np.ones(2), n3, n3, u, n3, np.ones((4, 3)), np.empty((5, 3)),
+        kinetic_kernels.kinetic_terms(np.eye(3), factors, np.ones(2), n3, n3, u, n3, np.ones((4, 3)), np.empty((5, 3)),
                               np.empty(9))
     with pytest.raises(ValueError, match="work arrays"):
-        kernels.redundancy_one_step(J, np.ones(2), np.eye(3), n3, n3, np.ones(2), np.ones(2), np.ones(2),
+        law_kernels.redundancy_one_step(J, np.ones(2), np.eye(3), n3, n3, np.ones(2), np.ones(2), np.ones(2),
                                     np.ones((2, 2)), 1, 0.0, factors, u, np.empty((2, 3)))
 
 

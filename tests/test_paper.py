@@ -393,7 +393,7 @@ def test_an_interrupted_paper_leaves_the_folder_as_it_was(output, tmp_path, caps
     import importlib
     import shutil
 
-    module = importlib.import_module("selfmotion.paper.reproduce")  # the module, not the function it exports
+    module = importlib.import_module("selfmotion.paper.reproduction")  # the module, not the function it exports
 
     # A finished run's folder, with a file of the user's own.
     out = tmp_path / "paper"

@@ -28,7 +28,9 @@ def _modules_after(statement: str) -> set[str]:
 
 def test_importing_selfmotion_imports_neither_matplotlib_nor_pinocchio():
     loaded = _modules_after("import selfmotion")
-    assert "selfmotion" in loaded and "selfmotion.pointwise.evaluate" in loaded
+    assert "selfmotion" in loaded and "selfmotion.pointwise.evaluate" not in loaded  # every name on first use
+    loaded = _modules_after("import selfmotion; selfmotion.kinetics")
+    assert "selfmotion.pointwise.evaluate" in loaded
     assert not {name for name in loaded if name.split(".")[0] in ("matplotlib", "pinocchio", "plotly", "scipy")}
 
 
@@ -64,10 +66,14 @@ def test_the_error_classes_are_all_selfmotion_errors():
 
 
 def test_atlas_and_kinetics_are_the_functions_whatever_was_imported_first():
-    import selfmotion.atlas.run  # noqa: F401 - a submodule import must not rebind the top-level names
+    import selfmotion.atlases.run  # noqa: F401 - a submodule import must not rebind the top-level names
     import selfmotion.pointwise.evaluate  # noqa: F401
 
-    assert selfmotion.atlas is sys.modules["selfmotion.atlas.run"].atlas
+    assert not hasattr(sys.modules["selfmotion"], "__path__") or "kinetics" not in {
+        info.name for info in __import__("pkgutil").iter_modules(selfmotion.__path__)}  # no module named like it
+    assert "atlas" not in {info.name for info in __import__("pkgutil").iter_modules(selfmotion.__path__)}
+
+    assert selfmotion.atlas is sys.modules["selfmotion.atlases.run"].atlas
     assert selfmotion.kinetics is sys.modules["selfmotion.pointwise.evaluate"].kinetics
 
 

@@ -238,7 +238,7 @@ def test_the_self_check_is_recorded_and_reported(curve2):
 def test_a_step_dependent_trace_fails_its_self_check_and_its_atlas_row(monkeypatch):
     """A tracer that goes round twice (the old closure bug) is caught."""
     import selfmotion.tracing as tracing
-    from selfmotion.atlas.analysis import analyze_target
+    from selfmotion.atlases.analysis import analyze_target
 
     real = tracing.follow_curve
 

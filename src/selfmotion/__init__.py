@@ -10,12 +10,22 @@ the configurations where Hollerbach-Suh local torque minimization is stable.
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ._version import __version__
 
-# Public names, imported on first use so that ``import selfmotion`` stays fast.
+# Public names, imported on first use so that ``import selfmotion`` stays fast. No subpackage or module is
+# named like a public function (``selfmotion.pointwise`` holds ``kinetics``, ``selfmotion.atlases`` ``atlas``), so
+# importing a submodule never rebinds one of these names.
 _PUBLIC = {
+    "kinetics": "selfmotion.pointwise",
+    "kinetics_batch": "selfmotion.pointwise",
+    "Kinetics": "selfmotion.pointwise",
+    "KineticsBatch": "selfmotion.pointwise",
+    "MaxSpeed": "selfmotion.pointwise",
+    "MaxSpeedBatch": "selfmotion.pointwise",
+    "atlas": "selfmotion.atlases",
+    "Atlas": "selfmotion.atlases",
     "load": "selfmotion.robots.catalog",
     "available_robots": "selfmotion.robots.catalog",
     "PlanarArm": "selfmotion.robots.planar",
@@ -68,15 +78,32 @@ _PUBLIC = {
     "JointDynamics": "selfmotion.nullspace",
 }
 
-# ``kinetics`` and ``atlas`` are both a module and its main function: import them
-# eagerly so that the package attribute is the function, whatever is imported first
-# (``from selfmotion.atlas import grid`` still reaches the module).
-from .pointwise import Kinetics, KineticsBatch, kinetics, kinetics_batch  # noqa: E402
-from .pointwise import MaxSpeed, MaxSpeedBatch  # noqa: E402
-from .atlas import Atlas, atlas  # noqa: E402
+if TYPE_CHECKING:  # the same names for type checkers and the API docs; at run time __getattr__ imports them
+    from .atlases import Atlas, atlas
+    from .continuation import TraceOptions
+    from .controller_speed_law import predict_speed, speed_law_coefficients
+    from .controllers import controller
+    from .curve import SelfMotionCurve
+    from .directions import directional_kinetics, growth_rate_form, most_unstable_direction
+    from .errors import (InvalidInputError, MissingDependencyError, OutputError, RedundancyError, SelfMotionError,
+                         SeveralCurvesError, SingularConfigurationError, StepBudgetError, TracingCheckError,
+                         UnknownFrameError, UnknownRobotError, UnreachableTargetError, UrdfError)
+    from .fastest import FastestSelfMotion, fastest_self_motion
+    from .nullspace import (Equilibrium, GainAdvice, JointDynamics, LimitMargin, NullspaceMode, SampledLimits,
+                            StableMode, nullspace_gains, nullspace_mode)
+    from .paper.reproduction import reproduce
+    from .paper.results import PaperReport
+    from .paper.settings import PaperSettings
+    from .pointwise import Kinetics, KineticsBatch, MaxSpeed, MaxSpeedBatch, kinetics, kinetics_batch
+    from .robots.base import Arm, JointLimits
+    from .robots.catalog import available_robots, load
+    from .robots.planar import PlanarArm, paper_arm
+    from .robots.urdf import UrdfArm
+    from .simulation import SimulationResult, initial_self_motion, simulate
+    from .speed_law import lap_speed_factors, reduce_or_wait
+    from .tracing import trace, trace_all
 
-__all__ = sorted([*_PUBLIC, "Atlas", "Kinetics", "KineticsBatch", "MaxSpeed", "MaxSpeedBatch", "atlas", "kinetics",
-                  "kinetics_batch"]) + ["__version__"]
+__all__ = sorted(_PUBLIC) + ["__version__"]
 
 
 def __getattr__(name: str) -> Any:

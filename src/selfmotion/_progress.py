@@ -27,3 +27,11 @@ def progress_bar(total: float, enabled: bool | None, *, desc: str, unit: str, **
 
     return tqdm(total=total, desc=desc, unit=unit, disable=None if enabled is None else False,
                 delay=0.0 if enabled else 2.0, **options)
+
+
+def time_progress_bar(duration: float, enabled: bool | None) -> Any:
+    """A tqdm bar over simulated time (s): ``True`` always, ``None`` on a terminal after 2 s, ``False`` never.
+
+    Shared by both engines.
+    """
+    return progress_bar(duration, enabled, desc="simulating", unit="s", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s")

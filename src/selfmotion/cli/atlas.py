@@ -92,8 +92,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _targets(args: argparse.Namespace, arm: Arm) -> Array:
-    from ..atlas import grid, orientation_set, pose_grid, position_grid, poses_at, task_kind, workspace_grid
-    from ..atlas.poses import orientation_count
+    from ..atlases import grid, orientation_set, pose_grid, position_grid, poses_at, task_kind, workspace_grid
+    from ..atlases.poses import orientation_count
 
     if args.grid < 2:
         raise InvalidInputError(f"--grid needs at least 2 points per side, got {args.grid}")
@@ -157,8 +157,8 @@ def _provenance(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..atlas import WorkerLostError, atlas
-    from ..atlas.lock import locked_folder
+    from ..atlases import WorkerLostError, atlas
+    from ..atlases.lock import locked_folder
     from ..io import OutputError, check_output_paths, save_figure
 
     check_output_paths([("--out", args.out, None)])

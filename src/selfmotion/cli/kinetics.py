@@ -44,7 +44,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import kinetics
+    from ..pointwise import kinetics
     from ..errors import InvalidInputError, RedundancyError
 
     if args.list_robots:

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
-from ..kernels import COMPENSATION_CODES, impedance_step
+from .law_kernels import COMPENSATION_CODES, impedance_step
 from ..linalg import pseudoinverse
 from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, checked_step, cholesky, cholesky_solve, forward_acceleration,
                    gain_vector, non_negative)

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import SingularConfigurationError
-from ..kernels import operational_space_step
+from .law_kernels import operational_space_step
 from .base import checked_step, Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
 from .nullspace_law import NullspaceLaw
 from .terms import model_terms

@@ -32,7 +32,7 @@ from scipy.linalg import lapack
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..linalg import RANK_TOLERANCE, torque_minimizing_inverse
 from .base import checked_step, Array, TaskReference, cholesky, cholesky_solve, TaskTrajectory, feedback_pair, non_negative
-from ..kernels import LAW_CODES, redundancy_one_step
+from .law_kernels import LAW_CODES, redundancy_one_step
 from .terms import model_terms
 
 _dgeqrf, _dorgqr, _dtrtrs = lapack.dgeqrf, lapack.dorgqr, lapack.dtrtrs
@@ -127,7 +127,7 @@ class SchemeController:
 
     def _compiled_step(self, q: Array, qd: Array, J: Array, bias: Array, H: Array, nonlinear: Array, x: Any,
                        xd: Array, xdd: Array) -> Array | None:
-        """The r = 1 closed-form laws in one call (:func:`selfmotion.kernels.redundancy_one_step`); ``None``
+        """The r = 1 closed-form laws in one call (:func:`selfmotion.controllers.law_kernels.redundancy_one_step`); ``None``
         where ``J`` is near rank loss (``s_min <= 1e-10 s_max``) or the rotations did not converge: the
         NumPy path then decides (and raises for a rank below m)."""
         error = self._still if self.gains is None else self._terms.task_error(q, x, self._held)

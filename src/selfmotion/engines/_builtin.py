@@ -16,7 +16,7 @@ from typing import Any, Callable, NamedTuple
 import numpy as np
 from scipy import optimize
 
-from .._progress import progress_bar
+from .._progress import time_progress_bar
 from ..controllers import Controller
 from ..errors import SelfMotionError
 from ..linalg import oriented_null_vector
@@ -163,11 +163,3 @@ def _crossing(function: Callable[[float], float], lower: float, upper: float) ->
     if function(lower) >= 0.0:
         return float(lower)
     return float(optimize.brentq(function, lower, upper, xtol=1e-12, rtol=4 * np.finfo(float).eps))
-
-
-def time_progress_bar(duration: float, enabled: bool | None) -> Any:
-    """A tqdm bar over simulated time (s): ``True`` always, ``None`` on a terminal after 2 s, ``False`` never.
-
-    Shared by both engines.
-    """
-    return progress_bar(duration, enabled, desc="simulating", unit="s", bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s")

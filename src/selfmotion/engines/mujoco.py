@@ -34,7 +34,8 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError, SelfMotionError
 from ..linalg import oriented_null_vector
-from ..simulation_result import DEFAULT_TASK_TOLERANCE, task_error_parts
+from .._progress import time_progress_bar
+from ..simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from ..validation import as_positive, as_vector, check_memory
 from .mujoco_model import Array, build_mujoco_arm
 
@@ -114,9 +115,6 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
         task_tolerance: ``(m, rad)`` past which the result flags a drifting tip.
     """
     import mujoco
-
-    from ..simulation_result import SimulationResult, TorqueLimitViolation
-    from ._builtin import time_progress_bar
 
     q0, qd0 = as_vector(q0, arm.n, "q0"), as_vector(qd0, arm.n, "qd0")
     duration = as_positive(duration, "duration")

@@ -41,7 +41,7 @@ from .claims import (
 from .curves import curvature_norm, curve_kinetics, distinct_singular_points, flatness, landmark_table, rolled_curve, trace_family
 from .figures import figure_2_and_3, figure_4, figure_5, figure_simulation
 from .points import choose_stable_point, choose_unstable_point
-from .reproduce import reproduce
+from .reproduction import reproduce
 from .runs import outcome, run_simulations
 from .results import ChosenPoint, Claim, PaperReport, SimulationOutcome
 from .settings import DIRECTIONS, PAPER, VIEW_321, PaperSettings

@@ -7,7 +7,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..atlas import Atlas, reachable_radii
+from ..atlases import Atlas, reachable_radii
 from ..errors import InvalidInputError
 
 #: Colours of the status map (and of the cells without a value in the other maps).

@@ -12,7 +12,7 @@ the check. Per configuration:
    generalized gravity ``g(q)`` (``computeGeneralizedGravity`` where a Pinocchio build does
    not fill ``data.g`` there), and the joint velocities and accelerations at ``qd = u``,
    ``qdd = 0``, from which the tip's classical acceleration is ``Jdot(q, u) u`` (5);
-4. one compiled call (:func:`~selfmotion.kernels.kinetic_terms`): ``c(q, u)``
+4. one compiled call (:func:`~selfmotion.pointwise.kinetic_kernels.kinetic_terms`): ``c(q, u)``
    (8), ``kappa = -J+ Jdot u`` (12)/(13), the torques (15)-(17), the dot products of the
    indicator (24) and of ``k``, the max-speed bounds and the position-limit check.
 
@@ -36,7 +36,8 @@ from .fast_paths import register_fast_path
 from .speed_limits import speeds_from_bounds, speeds_from_bounds_batch
 from ..robots.base import Array, JointLimits
 from ..robots.urdf import UrdfArm
-from ..kernels import factor_jacobian, factor_jacobians, kinetic_terms, kinetic_terms_batch
+from ..kernels import factor_jacobian, factor_jacobians
+from .kinetic_kernels import kinetic_terms, kinetic_terms_batch
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 

@@ -182,7 +182,7 @@ class Atlas:
         fingerprint: SHA-256 of the arm and options (what resuming checks, with each chunk's targets).
         resumed: number of targets read back from chunk files instead of computed.
         files: the files written to ``out_dir`` (``None`` without one).
-        metadata: every setting behind the results (:func:`~selfmotion.atlas.metadata.run_metadata`),
+        metadata: every setting behind the results (:func:`~selfmotion.atlases.metadata.run_metadata`),
             stored with the tables.
     """
 
@@ -235,9 +235,9 @@ class Atlas:
         return dict(sorted(Counter(row.status for row in self.results).items()))
 
     def describe(self) -> dict[str, Any]:
-        """The settings stored with the written tables (see :mod:`selfmotion.atlas.metadata`).
+        """The settings stored with the written tables (see :mod:`selfmotion.atlases.metadata`).
 
-        ``metadata`` as :func:`~selfmotion.atlas.atlas` recorded it, or for an
+        ``metadata`` as :func:`~selfmotion.atlases.atlas` recorded it, or for an
         atlas built by hand the part known without the arm.
         """
         basic = {"format_version": FORMAT_VERSION, "selfmotion_version": __version__,
@@ -257,7 +257,7 @@ class Atlas:
         the size and SHA-256 of each table: a folder with a manifest holds that
         run's tables, one without holds an unfinished write. A table of the other
         format left by an earlier run is removed. The folder is locked meanwhile
-        (:func:`~selfmotion.atlas.lock.locked_folder`).
+        (:func:`~selfmotion.atlases.lock.locked_folder`).
         """
         folder = Path(out_dir)
         fmt = resolve_table_format(table_format)

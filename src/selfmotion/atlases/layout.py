@@ -1,4 +1,4 @@
-"""The names of an atlas folder's files and the manifest's per-file record (see :mod:`selfmotion.atlas.metadata`)."""
+"""The names of an atlas folder's files and the manifest's per-file record (see :mod:`selfmotion.atlases.metadata`)."""
 
 from __future__ import annotations
 

@@ -9,7 +9,7 @@ times a set of tool orientations. Orientations are rotation matrices ``R``
   lattice, axis ``i``: ``z_i = 1 - (2 i + 1) / N``, azimuth ``i`` times the golden
   angle ``pi (3 - sqrt 5)``), each reached from ``"down"`` by the smallest
   rotation that turns ``-z`` into that axis (about ``x`` for the axis ``+z``);
-* a file of ``roll pitch yaw`` rows, rad (xyz Euler as :func:`~selfmotion.atlas.poses_at`;
+* a file of ``roll pitch yaw`` rows, rad (xyz Euler as :func:`~selfmotion.atlases.poses_at`;
   whitespace or comma separated, ``#`` starts a comment).
 
 Targets are ordered position-major: every orientation of the first position,

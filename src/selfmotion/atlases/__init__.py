@@ -35,7 +35,7 @@ median over every loop of the largest constant self-motion speed, rad/s),
 ``+u``), besides the lap factors and E/F counts above. For one or two loops
 these give each loop's value.
 
-Pose targets of URDF arms (:mod:`selfmotion.atlas.poses`): a 3D grid of tip
+Pose targets of URDF arms (:mod:`selfmotion.atlases.poses`): a 3D grid of tip
 positions (:func:`workspace_grid`, over given bounds or over the reachable
 workspace estimated from random configurations) times a set of tool
 orientations (:func:`orientation_set`: ``"down"``, ``"sphere:N"`` or a file of
@@ -61,10 +61,10 @@ With ``out_dir`` every chunk is written whole (atomically) as
 options; a later run skips every chunk whose file holds the same targets under
 the same fingerprint.
 
-An output folder belongs to one run at a time (:mod:`~selfmotion.atlas.lock`);
-its tables carry every setting behind them (:mod:`~selfmotion.atlas.metadata`);
+An output folder belongs to one run at a time (:mod:`~selfmotion.atlases.lock`);
+its tables carry every setting behind them (:mod:`~selfmotion.atlases.metadata`);
 the workers of the local pool end with the run, and a worker that dies is
-reported as :class:`WorkerLostError` (:mod:`~selfmotion.atlas.engines`).
+reported as :class:`WorkerLostError` (:mod:`~selfmotion.atlases.engines`).
 """
 
 from __future__ import annotations
@@ -147,4 +147,4 @@ def __getattr__(name: str) -> object:
         from .analysis import analyze_target
 
         return analyze_target
-    raise AttributeError(f"module 'selfmotion.atlas' has no attribute {name!r}")
+    raise AttributeError(f"module 'selfmotion.atlases' has no attribute {name!r}")

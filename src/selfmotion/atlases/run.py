@@ -107,11 +107,11 @@ def atlas(
             (chunks written so far stay for a resume).
         provenance: the caller's own settings, stored with the tables (JSON-ready values;
             ``selfmotion atlas`` records its robot, grid and limit arguments); see
-            :mod:`selfmotion.atlas.metadata`.
+            :mod:`selfmotion.atlases.metadata`.
 
     With ``out_dir``, the folder (its parent must exist) belongs to this run while it
     runs: a second run into it, from another process or thread, is refused with
-    :class:`~selfmotion.atlas.lock.FolderInUseError` (:mod:`selfmotion.atlas.lock`).
+    :class:`~selfmotion.atlases.lock.FolderInUseError` (:mod:`selfmotion.atlases.lock`).
     The tables and then ``manifest.json`` are written at the end (:meth:`Atlas.write`).
 
     Raises:

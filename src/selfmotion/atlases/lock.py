@@ -8,7 +8,7 @@ while the second still holds the old one); it records who holds the lock, for
 the message of the run that is refused.
 
 The lock is re-entrant within one thread (``selfmotion atlas`` holds it around
-:func:`~selfmotion.atlas.atlas` and the map it draws afterwards); another thread
+:func:`~selfmotion.atlases.atlas` and the map it draws afterwards); another thread
 or process gets :class:`FolderInUseError` at once, it does not wait.
 """
 

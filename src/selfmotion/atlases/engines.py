@@ -120,7 +120,7 @@ def _close_pool(pool: Any, failed: bool) -> None:
 
 
 def open_engine(executor: Any, scheduler: Any, workers: int | None, chunks: int) -> Engine:
-    """The engine for :func:`~selfmotion.atlas.atlas`'s ``executor``/``scheduler``/``workers`` (``chunks`` pending)."""
+    """The engine for :func:`~selfmotion.atlases.atlas`'s ``executor``/``scheduler``/``workers`` (``chunks`` pending)."""
     if scheduler is not None:
         if executor is not None:
             raise InvalidInputError("give either executor or scheduler (a Dask cluster), not both")
