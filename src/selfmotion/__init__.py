@@ -63,6 +63,14 @@ _PUBLIC = {
     "SeveralCurvesError": "selfmotion.errors",
     "StepBudgetError": "selfmotion.errors",
     "TracingCheckError": "selfmotion.errors",
+    "WorkEstimateError": "selfmotion.errors",
+    "FolderInUseError": "selfmotion.errors",
+    "WorkerLostError": "selfmotion.errors",
+    "InfeasibleMotionError": "selfmotion.errors",
+    "SolverRangeError": "selfmotion.errors",
+    # warnings
+    "UrdfWarning": "selfmotion.errors",
+    "JointLimitWarning": "selfmotion.errors",
     "fastest_self_motion": "selfmotion.fastest",
     "speed_law_coefficients": "selfmotion.controller_speed_law",
     "predict_speed": "selfmotion.controller_speed_law",
@@ -85,9 +93,11 @@ if TYPE_CHECKING:  # the same names for type checkers and the API docs; at run t
     from .controllers import controller
     from .curve import SelfMotionCurve
     from .directions import directional_kinetics, growth_rate_form, most_unstable_direction
-    from .errors import (InvalidInputError, MissingDependencyError, OutputError, RedundancyError, SelfMotionError,
-                         SeveralCurvesError, SingularConfigurationError, StepBudgetError, TracingCheckError,
-                         UnknownFrameError, UnknownRobotError, UnreachableTargetError, UrdfError)
+    from .errors import (FolderInUseError, InfeasibleMotionError, InvalidInputError, JointLimitWarning,
+                         MissingDependencyError, OutputError, RedundancyError, SelfMotionError, SeveralCurvesError,
+                         SingularConfigurationError, SolverRangeError, StepBudgetError, TracingCheckError,
+                         UnknownFrameError, UnknownRobotError, UnreachableTargetError, UrdfError, UrdfWarning,
+                         WorkEstimateError, WorkerLostError)
     from .fastest import FastestSelfMotion, fastest_self_motion
     from .nullspace import (Equilibrium, GainAdvice, JointDynamics, LimitMargin, NullspaceMode, SampledLimits,
                             StableMode, nullspace_gains, nullspace_mode)

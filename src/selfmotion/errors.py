@@ -168,3 +168,24 @@ def singular_configuration_error(
 
 class WorkEstimateError(SelfMotionError):
     """A computation is estimated to take far longer (or more memory) than allowed; the message names the option that allows it."""
+
+
+class FolderInUseError(OutputError):
+    """Another run is writing into this atlas folder."""
+
+
+class WorkerLostError(SelfMotionError):
+    """A worker process died while the atlas ran (killed, or out of memory); saved chunks let a rerun resume.
+
+    ``selfmotion atlas`` exits with status ``exit_status`` (3) on it.
+    """
+
+    exit_status = 3
+
+
+class InfeasibleMotionError(SelfMotionError):
+    """No motion along the path meets the limits (the message says where along the curve)."""
+
+
+class SolverRangeError(SelfMotionError):
+    """The limits span more orders of magnitude along the path than toppra's internal speed bound can hold."""

@@ -16,7 +16,7 @@ and :mod:`selfmotion.controllers.law_kernels` (one control step of the compiled 
   the generalized cross product, docs/theory.md), and the singular values of ``J`` (those of
   ``R``) by one-sided Jacobi rotations of the rows of ``R``, for the singularity measure
   ``s_min / s_max``;
-* :func:`cholesky`, :func:`cholesky_solve`, :func:`upper_product`: the Cholesky building blocks
+* ``cholesky``, ``cholesky_solve``, ``upper_product``: the Cholesky building blocks
   of the laws that factor ``H``, ``J H^-1 J^T`` or ``J J^T + lambda^2 I``.
 
 The kernels check the sizes of the work arrays they write (numba does not check

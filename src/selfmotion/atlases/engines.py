@@ -18,21 +18,12 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import InvalidInputError, MissingDependencyError, SelfMotionError
+from ..errors import InvalidInputError, MissingDependencyError, WorkerLostError  # noqa: F401 - WorkerLostError: re-exported
 
 #: Seconds between two looks of a worker's watch thread at its parent.
 PARENT_POLL_INTERVAL = 0.5
 #: ``prctl`` option: the signal the kernel sends a process when its parent dies (Linux).
 _PR_SET_PDEATHSIG = 1
-
-
-class WorkerLostError(SelfMotionError):
-    """A worker process died while the atlas ran (killed, or out of memory); saved chunks let a rerun resume.
-
-    ``selfmotion atlas`` exits with status ``exit_status`` (3) on it.
-    """
-
-    exit_status = 3
 
 
 def is_lost_worker(exc: BaseException) -> bool:

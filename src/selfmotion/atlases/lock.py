@@ -22,13 +22,10 @@ import time
 from pathlib import Path
 from typing import IO, Iterator
 
+from ..errors import FolderInUseError  # noqa: F401 - re-exported: raised here
 from ..io import OutputError
 
 LOCK_NAME = ".atlas.lock"
-
-
-class FolderInUseError(OutputError):
-    """Another run is writing into this atlas folder."""
 
 
 _HELD: dict[str, tuple[int, int, IO[str]]] = {}  # folder -> (thread id, depth, open lock file)

@@ -33,8 +33,6 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Any
 
-from pathlib import Path
-
 import numpy as np
 
 from ..errors import InvalidInputError, MissingDependencyError, UrdfError

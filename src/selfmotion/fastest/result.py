@@ -8,17 +8,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import SelfMotionError
+from ..errors import InfeasibleMotionError  # noqa: F401 - re-exported: the error of this result
 from .path import SelfMotionPath
 from ..typing import Array
 
 
 #: A limit counts as active at a sample where the ratio |value| / limit is at least 1 minus this.
 ACTIVE_TOLERANCE = 1e-3
-
-
-class InfeasibleMotionError(SelfMotionError):
-    """No motion along the path meets the limits (the message says where along the curve)."""
 
 
 @dataclass(frozen=True, eq=False)

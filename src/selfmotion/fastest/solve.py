@@ -35,7 +35,7 @@ from typing import Any, Iterator
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInputError, RedundancyError, SelfMotionError
+from ..errors import InvalidInputError, RedundancyError, SolverRangeError
 from ..tracing import trace
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
@@ -55,10 +55,6 @@ DIRECTIONS = ("+", "-", "shorter")
 SOLVER_SQUARED_SPEED_CAP = 1e8
 #: A scaled profile above this fraction of the cap is taken as capped (the solver's answer, not the limits').
 CAP_MARGIN = 0.25
-
-
-class SolverRangeError(SelfMotionError):
-    """The limits span more orders of magnitude along the path than toppra's internal speed bound can hold."""
 
 
 def fastest_self_motion(

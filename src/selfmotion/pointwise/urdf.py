@@ -26,7 +26,6 @@ import math
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import NDArray
 
 from ..errors import singular_configuration_error
 from ..joint_space import warn_outside_limits
