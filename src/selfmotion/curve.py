@@ -103,7 +103,7 @@ class SelfMotionCurve:
         closure_error: distance from the last predicted point to the start (rad), NaN if open.
         singular_points: singular configurations passed through.
         within_limits: whether each sample is inside the joint position limits (S,).
-        kinetics: :class:`~selfmotion.pointwise.evaluate.KineticsBatch` at the samples, ``u``
+        kinetics: :class:`~selfmotion.pointwise.result.KineticsBatch` at the samples, ``u``
             along the direction of travel (``None`` for a single singular point).
         arm: the arm (for points between the samples; not compared, not shown).
         curvature_extrema: local maxima and minima of ``|kappa|`` (the paper's A..D).
@@ -295,7 +295,7 @@ class SelfMotionCurve:
         return bool(np.min(gap) < SINGULAR_EXCLUSION)
 
     def norm_values(self, field_name: str) -> Array:
-        """Norm of a vector field of :class:`~selfmotion.pointwise.evaluate.Kinetics` at the samples (S,)."""
+        """Norm of a vector field of :class:`~selfmotion.pointwise.result.Kinetics` at the samples (S,)."""
         if self.kinetics is None:
             raise InvalidInputError("a single point has no kinetics along it")
         return np.linalg.norm(getattr(self.kinetics, field_name), axis=-1)

@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     from .curve import Landmark, SelfMotionCurve
 
 #: The norms :func:`curve_summary` reports as ``<name>_min`` / ``<name>_max``: summary
-#: name -> the :class:`~selfmotion.pointwise.evaluate.Kinetics` field it is the norm of.
+#: name -> the :class:`~selfmotion.pointwise.result.Kinetics` field it is the norm of.
 SUMMARY_NORMS = {"curvature": "curvature", "sustaining_torque_norm": "sustaining_torque",
                  "inertial_torque_norm": "torque_inertial", "coriolis_torque_norm": "torque_coriolis"}
 

@@ -17,7 +17,7 @@ space of ``J``, a unit direction ``a`` (r,) gives the homogeneous velocity
   along ``a`` torque minimization changes the speed as ``ds/dt = -k(a) s^2``:
   it is unstable (speeds the self-motion up) where ``k(a) < 0``. This is the
   project's one sign convention (docs/conventions.md): for r = 1, with ``N = u``
-  the oriented null vector, ``k(+1)`` is ``speed_decay_rate`` of :class:`~selfmotion.pointwise.evaluate.Kinetics`,
+  the oriented null vector, ``k(+1)`` is ``speed_decay_rate`` of :class:`~selfmotion.pointwise.result.Kinetics`,
   ``k = u^T H t / |H u|^2`` (21)-(24).
 * growth rate ``rate(a) = -k(a) = (N a)^T qdd_H(a)``: the same quantity with the
   sign that makes the *most unstable* direction a maximum; :func:`growth_rate_form`
@@ -70,7 +70,7 @@ class DirectionalKinetics:
         homogeneous_acceleration: ``qdd_H = -N (N^T H^2 N)^-1 N^T H t`` (18), per unit speed squared (n,).
         speed_decay_rate: ``k(a) = -(N a)^T qdd_H`` (19)/(20), 1/rad: ``ds/dt = -k s^2`` along ``a``;
             ``< 0`` means torque minimization is unstable (speeds the self-motion up). For r = 1 and
-            ``a = +1`` it equals ``speed_decay_rate`` of :class:`~selfmotion.pointwise.evaluate.Kinetics`.
+            ``a = +1`` it equals ``speed_decay_rate`` of :class:`~selfmotion.pointwise.result.Kinetics`.
     """
 
     direction: Array

@@ -3,7 +3,7 @@
 All three run, every 1 ms cycle, with ``e = x - x_d`` (Franka's sign: *current minus desired*):
 
     e_p   = p - p_d
-    e_o   = -R vec(q^-1 q_d)   (q aligned with q_d first: q . q_d >= 0),  i.e. -sin(theta/2) a  (THEORY.md units: rad)
+    e_o   = -R vec(q^-1 q_d)   (q aligned with q_d first: q . q_d >= 0),  i.e. -sin(theta/2) a  (rad)
     tau_d = J^T (-K e - D J qd) + (I - J^T (J^T)^#) (k_ns (q_n - q) - 2 sqrt(k_ns) qd) + c(q, qd)
 
 * ``J`` is ``zeroJacobian(kEndEffector)`` (base axes, rows ``[v; w]``); ``R`` the tip's rotation; ``a``,

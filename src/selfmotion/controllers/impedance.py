@@ -12,7 +12,7 @@ robot's code: the Franka example controllers, exactly as written, are the preset
   the error quaternion's vector part ``sin(theta/2) a`` (what Franka's code uses; see
   :mod:`~selfmotion.controllers.orientation`). World axes, like ``J``.
 * ``(J^T)^# = (J J^T + lambda^2 I)^-1 J`` with ``lambda = projector_damping`` (default 0: the exact
-  kinematic projector ``I - J^T (J^+)^T`` of THEORY.md; Franka's code damps with 0.2). The projector
+  kinematic projector ``I - J^T (J^+)^T``, docs/controllers.md; Franka's code damps with 0.2). The projector
   is not dynamically consistent: a posture torque far from ``q_n`` pushes the tip (the task spring then
   balances it). A null-space velocity ``qd = s u`` is projected exactly (``J u = 0``) either way.
 * ``K``, ``D`` (N/m, N s/m for positions; N m/rad, N m s/rad for orientation), ``D`` default ``2 sqrt(K)``

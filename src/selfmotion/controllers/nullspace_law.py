@@ -1,7 +1,7 @@
 """What a torque controller does in the null space, as data: its posture law, its projector, what it compensates.
 
-Every torque controller of the form ``tau = J^T F + P tau_0 + tau_comp`` (THEORY.md, "The self-motion
-mode of a controller") is described, for the analysis of its self-motion mode, by:
+Every torque controller of the form ``tau = J^T F + P tau_0 + tau_comp`` (docs/nullspace-gains.md,
+"Choosing null-space gains") is described, for the analysis of its self-motion mode, by:
 
 * the posture law ``tau_0``:
 

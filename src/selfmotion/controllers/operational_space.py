@@ -8,7 +8,7 @@ operational space formulation", IEEE J. Robotics and Automation 3(1), 1987. The 
     tau    = J^T F + (I - J^T Jbar^T) tau_0 [+ g]
 
 * ``e = task_error(q, x)`` is *target minus current* (so ``+K e``; in Franka's
-  sign ``e_F = -e`` this is THEORY.md's ``-K e_F``); ``K`` (1/s^2) and ``D`` (1/s)
+  sign ``e_F = -e`` this is Franka's ``-K e_F``, docs/controllers.md); ``K`` (1/s^2) and ``D`` (1/s)
   are acceleration gains (they multiply ``Lambda``), default 100 and 20 (critical).
 * ``Lambda (... - Jdot qd) + mu`` is Khatib's task-space Coriolis/centrifugal
   force ``Lambda (J H^-1 c - Jdot qd)``: with the model exact the task obeys

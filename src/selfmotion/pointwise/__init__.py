@@ -1,6 +1,8 @@
 """Self-motion kinetics at one configuration, or at a stack of them (Section II, r = 1).
 
-* :mod:`~selfmotion.pointwise.evaluate`: :func:`kinetics` / :func:`kinetics_batch` and their results;
+* :mod:`~selfmotion.pointwise.evaluate`: :func:`kinetics` (one configuration) / :func:`kinetics_batch` (a stack);
+* :mod:`~selfmotion.pointwise.result`: their results, :class:`Kinetics` and :class:`KineticsBatch`;
+* :mod:`~selfmotion.pointwise.kinetic_kernels`: the compiled kinetic terms of the URDF path;
 * :mod:`~selfmotion.pointwise.speed_limits`: the speed limits set by the joint limits;
 * :mod:`~selfmotion.pointwise.fast_paths`: fast paths registered per arm type;
 * :mod:`~selfmotion.pointwise.planar`: the planar 3-link closed form (registered here);

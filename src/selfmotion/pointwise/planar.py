@@ -7,7 +7,7 @@ capability, the batch path registered for :class:`~selfmotion.robots.planar.Plan
 (:mod:`selfmotion.pointwise.fast_paths`), and reads only the arm's
 public constants (``lengths``, ``inertias``, ``mass_matrix``,
 ``gravity_moment``, ``gravity_acceleration``, ``limits``). Every quantity of
-:class:`~selfmotion.pointwise.evaluate.KineticsBatch` is written out entry by entry on
+:class:`~selfmotion.pointwise.result.KineticsBatch` is written out entry by entry on
 arrays of shape ``(batch,)``: no ``(batch, n, n)`` temporaries, no linear
 solvers, no Python loop per configuration. The formulas are those of
 :mod:`selfmotion.robots.planar` (Lagrange in absolute angles) and
@@ -30,7 +30,7 @@ from ..typing import Array
 
 
 def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
-    """:class:`~selfmotion.pointwise.evaluate.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), compiled.
+    """:class:`~selfmotion.pointwise.result.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), compiled.
 
     One fused loop over the configurations (:func:`selfmotion.planar_kernels.planar3_kinetics_kernel`),
     the formulas of :func:`planar3_kinetics_reference` (the NumPy path it is tested against); singular
@@ -68,7 +68,7 @@ def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
 
 
 def planar3_kinetics_reference(arm: PlanarArm, q: Array) -> KineticsBatch:
-    """:class:`~selfmotion.pointwise.evaluate.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), in NumPy.
+    """:class:`~selfmotion.pointwise.result.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), in NumPy.
 
     The reference of :func:`planar3_kinetics` (each formula written once more, on arrays of shape (B,)).
 

@@ -64,7 +64,7 @@ def _measure_by_lapack(J: Array) -> float:
 
 
 def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics:
-    """:class:`~selfmotion.pointwise.evaluate.Kinetics` of ``arm`` at one validated ``q`` (n,).
+    """:class:`~selfmotion.pointwise.result.Kinetics` of ``arm`` at one validated ``q`` (n,).
 
     ``check_limits``: warn :class:`~selfmotion.errors.JointLimitWarning` (as
     :func:`selfmotion.kinetics` does) where ``q`` is outside the position limits.
@@ -115,7 +115,7 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
 
 
 def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
-    """:class:`~selfmotion.pointwise.evaluate.KineticsBatch` of ``arm`` at validated ``q`` (B, n).
+    """:class:`~selfmotion.pointwise.result.KineticsBatch` of ``arm`` at validated ``q`` (B, n).
 
     Rows whose singularity measure is at or below :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`
     come back as NaN rows flagged in ``singular`` (:func:`selfmotion.pointwise.evaluate.kinetics_batch` decides
