@@ -398,7 +398,7 @@ def test_a_default_tip_among_several_links_is_named() -> None:
 
 def test_prismatic_joints_are_reported_in_metres(capsys, tmp_path) -> None:
     from selfmotion.cli import main
-    from selfmotion.joint_space import effort_unit, position_unit
+    from selfmotion.joint_coordinates import effort_unit, position_unit
 
     text = chain_urdf([("revolute", "z"), ("revolute", "y"), ("prismatic", "z"), ("revolute", "y")])
     arm = UrdfArm.from_xml(text, task="position")

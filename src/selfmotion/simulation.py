@@ -38,7 +38,7 @@ from .controllers import (CONTROLLERS, PAPER_SCHEMES, Controller, controller, co
                           sampled_options)
 from .engines._builtin import ClosedLoop, integrate_loop, Sample
 from .errors import InvalidInputError, require_redundancy
-from .joint_space import warn_outside_limits
+from .joint_coordinates import warn_outside_limits
 from .linalg import decompose, oriented_null_vector_and_measure, require_nonsingular
 from .robots.base import Arm
 from .simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts

@@ -44,6 +44,7 @@ from .pointwise import KineticsBatch, kinetics_batch
 from .landmarks import with_landmarks
 from .linalg import singularity_measure
 from .robots.base import Arm, wrap_angles
+from .rotations import pose_from_position_rpy
 from .tracing_check import check_samples
 from .validation import as_vector
 
@@ -155,7 +156,7 @@ def trace_all(arm: Arm, target: Any, seeds: int | None = None, *, options: Trace
     if hasattr(target, "__len__") and not hasattr(target, "shape") and arm.m <= 3:
         target = np.asarray(target, dtype=float)
     if arm.m == 6 and np.shape(target) == (6,):
-        target = _pose_from_position_rpy(as_vector(target, 6, "target"))
+        target = pose_from_position_rpy(as_vector(target, 6, "target"))
     if isinstance(target, np.ndarray) and target.ndim == 1:
         target = as_vector(target, arm.m, "target")
         if float(np.max(np.abs(target))) > MAX_TARGET_VALUE:  # overflows the inverse kinematics, far out of reach
@@ -184,22 +185,7 @@ def within_limits(arm: Arm, q: Array) -> NDArray[np.bool_]:
     ``[lower_i, upper_i]`` if some shift by a multiple of 2 pi is (its angle
     folded into ``[lower_i, lower_i + 2 pi)`` is at most ``upper_i``).
     """
-    points = np.asarray(q, dtype=float)
-    lower = arm.limits.lower
-    if lower is not None:
-        folded = lower + np.mod(points - lower, 2.0 * np.pi)
-        points = np.where(arm.revolute, folded, points)
-    return arm.limits.within_position(points)
-
-
-def _pose_from_position_rpy(values: Array) -> Array:
-    """The 4x4 pose of x y z (m) and roll pitch yaw (rad, xyz Euler)."""
-    from scipy.spatial.transform import Rotation
-
-    pose = np.eye(4)
-    pose[:3, :3] = Rotation.from_euler("xyz", values[3:]).as_matrix()
-    pose[:3, 3] = values[:3]
-    return pose
+    return arm.limits.within_position(q, wrap=arm.revolute)
 
 
 def _trace_from(arm: Arm, q0: Array, target: Any, options: TraceOptions, progress: bool = False) -> SelfMotionCurve:

@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..robots.base import Arm
+from ..rotations import rpy_to_matrix
 from ..typing import Array
 from .targets import position_grid
 
@@ -73,12 +74,10 @@ def tool_axis_orientations(axes: ArrayLike) -> Array:
 
 def orientations_from_rpy(rpy: ArrayLike) -> Array:
     """Rotation matrices (K, 3, 3) from rows of roll, pitch, yaw (rad, xyz Euler)."""
-    from scipy.spatial.transform import Rotation
-
     angles = np.atleast_2d(np.asarray(rpy, dtype=float))
     if angles.ndim != 2 or angles.shape[1] != 3 or angles.shape[0] == 0 or not np.all(np.isfinite(angles)):
         raise InvalidInputError(f"orientations are rows of 3 finite angles roll pitch yaw (rad), got shape {angles.shape}")
-    return np.asarray(Rotation.from_euler("xyz", angles).as_matrix())
+    return rpy_to_matrix(angles)
 
 
 def orientation_count(spec: str) -> int | None:

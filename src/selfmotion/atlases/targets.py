@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..robots.planar import PlanarArm
+from ..rotations import matrix_to_rpy, rpy_to_matrix
 from ..typing import Array
 
 
@@ -59,9 +60,7 @@ def target_coordinates(targets: Array, kind: str) -> Array:
     """Table coordinates of each target: positions as they are; poses as x, y, z, roll, pitch, yaw (xyz Euler)."""
     if kind != "pose":
         return targets
-    from scipy.spatial.transform import Rotation
-
-    angles = Rotation.from_matrix(targets[:, :3, :3]).as_euler("xyz")
+    angles = matrix_to_rpy(targets[:, :3, :3])
     return np.hstack([targets[:, :3, 3], angles])
 
 
@@ -118,9 +117,7 @@ def poses_at(positions: ArrayLike, rotation: ArrayLike) -> Array:
         raise InvalidInputError(f"positions must have shape (T, 3) in m, got {positions.shape}")
     matrix = np.asarray(rotation, dtype=float)
     if matrix.shape == (3,):
-        from scipy.spatial.transform import Rotation
-
-        matrix = Rotation.from_euler("xyz", matrix).as_matrix()
+        matrix = rpy_to_matrix(matrix)
     elif matrix.shape == (4, 4):
         matrix = matrix[:3, :3]
     if matrix.shape != (3, 3):

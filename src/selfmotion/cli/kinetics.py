@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..io import to_jsonable
-from ..joint_space import effort_unit, position_unit
+from ..joint_coordinates import effort_unit, position_unit
 from ..robots.base import Arm
 from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_quiet_argument,
                      add_robot_arguments, configuration, load_robot, print_json, progress_enabled)

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..continuation import TraceOptions
 from ..errors import InvalidInputError
+from ..rotations import pose_from_position_rpy
 from ._animation import add_animation_arguments, check_animation, write_animation
 from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_robot_arguments,
                      configuration, load_robot, print_json)
@@ -64,12 +65,7 @@ def _target(args: argparse.Namespace, arm: Any) -> Any:
         return values
     if values.size != 6:
         raise InvalidInputError("--target for a pose task needs 6 values: x y z roll pitch yaw (m, rad)")
-    from scipy.spatial.transform import Rotation
-
-    pose = np.eye(4)
-    pose[:3, :3] = Rotation.from_euler("xyz", values[3:]).as_matrix()
-    pose[:3, 3] = values[:3]
-    return pose
+    return pose_from_position_rpy(values)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -7,7 +7,7 @@ from dataclasses import fields, replace
 from typing import Any, Callable, Iterable
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
 from ..pointwise import KineticsBatch, MaxSpeedBatch, kinetics
@@ -41,9 +41,10 @@ def curvature_norm(curve: SelfMotionCurve) -> Array:
     return np.linalg.norm(curve_kinetics(curve).curvature, axis=-1)
 
 
-def flatness(curve: SelfMotionCurve, normal: Array) -> float:
+def flatness(curve: SelfMotionCurve, normal: ArrayLike) -> float:
     """RMS distance of the samples from the plane through the origin with ``normal`` over their RMS spread in it."""
-    n = normal / np.linalg.norm(normal)
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n)
     off = curve.q @ n
     inside = curve.q - off[:, None] * n
     return float(np.sqrt(np.mean(off**2)) / np.sqrt(np.mean(np.sum(inside**2, axis=1))))

@@ -4,15 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..simulation import DEFAULT_SPEED_CAP
+from ..styles import VIEW_321  # noqa: F401 - the paper's line of sight for Fig. 3 (and our Fig. 5), re-exported
 
 PAPER = ('A. A. Maciejewski, "Kinetic Limitations on the Use of Redundancy in Robotic Manipulators", '
          "IEEE Trans. Robotics and Automation 7(2), 1991")
 
-#: The paper's line of sight for Fig. 3 (and our Fig. 5).
-VIEW_321 = np.array([3.0, 2.0, 1.0])
 
 #: The two directions of travel along a self-motion curve: along +u and along -u.
 DIRECTIONS = ("+", "-")

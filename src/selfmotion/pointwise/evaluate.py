@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, SingularConfigurationError, require_redundancy, singular_configuration_error
-from ..joint_space import warn_outside_limits
+from ..joint_coordinates import warn_outside_limits
 from ..linalg import (
     SINGULARITY_TOLERANCE,
     minimum_norm_solve,

@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import singular_configuration_error
-from ..joint_space import warn_outside_limits
+from ..joint_coordinates import warn_outside_limits
 from .evaluate import Kinetics, KineticsBatch, unchecked_kinetics, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
 from .fast_paths import register_fast_path

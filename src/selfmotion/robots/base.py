@@ -97,15 +97,31 @@ class JointLimits:
                   for name in ("lower", "upper", "velocity", "effort")}
         return JointLimits.create(n, **merged)
 
-    def within_position(self, q: ArrayLike) -> NDArray[np.bool_]:
-        """Whether each configuration (last axis = joints) is inside the position limits."""
+    def outside(self, q: ArrayLike, wrap: ArrayLike | None = None) -> NDArray[np.bool_]:
+        """Which joints of each configuration (last axis = joints) are outside the position limits: the one
+        joint-limit check (shape of ``q``).
+
+        ``wrap`` (a mask of joints, e.g. an arm's ``revolute``): those joints are angles compared modulo
+        2 pi, so that an unwrapped angle ``q_i + 2 pi k`` of a traced curve is inside ``[lower_i, upper_i]``
+        if some shift by a multiple of 2 pi is (folded into ``[lower_i, lower_i + 2 pi)``, it is at most
+        ``upper_i``). Without ``wrap`` the values are compared as they are.
+        """
         q = np.asarray(q, dtype=float)
-        inside = np.ones(q.shape[:-1], dtype=bool)
+        if wrap is not None and self.lower is not None:
+            q = np.where(np.asarray(wrap, dtype=bool), self.lower + np.mod(q - self.lower, 2.0 * np.pi), q)
+        out = np.zeros(q.shape, dtype=bool)
         if self.lower is not None:
-            inside &= np.all(q >= self.lower, axis=-1)
+            out |= q < self.lower
         if self.upper is not None:
-            inside &= np.all(q <= self.upper, axis=-1)
-        return inside
+            out |= q > self.upper
+        return out
+
+    def within_position(self, q: ArrayLike, wrap: ArrayLike | None = None) -> NDArray[np.bool_]:
+        """Whether each configuration (last axis = joints) is inside the position limits (``wrap``: as
+        :meth:`outside`)."""
+        if self.lower is None and self.upper is None:
+            return np.ones(np.shape(q)[:-1], dtype=bool)
+        return np.asarray(~self.outside(q, wrap).any(axis=-1))
 
 
 @runtime_checkable

@@ -52,12 +52,12 @@ def warn_outside_limits(arm: Any, q: Array, purpose: str, *, stacklevel: int = 3
     lower, upper = limits.lower, limits.upper
     below = lower is not None and bool((q < lower).any())
     above = upper is not None and bool((q > upper).any())
-    if not (below or above):
+    if not (below or above):  # the common case in two comparisons; the details below by JointLimits.outside
         return False
     rows = np.atleast_2d(q)
     low = np.full(arm.n, -np.inf) if lower is None else lower
     high = np.full(arm.n, np.inf) if upper is None else upper
-    outside = (rows < low) | (rows > high)
+    outside = limits.outside(rows)
     bad_rows = np.flatnonzero(outside.any(axis=1))
     first = int(bad_rows[0])
     revolute = np.asarray(arm.revolute, dtype=bool)
