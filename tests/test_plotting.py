@@ -18,9 +18,11 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection  # noqa: E402
 from selfmotion import trace  # noqa: E402
 from selfmotion.errors import InvalidInputError  # noqa: E402
 from selfmotion.plotting.curve import plot_curve_kinetics  # noqa: E402
-from selfmotion.plotting.joint_space import (  # noqa: E402
-    VIEW_321, FamilyMember, PointMark, degrees_per_point, direction_segments, display_segments, face_images,
-    joint_space_axes, merge_runs, plot_curve_family, plot_torque_reducing_direction, view_angles,
+from selfmotion.plotting.joint_curves import (  # noqa: E402
+    VIEW_321, direction_segments, merge_runs, plot_curve_family, plot_torque_reducing_direction,
+)
+from selfmotion.plotting.joint_view import (  # noqa: E402
+    FamilyMember, PointMark, degrees_per_point, display_segments, face_images, joint_space_axes, view_angles,
     view_plane_coordinates, wrap_degrees,
 )
 from selfmotion.plotting.labels import place_labels, text_size  # noqa: E402

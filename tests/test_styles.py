@@ -62,13 +62,13 @@ def test_scheme_styles_and_their_translations():
 
 def test_the_matplotlib_back_end_uses_the_shared_styles():
     pytest.importorskip("matplotlib")
-    from selfmotion.plotting import joint_space, simulation
+    from selfmotion.plotting import joint_curves, joint_view, simulation
 
     for name, style in SCHEME_STYLES.items():
         assert simulation.SCHEME_STYLES[name] == dict(color=style.color, linestyle=style.matplotlib_linestyle,
                                                       linewidth=style.width, label=style.label)
-    assert joint_space.DIRECTION_COLORS is DIRECTION_COLORS and joint_space.VIEW_321 == VIEW_321
-    assert joint_space.wrap_degrees is wrap_degrees
+    assert joint_curves.DIRECTION_COLORS is DIRECTION_COLORS and joint_curves.VIEW_321 == VIEW_321
+    assert joint_view.wrap_degrees is wrap_degrees
 
 
 def test_importing_the_styles_imports_no_plotting_library():

@@ -23,7 +23,7 @@ def _q_columns(prefix: str = "q") -> list[str]:
 
 
 def _curve_rows(family: Mapping[float, Sequence[SelfMotionCurve]], view: Any | None) -> tuple[list[str], list[list[Any]]]:
-    from ..plotting.joint_space import view_plane_coordinates, wrap_degrees
+    from ..plotting.joint_view import view_plane_coordinates, wrap_degrees
 
     header = ["target_x", "curve", "sample", "arc_length"] + _q_columns() + _q_columns("q_deg_wrapped_") + ["segment"]
     if view is not None:
@@ -44,7 +44,7 @@ def _curve_rows(family: Mapping[float, Sequence[SelfMotionCurve]], view: Any | N
 
 
 def _point_rows(points: Sequence[tuple[float, int, str, str, float, Array]]) -> tuple[list[str], list[list[Any]]]:
-    from ..plotting.joint_space import wrap_degrees
+    from ..plotting.joint_view import wrap_degrees
 
     header = ["target_x", "curve", "label", "kind", "arc_length"] + _q_columns() + _q_columns("q_deg_wrapped_")
     rows = [[x, index, label, kind, arc, *map(float, q), *map(float, wrap_degrees(q))]
@@ -88,7 +88,7 @@ class FigureWriter:
 def _family_members(family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings) -> list[Any]:
     import matplotlib.pyplot as plt
 
-    from ..plotting.joint_space import FamilyMember
+    from ..plotting.joint_view import FamilyMember
 
     colors = plt.get_cmap("viridis")
     targets = sorted(settings.targets)
@@ -104,12 +104,8 @@ def _family_members(family: Mapping[float, Sequence[SelfMotionCurve]], settings:
 
 def figure_2_and_3(writer: FigureWriter, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings,
                    singular: Mapping[str, Array]) -> dict[str, dict[str, str]]:
-    from ..plotting.joint_space import (
-        VIEW_OBLIQUE,
-        PointMark,
-        plot_curve_family,
-        view_angles,
-    )
+    from ..plotting.joint_curves import VIEW_OBLIQUE, plot_curve_family
+    from ..plotting.joint_view import PointMark, view_angles
 
     members = _family_members(family, settings)
     s_marks = [PointMark(label, q, "singular") for label, q in singular.items()]
@@ -161,11 +157,8 @@ def figure_4(writer: FigureWriter, curve: SelfMotionCurve, speed: float, setting
 
 
 def figure_5(writer: FigureWriter, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings) -> dict[str, str]:
-    from ..plotting.joint_space import (
-        PointMark,
-        plot_torque_reducing_direction,
-        wrap_degrees,
-    )
+    from ..plotting.joint_curves import plot_torque_reducing_direction
+    from ..plotting.joint_view import PointMark, wrap_degrees
 
     curves = [(x, c) for x in sorted(settings.targets) for c in family[x]]
     marks = [PointMark(m.label, m.q, m.kind) for _, c in curves for m in c.stable_points + c.unstable_points]

@@ -14,10 +14,10 @@ from typing import Any
 # Public names, imported on first use: name -> module.
 _PUBLIC = {
     "plot_curve_kinetics": "selfmotion.plotting.curve",
-    "plot_curve_family": "selfmotion.plotting.joint_space",
-    "plot_torque_reducing_direction": "selfmotion.plotting.joint_space",
-    "FamilyMember": "selfmotion.plotting.joint_space",
-    "PointMark": "selfmotion.plotting.joint_space",
+    "plot_curve_family": "selfmotion.plotting.joint_curves",
+    "plot_torque_reducing_direction": "selfmotion.plotting.joint_curves",
+    "FamilyMember": "selfmotion.plotting.joint_view",
+    "PointMark": "selfmotion.plotting.joint_view",
     "plot_simulation_comparison": "selfmotion.plotting.simulation",
     "plot_atlas": "selfmotion.plotting.atlas",
     "plot_fastest": "selfmotion.plotting.fastest",

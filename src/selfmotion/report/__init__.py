@@ -43,7 +43,7 @@ except ImportError as exc:  # pragma: no cover - depends on the environment
         "the HTML report needs Plotly: pip install plotly (or pip install 'selfmotion[test]')") from exc
 
 from .build import build_html_report, write_html_report  # noqa: E402
-from .joint_space import LEGEND_TOWARD_MINUS, LEGEND_TOWARD_PLUS  # noqa: E402
+from .joint_figure import LEGEND_TOWARD_MINUS, LEGEND_TOWARD_PLUS  # noqa: E402
 from .markers import ReportMarker, report_markers, series_at  # noqa: E402
 from .page import PageFigure, Section, render_page  # noqa: E402
 from .robot import RobotMotion  # noqa: E402

@@ -15,7 +15,7 @@ from ..simulation import SimulationResult
 from ..styles import wrap_degrees
 from ..curve import SelfMotionCurve
 from ..robot_view.runtime import RUNTIME_JS
-from .joint_space import joint_space_figure
+from .joint_figure import joint_space_figure
 from .markers import ReportMarker, as_curves, has_kinetics, report_markers
 from .page import PageFigure, Section, render_page
 from .panels import fig4_figure, simulation_figure

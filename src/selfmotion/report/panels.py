@@ -24,7 +24,7 @@ import plotly.graph_objects as go
 from ..simulation import SimulationResult
 from ..styles import scheme_style
 from ..curve import SelfMotionCurve
-from .joint_space import FONT
+from .joint_figure import FONT
 from .markers import ReportMarker, curve_norms, series_at
 from .text import plotly_label
 from ..typing import Array
