@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -35,6 +35,9 @@ from .linalg import GRAM_CONDITION_LIMIT, generalized_cross_product, minimum_nor
 from .robots.base import Arm
 from .typing import Array
 from .robots.planar import PlanarArm
+
+if TYPE_CHECKING:
+    from .robots.urdf import UrdfArm
 
 
 @dataclass(frozen=True)
@@ -173,7 +176,7 @@ class Planar3Stepper(Stepper):
         return None
 
 
-def _urdf_kernels(arm: Any, target: Any) -> tuple[Callable[[Array], Array], Callable[[Array], Array]]:
+def _urdf_kernels(arm: UrdfArm, target: Any) -> tuple[Callable[[Array], Array], Callable[[Array], Array]]:
     """Unchecked Jacobian and task error of a :class:`~selfmotion.robots.urdf.UrdfArm` (the target checked once)."""
     import pinocchio as pin
 

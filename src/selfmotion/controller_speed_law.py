@@ -63,7 +63,7 @@ from .tracing import SelfMotionCurve, trace
 from .typing import Array
 from .controllers import PAPER_SCHEMES, controller
 from .validation import as_positive
-from .robots.base import wrap_angles
+from .robots.base import Arm, wrap_angles
 from .linalg import oriented_null_vector
 
 
@@ -122,7 +122,7 @@ class SpeedLawCoefficients:
         return out
 
 
-def _closed_loop_acceleration(arm: Any, ctl: Any, q: Array, qd: Array) -> Array:
+def _closed_loop_acceleration(arm: Arm, ctl: Any, q: Array, qd: Array) -> Array:
     """The controller's ``qdd`` at ``(q, qd)`` corrected to keep the tip still (module docstring)."""
     ctl.step(q, qd, 0.0)
     free = np.asarray(ctl.last_qdd, dtype=float)
@@ -133,7 +133,7 @@ def _closed_loop_acceleration(arm: Any, ctl: Any, q: Array, qd: Array) -> Array:
     return free + weighted @ np.linalg.solve(J @ weighted, defect)
 
 
-def _hold_correction(arm: Any, ctl: Any, curve: SelfMotionCurve, tangents: Array, period: float) -> Array:
+def _hold_correction(arm: Arm, ctl: Any, curve: SelfMotionCurve, tangents: Array, period: float) -> Array:
     """``-(T/2) u^T (I - Jbar J) H^-1 dtau_0/dsigma`` at each sample (module docstring), 1/s."""
     rest = np.array([np.asarray(ctl.step(q, np.zeros(arm.n), 0.0), dtype=float) for q in curve.q])
     if curve.closed:
@@ -151,7 +151,7 @@ def _hold_correction(arm: Any, ctl: Any, curve: SelfMotionCurve, tangents: Array
     return out
 
 
-def speed_law_coefficients(arm: Any, curve: SelfMotionCurve, scheme: str, *, control_period: float | None = None,
+def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, control_period: float | None = None,
                            **options: Any) -> SpeedLawCoefficients:
     """The coefficients ``a0, a1, a2`` along ``curve`` for the controller ``scheme`` (module docstring).
 
@@ -305,7 +305,7 @@ class FinalSpeedPrediction:
     reason: str | None
 
 
-def predicted_final_speed(arm: Any, q0: Array, qd0: Array, scheme: str, time: float, *,
+def predicted_final_speed(arm: Arm, q0: Array, qd0: Array, scheme: str, time: float, *,
                           speed_cap: float = 100.0, control_period: float | None = None,
                           **options: Any) -> float | None:
     """``final_speed_prediction(...).final_speed``: the number alone, ``None`` where the law does not apply."""
@@ -313,7 +313,7 @@ def predicted_final_speed(arm: Any, q0: Array, qd0: Array, scheme: str, time: fl
                                   **options).final_speed
 
 
-def final_speed_prediction(arm: Any, q0: Array, qd0: Array, scheme: str, time: float, *,
+def final_speed_prediction(arm: Arm, q0: Array, qd0: Array, scheme: str, time: float, *,
                            speed_cap: float = 100.0, control_period: float | None = None,
                            run: SimulationResult | None = None, **options: Any) -> FinalSpeedPrediction:
     """The law's ``|s|`` after ``time`` s of a run from ``(q0, qd0)`` with the tip held, where its premises hold.

@@ -8,15 +8,15 @@ joints are lengths in m (forces in N). An arm says which is which with its
 from __future__ import annotations
 
 import warnings
-from typing import Any
 
 import numpy as np
 
 from .errors import JointLimitWarning
 from .typing import Array
+from .robots.base import Arm
 
 
-def _mixed_unit(arm: Any, angular: str, linear: str) -> str:
+def _mixed_unit(arm: Arm, angular: str, linear: str) -> str:
     """``angular``, ``linear`` (every joint prismatic), or "``angular`` (``linear`` for prismatic j3, ...)"."""
     revolute = np.asarray(arm.revolute, dtype=bool)
     prismatic = [name for name, angle in zip(arm.joint_names, revolute.tolist()) if not angle]
@@ -27,7 +27,7 @@ def _mixed_unit(arm: Any, angular: str, linear: str) -> str:
     return f"{angular} ({linear} for prismatic {', '.join(prismatic)})"
 
 
-def position_unit(arm: Any) -> str:
+def position_unit(arm: Arm) -> str:
     """Unit of ``q``: "rad", "m" (every joint prismatic), or "rad (m for prismatic j3, ...)".
 
     The same wording serves the joint velocities with "/s" appended by the caller.
@@ -35,12 +35,12 @@ def position_unit(arm: Any) -> str:
     return _mixed_unit(arm, "rad", "m")
 
 
-def effort_unit(arm: Any) -> str:
+def effort_unit(arm: Arm) -> str:
     """Unit of joint torques: "N m", "N" (every joint prismatic), or "N m (N for prismatic j3, ...)"."""
     return _mixed_unit(arm, "N m", "N")
 
 
-def warn_outside_limits(arm: Any, q: Array, purpose: str, *, stacklevel: int = 3) -> bool:
+def warn_outside_limits(arm: Arm, q: Array, purpose: str, *, stacklevel: int = 3) -> bool:
     """Warn with :class:`~selfmotion.errors.JointLimitWarning` if ``q`` (n,) or (batch, n) leaves the arm's
     position limits; returns whether it does.
 

@@ -35,7 +35,7 @@ form :func:`selfmotion.linalg.torque_minimizing_inverse`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Protocol
+from typing import Callable, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -44,6 +44,7 @@ from .errors import InvalidInputError
 from .linalg import RANK_TOLERANCE, JacobianDecomposition, decompose, require_nonsingular, torque_minimizing_inverse
 from .validation import as_vector
 from .typing import Array
+from .robots.base import Arm
 
 
 __all__ = [
@@ -104,11 +105,11 @@ class AccelerationSolution:
 class AccelerationScheme(Protocol):
     """``scheme(arm, q, qd, xdd) -> AccelerationSolution``."""
 
-    def __call__(self, arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution: ...
+    def __call__(self, arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution: ...
 
 
 # -- shared terms --------------------------------------------------------------
-def _full_rank_decomposition(arm: Any, q: Array) -> tuple[Array, JacobianDecomposition]:
+def _full_rank_decomposition(arm: Arm, q: Array) -> tuple[Array, JacobianDecomposition]:
     """``J(q)`` and its SVD facts; raises where ``J`` has lost rank (``J+`` would be meaningless)."""
     J = np.asarray(arm.jacobian(q), dtype=float)
     decomposition = decompose(J)
@@ -152,7 +153,7 @@ class _Terms:
         return -torque_minimizing_inverse(self.inertia, N) @ self.minimum_norm_torque
 
 
-def _terms(arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> _Terms:
+def _terms(arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> _Terms:
     q = as_vector(q, arm.n, "q")
     qd = as_vector(qd, arm.n, "qd")
     xdd = as_vector(xdd, arm.m, "xdd")
@@ -169,7 +170,7 @@ def _optional_vector(value: ArrayLike | None, size: int, name: str) -> Array:
 
 
 # -- velocity level --------------------------------------------------------------
-def pseudoinverse_velocity(arm: Any, q: ArrayLike, xd: ArrayLike, phi: ArrayLike | None = None) -> Array:
+def pseudoinverse_velocity(arm: Arm, q: ArrayLike, xd: ArrayLike, phi: ArrayLike | None = None) -> Array:
     """``qd = J+ xd + (I - J+ J) phi`` (2), rad/s.
 
     The first term is the minimum-norm joint velocity that produces the task
@@ -185,7 +186,7 @@ def pseudoinverse_velocity(arm: Any, q: ArrayLike, xd: ArrayLike, phi: ArrayLike
 
 
 def task_priority_velocity(
-    arm: Any,
+    arm: Arm,
     q: ArrayLike,
     xd: ArrayLike,
     secondary_jacobian: ArrayLike,
@@ -236,7 +237,7 @@ def task_priority_velocity(
 
 # -- acceleration level ------------------------------------------------------------
 def pseudoinverse_acceleration(
-    arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike, psi: ArrayLike | None = None
+    arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike, psi: ArrayLike | None = None
 ) -> Array:
     """``qdd = J+ (xdd - Jdot qd) + (I - J+ J) psi`` (6), rad/s^2.
 
@@ -249,7 +250,7 @@ def pseudoinverse_acceleration(
     return terms.particular + terms.decomposition.projector @ psi
 
 
-def minimum_norm_acceleration(arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution:
+def minimum_norm_acceleration(arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution:
     """The minimum-norm acceleration ``J+ (xdd - Jdot qd)`` ((6) with ``psi = 0``, minimizes ``|qdd|``)
     and its torque ``tau_bar = H J+ (xdd - Jdot qd) + c + g`` (9), N m.
 
@@ -259,7 +260,7 @@ def minimum_norm_acceleration(arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayL
     return terms.solution("pseudoinverse", np.zeros(arm.n))
 
 
-def torque_minimizing_acceleration(arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution:
+def torque_minimizing_acceleration(arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution:
     """Hollerbach & Suh local torque minimization (10), rad/s^2:
 
         qdd = J+ (xdd - Jdot qd) - [H N N^T]+ tau_bar,
@@ -297,7 +298,7 @@ def inertia_weighted_pseudoinverse(inertia: ArrayLike, jacobian: ArrayLike) -> A
     return weighted @ np.linalg.inv(J @ weighted)
 
 
-def inertia_weighted_acceleration(arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution:
+def inertia_weighted_acceleration(arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution:
     """``qdd = H^-1 J^T (J H^-1 J^T)^-1 (xdd - Jdot qd)``, rad/s^2.
 
     Minimizes ``qdd^T H qdd`` (twice the "acceleration energy") among the
@@ -311,7 +312,7 @@ def inertia_weighted_acceleration(arm: Any, q: ArrayLike, qd: ArrayLike, xdd: Ar
 
 
 def stabilized_torque_minimizing_acceleration(
-    arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike
+    arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike
 ) -> AccelerationSolution:
     """Torque minimization (10) where it is stable, the minimum-norm acceleration elsewhere.
 
@@ -332,7 +333,7 @@ def stabilized_torque_minimizing_acceleration(
 
 
 def null_space_damping_acceleration(
-    arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike, damping: float = 1.0
+    arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike, damping: float = 1.0
 ) -> AccelerationSolution:
     """Torque minimization (10) plus null-space damping ``-K (I - J+ J) qd``, rad/s^2.
 
@@ -373,7 +374,7 @@ def acceleration_scheme(name: str, *, damping: float = 1.0) -> AccelerationSchem
         if not np.isfinite(gain) or gain < 0.0:
             raise InvalidInputError(f"damping must be a finite non-negative gain (1/s), got {damping!r}")
 
-        def damped(arm: Any, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution:
+        def damped(arm: Arm, q: ArrayLike, qd: ArrayLike, xdd: ArrayLike) -> AccelerationSolution:
             return null_space_damping_acceleration(arm, q, qd, xdd, damping=gain)
 
         return damped

@@ -8,12 +8,13 @@ integration) and :mod:`selfmotion.engines.mujoco`. Importable from
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
 from .typing import Array
 from .controllers import TORQUE_CONTROLLERS
+from .robots.base import Arm
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "DEFAULT_TASK_TOLERANCE", "task_error_parts"]
 
@@ -22,7 +23,7 @@ __all__ = ["SimulationResult", "TorqueLimitViolation", "DEFAULT_TASK_TOLERANCE",
 DEFAULT_TASK_TOLERANCE = (1e-3, 1e-2)
 
 
-def task_error_parts(arm: Any, errors: Array) -> tuple[Array, Array | None]:
+def task_error_parts(arm: Arm, errors: Array) -> tuple[Array, Array | None]:
     """Position (m) and orientation (rad) norms of the task-error rows ``errors`` (T, m).
 
     A pose task (``arm.task_kind == "pose"``) has rows ``[p* - p; log3(R* R^T)]``: the

@@ -8,9 +8,10 @@ from __future__ import annotations
 import argparse
 import re
 from pathlib import Path
-from typing import Any
 
 from numpy.typing import ArrayLike
+
+from ..robots.base import Arm
 
 #: Pixels of the command's clips (save_animation's default 6 x 5 in at 100 dpi).
 CLIP_PIXELS = 600 * 500
@@ -28,7 +29,7 @@ def add_animation_arguments(parser: argparse.ArgumentParser, default_duration: s
                        help=f"length of the animation, s (default: {default_duration})")
 
 
-def check_animation(args: argparse.Namespace, arm: Any = None) -> None:
+def check_animation(args: argparse.Namespace, arm: Arm | None = None) -> None:
     """Fail now (a bad suffix, no ffmpeg for .mp4, a bad --fps or --animation-duration, a clip too large to
     render: frames x image and mesh size), before any computation.
 
@@ -58,7 +59,7 @@ def check_animation(args: argparse.Namespace, arm: Any = None) -> None:
                          "give a lower --fps or a shorter --animation-duration", "--allow-long")
 
 
-def write_animation(args: argparse.Namespace, path: str | Path, arm: Any, Q: ArrayLike,
+def write_animation(args: argparse.Namespace, path: str | Path, arm: Arm, Q: ArrayLike,
                     times: ArrayLike | None = None) -> Path:
     """The animation of ``arm`` along ``Q`` (with ``times``: a simulated run, played in its timing)."""
     from ..robot_view import save_animation

@@ -302,7 +302,7 @@ def _check_flags(args: argparse.Namespace, names: list[str]) -> None:
         raise InvalidInputError("--control-rate and --no-joint-damping apply to --engine mujoco only")
 
 
-def _engine_options(args: argparse.Namespace, arm: Any, scheme: str) -> dict[str, Any]:
+def _engine_options(args: argparse.Namespace, arm: Arm, scheme: str) -> dict[str, Any]:
     """Keywords of ``simulate`` for the engine and for ``scheme``'s controller, from the flags."""
     from ..controllers import TORQUE_CONTROLLERS
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..continuation import TraceOptions
 from ..errors import InvalidInputError
+from ..robots.base import Arm
 from ..rotations import pose_from_position_rpy
 from ._animation import add_animation_arguments, check_animation, write_animation
 from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_robot_arguments,
@@ -55,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _target(args: argparse.Namespace, arm: Any) -> Any:
+def _target(args: argparse.Namespace, arm: Arm) -> Any:
     values = np.asarray(args.target, dtype=float)
     if not np.all(np.isfinite(values)):
         raise InvalidInputError("--target contains NaN or infinite values")
@@ -127,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_speed_law(arm: Any, curves: list, summaries: list[dict], scheme: str) -> None:
+def _add_speed_law(arm: Arm, curves: list, summaries: list[dict], scheme: str) -> None:
     """``summary["speed_law"]``: the controller's coefficients a0, a1, a2 along each traced curve."""
     from ..controller_speed_law import speed_law_coefficients
     from ..controllers import CONTROLLERS

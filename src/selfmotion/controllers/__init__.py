@@ -84,7 +84,7 @@ def sampled_options(scheme: str) -> dict[str, Any]:
     return dict(getattr(_PRESET_CLASSES.get(scheme), "sampled_options", {}))
 
 
-def controller(arm: Any, scheme: str, **options: Any) -> Controller:
+def controller(arm: Arm, scheme: str, **options: Any) -> Controller:
     """The controller called ``scheme`` for ``arm``, built once: call ``step(q, qd, t) -> tau`` every cycle.
 
     Args:

@@ -37,6 +37,7 @@ from scipy.linalg import lapack
 
 from ..errors import InvalidInputError
 from ..validation import as_vector
+from ..robots.base import Arm
 
 Array = NDArray[np.float64]
 
@@ -48,7 +49,7 @@ class Controller(Protocol):
     """A joint-torque controller: ``tau = step(q, qd, t)``; ``last_qdd`` the acceleration it chose."""
 
     name: str
-    arm: Any
+    arm: Arm
     last_qdd: Array
     last_tau: Array
 
@@ -62,7 +63,7 @@ class Controller(Protocol):
 class TaskReference:
     """``t -> (x, xd, xdd)``: a user trajectory, a fixed target, or the tip held at the first call."""
 
-    def __init__(self, arm: Any, task: TaskTrajectory | None = None, target: Any = None) -> None:
+    def __init__(self, arm: Arm, task: TaskTrajectory | None = None, target: Any = None) -> None:
         if task is not None and target is not None:
             raise InvalidInputError("give either a task trajectory or a fixed target, not both")
         if task is not None and not callable(task):

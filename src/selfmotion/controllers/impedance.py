@@ -41,6 +41,7 @@ from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, checked_ste
 from .nullspace_law import NullspaceLaw
 from .orientation import quaternion_error, target_rotation
 from .terms import compensation, model_terms
+from ..robots.base import Arm
 
 #: The orientation errors of option ``orientation_error`` (:mod:`~selfmotion.controllers.orientation`).
 ORIENTATION_ERRORS = ("log", "quaternion")
@@ -72,7 +73,7 @@ class CartesianImpedanceController:
 
     name = "cartesian-impedance"
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  stiffness: ArrayLike | None = None, task_damping: ArrayLike | None = None,
                  nullspace_stiffness: float = 0.0, nullspace_damping: float | None = None,
                  posture: ArrayLike | None = None, compensate_coriolis: bool = True,

@@ -33,6 +33,7 @@ from .law_kernels import operational_space_step
 from .base import checked_step, Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
 from .nullspace_law import NullspaceLaw
 from .terms import model_terms
+from ..robots.base import Arm
 
 #: Default task gains: stiffness 1/s^2 and damping 1/s (critically damped, 10 rad/s).
 DEFAULT_GAINS = (100.0, 20.0)
@@ -56,7 +57,7 @@ class OperationalSpaceController:
 
     name = "operational-space"
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  stiffness: ArrayLike | None = None, task_damping: ArrayLike | None = None,
                  nullspace_stiffness: float = 0.0, nullspace_damping: float | None = None,
                  posture: ArrayLike | None = None, compensate_coriolis: bool = True,

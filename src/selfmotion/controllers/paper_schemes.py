@@ -34,6 +34,7 @@ from ..linalg import RANK_TOLERANCE, torque_minimizing_inverse
 from .base import checked_step, Array, TaskReference, cholesky, cholesky_solve, TaskTrajectory, feedback_pair, non_negative
 from .law_kernels import LAW_CODES, redundancy_one_step
 from .terms import model_terms
+from ..robots.base import Arm
 
 _dgeqrf, _dorgqr, _dtrtrs = lapack.dgeqrf, lapack.dorgqr, lapack.dtrtrs
 #: Where min |r_ii| / max |r_ii| of the QR of J^T is at or below this, the SVD decides the rank.
@@ -55,7 +56,7 @@ class SchemeController:
         damping: the gain ``K`` of ``null-space-damping``, 1/s.
     """
 
-    def __init__(self, arm: Any, scheme: str, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, scheme: str, *, task: TaskTrajectory | None = None, target: Any = None,
                  feedback_gains: Sequence[ArrayLike] | None = None, damping: float = 1.0) -> None:
         if scheme not in PAPER_SCHEMES:
             raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(PAPER_SCHEMES)}")

@@ -17,12 +17,16 @@ may be views into the workspace, valid until the next ``update``.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
 from .base import Array
+
+if TYPE_CHECKING:
+    from ..robots.urdf import UrdfArm
+from ..robots.base import Arm
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -30,7 +34,7 @@ _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 class ArmTerms:
     """The terms from the arm's methods (any arm of the :class:`~selfmotion.robots.base.Arm` protocol)."""
 
-    def __init__(self, arm: Any) -> None:
+    def __init__(self, arm: Arm) -> None:
         self.arm = arm
 
     def update(self, q: Array, qd: Array) -> tuple[Array, Array, Array, Array]:
@@ -55,7 +59,7 @@ class ArmTerms:
 class PinocchioTerms(ArmTerms):
     """The terms of a URDF arm from one ``computeAllTerms(q, qd)`` (see the module docstring)."""
 
-    def __init__(self, arm: Any) -> None:
+    def __init__(self, arm: UrdfArm) -> None:
         super().__init__(arm)
         self._model = arm.model
         self._data = self._model.createData()
@@ -135,7 +139,7 @@ def compensation(terms: ArmTerms, q: Array, nonlinear: Array, coriolis: bool, gr
     return g if gravity else nonlinear - g
 
 
-def model_terms(arm: Any) -> ArmTerms:
+def model_terms(arm: Arm) -> ArmTerms:
     """:class:`PinocchioTerms` for a URDF arm, :class:`ArmTerms` for any other."""
     from ..robots.urdf import UrdfArm
 

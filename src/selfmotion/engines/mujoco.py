@@ -38,6 +38,7 @@ from .._progress import time_progress_bar
 from ..simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from ..validation import as_positive, as_vector, check_memory
 from .mujoco_model import Array, build_mujoco_arm
+from ..robots.base import Arm
 
 #: Default number of physics steps per control period.
 DEFAULT_SUBSTEPS = 2
@@ -88,7 +89,7 @@ class _Series:
     qdd = property(lambda self: self._kept("qdd"))
 
 
-def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration: float, *,
+def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration: float, *,
                     control_rate: float = 1000.0, physics_substeps: int = DEFAULT_SUBSTEPS,
                     speed_cap: float = 100.0, torque_cap: float = 1e6, samples: int = 501,
                     progress: bool | None = False, commanded: Callable[[float], tuple[Any, Array, Array]] | None = None,
@@ -259,7 +260,7 @@ def _interpolate(grid: Array, t: Array, values: Array) -> Array:
     return np.column_stack([np.interp(grid, t, values[:, j]) for j in range(values.shape[1])])
 
 
-def _arc_length(arm: Any, t: Array, q: Array, qd: Array) -> Array:
+def _arc_length(arm: Arm, t: Array, q: Array, qd: Array) -> Array:
     """``sigma(t)``: trapezoid of ``u(q) . qd`` (r = 1) or of ``|qd|``, over the control samples, rad."""
     if arm.n - arm.m == 1:
         try:

@@ -31,15 +31,18 @@ import math
 import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeGuard
 
 import numpy as np
 
 from ..errors import InvalidInputError, MissingDependencyError, UrdfError
-from ..robots.base import Array
+from ..robots.base import Arm, Array
 from ..robots.mjcf_dynamics import compile_mjcf
 from ..robots.planar import PlanarArm
 from ..robots.planar_urdf import planar_urdf
+
+if TYPE_CHECKING:
+    from ..robots.urdf import UrdfArm
 
 _COMPILER = {"discardvisual": "true", "fusestatic": "true", "inertiafromgeom": "false", "angle": "radian"}
 
@@ -105,7 +108,7 @@ def _fix_joint(joint: ET.Element, value: float) -> None:
                   rpy=" ".join(repr(float(v)) for v in rpy))
 
 
-def _locked_values(arm: Any) -> dict[str, float]:
+def _locked_values(arm: UrdfArm) -> dict[str, float]:
     """The value (rad or m) at which the arm locks each of its locked joints."""
     import pinocchio as pin
 
@@ -220,7 +223,7 @@ def _remove_locked(root: ET.Element, locked: set[str]) -> list[str]:
     return removed
 
 
-def _mjcf_model(arm: Any) -> tuple[Any, str]:
+def _mjcf_model(arm: UrdfArm) -> tuple[Any, str]:
     """MuJoCo's model of an :class:`~selfmotion.robots.mjcf.MjcfArm`: its file, locked joints removed (welded at 0)."""
     state = arm.__getstate__()
     origin = state["origin"]
@@ -239,8 +242,12 @@ def _mjcf_model(arm: Any) -> tuple[Any, str]:
             + (f"; removed with them: {', '.join(removed)}" if removed else "") + ")")
 
 
-def _urdf_text(arm: Any) -> tuple[str, str]:
+def _is_urdf_arm(arm: Arm) -> TypeGuard[UrdfArm]:
+    """A URDF (or MJCF) arm: it can say which joints it locks and give its own description back."""
+    return hasattr(arm, "locked_joint_names") and hasattr(arm, "__getstate__")
 
+
+def _urdf_text(arm: Arm) -> tuple[str, str]:
     if isinstance(arm, PlanarArm):
         root = ET.fromstring(planar_urdf(arm))
         for inertia in root.iter("inertia"):
@@ -249,7 +256,7 @@ def _urdf_text(arm: Any) -> tuple[str, str]:
             inertia.set("iyy", half)
         _add_compiler(root)
         return ET.tostring(root, encoding="unicode"), "the planar URDF of selfmotion.robots.planar_urdf"
-    if not hasattr(arm, "locked_joint_names") or not hasattr(arm, "__getstate__"):
+    if not _is_urdf_arm(arm):
         raise InvalidInputError(f"the MuJoCo engine needs a PlanarArm or a UrdfArm, got {type(arm).__name__}")
     state = arm.__getstate__()
     if "text" not in state:
@@ -267,13 +274,13 @@ def _urdf_text(arm: Any) -> tuple[str, str]:
                                                     f" {removed} links the arm does not move left out)")
 
 
-def _gravity(arm: Any) -> Array:
+def _gravity(arm: Arm) -> Array:
     if hasattr(arm, "gravity_vector"):
         return np.asarray(arm.gravity_vector, dtype=float)
     return np.array([0.0, -float(getattr(arm, "gravity_acceleration", 0.0)), 0.0])
 
 
-def _check_same_dynamics(mujoco: Any, model: Any, arm: Any, qpos: np.ndarray, dofs: np.ndarray, source: str) -> None:
+def _check_same_dynamics(mujoco: Any, model: Any, arm: Arm, qpos: np.ndarray, dofs: np.ndarray, source: str) -> None:
     """MuJoCo's mass matrix and net gravity torque (gravity less ``gravcomp``) must be the controller's at a
     probe configuration (else the engines model two arms)."""
     data = mujoco.MjData(model)
@@ -299,7 +306,7 @@ def _check_same_dynamics(mujoco: Any, model: Any, arm: Any, qpos: np.ndarray, do
                         f" (differ by {np.abs(gravity - expected).max():.3g} N m at q = 0.3 rad)")
 
 
-def _controller_side(arm: Any) -> str:
+def _controller_side(arm: Arm) -> str:
     """What the controller's model took: tip frame and joint limits (reported, never enforced by the plant)."""
     tip = getattr(arm, "tip_frame", None)
     limits = arm.limits
@@ -316,7 +323,7 @@ def _controller_side(arm: Any) -> str:
     return f"; the controller's model: {where}, {ranges}, {effort} (reported, not enforced)"
 
 
-def build_mujoco_arm(arm: Any, *, keep_damping: bool = True) -> MujocoArm:
+def build_mujoco_arm(arm: Arm, *, keep_damping: bool = True) -> MujocoArm:
     """Compile the MuJoCo model of ``arm`` (see the module docstring); a model MuJoCo rejects raises UrdfError."""
     from ..robots.mjcf import MjcfArm
 

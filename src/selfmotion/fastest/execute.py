@@ -17,13 +17,12 @@ is off, so the run shows whether the torques alone keep the tip still.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import InvalidInputError
-from ..robots.base import wrap_angles
+from ..robots.base import Arm, wrap_angles
 from .result import FastestSelfMotion
 from ..typing import Array
 
@@ -61,7 +60,7 @@ class ComputedTorqueRun:
         return float(np.max(self.task_error))
 
 
-def execute_computed_torque(arm: Any, motion: FastestSelfMotion, feedback_gains: tuple[float, float] | None = None,
+def execute_computed_torque(arm: Arm, motion: FastestSelfMotion, feedback_gains: tuple[float, float] | None = None,
                             rtol: float = 1e-10, atol: float = 1e-10) -> ComputedTorqueRun:
     """Integrate the arm's forward dynamics under the profile's feed-forward torque (see the module doc).
 

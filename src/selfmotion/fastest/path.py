@@ -37,6 +37,7 @@ from ..ik import project_to_task
 from ..pointwise import kinetics
 from ..robots.planar import PlanarArm
 from ..typing import Array
+from ..robots.base import Arm
 
 
 
@@ -104,7 +105,7 @@ class PathGrid:
         return np.einsum("kij,kj->ki", self.inertia, self.tangent)
 
 
-def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sign: float, distance: float,
+def build_grid(arm: Arm, curve: Any, spline: CurveSpline, start_sigma: float, sign: float, distance: float,
                points: int, start_q: Array | None, end_q: Array | None) -> PathGrid:
     """Project ``points + 1`` equally spaced curve points onto the task and take the kinetics there."""
     sigma = start_sigma + sign * distance * np.linspace(0.0, 1.0, points + 1)
@@ -136,7 +137,7 @@ def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, si
                     gravity_torque=np.asarray(kin.torque_gravity, dtype=float))
 
 
-def _batched(arm: Any) -> bool:
+def _batched(arm: Arm) -> bool:
     return isinstance(arm, PlanarArm)
 
 

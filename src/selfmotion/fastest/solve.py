@@ -46,6 +46,7 @@ from .sizing import check_grid_points, grid_intervals
 from .stretch import place, refuse_singular_points, sign_of_u_along_arc, travel_to
 from .result import ACTIVE_TOLERANCE, FastestSelfMotion, InfeasibleMotionError
 from ..typing import Array
+from ..robots.base import Arm
 
 
 DIRECTIONS = ("+", "-", "shorter")
@@ -58,7 +59,7 @@ CAP_MARGIN = 0.25
 
 
 def fastest_self_motion(
-    arm: Any,
+    arm: Arm,
     curve_or_q: Any,
     start: ArrayLike | float | None = None,
     end: ArrayLike | float | None = None,
@@ -165,7 +166,7 @@ def _speed(value: float, name: str) -> float:
     return speed
 
 
-def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None], speeds: list[float],
+def _solve(arm: Arm, curve: Any, grid: PathGrid, limits: dict[str, Array | None], speeds: list[float],
            start_sigma: float, direction: str, spline: CurveSpline) -> FastestSelfMotion:
     import toppra.algorithm
 

@@ -17,7 +17,7 @@ from scipy.optimize import minimize_scalar
 from .names import option
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..ik import project_to_task
-from ..robots.base import wrap_angles
+from ..robots.base import Arm, wrap_angles
 from ..validation import as_vector
 from .path import CurveSpline
 from ..typing import Array
@@ -30,7 +30,7 @@ ON_CURVE_TOLERANCE = 1e-5
 ON_TARGET_TOLERANCE = 1e-6
 
 
-def place(arm: Any, curve: Any, spline: CurveSpline, where: Any, name: str,
+def place(arm: Arm, curve: Any, spline: CurveSpline, where: Any, name: str,
            default: tuple[float, Array | None] | None = None) -> tuple[float, Array | None]:
     """``(sigma, q or None)`` of a point given as a configuration or as an arc-length coordinate."""
     if where is None:
@@ -75,7 +75,7 @@ def place(arm: Any, curve: Any, spline: CurveSpline, where: Any, name: str,
     return sigma, unwrapped
 
 
-def sign_of_u_along_arc(arm: Any, q: Array, tangent: Array) -> float:
+def sign_of_u_along_arc(arm: Arm, q: Array, tangent: Array) -> float:
     """+1 if the curve's increasing arc length runs along the oriented null vector u at ``q``, else -1."""
     return 1.0 if float(generalized_cross_product(arm.jacobian(q)) @ tangent) >= 0.0 else -1.0
 
@@ -84,7 +84,7 @@ def sign_of_u_along_arc(arm: Any, q: Array, tangent: Array) -> float:
 MAX_LAPS = 1000
 
 
-def travel_to(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sign_of_u: float, end: Any,
+def travel_to(arm: Arm, curve: Any, spline: CurveSpline, start_sigma: float, sign_of_u: float, end: Any,
             direction: str, distance: float | None, loop: bool) -> tuple[float, float, Array | None]:
     """``(sign in the curve's arc length, distance travelled, end configuration or None)``."""
     given = sum([end is not None, distance is not None, bool(loop)])

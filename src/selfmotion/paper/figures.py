@@ -16,6 +16,7 @@ from ..typing import Array
 from .curves import curve_kinetics
 from .results import ChosenPoint
 from .settings import DIRECTIONS, VIEW_321, PaperSettings
+from ..robots.base import Arm
 
 
 def _q_columns(prefix: str = "q") -> list[str]:
@@ -70,7 +71,7 @@ class FigureWriter:
         plt.close(figure)
         return names
 
-    def animation(self, arm: Any, Q: Any, name: str, times: Any = None, title: str | None = None) -> str:
+    def animation(self, arm: Arm, Q: Any, name: str, times: Any = None, title: str | None = None) -> str:
         """A small GIF of ``arm`` along ``Q`` (``GIF_FPS`` frames per second for ``GIF_DURATION`` s, ``GIF_SIZE``)."""
         from ..robot_view import save_animation
 

@@ -9,6 +9,8 @@ import numpy as np
 
 from ..atlases import Atlas, reachable_radii
 from ..errors import InvalidInputError
+from ..robots.base import Arm
+from ..robots.planar import PlanarArm
 
 #: Colours of the status map (and of the cells without a value in the other maps).
 STATUS_COLOURS = {"ok": "#4c9a5b", "point": "#f2b134", "unreachable": "#d9d9d9", "singular": "#7b3294", "error": "#c0392b"}
@@ -66,7 +68,7 @@ def _image(values: np.ndarray, shape: tuple[int, int], row: np.ndarray, column: 
     return np.ma.masked_invalid(image)
 
 
-def plot_atlas(atlas: Atlas, arm: Any = None, title: str | None = None) -> Any:
+def plot_atlas(atlas: Atlas, arm: Arm | None = None, title: str | None = None) -> Any:
     """A 2 x 4 grid of maps over the targets' (x, y), m; returns the Matplotlib figure.
 
     Maps: total self-motion length (rad), largest sustaining torque |t| (N m at
@@ -141,7 +143,7 @@ def plot_atlas(atlas: Atlas, arm: Any = None, title: str | None = None) -> Any:
                        loc="upper right", fontsize=9, framealpha=0.9)
     status_axis.set_title("status of each target", fontsize=11)
 
-    radii = reachable_radii(arm) if arm is not None and hasattr(arm, "lengths") else None
+    radii = reachable_radii(arm) if isinstance(arm, PlanarArm) else None
     span = max(float(np.max(np.abs(x))), float(np.max(np.abs(y))))
     for axis in axes.flat:
         axis.set_aspect("equal")

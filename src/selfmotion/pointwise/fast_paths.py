@@ -17,6 +17,8 @@ import importlib
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from ..robots.base import Arm
+
 #: Batches are handed to a registered ``batch`` in blocks of this many rows (unless it says otherwise).
 BLOCK = 65536
 
@@ -50,7 +52,7 @@ def register_fast_path(arm_type: type, one: Callable[[Any, Any, bool], Any] | No
     _REGISTRY[arm_type] = FastPath(one, batch, block)
 
 
-def fast_path(arm: Any) -> FastPath:
+def fast_path(arm: Arm) -> FastPath:
     """The fast paths registered for ``arm``'s type (nearest in its MRO), or none."""
     for cls in type(arm).__mro__:
         path = _REGISTRY.get(cls)

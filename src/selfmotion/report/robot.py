@@ -31,6 +31,7 @@ from ..errors import InvalidInputError
 from ..simulation import SimulationResult
 from ..styles import wrap_degrees
 from .page import PLOTTED_HOOK, PageFigure
+from ..robots.base import Arm
 
 #: Fastest and slowest playback of a simulated run, frames per second (else real time).
 SIMULATION_FPS = (2.0, 60.0)
@@ -52,7 +53,7 @@ class RobotMotion:
 
     curve: SelfMotionCurve | None = None
     simulation: tuple[str, int] | None = None
-    arm: Any = None
+    arm: Arm | None = None
     title: str | None = None
 
 
@@ -65,7 +66,7 @@ class PlacedRobot:
     messages: tuple[str, ...]
 
 
-def has_effort_limits(arm: Any) -> bool:
+def has_effort_limits(arm: Arm) -> bool:
     """Whether every joint of ``arm`` has a finite positive effort limit (N m)."""
     effort = getattr(getattr(arm, "limits", None), "effort", None)
     return effort is not None and bool(np.all(np.isfinite(effort) & (np.asarray(effort) > 0)))

@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError, MissingDependencyError, WorkEstimateError
 from ..io import write_bytes
-from ..robots.base import Array, wrap_angles
+from ..robots.base import Arm, Array, wrap_angles
 from .figure import JOINT_COLOR, TIP_COLOR, TIP_TRACE_COLOR, view_bounds
 from .frames import MotionFrames, configurations, motion_frames
 from .geometry import DEFAULT_COLOR, RobotGeometry, robot_geometry
@@ -59,7 +59,7 @@ LIGHT = np.array([0.4, -0.5, 0.77]) / np.linalg.norm([0.4, -0.5, 0.77])
 AMBIENT = 0.35
 
 
-def resample(arm: Any, Q: ArrayLike, count: int, times: ArrayLike | None = None) -> Array:
+def resample(arm: Arm, Q: ArrayLike, count: int, times: ArrayLike | None = None) -> Array:
     """``count`` configurations spread evenly over the motion ``Q`` (in time if ``times`` is given)."""
     Q = configurations(arm, Q)
     if count < 1:
@@ -204,7 +204,7 @@ def _spatial_artists(axes: Any, frames: MotionFrames, geometry: RobotGeometry) -
 
 def save_animation(
     path: str | os.PathLike[str],
-    arm: Any,
+    arm: Arm,
     Q: ArrayLike,
     *,
     times: ArrayLike | None = None,
@@ -296,12 +296,12 @@ def save_animation(
     return target
 
 
-def arm_is_planar(arm: Any) -> bool:
+def arm_is_planar(arm: Arm) -> bool:
     """Whether ``arm`` is drawn in its plane (a closed-form planar arm) rather than in 3D."""
     return isinstance(arm, PlanarArm)
 
 
-def _bodies(arm: Any) -> int:
+def _bodies(arm: Arm) -> int:
     model = getattr(arm, "model", None)
     return int(getattr(model, "nbodies", arm.n + 2))
 

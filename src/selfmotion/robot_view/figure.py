@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
-from ..robots.base import Array
+from ..robots.base import Arm, Array
 from .frames import MotionFrames, configurations, motion_frames
 from .geometry import FACE_BUDGET, RobotGeometry, robot_geometry
 from .shapes import sphere
@@ -104,7 +104,7 @@ def torque_color(ratio: float) -> str:
 
 
 def _link_colors(
-    arm: Any, samples: NDArray[np.int64], count: int, torque: ArrayLike | None,
+    arm: Arm, samples: NDArray[np.int64], count: int, torque: ArrayLike | None,
     torque_limit: ArrayLike | None, k: ArrayLike | None,
 ) -> tuple[NDArray[np.int64] | None, list[str], str]:
     """Per frame and joint, an index into the palette (or None), the palette and a legend line."""
@@ -151,7 +151,7 @@ def view_bounds(frames: MotionFrames, geometry: RobotGeometry, checked_frames: i
 
 
 def robot_view(
-    arm: Any,
+    arm: Arm,
     Q: ArrayLike,
     *,
     frame_labels: Sequence[str] | None = None,

@@ -21,15 +21,18 @@ world axes, m). The tip pose ``oMtip`` is that of the arm's task point.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, TypeGuard
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
-from ..robots.base import Array
+from ..robots.base import Arm, Array
 from ..robots.planar import PlanarArm
 from ..validation import as_vector
+
+if TYPE_CHECKING:
+    from ..robots.urdf import UrdfArm
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,12 +67,12 @@ class MotionFrames:
         return np.concatenate([self.body_poses[:, 1:, :3, 3], self.tip_positions[:, None, :]], axis=1)
 
 
-def is_urdf_arm(arm: Any) -> bool:
+def is_urdf_arm(arm: Arm) -> TypeGuard[UrdfArm]:
     """Whether ``arm`` wraps a Pinocchio model (a :class:`~selfmotion.robots.urdf.UrdfArm`)."""
     return all(hasattr(arm, name) for name in ("model", "to_pinocchio", "tip_frame_id"))
 
 
-def configurations(arm: Any, Q: ArrayLike) -> Array:
+def configurations(arm: Arm, Q: ArrayLike) -> Array:
     """``Q`` as a validated float array (T, n), T >= 1."""
     n = int(arm.n)
     array = as_vector(Q, n, "Q (configurations, one row per frame)", batch=True)
@@ -106,7 +109,7 @@ def planar_frames(arm: PlanarArm, Q: ArrayLike) -> MotionFrames:
     return MotionFrames(("base", *arm.joint_names), bodies, tip, planar=True)
 
 
-def urdf_frames(arm: Any, Q: ArrayLike) -> MotionFrames:
+def urdf_frames(arm: UrdfArm, Q: ArrayLike) -> MotionFrames:
     """Body and tip placements of a URDF arm by Pinocchio's forward kinematics on ``arm.model``."""
     import pinocchio as pin
 
@@ -124,7 +127,7 @@ def urdf_frames(arm: Any, Q: ArrayLike) -> MotionFrames:
     return MotionFrames(("base", *arm.joint_names), bodies, tip, planar=False)
 
 
-def motion_frames(arm: Any, Q: ArrayLike) -> MotionFrames:
+def motion_frames(arm: Arm, Q: ArrayLike) -> MotionFrames:
     """Placements of the bodies and tip of ``arm`` at each row of ``Q`` (T, n).
 
     Raises:
@@ -140,7 +143,7 @@ def motion_frames(arm: Any, Q: ArrayLike) -> MotionFrames:
     )
 
 
-def task_point(arm: Any, frames: MotionFrames) -> Array:
+def task_point(arm: Arm, frames: MotionFrames) -> Array:
     """The task value the drawn tip stands for: (T, 2) planar tip positions, (T, 3) positions or (T, 4, 4) poses."""
     if frames.planar:
         return frames.tip_positions[:, :2]

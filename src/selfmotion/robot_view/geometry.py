@@ -25,16 +25,19 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..robots.base import Array
+from ..robots.base import Arm, Array
 from ..robots.planar import PlanarArm
 from .decimation import Faces, decimate
 from .frames import is_urdf_arm
 from .shapes import box, capsule, capsule_between, cylinder, sphere
+
+if TYPE_CHECKING:
+    from ..robots.urdf import UrdfArm
 
 PartKind = Literal["segment", "mesh", "capsule"]
 
@@ -197,7 +200,7 @@ def _mjcf_visual_model(path: str) -> tuple[Any, Any, list[str]]:
             return model, None, [f"the MJCF's visual geometry cannot be read ({_reason(str(exc))})"]
 
 
-def _mesh_parts(arm: Any, face_budget: int) -> tuple[list[GeometryPart], list[str]]:
+def _mesh_parts(arm: UrdfArm, face_budget: int) -> tuple[list[GeometryPart], list[str]]:
     import pinocchio as pin
 
     from ..robots.mjcf import MjcfArm
@@ -234,7 +237,7 @@ def _mesh_parts(arm: Any, face_budget: int) -> tuple[list[GeometryPart], list[st
     return parts, messages
 
 
-def _next_origin(arm: Any, body: int) -> Array:
+def _next_origin(arm: UrdfArm, body: int) -> Array:
     """Origin of the next joint (or of the tip frame, for the last body) in body ``body``'s frame."""
     model = arm.model
     children = [joint for joint in range(body + 1, model.njoints) if model.parents[joint] == body]
@@ -246,7 +249,7 @@ def _next_origin(arm: Any, body: int) -> Array:
     return np.zeros(3)
 
 
-def urdf_geometry(arm: Any, face_budget: int = FACE_BUDGET) -> RobotGeometry:
+def urdf_geometry(arm: UrdfArm, face_budget: int = FACE_BUDGET) -> RobotGeometry:
     """The arm's visual meshes, decimated to about ``face_budget`` triangles; capsules where there are none."""
     if int(face_budget) < MIN_FACES:
         raise InvalidInputError(f"face_budget must be at least {MIN_FACES}, got {face_budget}")
@@ -264,7 +267,7 @@ def urdf_geometry(arm: Any, face_budget: int = FACE_BUDGET) -> RobotGeometry:
     return RobotGeometry(tuple(parts), tuple(messages), planar=False)
 
 
-def robot_geometry(arm: Any, face_budget: int = FACE_BUDGET) -> RobotGeometry:
+def robot_geometry(arm: Arm, face_budget: int = FACE_BUDGET) -> RobotGeometry:
     """What the robot view draws for ``arm``: planar segments, or URDF meshes (capsules as fallback).
 
     Args:

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike
 from ..errors import InvalidInputError
 from .figure import RobotView, robot_view
 from .runtime import RUNTIME_JS
+from ..robots.base import Arm
 
 #: The id of the view's div on the standalone page.
 DIV_ID = "robot-view"
@@ -32,7 +33,7 @@ def figure_fragment(view: RobotView, div_id: str = DIV_ID) -> str:
                        post_script=view.mount_script(), config={"displaylogo": False, "responsive": True})
 
 
-def robot_view_html(arm: Any, Q: ArrayLike, *, title: str | None = None, **options: Any) -> str:
+def robot_view_html(arm: Arm, Q: ArrayLike, *, title: str | None = None, **options: Any) -> str:
     """The whole page of the robot view of ``arm`` along ``Q`` (keywords of :func:`robot_view`)."""
     from plotly.offline import get_plotlyjs
 
@@ -59,7 +60,7 @@ def robot_view_html(arm: Any, Q: ArrayLike, *, title: str | None = None, **optio
 """
 
 
-def write_robot_view_html(path: str | os.PathLike[str], arm: Any, Q: ArrayLike, **options: Any) -> Path:
+def write_robot_view_html(path: str | os.PathLike[str], arm: Arm, Q: ArrayLike, **options: Any) -> Path:
     """Write :func:`robot_view_html` to ``path`` atomically; returns the path."""
     target = Path(path)
     if target.suffix.lower() not in (".html", ".htm"):
