@@ -32,6 +32,7 @@ import numpy as np
 from scipy.interpolate import BPoly, CubicSpline
 from toppra.interpolator import AbstractGeometricPath
 
+from ..curve import SelfMotionCurve
 from ..errors import SingularConfigurationError
 from ..ik import project_to_task
 from ..pointwise import kinetics
@@ -49,7 +50,7 @@ class CurveSpline:
     so ``sigma`` may run past either end (more laps, or backwards).
     """
 
-    def __init__(self, curve: Any) -> None:
+    def __init__(self, curve: SelfMotionCurve) -> None:
         arcs, q = np.asarray(curve.arc_length, dtype=float), np.asarray(curve.q, dtype=float)
         self.closed = bool(curve.closed)
         self.length = float(curve.length)
@@ -105,7 +106,7 @@ class PathGrid:
         return np.einsum("kij,kj->ki", self.inertia, self.tangent)
 
 
-def build_grid(arm: Arm, curve: Any, spline: CurveSpline, start_sigma: float, sign: float, distance: float,
+def build_grid(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, start_sigma: float, sign: float, distance: float,
                points: int, start_q: Array | None, end_q: Array | None) -> PathGrid:
     """Project ``points + 1`` equally spaced curve points onto the task and take the kinetics there."""
     sigma = start_sigma + sign * distance * np.linspace(0.0, 1.0, points + 1)

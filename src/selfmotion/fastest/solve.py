@@ -35,6 +35,7 @@ from typing import Any, Iterator
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..curve import SelfMotionCurve
 from ..errors import InvalidInputError, RedundancyError, SolverRangeError
 from ..tracing import trace
 from ..validation import as_vector
@@ -166,7 +167,7 @@ def _speed(value: float, name: str) -> float:
     return speed
 
 
-def _solve(arm: Arm, curve: Any, grid: PathGrid, limits: dict[str, Array | None], speeds: list[float],
+def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, Array | None], speeds: list[float],
            start_sigma: float, direction: str, spline: CurveSpline) -> FastestSelfMotion:
     import toppra.algorithm
 

@@ -15,6 +15,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .names import option
+from ..curve import SelfMotionCurve
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..ik import project_to_task
 from ..robots.base import Arm, wrap_angles
@@ -30,7 +31,7 @@ ON_CURVE_TOLERANCE = 1e-5
 ON_TARGET_TOLERANCE = 1e-6
 
 
-def place(arm: Arm, curve: Any, spline: CurveSpline, where: Any, name: str,
+def place(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, where: Any, name: str,
            default: tuple[float, Array | None] | None = None) -> tuple[float, Array | None]:
     """``(sigma, q or None)`` of a point given as a configuration or as an arc-length coordinate."""
     if where is None:
@@ -84,7 +85,7 @@ def sign_of_u_along_arc(arm: Arm, q: Array, tangent: Array) -> float:
 MAX_LAPS = 1000
 
 
-def travel_to(arm: Arm, curve: Any, spline: CurveSpline, start_sigma: float, sign_of_u: float, end: Any,
+def travel_to(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, start_sigma: float, sign_of_u: float, end: Any,
             direction: str, distance: float | None, loop: bool) -> tuple[float, float, Array | None]:
     """``(sign in the curve's arc length, distance travelled, end configuration or None)``."""
     given = sum([end is not None, distance is not None, bool(loop)])
@@ -137,7 +138,7 @@ def travel_to(arm: Arm, curve: Any, spline: CurveSpline, start_sigma: float, sig
     return sign, travel, end_q
 
 
-def _check_open_range(curve: Any, start_sigma: float, sign: float, travel: float) -> None:
+def _check_open_range(curve: SelfMotionCurve, start_sigma: float, sign: float, travel: float) -> None:
     if curve.closed:
         return
     reached = start_sigma + sign * travel
@@ -146,7 +147,7 @@ def _check_open_range(curve: Any, start_sigma: float, sign: float, travel: float
                                 f"the requested distance: at most {curve.length - start_sigma if sign > 0 else start_sigma:.6g} rad")
 
 
-def refuse_singular_points(curve: Any, start_sigma: float, sign: float, travel: float) -> None:
+def refuse_singular_points(curve: SelfMotionCurve, start_sigma: float, sign: float, travel: float) -> None:
     for point in curve.singular_points:
         ahead = sign * (point.arc_length - start_sigma)
         if curve.closed:
