@@ -44,3 +44,20 @@ def test_stacks_and_poses():
     np.testing.assert_allclose(pose[:3, :3], stack[0], atol=1e-15)
     np.testing.assert_array_equal(pose[:3, 3], [0.4, -0.1, 0.5])
     np.testing.assert_array_equal(pose[3], [0, 0, 0, 1])
+
+
+def test_a_pose_target_must_hold_a_rotation():
+    import pytest
+
+    from selfmotion.errors import InvalidInputError
+    from selfmotion.rotations import check_rotation, pose_parts
+
+    pose = pose_from_position_rpy([0.1, 0.2, 0.3, 0.4, -0.5, 0.6])
+    rotation, position = pose_parts(pose)
+    np.testing.assert_array_equal(rotation, pose[:3, :3]) and np.testing.assert_array_equal(position, [0.1, 0.2, 0.3])
+    with pytest.raises(InvalidInputError, match="not a rotation matrix"):
+        check_rotation(np.diag([1.0, 1.0, -1.0]))  # orthonormal, det -1: a reflection
+    with pytest.raises(InvalidInputError, match="not a rotation matrix"):
+        check_rotation(1.01 * np.eye(3))
+    with pytest.raises(InvalidInputError, match="finite 4x4"):
+        pose_parts(np.eye(3))

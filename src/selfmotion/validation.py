@@ -116,3 +116,14 @@ def _bytes(count: float) -> str:
         if count >= size:
             return f"{count / size:.3g} {unit}"
     return f"{count / 1e3:.3g} kB"
+
+
+def as_gravity_vector(gravity: ArrayLike | float) -> NDArray[np.float64]:
+    """Gravity in world axes (3,), m/s^2, from a 3-vector or a magnitude (a number: along -z)."""
+    try:
+        vector = np.asarray(gravity, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"gravity is a number or a 3-vector in m/s^2, got {gravity!r}") from None
+    if vector.ndim == 0:
+        vector = np.array([0.0, 0.0, -float(vector)]) + 0.0  # + 0.0: no negative zero
+    return as_vector(vector, 3, "gravity")

@@ -39,10 +39,12 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, UrdfError, UrdfWarning
-from ..validation import as_vector
+from ..rotations import check_rotation, pose_parts
+from ..validation import as_gravity_vector, as_vector
 from .base import Array, JointLimits
-from .urdf_model import (CONTINUOUS_JOINTS, build_model, default_tip, find_frame, gravity_after_all_terms, parse_xml,
-                         read_source, symmetric_after_all_terms)
+from .urdf_joints import JointMap
+from .urdf_model import (build_model, default_tip, find_frame, gravity_after_all_terms, parse_xml, read_source,
+                         symmetric_after_all_terms)
 from .urdf_reduce import (MIN_TOTAL_MASS, PLACEHOLDER_LIMIT,  # noqa: F401 (re-exported)
                           PRISMATIC_JOINTS, check_model_quality, model_limits, reduced_model)
 
@@ -50,15 +52,6 @@ TaskKind = Literal["pose", "position"]
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _FLOAT = np.dtype(np.float64)
-_EYE3 = np.eye(3)
-
-
-def _determinant3(a: Array) -> float:
-    """det of a 3x3 matrix by cofactors (cheaper than a LAPACK call for one small matrix)."""
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a.tolist()
-    return float(a00 * (a11 * a22 - a12 * a21) - a01 * (a10 * a22 - a12 * a20) + a02 * (a10 * a21 - a11 * a20))
-
-
 _isfinite = math.isfinite
 
 
@@ -162,7 +155,7 @@ class UrdfArm:
         self._name = name or root.get("name") or (Path(origin).stem if origin != "the URDF text" else "urdf")
         self._locked_names = tuple(full.names[j] for j in locked)
         self._set_joint_maps()
-        self._limits = model_limits(model, self._plain_q, self._plain_v)
+        self._limits = model_limits(model, self._joints.plain_q, self._joints.plain_v)
         self._make_workspaces()
         check_model_quality(self._name, model, root, self._neutral_inertia, fmt)
 
@@ -178,25 +171,9 @@ class UrdfArm:
 
     def _set_joint_maps(self) -> None:
         """Index maps between user angles ``q`` (n,) and Pinocchio configurations (nq,)."""
-        model = self._model
-        plain_q, plain_v, round_q, round_v, revolute = [], [], [], [], []
-        for joint in range(1, model.njoints):
-            jm = model.joints[joint]
-            kind = jm.shortname()
-            if kind in CONTINUOUS_JOINTS:
-                round_q.append(jm.idx_q)
-                round_v.append(jm.idx_v)
-            else:
-                plain_q.append(jm.idx_q)
-                plain_v.append(jm.idx_v)
-            revolute.append(kind not in PRISMATIC_JOINTS)
-        self._plain_q, self._plain_v = np.array(plain_q, dtype=int), np.array(plain_v, dtype=int)
-        self._round_q, self._round_v = np.array(round_q, dtype=int), np.array(round_v, dtype=int)
-        self._identity_map = not round_q and model.nq == model.nv and np.array_equal(self._plain_q, self._plain_v)
-        self._revolute = np.array(revolute, dtype=bool)
-        self._revolute.setflags(write=False)
-        self._continuous = np.zeros(model.nv, dtype=bool)
-        self._continuous[self._round_v] = True
+        joints = self._joints = JointMap.of(self._model)
+        self._identity_map, self._revolute, self._continuous = joints.identity, joints.revolute, joints.continuous
+        self._configurations = self._configuration = joints.configurations
 
     def _make_workspaces(self) -> None:
         """One ``pin.Data`` per model, reused by every call; a gravity-free twin for ``c``."""
@@ -242,13 +219,7 @@ class UrdfArm:
 
     def with_gravity(self, gravity: ArrayLike | float) -> "UrdfArm":
         """A copy with gravity ``gravity``: a world vector (3,) in m/s^2, or a magnitude along -z."""
-        try:
-            vector = np.asarray(gravity, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"gravity is a number or a 3-vector in m/s^2, got {gravity!r}") from None
-        if vector.ndim == 0:
-            vector = np.array([0.0, 0.0, -float(vector)]) + 0.0  # + 0.0: no negative zero
-        vector = as_vector(vector, 3, "gravity")
+        vector = as_gravity_vector(gravity)
         clone = copy.copy(self)
         clone._model = pin.Model(self._model)
         clone._model.gravity = pin.Motion(self._gravity_fraction * vector, np.zeros(3))
@@ -343,26 +314,7 @@ class UrdfArm:
 
     def from_pinocchio(self, configuration: ArrayLike) -> Array:
         """Joint angles ``q`` (n,) of a Pinocchio configuration (nq,)."""
-        configuration = as_vector(configuration, self._model.nq, "configuration")
-        if self._identity_map:
-            return configuration.copy()
-        q = np.empty(self.n)
-        q[self._plain_v] = configuration[self._plain_q]
-        q[self._round_v] = np.arctan2(configuration[self._round_q + 1], configuration[self._round_q])
-        return q
-
-    def _configurations(self, q: Array) -> Array:
-        """Pinocchio configurations (..., nq) of validated joint angles ``q`` (..., n): one (n,) or a batch (B, n)."""
-        if self._identity_map:
-            return np.ascontiguousarray(q)
-        configurations = np.empty(q.shape[:-1] + (self._model.nq,))
-        configurations[..., self._plain_q] = q[..., self._plain_v]
-        angles = q[..., self._round_v]
-        configurations[..., self._round_q] = np.cos(angles)
-        configurations[..., self._round_q + 1] = np.sin(angles)
-        return configurations
-
-    _configuration = _configurations  # one configuration (n,) -> (nq,)
+        return self._joints.angles(as_vector(configuration, self._model.nq, "configuration"))
 
     # Per-call validation is the Python overhead over bare Pinocchio. The fast paths accept float64
     # arrays of the right shape whose dot product is finite: a NaN or inf in either factor makes
@@ -398,18 +350,9 @@ class UrdfArm:
         if self._task_kind == "position":
             return as_vector(target, 3, "target") - placement.translation
         if isinstance(target, pin.SE3):
-            rotation, position = target.rotation, target.translation
+            rotation, position = check_rotation(target.rotation), target.translation
         else:
-            matrix = np.asarray(target, dtype=float)
-            if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
-                raise InvalidInputError(
-                    f"a pose target is a finite 4x4 homogeneous matrix (or pinocchio.SE3), got shape {matrix.shape}"
-                )
-            rotation, position = matrix[:3, :3], matrix[:3, 3]
-        # Orthonormal (to 1e-6) and det +1 (the triple product), without allclose/det: this runs every Newton step.
-        if not (np.abs(rotation.T @ rotation - _EYE3).max() <= 1e-6
-                and _determinant3(rotation) > 0):
-            raise InvalidInputError("the target's rotation block is not a rotation matrix (orthonormal, det +1)")
+            rotation, position = pose_parts(target)
         return np.concatenate([position - placement.translation, pin.log3(rotation @ placement.rotation.T)])
 
     def jacobian(self, q: ArrayLike) -> Array:
