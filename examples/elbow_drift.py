@@ -36,7 +36,7 @@ for label, damping in (("no null-space damping", 0.0), ("too little (D_n = 0.02)
     law = sm.speed_law_coefficients(panda, curve, "cartesian-impedance", control_period=1e-3, **options)
     predicted = sm.predict_speed(law, 0.0, speed, duration, samples=61)
     run = sm.simulate(panda, ready, qd0, "cartesian-impedance", duration, engine="mujoco", samples=61,
-                      joint_damping=False, **options)
+                      keep_joint_damping=False, **options)
     (line,) = axis.plot(run.t, run.speed, label=f"{label}: MuJoCo")
     axis.plot(predicted.t, np.abs(predicted.speed), "--", color=line.get_color(), label=f"{label}: speed law")
     print(f"  {label:24s} speed after {duration:g} s: MuJoCo {run.speed[-1]:.4g} rad/s, speed law "

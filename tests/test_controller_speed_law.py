@@ -140,7 +140,7 @@ def test_prediction_matches_mujoco_panda_without_gravity(panda):
     law = speed_law_coefficients(arm, curve, "cartesian-impedance", **options)
     prediction = predict_speed(law, 0.0, 0.05, 3.0, samples=31)
     run = simulate(arm, PANDA_READY, initial_self_motion(arm, PANDA_READY, 0.05, "+"), "cartesian-impedance", 3.0,
-                   samples=31, engine="mujoco", joint_damping=False, **options)
+                   samples=31, engine="mujoco", keep_joint_damping=False, **options)
     assert _relative_error_where_tip_is_still(prediction, run) < 0.01
 
 
@@ -160,7 +160,7 @@ def test_the_hold_term_predicts_the_sampled_loop_with_gravity(panda, panda_curve
     the law with control_period = 1 ms predicts it within 0.2 %, the continuous law does not."""
     options = {"nullspace_damping": 0.02}
     run = simulate(panda, PANDA_READY, initial_self_motion(panda, PANDA_READY, 0.1, "+"), "cartesian-impedance", 3.0,
-                   samples=4, engine="mujoco", joint_damping=False, **options)
+                   samples=4, engine="mujoco", keep_joint_damping=False, **options)
     held = speed_law_coefficients(panda, panda_curve, "cartesian-impedance", control_period=1e-3, **options)
     continuous = speed_law_coefficients(panda, panda_curve, "cartesian-impedance", **options)
     assert predict_speed(held, 0.0, 0.1, 3.0).final_speed == pytest.approx(run.speed[-1], rel=2e-3)

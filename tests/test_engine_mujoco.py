@@ -162,7 +162,7 @@ def test_panda_pseudoinverse_self_motion_keeps_the_tip_still_in_mujoco():
     panda = selfmotion.load("panda")
     qd0 = initial_self_motion(panda, PANDA_READY, 1.0, "+")
     result = simulate(panda, PANDA_READY, qd0, "pseudoinverse", 3.0, engine="mujoco", feedback_gains=GAINS,
-                      joint_damping=False, samples=31)
+                      keep_joint_damping=False, samples=31)
     assert result.status == "completed" and result.max_task_error < 1e-4
     assert abs(result.speed[-1] - 1.0) < 0.05  # constant speed up to the hold's drift
 

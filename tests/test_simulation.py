@@ -214,7 +214,7 @@ def test_redundancy_two_runs_and_null_space_damping_settles():
     q0 = np.array([0.3, 0.9, -0.6, 0.8])
     qd0 = initial_self_motion(arm, q0, 1.0, direction=np.array([1.0, -1.0, 0.5, 0.0]))
     assert np.linalg.norm(arm.jacobian(q0) @ qd0) < 1e-12 and np.linalg.norm(qd0) == pytest.approx(1.0)
-    result = simulate(arm, q0, qd0, "null-space-damping", duration=3.0, damping=3.0, samples=31)
+    result = simulate(arm, q0, qd0, "null-space-damping", duration=3.0, nullspace_velocity_damping=3.0, samples=31)
     assert result.status == "completed" and result.max_task_error < 1e-8
     assert result.speed[-1] < 0.1
     np.testing.assert_allclose(np.diff(result.arc_length), 0.0, atol=0.2)  # path length, non-negative steps
@@ -253,7 +253,7 @@ def test_bad_input():
         lambda: simulate(ARM, q0, qd0, duration=-1.0),
         lambda: simulate(ARM, q0, qd0, method="Euler"),
         lambda: simulate(ARM, q0, qd0, samples=1),
-        lambda: simulate(ARM, q0, qd0, max_step=0.0),
+        lambda: simulate(ARM, q0, qd0, max_time_step=0.0),
         lambda: simulate(ARM, q0, qd0, rtol=-1.0),
         lambda: simulate(ARM, q0, qd0 * 5, speed_cap=3.0),
         lambda: simulate(ARM, q0, qd0, feedback_gains=(1.0,)),
@@ -384,3 +384,20 @@ def test_a_position_task_has_no_orientation_error():
     assert run.orientation_error is None and run.max_orientation_error is None
     np.testing.assert_array_equal(run.position_error, run.task_error)
     assert run.tip_held and run.feedback_gains is not None and np.all(run.feedback_gains[0] == 4.0)
+
+
+def test_the_old_keyword_names_still_work_with_a_deprecation_warning():
+    """``damping``, ``max_step`` and ``joint_damping`` of simulate are now named for what they are."""
+    arm = paper_arm()
+    q0 = np.array([0.3, -1.2, 1.5])
+    qd0 = initial_self_motion(arm, q0, 0.5)
+    new = simulate(arm, q0, qd0, "null-space-damping", duration=0.2, nullspace_velocity_damping=3.0,
+                   max_time_step=0.01, samples=5)
+    with pytest.warns(DeprecationWarning, match="damping= is now nullspace_velocity_damping="):
+        with pytest.warns(DeprecationWarning, match="max_step= is now max_time_step="):
+            old = simulate(arm, q0, qd0, "null-space-damping", duration=0.2, damping=3.0, max_step=0.01, samples=5)
+    np.testing.assert_array_equal(old.q, new.q)
+    other = simulate(arm, q0, qd0, "null-space-damping", duration=0.2, samples=5)
+    assert not np.array_equal(other.q, new.q)  # the gain reached the scheme
+    with pytest.raises(InvalidInputError, match="give max_time_step= only"):
+        simulate(arm, q0, qd0, max_time_step=0.01, max_step=0.02)

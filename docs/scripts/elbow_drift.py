@@ -48,7 +48,7 @@ def panda_table() -> list[str]:
         held = speed_law_coefficients(panda, curve, "cartesian-impedance", control_period=1e-3, **options)
         sampled = predict_speed(held, 0.0, PANDA_SPEED, PANDA_DURATION, samples=2).final_speed
         runs = [sm.simulate(panda, READY, qd0, "cartesian-impedance", PANDA_DURATION, engine=engine, samples=11,
-                            joint_damping=kept, **options)
+                            keep_joint_damping=kept, **options)
                 for engine, kept in (("mujoco", True), ("mujoco", False), ("builtin", True))]
         rows.append(f"| {label}: {damping:g} | {runs[0].speed[-1]:.4g} | {runs[1].speed[-1]:.4g} |"
                     f" {runs[2].speed[-1]:.4g} | {predicted:.4g} | {sampled:.4g} | {runs[0].max_task_error:.2g} |")
@@ -105,7 +105,7 @@ def sources_table() -> list[str]:
         rows.append(f"| built-in, {gravity} | {reference:.5g} | |")
         for rate, kept in ((1000.0, True), (1000.0, False), (3000.0, False)):
             run = sm.simulate(arm, READY, qd0, "cartesian-impedance", 2.0, samples=3, engine="mujoco",
-                              control_rate=rate, joint_damping=kept, **options)
+                              control_rate=rate, keep_joint_damping=kept, **options)
             damping = "URDF joint damping" if kept else "no joint damping"
             rows.append(f"| MuJoCo {rate / 1000:g} kHz, {damping}, {gravity} | {run.speed[-1]:.5g} |"
                         f" {100 * (run.speed[-1] / reference - 1):+.2f} % |")

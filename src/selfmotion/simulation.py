@@ -43,7 +43,7 @@ from .linalg import decompose, oriented_null_vector_and_measure, require_nonsing
 from .robots.base import Arm
 from .simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from .typing import Array
-from .validation import as_arm, as_configuration, as_positive, as_vector
+from .validation import as_arm, as_configuration, as_positive, as_vector, renamed_keyword
 
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
@@ -141,18 +141,18 @@ def simulate(
     *,
     task: TaskTrajectory | None = None,
     feedback_gains: Sequence[ArrayLike] | None = None,
-    damping: float = 1.0,
+    nullspace_velocity_damping: float = 1.0,
     speed_cap: float = DEFAULT_SPEED_CAP,
     torque_cap: float = DEFAULT_TORQUE_CAP,
     samples: int = 501,
     rtol: float = 1e-10,
     atol: float = 1e-10,
-    max_step: float = np.inf,
+    max_time_step: float = np.inf,
     method: str = "DOP853",
     progress: bool | None = False,
     engine: str = "builtin",
     control_rate: float | None = None,
-    joint_damping: bool = True,
+    keep_joint_damping: bool = True,
     task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE,
     **controller_options: Any,
 ) -> SimulationResult:
@@ -173,26 +173,28 @@ def simulate(
             of the task-space feedback of the paper's schemes; default ``None`` = pure
             feedforward in the built-in engine, :func:`default_sampled_feedback` in
             the MuJoCo engine (``(100, 20)`` at 1 kHz; ``(0, 0)`` for none).
-        damping: gain of the "null-space-damping" scheme, 1/s.
+        nullspace_velocity_damping: gain ``c`` of the "null-space-damping" scheme's ``-c P qd``, 1/s (the
+            old keyword ``damping`` still works, with a DeprecationWarning).
         speed_cap: the run stops as diverged when ``|qd|`` passes it, rad/s.
         torque_cap: ... when ``|tau|`` passes it, N m.
         samples: number of points of the regular output grid on ``[0, duration]``.
         rtol: relative tolerance of the integrator (on ``q``, ``qd`` and ``sigma``).
         atol: absolute tolerance of the integrator (on ``q``, ``qd`` and ``sigma``).
-        max_step: largest integrator step, s.
+        max_time_step: largest integrator step of the built-in engine, s (old keyword ``max_step``, deprecated:
+            ``max_step`` is an arc length in rad in :class:`~selfmotion.continuation.TraceOptions`).
         method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
         progress: show a tqdm bar over simulated time (``None``: only on a terminal, after 2 s).
         engine: ``"builtin"`` (this module: the controller's ``qdd`` integrated
             exactly as an ODE) or ``"mujoco"`` (:mod:`selfmotion.engines.mujoco`:
             MuJoCo integrates the arm under the controller's torque, sampled at
-            ``control_rate`` and held between updates; ``rtol``/``atol``/``method``/``max_step``
+            ``control_rate`` and held between updates; ``rtol``/``atol``/``method``/``max_time_step``
             do not apply there).
         control_rate: control updates per second of the MuJoCo engine, Hz; default the preset's own rate
             (``ctl.control_rate``: Franka 1000, robosuite 500, IsaacLab 120), else 1000. The MuJoCo engine
             also runs a preset with its per-cycle options (:func:`~selfmotion.controllers.sampled_options`).
-        joint_damping: MuJoCo engine: keep the URDF's ``<dynamics damping>``
+        keep_joint_damping: MuJoCo engine: keep the URDF's ``<dynamics damping>`` in the simulated plant
             (the controller's model never has it); ``False`` simulates the
-            same plant as the built-in engine.
+            same plant as the built-in engine (old keyword ``joint_damping``, deprecated).
         task_tolerance: ``(m, rad)``: a run whose position or orientation error
             passes it is flagged (``result.task_warning``, ``result.tip_held``).
         **controller_options: further keywords of :func:`selfmotion.controllers.controller`
@@ -208,6 +210,11 @@ def simulate(
         :data:`MAX_TOLERANCE`) raises.
     """
     as_arm(arm, "simulate")
+    nullspace_velocity_damping = renamed_keyword(controller_options, "damping", "nullspace_velocity_damping",
+                                                 nullspace_velocity_damping, 1.0)
+    max_time_step = renamed_keyword(controller_options, "max_step", "max_time_step", max_time_step, np.inf)
+    keep_joint_damping = renamed_keyword(controller_options, "joint_damping", "keep_joint_damping",
+                                         keep_joint_damping, True)
     q0 = as_configuration(q0, arm.n, "q0")
     warn_outside_limits(arm, q0, "simulate() start q0")
     qd0 = as_vector(qd0, arm.n, "qd0")
@@ -219,8 +226,8 @@ def simulate(
         raise InvalidInputError(
             f"rtol={rtol:g} and atol={atol:g} must be at most {MAX_TOLERANCE:g}: looser tolerances let the "
             "integrator take steps that mean nothing; the default is 1e-10")
-    if not (float(max_step) > 0.0):  # inf (no limit) is allowed
-        raise InvalidInputError(f"max_step must be a positive time step (s) or inf, got {max_step!r}")
+    if not (float(max_time_step) > 0.0):  # inf (no limit) is allowed
+        raise InvalidInputError(f"max_time_step must be a positive time step (s) or inf, got {max_time_step!r}")
     if int(samples) < 2:
         raise InvalidInputError(f"samples must be at least 2, got {samples!r}")
     samples = int(samples)
@@ -239,7 +246,7 @@ def simulate(
     check_simulable = getattr(arm, "check_simulable", None)  # an MJCF servo: neither engine may run it as a torque arm
     if check_simulable is not None:
         check_simulable()
-    ctl = build_controller(arm, q0, scheme, task, feedback_gains, damping, controller_options)
+    ctl = build_controller(arm, q0, scheme, task, feedback_gains, nullspace_velocity_damping, controller_options)
     gains = _feedback(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
     if engine == "mujoco":
         from .engines.mujoco import simulate_mujoco
@@ -247,7 +254,7 @@ def simulate(
         assert rate is not None  # resolved above for the sampled engine
         return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=rate, speed_cap=speed_cap,
                                torque_cap=torque_cap, samples=samples, progress=progress,
-                               commanded=_commanded_task(arm, q0, task), keep_damping=joint_damping,
+                               commanded=_commanded_task(arm, q0, task), keep_damping=keep_joint_damping,
                                feedback_gains=gains, task_tolerance=tolerance)
     loop = ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
@@ -275,7 +282,7 @@ def simulate(
         )
     if loop.effort is not None:
         loop.violations.update({int(joint): 0.0 for joint in np.flatnonzero(np.abs(start.torque) > loop.effort)})
-    solver = METHODS[method](loop.rate, 0.0, y0, duration, rtol=rtol, atol=atol, max_step=max_step)
+    solver = METHODS[method](loop.rate, 0.0, y0, duration, rtol=rtol, atol=atol, max_step=max_time_step)
     t, y, status, reason, steps = integrate_loop(loop, solver, np.linspace(0.0, duration, samples), progress)
 
     n = arm.n

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import warnings
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -127,3 +130,15 @@ def as_gravity_vector(gravity: ArrayLike | float) -> NDArray[np.float64]:
     if vector.ndim == 0:
         vector = np.array([0.0, 0.0, -float(vector)]) + 0.0  # + 0.0: no negative zero
     return as_vector(vector, 3, "gravity")
+
+
+def renamed_keyword(options: dict[str, Any], old: str, new: str, value: Any, default: Any) -> Any:
+    """The value of keyword ``new``, or of its deprecated old name ``old`` popped from ``options`` (with a
+    :class:`DeprecationWarning`); both given is an :class:`~selfmotion.errors.InvalidInputError`."""
+    if old not in options:
+        return value
+    old_value = options.pop(old)
+    if value is not default and value != default:
+        raise InvalidInputError(f"give {new}= only ({old}= is its old name)")
+    warnings.warn(f"the keyword {old}= is now {new}=; the old name will be removed", DeprecationWarning, stacklevel=3)
+    return old_value

@@ -167,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
     _check_budget(args, names, arm.n)
     results: list[SimulationResult] = []
     for name in names:
-        results.append(simulate(arm, q0, qd0, name, args.duration, damping=args.damping, speed_cap=args.speed_cap,
+        results.append(simulate(arm, q0, qd0, name, args.duration, nullspace_velocity_damping=args.damping, speed_cap=args.speed_cap,
                                 torque_cap=args.torque_cap, samples=args.samples, progress=progress_enabled(args),
                                 **_tolerance_option(args), **_engine_options(args, arm, name)))
         if results[-1].status == "interrupted":  # Ctrl-C: keep what was computed, run no further scheme
@@ -201,7 +201,7 @@ def run(args: argparse.Namespace) -> int:
         for summary, name, result in zip(runs, names, results):
             options = _engine_options(args, arm, name)
             controller_options = {key: value for key, value in options.items()
-                                  if key not in ("engine", "control_rate", "joint_damping")}
+                                  if key not in ("engine", "control_rate", "keep_joint_damping")}
             if result.feedback_gains is not None:
                 controller_options["feedback_gains"] = result.feedback_gains
             if name == "null-space-damping":
@@ -307,7 +307,7 @@ def _engine_options(args: argparse.Namespace, arm: Arm, scheme: str) -> dict[str
     from ..controllers import TORQUE_CONTROLLERS
 
     options: dict[str, Any] = {"engine": args.engine, "control_rate": args.control_rate,
-                               "joint_damping": not args.no_joint_damping}
+                               "keep_joint_damping": not args.no_joint_damping}
     if scheme not in TORQUE_CONTROLLERS:
         if args.feedback is not None:
             options["feedback_gains"] = tuple(args.feedback)
