@@ -42,6 +42,7 @@ from .joint_coordinates import warn_outside_limits
 from .linalg import decompose, oriented_null_vector_and_measure, require_nonsingular
 from .robots.base import Arm
 from .simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
+from .travel import direction_sign
 from .typing import Array
 from .validation import as_arm, as_configuration, as_positive, as_vector, renamed_keyword
 
@@ -101,10 +102,8 @@ def initial_self_motion(arm: Arm, q0: ArrayLike, speed: float, direction: str | 
         raise InvalidInputError(f"speed must be a finite non-negative joint-velocity norm (rad/s), got {speed!r}")
     J = arm.jacobian(q0)
     if isinstance(direction, str):
-        if direction not in ("+", "-"):
-            raise InvalidInputError(f"direction must be '+' or '-', got {direction!r}")
+        sign = direction_sign(direction)
         require_redundancy(arm, 1, "a '+'/'-' direction", hint="give the direction as a joint-space vector instead")
-        sign = 1.0 if direction == "+" else -1.0
         return sign * speed * oriented_null_vector_and_measure(J, arm_name=arm.name, q=q0)[0]
     vector = as_vector(direction, arm.n, "direction")
     decomposition = decompose(J)

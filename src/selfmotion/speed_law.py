@@ -26,14 +26,13 @@ from numpy.typing import ArrayLike
 
 from .errors import InvalidInputError
 from .curve import SelfMotionCurve
+from .travel import direction_sign
 from .typing import Array
 
 
 
 def _sign(direction: str) -> float:
-    if direction not in ("+", "-"):
-        raise InvalidInputError(f"direction must be '+' (along u) or '-', got {direction!r}")
-    return 1.0 if direction == "+" else -1.0
+    return direction_sign(direction)
 
 
 def _require_traced(curve: SelfMotionCurve, what: str = "the speed law") -> None:

@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..curve import SelfMotionCurve
 from ..errors import InvalidInputError, RedundancyError, SolverRangeError
 from ..tracing import trace
+from ..travel import DIRECTIONS
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
                           velocity_bound)
@@ -50,7 +51,8 @@ from ..typing import Array
 from ..robots.base import Arm
 
 
-DIRECTIONS = ("+", "-", "shorter")
+#: The directions of travel :func:`fastest_self_motion` takes: those of :mod:`selfmotion.travel`, or "shorter".
+FASTEST_DIRECTIONS = (*DIRECTIONS, "shorter")
 
 #: toppra's Seidel solver caps ``s_dot^2`` in its parameterization at this (``s_dot <= 1e4``; measured on
 #: toppra 0.6.10, and checked by a test).
@@ -117,8 +119,8 @@ def fastest_self_motion(
         raise RedundancyError(
             f"{arm.name} has redundancy r = {arm.n - arm.m}; the fastest self-motion needs r = 1 "
             "(a one-dimensional self-motion curve to travel along)")
-    if direction not in DIRECTIONS:
-        raise InvalidInputError(f"direction must be one of {', '.join(DIRECTIONS)}; got {direction!r}")
+    if direction not in FASTEST_DIRECTIONS:
+        raise InvalidInputError(f"direction must be one of {', '.join(FASTEST_DIRECTIONS)}; got {direction!r}")
     check_grid_points(grid_points)
     speeds = [_speed(start_speed, "start_speed"), _speed(end_speed, "end_speed")]
     limits = {

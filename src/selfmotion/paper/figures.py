@@ -189,7 +189,8 @@ def figure_simulation(writer: FigureWriter, stem: str, point: str, chosen: Chose
                       title: str) -> dict[str, str]:
     from ..plotting.simulation import plot_simulation_comparison
 
-    grouped = {d: {s: runs[(point, d, s)] for s in settings.schemes} for d in DIRECTIONS}
+    grouped: dict[str, dict[str, SimulationResult]] = {d: {s: runs[(point, d, s)] for s in settings.schemes}
+                                                       for d in DIRECTIONS}
     long_run = chosen.duration > 12.0
     # A long run (to a divergence) spans decades: log axes, and a zoom on its first seconds.
     figure = plot_simulation_comparison(grouped, title=title, reference={"speed": settings.speed},

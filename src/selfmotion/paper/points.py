@@ -74,8 +74,9 @@ def choose_unstable_point(curve: SelfMotionCurve, speed: float, settings: PaperS
     if not curve.unstable_points:
         raise InvalidInputError(f"the x = {curve.target[0]:.2f} m curve has no unstable point F")
     cap = settings.speed_cap
-    times = {m.label: {d: _time_to_cap(curve, m.arc_length, d, speed, cap) for d in DIRECTIONS}
-             for m in curve.unstable_points}
+    times: dict[str, dict[str, float | None]] = {
+        m.label: {d: _time_to_cap(curve, m.arc_length, d, speed, cap) for d in DIRECTIONS}
+        for m in curve.unstable_points}
     scores = {label: min((t for t in per.values() if t is not None), default=None) for label, per in times.items()}
     soonest = {label: t for label, t in scores.items() if t is not None}
     diverging = [m for m in curve.unstable_points if m.label in soonest]

@@ -5,14 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..simulation import DEFAULT_SPEED_CAP
+from ..travel import DIRECTIONS  # noqa: F401 - the two directions of the paper's runs, re-exported
 from ..styles import VIEW_321  # noqa: F401 - the paper's line of sight for Fig. 3 (and our Fig. 5), re-exported
 
 PAPER = ('A. A. Maciejewski, "Kinetic Limitations on the Use of Redundancy in Robotic Manipulators", '
          "IEEE Trans. Robotics and Automation 7(2), 1991")
 
 
-#: The two directions of travel along a self-motion curve: along +u and along -u.
-DIRECTIONS = ("+", "-")
 
 
 @dataclass(frozen=True)
