@@ -121,3 +121,10 @@ def test_no_module_imports_a_private_name_of_another():
                 offenders += [f"{path.relative_to(ROOT)}:{node.lineno}: {alias.name}" for alias in node.names
                               if alias.name.startswith("_") and not alias.name.startswith("__")]
     assert not offenders, offenders
+
+
+def test_every_public_name_is_in_the_glossary():
+    text = (ROOT / "docs" / "conventions.md").read_text()
+    glossary = text[text.index("## Glossary"):]
+    missing = [name for name in selfmotion.__all__ if name != "__version__" and f"sm.{name}" not in glossary]
+    assert not missing, f"docs/conventions.md's glossary does not list: {missing}"
