@@ -50,13 +50,13 @@ def bench_planar(sizes: Sizes, notes: list[str]) -> list[Row]:
     meta: dict[str, tuple[int, float | None, str]] = {}
     for batch in sizes.planar_batches:
         block = configurations[:batch]
-        cases[f"selfmotion batched ({batch:.0e} configurations)"] = lambda block=block: sm.kinetics(arm, block)
+        cases[f"selfmotion batched ({batch:.0e} configurations)"] = lambda block=block: sm.kinetics_batch(arm, block)
         meta[f"selfmotion batched ({batch:.0e} configurations)"] = (batch, 0.0, "one call on (B, 3)")
     if largest > 100_000:
         # The same configurations in blocks: shows what the batch size alone costs (memory traffic of temporaries).
         name = f"selfmotion batched, blocks of 1e5 ({largest:.0e} configurations)"
         blocks = [configurations[start:start + 100_000] for start in range(0, largest, 100_000)]
-        cases[name] = lambda: [sm.kinetics(arm, block) for block in blocks]
+        cases[name] = lambda: [sm.kinetics_batch(arm, block) for block in blocks]
         meta[name] = (largest, 0.0, "10 calls on (1e5, 3)")
     pinocchio = planar_pinocchio(arm)
     deviation = check(pinocchio, arm, sample)

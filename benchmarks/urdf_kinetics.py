@@ -12,7 +12,7 @@ one run, interleaved round by round (the machine is shared: medians of the round
   ``computeAllTerms(q, 0)`` plus the tip's classical acceleration at ``qd = u``
   (``forwardKinematics(q, u, 0)``, ``getFrameClassicalAcceleration``), with the
   configurations' own null vectors ``u``;
-* ``kinetics batch``: ``selfmotion.kinetics(panda, Q)`` on the whole (B, 7) batch;
+* ``kinetics batch``: ``selfmotion.kinetics_batch(panda, Q)`` on the whole (B, 7) batch;
 * ``kinetics single``: ``selfmotion.kinetics(panda, q)`` in a loop over the rows.
 
 Targets: batch per configuration <= 3x the peer loop, single call <= 6x ``computeAllTerms``.
@@ -57,7 +57,7 @@ def main() -> None:
     configurations = rng.uniform(panda.limits.lower, panda.limits.upper, (args.configurations, panda.n))
     model, data, tip = panda.model, panda.model.createData(), panda.tip_frame_id
     world, zero = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED, np.zeros(panda.n)
-    null_vectors = sm.kinetics(panda, configurations).null_vector
+    null_vectors = sm.kinetics_batch(panda, configurations).null_vector
 
     def all_terms() -> None:
         for q in configurations:
@@ -70,7 +70,7 @@ def main() -> None:
             pin.getFrameClassicalAcceleration(model, data, tip, world)
 
     def batch() -> None:
-        sm.kinetics(panda, configurations)
+        sm.kinetics_batch(panda, configurations)
 
     def single() -> None:
         for q in configurations:
@@ -91,7 +91,7 @@ def main() -> None:
         print(f"  batch / peer loop          {batch_ratio:5.2f}x  (target <= 3; median of the per-round ratios)")
         print(f"  single / computeAllTerms   {single_ratio:5.2f}x  (target <= 6)")
 
-    result = sm.kinetics(panda, configurations)
+    result = sm.kinetics_batch(panda, configurations)
     deviation = 0.0
     for i, q in enumerate(configurations):
         one = sm.kinetics(panda, q)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from selfmotion import kinetics, trace
+from selfmotion import kinetics, kinetics_batch, trace
 from selfmotion.curve import KineticsRange, SelfMotionCurve
 from selfmotion.errors import InvalidInputError
 from selfmotion.robots.base import wrap_angles
@@ -46,7 +46,7 @@ def dense_extremes(field_name: str) -> tuple[float, float]:
     for elbow in (1.0, -1.0):
         phi = np.linspace(-np.pi, np.pi, 20001)
         q, valid = closed_form(phi, elbow)
-        values = np.linalg.norm(getattr(kinetics(ARM, q[valid]), field_name), axis=-1)
+        values = np.linalg.norm(getattr(kinetics_batch(ARM, q[valid]), field_name), axis=-1)
         phi = phi[valid]
 
         def norm(p: float) -> float:

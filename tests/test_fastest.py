@@ -187,7 +187,7 @@ def test_the_optimal_profile_touches_the_maximum_velocity_curve(paper, curve, st
 
 def test_constant_speed_is_the_papers_kinetic_limit_along_the_path(paper, curve, e_to_e):
     limited = paper.with_limits(effort=PAPER_LIMITS)
-    along = sm.kinetics(limited, e_to_e.q).max_speed.overall
+    along = sm.kinetics_batch(limited, e_to_e.q).max_speed.overall
     assert e_to_e.constant_speed == pytest.approx(float(np.min(along)), rel=1e-9)
     assert e_to_e.cruise_time == pytest.approx(e_to_e.distance / e_to_e.constant_speed)
     assert e_to_e.time < e_to_e.constant_speed_time

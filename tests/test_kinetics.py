@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from selfmotion import kinetics
+from selfmotion import kinetics, kinetics_batch
 from selfmotion.errors import InvalidInputError, JointLimitWarning, RedundancyError, SingularConfigurationError
 from selfmotion.linalg import null_space, torque_minimizing_inverse
 from selfmotion.robots.planar import PlanarArm, paper_arm, uniform_planar_arm
@@ -497,3 +497,16 @@ def test_a_robot_name_or_a_huge_angle_is_a_clear_error_not_an_attribute_error():
     assert "r > 1" not in str(info.value) and "no self-motion" in str(info.value)
     with pytest.raises(RedundancyError, match="directional_kinetics"):
         sm.kinetics(sm.load("planar4"), [0.3, -1.2, 1.5, 0.2])
+
+
+def test_kinetics_takes_one_configuration_and_warns_for_a_stack():
+    """One result type per function: kinetics() -> Kinetics, kinetics_batch() -> KineticsBatch."""
+    from selfmotion.pointwise import Kinetics, KineticsBatch
+
+    arm = paper_arm()
+    assert type(kinetics(arm, CONFIGS[0])) is Kinetics
+    with pytest.warns(DeprecationWarning, match=r"kinetics\(\) of a stack .* is kinetics_batch\(\)"):
+        old = kinetics(arm, CONFIGS[:4])
+    new = kinetics_batch(arm, CONFIGS[:4])
+    assert type(old) is KineticsBatch and type(new) is KineticsBatch
+    np.testing.assert_array_equal(old.sustaining_torque, new.sustaining_torque)

@@ -35,7 +35,7 @@ from toppra.interpolator import AbstractGeometricPath
 from ..curve import SelfMotionCurve
 from ..errors import SingularConfigurationError
 from ..ik import project_to_task
-from ..pointwise import kinetics
+from ..pointwise import kinetics_batch
 from ..robots.planar import PlanarArm
 from ..typing import Array
 from ..robots.base import Arm
@@ -119,7 +119,7 @@ def build_grid(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, start_sigm
             q[index] = given
             task_error[index] = np.linalg.norm(arm.task_error(given, target))
     try:
-        kin = kinetics(arm, q, joint_limits="ignore")
+        kin = kinetics_batch(arm, q, joint_limits="ignore")
     except SingularConfigurationError as exc:
         raise SingularConfigurationError(
             f"the path passes through or next to a singular configuration ({exc}); "

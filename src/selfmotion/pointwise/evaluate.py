@@ -37,6 +37,7 @@ in ``KineticsBatch.singular`` (``on_singular="nan"``), the other rows unchanged.
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Literal
 
 import numpy as np
@@ -71,9 +72,11 @@ OnSingular = Literal["raise", "nan"]
 
 def kinetics(
     arm: Arm, q: ArrayLike, *, on_singular: OnSingular = "raise", joint_limits: JointLimitCheck = "warn"
-) -> Kinetics | KineticsBatch:
-    """Self-motion kinetics of ``arm`` at ``q`` (r = 1): a :class:`Kinetics` for ``q`` of shape (n,),
-    a :class:`KineticsBatch` (as :func:`kinetics_batch`) for ``q`` of shape (batch, n).
+) -> Kinetics:
+    """Self-motion kinetics of ``arm`` at one configuration ``q`` (n,) (r = 1): a :class:`Kinetics`.
+
+    A stack of configurations (batch, n) is :func:`kinetics_batch`'s (a :class:`KineticsBatch`); given
+    one here, it is still evaluated that way, with a :class:`DeprecationWarning`.
 
     ``on_singular="nan"`` returns a singular configuration as NaN values (a batch flags it
     in ``singular``) instead of raising. ``joint_limits="ignore"`` skips the limit check
@@ -97,7 +100,10 @@ def kinetics(
     if not (q.__class__ is np.ndarray and q.dtype == _FLOAT and q.shape == (n,) and math.isfinite(q.dot(q))):
         q = as_configuration(q, n, "q", batch=True)
         if q.ndim == 2:
-            return kinetics_batch(arm, q, on_singular=on_singular, joint_limits=joint_limits)
+            warnings.warn("kinetics() of a stack of configurations (batch, n) is kinetics_batch(); kinetics() takes"
+                          " one configuration", DeprecationWarning, stacklevel=2)
+            return kinetics_batch(arm, q, on_singular=on_singular,  # type: ignore[return-value]
+                                  joint_limits=joint_limits)
     assert isinstance(q, np.ndarray)
     fast = fast_path(arm).one
     if on_singular == "raise" and joint_limits == "warn":
