@@ -239,3 +239,17 @@ def test_a_run_that_cannot_fit_in_memory_is_refused_before_it_starts(monkeypatch
     q0 = np.array([-1.0, 2.0, -1.0])
     with pytest.raises(InvalidInputError, match=r"1e\+04 control updates\) would need about 2.56 MB, more than the"):
         simulate(ARM, q0, np.zeros(3), "pseudoinverse", 10.0, engine="mujoco")
+
+
+def test_a_mujoco_engine_object_carries_its_rate_and_physics_substeps():
+    from selfmotion.engines.choice import MujocoEngine
+
+    q0 = np.array([-1.0, 2.0, -1.0])
+    qd0 = initial_self_motion(ARM, q0, 1.0, "+")
+    shorthand = simulate(ARM, q0, qd0, "torque-min", 0.02, engine="mujoco", control_rate=500.0, samples=5)
+    engine = simulate(ARM, q0, qd0, "torque-min", 0.02, engine=MujocoEngine(control_rate=500.0), samples=5)
+    np.testing.assert_array_equal(shorthand.q, engine.q)
+    finer = simulate(ARM, q0, qd0, "torque-min", 0.02, engine=MujocoEngine(control_rate=500.0, physics_substeps=8),
+                     samples=5)
+    assert not np.array_equal(finer.q, engine.q)  # the substeps reach MuJoCo's timestep
+    np.testing.assert_allclose(finer.q, engine.q, atol=1e-4)  # and converge to the same motion

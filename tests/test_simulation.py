@@ -401,3 +401,25 @@ def test_the_old_keyword_names_still_work_with_a_deprecation_warning():
     assert not np.array_equal(other.q, new.q)  # the gain reached the scheme
     with pytest.raises(InvalidInputError, match="give max_time_step= only"):
         simulate(arm, q0, qd0, max_time_step=0.01, max_step=0.02)
+
+
+def test_an_engine_object_holds_its_options_and_the_name_is_its_shorthand():
+    from selfmotion.engines.choice import ENGINES, BuiltinEngine, MujocoEngine
+
+    assert ENGINES == {"builtin": BuiltinEngine, "mujoco": MujocoEngine}
+    arm = paper_arm()
+    q0 = np.array([0.3, -1.2, 1.5])
+    qd0 = initial_self_motion(arm, q0, 0.5)
+    by_name = simulate(arm, q0, qd0, duration=0.2, samples=5, rtol=1e-8, method="RK45")
+    by_object = simulate(arm, q0, qd0, duration=0.2, samples=5, engine=BuiltinEngine(rtol=1e-8, method="RK45"))
+    np.testing.assert_array_equal(by_name.q, by_object.q)
+    default = simulate(arm, q0, qd0, duration=0.2, samples=5)
+    assert by_name.evaluations != default.evaluations  # the options reached the integrator
+    with pytest.raises(InvalidInputError, match=r"give rtol in BuiltinEngine\(...\), not as keywords"):
+        simulate(arm, q0, qd0, duration=0.2, engine=BuiltinEngine(), rtol=1e-8)
+    with pytest.raises(InvalidInputError, match="unknown engine 'bullet'"):
+        simulate(arm, q0, qd0, engine="bullet")
+    with pytest.raises(InvalidInputError, match="physics_substeps must be a positive integer"):
+        MujocoEngine(physics_substeps=0)
+    with pytest.raises(InvalidInputError, match="must be at most"):
+        BuiltinEngine(atol=0.5)

@@ -28,6 +28,7 @@ Divergence caps on the joint speed and torque norms stop a run with status
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -37,6 +38,8 @@ from scipy import integrate
 from .controllers import (CONTROLLERS, PAPER_SCHEMES, Controller, controller, controller_class, default_control_rate,
                           sampled_options)
 from .engines._builtin import ClosedLoop, integrate_loop, Sample
+from .engines.choice import ENGINES as ENGINE_TYPES
+from .engines.choice import MAX_TOLERANCE, BuiltinEngine, Engine, MujocoEngine, as_engine  # noqa: F401 - re-exported
 from .errors import InvalidInputError, require_redundancy
 from .joint_coordinates import warn_outside_limits
 from .linalg import decompose, oriented_null_vector_and_measure, require_nonsingular
@@ -72,8 +75,6 @@ def default_sampled_feedback(control_rate: float) -> tuple[float, float]:
     return bandwidth ** 2, 2.0 * bandwidth
 
 
-#: Loosest integrator tolerance accepted (``rtol``, ``atol``).
-MAX_TOLERANCE = 1e-2
 
 #: SciPy integrators accepted by ``method``.
 METHODS = {
@@ -84,7 +85,7 @@ METHODS = {
 TaskTrajectory = Callable[[float], tuple[Any, ArrayLike, ArrayLike]]
 
 #: Simulation engines: selfmotion's own ODE integration, or MuJoCo with a sampled torque controller.
-ENGINES = ("builtin", "mujoco")
+ENGINES = tuple(ENGINE_TYPES)  # the engine names (shorthands of BuiltinEngine(), MujocoEngine())
 
 
 def initial_self_motion(arm: Arm, q0: ArrayLike, speed: float, direction: str | ArrayLike = "+") -> Array:
@@ -149,7 +150,7 @@ def simulate(
     max_time_step: float = np.inf,
     method: str = "DOP853",
     progress: bool | None = False,
-    engine: str = "builtin",
+    engine: str | Engine = "builtin",
     control_rate: float | None = None,
     keep_joint_damping: bool = True,
     task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE,
@@ -183,11 +184,13 @@ def simulate(
             ``max_step`` is an arc length in rad in :class:`~selfmotion.continuation.TraceOptions`).
         method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
         progress: show a tqdm bar over simulated time (``None``: only on a terminal, after 2 s).
-        engine: ``"builtin"`` (this module: the controller's ``qdd`` integrated
-            exactly as an ODE) or ``"mujoco"`` (:mod:`selfmotion.engines.mujoco`:
-            MuJoCo integrates the arm under the controller's torque, sampled at
-            ``control_rate`` and held between updates; ``rtol``/``atol``/``method``/``max_time_step``
-            do not apply there).
+        engine: an engine object with its own options, :class:`~selfmotion.engines.choice.BuiltinEngine`
+            (the controller's ``qdd`` integrated exactly as an ODE) or
+            :class:`~selfmotion.engines.choice.MujocoEngine` (MuJoCo integrates the arm under the
+            controller's torque, sampled at ``control_rate`` and held between updates), or a name of the
+            registry :data:`~selfmotion.engines.choice.ENGINES` (``"builtin"``, ``"mujoco"``) as a shorthand
+            built from the keywords below (``rtol``/``atol``/``method``/``max_time_step`` apply to the
+            built-in engine only, ``control_rate``/``keep_joint_damping`` to MuJoCo only).
         control_rate: control updates per second of the MuJoCo engine, Hz; default the preset's own rate
             (``ctl.control_rate``: Franka 1000, robosuite 500, IsaacLab 120), else 1000. The MuJoCo engine
             also runs a preset with its per-cycle options (:func:`~selfmotion.controllers.sampled_options`).
@@ -220,41 +223,69 @@ def simulate(
     duration = as_positive(duration, "duration")
     speed_cap = as_positive(speed_cap, "speed_cap")
     torque_cap = as_positive(torque_cap, "torque_cap")
-    rtol, atol = as_positive(rtol, "rtol"), as_positive(atol, "atol")
-    if rtol > MAX_TOLERANCE or atol > MAX_TOLERANCE:
-        raise InvalidInputError(
-            f"rtol={rtol:g} and atol={atol:g} must be at most {MAX_TOLERANCE:g}: looser tolerances let the "
-            "integrator take steps that mean nothing; the default is 1e-10")
-    if not (float(max_time_step) > 0.0):  # inf (no limit) is allowed
-        raise InvalidInputError(f"max_time_step must be a positive time step (s) or inf, got {max_time_step!r}")
+    chosen = as_engine(engine, rtol=rtol, atol=atol, method=method, max_time_step=max_time_step,
+                       control_rate=control_rate, keep_joint_damping=keep_joint_damping)
     if int(samples) < 2:
         raise InvalidInputError(f"samples must be at least 2, got {samples!r}")
     samples = int(samples)
-    if method not in METHODS:
-        raise InvalidInputError(f"unknown integrator {method!r}; choose one of: {', '.join(METHODS)}")
-    if engine not in ENGINES:
-        raise InvalidInputError(f"unknown engine {engine!r}; choose one of: {', '.join(ENGINES)}")
     tolerance = _task_tolerance(task_tolerance)
-    rate = None
-    if engine == "mujoco":  # a preset's per-cycle options as its robot runs them (controllers.sampled_options)
-        controller_options = {**sampled_options(scheme), **controller_options}
-        rate = as_positive(default_control_rate(controller_class(scheme)) if control_rate is None else control_rate,
-                           "control_rate")
-        if scheme in PAPER_SCHEMES and feedback_gains is None:
-            feedback_gains = default_sampled_feedback(rate)
     check_simulable = getattr(arm, "check_simulable", None)  # an MJCF servo: neither engine may run it as a torque arm
     if check_simulable is not None:
         check_simulable()
-    ctl = build_controller(arm, q0, scheme, task, feedback_gains, nullspace_velocity_damping, controller_options)
-    gains = _feedback(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
-    if engine == "mujoco":
-        from .engines.mujoco import simulate_mujoco
+    run = Run(arm, q0, qd0, scheme, duration, task, feedback_gains, nullspace_velocity_damping, speed_cap,
+              torque_cap, samples, progress, tolerance, controller_options)
+    return _RUNNERS[type(chosen)](run, chosen)
 
-        assert rate is not None  # resolved above for the sampled engine
-        return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=rate, speed_cap=speed_cap,
-                               torque_cap=torque_cap, samples=samples, progress=progress,
-                               commanded=_commanded_task(arm, q0, task), keep_damping=keep_joint_damping,
-                               feedback_gains=gains, task_tolerance=tolerance)
+
+@dataclass(frozen=True)
+class Run:
+    """What every engine runs: the arm, the start, the scheme and its options, the caps and the output grid."""
+
+    arm: Arm
+    q0: Array
+    qd0: Array
+    scheme: str
+    duration: float
+    task: TaskTrajectory | None
+    feedback_gains: Sequence[ArrayLike] | None
+    nullspace_velocity_damping: float
+    speed_cap: float
+    torque_cap: float
+    samples: int
+    progress: bool | None
+    task_tolerance: tuple[float, float]
+    controller_options: dict[str, Any]
+
+
+def _run_mujoco(run: Run, engine: MujocoEngine) -> SimulationResult:
+    """The MuJoCo engine (:mod:`selfmotion.engines.mujoco`), with a preset's per-cycle options as its robot
+    runs them (:func:`~selfmotion.controllers.sampled_options`) and its own control rate unless given."""
+    from .engines.mujoco import simulate_mujoco  # MuJoCo: imported when a run asks for it (start-up time)
+
+    arm, scheme, feedback_gains = run.arm, run.scheme, run.feedback_gains
+    options = {**sampled_options(scheme), **run.controller_options}
+    rate = as_positive(default_control_rate(controller_class(scheme)) if engine.control_rate is None
+                       else engine.control_rate, "control_rate")
+    if scheme in PAPER_SCHEMES and feedback_gains is None:
+        feedback_gains = default_sampled_feedback(rate)
+    ctl = build_controller(arm, run.q0, scheme, run.task, feedback_gains, run.nullspace_velocity_damping, options)
+    gains = _feedback(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
+    return simulate_mujoco(arm, run.q0, run.qd0, ctl, run.duration, control_rate=rate, speed_cap=run.speed_cap,
+                           torque_cap=run.torque_cap, samples=run.samples, progress=run.progress,
+                           commanded=_commanded_task(arm, run.q0, run.task), keep_damping=engine.keep_joint_damping,
+                           physics_substeps=engine.physics_substeps, feedback_gains=gains,
+                           task_tolerance=run.task_tolerance)
+
+
+def _run_builtin(run: Run, engine: BuiltinEngine) -> SimulationResult:
+    """The built-in engine: the controller's ``qdd`` integrated as an ODE (:mod:`selfmotion.engines._builtin`)."""
+    arm, q0, qd0, scheme, task = run.arm, run.q0, run.qd0, run.scheme, run.task
+    duration, speed_cap, torque_cap, samples, progress = (run.duration, run.speed_cap, run.torque_cap, run.samples,
+                                                           run.progress)
+    tolerance = run.task_tolerance
+    ctl = build_controller(arm, q0, scheme, task, run.feedback_gains, run.nullspace_velocity_damping,
+                           run.controller_options)
+    gains = _feedback(run.feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
     loop = ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])
@@ -281,7 +312,8 @@ def simulate(
         )
     if loop.effort is not None:
         loop.violations.update({int(joint): 0.0 for joint in np.flatnonzero(np.abs(start.torque) > loop.effort)})
-    solver = METHODS[method](loop.rate, 0.0, y0, duration, rtol=rtol, atol=atol, max_step=max_time_step)
+    solver = METHODS[engine.method](loop.rate, 0.0, y0, duration, rtol=engine.rtol, atol=engine.atol,
+                                    max_step=engine.max_time_step)
     t, y, status, reason, steps = integrate_loop(loop, solver, np.linspace(0.0, duration, samples), progress)
 
     n = arm.n
@@ -312,6 +344,10 @@ def simulate(
         steps=steps, evaluations=int(solver.nfev), position_error=position_error,
         orientation_error=orientation_error, feedback_gains=gains, task_tolerance=tolerance,
     )
+
+
+#: The registry of engine runners: engine type -> the function that runs it.
+_RUNNERS: dict[type, Callable[[Run, Any], SimulationResult]] = {BuiltinEngine: _run_builtin, MujocoEngine: _run_mujoco}
 
 
 def _task_tolerance(value: Sequence[float]) -> tuple[float, float]:

@@ -134,7 +134,7 @@ def as_gravity_vector(gravity: ArrayLike | float) -> NDArray[np.float64]:
 
 def renamed_keyword(options: dict[str, Any], old: str, new: str, value: Any, default: Any) -> Any:
     """The value of keyword ``new``, or of its deprecated old name ``old`` popped from ``options`` (with a
-    :class:`DeprecationWarning`); both given is an :class:`~selfmotion.errors.InvalidInputError`."""
+    ``DeprecationWarning``); both given is an :class:`~selfmotion.errors.InvalidInputError`."""
     if old not in options:
         return value
     old_value = options.pop(old)

@@ -37,11 +37,10 @@ from ..linalg import oriented_null_vector
 from .._progress import time_progress_bar
 from ..simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from ..validation import as_positive, as_vector, check_memory
+from .choice import DEFAULT_SUBSTEPS  # noqa: F401 - default physics steps per control period, re-exported
 from .mujoco_model import Array, build_mujoco_arm
 from ..robots.base import Arm
 
-#: Default number of physics steps per control period.
-DEFAULT_SUBSTEPS = 2
 
 #: Bytes kept per control update and joint (t, q, qd, tau, qdd and the arc-length rate: about 4 n + 3 floats,
 #: with a copy of each while the output grid is formed).

@@ -76,7 +76,7 @@ def kinetics(
     """Self-motion kinetics of ``arm`` at one configuration ``q`` (n,) (r = 1): a :class:`Kinetics`.
 
     A stack of configurations (batch, n) is :func:`kinetics_batch`'s (a :class:`KineticsBatch`); given
-    one here, it is still evaluated that way, with a :class:`DeprecationWarning`.
+    one here, it is still evaluated that way, with a ``DeprecationWarning``.
 
     ``on_singular="nan"`` returns a singular configuration as NaN values (a batch flags it
     in ``singular``) instead of raising. ``joint_limits="ignore"`` skips the limit check
