@@ -38,6 +38,8 @@ _PUBLIC = {
     "SelfMotionCurve": "selfmotion.curve",
     "Arm": "selfmotion.robots.base",
     "simulate": "selfmotion.simulation",
+    "BuiltinEngine": "selfmotion.engines.choice",
+    "MujocoEngine": "selfmotion.engines.choice",
     "controller": "selfmotion.controllers",
     "SimulationResult": "selfmotion.simulation",
     "initial_self_motion": "selfmotion.simulation",
@@ -92,6 +94,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API docs; at run t
     from .controller_speed_law import predict_speed, speed_law_coefficients
     from .controllers import controller
     from .curve import SelfMotionCurve
+    from .engines.choice import BuiltinEngine, MujocoEngine
     from .directions import directional_kinetics, growth_rate_form, most_unstable_direction
     from .errors import (FolderInUseError, InfeasibleMotionError, InvalidInputError, JointLimitWarning,
                          MissingDependencyError, OutputError, RedundancyError, SelfMotionError, SeveralCurvesError,
