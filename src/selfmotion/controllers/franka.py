@@ -45,6 +45,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
+from ..robots.base import Arm
 from .base import Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative
 from .nullspace_law import NullspaceLaw
 from .orientation import quaternion_error, slerp, target_position, target_rotation
@@ -97,7 +98,7 @@ class _FrankaImpedance:
     defaults: tuple[tuple[float, float], float | None, float | None] = ((0.0, 0.0), None, None)
     gains_start_at_zero = False  # franka_ros initialises K = D = 0 and lets the filter raise them
 
-    def _setup(self, arm: Any, task: TaskTrajectory | None, target: Any, stiffness: ArrayLike | None,
+    def _setup(self, arm: Arm, task: TaskTrajectory | None, target: Any, stiffness: ArrayLike | None,
                nullspace_stiffness: float | None, posture: ArrayLike | None, delta_tau_max: float | None,
                filter_params: float | None) -> None:
         if arm.m != 6:
@@ -225,7 +226,7 @@ class FrankaRosController(_FrankaImpedance):
     #: The per-cycle options as the robot runs them (1 kHz): what a sampled engine should pass.
     sampled_options = {"delta_tau_max": FRANKA_DELTA_TAU_MAX, "filter_params": FRANKA_FILTER}
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  stiffness: ArrayLike | None = None, nullspace_stiffness: float | None = None,
                  posture: ArrayLike | None = None, delta_tau_max: float | None = None,
                  filter_params: float | None = None) -> None:
@@ -249,7 +250,7 @@ class FrankaRos2Controller(_FrankaImpedance):
     defaults = ((150.0, 10.0), 20.0, None)
     sampled_options = {"filter_params": FRANKA_FILTER}
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  stiffness: ArrayLike | None = None, nullspace_stiffness: float | None = None,
                  posture: ArrayLike | None = None, filter_params: float | None = None,
                  demo_motion: bool = False) -> None:
@@ -291,7 +292,7 @@ class LibfrankaController(_FrankaImpedance):
     defaults = ((150.0, 10.0), None, None)
     sampled_options: dict[str, float] = {}
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  stiffness: ArrayLike | None = None, posture: ArrayLike | None = None) -> None:
         self._setup(arm, task, target, stiffness, None, None, None, None)
 

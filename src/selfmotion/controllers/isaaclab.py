@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
+from ..robots.base import Arm
 from .base import Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative
 from .nullspace_law import NullspaceLaw
 from .orientation import log_error, target_position, target_rotation
@@ -108,7 +109,7 @@ class IsaacLabOscController:
     control_rate = SOURCE.control_rate
     sampled_options: dict[str, float] = {}
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  motion_stiffness: ArrayLike = 100.0, motion_damping_ratio: ArrayLike = 1.0,
                  inertial_dynamics_decoupling: bool = True, partial_inertial_dynamics_decoupling: bool = False,
                  inertia_conditioning_thresholds: tuple[float, float] = (1.0e-5, 1.0e-4),

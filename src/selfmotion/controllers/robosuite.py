@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
+from ..robots.base import Arm
 from .base import Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative
 from .nullspace_law import NullspaceLaw
 from .orientation import cross_product_error, target_position, target_rotation
@@ -75,7 +76,7 @@ class RobosuiteOscController:
     control_rate = SOURCE.control_rate
     sampled_options: dict[str, float] = {}
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  kp: ArrayLike = 150.0, damping_ratio: ArrayLike = 1.0, uncouple_pos_ori: bool = True,
                  nullspace_kp: float = 10.0, posture: ArrayLike | None = None) -> None:
         if arm.m != 6:
