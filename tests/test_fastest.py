@@ -430,3 +430,18 @@ def test_a_profile_at_the_solver_bound_is_refused(paper, curve, monkeypatch):
     monkeypatch.setattr(fastest_solve, "SOLVER_SQUARED_SPEED_CAP", 1.0)
     with pytest.raises(fastest_solve.SolverRangeError, match="internal bound"):
         fastest_self_motion(paper, curve, distance=1.0, torque_limit=PAPER_LIMITS, grid_points=50)
+
+
+def test_the_baselines_are_a_sub_record_and_the_json_keeps_its_flat_keys(e_to_e):
+    from dataclasses import fields
+
+    from selfmotion.fastest import Baselines, FastestSelfMotion
+
+    assert type(e_to_e.baselines) is Baselines
+    assert len(fields(FastestSelfMotion)) == 31  # 36 before, six baselines in one record
+    summary = e_to_e.summary(profile=False)
+    for name in ("constant_speed", "cruise_time", "constant_speed_time", "pseudoinverse_speed", "pseudoinverse_time",
+                 "pseudoinverse_torque_ratio"):
+        assert getattr(e_to_e, name) == getattr(e_to_e.baselines, name)
+        assert summary[name] == summary["baselines"][name] == getattr(e_to_e.baselines, name)
+    assert e_to_e.baselines.cruise_time == pytest.approx(e_to_e.distance / e_to_e.baselines.constant_speed)

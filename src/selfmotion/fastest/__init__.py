@@ -17,7 +17,7 @@ here by toppra (TOPP-RA, Pham & Pham 2018).
 
 from __future__ import annotations
 
-from .result import ACTIVE_TOLERANCE, FastestSelfMotion, InfeasibleMotionError
+from .result import ACTIVE_TOLERANCE, Baselines, FastestSelfMotion, InfeasibleMotionError
 from .solve import fastest_self_motion
 
-__all__ = ["ACTIVE_TOLERANCE", "FastestSelfMotion", "InfeasibleMotionError", "fastest_self_motion"]
+__all__ = ["ACTIVE_TOLERANCE", "Baselines", "FastestSelfMotion", "InfeasibleMotionError", "fastest_self_motion"]

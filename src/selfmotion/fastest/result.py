@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -15,6 +15,43 @@ from ..typing import Array
 
 #: A limit counts as active at a sample where the ratio |value| / limit is at least 1 minus this.
 ACTIVE_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class Baselines:
+    """The travel of :class:`FastestSelfMotion` by slower plans, for comparison (docs/fastest.md).
+
+    Attributes:
+        constant_speed: the largest speed ``v`` that can be *held* along the whole path
+            (``s_ddot = 0`` and every speed up to ``v`` meet the limits at every point):
+            the smallest :class:`~selfmotion.pointwise.speed_limits.MaxSpeed` ``overall`` along the path
+            (with the acceleration limit ``|kappa_j| v^2 <= qdd_max_j`` too), rad/s.
+        cruise_time: ``distance / constant_speed``, s: the travel at that constant speed if the
+            arm could be at it from the first instant (it cannot from rest).
+        constant_speed_time: the time of the best constant-speed motion with the same ramps:
+            time-optimal acceleration from ``start_speed`` up to ``constant_speed`` under the same
+            limits, cruising at ``constant_speed``, and time-optimal deceleration to ``end_speed``
+            (the same toppra problem with the cap ``s_dot <= constant_speed``), s. ``None`` when a
+            start or end speed is above ``constant_speed``.
+        pseudoinverse_speed: the constant speed of the pseudoinverse self-motion (12) (it keeps
+            ``|qd|`` constant) at the joint velocity limits alone: ``min over the path of
+            min_j qd_max_j / |u_j|``, rad/s; ``None`` without velocity limits.
+        pseudoinverse_time: ``distance / pseudoinverse_speed``, s: a planner's time that ignores
+            torque (and ramps); ``None`` without velocity limits.
+        pseudoinverse_torque_ratio: ``max |v^2 t_j + g_j| / tau_max_j`` along the path at that speed:
+            above 1 where the velocity-only plan asks for more torque than the arm has.
+    """
+
+    constant_speed: float
+    cruise_time: float
+    constant_speed_time: float | None
+    pseudoinverse_speed: float | None
+    pseudoinverse_time: float | None
+    pseudoinverse_torque_ratio: float | None
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON record (the keys are :class:`FastestSelfMotion.summary`'s of the same name)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,24 +100,8 @@ class FastestSelfMotion:
         max_velocity_ratio: ``max |qd_j| / qd_max_j``; ``None`` without velocity limits.
         max_acceleration_ratio: ``max |qdd_j| / qdd_max_j``; ``None`` without acceleration limits.
         max_task_error: the path's largest task error, at the samples and midway between them (m).
-        constant_speed: the largest speed ``v`` that can be *held* along the whole path
-            (``s_ddot = 0`` and every speed up to ``v`` meet the limits at every point):
-            the smallest :class:`~selfmotion.pointwise.speed_limits.MaxSpeed` ``overall`` along the path
-            (with the acceleration limit ``|kappa_j| v^2 <= qdd_max_j`` too), rad/s.
-        cruise_time: ``distance / constant_speed``, s: the travel at that constant speed if the
-            arm could be at it from the first instant (it cannot from rest).
-        constant_speed_time: the time of the best constant-speed motion with the same ramps:
-            time-optimal acceleration from ``start_speed`` up to ``constant_speed`` under the same
-            limits, cruising at ``constant_speed``, and time-optimal deceleration to ``end_speed``
-            (the same toppra problem with the cap ``s_dot <= constant_speed``), s. ``None`` when a
-            start or end speed is above ``constant_speed``.
-        pseudoinverse_speed: the constant speed of the pseudoinverse self-motion (12) (it keeps
-            ``|qd|`` constant) at the joint velocity limits alone: ``min over the path of
-            min_j qd_max_j / |u_j|``, rad/s; ``None`` without velocity limits.
-        pseudoinverse_time: ``distance / pseudoinverse_speed``, s: a planner's time that ignores
-            torque (and ramps); ``None`` without velocity limits.
-        pseudoinverse_torque_ratio: ``max |v^2 t_j + g_j| / tau_max_j`` along the path at that speed:
-            above 1 where the velocity-only plan asks for more torque than the arm has.
+        baselines: what slower plans take for the same travel (:class:`Baselines`; the old attribute names,
+            ``constant_speed``, ``cruise_time``, ... read it).
         path: the geometric path ``q(s)`` (for :func:`execute_computed_torque`).
     """
 
@@ -113,13 +134,20 @@ class FastestSelfMotion:
     max_velocity_ratio: float | None
     max_acceleration_ratio: float | None
     max_task_error: float
-    constant_speed: float
-    cruise_time: float
-    constant_speed_time: float | None
-    pseudoinverse_speed: float | None
-    pseudoinverse_time: float | None
-    pseudoinverse_torque_ratio: float | None
+    baselines: Baselines
     path: SelfMotionPath
+
+    # The baselines under their old names (FastestSelfMotion had them as fields).
+    constant_speed = property(lambda self: self.baselines.constant_speed, doc="``baselines.constant_speed``, rad/s.")
+    cruise_time = property(lambda self: self.baselines.cruise_time, doc="``baselines.cruise_time``, s.")
+    constant_speed_time = property(lambda self: self.baselines.constant_speed_time,
+                                   doc="``baselines.constant_speed_time``, s.")
+    pseudoinverse_speed = property(lambda self: self.baselines.pseudoinverse_speed,
+                                   doc="``baselines.pseudoinverse_speed``, rad/s.")
+    pseudoinverse_time = property(lambda self: self.baselines.pseudoinverse_time,
+                                  doc="``baselines.pseudoinverse_time``, s.")
+    pseudoinverse_torque_ratio = property(lambda self: self.baselines.pseudoinverse_torque_ratio,
+                                          doc="``baselines.pseudoinverse_torque_ratio``.")
 
     @property
     def samples(self) -> int:
@@ -159,12 +187,8 @@ class FastestSelfMotion:
             "velocity_limit": self.velocity_limit,
             "acceleration_limit": self.acceleration_limit,
             "time": self.time,
-            "constant_speed": self.constant_speed,
-            "cruise_time": self.cruise_time,
-            "constant_speed_time": self.constant_speed_time,
-            "pseudoinverse_speed": self.pseudoinverse_speed,
-            "pseudoinverse_time": self.pseudoinverse_time,
-            "pseudoinverse_torque_ratio": self.pseudoinverse_torque_ratio,
+            **self.baselines.summary(),  # flat, as the JSON always had them
+            "baselines": self.baselines.summary(),
             "max_torque_ratio": self.max_torque_ratio,
             "max_velocity_ratio": self.max_velocity_ratio,
             "max_acceleration_ratio": self.max_acceleration_ratio,

@@ -46,7 +46,7 @@ from .names import option
 from .path import CurveSpline, PathGrid, SelfMotionPath, build_grid
 from .sizing import check_grid_points, grid_intervals
 from .stretch import place, refuse_singular_points, sign_of_u_along_arc, travel_to
-from .result import ACTIVE_TOLERANCE, FastestSelfMotion, InfeasibleMotionError
+from .result import ACTIVE_TOLERANCE, Baselines, FastestSelfMotion, InfeasibleMotionError
 from ..typing import Array
 from ..robots.base import Arm
 
@@ -240,8 +240,9 @@ def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, A
         max_torque_ratio=profile["ratio"]["torque"],
         max_velocity_ratio=None if velocity_limit is None else float(np.max(np.abs(profile["qd"]) / velocity_limit)),
         max_acceleration_ratio=profile["ratio"]["acceleration"], max_task_error=float(np.max(task_errors)),
-        constant_speed=constant_speed, cruise_time=float(arc[-1] / constant_speed), constant_speed_time=constant_time,
-        pseudoinverse_speed=pinv_speed, pseudoinverse_time=pinv_time, pseudoinverse_torque_ratio=pinv_ratio,
+        baselines=Baselines(constant_speed=constant_speed, cruise_time=float(arc[-1] / constant_speed),
+                            constant_speed_time=constant_time, pseudoinverse_speed=pinv_speed,
+                            pseudoinverse_time=pinv_time, pseudoinverse_torque_ratio=pinv_ratio),
         path=path,
     )
 
