@@ -423,3 +423,15 @@ def test_an_engine_object_holds_its_options_and_the_name_is_its_shorthand():
         MujocoEngine(physics_substeps=0)
     with pytest.raises(InvalidInputError, match="must be at most"):
         BuiltinEngine(atol=0.5)
+
+
+def test_a_result_records_its_engine_and_controller():
+    from selfmotion.engines.choice import BuiltinEngine
+
+    arm = paper_arm()
+    q0 = np.array([0.3, -1.2, 1.5])
+    result = simulate(arm, q0, initial_self_motion(arm, q0, 0.5), "null-space-damping", duration=0.1, samples=3,
+                      nullspace_velocity_damping=2.5, rtol=1e-9)
+    assert result.engine == "builtin" and result.engine_settings == BuiltinEngine(rtol=1e-9)
+    assert result.controller is not None and result.controller.name == "null-space-damping"
+    assert result.nullspace_velocity_damping == 2.5

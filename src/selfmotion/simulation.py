@@ -28,7 +28,7 @@ Divergence caps on the joint speed and torque norms stop a run with status
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -234,7 +234,8 @@ def simulate(
         check_simulable()
     run = Run(arm, q0, qd0, scheme, duration, task, feedback_gains, nullspace_velocity_damping, speed_cap,
               torque_cap, samples, progress, tolerance, controller_options)
-    return _RUNNERS[type(chosen)](run, chosen)
+    result = _RUNNERS[type(chosen)](run, chosen)
+    return replace(result, engine_settings=chosen, nullspace_velocity_damping=nullspace_velocity_damping)
 
 
 @dataclass(frozen=True)
@@ -342,7 +343,7 @@ def _run_builtin(run: Run, engine: BuiltinEngine) -> SimulationResult:
         speed=np.linalg.norm(qd, axis=1), torque_norm=np.linalg.norm(torque, axis=1),
         task_error=np.linalg.norm(error, axis=1), arc_length=y[:, 2 * n], torque_limit_violations=violations,
         steps=steps, evaluations=int(solver.nfev), position_error=position_error,
-        orientation_error=orientation_error, feedback_gains=gains, task_tolerance=tolerance,
+        orientation_error=orientation_error, feedback_gains=gains, task_tolerance=tolerance, controller=ctl,
     )
 
 

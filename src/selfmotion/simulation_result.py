@@ -7,8 +7,8 @@ integration) and :mod:`selfmotion.engines.mujoco`. Importable from
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import NamedTuple
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -81,6 +81,11 @@ class SimulationResult:
             torque controller (which has its own task gains).
         task_tolerance: ``(m, rad)``: the largest errors of a held tip; a run
             past either has a :attr:`task_warning`.
+        engine_settings: the engine object the run used, with its options
+            (:class:`~selfmotion.engines.choice.BuiltinEngine` or ``MujocoEngine``), as :func:`simulate` records it.
+        controller: the controller object the run stepped (its options are its attributes), as
+            :func:`simulate` records it; ``None`` for a result built by hand.
+        nullspace_velocity_damping: the gain of the ``null-space-damping`` scheme the run had, 1/s.
     """
 
     scheme: str
@@ -103,6 +108,9 @@ class SimulationResult:
     engine: str = "builtin"
     feedback_gains: tuple[Array, Array] | None = None
     task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE
+    engine_settings: Any = field(default=None, repr=False, compare=False)
+    controller: Any = field(default=None, repr=False, compare=False)
+    nullspace_velocity_damping: float | None = None
 
     @property
     def diverged(self) -> bool:

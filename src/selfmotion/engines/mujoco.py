@@ -218,6 +218,7 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
                                       sorted(violations.items(), key=lambda item: (item[1], item[0]))),
         steps=steps, evaluations=evaluations, engine="mujoco", position_error=position_error,
         orientation_error=orientation_error, feedback_gains=feedback_gains, task_tolerance=task_tolerance,
+        controller=ctl,
     )
 
 
