@@ -273,6 +273,7 @@ class _Fixed:
         return self.args
 
 
+@pytest.mark.slow  # a CLI subprocess, 2.5 s
 def test_sigterm_during_a_simulation_keeps_the_partial_csv_and_exits_143(tmp_path):
     """SIGTERM (a scheduler's stop, `kill`) is cleaned up as Ctrl-C: the series so far is written, status 143."""
     import signal

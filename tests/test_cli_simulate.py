@@ -236,6 +236,7 @@ def test_the_samples_budget_names_the_option_that_lifts_it(capsys, monkeypatch):
     assert len(data["t"]) == 21
 
 
+@pytest.mark.slow  # a CLI subprocess, 2.5 s
 def test_sigint_during_a_long_simulation_writes_the_partial_csv(tmp_path):
     """A real Ctrl-C (SIGINT) to the process, not a monkeypatched one."""
     import os
