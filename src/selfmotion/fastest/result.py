@@ -50,7 +50,7 @@ class Baselines:
     pseudoinverse_torque_ratio: float | None
 
     def summary(self) -> dict[str, Any]:
-        """The JSON record (the keys are :class:`FastestSelfMotion.summary`'s of the same name)."""
+        """The JSON record (the same keys as in :meth:`FastestSelfMotion.summary`)."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
