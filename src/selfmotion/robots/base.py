@@ -169,6 +169,14 @@ class Arm(TaskDimensions, Protocol):
     def gravity(self, q: ArrayLike) -> Array:
         """Gravity torques ``g(q)``, shape (n,), N m."""
 
+    def with_limits(self, **limits: ArrayLike | float | None) -> Arm:
+        """A copy with new joint limits: the keywords of :meth:`JointLimits.updated` (``lower``, ``upper`` in rad
+        or m, ``velocity`` in rad/s, ``effort`` in N m; ``None`` keeps a field). The one way to change limits."""
+
+    def with_gravity(self, gravity: Any) -> Arm:
+        """A copy with another gravity, m/s^2 (a number is a magnitude along the arm's own down axis: -y for a
+        planar arm, -z for a URDF arm; a URDF arm also takes a world 3-vector)."""
+
 
 def inverse_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
     """Joint torques ``tau = H qdd + c + g`` (7), N m (batched where the arm is)."""
