@@ -187,7 +187,7 @@ def test_the_optimal_profile_touches_the_maximum_velocity_curve(paper, curve, st
 
 def test_constant_speed_is_the_papers_kinetic_limit_along_the_path(paper, curve, e_to_e):
     limited = paper.with_limits(effort=PAPER_LIMITS)
-    along = sm.kinetics(limited, e_to_e.q).max_speed.overall
+    along = sm.kinetics_batch(limited, e_to_e.q).max_speed.overall
     assert e_to_e.constant_speed == pytest.approx(float(np.min(along)), rel=1e-9)
     assert e_to_e.cruise_time == pytest.approx(e_to_e.distance / e_to_e.constant_speed)
     assert e_to_e.time < e_to_e.constant_speed_time
@@ -430,3 +430,18 @@ def test_a_profile_at_the_solver_bound_is_refused(paper, curve, monkeypatch):
     monkeypatch.setattr(fastest_solve, "SOLVER_SQUARED_SPEED_CAP", 1.0)
     with pytest.raises(fastest_solve.SolverRangeError, match="internal bound"):
         fastest_self_motion(paper, curve, distance=1.0, torque_limit=PAPER_LIMITS, grid_points=50)
+
+
+def test_the_baselines_are_a_sub_record_and_the_json_keeps_its_flat_keys(e_to_e):
+    from dataclasses import fields
+
+    from selfmotion.fastest import Baselines, FastestSelfMotion
+
+    assert type(e_to_e.baselines) is Baselines
+    assert len(fields(FastestSelfMotion)) == 31  # 36 before, six baselines in one record
+    summary = e_to_e.summary(profile=False)
+    for name in ("constant_speed", "cruise_time", "constant_speed_time", "pseudoinverse_speed", "pseudoinverse_time",
+                 "pseudoinverse_torque_ratio"):
+        assert getattr(e_to_e, name) == getattr(e_to_e.baselines, name)
+        assert summary[name] == summary["baselines"][name] == getattr(e_to_e.baselines, name)
+    assert e_to_e.baselines.cruise_time == pytest.approx(e_to_e.distance / e_to_e.baselines.constant_speed)

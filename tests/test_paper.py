@@ -13,7 +13,7 @@ import pytest
 
 from selfmotion import trace, trace_all
 from selfmotion.cli import build_parser, main
-from selfmotion.kinetics import kinetics
+from selfmotion.pointwise import kinetics
 from selfmotion.paper import PaperSettings, distinct_singular_points, rolled_curve
 from selfmotion.robots.planar import paper_arm
 
@@ -393,7 +393,7 @@ def test_an_interrupted_paper_leaves_the_folder_as_it_was(output, tmp_path, caps
     import importlib
     import shutil
 
-    module = importlib.import_module("selfmotion.paper.reproduce")  # the module, not the function it exports
+    module = importlib.import_module("selfmotion.paper.reproduction")  # the module, not the function it exports
 
     # A finished run's folder, with a file of the user's own.
     out = tmp_path / "paper"

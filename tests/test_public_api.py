@@ -28,7 +28,9 @@ def _modules_after(statement: str) -> set[str]:
 
 def test_importing_selfmotion_imports_neither_matplotlib_nor_pinocchio():
     loaded = _modules_after("import selfmotion")
-    assert "selfmotion" in loaded and "selfmotion.kinetics" in loaded
+    assert "selfmotion" in loaded and "selfmotion.pointwise.evaluate" not in loaded  # every name on first use
+    loaded = _modules_after("import selfmotion; selfmotion.kinetics")
+    assert "selfmotion.pointwise.evaluate" in loaded
     assert not {name for name in loaded if name.split(".")[0] in ("matplotlib", "pinocchio", "plotly", "scipy")}
 
 
@@ -64,11 +66,15 @@ def test_the_error_classes_are_all_selfmotion_errors():
 
 
 def test_atlas_and_kinetics_are_the_functions_whatever_was_imported_first():
-    import selfmotion.atlas.run  # noqa: F401 - a submodule import must not rebind the top-level names
-    import selfmotion.kinetics  # noqa: F401
+    import selfmotion.atlases.run  # noqa: F401 - a submodule import must not rebind the top-level names
+    import selfmotion.pointwise.evaluate  # noqa: F401
 
-    assert selfmotion.atlas is sys.modules["selfmotion.atlas.run"].atlas
-    assert selfmotion.kinetics is sys.modules["selfmotion.kinetics"].kinetics
+    assert not hasattr(sys.modules["selfmotion"], "__path__") or "kinetics" not in {
+        info.name for info in __import__("pkgutil").iter_modules(selfmotion.__path__)}  # no module named like it
+    assert "atlas" not in {info.name for info in __import__("pkgutil").iter_modules(selfmotion.__path__)}
+
+    assert selfmotion.atlas is sys.modules["selfmotion.atlases.run"].atlas
+    assert selfmotion.kinetics is sys.modules["selfmotion.pointwise.evaluate"].kinetics
 
 
 def test_unknown_names_raise_attribute_error():
@@ -115,3 +121,10 @@ def test_no_module_imports_a_private_name_of_another():
                 offenders += [f"{path.relative_to(ROOT)}:{node.lineno}: {alias.name}" for alias in node.names
                               if alias.name.startswith("_") and not alias.name.startswith("__")]
     assert not offenders, offenders
+
+
+def test_every_public_name_is_in_the_glossary():
+    text = (ROOT / "docs" / "conventions.md").read_text()
+    glossary = text[text.index("## Glossary"):]
+    missing = [name for name in selfmotion.__all__ if name != "__version__" and f"sm.{name}" not in glossary]
+    assert not missing, f"docs/conventions.md's glossary does not list: {missing}"

@@ -7,12 +7,14 @@ integration) and :mod:`selfmotion.engines.mujoco`. Importable from
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from .typing import Array
+from .controllers import TORQUE_CONTROLLERS
+from .robots.base import Arm
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "DEFAULT_TASK_TOLERANCE", "task_error_parts"]
 
@@ -21,7 +23,7 @@ __all__ = ["SimulationResult", "TorqueLimitViolation", "DEFAULT_TASK_TOLERANCE",
 DEFAULT_TASK_TOLERANCE = (1e-3, 1e-2)
 
 
-def task_error_parts(arm: Any, errors: Array) -> tuple[Array, Array | None]:
+def task_error_parts(arm: Arm, errors: Array) -> tuple[Array, Array | None]:
     """Position (m) and orientation (rad) norms of the task-error rows ``errors`` (T, m).
 
     A pose task (``arm.task_kind == "pose"``) has rows ``[p* - p; log3(R* R^T)]``: the
@@ -79,6 +81,11 @@ class SimulationResult:
             torque controller (which has its own task gains).
         task_tolerance: ``(m, rad)``: the largest errors of a held tip; a run
             past either has a :attr:`task_warning`.
+        engine_settings: the engine object the run used, with its options
+            (:class:`~selfmotion.engines.choice.BuiltinEngine` or ``MujocoEngine``), as :func:`simulate` records it.
+        controller: the controller object the run stepped (its options are its attributes), as
+            :func:`simulate` records it; ``None`` for a result built by hand.
+        nullspace_velocity_damping: the gain of the ``null-space-damping`` scheme the run had, 1/s.
     """
 
     scheme: str
@@ -101,6 +108,9 @@ class SimulationResult:
     engine: str = "builtin"
     feedback_gains: tuple[Array, Array] | None = None
     task_tolerance: tuple[float, float] = DEFAULT_TASK_TOLERANCE
+    engine_settings: Any = field(default=None, repr=False, compare=False)
+    controller: Any = field(default=None, repr=False, compare=False)
+    nullspace_velocity_damping: float | None = None
 
     @property
     def diverged(self) -> bool:
@@ -144,7 +154,6 @@ class SimulationResult:
             parts.append(f"orientation error {worst:.3g} rad > {orientation:g} rad")
         if not parts:
             return None
-        from .controllers import TORQUE_CONTROLLERS
 
         remedy = ("a stiffer task spring (stiffness, --stiffness)" if self.scheme in TORQUE_CONTROLLERS
                   else "stiffer task feedback (feedback_gains, --feedback)")

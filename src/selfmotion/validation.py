@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import warnings
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -116,3 +119,26 @@ def _bytes(count: float) -> str:
         if count >= size:
             return f"{count / size:.3g} {unit}"
     return f"{count / 1e3:.3g} kB"
+
+
+def as_gravity_vector(gravity: ArrayLike | float) -> NDArray[np.float64]:
+    """Gravity in world axes (3,), m/s^2, from a 3-vector or a magnitude (a number: along -z)."""
+    try:
+        vector = np.asarray(gravity, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"gravity is a number or a 3-vector in m/s^2, got {gravity!r}") from None
+    if vector.ndim == 0:
+        vector = np.array([0.0, 0.0, -float(vector)]) + 0.0  # + 0.0: no negative zero
+    return as_vector(vector, 3, "gravity")
+
+
+def renamed_keyword(options: dict[str, Any], old: str, new: str, value: Any, default: Any) -> Any:
+    """The value of keyword ``new``, or of its deprecated old name ``old`` popped from ``options`` (with a
+    ``DeprecationWarning``); both given is an :class:`~selfmotion.errors.InvalidInputError`."""
+    if old not in options:
+        return value
+    old_value = options.pop(old)
+    if value is not default and value != default:
+        raise InvalidInputError(f"give {new}= only ({old}= is its old name)")
+    warnings.warn(f"the keyword {old}= is now {new}=; the old name will be removed", DeprecationWarning, stacklevel=3)
+    return old_value

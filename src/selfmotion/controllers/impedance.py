@@ -12,7 +12,7 @@ robot's code: the Franka example controllers, exactly as written, are the preset
   the error quaternion's vector part ``sin(theta/2) a`` (what Franka's code uses; see
   :mod:`~selfmotion.controllers.orientation`). World axes, like ``J``.
 * ``(J^T)^# = (J J^T + lambda^2 I)^-1 J`` with ``lambda = projector_damping`` (default 0: the exact
-  kinematic projector ``I - J^T (J^+)^T`` of THEORY.md; Franka's code damps with 0.2). The projector
+  kinematic projector ``I - J^T (J^+)^T``, docs/controllers.md; Franka's code damps with 0.2). The projector
   is not dynamically consistent: a posture torque far from ``q_n`` pushes the tip (the task spring then
   balances it). A null-space velocity ``qd = s u`` is projected exactly (``J u = 0``) either way.
 * ``K``, ``D`` (N/m, N s/m for positions; N m/rad, N m s/rad for orientation), ``D`` default ``2 sqrt(K)``
@@ -34,13 +34,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
-from ..kernels import COMPENSATION_CODES, impedance_step
+from .law_kernels import COMPENSATION_CODES, impedance_step
 from ..linalg import pseudoinverse
 from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, checked_step, cholesky, cholesky_solve, forward_acceleration,
                    gain_vector, non_negative)
 from .nullspace_law import NullspaceLaw
 from .orientation import quaternion_error, target_rotation
 from .terms import compensation, model_terms
+from ..robots.base import Arm
 
 #: The orientation errors of option ``orientation_error`` (:mod:`~selfmotion.controllers.orientation`).
 ORIENTATION_ERRORS = ("log", "quaternion")
@@ -72,7 +73,7 @@ class CartesianImpedanceController:
 
     name = "cartesian-impedance"
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  stiffness: ArrayLike | None = None, task_damping: ArrayLike | None = None,
                  nullspace_stiffness: float = 0.0, nullspace_damping: float | None = None,
                  posture: ArrayLike | None = None, compensate_coriolis: bool = True,

@@ -8,7 +8,7 @@ operational space formulation", IEEE J. Robotics and Automation 3(1), 1987. The 
     tau    = J^T F + (I - J^T Jbar^T) tau_0 [+ g]
 
 * ``e = task_error(q, x)`` is *target minus current* (so ``+K e``; in Franka's
-  sign ``e_F = -e`` this is THEORY.md's ``-K e_F``); ``K`` (1/s^2) and ``D`` (1/s)
+  sign ``e_F = -e`` this is Franka's ``-K e_F``, docs/controllers.md); ``K`` (1/s^2) and ``D`` (1/s)
   are acceleration gains (they multiply ``Lambda``), default 100 and 20 (critical).
 * ``Lambda (... - Jdot qd) + mu`` is Khatib's task-space Coriolis/centrifugal
   force ``Lambda (J H^-1 c - Jdot qd)``: with the model exact the task obeys
@@ -29,10 +29,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import SingularConfigurationError
-from ..kernels import operational_space_step
+from .law_kernels import operational_space_step
 from .base import checked_step, Array, PostureLaw, TaskReference, TaskTrajectory, cholesky, cholesky_solve, gain_vector
 from .nullspace_law import NullspaceLaw
 from .terms import model_terms
+from ..robots.base import Arm
 
 #: Default task gains: stiffness 1/s^2 and damping 1/s (critically damped, 10 rad/s).
 DEFAULT_GAINS = (100.0, 20.0)
@@ -56,7 +57,7 @@ class OperationalSpaceController:
 
     name = "operational-space"
 
-    def __init__(self, arm: Any, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, *, task: TaskTrajectory | None = None, target: Any = None,
                  stiffness: ArrayLike | None = None, task_damping: ArrayLike | None = None,
                  nullspace_stiffness: float = 0.0, nullspace_damping: float | None = None,
                  posture: ArrayLike | None = None, compensate_coriolis: bool = True,

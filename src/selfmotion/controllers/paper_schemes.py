@@ -32,8 +32,9 @@ from scipy.linalg import lapack
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..linalg import RANK_TOLERANCE, torque_minimizing_inverse
 from .base import checked_step, Array, TaskReference, cholesky, cholesky_solve, TaskTrajectory, feedback_pair, non_negative
-from ..kernels import LAW_CODES, redundancy_one_step
+from .law_kernels import LAW_CODES, redundancy_one_step
 from .terms import model_terms
+from ..robots.base import Arm
 
 _dgeqrf, _dorgqr, _dtrtrs = lapack.dgeqrf, lapack.dorgqr, lapack.dtrtrs
 #: Where min |r_ii| / max |r_ii| of the QR of J^T is at or below this, the SVD decides the rank.
@@ -55,7 +56,7 @@ class SchemeController:
         damping: the gain ``K`` of ``null-space-damping``, 1/s.
     """
 
-    def __init__(self, arm: Any, scheme: str, *, task: TaskTrajectory | None = None, target: Any = None,
+    def __init__(self, arm: Arm, scheme: str, *, task: TaskTrajectory | None = None, target: Any = None,
                  feedback_gains: Sequence[ArrayLike] | None = None, damping: float = 1.0) -> None:
         if scheme not in PAPER_SCHEMES:
             raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(PAPER_SCHEMES)}")
@@ -127,7 +128,7 @@ class SchemeController:
 
     def _compiled_step(self, q: Array, qd: Array, J: Array, bias: Array, H: Array, nonlinear: Array, x: Any,
                        xd: Array, xdd: Array) -> Array | None:
-        """The r = 1 closed-form laws in one call (:func:`selfmotion.kernels.redundancy_one_step`); ``None``
+        """The r = 1 closed-form laws in one call (:func:`selfmotion.controllers.law_kernels.redundancy_one_step`); ``None``
         where ``J`` is near rank loss (``s_min <= 1e-10 s_max``) or the rotations did not converge: the
         NumPy path then decides (and raises for a rank below m)."""
         error = self._still if self.gains is None else self._terms.task_error(q, x, self._held)

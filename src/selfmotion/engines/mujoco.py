@@ -34,12 +34,13 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError, SelfMotionError
 from ..linalg import oriented_null_vector
-from ..simulation_result import DEFAULT_TASK_TOLERANCE, task_error_parts
+from .._progress import time_progress_bar
+from ..simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from ..validation import as_positive, as_vector, check_memory
+from .choice import DEFAULT_SUBSTEPS  # noqa: F401 - default physics steps per control period, re-exported
 from .mujoco_model import Array, build_mujoco_arm
+from ..robots.base import Arm
 
-#: Default number of physics steps per control period.
-DEFAULT_SUBSTEPS = 2
 
 #: Bytes kept per control update and joint (t, q, qd, tau, qdd and the arc-length rate: about 4 n + 3 floats,
 #: with a copy of each while the output grid is formed).
@@ -87,7 +88,7 @@ class _Series:
     qdd = property(lambda self: self._kept("qdd"))
 
 
-def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration: float, *,
+def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration: float, *,
                     control_rate: float = 1000.0, physics_substeps: int = DEFAULT_SUBSTEPS,
                     speed_cap: float = 100.0, torque_cap: float = 1e6, samples: int = 501,
                     progress: bool | None = False, commanded: Callable[[float], tuple[Any, Array, Array]] | None = None,
@@ -114,9 +115,6 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
         task_tolerance: ``(m, rad)`` past which the result flags a drifting tip.
     """
     import mujoco
-
-    from ..simulation_result import SimulationResult, TorqueLimitViolation
-    from ._builtin import time_progress_bar
 
     q0, qd0 = as_vector(q0, arm.n, "q0"), as_vector(qd0, arm.n, "qd0")
     duration = as_positive(duration, "duration")
@@ -220,6 +218,7 @@ def simulate_mujoco(arm: Any, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
                                       sorted(violations.items(), key=lambda item: (item[1], item[0]))),
         steps=steps, evaluations=evaluations, engine="mujoco", position_error=position_error,
         orientation_error=orientation_error, feedback_gains=feedback_gains, task_tolerance=task_tolerance,
+        controller=ctl,
     )
 
 
@@ -261,7 +260,7 @@ def _interpolate(grid: Array, t: Array, values: Array) -> Array:
     return np.column_stack([np.interp(grid, t, values[:, j]) for j in range(values.shape[1])])
 
 
-def _arc_length(arm: Any, t: Array, q: Array, qd: Array) -> Array:
+def _arc_length(arm: Arm, t: Array, q: Array, qd: Array) -> Array:
     """``sigma(t)``: trapezoid of ``u(q) . qd`` (r = 1) or of ``|qd|``, over the control samples, rad."""
     if arm.n - arm.m == 1:
         try:

@@ -32,9 +32,13 @@ import numpy as np
 from scipy.interpolate import BPoly, CubicSpline
 from toppra.interpolator import AbstractGeometricPath
 
+from ..curve import SelfMotionCurve
 from ..errors import SingularConfigurationError
 from ..ik import project_to_task
+from ..pointwise import kinetics_batch
+from ..robots.planar import PlanarArm
 from ..typing import Array
+from ..robots.base import Arm
 
 
 
@@ -46,7 +50,7 @@ class CurveSpline:
     so ``sigma`` may run past either end (more laps, or backwards).
     """
 
-    def __init__(self, curve: Any) -> None:
+    def __init__(self, curve: SelfMotionCurve) -> None:
         arcs, q = np.asarray(curve.arc_length, dtype=float), np.asarray(curve.q, dtype=float)
         self.closed = bool(curve.closed)
         self.length = float(curve.length)
@@ -102,11 +106,9 @@ class PathGrid:
         return np.einsum("kij,kj->ki", self.inertia, self.tangent)
 
 
-def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sign: float, distance: float,
+def build_grid(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, start_sigma: float, sign: float, distance: float,
                points: int, start_q: Array | None, end_q: Array | None) -> PathGrid:
     """Project ``points + 1`` equally spaced curve points onto the task and take the kinetics there."""
-    from .. import kinetics
-
     sigma = start_sigma + sign * distance * np.linspace(0.0, 1.0, points + 1)
     target = curve.target
     projected = [project_to_task(arm, row, target, max_iterations=8) for row in spline(sigma)]
@@ -117,7 +119,7 @@ def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, si
             q[index] = given
             task_error[index] = np.linalg.norm(arm.task_error(given, target))
     try:
-        kin = kinetics(arm, q, joint_limits="ignore")
+        kin = kinetics_batch(arm, q, joint_limits="ignore")
     except SingularConfigurationError as exc:
         raise SingularConfigurationError(
             f"the path passes through or next to a singular configuration ({exc}); "
@@ -136,9 +138,7 @@ def build_grid(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, si
                     gravity_torque=np.asarray(kin.torque_gravity, dtype=float))
 
 
-def _batched(arm: Any) -> bool:
-    from ..robots.planar import PlanarArm
-
+def _batched(arm: Arm) -> bool:
     return isinstance(arm, PlanarArm)
 
 

@@ -35,7 +35,10 @@ from typing import Any, Iterator
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidInputError, RedundancyError, SelfMotionError
+from ..curve import SelfMotionCurve
+from ..errors import InvalidInputError, RedundancyError, SolverRangeError
+from ..tracing import trace
+from ..travel import DIRECTIONS
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
                           velocity_bound)
@@ -43,11 +46,13 @@ from .names import option
 from .path import CurveSpline, PathGrid, SelfMotionPath, build_grid
 from .sizing import check_grid_points, grid_intervals
 from .stretch import place, refuse_singular_points, sign_of_u_along_arc, travel_to
-from .result import ACTIVE_TOLERANCE, FastestSelfMotion, InfeasibleMotionError
+from .result import ACTIVE_TOLERANCE, Baselines, FastestSelfMotion, InfeasibleMotionError
 from ..typing import Array
+from ..robots.base import Arm
 
 
-DIRECTIONS = ("+", "-", "shorter")
+#: The directions of travel :func:`fastest_self_motion` takes: those of :mod:`selfmotion.travel`, or "shorter".
+FASTEST_DIRECTIONS = (*DIRECTIONS, "shorter")
 
 #: toppra's Seidel solver caps ``s_dot^2`` in its parameterization at this (``s_dot <= 1e4``; measured on
 #: toppra 0.6.10, and checked by a test).
@@ -56,12 +61,8 @@ SOLVER_SQUARED_SPEED_CAP = 1e8
 CAP_MARGIN = 0.25
 
 
-class SolverRangeError(SelfMotionError):
-    """The limits span more orders of magnitude along the path than toppra's internal speed bound can hold."""
-
-
 def fastest_self_motion(
-    arm: Any,
+    arm: Arm,
     curve_or_q: Any,
     start: ArrayLike | float | None = None,
     end: ArrayLike | float | None = None,
@@ -114,14 +115,12 @@ def fastest_self_motion(
         WorkEstimateError: the travel needs more than 100000 grid intervals and not ``allow_long``.
         SolverRangeError: the optimal profile reaches toppra's internal speed bound even in scaled units.
     """
-    from .. import trace
-
     if arm.n - arm.m != 1:
         raise RedundancyError(
             f"{arm.name} has redundancy r = {arm.n - arm.m}; the fastest self-motion needs r = 1 "
             "(a one-dimensional self-motion curve to travel along)")
-    if direction not in DIRECTIONS:
-        raise InvalidInputError(f"direction must be one of {', '.join(DIRECTIONS)}; got {direction!r}")
+    if direction not in FASTEST_DIRECTIONS:
+        raise InvalidInputError(f"direction must be one of {', '.join(FASTEST_DIRECTIONS)}; got {direction!r}")
     check_grid_points(grid_points)
     speeds = [_speed(start_speed, "start_speed"), _speed(end_speed, "end_speed")]
     limits = {
@@ -170,7 +169,7 @@ def _speed(value: float, name: str) -> float:
     return speed
 
 
-def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None], speeds: list[float],
+def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, Array | None], speeds: list[float],
            start_sigma: float, direction: str, spline: CurveSpline) -> FastestSelfMotion:
     import toppra.algorithm
 
@@ -241,8 +240,9 @@ def _solve(arm: Any, curve: Any, grid: PathGrid, limits: dict[str, Array | None]
         max_torque_ratio=profile["ratio"]["torque"],
         max_velocity_ratio=None if velocity_limit is None else float(np.max(np.abs(profile["qd"]) / velocity_limit)),
         max_acceleration_ratio=profile["ratio"]["acceleration"], max_task_error=float(np.max(task_errors)),
-        constant_speed=constant_speed, cruise_time=float(arc[-1] / constant_speed), constant_speed_time=constant_time,
-        pseudoinverse_speed=pinv_speed, pseudoinverse_time=pinv_time, pseudoinverse_torque_ratio=pinv_ratio,
+        baselines=Baselines(constant_speed=constant_speed, cruise_time=float(arc[-1] / constant_speed),
+                            constant_speed_time=constant_time, pseudoinverse_speed=pinv_speed,
+                            pseudoinverse_time=pinv_time, pseudoinverse_torque_ratio=pinv_ratio),
         path=path,
     )
 

@@ -15,12 +15,14 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .names import option
+from ..curve import SelfMotionCurve
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..ik import project_to_task
-from ..robots.base import wrap_angles
+from ..robots.base import Arm, wrap_angles
 from ..validation import as_vector
 from .path import CurveSpline
 from ..typing import Array
+from ..linalg import generalized_cross_product
 
 
 #: A configuration counts as on the curve within this distance (rad) of it.
@@ -29,7 +31,7 @@ ON_CURVE_TOLERANCE = 1e-5
 ON_TARGET_TOLERANCE = 1e-6
 
 
-def place(arm: Any, curve: Any, spline: CurveSpline, where: Any, name: str,
+def place(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, where: Any, name: str,
            default: tuple[float, Array | None] | None = None) -> tuple[float, Array | None]:
     """``(sigma, q or None)`` of a point given as a configuration or as an arc-length coordinate."""
     if where is None:
@@ -74,10 +76,8 @@ def place(arm: Any, curve: Any, spline: CurveSpline, where: Any, name: str,
     return sigma, unwrapped
 
 
-def sign_of_u_along_arc(arm: Any, q: Array, tangent: Array) -> float:
+def sign_of_u_along_arc(arm: Arm, q: Array, tangent: Array) -> float:
     """+1 if the curve's increasing arc length runs along the oriented null vector u at ``q``, else -1."""
-    from ..linalg import generalized_cross_product
-
     return 1.0 if float(generalized_cross_product(arm.jacobian(q)) @ tangent) >= 0.0 else -1.0
 
 
@@ -85,7 +85,7 @@ def sign_of_u_along_arc(arm: Any, q: Array, tangent: Array) -> float:
 MAX_LAPS = 1000
 
 
-def travel_to(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sign_of_u: float, end: Any,
+def travel_to(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, start_sigma: float, sign_of_u: float, end: Any,
             direction: str, distance: float | None, loop: bool) -> tuple[float, float, Array | None]:
     """``(sign in the curve's arc length, distance travelled, end configuration or None)``."""
     given = sum([end is not None, distance is not None, bool(loop)])
@@ -138,7 +138,7 @@ def travel_to(arm: Any, curve: Any, spline: CurveSpline, start_sigma: float, sig
     return sign, travel, end_q
 
 
-def _check_open_range(curve: Any, start_sigma: float, sign: float, travel: float) -> None:
+def _check_open_range(curve: SelfMotionCurve, start_sigma: float, sign: float, travel: float) -> None:
     if curve.closed:
         return
     reached = start_sigma + sign * travel
@@ -147,7 +147,7 @@ def _check_open_range(curve: Any, start_sigma: float, sign: float, travel: float
                                 f"the requested distance: at most {curve.length - start_sigma if sign > 0 else start_sigma:.6g} rad")
 
 
-def refuse_singular_points(curve: Any, start_sigma: float, sign: float, travel: float) -> None:
+def refuse_singular_points(curve: SelfMotionCurve, start_sigma: float, sign: float, travel: float) -> None:
     for point in curve.singular_points:
         ahead = sign * (point.arc_length - start_sigma)
         if curve.closed:

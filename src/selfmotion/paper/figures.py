@@ -16,6 +16,7 @@ from ..typing import Array
 from .curves import curve_kinetics
 from .results import ChosenPoint
 from .settings import DIRECTIONS, VIEW_321, PaperSettings
+from ..robots.base import Arm
 
 
 def _q_columns(prefix: str = "q") -> list[str]:
@@ -23,7 +24,7 @@ def _q_columns(prefix: str = "q") -> list[str]:
 
 
 def _curve_rows(family: Mapping[float, Sequence[SelfMotionCurve]], view: Any | None) -> tuple[list[str], list[list[Any]]]:
-    from ..plotting.joint_space import view_plane_coordinates, wrap_degrees
+    from ..plotting.joint_view import view_plane_coordinates, wrap_degrees
 
     header = ["target_x", "curve", "sample", "arc_length"] + _q_columns() + _q_columns("q_deg_wrapped_") + ["segment"]
     if view is not None:
@@ -44,7 +45,7 @@ def _curve_rows(family: Mapping[float, Sequence[SelfMotionCurve]], view: Any | N
 
 
 def _point_rows(points: Sequence[tuple[float, int, str, str, float, Array]]) -> tuple[list[str], list[list[Any]]]:
-    from ..plotting.joint_space import wrap_degrees
+    from ..plotting.joint_view import wrap_degrees
 
     header = ["target_x", "curve", "label", "kind", "arc_length"] + _q_columns() + _q_columns("q_deg_wrapped_")
     rows = [[x, index, label, kind, arc, *map(float, q), *map(float, wrap_degrees(q))]
@@ -70,7 +71,7 @@ class FigureWriter:
         plt.close(figure)
         return names
 
-    def animation(self, arm: Any, Q: Any, name: str, times: Any = None, title: str | None = None) -> str:
+    def animation(self, arm: Arm, Q: Any, name: str, times: Any = None, title: str | None = None) -> str:
         """A small GIF of ``arm`` along ``Q`` (``GIF_FPS`` frames per second for ``GIF_DURATION`` s, ``GIF_SIZE``)."""
         from ..robot_view import save_animation
 
@@ -88,7 +89,7 @@ class FigureWriter:
 def _family_members(family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings) -> list[Any]:
     import matplotlib.pyplot as plt
 
-    from ..plotting.joint_space import FamilyMember
+    from ..plotting.joint_view import FamilyMember
 
     colors = plt.get_cmap("viridis")
     targets = sorted(settings.targets)
@@ -104,12 +105,8 @@ def _family_members(family: Mapping[float, Sequence[SelfMotionCurve]], settings:
 
 def figure_2_and_3(writer: FigureWriter, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings,
                    singular: Mapping[str, Array]) -> dict[str, dict[str, str]]:
-    from ..plotting.joint_space import (
-        VIEW_OBLIQUE,
-        PointMark,
-        plot_curve_family,
-        view_angles,
-    )
+    from ..plotting.joint_curves import VIEW_OBLIQUE, plot_curve_family
+    from ..plotting.joint_view import PointMark, view_angles
 
     members = _family_members(family, settings)
     s_marks = [PointMark(label, q, "singular") for label, q in singular.items()]
@@ -161,11 +158,8 @@ def figure_4(writer: FigureWriter, curve: SelfMotionCurve, speed: float, setting
 
 
 def figure_5(writer: FigureWriter, family: Mapping[float, Sequence[SelfMotionCurve]], settings: PaperSettings) -> dict[str, str]:
-    from ..plotting.joint_space import (
-        PointMark,
-        plot_torque_reducing_direction,
-        wrap_degrees,
-    )
+    from ..plotting.joint_curves import plot_torque_reducing_direction
+    from ..plotting.joint_view import PointMark, wrap_degrees
 
     curves = [(x, c) for x in sorted(settings.targets) for c in family[x]]
     marks = [PointMark(m.label, m.q, m.kind) for _, c in curves for m in c.stable_points + c.unstable_points]
@@ -195,7 +189,8 @@ def figure_simulation(writer: FigureWriter, stem: str, point: str, chosen: Chose
                       title: str) -> dict[str, str]:
     from ..plotting.simulation import plot_simulation_comparison
 
-    grouped = {d: {s: runs[(point, d, s)] for s in settings.schemes} for d in DIRECTIONS}
+    grouped: dict[str, dict[str, SimulationResult]] = {d: {s: runs[(point, d, s)] for s in settings.schemes}
+                                                       for d in DIRECTIONS}
     long_run = chosen.duration > 12.0
     # A long run (to a divergence) spans decades: log axes, and a zoom on its first seconds.
     figure = plot_simulation_comparison(grouped, title=title, reference={"speed": settings.speed},

@@ -23,16 +23,13 @@ Conventions, shared by every model:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, TaskDimensions
 from ..typing import Array
-
-if TYPE_CHECKING:
-    from ..kinetics import Kinetics, KineticsBatch
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,15 +97,31 @@ class JointLimits:
                   for name in ("lower", "upper", "velocity", "effort")}
         return JointLimits.create(n, **merged)
 
-    def within_position(self, q: ArrayLike) -> NDArray[np.bool_]:
-        """Whether each configuration (last axis = joints) is inside the position limits."""
+    def outside(self, q: ArrayLike, wrap: ArrayLike | None = None) -> NDArray[np.bool_]:
+        """Which joints of each configuration (last axis = joints) are outside the position limits: the one
+        joint-limit check (shape of ``q``).
+
+        ``wrap`` (a mask of joints, e.g. an arm's ``revolute``): those joints are angles compared modulo
+        2 pi, so that an unwrapped angle ``q_i + 2 pi k`` of a traced curve is inside ``[lower_i, upper_i]``
+        if some shift by a multiple of 2 pi is (folded into ``[lower_i, lower_i + 2 pi)``, it is at most
+        ``upper_i``). Without ``wrap`` the values are compared as they are.
+        """
         q = np.asarray(q, dtype=float)
-        inside = np.ones(q.shape[:-1], dtype=bool)
+        if wrap is not None and self.lower is not None:
+            q = np.where(np.asarray(wrap, dtype=bool), self.lower + np.mod(q - self.lower, 2.0 * np.pi), q)
+        out = np.zeros(q.shape, dtype=bool)
         if self.lower is not None:
-            inside &= np.all(q >= self.lower, axis=-1)
+            out |= q < self.lower
         if self.upper is not None:
-            inside &= np.all(q <= self.upper, axis=-1)
-        return inside
+            out |= q > self.upper
+        return out
+
+    def within_position(self, q: ArrayLike, wrap: ArrayLike | None = None) -> NDArray[np.bool_]:
+        """Whether each configuration (last axis = joints) is inside the position limits (``wrap``: as
+        :meth:`outside`)."""
+        if self.lower is None and self.upper is None:
+            return np.ones(np.shape(q)[:-1], dtype=bool)
+        return np.asarray(~self.outside(q, wrap).any(axis=-1))
 
 
 @runtime_checkable
@@ -156,36 +169,13 @@ class Arm(TaskDimensions, Protocol):
     def gravity(self, q: ArrayLike) -> Array:
         """Gravity torques ``g(q)``, shape (n,), N m."""
 
+    def with_limits(self, **limits: ArrayLike | float | None) -> Arm:
+        """A copy with new joint limits: the keywords of :meth:`JointLimits.updated` (``lower``, ``upper`` in rad
+        or m, ``velocity`` in rad/s, ``effort`` in N m; ``None`` keeps a field). The one way to change limits."""
 
-class BatchedKinetics(Protocol):
-    """Optional capability of an arm with one degree of redundancy: self-motion kinetics of a batch.
-
-    :func:`selfmotion.kinetics` calls ``arm.closed_form_kinetics(q)`` for ``q`` of shape
-    ``(batch, n)`` when the arm has this method (:class:`~selfmotion.robots.PlanarArm` in closed
-    form, :class:`~selfmotion.robots.urdf.UrdfArm` vectorized over the batch), and evaluates
-    configuration by configuration otherwise.
-    """
-
-    def closed_form_kinetics(self, q: Array) -> "KineticsBatch":
-        """Every field of :class:`~selfmotion.kinetics.KineticsBatch` for validated ``q`` (batch, n).
-
-        Never raises for a singular row: it comes back NaN with ``singular`` True
-        (:func:`selfmotion.kinetics.with_singular_rows`); the caller decides.
-        """
-
-
-class FastKinetics(Protocol):
-    """Optional capability: self-motion kinetics of one configuration faster than the general path.
-
-    :func:`selfmotion.kinetics` calls ``arm.fast_kinetics(q, check_limits)`` for one ``q`` (n,)
-    when the arm has this method (e.g. :class:`~selfmotion.robots.urdf.UrdfArm`); it must give
-    the general path's values (to round-off), raise its ``SingularConfigurationError`` and, with
-    ``check_limits``, warn as :func:`selfmotion.joint_space.warn_outside_limits` does (the check
-    is then part of the fast path's own compiled work).
-    """
-
-    def fast_kinetics(self, q: Array, check_limits: bool = False) -> "Kinetics":
-        """:class:`~selfmotion.kinetics.Kinetics` at validated ``q`` (n,)."""
+    def with_gravity(self, gravity: Any) -> Arm:
+        """A copy with another gravity, m/s^2 (a number is a magnitude along the arm's own down axis: -y for a
+        planar arm, -z for a URDF arm; a URDF arm also takes a world 3-vector)."""
 
 
 def inverse_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:

@@ -17,8 +17,12 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..continuation import TraceOptions
+from .._version import __version__
 from ..errors import InvalidInputError, MissingDependencyError
+from ..io import OutputError, to_jsonable, write_bytes, write_csv, write_json
 from ..typing import Array
+from .layout import MANIFEST_NAME, METADATA_KEY, file_digest
+from .lock import locked_folder
 from .targets import target_coordinates
 
 #: Bumped when the chunk file layout or a column's meaning changes (old chunks are then recomputed).
@@ -178,7 +182,7 @@ class Atlas:
         fingerprint: SHA-256 of the arm and options (what resuming checks, with each chunk's targets).
         resumed: number of targets read back from chunk files instead of computed.
         files: the files written to ``out_dir`` (``None`` without one).
-        metadata: every setting behind the results (:func:`~selfmotion.atlas.metadata.run_metadata`),
+        metadata: every setting behind the results (:func:`~selfmotion.atlases.metadata.run_metadata`),
             stored with the tables.
     """
 
@@ -231,14 +235,11 @@ class Atlas:
         return dict(sorted(Counter(row.status for row in self.results).items()))
 
     def describe(self) -> dict[str, Any]:
-        """The settings stored with the written tables (see :mod:`selfmotion.atlas.metadata`).
+        """The settings stored with the written tables (see :mod:`selfmotion.atlases.metadata`).
 
-        ``metadata`` as :func:`~selfmotion.atlas.atlas` recorded it, or for an
+        ``metadata`` as :func:`~selfmotion.atlases.atlas` recorded it, or for an
         atlas built by hand the part known without the arm.
         """
-        from .. import __version__
-        from ..io import to_jsonable
-
         basic = {"format_version": FORMAT_VERSION, "selfmotion_version": __version__,
                  "fingerprint": self.fingerprint, "arm": self.arm_name, "task_kind": self.task_kind,
                  "targets": len(self.targets), "options": dataclasses.asdict(self.options),
@@ -256,12 +257,8 @@ class Atlas:
         the size and SHA-256 of each table: a folder with a manifest holds that
         run's tables, one without holds an unfinished write. A table of the other
         format left by an earlier run is removed. The folder is locked meanwhile
-        (:func:`~selfmotion.atlas.lock.locked_folder`).
+        (:func:`~selfmotion.atlases.lock.locked_folder`).
         """
-        from ..io import OutputError, write_bytes, write_csv, write_json
-        from .lock import locked_folder
-        from .metadata import MANIFEST_NAME, file_digest
-
         folder = Path(out_dir)
         fmt = resolve_table_format(table_format)
         metadata = self.describe()
@@ -313,8 +310,6 @@ def resolve_table_format(requested: str) -> str:
 def _parquet_bytes(table: Mapping[str, np.ndarray], names: Sequence[str], metadata: str) -> bytes:
     import pyarrow as pa
     import pyarrow.parquet as pq
-
-    from .metadata import METADATA_KEY
 
     buffer = pa.BufferOutputStream()
     columns = pa.table({name: table[name] for name in names})

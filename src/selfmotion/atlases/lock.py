@@ -8,7 +8,7 @@ while the second still holds the old one); it records who holds the lock, for
 the message of the run that is refused.
 
 The lock is re-entrant within one thread (``selfmotion atlas`` holds it around
-:func:`~selfmotion.atlas.atlas` and the map it draws afterwards); another thread
+:func:`~selfmotion.atlases.atlas` and the map it draws afterwards); another thread
 or process gets :class:`FolderInUseError` at once, it does not wait.
 """
 
@@ -22,13 +22,10 @@ import time
 from pathlib import Path
 from typing import IO, Iterator
 
+from ..errors import FolderInUseError  # noqa: F401 - re-exported: raised here
 from ..io import OutputError
 
 LOCK_NAME = ".atlas.lock"
-
-
-class FolderInUseError(OutputError):
-    """Another run is writing into this atlas folder."""
 
 
 _HELD: dict[str, tuple[int, int, IO[str]]] = {}  # folder -> (thread id, depth, open lock file)

@@ -9,7 +9,7 @@ times a set of tool orientations. Orientations are rotation matrices ``R``
   lattice, axis ``i``: ``z_i = 1 - (2 i + 1) / N``, azimuth ``i`` times the golden
   angle ``pi (3 - sqrt 5)``), each reached from ``"down"`` by the smallest
   rotation that turns ``-z`` into that axis (about ``x`` for the axis ``+z``);
-* a file of ``roll pitch yaw`` rows, rad (xyz Euler as :func:`~selfmotion.atlas.poses_at`;
+* a file of ``roll pitch yaw`` rows, rad (xyz Euler as :func:`~selfmotion.atlases.poses_at`;
   whitespace or comma separated, ``#`` starts a comment).
 
 Targets are ordered position-major: every orientation of the first position,
@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..robots.base import Arm
+from ..rotations import rpy_to_matrix
 from ..typing import Array
 from .targets import position_grid
 
@@ -73,12 +74,10 @@ def tool_axis_orientations(axes: ArrayLike) -> Array:
 
 def orientations_from_rpy(rpy: ArrayLike) -> Array:
     """Rotation matrices (K, 3, 3) from rows of roll, pitch, yaw (rad, xyz Euler)."""
-    from scipy.spatial.transform import Rotation
-
     angles = np.atleast_2d(np.asarray(rpy, dtype=float))
     if angles.ndim != 2 or angles.shape[1] != 3 or angles.shape[0] == 0 or not np.all(np.isfinite(angles)):
         raise InvalidInputError(f"orientations are rows of 3 finite angles roll pitch yaw (rad), got shape {angles.shape}")
-    return np.asarray(Rotation.from_euler("xyz", angles).as_matrix())
+    return rpy_to_matrix(angles)
 
 
 def orientation_count(spec: str) -> int | None:

@@ -8,15 +8,15 @@ joints are lengths in m (forces in N). An arm says which is which with its
 from __future__ import annotations
 
 import warnings
-from typing import Any
 
 import numpy as np
 
 from .errors import JointLimitWarning
 from .typing import Array
+from .robots.base import Arm
 
 
-def _mixed_unit(arm: Any, angular: str, linear: str) -> str:
+def _mixed_unit(arm: Arm, angular: str, linear: str) -> str:
     """``angular``, ``linear`` (every joint prismatic), or "``angular`` (``linear`` for prismatic j3, ...)"."""
     revolute = np.asarray(arm.revolute, dtype=bool)
     prismatic = [name for name, angle in zip(arm.joint_names, revolute.tolist()) if not angle]
@@ -27,7 +27,7 @@ def _mixed_unit(arm: Any, angular: str, linear: str) -> str:
     return f"{angular} ({linear} for prismatic {', '.join(prismatic)})"
 
 
-def position_unit(arm: Any) -> str:
+def position_unit(arm: Arm) -> str:
     """Unit of ``q``: "rad", "m" (every joint prismatic), or "rad (m for prismatic j3, ...)".
 
     The same wording serves the joint velocities with "/s" appended by the caller.
@@ -35,12 +35,12 @@ def position_unit(arm: Any) -> str:
     return _mixed_unit(arm, "rad", "m")
 
 
-def effort_unit(arm: Any) -> str:
+def effort_unit(arm: Arm) -> str:
     """Unit of joint torques: "N m", "N" (every joint prismatic), or "N m (N for prismatic j3, ...)"."""
     return _mixed_unit(arm, "N m", "N")
 
 
-def warn_outside_limits(arm: Any, q: Array, purpose: str, *, stacklevel: int = 3) -> bool:
+def warn_outside_limits(arm: Arm, q: Array, purpose: str, *, stacklevel: int = 3) -> bool:
     """Warn with :class:`~selfmotion.errors.JointLimitWarning` if ``q`` (n,) or (batch, n) leaves the arm's
     position limits; returns whether it does.
 
@@ -52,12 +52,12 @@ def warn_outside_limits(arm: Any, q: Array, purpose: str, *, stacklevel: int = 3
     lower, upper = limits.lower, limits.upper
     below = lower is not None and bool((q < lower).any())
     above = upper is not None and bool((q > upper).any())
-    if not (below or above):
+    if not (below or above):  # the common case in two comparisons; the details below by JointLimits.outside
         return False
     rows = np.atleast_2d(q)
     low = np.full(arm.n, -np.inf) if lower is None else lower
     high = np.full(arm.n, np.inf) if upper is None else upper
-    outside = (rows < low) | (rows > high)
+    outside = limits.outside(rows)
     bad_rows = np.flatnonzero(outside.any(axis=1))
     first = int(bad_rows[0])
     revolute = np.asarray(arm.revolute, dtype=bool)
