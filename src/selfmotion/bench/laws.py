@@ -14,6 +14,8 @@ from __future__ import annotations
 from typing import Any
 
 from ..errors import InvalidInputError
+from ..controllers import CONTROLLERS
+from ..controllers.listing import describe
 
 #: The default laws: the six published presets and two of the paper's schemes.
 DEFAULT_LAWS = ("franka-ros", "franka-ros2", "libfranka", "robosuite-osc", "isaaclab-osc", "operational-space",
@@ -33,7 +35,6 @@ NO_POSTURE = ("libfranka", "torque-min", "stabilized", "pseudoinverse", "inertia
 
 def check_laws(laws: Any) -> tuple[str, ...]:
     """The laws as a tuple of known controller names, or :class:`InvalidInputError`."""
-    from ..controllers import CONTROLLERS
 
     chosen = tuple(laws)
     if not chosen:
@@ -49,7 +50,6 @@ def check_laws(laws: Any) -> tuple[str, ...]:
 
 def control_rate(law: str) -> float:
     """The preset's control rate, Hz (``selfmotion controllers``)."""
-    from ..controllers.listing import describe
 
     return float(describe(law)["control_rate"])
 

@@ -37,6 +37,16 @@ from ..robots.base import Arm
 from ..typing import Array
 from .laws import control_rate, drift_options, settle_options
 from .options import BenchOptions
+from ..controllers import PAPER_SCHEMES, sampled_options
+from ..simulation import build_controller, default_sampled_feedback
+from ..controllers import PAPER_SCHEMES
+from ..simulation import build_controller
+from ..controller_speed_law import predict_speed, speed_law_coefficients
+from ..tracing import trace
+from ..nullspace.mode import settle_time
+from ..controllers import sampled_options
+from ..linalg import oriented_null_vector
+from ..nullspace import nullspace_mode
 
 #: The tests of a case, in the order of its rows.
 TESTS = ("drift", "settle", "settle-envelope", "end", "coupling-position", "coupling-orientation", "effort",
@@ -70,9 +80,7 @@ def _simulate(arm: Arm, q0: Array, qd0: Array, law: str, duration: float, rate: 
               settings: BenchOptions, joint_damping: bool = True) -> Any:
     """MuJoCo at the preset's rate with its per-cycle options, as ``simulate(engine="mujoco")`` runs it
     (``joint_damping``: keep the damping the arm's URDF declares)."""
-    from ..controllers import PAPER_SCHEMES, sampled_options
     from ..engines.mujoco import simulate_mujoco
-    from ..simulation import build_controller, default_sampled_feedback
 
     feedback = default_sampled_feedback(rate) if law in PAPER_SCHEMES else None
     ctl = build_controller(arm, q0, law, None, feedback, 1.0, {**sampled_options(law), **options})
@@ -83,8 +91,6 @@ def _simulate(arm: Arm, q0: Array, qd0: Array, law: str, duration: float, rate: 
 
 def _rest_torque(arm: Arm, q: Array, law: str, start: Array, options: dict[str, Any]) -> Array:
     """The controller's torque at rest at ``q`` (no per-cycle filter), tip held at ``x(start)``."""
-    from ..controllers import PAPER_SCHEMES
-    from ..simulation import build_controller
 
     opts = dict(options) if law in PAPER_SCHEMES else {"posture": start, **options}
     ctl = build_controller(arm, start, law, None, None, 1.0, opts)
@@ -137,8 +143,6 @@ def _predict_drift(arm: Arm, q: Array, curve: Any, law: str, rate: float,
                    settings: BenchOptions) -> tuple[float, str, Array, bool]:
     """The speed law's ``|s|`` after ``drift_time``, the reason if none, the arc path it travels, and whether it
     needed the whole ``curve`` (the path left the window)."""
-    from ..controller_speed_law import predict_speed, speed_law_coefficients
-    from ..tracing import trace
 
     window = trace(arm, q, max_length=DRIFT_WINDOW * settings.drift_speed * settings.drift_time)
     for piece in (window, curve):
@@ -164,7 +168,6 @@ def linear_settle_time(omega: float, zeta: float, band: float = 0.02) -> float:
     """
     if not (omega > 0 and zeta > 0):
         return float("inf")
-    from ..nullspace.mode import settle_time
 
     horizon = 3.0 * settle_time(omega, zeta) + 10.0 / omega
     t = np.linspace(0.0, horizon, 200_001)
@@ -183,10 +186,6 @@ def linear_settle_time(omega: float, zeta: float, band: float = 0.02) -> float:
 
 def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) -> tuple[BenchRow, ...]:
     """Every test of ``TESTS`` for ``law`` on ``arm`` from the pose ``q`` (module docstring)."""
-    from ..controllers import sampled_options
-    from ..linalg import oriented_null_vector
-    from ..nullspace import nullspace_mode
-    from ..tracing import trace
 
     rate = control_rate(law)
     rows: list[BenchRow] = []

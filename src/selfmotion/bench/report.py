@@ -17,6 +17,9 @@ import numpy as np
 
 from .metrics import TESTS
 from .results import BenchResult, Statistic
+from .results import r_squared
+from ..io import save_figure
+from ..io import write_text
 
 SUMMARY_TESTS = TESTS
 UNITS = {"drift": "rad/s", "settle": "s", "settle-envelope": "s", "end": "rad", "coupling-position": "m/rad",
@@ -86,7 +89,6 @@ def _stable_cases(result: BenchResult) -> set[tuple[str, str, int]]:
 
 def _pooled(result: BenchResult, test: str) -> Statistic:
     rows = [r for r in result.rows if r["test"] == test]
-    from .results import r_squared
 
     p = np.array([r["predicted"] for r in rows], dtype=float)
     s = np.array([r["simulated"] for r in rows], dtype=float)
@@ -153,7 +155,6 @@ def summary_markdown(result: BenchResult, figures: dict[str, str] | None = None)
 
 def _target_row(result: BenchResult, key: str, value: str) -> str:
     """The item-4 targets over the rows with ``key == value`` (a law or an arm)."""
-    from .results import r_squared
 
     def rows(test: str) -> list[dict[str, Any]]:
         return [r for r in result.rows if r["test"] == test and r[key] == value]
@@ -192,15 +193,12 @@ def _stat_row(s: Statistic, law: str, test: str) -> str:
 
 def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
     """Predicted vs simulated per test (coloured by law) and per-law box plots of drift and settle time."""
-    import matplotlib
+    from matplotlib.figure import Figure  # no pyplot: the library never picks a backend
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..io import save_figure
 
     tests = ("drift", "settle", "end", "effort", "peak-torque", "margin")
-    figure, axes = plt.subplots(2, 3, figsize=(13, 8))
+    figure = Figure(figsize=(13, 8))
+    axes = figure.subplots(2, 3)
     for axis, test in zip(axes.flat, tests):
         for index, law in enumerate(result.laws):
             p, s = result.column("predicted", law=law, test=test), result.column("simulated", law=law, test=test)
@@ -222,8 +220,8 @@ def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
     figure.tight_layout()
     paths = {"predicted vs simulated": "bench_scatter.png"}
     save_figure(figure, folder / paths["predicted vs simulated"])
-    plt.close(figure)
-    figure, axes = plt.subplots(1, 2, figsize=(12, 4))
+    figure = Figure(figsize=(12, 4))
+    axes = figure.subplots(1, 2)
     for axis, test in zip(axes, ("drift", "settle")):
         data = [result.column("simulated", law=law, test=test) for law in result.laws]
         data = [d[np.isfinite(d)] for d in data]
@@ -235,7 +233,6 @@ def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
     figure.tight_layout()
     paths["drift and settle by law"] = "bench_boxes.png"
     save_figure(figure, folder / paths["drift and settle by law"])
-    plt.close(figure)
     return paths
 
 
@@ -273,7 +270,6 @@ def html_page(markdown: str) -> str:
 
 def write_report(result: BenchResult, folder: str | Path, *, parquet: bool = False, figures: bool = True) -> Path:
     """Write ``table.csv`` (and ``table.parquet``), the figures, ``summary.md`` and ``index.html`` into ``folder``."""
-    from ..io import write_text
 
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)

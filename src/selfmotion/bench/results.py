@@ -14,6 +14,10 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+from .._version import __version__
+from ..io import write_csv
+from ..errors import MissingDependencyError
+from ..io import write_bytes
 
 #: The table's columns, in order.
 COLUMNS = ("law", "arm", "pose", "test", "predicted", "simulated", "relative_error", "met", "note", "control_rate",
@@ -23,7 +27,6 @@ COLUMNS = ("law", "arm", "pose", "test", "predicted", "simulated", "relative_err
 
 def versions() -> dict[str, str]:
     """The versions of selfmotion, MuJoCo and Pinocchio in this process."""
-    from .. import __version__
 
     out = {"selfmotion": str(__version__)}
     for name in ("mujoco", "pinocchio"):
@@ -135,14 +138,11 @@ class BenchResult:
 
     def write_csv(self, path: str | Path) -> Path:
         """The table as CSV (written whole or not at all)."""
-        from ..io import write_csv
 
         return write_csv(path, COLUMNS, ([row[name] for name in COLUMNS] for row in self.rows))
 
     def write_parquet(self, path: str | Path) -> Path:
         """The table as Parquet (needs pyarrow: ``pip install pyarrow``)."""
-        from ..errors import MissingDependencyError
-        from ..io import write_bytes
 
         try:
             import pyarrow as pa

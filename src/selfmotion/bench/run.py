@@ -1,12 +1,12 @@
 """``nullspace_bench``: every law on every arm at seeded poses, in MuJoCo and predicted, resumable.
 
 A case is one law on one arm from one pose (:func:`~selfmotion.bench.metrics.run_case`); each runs as its own
-chunk on the atlas's executors (:func:`selfmotion.atlas.engines.open_engine`: this process, a local process
+chunk on the atlas's executors (:func:`selfmotion.atlases.engines.open_engine`: this process, a local process
 pool, or Dask). With an output folder, each finished case is written whole to ``OUT/chunks/case-NNNNN.json``
 with the run's fingerprint (laws, arms, poses, seed, options, MuJoCo substeps, :data:`BENCH_FORMAT`,
 versions); a rerun into the same folder reads
 the cases already there and computes the rest, so a killed run continues where it stopped. The folder is
-locked for the run (:func:`selfmotion.atlas.lock.locked_folder`).
+locked for the run (:func:`selfmotion.atlases.lock.locked_folder`).
 """
 
 from __future__ import annotations
@@ -27,6 +27,11 @@ from .laws import DEFAULT_LAWS, check_laws, control_rate
 from .options import SMOKE_OPTIONS, BenchOptions
 from .poses import sample_poses
 from .results import BenchResult, versions
+from .metrics import run_case
+from ..io import write_bytes
+from ..atlases.lock import locked_folder
+from .._progress import progress_bar
+from ..atlases.engines import WorkerLostError, is_lost_worker, open_engine
 
 #: The default arms: Panda, xArm 7, TIAGo and Baxter (four 7-DOF catalog arms).
 DEFAULT_ARMS = ("panda", "xarm7", "tiago", "baxter")
@@ -51,7 +56,6 @@ def _arm(name: str) -> Arm:
 
 def compute_case(arm_name: str, law: str, pose: int, q: list[float], options: BenchOptions) -> list[dict[str, Any]]:
     """One case in this (worker) process: its rows as dictionaries."""
-    from .metrics import run_case
 
     return [asdict(row) for row in run_case(_arm(arm_name), law, pose, np.asarray(q, dtype=float), options)]
 
@@ -76,7 +80,6 @@ def _read_case(path: Path, fingerprint: str) -> list[dict[str, Any]] | None:
 
 
 def _write_case(path: Path, fingerprint: str, rows: list[dict[str, Any]]) -> None:
-    from ..io import write_bytes
 
     text = json.dumps({"fingerprint": fingerprint, "rows": rows}, allow_nan=True)
     write_bytes(path, text.encode(), clean=False)
@@ -95,14 +98,13 @@ def nullspace_bench(laws: Sequence[str] = DEFAULT_LAWS, arms: Sequence[str] = DE
         seed: the pose seed (written in every row).
         options: the tests' durations (:class:`BenchOptions`).
         out: a folder for resumable chunks (None: keep nothing, compute everything).
-        executor: as :func:`selfmotion.atlas.atlas`: ``"serial"``, ``"process"`` (default), a Dask address or an
+        executor: as :func:`selfmotion.atlases.atlas`: ``"serial"``, ``"process"`` (default), a Dask address or an
             Executor.
-        scheduler: a Dask scheduler (address, Client or cluster), as :func:`selfmotion.atlas.atlas`.
+        scheduler: a Dask scheduler (address, Client or cluster), as :func:`selfmotion.atlases.atlas`.
         workers: processes of the local pool (default: all cores).
         progress: a bar over the cases (None: on a terminal).
         smoke: the smoke bench (2 laws x 2 arms x 2 poses, short runs), overriding laws, arms, poses, options.
     """
-    from ..atlas.lock import locked_folder
     from ..robots.catalog import load
 
     if smoke:
@@ -147,8 +149,6 @@ def _compute(cases: list[tuple[str, str, int, list[float]]], pending: list[int],
              folder: Path | None, fingerprint: str, settings: BenchOptions, executor: Any, scheduler: Any,
              workers: int | None, progress: bool | None, spec: dict[str, Any], started: float,
              resumed: int) -> BenchResult:
-    from .._progress import progress_bar
-    from ..atlas.engines import WorkerLostError, is_lost_worker, open_engine
 
     def done(index: int, rows: list[dict[str, Any]]) -> None:
         results[index] = rows

@@ -43,7 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..atlas.engines import WorkerLostError
+    from ..atlases.engines import WorkerLostError
     from ..bench import nullspace_bench, write_report
     from ..bench.report import targets
 
