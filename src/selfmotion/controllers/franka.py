@@ -46,7 +46,8 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..robots.base import Arm
-from .base import Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative
+from .base import (Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative,
+                   posture_vector)
 from .nullspace_law import NullspaceLaw
 from .orientation import quaternion_error, slerp, target_position, target_rotation
 from .sources import ControllerSource
@@ -111,9 +112,8 @@ class _FrankaImpedance:
         self.stiffness = gain_vector(gains if stiffness is None else stiffness, 6, "stiffness", pose=True)
         self.nullspace_stiffness = (None if k_ns is None else non_negative(
             k_ns if nullspace_stiffness is None else nullspace_stiffness, "nullspace_stiffness"))
-        self._posture_given = None if posture is None else np.array(posture, dtype=float, copy=True)
-        if self._posture_given is not None and self._posture_given.shape != (arm.n,):
-            raise InvalidInputError(f"posture must have shape ({arm.n},), got {self._posture_given.shape}")
+        given = posture_vector(posture, arm.n)  # the shared check: length and finiteness
+        self._posture_given = None if given is None else given.copy()
         self.delta_tau_max = None if delta_tau_max is None else non_negative(delta_tau_max, "delta_tau_max")
         self.filter_params = None if filter_params is None else non_negative(filter_params, "filter_params")
         if self.filter_params is not None and self.filter_params > 1.0:

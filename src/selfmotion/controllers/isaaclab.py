@@ -41,7 +41,8 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..robots.base import Arm
-from .base import Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative
+from .base import (Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative,
+                   posture_vector)
 from .nullspace_law import NullspaceLaw
 from .orientation import log_error, target_position, target_rotation
 from .sources import ControllerSource
@@ -142,9 +143,8 @@ class IsaacLabOscController:
         self.nullspace_stiffness = non_negative(nullspace_stiffness, "nullspace_stiffness")
         self.nullspace_damping = 2.0 * self.nullspace_stiffness ** 0.5 * non_negative(
             nullspace_damping_ratio, "nullspace_damping_ratio")
-        self._posture_given = None if posture is None else np.array(posture, dtype=float, copy=True)
-        if self._posture_given is not None and self._posture_given.shape != (arm.n,):
-            raise InvalidInputError(f"posture must have shape ({arm.n},), got {self._posture_given.shape}")
+        given = posture_vector(posture, arm.n)  # the shared check: length and finiteness
+        self._posture_given = None if given is None else given.copy()
         self.posture = self._posture_given
         self._terms = model_terms(arm)
         self.last_qdd: Array = np.zeros(arm.n)
