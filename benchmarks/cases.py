@@ -15,7 +15,7 @@ import numpy as np
 import selfmotion as sm
 from harness import CpuUse, Row, Sizes, check, cpu_accounting, loop, median_times, regular_configurations, rows_against, version
 from peers import panda_pinocchio, planar_null_vector, planar_pinocchio, planar_rtb_robots, pose_null_vector, rtb_fastest, rtb_named
-from selfmotion.linalg import singularity_measure
+from selfmotion.kinematics.linalg import singularity_measure
 from selfmotion.robots.planar import paper_arm
 
 PANDA_START = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.7])

@@ -13,7 +13,7 @@ from typing import Any, Callable
 import numpy as np
 
 import selfmotion as sm
-from selfmotion.linalg import singularity_measure
+from selfmotion.kinematics.linalg import singularity_measure
 
 @dataclass(frozen=True)
 class Sizes:

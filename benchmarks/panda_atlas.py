@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 
 import selfmotion as sm  # noqa: E402
 from selfmotion.atlases import atlas  # noqa: E402
-from selfmotion.continuation import follow_curve  # noqa: E402
+from selfmotion.curves.continuation import follow_curve  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from harness import machine_busy  # noqa: E402

@@ -4,7 +4,7 @@ Table 1: the Franka Panda at its ready pose, tip held by ``cartesian-impedance``
 (the textbook law with Franka's example gains, 200 N/m and 10 N m/rad, no posture
 spring), a self-motion of 0.1 rad/s along ``+u``, 5 s, three null-space dampings;
 simulated in MuJoCo (1 kHz, torque held) and by the built-in engine, with the
-final speed the speed law predicts (``selfmotion.controller_speed_law``), for
+final speed the speed law predicts (``selfmotion.speedlaws.controller_law``), for
 continuous control and with the first-order term of the 1 kHz hold.
 
 Table P: every published preset (``selfmotion.controllers.PRESETS``) and the two general laws at the
@@ -24,10 +24,10 @@ from __future__ import annotations
 import numpy as np
 
 import selfmotion as sm
-from selfmotion.controller_speed_law import predict_speed, speed_law_coefficients
+from selfmotion.speedlaws.controller_law import predict_speed, speed_law_coefficients
 from selfmotion.paper.points import choose_stable_point, choose_unstable_point
 from selfmotion.paper.settings import PaperSettings
-from selfmotion.simulation import initial_self_motion
+from selfmotion.simulation.run import initial_self_motion
 
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 PANDA_SPEED, PANDA_DURATION = 0.1, 5.0

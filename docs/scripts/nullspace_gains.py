@@ -32,7 +32,7 @@ from selfmotion.controllers.nullspace_law import NullspaceLaw
 from selfmotion.engines.mujoco import simulate_mujoco
 from selfmotion.nullspace import nullspace_gains, nullspace_mode
 from selfmotion.nullspace.fit import fit_mode
-from selfmotion.simulation import build_controller
+from selfmotion.simulation.run import build_controller
 
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 BAXTER = np.array([0.0, -0.5, 0.0, 1.2, 0.0, 0.8, 0.0])

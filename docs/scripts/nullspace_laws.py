@@ -53,7 +53,7 @@ def franka_filter() -> None:
     from selfmotion.bench.poses import sample_poses
     from selfmotion.controllers import sampled_options
     from selfmotion.engines.mujoco import simulate_mujoco
-    from selfmotion.simulation import build_controller
+    from selfmotion.simulation.run import build_controller
 
     arm = sm.load("panda")
     q = sample_poses(arm, 1, 0, 0)[0]

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 
 import selfmotion as sm
-from selfmotion.simulation import initial_self_motion
-from selfmotion.speed_law import speed_along
+from selfmotion.simulation.run import initial_self_motion
+from selfmotion.speedlaws.torque_minimization import speed_along
 
 TARGET = (2.0, 0.0)
 SCHEMES = ("pseudoinverse", "torque-min", "stabilized", "null-space-damping", "inertia-weighted")

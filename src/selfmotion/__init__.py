@@ -32,25 +32,25 @@ _PUBLIC = {
     "paper_arm": "selfmotion.robots.planar",
     "UrdfArm": "selfmotion.robots.urdf",
     "JointLimits": "selfmotion.robots.base",
-    "trace": "selfmotion.tracing",
-    "trace_all": "selfmotion.tracing",
-    "TraceOptions": "selfmotion.continuation",
-    "SelfMotionCurve": "selfmotion.curve",
+    "trace": "selfmotion.curves.tracing",
+    "trace_all": "selfmotion.curves.tracing",
+    "TraceOptions": "selfmotion.curves.continuation",
+    "SelfMotionCurve": "selfmotion.curves.curve",
     "Arm": "selfmotion.robots.base",
-    "simulate": "selfmotion.simulation",
+    "simulate": "selfmotion.simulation.run",
     "BuiltinEngine": "selfmotion.engines.choice",
     "MujocoEngine": "selfmotion.engines.choice",
     "controller": "selfmotion.controllers",
-    "SimulationResult": "selfmotion.simulation",
-    "initial_self_motion": "selfmotion.simulation",
-    "lap_speed_factors": "selfmotion.speed_law",
-    "reduce_or_wait": "selfmotion.speed_law",
+    "SimulationResult": "selfmotion.simulation.result",
+    "initial_self_motion": "selfmotion.simulation.run",
+    "lap_speed_factors": "selfmotion.speedlaws.torque_minimization",
+    "reduce_or_wait": "selfmotion.speedlaws.torque_minimization",
     "reproduce": "selfmotion.paper",
     "PaperSettings": "selfmotion.paper.settings",
     "PaperReport": "selfmotion.paper.results",
-    "directional_kinetics": "selfmotion.directions",
-    "most_unstable_direction": "selfmotion.directions",
-    "growth_rate_form": "selfmotion.directions",
+    "directional_kinetics": "selfmotion.pointwise.directions",
+    "most_unstable_direction": "selfmotion.pointwise.directions",
+    "growth_rate_form": "selfmotion.pointwise.directions",
     # errors: every one a SelfMotionError
     "SelfMotionError": "selfmotion.errors",
     "InvalidInputError": "selfmotion.errors",
@@ -74,8 +74,8 @@ _PUBLIC = {
     "UrdfWarning": "selfmotion.errors",
     "JointLimitWarning": "selfmotion.errors",
     "fastest_self_motion": "selfmotion.fastest",
-    "speed_law_coefficients": "selfmotion.controller_speed_law",
-    "predict_speed": "selfmotion.controller_speed_law",
+    "speed_law_coefficients": "selfmotion.speedlaws.controller_law",
+    "predict_speed": "selfmotion.speedlaws.controller_law",
     "FastestSelfMotion": "selfmotion.fastest",
     "nullspace_mode": "selfmotion.nullspace",
     "nullspace_gains": "selfmotion.nullspace",
@@ -91,12 +91,12 @@ _PUBLIC = {
 
 if TYPE_CHECKING:  # the same names for type checkers and the API docs; at run time __getattr__ imports them
     from .atlases import Atlas, atlas
-    from .continuation import TraceOptions
-    from .controller_speed_law import predict_speed, speed_law_coefficients
+    from .curves.continuation import TraceOptions
+    from .speedlaws.controller_law import predict_speed, speed_law_coefficients
     from .controllers import controller
-    from .curve import SelfMotionCurve
+    from .curves.curve import SelfMotionCurve
     from .engines.choice import BuiltinEngine, MujocoEngine
-    from .directions import directional_kinetics, growth_rate_form, most_unstable_direction
+    from .pointwise.directions import directional_kinetics, growth_rate_form, most_unstable_direction
     from .errors import (FolderInUseError, InfeasibleMotionError, InvalidInputError, JointLimitWarning,
                          MissingDependencyError, OutputError, RedundancyError, SelfMotionError, SeveralCurvesError,
                          SingularConfigurationError, SolverRangeError, StepBudgetError, TracingCheckError,
@@ -113,9 +113,10 @@ if TYPE_CHECKING:  # the same names for type checkers and the API docs; at run t
     from .robots.catalog import available_robots, load
     from .robots.planar import PlanarArm, paper_arm
     from .robots.urdf import UrdfArm
-    from .simulation import SimulationResult, initial_self_motion, simulate
-    from .speed_law import lap_speed_factors, reduce_or_wait
-    from .tracing import trace, trace_all
+    from .simulation.result import SimulationResult
+    from .simulation.run import initial_self_motion, simulate
+    from .speedlaws.torque_minimization import lap_speed_factors, reduce_or_wait
+    from .curves.tracing import trace, trace_all
 
 __all__ = sorted(_PUBLIC) + ["__version__"]
 

@@ -146,7 +146,7 @@ def singular_configuration_error(
     """The one-line :class:`SingularConfigurationError` for a configuration refused as singular.
 
     ``measure`` is the singularity measure ``s_min / s_max`` of the task Jacobian
-    (:func:`selfmotion.linalg.singularity_measure`), refused because it is at or
+    (:func:`selfmotion.kinematics.linalg.singularity_measure`), refused because it is at or
     below ``tolerance``; ``what`` says what that prevents. ``rank`` (of ``task_dimension``
     rows) is the numerical rank at the same relative tolerance, so it is always
     reported below ``task_dimension``: the measure, not a second rank test, decides.

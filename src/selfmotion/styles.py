@@ -106,7 +106,7 @@ MATPLOTLIB_DASHES = {"solid": "-", "dash": "--", "dashdot": "-.", "dot": ":"}
 #: Plotly line width per Matplotlib point.
 PLOTLY_WIDTH_SCALE = 1.4
 
-#: Line styles of the schemes of :mod:`selfmotion.schemes`.
+#: Line styles of the schemes of :mod:`selfmotion.kinematics.schemes`.
 SCHEME_STYLES: dict[str, SchemeStyle] = {
     "pseudoinverse": SchemeStyle("pseudoinverse (12)", "#404040", "dash", 1.4),
     "torque-min": SchemeStyle("torque minimization (10)/(18)", "#c0392b", "solid", 1.6),

@@ -1,7 +1,7 @@
 """Workspace atlas: the self-motion kinetics of every target of a workspace grid.
 
 For each tip target the atlas traces every self-motion curve that reaches it
-(:func:`selfmotion.tracing.trace_all`) and keeps one row of summary numbers
+(:func:`selfmotion.curves.tracing.trace_all`) and keeps one row of summary numbers
 (:class:`TargetResult`), so that maps over the workspace show where
 self-motion is expensive (curvature, sustaining torque, eqs 12-17), where
 torque minimization is unstable (E/F points and the sign of ``k``, eqs 19-24)

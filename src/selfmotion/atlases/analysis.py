@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
-from ..curve import KineticsRange, SelfMotionCurve
+from ..curves.curve import KineticsRange, SelfMotionCurve
 from ..errors import SingularConfigurationError, UnreachableTargetError
 from ..robots.base import Arm
-from ..tracing import trace_all
+from ..curves.tracing import trace_all
 from ..typing import Array
 from .results import AtlasOptions, TargetResult
 

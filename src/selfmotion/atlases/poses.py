@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..robots.base import Arm
-from ..rotations import rpy_to_matrix
+from ..kinematics.rotations import rpy_to_matrix
 from ..typing import Array
 from .targets import position_grid
 

@@ -16,7 +16,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..continuation import TraceOptions
+from ..curves.continuation import TraceOptions
 from .._version import __version__
 from ..errors import InvalidInputError, MissingDependencyError
 from ..io import OutputError, to_jsonable, write_bytes, write_csv, write_json
@@ -39,7 +39,7 @@ class AtlasOptions:
     """How each target is analysed (part of the fingerprint that resuming checks).
 
     Attributes:
-        seeds: inverse-kinematics starts per target (deterministic, see :func:`selfmotion.ik.seeds`).
+        seeds: inverse-kinematics starts per target (deterministic, see :func:`selfmotion.curves.ik.seeds`).
         max_step: largest arc-length step of the tracer, rad.
         max_turn: largest turn of the tangent per step, rad.
         max_length: stop tracing a curve after this arc length, rad.
@@ -63,7 +63,7 @@ class AtlasOptions:
                 raise InvalidInputError(f"{name} must be a finite positive number, got {value!r}")
 
     def trace_options(self) -> TraceOptions:
-        """The tracer's settings for :func:`selfmotion.tracing.trace_all` (its other defaults kept)."""
+        """The tracer's settings for :func:`selfmotion.curves.tracing.trace_all` (its other defaults kept)."""
         return TraceOptions(max_step=float(self.max_step), max_turn=float(self.max_turn),
                             max_length=float(self.max_length), seeds=int(self.seeds))
 

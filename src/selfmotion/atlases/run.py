@@ -13,7 +13,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..continuation import TraceOptions
+from ..curves.continuation import TraceOptions
 from ..errors import InvalidInputError, MissingDependencyError
 from ..io import OutputError, remove_stale_parts
 from ..robots.base import Arm

@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..robots.planar import PlanarArm
-from ..rotations import matrix_to_rpy, rpy_to_matrix
+from ..kinematics.rotations import matrix_to_rpy, rpy_to_matrix
 from ..typing import Array
 
 

@@ -4,7 +4,7 @@ Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the
 
 * ``drift``: ``|qd|`` after ``drift_time`` s from ``qd0 = s0 u`` with the posture spring off, against the
   controller speed law ``ds/dt = a0 + a1 s + a2 s^2`` integrated from ``s0`` (with the hold term of a
-  sampled controller, ``control_period = 1 / rate``; :mod:`selfmotion.controller_speed_law`), rad/s;
+  sampled controller, ``control_period = 1 / rate``; :mod:`selfmotion.speedlaws.controller_law`), rad/s;
 * ``settle``: the 2 % settle time after a ``push`` along the curve with the preset's posture gains, against
   the mode's ``settle_time`` of the mode whose basin holds the push, s;
   (the exact 2 % time of its linear response, :func:`linear_settle_time`; ``settle-envelope`` the same
@@ -38,14 +38,14 @@ from ..typing import Array
 from .laws import control_rate, drift_options, settle_options
 from .options import BenchOptions
 from ..controllers import PAPER_SCHEMES, sampled_options
-from ..simulation import build_controller, default_sampled_feedback
+from ..simulation.run import build_controller, default_sampled_feedback
 from ..controllers import PAPER_SCHEMES
-from ..simulation import build_controller
-from ..controller_speed_law import predict_speed, speed_law_coefficients
-from ..tracing import trace
+from ..simulation.run import build_controller
+from ..speedlaws.controller_law import predict_speed, speed_law_coefficients
+from ..curves.tracing import trace
 from ..nullspace.mode import settle_time
 from ..controllers import sampled_options
-from ..linalg import oriented_null_vector
+from ..kinematics.linalg import oriented_null_vector
 from ..nullspace import nullspace_mode
 
 #: The tests of a case, in the order of its rows.

@@ -4,8 +4,8 @@ A pose is a configuration ``q`` drawn uniformly from the middle of each joint's 
 ``inset`` of the range kept clear at each end, so that a 0.2 rad push along the curve starts inside the
 limits; a continuous joint draws from ``[-pi, pi)``). It is reachable by construction (its tip is
 ``x(q)``) and kept only if its singularity measure ``s_min / s_max`` of ``J``
-(:func:`selfmotion.linalg.singularity_measure`) is at least ``singularity_factor`` times
-:data:`selfmotion.linalg.SINGULARITY_TOLERANCE`. Draws use ``numpy.random.default_rng([seed, arm index])``:
+(:func:`selfmotion.kinematics.linalg.singularity_measure`) is at least ``singularity_factor`` times
+:data:`selfmotion.kinematics.linalg.SINGULARITY_TOLERANCE`. Draws use ``numpy.random.default_rng([seed, arm index])``:
 the same seed gives the same poses on every machine.
 """
 
@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..linalg import SINGULARITY_TOLERANCE, singularity_measure
+from ..kinematics.linalg import SINGULARITY_TOLERANCE, singularity_measure
 from ..robots.base import Arm
 from ..typing import Array
 

@@ -11,7 +11,7 @@ from ..robots.base import Arm
 from ..typing import Array
 
 if TYPE_CHECKING:
-    from ..simulation import SimulationResult
+    from ..simulation.run import SimulationResult
 
 
 def feedback_line(args: argparse.Namespace, names: list[str], results: list[SimulationResult]) -> str:

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..continuation import TraceOptions
+from ..curves.continuation import TraceOptions
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..typing import Array

@@ -67,7 +67,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..tracing import trace
+    from ..curves.tracing import trace
     from ..fastest import fastest_self_motion
     from ..fastest.names import worded_as
     from ..io import FIGURE_SUFFIXES, check_output_paths, save_figure, write_csv

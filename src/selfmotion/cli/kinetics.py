@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..io import to_jsonable
-from ..joint_coordinates import effort_unit, position_unit
+from ..kinematics.joint_coordinates import effort_unit, position_unit
 from ..robots.base import Arm
 from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_quiet_argument,
                      add_robot_arguments, configuration, load_robot, print_json, progress_enabled)
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_redundant(arm: Arm, q: np.ndarray, as_json: bool, budget: float | None, progress: bool | None) -> int:
     """r > 1: the most unstable null-space direction of torque minimization and the kinetics along it."""
-    from ..directions import directional_kinetics, most_unstable_direction
+    from ..pointwise.directions import directional_kinetics, most_unstable_direction
 
     worst = most_unstable_direction(arm, q, max_seconds=budget, progress=progress)
     along = directional_kinetics(arm, q, worst.direction, worst.null_basis)

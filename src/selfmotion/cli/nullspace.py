@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     arm = load_robot(args)
     q = configuration(args, arm)
     posture = None if args.posture is None else np.asarray(args.posture, dtype=float)
-    from ..tracing import trace
+    from ..curves.tracing import trace
 
     curve = trace(arm, q, progress=True)
     options: dict[str, Any] = dict(posture=posture, control_rate=args.control_rate,

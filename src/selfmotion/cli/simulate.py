@@ -31,12 +31,12 @@ SECONDS_PER_CONTROL_UPDATE = 6e-4
 DEFAULT_COMPARISON = ("pseudoinverse", "torque-min", "stabilized")
 
 if TYPE_CHECKING:
-    from ..simulation import SimulationResult
+    from ..simulation.run import SimulationResult
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     from ..controllers import CONTROLLERS as SCHEMES
-    from ..simulation import DEFAULT_SPEED_CAP, DEFAULT_TORQUE_CAP, ENGINES
+    from ..simulation.run import DEFAULT_SPEED_CAP, DEFAULT_TORQUE_CAP, ENGINES
 
     parser = subparsers.add_parser(
         "simulate",
@@ -130,7 +130,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _initial_velocity(args: argparse.Namespace, arm: Arm, q0: Array) -> Array:
-    from ..simulation import initial_self_motion
+    from ..simulation.run import initial_self_motion
 
     if args.qd is not None:
         qd = np.asarray(args.qd, dtype=float)
@@ -155,7 +155,7 @@ def _initial_velocity(args: argparse.Namespace, arm: Arm, q0: Array) -> Array:
 
 def run(args: argparse.Namespace) -> int:
     from ..io import FIGURE_SUFFIXES, check_output_paths, save_figure, write_csv
-    from ..simulation import simulate
+    from ..simulation.run import simulate
 
     check_output_paths([("--csv", args.csv, (".csv",)), ("--plot", args.plot, FIGURE_SUFFIXES)])
     arm = load_robot(args)
@@ -196,7 +196,7 @@ def run(args: argparse.Namespace) -> int:
             write_animation(args, path, arm, result.q, times=result.t)
     runs = [run_summary(arm, result) for result in results]
     if args.json:
-        from ..controller_speed_law import final_speed_prediction
+        from ..speedlaws.controller_law import final_speed_prediction
 
         for summary, name, result in zip(runs, names, results):
             options = _engine_options(args, arm, name)

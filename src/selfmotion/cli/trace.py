@@ -7,10 +7,10 @@ from typing import Any
 
 import numpy as np
 
-from ..continuation import TraceOptions
+from ..curves.continuation import TraceOptions
 from ..errors import InvalidInputError
 from ..robots.base import Arm
-from ..rotations import pose_from_position_rpy
+from ..kinematics.rotations import pose_from_position_rpy
 from ._animation import add_animation_arguments, check_animation, write_animation
 from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_robot_arguments,
                      configuration, load_robot, print_json)
@@ -78,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     if (args.q is None) == (args.target is None):
         raise InvalidInputError("give either --q (a start configuration) or --target (a tip target)")
     check_animation(args, arm)
-    from ..tracing import trace, trace_all
+    from ..curves.tracing import trace, trace_all
 
     options = TraceOptions(max_step=args.max_step, max_steps=args.max_steps)
     if args.q is not None:
@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _add_speed_law(arm: Arm, curves: list, summaries: list[dict], scheme: str) -> None:
     """``summary["speed_law"]``: the controller's coefficients a0, a1, a2 along each traced curve."""
-    from ..controller_speed_law import speed_law_coefficients
+    from ..speedlaws.controller_law import speed_law_coefficients
     from ..controllers import CONTROLLERS
 
     if scheme not in CONTROLLERS:

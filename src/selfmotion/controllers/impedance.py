@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from .law_kernels import COMPENSATION_CODES, impedance_step
-from ..linalg import pseudoinverse
+from ..kinematics.linalg import pseudoinverse
 from .base import (Array, PostureLaw, TaskReference, TaskTrajectory, checked_step, cholesky, cholesky_solve, forward_acceleration,
                    gain_vector, non_negative)
 from .nullspace_law import NullspaceLaw

@@ -8,14 +8,14 @@
   (Cholesky factorizations of ``H``, ``J H^-1 J^T`` or ``J J^T + lambda^2 I``).
 
 A kernel that cannot factor a matrix returns a status, and the caller takes its NumPy/LAPACK path
-(see :mod:`selfmotion.kernels`); tested against NumPy/LAPACK (tests/test_kernels.py).
+(see :mod:`selfmotion.kinematics.linalg_kernels`); tested against NumPy/LAPACK (tests/test_kernels.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..kernels import cholesky, cholesky_solve, factor_jacobian, jit, minimum_norm, symmetric_product, upper_product
+from ..kinematics.linalg_kernels import cholesky, cholesky_solve, factor_jacobian, jit, minimum_norm, symmetric_product, upper_product
 from ..typing import Array
 
 

@@ -14,7 +14,7 @@ paper's Section IV), the scheme picks ``qdd`` with ``J qdd + Jdot qd = xdd_cmd``
 * ``inertia-weighted``: ``qdd = H^-1 J^T (J H^-1 J^T)^-1 (xdd_cmd - Jdot qd)``;
 * ``null-space-damping``: (10) plus ``-K (I - J+ J) qd``, ``K = damping`` (1/s).
 
-The numbers are those of :mod:`selfmotion.schemes` called with ``xdd_cmd``
+The numbers are those of :mod:`selfmotion.kinematics.schemes` called with ``xdd_cmd``
 (tested to 1e-12); this module computes them without building result objects.
 A Jacobian that has lost rank raises :class:`~selfmotion.errors.SingularConfigurationError`.
 """
@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
 from ..errors import InvalidInputError, SingularConfigurationError
-from ..linalg import RANK_TOLERANCE, torque_minimizing_inverse
+from ..kinematics.linalg import RANK_TOLERANCE, torque_minimizing_inverse
 from .base import checked_step, Array, TaskReference, cholesky, cholesky_solve, TaskTrajectory, feedback_pair, non_negative
 from .law_kernels import LAW_CODES, redundancy_one_step
 from .terms import model_terms
@@ -40,7 +40,7 @@ _dgeqrf, _dorgqr, _dtrtrs = lapack.dgeqrf, lapack.dorgqr, lapack.dtrtrs
 #: Where min |r_ii| / max |r_ii| of the QR of J^T is at or below this, the SVD decides the rank.
 _SCREEN = 1e-3
 
-#: The paper's schemes (and the two variants of selfmotion.schemes), as torque controllers.
+#: The paper's schemes (and the two variants of selfmotion.kinematics.schemes), as torque controllers.
 PAPER_SCHEMES: tuple[str, ...] = ("pseudoinverse", "torque-min", "stabilized", "inertia-weighted", "null-space-damping")
 
 
@@ -165,7 +165,7 @@ class SchemeController:
 
         From a QR of ``[J^T 0]`` (n x n, LAPACK): ``J^T = Q1 R``, ``J+ = Q1 R^-T``, ``N = Q2``.
         Where the diagonal of ``R`` is not clearly regular (``min |r_ii| <= 1e-3 max |r_ii|``) the
-        SVD decides the rank with the tolerance of :mod:`selfmotion.schemes` (a rank below ``m`` raises).
+        SVD decides the rank with the tolerance of :mod:`selfmotion.kinematics.schemes` (a rank below ``m`` raises).
         """
         m = self._m
         padded = self._padded

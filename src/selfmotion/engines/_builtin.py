@@ -1,4 +1,4 @@
-"""The built-in engine of :func:`selfmotion.simulation.simulate`: the closed loop stepped as an ODE.
+"""The built-in engine of :func:`selfmotion.simulation.run.simulate`: the closed loop stepped as an ODE.
 
 The state is ``y = (q, qd, sigma)``; its rate is ``(qd, qdd, dsigma/dt)`` with ``qdd``
 the controller's (``tau = H qdd + c + g``, (7)) and ``dsigma/dt = u(q) . qd`` (r = 1)
@@ -19,7 +19,7 @@ from scipy import optimize
 from .._progress import time_progress_bar
 from ..controllers import Controller
 from ..errors import SelfMotionError
-from ..linalg import oriented_null_vector
+from ..kinematics.linalg import oriented_null_vector
 from ..robots.base import Arm
 from ..typing import Array
 

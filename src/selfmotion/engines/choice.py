@@ -1,4 +1,4 @@
-"""The engines of :func:`~selfmotion.simulation.simulate` as objects that hold their own options.
+"""The engines of :func:`~selfmotion.simulation.run.simulate` as objects that hold their own options.
 
 * :class:`BuiltinEngine`: the controller's joint acceleration integrated exactly as an ODE (SciPy);
   its options are the integrator's (``rtol``, ``atol``, ``method``, ``max_time_step`` in s).

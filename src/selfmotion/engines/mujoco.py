@@ -1,4 +1,4 @@
-"""The MuJoCo engine of :func:`selfmotion.simulation.simulate` (``engine="mujoco"``): a sampled-data control loop.
+"""The MuJoCo engine of :func:`selfmotion.simulation.run.simulate` (``engine="mujoco"``): a sampled-data control loop.
 
 MuJoCo integrates the arm (:mod:`~selfmotion.engines.mujoco_model`: the same URDF
 Pinocchio reads, RK4); the controller (:func:`selfmotion.controllers.controller`, computed on
@@ -7,7 +7,7 @@ the arm's own model) reads the measured ``(q, qd)`` every control period
 ``qfrc_applied``, held constant until the next update (zero-order hold). The
 physics step is the control period divided by ``physics_substeps``.
 
-The result is a :class:`~selfmotion.simulation.SimulationResult` like the
+The result is a :class:`~selfmotion.simulation.result.SimulationResult` like the
 built-in engine's: series on the regular output grid (``q``, ``qd`` interpolated
 linearly between control samples, exact where the grid falls on them; ``torque``
 and ``qdd`` the held values), ``engine="mujoco"``, ``steps`` the physics steps and
@@ -33,9 +33,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError, SelfMotionError
-from ..linalg import oriented_null_vector
+from ..kinematics.linalg import oriented_null_vector
 from .._progress import time_progress_bar
-from ..simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
+from ..simulation.result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from ..validation import as_positive, as_vector, check_memory
 from .choice import DEFAULT_SUBSTEPS  # noqa: F401 - default physics steps per control period, re-exported
 from .mujoco_model import Array, build_mujoco_arm

@@ -32,9 +32,9 @@ import numpy as np
 from scipy.interpolate import BPoly, CubicSpline
 from toppra.interpolator import AbstractGeometricPath
 
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..errors import SingularConfigurationError
-from ..ik import project_to_task
+from ..curves.ik import project_to_task
 from ..pointwise import kinetics_batch
 from ..robots.planar import PlanarArm
 from ..typing import Array

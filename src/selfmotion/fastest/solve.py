@@ -35,10 +35,10 @@ from typing import Any, Iterator
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError, RedundancyError, SolverRangeError
-from ..tracing import trace
-from ..travel import DIRECTIONS
+from ..curves.tracing import trace
+from ..curves.travel import DIRECTIONS
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
                           velocity_bound)
@@ -51,7 +51,7 @@ from ..typing import Array
 from ..robots.base import Arm
 
 
-#: The directions of travel :func:`fastest_self_motion` takes: those of :mod:`selfmotion.travel`, or "shorter".
+#: The directions of travel :func:`fastest_self_motion` takes: those of :mod:`selfmotion.curves.travel`, or "shorter".
 FASTEST_DIRECTIONS = (*DIRECTIONS, "shorter")
 
 #: toppra's Seidel solver caps ``s_dot^2`` in its parameterization at this (``s_dot <= 1e4``; measured on

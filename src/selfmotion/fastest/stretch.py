@@ -15,14 +15,14 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .names import option
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError, SingularConfigurationError
-from ..ik import project_to_task
+from ..curves.ik import project_to_task
 from ..robots.base import Arm, wrap_angles
 from ..validation import as_vector
 from .path import CurveSpline
 from ..typing import Array
-from ..linalg import generalized_cross_product
+from ..kinematics.linalg import generalized_cross_product
 
 
 #: A configuration counts as on the curve within this distance (rad) of it.

@@ -33,8 +33,8 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
 from ..controllers.nullspace_law import NullspaceLaw
-from ..curve import SelfMotionCurve
-from ..linalg import oriented_null_vector
+from ..curves.curve import SelfMotionCurve
+from ..kinematics.linalg import oriented_null_vector
 from ..robots.base import Arm
 from ..typing import Array
 from .joint_dynamics import JointDynamics

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..typing import Array
 from .along import AlongCurve, exact_point
 from .margins import walk

@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..pointwise import kinetics
 from ..typing import Array
 from .along import AlongCurve, exact_point

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..controllers import default_control_rate
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError, RedundancyError
 from ..robots.base import Arm
 from ..validation import as_arm, as_configuration, as_positive, as_vector
@@ -43,7 +43,7 @@ def settle_time(omega: float, zeta: float) -> float:
 def _curve(arm: Arm, q_or_curve: Any) -> SelfMotionCurve:
     if isinstance(q_or_curve, SelfMotionCurve):
         return q_or_curve
-    from ..tracing import trace
+    from ..curves.tracing import trace
 
     return trace(arm, as_configuration(q_or_curve, arm.n, "q"))
 

@@ -8,7 +8,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..controllers.nullspace_law import NullspaceLaw
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError
 from ..typing import Array
 from ..validation import as_vector
@@ -80,7 +80,7 @@ class NullspaceMode:
     """The self-motion mode of a controller along a traced curve (see :func:`~selfmotion.nullspace.mode.nullspace_mode`).
 
     Attributes:
-        curve: the traced :class:`~selfmotion.curve.SelfMotionCurve`.
+        curve: the traced :class:`~selfmotion.curves.curve.SelfMotionCurve`.
         controller: the controller's name.  law: its :class:`NullspaceLaw` (``None`` for a posture callable).
         method: ``"analytic"`` (from the law) or ``"probe"`` (from the controller's torque).
         posture: ``q_n`` (n,), rad, or ``None`` (a callable's own).

@@ -9,8 +9,8 @@ import numpy as np
 
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
-from ..simulation import SimulationResult
-from ..curve import Landmark, SelfMotionCurve
+from ..simulation.run import SimulationResult
+from ..curves.curve import Landmark, SelfMotionCurve
 from ..typing import Array
 from .curves import curvature_norm, curve_kinetics, flatness
 from .results import ChosenPoint, Claim, SimulationOutcome

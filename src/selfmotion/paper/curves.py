@@ -13,8 +13,8 @@ from ..errors import InvalidInputError
 from ..pointwise import KineticsBatch, MaxSpeedBatch, kinetics
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
-from ..curve import Landmark, SelfMotionCurve
-from ..tracing import trace_all
+from ..curves.curve import Landmark, SelfMotionCurve
+from ..curves.tracing import trace_all
 from ..typing import Array
 
 

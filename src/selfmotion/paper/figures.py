@@ -10,8 +10,8 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from ..io import save_figure, write_csv
-from ..simulation import SimulationResult
-from ..curve import SelfMotionCurve
+from ..simulation.run import SimulationResult
+from ..curves.curve import SelfMotionCurve
 from ..typing import Array
 from .curves import curve_kinetics
 from .results import ChosenPoint

@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import Mapping
 
 from ..robots.planar import paper_arm
-from ..simulation import SimulationResult, initial_self_motion, simulate
+from ..simulation.run import SimulationResult, initial_self_motion, simulate
 from .results import ChosenPoint, Claim
 from .settings import DIRECTIONS, PaperSettings
 

@@ -11,8 +11,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
-from ..speed_law import speed_profile
-from ..curve import SelfMotionCurve
+from ..speedlaws.torque_minimization import speed_profile
+from ..curves.curve import SelfMotionCurve
 from .results import ChosenPoint
 from .settings import DIRECTIONS, PaperSettings
 

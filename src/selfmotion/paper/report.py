@@ -10,8 +10,8 @@ import numpy as np
 
 from ..robots.base import wrap_angles
 from ..robots.planar import PlanarArm
-from ..speed_law import lap_speed_factors
-from ..curve import Landmark, SelfMotionCurve
+from ..speedlaws.torque_minimization import lap_speed_factors
+from ..curves.curve import Landmark, SelfMotionCurve
 from .curves import curvature_norm, flatness
 from .results import ChosenPoint, SimulationOutcome
 from .settings import VIEW_321

@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..simulation import SimulationResult
-from ..curve import SelfMotionCurve
+from ..simulation.run import SimulationResult
+from ..curves.curve import SelfMotionCurve
 from ..typing import Array
 from .settings import PaperSettings
 
@@ -42,7 +42,7 @@ class ChosenPoint:
 
 @dataclass(frozen=True)
 class SimulationOutcome:
-    """The numbers of one simulated run (see :class:`~selfmotion.simulation.SimulationResult`).
+    """The numbers of one simulated run (see :class:`~selfmotion.simulation.result.SimulationResult`).
 
     Attributes:
         point: "E" or "F" (which figure: 6 or 7).

@@ -9,9 +9,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..robots.planar import paper_arm
-from ..simulation import SimulationResult, initial_self_motion, simulate
-from ..speed_law import speed_along
-from ..curve import SelfMotionCurve
+from ..simulation.run import SimulationResult, initial_self_motion, simulate
+from ..speedlaws.torque_minimization import speed_along
+from ..curves.curve import SelfMotionCurve
 from ..typing import Array
 from .results import ChosenPoint, SimulationOutcome
 

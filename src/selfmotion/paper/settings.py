@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..simulation import DEFAULT_SPEED_CAP
-from ..travel import DIRECTIONS  # noqa: F401 - the two directions of the paper's runs, re-exported
+from ..simulation.run import DEFAULT_SPEED_CAP
+from ..curves.travel import DIRECTIONS  # noqa: F401 - the two directions of the paper's runs, re-exported
 from ..styles import VIEW_321  # noqa: F401 - the paper's line of sight for Fig. 3 (and our Fig. 5), re-exported
 
 PAPER = ('A. A. Maciejewski, "Kinetic Limitations on the Use of Redundancy in Robotic Manipulators", '
@@ -23,7 +23,7 @@ class PaperSettings:
         singular_target: the x (m) whose curves pass through S1..S3.
         highlight_target: the x (m) of Figs. 3 (A..D), 4, 6 and 7.
         speed: initial self-motion speed, rad/s (Figs. 4, 6, 7).
-        schemes: simulated schemes (names of :data:`selfmotion.schemes.SCHEMES`).
+        schemes: simulated schemes (names of :data:`selfmotion.kinematics.schemes.SCHEMES`).
         stable_duration: simulated time from E, s.
         unstable_duration: simulated time from F when the speed law predicts no divergence, s.
         max_duration: longest simulation, s (F is simulated until just past the

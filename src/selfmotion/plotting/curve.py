@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 
 
 def plot_curve_kinetics(curve: SelfMotionCurve, speed: float = 1.0, title: str | None = None) -> Any:

@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..styles import DIRECTION_COLORS, VIEW_321, VIEW_OBLIQUE, segment_toward_plus, wrap_degrees, wrap_jumps
 from ..typing import Array
 from .joint_view import (DISPLAY_NOTE, FamilyMember, PointMark, draw_curve, draw_marks, finish_figure, joint_space_axes,

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
 from ..styles import wrap_degrees, wrap_jumps
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from .labels import place_labels, text_size
 from ..typing import Array
 

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..simulation import SimulationResult
+from ..simulation.run import SimulationResult
 from ..styles import SCHEME_STYLES as SHARED_SCHEME_STYLES
 
 #: Line styles by scheme name (Matplotlib keywords, from :data:`selfmotion.styles.SCHEME_STYLES`);

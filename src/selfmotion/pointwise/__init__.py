@@ -7,6 +7,8 @@
 * :mod:`~selfmotion.pointwise.fast_paths`: fast paths registered per arm type;
 * :mod:`~selfmotion.pointwise.planar`: the planar 3-link closed form (registered here);
 * :mod:`~selfmotion.pointwise.urdf`: the URDF arm's Pinocchio path (registered on first use: Pinocchio).
+* :mod:`~selfmotion.pointwise.directions`: the kinetics along a null-space direction, for any r >= 1
+  (:mod:`~selfmotion.pointwise.sphere`: the maximum of a cubic form over those directions).
 
 The package is not called ``kinetics`` so that ``selfmotion.kinetics`` is always the function.
 """

@@ -28,7 +28,7 @@ Every other case takes the general path, built from the arm's J, Jdot, H, c and 
 which is the check.
 
 Singular rows of a batch (singularity measure at or below
-:data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`) raise one
+:data:`~selfmotion.kinematics.linalg.SINGULARITY_TOLERANCE`) raise one
 :class:`~selfmotion.errors.SingularConfigurationError` naming the global row index
 and its ``q`` (``on_singular="raise"``, the default), or come back as NaN rows flagged
 in ``KineticsBatch.singular`` (``on_singular="nan"``), the other rows unchanged.
@@ -44,8 +44,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, SingularConfigurationError, require_redundancy, singular_configuration_error
-from ..joint_coordinates import warn_outside_limits
-from ..linalg import (
+from ..kinematics.joint_coordinates import warn_outside_limits
+from ..kinematics.linalg import (
     SINGULARITY_TOLERANCE,
     minimum_norm_solve,
     numerical_rank,

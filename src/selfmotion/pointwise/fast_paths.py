@@ -3,7 +3,7 @@
 :func:`~selfmotion.pointwise.evaluate.kinetics` asks :func:`fast_path` for the arm's type: a registered
 ``one(arm, q, check_limits)`` computes one configuration (it must give the general path's values to
 round-off, raise its :class:`~selfmotion.errors.SingularConfigurationError` and, with ``check_limits``,
-warn as :func:`~selfmotion.joint_coordinates.warn_outside_limits` does); a registered ``batch(arm, q)``
+warn as :func:`~selfmotion.kinematics.joint_coordinates.warn_outside_limits` does); a registered ``batch(arm, q)``
 computes a stack (B, n) and returns singular rows as NaN, flagged. An arm type with neither takes the
 general path (J, Jdot, H, c, g), which is the check.
 

@@ -5,7 +5,7 @@
   max-speed bounds of :func:`selfmotion.pointwise.speed_limits.max_speed` and the position-limit check;
 * :func:`kinetic_terms_batch`: the same over the rows of a batch, in one compiled loop.
 
-``J`` is factored first by :func:`selfmotion.kernels.factor_jacobian`; tested against NumPy/LAPACK
+``J`` is factored first by :func:`selfmotion.kinematics.linalg_kernels.factor_jacobian`; tested against NumPy/LAPACK
 (tests/test_kernels.py).
 """
 
@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ..kernels import factor_jacobian, jit, minimum_norm
+from ..kinematics.linalg_kernels import factor_jacobian, jit, minimum_norm
 from ..typing import Array
 
 

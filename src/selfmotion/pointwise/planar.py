@@ -23,7 +23,7 @@ from ..errors import require_redundancy
 from .evaluate import KineticsBatch, with_singular_rows
 from .fast_paths import register_fast_path
 from .speed_limits import max_speed_batch, speeds_from_bounds_batch
-from ..linalg import SINGULARITY_TOLERANCE
+from ..kinematics.linalg import SINGULARITY_TOLERANCE
 from ..robots.planar import PlanarArm
 from ..typing import Array
 
@@ -32,12 +32,12 @@ from ..typing import Array
 def planar3_kinetics(arm: PlanarArm, q: Array) -> KineticsBatch:
     """:class:`~selfmotion.pointwise.result.KineticsBatch` of a planar 3-link ``arm`` at validated ``q`` (B, 3), compiled.
 
-    One fused loop over the configurations (:func:`selfmotion.planar_kernels.planar3_kinetics_kernel`),
+    One fused loop over the configurations (:func:`selfmotion.kinematics.planar_kernels.planar3_kinetics_kernel`),
     the formulas of :func:`planar3_kinetics_reference` (the NumPy path it is tested against); singular
     rows as there.
     """
     require_redundancy(arm, 1, "the closed-form planar kinetics")
-    from ..planar_kernels import planar3_kinetics_kernel  # numba loads on first use
+    from ..kinematics.planar_kernels import planar3_kinetics_kernel  # numba loads on first use
 
     size = q.shape[0]
     limits = np.full((2, 3), np.nan)
@@ -73,7 +73,7 @@ def planar3_kinetics_reference(arm: PlanarArm, q: Array) -> KineticsBatch:
     The reference of :func:`planar3_kinetics` (each formula written once more, on arrays of shape (B,)).
 
     A configuration whose singularity measure is at or below
-    :data:`selfmotion.linalg.SINGULARITY_TOLERANCE` comes back as a NaN row flagged in ``singular``
+    :data:`selfmotion.kinematics.linalg.SINGULARITY_TOLERANCE` comes back as a NaN row flagged in ``singular``
     (:func:`selfmotion.pointwise.evaluate.kinetics_batch` raises for it, or not, as its ``on_singular`` says).
     """
     require_redundancy(arm, 1, "the closed-form planar kinetics")

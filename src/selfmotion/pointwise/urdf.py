@@ -5,7 +5,7 @@ r = 1); this module only computes them faster than its general path, which is
 the check. Per configuration:
 
 1. ``computeFrameJacobian(q)``: the tip's ``J`` (``LOCAL_WORLD_ALIGNED``, rows ``[v; w]``);
-2. one compiled call (:func:`selfmotion.kernels.factor_jacobian`): the
+2. one compiled call (:func:`selfmotion.kinematics.linalg_kernels.factor_jacobian`): the
    oriented unit null vector ``u``, the singularity measure ``s_min / s_max`` and the QR
    factors of ``J^T`` (for ``J+``);
 3. ``computeAllTerms(q, u)``: ``H`` (CRBA), the nonlinear effects ``c(q, u) + g(q)``, the
@@ -28,14 +28,14 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import singular_configuration_error
-from ..joint_coordinates import warn_outside_limits
+from ..kinematics.joint_coordinates import warn_outside_limits
 from .evaluate import Kinetics, KineticsBatch, unchecked_kinetics, with_singular_rows
-from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
+from ..kinematics.linalg import SINGULARITY_TOLERANCE, numerical_rank
 from .fast_paths import register_fast_path
 from .speed_limits import speeds_from_bounds, speeds_from_bounds_batch
 from ..robots.base import Array, JointLimits
 from ..robots.urdf import UrdfArm
-from ..kernels import factor_jacobian, factor_jacobians
+from ..kinematics.linalg_kernels import factor_jacobian, factor_jacobians
 from .kinetic_kernels import kinetic_terms, kinetic_terms_batch
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -69,7 +69,7 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
     ``check_limits``: warn :class:`~selfmotion.errors.JointLimitWarning` (as
     :func:`selfmotion.kinetics` does) where ``q`` is outside the position limits.
     Raises :class:`~selfmotion.errors.SingularConfigurationError` where the singularity measure
-    of ``J`` is at or below :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`.
+    of ``J`` is at or below :data:`~selfmotion.kinematics.linalg.SINGULARITY_TOLERANCE`.
     """
     model, data, tip = arm._model, arm._data, arm._tip_id
     n = arm.n
@@ -117,7 +117,7 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
 def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
     """:class:`~selfmotion.pointwise.result.KineticsBatch` of ``arm`` at validated ``q`` (B, n).
 
-    Rows whose singularity measure is at or below :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`
+    Rows whose singularity measure is at or below :data:`~selfmotion.kinematics.linalg.SINGULARITY_TOLERANCE`
     come back as NaN rows flagged in ``singular`` (:func:`selfmotion.pointwise.evaluate.kinetics_batch` decides
     whether to raise for them).
     """

@@ -11,9 +11,9 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..io import write_text
-from ..simulation import SimulationResult
+from ..simulation.run import SimulationResult
 from ..styles import wrap_degrees
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..robot_view.runtime import RUNTIME_JS
 from .joint_figure import joint_space_figure
 from .markers import ReportMarker, as_curves, has_kinetics, report_markers

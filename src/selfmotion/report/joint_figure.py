@@ -20,7 +20,7 @@ import plotly.graph_objects as go
 from numpy.typing import NDArray
 
 from ..styles import DIRECTION_COLORS, VIEW_321, segment_toward_plus, wrap_degrees, wrap_jumps
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from .markers import ReportMarker, curve_norms, has_kinetics
 from .text import marker_hover, plotly_label
 from ..typing import Array

@@ -1,7 +1,7 @@
 """The labelled points of the report (A..D, E/F, S) and the kinetics shown at each.
 
 A landmark's own arc length, configuration and value are the tracer's refined
-ones (:class:`~selfmotion.tracing.Landmark`: a root of the spline of
+ones (:class:`~selfmotion.curves.tracing.Landmark`: a root of the spline of
 ``d|kappa|/dsigma`` or of ``k``, projected onto the task). The other kinetics
 at that arc length (``|kappa|`` at E/F, ``|t|`` and ``k`` everywhere) come from
 the same kind of interpolant the tracer refines with: a cubic spline of the
@@ -9,7 +9,7 @@ sampled series in arc length, periodic on a closed curve
 (:func:`series_at`). ``k`` at E/F is 0 by definition (they are its roots).
 
 Kinetics are along the curve's direction of travel (see
-:mod:`selfmotion.tracing`), so the sign of ``k`` refers to that ``u``.
+:mod:`selfmotion.curves.tracing`), so the sign of ``k`` refers to that ``u``.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from scipy.interpolate import CubicSpline
 
 from ..errors import InvalidInputError
 from ..styles import wrap_degrees
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..typing import Array
 
 

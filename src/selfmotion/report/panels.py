@@ -21,9 +21,9 @@ from typing import Any, Sequence
 import numpy as np
 import plotly.graph_objects as go
 
-from ..simulation import SimulationResult
+from ..simulation.run import SimulationResult
 from ..styles import scheme_style
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from .joint_figure import FONT
 from .markers import ReportMarker, curve_norms, series_at
 from .text import plotly_label

@@ -26,9 +26,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError
-from ..simulation import SimulationResult
+from ..simulation.run import SimulationResult
 from ..styles import wrap_degrees
 from .page import PLOTTED_HOOK, PageFigure
 from ..robots.base import Arm

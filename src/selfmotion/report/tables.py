@@ -8,7 +8,7 @@ from typing import Sequence
 import numpy as np
 
 from ..styles import MARK_DESCRIPTIONS
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from .markers import ReportMarker
 from .text import degrees_text, number_text, radians_text
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..styles import MARK_DESCRIPTIONS, wrap_degrees
-from ..curve import SelfMotionCurve
+from ..curves.curve import SelfMotionCurve
 from .markers import ReportMarker
 from ..typing import Array
 

@@ -39,7 +39,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, UrdfError, UrdfWarning
-from ..rotations import check_rotation, pose_parts
+from ..kinematics.rotations import check_rotation, pose_parts
 from ..validation import as_gravity_vector, as_vector
 from .base import Array, JointLimits
 from .urdf_joints import JointMap

@@ -13,8 +13,8 @@ can be largest: the :data:`CHECK_SEGMENTS` largest turns of the tangent, the
 points, the first and the last (closing) step. It bounds the length's error by
 ``length * max_i(16/15 d_i / h_i)`` (every step as bad as the worst checked) and
 checks that the curve meets its start only at its end (a missed closure counts
-a lap twice). The result is a :class:`~selfmotion.continuation.TracingCheck`;
-:func:`selfmotion.tracing.trace` raises :class:`~selfmotion.errors.TracingCheckError`
+a lap twice). The result is a :class:`~selfmotion.curves.continuation.TracingCheck`;
+:func:`selfmotion.curves.tracing.trace` raises :class:`~selfmotion.errors.TracingCheckError`
 when it fails. It costs about ``4 * CHECK_SEGMENTS + 8`` steps, not a second trace.
 """
 
@@ -26,8 +26,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .continuation import CHECK_TOLERANCE, CLOSURE_GAP, ContinuationSamples, TracingCheck
-from .continuation_step import Stepper
-from .robots.base import wrap_angles
+from .step import Stepper
+from ..robots.base import wrap_angles
 
 #: Steps re-checked at half the step: this many with the largest turn, as many with the largest change of curvature.
 CHECK_SEGMENTS = 8

@@ -1,6 +1,6 @@
 """The direction of travel along a self-motion curve: ``"+"`` along the oriented null vector ``u``, ``"-"``
 against it (docs/conventions.md, "Orientation of the null vector"). One type and one parser for every
-function that takes it (:func:`~selfmotion.simulation.initial_self_motion`, the speed law, the fastest
+function that takes it (:func:`~selfmotion.simulation.run.initial_self_motion`, the speed law, the fastest
 self-motion, the paper's runs).
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from .errors import InvalidInputError
+from ..errors import InvalidInputError
 
 #: ``"+"``: along ``u`` (``qd = +s u``, s > 0); ``"-"``: against it.
 Direction = Literal["+", "-"]

@@ -2,22 +2,22 @@
 
 A self-motion curve is the set of configurations that put the tip at one
 target: ``{q : x(q) = x0}``. :func:`trace` follows the one through a start
-configuration (the continuation of :mod:`selfmotion.continuation`), then
+configuration (the continuation of :mod:`selfmotion.curves.continuation`), then
 evaluates the kinetics at every sample and finds the curve's landmarks
-(:mod:`selfmotion.landmarks`); :func:`trace_all` does so for every disjoint
-curve that reaches a target. Both return :class:`~selfmotion.curve.SelfMotionCurve`
+(:mod:`selfmotion.curves.landmarks`); :func:`trace_all` does so for every disjoint
+curve that reaches a target. Both return :class:`~selfmotion.curves.curve.SelfMotionCurve`
 records; the settings and their defaults are in :class:`TraceOptions`.
 
 A curve traced at fine settings (``max_step`` or ``max_turn`` at most
 :data:`PILOT_STEP` / :data:`PILOT_RATIO`) is traced first at :data:`PILOT_STEP`,
 a quarter of the cost or less: the work estimate (the steps the trace will need,
-:func:`~selfmotion.continuation.expected_steps`); above ``max_steps`` tracing is
+:func:`~selfmotion.curves.continuation.expected_steps`); above ``max_steps`` tracing is
 refused up front (:class:`StepBudgetError`, naming ``max_steps``), and a trace
 expected to take more than :data:`PROGRESS_SECONDS` shows a progress bar when
 asked (``progress=True``). A coarser trace costs about what its pilot would: it
 runs at once, and stops with the same error at ``max_steps``. Every curve then
-passes the self-check (:mod:`selfmotion.tracing_check`, recorded on the curve as
-:class:`~selfmotion.continuation.TracingCheck`): the steps where the step size
+passes the self-check (:mod:`selfmotion.curves.check`, recorded on the curve as
+:class:`~selfmotion.curves.continuation.TracingCheck`): the steps where the step size
 matters most, traced again at half the step, bound the length's error, and the
 curve meets its start only at its end; if not, the result depends on the step
 and tracing fails with :class:`TracingCheckError` (never a curve that silently
@@ -34,19 +34,19 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .continuation import STEP_CAP, ContinuationSamples, TraceOptions, TracingCheck, expected_steps, follow_curve
-from .continuation_step import stepper
+from .step import stepper
 from .curve import Array, Landmark, SelfMotionCurve, SingularPoint  # noqa: F401 (Landmark: re-exported)
-from .errors import (InvalidInputError, SeveralCurvesError, StepBudgetError,  # noqa: F401 (re-exported)
+from ..errors import (InvalidInputError, SeveralCurvesError, StepBudgetError,  # noqa: F401 (re-exported)
                      TracingCheckError, UnreachableTargetError, require_redundancy, singular_configuration_error)
 from .ik import solve
-from .linalg import SINGULARITY_TOLERANCE
-from .pointwise import KineticsBatch, kinetics_batch
+from ..kinematics.linalg import SINGULARITY_TOLERANCE
+from ..pointwise import KineticsBatch, kinetics_batch
 from .landmarks import with_landmarks
-from .linalg import singularity_measure
-from .robots.base import Arm, wrap_angles
-from .rotations import pose_from_position_rpy
-from .tracing_check import check_samples
-from .validation import as_vector
+from ..kinematics.linalg import singularity_measure
+from ..robots.base import Arm, wrap_angles
+from ..kinematics.rotations import pose_from_position_rpy
+from .check import check_samples
+from ..validation import as_vector
 
 
 #: A target whose inverse-kinematics solutions all have a singularity measure
@@ -98,7 +98,7 @@ def trace(
             overriding ``options``.
 
     Returns:
-        The :class:`~selfmotion.curve.SelfMotionCurve` through ``q0`` (or of
+        The :class:`~selfmotion.curves.curve.SelfMotionCurve` through ``q0`` (or of
         ``target``), with its self-check (``curve.self_check``). A target at
         the boundary of the workspace gives a single-point curve.
 

@@ -1,6 +1,6 @@
 """Maximum of a cubic form ``f(a) = sum_ijk F_ijk a_i a_j a_k`` on the unit sphere ``|a| = 1``.
 
-Used by :func:`selfmotion.directions.most_unstable_direction`, where ``F`` is the
+Used by :func:`selfmotion.pointwise.directions.most_unstable_direction`, where ``F`` is the
 growth rate of torque minimization in null-basis coordinates. r = 1 by the sign
 of the one coefficient; r = 2 exactly, from all real roots of the cubic in
 ``tan(theta)`` whose roots are the stationary points (plus ``theta = pi/2``);
@@ -14,9 +14,9 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from .typing import Array
-from ._progress import progress_bar
-from .errors import WorkEstimateError
+from ..typing import Array
+from .._progress import progress_bar
+from ..errors import WorkEstimateError
 
 
 #: Target of the maximization on the sphere: KKT residual ``|grad f - 3 f a|``

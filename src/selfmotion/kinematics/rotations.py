@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import InvalidInputError
-from .typing import Array
+from ..errors import InvalidInputError
+from ..typing import Array
 
 
 def rpy_to_matrix(rpy: ArrayLike) -> Array:

@@ -1,9 +1,9 @@
 """Compiled kernels of the continuation's step for any m x (m + 1) Jacobian (numba).
 
-The predictor-corrector step of :mod:`selfmotion.continuation_step` needs, at
+The predictor-corrector step of :mod:`selfmotion.curves.step` needs, at
 every Runge-Kutta stage, the unit null vector of ``J`` oriented along the
 previous stage's, and at every Newton step ``J+ e``. Both come from the
-column-pivoted Householder QR of ``J^T`` that :func:`selfmotion.kernels.factor_jacobian`
+column-pivoted Householder QR of ``J^T`` that :func:`selfmotion.kinematics.linalg_kernels.factor_jacobian`
 computes (the same arithmetic, so the same vectors to the last bit), without its
 Jacobi rotations for the singular values, which the step does not need:
 
@@ -12,10 +12,10 @@ Jacobi rotations for the singular values, which the step does not need:
   along ``reference``; returns the sign of the convention's ``u`` against it;
 * :func:`minimum_norm_step`: ``J+ e = Q1 R^-T P^T e``, where ``R`` is well-conditioned
   (``|R_mm| / |R_11|`` at least :data:`QR_CONDITION_FLOOR`); elsewhere the caller
-  takes :func:`selfmotion.linalg.minimum_norm_solve`, which passes through
+  takes :func:`selfmotion.kinematics.linalg.minimum_norm_solve`, which passes through
   singularities with a rank tolerance.
 
-Tested against :func:`~selfmotion.kernels.factor_jacobian` and NumPy in tests/test_step_kernels.py.
+Tested against :func:`~selfmotion.kinematics.linalg_kernels.factor_jacobian` and NumPy in tests/test_step_kernels.py.
 """
 
 from __future__ import annotations
@@ -25,14 +25,14 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernels import apply_q, determinant_sign, householder_qr, minimum_norm
-from .linalg import GRAM_CONDITION_LIMIT
-from .typing import Array
+from ..kinematics.linalg_kernels import apply_q, determinant_sign, householder_qr, minimum_norm
+from ..kinematics.linalg import GRAM_CONDITION_LIMIT
+from ..typing import Array
 
 _jit = njit(cache=True, error_model="numpy", nogil=True)
 
 #: ``J+ e`` by QR where ``|R_mm| / |R_11|`` is at least this: cond(J) below about 1e4, i.e. ``J J^T``
-#: within :data:`selfmotion.linalg.GRAM_CONDITION_LIMIT`, the range where :func:`minimum_norm_solve` takes its
+#: within :data:`selfmotion.kinematics.linalg.GRAM_CONDITION_LIMIT`, the range where :func:`minimum_norm_solve` takes its
 #: Cholesky path too.
 QR_CONDITION_FLOOR = 1.0 / math.sqrt(GRAM_CONDITION_LIMIT)
 

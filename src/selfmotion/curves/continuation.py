@@ -20,7 +20,7 @@ through isolated singular configurations (where the convention's ``u`` flips
 sign against the direction of travel), locating each one.
 
 :class:`TraceOptions` holds the tracer's settings and their defaults, shared by
-:func:`selfmotion.tracing.trace`, :func:`selfmotion.tracing.trace_all`, the atlas
+:func:`selfmotion.curves.tracing.trace`, :func:`selfmotion.curves.tracing.trace_all`, the atlas
 and the ``trace`` and ``atlas`` commands. :func:`expected_steps` estimates the
 work of a trace from a coarser one (the step budget, ``max_steps``).
 """
@@ -33,12 +33,12 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .continuation_step import Stepper, stepper
-from .linalg import SINGULARITY_TOLERANCE
-from .linalg import oriented_null_vector
-from .robots.base import Arm, wrap_angles
-from .typing import Array
+from ..errors import InvalidInputError
+from .step import Stepper, stepper
+from ..kinematics.linalg import SINGULARITY_TOLERANCE
+from ..kinematics.linalg import oriented_null_vector
+from ..robots.base import Arm, wrap_angles
+from ..typing import Array
 
 
 #: Largest step (rad) whatever ``max_step`` says: a step must move each revolute joint by well under
@@ -70,12 +70,12 @@ class TraceOptions:
         max_turn: largest turn of the tangent per step, rad (sets the step
             where the curve bends; smaller is denser and more accurate).
         max_length: stop after this much arc length, rad (the curve is then open).
-        max_steps: the step budget: :func:`selfmotion.tracing.trace` refuses up
+        max_steps: the step budget: :func:`selfmotion.curves.tracing.trace` refuses up
             front a curve it expects to need more steps (see :func:`expected_steps`),
             and fails if one does.
         tolerance: Newton tolerance on the task error (m; m and rad for poses).
         seeds: inverse-kinematics starts when tracing from a target
-            (see :func:`selfmotion.ik.seeds`).
+            (see :func:`selfmotion.curves.ik.seeds`).
         self_check: trace the steps where the step size matters most again at
             half the step and bound the length's error; require the first return to
             the start to be the end (:class:`TracingCheck`; a failure is an error).
@@ -131,7 +131,7 @@ class ContinuationSamples:
 
 @dataclass(frozen=True)
 class TracingCheck:
-    """The tracer's self-check (:func:`selfmotion.tracing_check.check_samples`): step-size sensitivity where it can fail.
+    """The tracer's self-check (:func:`selfmotion.curves.check.check_samples`): step-size sensitivity where it can fail.
 
     The steps where the step size matters most (the largest turns of the tangent and the
     largest changes of curvature, the ones next to a singular point, the first and the
@@ -166,7 +166,7 @@ class TracingCheck:
     first_return: bool = True
 
     def summary(self) -> dict[str, Any]:
-        """The JSON form (the ``self_check`` key of :meth:`selfmotion.curve.SelfMotionCurve.summary`)."""
+        """The JSON form (the ``self_check`` key of :meth:`selfmotion.curves.curve.SelfMotionCurve.summary`)."""
         return {"length": self.length, "check_length": self.check_length, "check_closed": self.check_closed,
                 "difference": self.difference, "tolerance": self.tolerance, "passed": self.passed,
                 "segments": self.segments, "first_return": self.first_return}

@@ -1,9 +1,9 @@
-"""The reports of a :class:`~selfmotion.curve.SelfMotionCurve`: its JSON summary and its CSV table.
+"""The reports of a :class:`~selfmotion.curves.curve.SelfMotionCurve`: its JSON summary and its CSV table.
 
-:meth:`~selfmotion.curve.SelfMotionCurve.summary` and
-:meth:`~selfmotion.curve.SelfMotionCurve.table` call these. Every ``<name>_min`` /
+:meth:`~selfmotion.curves.curve.SelfMotionCurve.summary` and
+:meth:`~selfmotion.curves.curve.SelfMotionCurve.table` call these. Every ``<name>_min`` /
 ``<name>_max`` of the summary is the refined extreme of
-:meth:`~selfmotion.curve.SelfMotionCurve.norm_range`, not a sample extreme.
+:meth:`~selfmotion.curves.curve.SelfMotionCurve.norm_range`, not a sample extreme.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .typing import Array
+from ..typing import Array
 
 if TYPE_CHECKING:
     from .curve import Landmark, SelfMotionCurve

@@ -11,9 +11,9 @@ import warnings
 
 import numpy as np
 
-from .errors import JointLimitWarning
-from .typing import Array
-from .robots.base import Arm
+from ..errors import JointLimitWarning
+from ..typing import Array
+from ..robots.base import Arm
 
 
 def _mixed_unit(arm: Arm, angular: str, linear: str) -> str:

@@ -1,24 +1,24 @@
 """The continuation's step: unchecked task kernels, the oriented null vector, one predictor-corrector step.
 
-:func:`selfmotion.continuation.follow_curve` validates its inputs once; inside
+:func:`selfmotion.curves.continuation.follow_curve` validates its inputs once; inside
 its loop every call goes to the kernels of this module, which do not check
 their arguments again (the step's configurations are computed, finite by
 construction: a NaN makes the null vector or Newton fail, and the step is
 rejected). :func:`stepper` picks, per arm:
 
 * the planar 3-link arm: the whole step in one compiled call
-  (:func:`selfmotion.planar_kernels.planar3_step`), falling back to the NumPy
+  (:func:`selfmotion.kinematics.planar_kernels.planar3_step`), falling back to the NumPy
   step where the Gram matrix is ill-conditioned (next to a singular point);
 * a URDF arm: its Pinocchio model called directly (``computeFrameJacobian``,
   ``forwardKinematics`` and the tip placement), the target's rotation checked
-  once, and the compiled QR of :func:`selfmotion.kernels.factor_jacobian` for the
+  once, and the compiled QR of :func:`selfmotion.kinematics.linalg_kernels.factor_jacobian` for the
   null vector;
 * any other :class:`~selfmotion.robots.base.Arm`: its public ``jacobian`` and ``task_error``.
 
-The step is the one :mod:`selfmotion.continuation` documents: classical
+The step is the one :mod:`selfmotion.curves.continuation` documents: classical
 Runge-Kutta along the unit null vector ``u`` oriented by continuity (the
 predictor), then Newton steps ``dq = J+ e`` onto the task (the corrector,
-:func:`selfmotion.newton.newton_project`).
+:func:`selfmotion.kinematics.newton.newton_project`).
 """
 
 from __future__ import annotations
@@ -30,14 +30,14 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from .newton import STEP_RANK_TOLERANCE, newton_project
-from .linalg import GRAM_CONDITION_LIMIT, generalized_cross_product, minimum_norm_solve, singularity_measure
-from .robots.base import Arm
-from .typing import Array
-from .robots.planar import PlanarArm
+from ..kinematics.newton import STEP_RANK_TOLERANCE, newton_project
+from ..kinematics.linalg import GRAM_CONDITION_LIMIT, generalized_cross_product, minimum_norm_solve, singularity_measure
+from ..robots.base import Arm
+from ..typing import Array
+from ..robots.planar import PlanarArm
 
 if TYPE_CHECKING:
-    from .robots.urdf import UrdfArm
+    from ..robots.urdf import UrdfArm
 
 
 @dataclass(frozen=True)
@@ -80,7 +80,7 @@ class Stepper:
         """The unit null vector at ``q`` oriented along ``reference``, and the sign of the convention's u
         against it (+1 or -1); None where ``J`` has no one-dimensional null space (or is not finite)."""
         J = self.jacobian(q)
-        if self._m > 2:  # one compiled call (selfmotion.step_kernels) instead of n determinants
+        if self._m > 2:  # one compiled call (selfmotion.curves.step_kernels) instead of n determinants
             w = np.empty(self._n)
             sign = self._kernels.oriented_null_direction(J, reference, self._factors, w)
             return None if sign == 0.0 else (w, sign)
@@ -139,12 +139,12 @@ class Stepper:
 
 
 class Planar3Stepper(Stepper):
-    """:class:`Stepper` whose step is one compiled call (:func:`selfmotion.planar_kernels.planar3_step`)."""
+    """:class:`Stepper` whose step is one compiled call (:func:`selfmotion.kinematics.planar_kernels.planar3_step`)."""
 
     def __init__(self, arm: Arm, target: Array, tolerance: float) -> None:
         super().__init__(arm, arm.jacobian, lambda q: arm.task_error(q, target), tolerance)
         arm.task_error(np.zeros(3), target)  # validates the target once (a clear error if it is not one)
-        from .planar_kernels import planar3_step  # numba loads on first use
+        from ..kinematics.planar_kernels import planar3_step  # numba loads on first use
 
         self._kernel = planar3_step
         self._lengths = np.ascontiguousarray(getattr(arm, "lengths"), dtype=float)
@@ -153,7 +153,7 @@ class Planar3Stepper(Stepper):
 
     def project(self, q: Array, max_iterations: int = 8) -> tuple[Array, float, int]:
         """As :meth:`Stepper.project`, compiled; NumPy's rank-tolerant Newton where a Gram matrix is ill-conditioned."""
-        from .planar_kernels import planar3_project
+        from ..kinematics.planar_kernels import planar3_project
 
         solution = np.array(q, dtype=float)
         error, ill_conditioned, iterations = planar3_project(solution, self._target, self._lengths, self.tolerance,
@@ -164,7 +164,7 @@ class Planar3Stepper(Stepper):
         return np.asarray(np.linalg.norm(self._target - self.arm.task(points), axis=-1))
 
     def step(self, q: Array, tangent: Array, h: float) -> Step | None:
-        from .planar_kernels import STEP_FALLBACK, STEP_OK
+        from ..kinematics.planar_kernels import STEP_FALLBACK, STEP_OK
 
         out_q, out_tangent = np.empty(3), np.empty(3)
         status, orientation, turn = self._kernel(q, tangent, h, self._lengths, self._target, self.tolerance,

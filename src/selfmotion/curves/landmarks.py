@@ -1,6 +1,6 @@
 """The marked points of a self-motion curve: curvature extremes (A..D) and the E and F points.
 
-From the curve's splines (see :class:`selfmotion.curve.SelfMotionCurve`):
+From the curve's splines (see :class:`selfmotion.curves.curve.SelfMotionCurve`):
 
 - A, B, C, D, then A', B', ...: local maxima and minima of ``|kappa|(sigma)``
   (the paper's Fig. 4), where the spline's derivative vanishes;
@@ -8,9 +8,9 @@ From the curve's splines (see :class:`selfmotion.curve.SelfMotionCurve`):
   torque-minimization flow: stable, eq. (23)); F1, F2, ...: it crosses zero
   downward (a ridge: unstable).
 
-Each configuration is :meth:`~selfmotion.curve.SelfMotionCurve.configuration_at`
+Each configuration is :meth:`~selfmotion.curves.curve.SelfMotionCurve.configuration_at`
 the landmark's arc length (on the task). Points within
-:data:`~selfmotion.curve.SINGULAR_EXCLUSION` of a singular point are left out.
+:data:`~selfmotion.curves.curve.SINGULAR_EXCLUSION` of a singular point are left out.
 """
 
 from __future__ import annotations

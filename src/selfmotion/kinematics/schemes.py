@@ -29,7 +29,7 @@ rad/s, rad/s^2 for orientation rows), torques N m.
 
 The pseudoinverse of the rank-deficient ``H (I - J+ J)`` is never formed by a
 generic ``pinv`` (it would invert round-off); it comes from the exact closed
-form :func:`selfmotion.linalg.torque_minimizing_inverse`.
+form :func:`selfmotion.kinematics.linalg.torque_minimizing_inverse`.
 """
 
 from __future__ import annotations
@@ -40,11 +40,11 @@ from typing import Callable, Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import InvalidInputError
+from ..errors import InvalidInputError
 from .linalg import RANK_TOLERANCE, JacobianDecomposition, decompose, require_nonsingular, torque_minimizing_inverse
-from .validation import as_vector
-from .typing import Array
-from .robots.base import Arm
+from ..validation import as_vector
+from ..typing import Array
+from ..robots.base import Arm
 
 
 __all__ = [

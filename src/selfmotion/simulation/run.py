@@ -2,7 +2,7 @@
 
 The state is ``(q, qd)`` plus the arc length ``sigma``; at every instant the
 controller step object (:func:`selfmotion.controllers.controller`: the
-schemes of :mod:`selfmotion.schemes` as computed torque, or
+schemes of :mod:`selfmotion.kinematics.schemes` as computed torque, or
 ``cartesian-impedance`` / ``operational-space``) gives the torque and the joint
 acceleration ``qdd`` it produces on the arm's model, ``tau = H qdd + c + g``
 (7), and this engine integrates that ``qdd``. The torque is recorded, never
@@ -35,19 +35,19 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import integrate
 
-from .controllers import (CONTROLLERS, PAPER_SCHEMES, Controller, controller, controller_class, default_control_rate,
+from ..controllers import (CONTROLLERS, PAPER_SCHEMES, Controller, controller, controller_class, default_control_rate,
                           sampled_options)
-from .engines._builtin import ClosedLoop, integrate_loop, Sample
-from .engines.choice import ENGINES as ENGINE_TYPES
-from .engines.choice import MAX_TOLERANCE, BuiltinEngine, Engine, MujocoEngine, as_engine  # noqa: F401 - re-exported
-from .errors import InvalidInputError, require_redundancy
-from .joint_coordinates import warn_outside_limits
-from .linalg import decompose, oriented_null_vector_and_measure, require_nonsingular
-from .robots.base import Arm
-from .simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
-from .travel import direction_sign
-from .typing import Array
-from .validation import as_arm, as_configuration, as_positive, as_vector, renamed_keyword
+from ..engines._builtin import ClosedLoop, integrate_loop, Sample
+from ..engines.choice import ENGINES as ENGINE_TYPES
+from ..engines.choice import MAX_TOLERANCE, BuiltinEngine, Engine, MujocoEngine, as_engine  # noqa: F401 - re-exported
+from ..errors import InvalidInputError, require_redundancy
+from ..kinematics.joint_coordinates import warn_outside_limits
+from ..kinematics.linalg import decompose, oriented_null_vector_and_measure, require_nonsingular
+from ..robots.base import Arm
+from .result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
+from ..curves.travel import direction_sign
+from ..typing import Array
+from ..validation import as_arm, as_configuration, as_positive, as_vector, renamed_keyword
 
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "simulate", "initial_self_motion",
@@ -181,7 +181,7 @@ def simulate(
         rtol: relative tolerance of the integrator (on ``q``, ``qd`` and ``sigma``).
         atol: absolute tolerance of the integrator (on ``q``, ``qd`` and ``sigma``).
         max_time_step: largest integrator step of the built-in engine, s (old keyword ``max_step``, deprecated:
-            ``max_step`` is an arc length in rad in :class:`~selfmotion.continuation.TraceOptions`).
+            ``max_step`` is an arc length in rad in :class:`~selfmotion.curves.continuation.TraceOptions`).
         method: a SciPy integrator name (:data:`METHODS`), default "DOP853".
         progress: show a tqdm bar over simulated time (``None``: only on a terminal, after 2 s).
         engine: an engine object with its own options, :class:`~selfmotion.engines.choice.BuiltinEngine`
@@ -261,7 +261,7 @@ class Run:
 def _run_mujoco(run: Run, engine: MujocoEngine) -> SimulationResult:
     """The MuJoCo engine (:mod:`selfmotion.engines.mujoco`), with a preset's per-cycle options as its robot
     runs them (:func:`~selfmotion.controllers.sampled_options`) and its own control rate unless given."""
-    from .engines.mujoco import simulate_mujoco  # MuJoCo: imported when a run asks for it (start-up time)
+    from ..engines.mujoco import simulate_mujoco  # MuJoCo: imported when a run asks for it (start-up time)
 
     arm, scheme, feedback_gains = run.arm, run.scheme, run.feedback_gains
     options = {**sampled_options(scheme), **run.controller_options}

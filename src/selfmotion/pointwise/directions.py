@@ -42,12 +42,12 @@ from itertools import permutations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import InvalidInputError, require_redundancy
-from .linalg import decompose, oriented_null_vector, require_nonsingular, torque_minimizing_inverse
-from .robots.base import Arm
+from ..errors import InvalidInputError, require_redundancy
+from ..kinematics.linalg import decompose, oriented_null_vector, require_nonsingular, torque_minimizing_inverse
+from ..robots.base import Arm
 from .sphere import maximize_cubic_on_sphere
-from .validation import as_arm, as_configuration, as_vector, check_memory
-from .typing import Array
+from ..validation import as_arm, as_configuration, as_vector, check_memory
+from ..typing import Array
 
 
 #: Tolerance of the checks on a user-supplied null basis (orthonormal, annihilated by ``J``).
@@ -243,7 +243,7 @@ def directional_kinetics(
         q: configuration (n,).
         direction: ``a`` (r,) in coordinates of ``N``; normalized to unit length (must be non-zero).
         null_basis: orthonormal ``N`` (n, r); default: the oriented null vector for r = 1,
-            the SVD basis of :func:`selfmotion.linalg.decompose` otherwise.
+            the SVD basis of :func:`selfmotion.kinematics.linalg.decompose` otherwise.
 
     Raises:
         InvalidInputError: wrong length, zero or non-finite ``direction``/``q``, bad ``null_basis``.

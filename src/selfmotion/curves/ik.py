@@ -13,11 +13,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .continuation_step import stepper
-from .errors import UnreachableTargetError
-from .newton import STEP_RANK_TOLERANCE, newton_project  # noqa: F401 - STEP_RANK_TOLERANCE: documented here
-from .robots.base import Arm
-from .typing import Array
+from .step import stepper
+from ..errors import UnreachableTargetError
+from ..kinematics.newton import STEP_RANK_TOLERANCE, newton_project  # noqa: F401 - STEP_RANK_TOLERANCE: documented here
+from ..robots.base import Arm
+from ..typing import Array
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ def project_to_task(
     Each correction is ``dq = J+ e``, its norm capped at ``step_limit`` rad so
     that far seeds converge instead of jumping between branches (:func:`newton_project`
     on the arm's public, checked ``jacobian`` and ``task_error``); :func:`solve` steps with the unchecked
-    kernels of :func:`~selfmotion.continuation_step.stepper` (the target checked once).
+    kernels of :func:`~selfmotion.curves.step.stepper` (the target checked once).
     """
     start = np.array(q, dtype=float, copy=True)
     solution, norm, iterations = newton_project(arm.jacobian, lambda x: arm.task_error(x, target), start, tolerance,

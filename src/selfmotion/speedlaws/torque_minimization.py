@@ -12,9 +12,9 @@ speed by ``exp(-loop)`` travelling along ``+u`` and by ``exp(+loop)`` along
 ``k_g = u^T H g / |H u|^2``.
 
 Every function here reads ``k`` and ``k_g`` from the curve's own splines
-(:attr:`~selfmotion.curve.SelfMotionCurve.decay_rate_spline`, periodic on a
+(:attr:`~selfmotion.curves.curve.SelfMotionCurve.decay_rate_spline`, periodic on a
 closed curve) and points between samples from
-:meth:`~selfmotion.curve.SelfMotionCurve.configuration_at`.
+:meth:`~selfmotion.curves.curve.SelfMotionCurve.configuration_at`.
 """
 
 from __future__ import annotations
@@ -24,10 +24,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import InvalidInputError
-from .curve import SelfMotionCurve
-from .travel import direction_sign
-from .typing import Array
+from ..errors import InvalidInputError
+from ..curves.curve import SelfMotionCurve
+from ..curves.travel import direction_sign
+from ..typing import Array
 
 
 

@@ -39,7 +39,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from .typing import Array
+from ..typing import Array
 
 #: Jacobi rotations stop when every pair of columns is orthogonal to this relative tolerance.
 _ORTHOGONALITY = 1e-15
@@ -352,7 +352,7 @@ def _upper_product(A: Array, B: Array, shift: float, G: Array) -> None:
             G[i, j] = total + (shift if i == j else 0.0)
 
 
-#: The building blocks, public for the kernels of the other layers (:mod:`selfmotion.step_kernels`,
+#: The building blocks, public for the kernels of the other layers (:mod:`selfmotion.curves.step_kernels`,
 #: :mod:`selfmotion.pointwise.kinetic_kernels`, :mod:`selfmotion.controllers.law_kernels`): the pivoted
 #: Householder QR, applying its ``Q``, the sign of a determinant, ``J+ b`` from the factors, ``H x`` from the
 #: upper triangle, and the Cholesky factorization, its solve and ``A B^T + shift I``.

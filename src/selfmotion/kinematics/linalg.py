@@ -11,8 +11,8 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import SingularConfigurationError, redundancy_error, singular_configuration_error
-from .typing import Array
+from ..errors import SingularConfigurationError, redundancy_error, singular_configuration_error
+from ..typing import Array
 
 
 #: Default relative tolerance on singular values: ``s_i <= RANK_TOLERANCE * s_max`` counts as zero

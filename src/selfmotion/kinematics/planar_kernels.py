@@ -4,13 +4,13 @@ Both are the closed forms of :mod:`selfmotion.robots.planar` written out for
 three links (absolute angles ``theta = cumsum(q)``, tip task ``(x, y)``):
 
 * :func:`planar3_step`: one predictor-corrector step of
-  :mod:`selfmotion.continuation` (classical Runge-Kutta along the oriented unit
+  :mod:`selfmotion.curves.continuation` (classical Runge-Kutta along the oriented unit
   null vector ``u = (row_x x row_y) / |.|``, the generalized cross product of
   the 2 x 3 Jacobian, then at most 8 Newton steps ``dq = J^T (J J^T)^-1 e``
-  capped at 0.5 rad, as :func:`selfmotion.ik.project_to_task`). Where the
+  capped at 0.5 rad, as :func:`selfmotion.curves.ik.project_to_task`). Where the
   Gram matrix ``J J^T`` is ill-conditioned (beyond
-  :data:`selfmotion.linalg.GRAM_CONDITION_LIMIT`, judged from its Cholesky
-  diagonal as :func:`selfmotion.linalg.minimum_norm_solve` does) it returns
+  :data:`selfmotion.kinematics.linalg.GRAM_CONDITION_LIMIT`, judged from its Cholesky
+  diagonal as :func:`selfmotion.kinematics.linalg.minimum_norm_solve` does) it returns
   :data:`STEP_FALLBACK` and the caller takes the NumPy path, which passes
   through the singularity with a rank tolerance.
 * :func:`planar3_kinetics_kernel`: every quantity of
@@ -18,7 +18,7 @@ three links (absolute angles ``theta = cumsum(q)``, tip task ``(x, y)``):
   over the configurations, no temporaries; the NumPy function is the reference it is tested
   against (tests/test_planar.py).
 
-Compiled once per machine and cached (numba ``cache=True``), as :mod:`selfmotion.kernels`.
+Compiled once per machine and cached (numba ``cache=True``), as :mod:`selfmotion.kinematics.linalg_kernels`.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ import math
 
 from numba import njit
 
-from .typing import Array
+from ..typing import Array
 
 _jit = njit(cache=True, error_model="numpy", nogil=True)
 
@@ -78,7 +78,7 @@ def _angle(a: Array, b: Array) -> float:
 @_jit
 def planar3_project(q: Array, target: Array, lengths: Array, tolerance: float, max_iterations: int,
                     step_limit: float, condition_limit: float, J: Array) -> tuple[float, bool, int]:
-    """Newton-project ``q`` (in place) onto the target: :func:`selfmotion.ik.project_to_task`'s iteration.
+    """Newton-project ``q`` (in place) onto the target: :func:`selfmotion.curves.ik.project_to_task`'s iteration.
 
     ``J`` (2, 3) is scratch. Returns ``(error norm, ill-conditioned, iterations)``; ``ill-conditioned``
     means a Gram matrix failed the condition test and ``q`` is not to be used."""

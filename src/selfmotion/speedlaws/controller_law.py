@@ -57,14 +57,14 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
-from .errors import InvalidInputError, RedundancyError, SelfMotionError
-from .simulation_result import SimulationResult
-from .tracing import SelfMotionCurve, trace
-from .typing import Array
-from .controllers import PAPER_SCHEMES, controller
-from .validation import as_positive
-from .robots.base import Arm, wrap_angles
-from .linalg import oriented_null_vector
+from ..errors import InvalidInputError, RedundancyError, SelfMotionError
+from ..simulation.result import SimulationResult
+from ..curves.tracing import SelfMotionCurve, trace
+from ..typing import Array
+from ..controllers import PAPER_SCHEMES, controller
+from ..validation import as_positive
+from ..robots.base import Arm, wrap_angles
+from ..kinematics.linalg import oriented_null_vector
 
 
 _PROBES = (0.0, 0.5, 1.0)
@@ -325,7 +325,7 @@ def final_speed_prediction(arm: Arm, q0: Array, qd0: Array, scheme: str, time: f
     the law assumes the task error zero). Otherwise ``final_speed`` is ``None`` and
     ``reason`` says which failed. ``control_period`` (s): a sampled controller with held
     torque (:func:`speed_law_coefficients`). ``options`` are the controller's (its ``posture``
-    defaults to ``q0``, as in :func:`selfmotion.simulation.simulate`).
+    defaults to ``q0``, as in :func:`selfmotion.simulation.run.simulate`).
     """
     def none(reason: str) -> FinalSpeedPrediction:
         return FinalSpeedPrediction(None, reason)

@@ -1,8 +1,8 @@
 """The record of one simulated run: :class:`SimulationResult` and its :class:`TorqueLimitViolation` entries.
 
-Both engines return it: :func:`selfmotion.simulation.simulate` (selfmotion's own
+Both engines return it: :func:`selfmotion.simulation.run.simulate` (selfmotion's own
 integration) and :mod:`selfmotion.engines.mujoco`. Importable from
-:mod:`selfmotion.simulation` as well.
+:mod:`selfmotion.simulation.run` as well.
 """
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .typing import Array
-from .controllers import TORQUE_CONTROLLERS
-from .robots.base import Arm
+from ..typing import Array
+from ..controllers import TORQUE_CONTROLLERS
+from ..robots.base import Arm
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "DEFAULT_TASK_TOLERANCE", "task_error_parts"]
 

@@ -1,11 +1,11 @@
 """A traced self-motion curve (r = 1): its samples, kinetics, landmarks and splines.
 
-:class:`SelfMotionCurve` is what :func:`selfmotion.tracing.trace` returns. It
+:class:`SelfMotionCurve` is what :func:`selfmotion.curves.tracing.trace` returns. It
 owns one cubic spline per quantity it interpolates over arc length ``sigma``
 (periodic on a closed curve): ``k(sigma)`` (the speed decay rate), ``k_g(sigma)``
 and ``q(sigma)``, each built once on first use. Everything that integrates
 ``k`` (the potential ``Phi``, the loop integral, the lap speed factors and
-:mod:`selfmotion.speed_law`) uses the same spline, and every point between
+:mod:`selfmotion.speedlaws.torque_minimization`) uses the same spline, and every point between
 samples comes from :meth:`SelfMotionCurve.configuration_at`: the spline of
 ``q`` projected back onto the task by Newton steps.
 """
@@ -22,12 +22,12 @@ from scipy.interpolate import CubicSpline
 
 from .arc_splines import arc_spline, refined_extremum
 from .continuation import TracingCheck
-from .errors import InvalidInputError, SingularConfigurationError
+from ..errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
-from .pointwise import KineticsBatch, kinetics
-from .robots.base import Arm
-from .typing import Array
-from .curve_summary import curve_summary, unstable_fraction, curve_table, limit_crossings
+from ..pointwise import KineticsBatch, kinetics
+from ..robots.base import Arm
+from ..typing import Array
+from .summary import curve_summary, unstable_fraction, curve_table, limit_crossings
 
 
 #: Points closer than this (rad of arc) to a singular point are not refined or
@@ -109,7 +109,7 @@ class SelfMotionCurve:
         curvature_extrema: local maxima and minima of ``|kappa|`` (the paper's A..D).
         stable_points: E points (``k`` crosses zero upward along +u: a valley).
         unstable_points: F points (``k`` crosses zero downward: a ridge).
-        self_check: the tracer's self-check (:class:`~selfmotion.continuation.TracingCheck`; None for a
+        self_check: the tracer's self-check (:class:`~selfmotion.curves.continuation.TracingCheck`; None for a
             single point or when tracing with ``self_check=False``).
     """
 
@@ -371,7 +371,7 @@ class SelfMotionCurve:
         """Refined range of the Coriolis/centrifugal torque norm (N m at 1 rad/s)."""
         return self.norm_range("torque_coriolis")
 
-    # -- reports (in :mod:`selfmotion.curve_summary`) ---------------------------------
+    # -- reports (in :mod:`selfmotion.curves.summary`) ---------------------------------
 
     def summary(self) -> dict[str, Any]:
         """The JSON summary (field names are part of the public interface); extremes are refined."""

@@ -16,8 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
-from .errors import SelfMotionError
-from .typing import Array
+from ..errors import SelfMotionError
+from ..typing import Array
 
 
 #: Brent's tolerance on the arc length of a refined extremum, rad. The value
