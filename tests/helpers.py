@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from selfmotion.linalg import singularity_measure
+from selfmotion.kinematics.linalg import singularity_measure
 
 
 def regular_configurations(arm, count: int, seed: int = 0, threshold: float = 1e-2) -> np.ndarray:

@@ -85,7 +85,7 @@ def test_sphinx_roles_became_links(site: Path) -> None:
     assert not leftovers, leftovers[:10]
     kinetics_page = (site / "api" / "kinetics" / "index.html").read_text(encoding="utf-8")
     # trace's docstring names :func:`trace_all`: a link to its section, on the same page.
-    assert 'href="#selfmotion.tracing.trace_all"' in kinetics_page
+    assert 'href="#selfmotion.curves.tracing.trace_all"' in kinetics_page
     # A "#:" comment became the constant's documentation.
     linalg_page = (site / "api" / "linalg" / "index.html").read_text(encoding="utf-8")
     assert "Every analysis refuses a configuration whose singularity measure" in linalg_page
@@ -207,12 +207,12 @@ def test_the_griffe_extension_resolves_roles_like_a_reader() -> None:
     extension = module.SphinxConventions()
     package = griffe.load("selfmotion", search_paths=[str(ROOT / "src")], extensions=griffe.load_extensions(extension),
                           resolve_aliases=False)
-    assert "[`trace_all`][selfmotion.tracing.trace_all]" in package["tracing.trace"].docstring.value
+    assert "[`trace_all`][selfmotion.curves.tracing.trace_all]" in package["curves.tracing.trace"].docstring.value
     # :func:`selfmotion.kinetics` names the function, not the module of the same name.
     assert "[`selfmotion.kinetics`][selfmotion.pointwise.evaluate.kinetics]" in package["pointwise.planar"].docstring.value
     # "~" shows the last component only.
     assert "[`UrdfArm`][selfmotion.robots.urdf.UrdfArm]" in package["robots.catalog.load"].docstring.value
-    assert package["linalg.SINGULARITY_TOLERANCE"].docstring.value.startswith("Every analysis refuses")
+    assert package["kinematics.linalg.SINGULARITY_TOLERANCE"].docstring.value.startswith("Every analysis refuses")
 
 
 def test_the_mkdocs_hook_fills_in_help_and_flags_unknown_commands(caplog: pytest.LogCaptureFixture) -> None:

@@ -26,8 +26,8 @@ LAZY_FOR_START_UP = {
     "selfmotion.plotting": "Matplotlib",
     "selfmotion.report": "Matplotlib / Plotly",
     "selfmotion.robot_view": "Matplotlib / Plotly",
-    "selfmotion.planar_kernels": "numba compiles on first use (seconds), not with selfmotion",
-    "selfmotion.step_kernels": "numba compiles on first use (seconds), not with selfmotion",
+    "selfmotion.kinematics.planar_kernels": "numba compiles on first use (seconds), not with selfmotion",
+    "selfmotion.curves.step_kernels": "numba compiles on first use (seconds), not with selfmotion",
     "selfmotion.atlases.analysis": "SciPy (curve analysis): an atlas is read without it",
     "selfmotion.paper.mujoco_claims": "MuJoCo",
 }
@@ -141,7 +141,7 @@ def _above(name: str, prefixes: dict[str, str]) -> bool:
 
 def test_the_graph_sees_module_level_local_and_package_imports():
     graph = import_graph()
-    assert graph["selfmotion.simulation"]["selfmotion.errors"] is False  # module level
+    assert graph["selfmotion.simulation.run"]["selfmotion.errors"] is False  # module level
     assert graph["selfmotion.cli"]  # the CLI imports its commands
     assert any(graph[m].get("selfmotion.robots.urdf") for m in graph)  # a local Pinocchio import is seen as local
     assert not graph["selfmotion.errors"]  # the bottom layer imports nothing of selfmotion

@@ -8,7 +8,7 @@
   (Cholesky factorizations of ``H``, ``J H^-1 J^T`` or ``J J^T + lambda^2 I``).
 
 A kernel that cannot factor a matrix returns a status, and the caller takes its NumPy/LAPACK path
-(see :mod:`selfmotion.kinematics.linalg_kernels`); tested against NumPy/LAPACK (tests/test_kernels.py).
+(see :mod:`selfmotion.kinematics.linalg_kernels`); tested against NumPy/LAPACK (tests/kinematics/test_linalg_kernels.py).
 """
 
 from __future__ import annotations

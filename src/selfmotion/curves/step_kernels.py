@@ -15,7 +15,7 @@ Jacobi rotations for the singular values, which the step does not need:
   takes :func:`selfmotion.kinematics.linalg.minimum_norm_solve`, which passes through
   singularities with a rank tolerance.
 
-Tested against :func:`~selfmotion.kinematics.linalg_kernels.factor_jacobian` and NumPy in tests/test_step_kernels.py.
+Tested against :func:`~selfmotion.kinematics.linalg_kernels.factor_jacobian` and NumPy in tests/curves/test_step_kernels.py.
 """
 
 from __future__ import annotations

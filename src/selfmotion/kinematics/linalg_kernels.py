@@ -26,7 +26,7 @@ singular values for the caller's rank test), and the caller takes its NumPy/LAPA
 path, which decides and raises the documented errors.
 
 Batched variants loop over the leading axis inside the compiled code. Each is tested
-against NumPy/LAPACK (tests/test_kernels.py). The kernels are compiled once per machine
+against NumPy/LAPACK (tests/kinematics/test_linalg_kernels.py). The kernels are compiled once per machine
 and cached next to their file (numba ``cache=True``; a read-only install caches in numba's
 user cache folder); the first call on a fresh install compiles them, a few seconds.
 """

@@ -16,7 +16,7 @@ three links (absolute angles ``theta = cumsum(q)``, tip task ``(x, y)``):
 * :func:`planar3_kinetics_kernel`: every quantity of
   :func:`selfmotion.pointwise.planar.planar3_kinetics` (eqs 8-24 of the paper) in one fused loop
   over the configurations, no temporaries; the NumPy function is the reference it is tested
-  against (tests/test_planar.py).
+  against (tests/robots/test_planar.py).
 
 Compiled once per machine and cached (numba ``cache=True``), as :mod:`selfmotion.kinematics.linalg_kernels`.
 """

@@ -6,7 +6,7 @@
 * :func:`kinetic_terms_batch`: the same over the rows of a batch, in one compiled loop.
 
 ``J`` is factored first by :func:`selfmotion.kinematics.linalg_kernels.factor_jacobian`; tested against NumPy/LAPACK
-(tests/test_kernels.py).
+(tests/kinematics/test_linalg_kernels.py).
 """
 
 from __future__ import annotations
