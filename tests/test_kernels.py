@@ -186,6 +186,63 @@ def test_cholesky_based_steps_refuse_what_is_not_positive_definite():
                                           out) == 2
 
 
+def test_one_configuration_terms_are_kinetic_terms_with_the_speeds_of_speeds_from_bounds():
+    """Bit-identical to kinetic_terms followed by the Python arithmetic of the result (speeds_from_bounds)."""
+    from selfmotion.pointwise.speed_limits import speeds_from_bounds
+
+    rng = np.random.default_rng(4)
+    n = 7
+    J = jacobian_with(np.array([2.0, 1.5, 1.0, 0.8, 0.5, 0.3]), n, seed=6)
+    factors, u, *_ = factor(J)
+    A = rng.normal(size=(n, n))
+    H = A @ A.T + n * np.eye(n)
+    bias, gravity, coriolis = rng.normal(size=6), rng.normal(size=n) * 10, rng.normal(size=n)
+    q = rng.uniform(-1, 1, n)
+    effort, velocity = rng.uniform(5, 50, n), rng.uniform(1, 3, n)
+    for case, (with_effort, with_velocity) in enumerate([(True, True), (True, False), (False, True), (False, False)]):
+        limits = np.stack([effort if with_effort else np.full(n, np.nan),
+                           velocity if with_velocity else np.full(n, np.nan), -np.ones(n), np.ones(n)])
+        if case == 1:
+            limits[0, 2] = abs(gravity[2]) / 2  # gravity alone exceeds joint 2's effort: torque NaN
+        out, scalars = np.empty((5, n)), np.empty(10)
+        kinetic_kernels.kinetic_terms(H, factors, bias, coriolis + gravity, gravity, u, q, limits, out, scalars)
+        values = np.full((kinetic_kernels.values_rows(n), n), np.nan)
+        values[kinetic_kernels.NULL_VECTOR] = u
+        pinocchio_gravity = gravity.copy()
+        result = kinetic_kernels.one_configuration_terms(H, coriolis + gravity, pinocchio_gravity, bias, factors, q,
+                                                         limits, values)
+        rows = (kinetic_kernels.CURVATURE, kinetic_kernels.TORQUE_INERTIAL, kinetic_kernels.SUSTAINING_TORQUE,
+                kinetic_kernels.TORQUE_CORIOLIS, kinetic_kernels.HOMOGENEOUS)
+        for row, expected in zip(rows, out):
+            np.testing.assert_array_equal(values[row], expected)
+        np.testing.assert_array_equal(values[kinetic_kernels.TORQUE_GRAVITY], gravity)
+        assert not np.shares_memory(values, pinocchio_gravity)
+        speeds = speeds_from_bounds(scalars[4] if with_velocity else None, scalars[5] if with_effort else None,
+                                    scalars[6] if with_effort else None, scalars[7] == 1.0)
+        expected = (scalars[0], scalars[9], scalars[2] / scalars[1], 1.0 / np.sqrt(scalars[3]),
+                    speeds.torque, speeds.torque_without_gravity, speeds.velocity, speeds.overall, scalars[8])
+        np.testing.assert_array_equal(np.array(result, dtype=float),
+                                      np.array([np.nan if x is None else x for x in expected], dtype=float))
+        assert np.isnan(result[4]) == (case != 0)  # case 1: gravity too heavy; 2, 3: no effort limits
+
+
+def test_factor_configuration_is_factor_jacobian_and_refuses_what_the_validation_refuses():
+    from selfmotion.validation import MAX_JOINT_VALUE
+
+    J = jacobian_with(np.array([2.0, 1.5, 1.0, 0.8, 0.5, 0.3]), 7, seed=2)
+    reference_factors, reference_u, smallest, largest, _ = factor(J)
+    factors, u = np.empty((9, 6)), np.empty(7)
+    q = np.zeros(7)
+    assert kinetic_kernels.factor_configuration(J, q, factors, u) == smallest / largest
+    np.testing.assert_array_equal(factors, reference_factors)
+    np.testing.assert_array_equal(u, reference_u)
+    q[6] = MAX_JOINT_VALUE
+    assert kinetic_kernels.factor_configuration(J, q, factors, u) == smallest / largest
+    for bad in (np.nan, np.inf, -np.inf, np.nextafter(MAX_JOINT_VALUE, np.inf), -1e300):
+        q[6] = bad
+        assert kinetic_kernels.factor_configuration(J, q, factors, u) == kinetic_kernels.REFUSED_Q
+
+
 def test_kernels_refuse_work_arrays_too_small_instead_of_writing_past_them():
     J = jacobian_with(np.array([2.0, 1.0]), 3, seed=1)
     with pytest.raises(ValueError, match="work arrays"):
@@ -198,6 +255,9 @@ def test_kernels_refuse_work_arrays_too_small_instead_of_writing_past_them():
     with pytest.raises(ValueError, match="work arrays"):
         kinetic_kernels.kinetic_terms(np.eye(3), factors, np.ones(2), n3, n3, u, n3, np.ones((4, 3)), np.empty((5, 3)),
                               np.empty(9))
+    with pytest.raises(ValueError, match="values must be"):
+        kinetic_kernels.one_configuration_terms(np.eye(3), n3, n3, np.ones(2), factors, n3, np.ones((4, 3)),
+                                                np.empty((7, 3)))
     with pytest.raises(ValueError, match="work arrays"):
         law_kernels.redundancy_one_step(J, np.ones(2), np.eye(3), n3, n3, np.ones(2), np.ones(2), np.ones(2),
                                     np.ones((2, 2)), 1, 0.0, factors, u, np.empty((2, 3)))

@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, strategies as st
@@ -346,6 +348,7 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
     import sys
 
     from selfmotion import kernels
+    from selfmotion.pointwise import kinetic_kernels
     from selfmotion.robots.catalog import load
 
     arm = load("panda")
@@ -353,15 +356,15 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
     normal_single, normal_batch = [kinetics(arm, q) for q in Q], kinetics(arm, Q)
     module = sys.modules["selfmotion.pointwise.urdf"]
 
-    def failing(J, factors, u):
-        smallest, largest, _ = kernels.factor_jacobian(J, factors, u)
-        return smallest, largest, -1
+    def failing(J, q, factors, u):  # the single path's kernel: factors and u right, the measure not converged
+        kinetic_kernels.factor_configuration(J, q, factors, u)
+        return math.nan
 
     def failing_batch(J):
         factors, u, measure = kernels.factor_jacobians(J)
         return factors, u, np.full_like(measure, np.nan)
 
-    monkeypatch.setattr(module, "factor_jacobian", failing)
+    monkeypatch.setattr(module, "factor_configuration", failing)
     monkeypatch.setattr(module, "factor_jacobians", failing_batch)
     batch = kinetics(arm, Q)
     for i, q in enumerate(Q):
@@ -369,6 +372,76 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
         assert_same(single, normal_single[i], 1e-12)
         assert_same(batch.at(i), normal_batch.at(i), 1e-12)
         assert single.singularity == pytest.approx(normal_single[i].singularity, rel=1e-12)
+
+
+def test_urdf_single_path_refuses_an_array_q_as_a_list_q():
+    """A float64 array goes to the fast path unchecked in Python: the compiled check refuses what
+    as_configuration refuses (an array with a 1e12 entry was computed silently before)."""
+    from selfmotion.robots.catalog import load
+    from selfmotion.validation import MAX_JOINT_VALUE
+
+    arm = load("panda")
+    q = urdf_configurations(arm, 1, seed=4)[0]
+    for bad, message in ((1e12, "beyond"), (-np.inf, "NaN or infinite"), (np.nan, "NaN or infinite")):
+        wrong = q.copy()
+        wrong[3] = bad
+        for given in (wrong, wrong.tolist(), wrong[::-1][::-1]):
+            with pytest.raises(InvalidInputError, match=message):
+                kinetics(arm, given)
+    edge = q.copy()
+    edge[0] = MAX_JOINT_VALUE  # accepted (outside the limits: warned)
+    with pytest.warns(JointLimitWarning):
+        assert np.isfinite(kinetics(arm, edge).speed_decay_rate)
+
+
+def test_urdf_single_results_own_their_values():
+    """Each result's arrays are its own (views of one array per call, never of Pinocchio's data or the arm's
+    scratch): a later call changes no earlier result."""
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    Q = urdf_configurations(arm, 3, seed=6)
+    q0 = Q[0]
+    first = kinetics(arm, q0)
+    saved = {name: np.array(getattr(first, name), copy=True) for name in FIELDS}
+    later = [kinetics(arm, q) for q in Q[1:]]
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(first, name), saved[name], err_msg=name)
+        for other in later:
+            assert not np.shares_memory(np.asarray(getattr(first, name)), np.asarray(getattr(other, name))), name
+    assert first.q is q0  # the given array, as before (validated, not copied)
+
+
+def test_urdf_single_path_follows_copies_new_limits_and_gravity():
+    """The fast path's cached views of Pinocchio's data and its limit rows follow the arm: a copy (new
+    pin.Data), with_limits, with_gravity, a pickled arm, an arm without some or all limits."""
+    import copy
+    import pickle
+
+    from selfmotion.pointwise.evaluate import _kinetics_one
+    from selfmotion.robots.base import JointLimits
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    Q = urdf_configurations(arm, 4, seed=9)
+    for q in Q:
+        kinetics(arm, q)  # the workspace of arm exists
+    bare = copy.copy(arm)
+    bare._limits = JointLimits(lower=arm.limits.lower, upper=arm.limits.upper)
+    only_velocity, only_effort = copy.copy(arm), copy.copy(arm)
+    only_velocity._limits = JointLimits(lower=arm.limits.lower, upper=arm.limits.upper, velocity=arm.limits.velocity)
+    only_effort._limits = JointLimits(lower=arm.limits.lower, upper=arm.limits.upper, effort=arm.limits.effort)
+    variants = [arm.with_limits(effort=25.0, velocity=0.5), arm.with_gravity(3.0), pickle.loads(pickle.dumps(arm)),
+                copy.copy(arm), bare, only_velocity, only_effort]
+    for variant in variants:
+        for q in Q:
+            assert_same(kinetics(variant, q), _kinetics_one(GeneralPathOnly(variant), q), 1e-10)
+    speeds = kinetics(bare, Q[0]).max_speed
+    assert (speeds.torque, speeds.torque_without_gravity, speeds.velocity, speeds.overall) == (None,) * 4
+    assert kinetics(only_velocity, Q[0]).max_speed.torque is None
+    assert kinetics(only_effort, Q[0]).max_speed.velocity is None
+    np.testing.assert_allclose(kinetics(arm.with_gravity(3.0), Q[0]).torque_gravity,
+                               kinetics(arm, Q[0]).torque_gravity * 3.0 / 9.81, rtol=1e-12)
 
 
 def test_urdf_single_path_keeps_the_tip_still_to_second_order():

@@ -128,3 +128,9 @@ def test_every_public_name_is_in_the_glossary():
     glossary = text[text.index("## Glossary"):]
     missing = [name for name in selfmotion.__all__ if name != "__version__" and f"sm.{name}" not in glossary]
     assert not missing, f"docs/conventions.md's glossary does not list: {missing}"
+
+
+def test_a_public_name_is_bound_in_the_package_after_its_first_use():
+    """Imported on first use, then bound: sm.kinetics in a loop costs no import_module per call (issue 23)."""
+    assert selfmotion.kinetics is sys.modules["selfmotion.pointwise.evaluate"].kinetics
+    assert vars(selfmotion)["kinetics"] is selfmotion.kinetics

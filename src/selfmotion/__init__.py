@@ -122,7 +122,11 @@ __all__ = sorted(_PUBLIC) + ["__version__"]
 
 def __getattr__(name: str) -> Any:
     if name in _PUBLIC:
-        return getattr(importlib.import_module(_PUBLIC[name]), name)
+        value = getattr(importlib.import_module(_PUBLIC[name]), name)
+        # Bound here once imported: Python then finds it without calling __getattr__ again (each call
+        # costs an import_module, about 2 us: a tenth of one sm.kinetics(panda, q)).
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'selfmotion' has no attribute {name!r}")
 
 

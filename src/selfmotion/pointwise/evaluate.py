@@ -97,18 +97,21 @@ def kinetics(
     n = arm.n
     if n - arm.m != 1:
         require_redundancy(arm, 1, "kinetics()", hint=_redundancy_hint(arm))
-    if not (q.__class__ is np.ndarray and q.dtype == _FLOAT and q.shape == (n,) and math.isfinite(q.dot(q))):
-        q = as_configuration(q, n, "q", batch=True)
-        if q.ndim == 2:
-            warnings.warn("kinetics() of a stack of configurations (batch, n) is kinetics_batch(); kinetics() takes"
-                          " one configuration", DeprecationWarning, stacklevel=2)
-            return kinetics_batch(arm, q, on_singular=on_singular,  # type: ignore[return-value]
-                                  joint_limits=joint_limits)
-    assert isinstance(q, np.ndarray)
     fast = fast_path(arm).one
+    # The hot path: a float64 array of the right shape goes to the fast path as it is, which refuses a
+    # non-finite or too large entry (as as_configuration) and checks the limits in its compiled work.
+    if (fast is not None and q.__class__ is np.ndarray and q.dtype is _FLOAT and q.shape == (n,)
+            and on_singular == "raise" and joint_limits == "warn"):
+        return fast(arm, q, True)
+    q = as_configuration(q, n, "q", batch=True)
+    if q.ndim == 2:
+        warnings.warn("kinetics() of a stack of configurations (batch, n) is kinetics_batch(); kinetics() takes"
+                      " one configuration", DeprecationWarning, stacklevel=2)
+        return kinetics_batch(arm, q, on_singular=on_singular,  # type: ignore[return-value]
+                              joint_limits=joint_limits)
     if on_singular == "raise" and joint_limits == "warn":
         if fast is not None:
-            return fast(arm, q, True)  # the fast path checks the limits in its own compiled work
+            return fast(arm, q, True)
         warn_outside_limits(arm, q, "kinetics()")
         return _kinetics_one(arm, q)
     _check_on_singular(on_singular, joint_limits)

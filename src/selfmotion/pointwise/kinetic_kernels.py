@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from ..kernels import factor_jacobian, jit, minimum_norm
 from ..typing import Array
+from ..validation import MAX_JOINT_VALUE
 
 
 @jit
@@ -101,6 +102,86 @@ def kinetic_terms(H: Array, factors: Array, bias: Array, nonlinear: Array, gravi
         if q[i] < limits[2, i] or q[i] > limits[3, i]:
             outside = 1.0
     scalars[8] = outside
+
+
+#: What :func:`factor_configuration` returns for a ``q`` that :func:`~selfmotion.validation.as_configuration`
+#: refuses (an entry NaN, infinite or beyond :data:`~selfmotion.validation.MAX_JOINT_VALUE` in magnitude).
+REFUSED_Q = -1.0
+
+
+@jit
+def factor_configuration(J: Array, q: Array, factors: Array, u: Array) -> float:
+    """:func:`~selfmotion.kernels.factor_jacobian` of ``J`` (m x n) at ``q`` (n,), and the singularity measure.
+
+    Returns ``s_min / s_max`` of ``J`` (in [0, 1]; 0 for ``J = 0``); NaN where the Jacobi rotations did not
+    converge (the caller takes LAPACK's SVD; ``factors`` and ``u`` are still right); :data:`REFUSED_Q`,
+    without factoring, where ``q`` has an entry that :func:`~selfmotion.validation.as_configuration` refuses
+    (the one value check of :func:`selfmotion.kinetics`' fast path: the caller raises its
+    :class:`~selfmotion.errors.InvalidInputError`).
+    """
+    for i in range(q.shape[0]):
+        if not (-MAX_JOINT_VALUE <= q[i] <= MAX_JOINT_VALUE):  # NaN fails both
+            return REFUSED_Q
+    smallest, largest, sweeps = factor_jacobian(J, factors, u)
+    if sweeps < 0:
+        return math.nan
+    return smallest / largest if largest > 0.0 else 0.0
+
+
+#: Where :func:`one_configuration_terms` puts each vector in its ``values`` (rows of n): the result's fields are
+#: views of these rows.
+NULL_VECTOR, CURVATURE, TORQUE_INERTIAL, SUSTAINING_TORQUE, TORQUE_CORIOLIS, HOMOGENEOUS, TORQUE_GRAVITY = range(7)
+#: Rows of ``values``: the seven vectors, then one row of scratch for :func:`kinetic_terms`' ten scalars (n >= 10)
+#: or more rows (n < 10).
+def values_rows(n: int) -> int:
+    """Rows (of n) of the ``values`` of :func:`one_configuration_terms`: seven vectors and ten scalars."""
+    return 7 + -(-10 // n)
+
+
+@jit
+def one_configuration_terms(H: Array, nonlinear: Array, gravity: Array, bias: Array, factors: Array, q: Array,
+                            limits: Array, values: Array) -> tuple[float, float, float, float, float, float, float,
+                                                                   float, float]:
+    """:func:`kinetic_terms` at one configuration, into one array, and its scalars finished.
+
+    ``values`` (:func:`values_rows` (n), n): row :data:`NULL_VECTOR` holds ``u`` (from
+    :func:`~selfmotion.kernels.factor_jacobian`); the kernel fills the rows :data:`CURVATURE` ``kappa``,
+    :data:`TORQUE_INERTIAL` ``H kappa``, :data:`SUSTAINING_TORQUE` ``t``, :data:`TORQUE_CORIOLIS` ``c``,
+    :data:`HOMOGENEOUS` ``-k u`` and :data:`TORQUE_GRAVITY` (``gravity`` copied: the caller's array is
+    Pinocchio's, overwritten by its next call), the rest is scratch. ``H``, ``nonlinear``, ``gravity``,
+    ``bias``, ``factors``, ``q``, ``limits`` as for :func:`kinetic_terms`.
+
+    Returns ``(u^T H t, k, k_g, rho, torque, torque_without_gravity, velocity, overall, outside)``: the
+    indicator (24), ``k = u^T H t / |H u|^2`` (24), ``k_g = u^T H g / |H u|^2``, ``rho = 1 / |kappa|``
+    (inf for ``kappa = 0``), the speeds of :func:`~selfmotion.pointwise.speed_limits.speeds_from_bounds`
+    (rad/s; NaN for a limit the arm does not have, as the NaN rows of ``limits`` say; ``torque`` NaN where
+    gravity alone exceeds an effort limit) and 1.0 where ``q`` is outside the position limits (else 0.0).
+    The same IEEE operations as :func:`~selfmotion.pointwise.speed_limits.speeds_from_bounds`: bit-identical.
+    """
+    n = q.shape[0]
+    if values.shape[0] < 7 or values.shape[1] != n or values.shape[0] * n < 7 * n + 10:
+        raise ValueError("one_configuration_terms: values must be (values_rows(n), n)")
+    for i in range(n):
+        values[TORQUE_GRAVITY, i] = gravity[i]
+    scalars = values[7:].reshape(-1)
+    kinetic_terms(H, factors, bias, nonlinear, values[TORQUE_GRAVITY], values[NULL_VECTOR], q, limits,
+                  values[1:6], scalars)
+    hu_t, hu_hu, hu_g, kk, velocity, squared_no_gravity, squared, holdable, outside, decay = (
+        scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5], scalars[6], scalars[7], scalars[8],
+        scalars[9])
+    radius = 1.0 / math.sqrt(kk) if kk > 0 else math.inf
+    torque = math.nan
+    torque_no_gravity = math.nan
+    if squared_no_gravity == squared_no_gravity:  # the arm has effort limits
+        torque_no_gravity = math.sqrt(squared_no_gravity)
+        torque = math.sqrt(squared) if holdable == 1.0 else math.nan
+    has_torque = limits[0, 0] == limits[0, 0]
+    has_velocity = limits[1, 0] == limits[1, 0]
+    if has_torque and has_velocity:
+        overall = (torque if torque < velocity else velocity) if torque == torque else math.nan
+    else:
+        overall = torque if has_torque else velocity
+    return hu_t, decay, hu_g / hu_hu, radius, torque, torque_no_gravity, velocity, overall, outside
 
 
 @jit

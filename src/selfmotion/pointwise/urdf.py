@@ -22,21 +22,24 @@ call once over the whole batch.
 
 from __future__ import annotations
 
-import math
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from ..errors import singular_configuration_error
 from ..joint_coordinates import warn_outside_limits
-from .evaluate import Kinetics, KineticsBatch, unchecked_kinetics, with_singular_rows
+from .evaluate import Kinetics, KineticsBatch, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
 from .fast_paths import register_fast_path
-from .speed_limits import speeds_from_bounds, speeds_from_bounds_batch
+from .speed_limits import MaxSpeed, speeds_from_bounds_batch
 from ..robots.base import Array, JointLimits
 from ..robots.urdf import UrdfArm
-from ..kernels import factor_jacobian, factor_jacobians
-from .kinetic_kernels import kinetic_terms, kinetic_terms_batch
+from ..kernels import factor_jacobians
+from ..validation import as_configuration
+from .kinetic_kernels import (CURVATURE, HOMOGENEOUS, NULL_VECTOR, SUSTAINING_TORQUE, TORQUE_CORIOLIS, TORQUE_GRAVITY,
+                              REFUSED_Q, TORQUE_INERTIAL, factor_configuration, kinetic_terms_batch,
+                              one_configuration_terms, values_rows)
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -63,55 +66,102 @@ def _measure_by_lapack(J: Array) -> float:
     return float(values[-1] / values[0]) if values[0] > 0 else 0.0
 
 
+@dataclass(frozen=True)
+class _Workspace:
+    """What :func:`one_kinetics` reads on every call, looked up once per ``pin.Data`` and limits.
+
+    ``inertia``, ``nonlinear``, ``gravity`` are NumPy views of the Pinocchio data's ``M``, ``nle`` and
+    ``g``: they map its Eigen storage, which Pinocchio's algorithms overwrite in place and never
+    reallocate (one wrapper call each instead of one per configuration; the workspace holds ``data``, so
+    the memory lives as long as the views). ``limit_rows`` as :func:`limit_rows`; ``effort`` and
+    ``velocity``: whether the arm has such limits.
+    """
+
+    data: object
+    limits: JointLimits
+    inertia: Array
+    nonlinear: Array
+    gravity: Array
+    factors: Array
+    limit_rows: Array
+    rows: int
+    effort: bool
+    velocity: bool
+
+
+def _workspace(arm: UrdfArm) -> _Workspace:
+    """The arm's :class:`_Workspace`, made again when the arm's ``pin.Data`` or limits are new ones (a copy,
+    :meth:`~selfmotion.robots.urdf.UrdfArm.with_limits`)."""
+    work: _Workspace | None = arm.__dict__.get("_one_kinetics_workspace")
+    if work is None or work.data is not arm._data or work.limits is not arm._limits:
+        data, limits = arm._data, arm._limits
+        work = _Workspace(data, limits, data.M, data.nle, data.g, arm._kernel_work[0], limit_rows(arm),
+                          values_rows(arm.n), limits.effort is not None, limits.velocity is not None)
+        arm._one_kinetics_workspace = work  # type: ignore[attr-defined]
+    return work
+
+
 def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics:
-    """:class:`~selfmotion.pointwise.result.Kinetics` of ``arm`` at one validated ``q`` (n,).
+    """:class:`~selfmotion.pointwise.result.Kinetics` of ``arm`` at one ``q`` (n,) float64 array.
+
+    Three Pinocchio calls (the Jacobian; the terms at ``qd = u``; the tip's acceleration) and two compiled
+    ones (:func:`~.kinetic_kernels.factor_configuration`; :func:`~.kinetic_kernels.one_configuration_terms`,
+    which writes every vector of the result into one array: the fields are its rows, no copies).
 
     ``check_limits``: warn :class:`~selfmotion.errors.JointLimitWarning` (as
     :func:`selfmotion.kinetics` does) where ``q`` is outside the position limits.
-    Raises :class:`~selfmotion.errors.SingularConfigurationError` where the singularity measure
+    Raises :class:`~selfmotion.errors.InvalidInputError` for a ``q`` that
+    :func:`~selfmotion.validation.as_configuration` refuses (NaN, infinite, too large), and
+    :class:`~selfmotion.errors.SingularConfigurationError` where the singularity measure
     of ``J`` is at or below :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`.
     """
     model, data, tip = arm._model, arm._data, arm._tip_id
-    n = arm.n
-    configuration = arm._configuration(q)
+    work = _workspace(arm)
+    # Pinocchio copies a strided q itself; only a configuration map (cos, sin of continuous joints) is built.
+    configuration = q if arm._identity_map else arm._configuration(q)
     J = pin.computeFrameJacobian(model, data, configuration, tip, _WORLD)
     if not arm._pose:
         J = J[:3]
-    factors, scalars_array = arm._kernel_work
-    u = np.empty(n)
-    smallest, largest, sweeps = factor_jacobian(J, factors, u)
-    measure = (smallest / largest if largest > 0.0 else 0.0) if sweeps > 0 else _measure_by_lapack(J)
+    values = np.empty((work.rows, q.shape[0]))
+    u = values[NULL_VECTOR]
+    measure = factor_configuration(J, q, work.factors, u)
     if not measure > SINGULARITY_TOLERANCE:
-        if check_limits:
-            warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
-        raise singular_configuration_error(
-            arm.name, q.tolist(), measure, SINGULARITY_TOLERANCE,
-            rank=numerical_rank(np.linalg.svd(J, compute_uv=False), SINGULARITY_TOLERANCE), task_dimension=J.shape[0],
-        )
+        if measure == REFUSED_Q:
+            as_configuration(q, arm.n, "q")  # raises its InvalidInputError
+        if measure != measure:  # the Jacobi rotations did not converge
+            measure = _measure_by_lapack(J)
+        if not measure > SINGULARITY_TOLERANCE:
+            if check_limits:
+                warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
+            raise singular_configuration_error(
+                arm.name, q.tolist(), measure, SINGULARITY_TOLERANCE, task_dimension=J.shape[0],
+                rank=numerical_rank(np.linalg.svd(J, compute_uv=False), SINGULARITY_TOLERANCE),
+            )
     # At qd = u, qdd = 0: H, the nonlinear effects c(q, u) + g(q), g(q) and the tip's Jdot u.
     pin.computeAllTerms(model, data, configuration, u)
     acceleration = pin.getFrameClassicalAcceleration(model, data, tip, _WORLD)
-    bias = acceleration.vector if arm._pose else acceleration.linear
-    gravity = data.g.copy() if arm._gravity_in_all_terms else pin.computeGeneralizedGravity(model, data, configuration)
-    out = np.empty((5, n))
-    kinetic_terms(data.M, factors, bias, data.nle, gravity, u, q, limit_rows(arm), out, scalars_array)
-    kappa, torque_inertial, sustaining, coriolis, homogeneous = out
-    (indicator, Hu_squared, gravity_dot, kappa_squared, velocity, squared_no_gravity, squared, holdable,
-     outside, decay) = scalars_array.tolist()
+    gravity = work.gravity if arm._gravity_in_all_terms else pin.computeGeneralizedGravity(model, data, configuration)
+    (indicator, decay, gravity_coefficient, radius, torque, torque_without_gravity, velocity, overall,
+     outside) = one_configuration_terms(work.inertia, work.nonlinear, gravity,
+                                        acceleration.vector if arm._pose else acceleration.linear, work.factors, q,
+                                        work.limit_rows, values)
     if check_limits and outside:
         warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
-    effort = arm._limits.effort is not None
-    return unchecked_kinetics(
-        q=q, null_vector=u, curvature=kappa,
-        radius_of_curvature=1.0 / math.sqrt(kappa_squared) if kappa_squared > 0 else math.inf,
-        torque_inertial=torque_inertial, torque_coriolis=coriolis, torque_gravity=gravity,
-        sustaining_torque=sustaining, indicator=indicator, speed_decay_rate=decay,
-        gravity_coefficient=gravity_dot / Hu_squared, homogeneous_acceleration=homogeneous,
-        slowed_direction="+" if decay >= 0 else "-", singularity=measure,
-        max_speed=speeds_from_bounds(velocity if arm._limits.velocity is not None else None,
-                                     squared_no_gravity if effort else None, squared if effort else None,
-                                     holdable == 1.0),
+    effort, has_velocity = work.effort, work.velocity
+    speeds = object.__new__(MaxSpeed)
+    speeds.__dict__.update(torque=torque if effort else None,
+                           torque_without_gravity=torque_without_gravity if effort else None,
+                           velocity=velocity if has_velocity else None,
+                           overall=overall if effort or has_velocity else None)
+    result = object.__new__(Kinetics)
+    result.__dict__.update(
+        q=q, null_vector=u, curvature=values[CURVATURE], radius_of_curvature=radius,
+        torque_inertial=values[TORQUE_INERTIAL], torque_coriolis=values[TORQUE_CORIOLIS],
+        torque_gravity=values[TORQUE_GRAVITY], sustaining_torque=values[SUSTAINING_TORQUE], indicator=indicator,
+        speed_decay_rate=decay, gravity_coefficient=gravity_coefficient, homogeneous_acceleration=values[HOMOGENEOUS],
+        slowed_direction="+" if decay >= 0 else "-", singularity=measure, max_speed=speeds,
     )
+    return result
 
 
 def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
