@@ -412,6 +412,41 @@ def test_urdf_single_results_own_their_values():
     assert first.q is q0  # the given array, as before (validated, not copied)
 
 
+def test_urdf_single_result_is_a_value_though_its_views_are_made_on_first_read():
+    """fast_kinetics makes a vector field's view (and max_speed) when first read: the result still behaves as
+    the dataclass value it is (equal, printed, copied, pickled, converted, replaced; the same object per read)."""
+    import copy
+    import dataclasses
+    import pickle
+
+    from selfmotion.pointwise.result import Kinetics, MaxSpeed
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    q = urdf_configurations(arm, 1, seed=7)[0]
+    fresh = [kinetics(arm, q) for _ in range(3)]
+    for result in fresh[:2]:
+        assert "curvature" not in vars(result) and "max_speed" not in vars(result)  # not made yet
+    copied, pickled = copy.copy(fresh[0]), pickle.loads(pickle.dumps(fresh[1]))
+    eager = Kinetics(**{f.name: getattr(fresh[2], f.name) for f in dataclasses.fields(Kinetics)})
+    for result in (copied, pickled, eager, copy.deepcopy(fresh[0])):
+        assert_same(result, fresh[2], 0.0)
+        assert repr(result) == repr(fresh[2])
+    assert fresh[0].curvature is fresh[0].curvature and fresh[0].max_speed is fresh[0].max_speed
+    assert type(fresh[0].max_speed) is MaxSpeed and fresh[0].curvature.base is vars(fresh[0])["_rows"]
+    converted = fresh[0].to_dict()
+    assert set(converted) == {f.name for f in dataclasses.fields(Kinetics)}
+    np.testing.assert_array_equal(converted["torque_gravity"], eager.torque_gravity)
+    assert converted["max_speed"]["overall"] == eager.max_speed.overall
+    np.testing.assert_array_equal(fresh[0].torque_at(2.0), 4.0 * eager.sustaining_torque + eager.torque_gravity)
+    changed = dataclasses.replace(fresh[1], indicator=0.0)
+    assert changed.indicator == 0.0 and changed.curvature is fresh[1].curvature
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fresh[0].curvature = np.zeros(7)
+    with pytest.raises(AttributeError, match="no attribute 'curvatur'"):
+        fresh[0].curvatur  # noqa: B018
+
+
 def test_urdf_single_path_follows_copies_new_limits_and_gravity():
     """The fast path's cached views of Pinocchio's data and its limit rows follow the arm: a copy (new
     pin.Data), with_limits, with_gravity, a pickled arm, an arm without some or all limits."""

@@ -3,7 +3,10 @@
 :func:`~selfmotion.pointwise.evaluate.kinetics` asks :func:`fast_path` for the arm's type: a registered
 ``one(arm, q, check_limits)`` computes one configuration (it must give the general path's values to
 round-off, raise its :class:`~selfmotion.errors.SingularConfigurationError` and, with ``check_limits``,
-warn as :func:`~selfmotion.joint_coordinates.warn_outside_limits` does); a registered ``batch(arm, q)``
+warn as :func:`~selfmotion.joint_coordinates.warn_outside_limits` does). Its ``q`` is a float64 array of
+shape (n,) whose values nobody checked: ``one`` refuses what :func:`~selfmotion.validation.as_configuration`
+refuses (NaN, infinite, beyond :data:`~selfmotion.validation.MAX_JOINT_VALUE`) with its error, so that the
+hot path checks ``q`` once, in compiled code. A registered ``batch(arm, q)``
 computes a stack (B, n) and returns singular rows as NaN, flagged. An arm type with neither takes the
 general path (J, Jdot, H, c, g), which is the check.
 
@@ -37,7 +40,7 @@ class FastPath:
             that makes no temporaries, where blocks would only add a concatenation).
     """
 
-    one: Callable[[Any, Any, bool], Any] | None = None
+    one: Callable[[Any, Any, bool], Any] | None = None  # its q: a float64 array (n,), values unchecked
     batch: Callable[[Any, Any], Any] | None = None
     block: int | None = BLOCK
 
@@ -54,6 +57,9 @@ def register_fast_path(arm_type: type, one: Callable[[Any, Any, bool], Any] | No
 
 def fast_path(arm: Arm) -> FastPath:
     """The fast paths registered for ``arm``'s type (nearest in its MRO), or none."""
+    path = _REGISTRY.get(arm.__class__)
+    if path is not None:  # the arm's own type: the first of its MRO (one lookup on the hot path)
+        return path
     for cls in type(arm).__mro__:
         path = _REGISTRY.get(cls)
         if path is None and cls.__module__ in _PROVIDERS:

@@ -19,6 +19,8 @@ from numpy.typing import NDArray
 from ..kernels import factor_jacobian, jit, minimum_norm
 from ..typing import Array
 from ..validation import MAX_JOINT_VALUE
+from .result import (CURVATURE, HOMOGENEOUS, NULL_VECTOR, SUSTAINING_TORQUE, TORQUE_CORIOLIS,  # noqa: F401
+                     TORQUE_GRAVITY, TORQUE_INERTIAL)  # the rows of values: the result's fields (re-exported)
 
 
 @jit
@@ -128,13 +130,10 @@ def factor_configuration(J: Array, q: Array, factors: Array, u: Array) -> float:
     return smallest / largest if largest > 0.0 else 0.0
 
 
-#: Where :func:`one_configuration_terms` puts each vector in its ``values`` (rows of n): the result's fields are
-#: views of these rows.
-NULL_VECTOR, CURVATURE, TORQUE_INERTIAL, SUSTAINING_TORQUE, TORQUE_CORIOLIS, HOMOGENEOUS, TORQUE_GRAVITY = range(7)
-#: Rows of ``values``: the seven vectors, then one row of scratch for :func:`kinetic_terms`' ten scalars (n >= 10)
-#: or more rows (n < 10).
 def values_rows(n: int) -> int:
-    """Rows (of n) of the ``values`` of :func:`one_configuration_terms`: seven vectors and ten scalars."""
+    """Rows (of n) of the ``values`` of :func:`one_configuration_terms`: the seven vectors (rows
+    :data:`~selfmotion.pointwise.result.NULL_VECTOR` ... :data:`~selfmotion.pointwise.result.TORQUE_GRAVITY`),
+    then scratch for :func:`kinetic_terms`' ten scalars."""
     return 7 + -(-10 // n)
 
 

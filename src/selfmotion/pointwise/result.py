@@ -7,7 +7,7 @@ The quantities, equations and signs are those of :mod:`selfmotion.pointwise.eval
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
-from typing import Any, Callable, Literal
+from typing import TYPE_CHECKING, Any, Callable, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -74,6 +74,60 @@ class Kinetics:
     def to_dict(self) -> dict[str, Any]:
         """Plain dict with the JSON field names (arrays kept as arrays)."""
         return _as_dict(self)
+
+    if not TYPE_CHECKING:  # hidden from type checkers: a misspelt attribute must stay a type error
+
+        def __getattr__(self, name: str) -> Any:
+            """Only reached for an attribute not in the instance: a field of :func:`fast_kinetics` not read yet."""
+            state = self.__dict__
+            row = _ROW_OF.get(name)
+            if row is not None and "_rows" in state:
+                value = state["_rows"][row]
+            elif name == "max_speed" and "_speeds" in state:
+                value = _speeds(*state["_speeds"])
+            else:
+                raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+            state[name] = value  # made once: the same object on every later read, as a stored field
+            return value
+
+
+#: The rows of the (rows, n) array of :func:`fast_kinetics` that hold a result's vector fields (the compiled
+#: kernel of the URDF path writes them there: :func:`selfmotion.pointwise.kinetic_kernels.one_configuration_terms`).
+NULL_VECTOR, CURVATURE, TORQUE_INERTIAL, SUSTAINING_TORQUE, TORQUE_CORIOLIS, HOMOGENEOUS, TORQUE_GRAVITY = range(7)
+_ROW_OF = {"curvature": CURVATURE, "torque_inertial": TORQUE_INERTIAL, "sustaining_torque": SUSTAINING_TORQUE,
+           "torque_coriolis": TORQUE_CORIOLIS, "homogeneous_acceleration": HOMOGENEOUS,
+           "torque_gravity": TORQUE_GRAVITY}
+
+
+def _speeds(torque: float | None, torque_without_gravity: float | None, velocity: float | None,
+            overall: float | None) -> MaxSpeed:
+    result = object.__new__(MaxSpeed)
+    result.__dict__.update(torque=torque, torque_without_gravity=torque_without_gravity, velocity=velocity,
+                           overall=overall)
+    return result
+
+
+def fast_kinetics(q: Array, rows: Array, radius_of_curvature: float, indicator: float, speed_decay_rate: float,
+                  gravity_coefficient: float, singularity: float,
+                  speeds: tuple[float | None, float | None, float | None, float | None]) -> Kinetics:
+    """A :class:`Kinetics` whose vector fields are the rows of ``rows`` (:data:`NULL_VECTOR` ...
+    :data:`TORQUE_GRAVITY`, every value already computed) and whose ``max_speed`` is ``speeds``
+    (``torque``, ``torque_without_gravity``, ``velocity``, ``overall``): for a compiled fast path.
+
+    The view of a row (and the :class:`MaxSpeed`) is made on the first read of its field, then kept
+    (:meth:`Kinetics.__getattr__`): about 0.15 us per field that a caller never reads, of a result
+    that costs a few microseconds in all. Nothing is computed then, so the result is a value as any
+    other: equal, printed, copied, pickled and converted (:meth:`~Kinetics.to_dict`) the same, its
+    fields the same objects on every read. ``rows`` belongs to the result (no other result or arm
+    writes it); ``vars(result)`` shows ``_rows`` and the fields read so far.
+    """
+    result = object.__new__(Kinetics)
+    result.__dict__.update(
+        q=q, null_vector=rows[NULL_VECTOR], radius_of_curvature=radius_of_curvature, indicator=indicator,
+        speed_decay_rate=speed_decay_rate, gravity_coefficient=gravity_coefficient,
+        slowed_direction="+" if speed_decay_rate >= 0 else "-", singularity=singularity, _rows=rows, _speeds=speeds,
+    )
+    return result
 
 
 @dataclass(frozen=True)

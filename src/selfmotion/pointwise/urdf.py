@@ -32,14 +32,14 @@ from ..joint_coordinates import warn_outside_limits
 from .evaluate import Kinetics, KineticsBatch, with_singular_rows
 from ..linalg import SINGULARITY_TOLERANCE, numerical_rank
 from .fast_paths import register_fast_path
-from .speed_limits import MaxSpeed, speeds_from_bounds_batch
+from .speed_limits import speeds_from_bounds_batch
 from ..robots.base import Array, JointLimits
 from ..robots.urdf import UrdfArm
 from ..kernels import factor_jacobians
 from ..validation import as_configuration
-from .kinetic_kernels import (CURVATURE, HOMOGENEOUS, NULL_VECTOR, SUSTAINING_TORQUE, TORQUE_CORIOLIS, TORQUE_GRAVITY,
-                              REFUSED_Q, TORQUE_INERTIAL, factor_configuration, kinetic_terms_batch,
-                              one_configuration_terms, values_rows)
+from .kinetic_kernels import (REFUSED_Q, factor_configuration, kinetic_terms_batch, one_configuration_terms,
+                              values_rows)
+from .result import NULL_VECTOR, fast_kinetics
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -106,7 +106,8 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
 
     Three Pinocchio calls (the Jacobian; the terms at ``qd = u``; the tip's acceleration) and two compiled
     ones (:func:`~.kinetic_kernels.factor_configuration`; :func:`~.kinetic_kernels.one_configuration_terms`,
-    which writes every vector of the result into one array: the fields are its rows, no copies).
+    which writes every vector of the result into one array: the fields are its rows, no copies; see
+    :func:`~selfmotion.pointwise.result.fast_kinetics`).
 
     ``check_limits``: warn :class:`~selfmotion.errors.JointLimitWarning` (as
     :func:`selfmotion.kinetics` does) where ``q`` is outside the position limits.
@@ -148,20 +149,9 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
     if check_limits and outside:
         warn_outside_limits(arm, q, "kinetics()", stacklevel=5)
     effort, has_velocity = work.effort, work.velocity
-    speeds = object.__new__(MaxSpeed)
-    speeds.__dict__.update(torque=torque if effort else None,
-                           torque_without_gravity=torque_without_gravity if effort else None,
-                           velocity=velocity if has_velocity else None,
-                           overall=overall if effort or has_velocity else None)
-    result = object.__new__(Kinetics)
-    result.__dict__.update(
-        q=q, null_vector=u, curvature=values[CURVATURE], radius_of_curvature=radius,
-        torque_inertial=values[TORQUE_INERTIAL], torque_coriolis=values[TORQUE_CORIOLIS],
-        torque_gravity=values[TORQUE_GRAVITY], sustaining_torque=values[SUSTAINING_TORQUE], indicator=indicator,
-        speed_decay_rate=decay, gravity_coefficient=gravity_coefficient, homogeneous_acceleration=values[HOMOGENEOUS],
-        slowed_direction="+" if decay >= 0 else "-", singularity=measure, max_speed=speeds,
-    )
-    return result
+    return fast_kinetics(q, values, radius, indicator, decay, gravity_coefficient, measure, (
+        torque if effort else None, torque_without_gravity if effort else None, velocity if has_velocity else None,
+        overall if effort or has_velocity else None))
 
 
 def batch_kinetics(arm: UrdfArm, q: Array) -> KineticsBatch:
