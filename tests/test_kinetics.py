@@ -394,6 +394,23 @@ def test_urdf_single_path_refuses_an_array_q_as_a_list_q():
         assert np.isfinite(kinetics(arm, edge).speed_decay_rate)
 
 
+def test_urdf_single_path_leaves_other_shapes_and_redundancies_to_the_checks():
+    """The fast path takes a float64 array unchecked in Python; shapes and redundancies it does not take
+    get kinetics()' errors (or its batch), as for any arm."""
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    Q = urdf_configurations(arm, 2, seed=4)
+    with pytest.raises(InvalidInputError, match=r"shape \(7,\)"):
+        kinetics(arm, Q[0][:6].copy())
+    with pytest.raises(InvalidInputError, match=r"shape \(7,\)"):
+        kinetics(arm, np.zeros((2, 3, 7)))
+    with pytest.warns(DeprecationWarning):
+        assert len(kinetics(arm, Q)) == 2
+    with pytest.raises(RedundancyError):
+        kinetics(load("panda", task="position"), Q[0])
+
+
 def test_urdf_single_results_own_their_values():
     """Each result's arrays are its own (views of one array per call, never of Pinocchio's data or the arm's
     scratch): a later call changes no earlier result."""

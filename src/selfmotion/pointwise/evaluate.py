@@ -92,17 +92,20 @@ def kinetics(
             names the first such row (its index in ``q`` and its configuration).
         InvalidInputError: wrong length or non-finite ``q``, or an unknown ``on_singular``.
     """
+    fast = fast_path(arm).one
+    # The hot path: a float64 array goes to a registered fast path as it is; it checks its shape and the arm's
+    # redundancy (or returns None: then checked below, as for any arm), refuses a non-finite or too large
+    # entry (as as_configuration) and checks the limits in its compiled work.
+    if (fast is not None and q.__class__ is np.ndarray and q.dtype is _FLOAT and on_singular == "raise"
+            and joint_limits == "warn"):
+        result = fast(arm, q, True)
+        if result is not None:
+            return result
     if isinstance(arm, (str, bytes)) or not hasattr(arm, "jacobian"):
         as_arm(arm, "kinetics()")  # e.g. a catalog name: say to pass sm.load(name)
     n = arm.n
     if n - arm.m != 1:
         require_redundancy(arm, 1, "kinetics()", hint=_redundancy_hint(arm))
-    fast = fast_path(arm).one
-    # The hot path: a float64 array of the right shape goes to the fast path as it is, which refuses a
-    # non-finite or too large entry (as as_configuration) and checks the limits in its compiled work.
-    if (fast is not None and q.__class__ is np.ndarray and q.dtype is _FLOAT and q.shape == (n,)
-            and on_singular == "raise" and joint_limits == "warn"):
-        return fast(arm, q, True)
     q = as_configuration(q, n, "q", batch=True)
     if q.ndim == 2:
         warnings.warn("kinetics() of a stack of configurations (batch, n) is kinetics_batch(); kinetics() takes"
@@ -111,7 +114,7 @@ def kinetics(
                               joint_limits=joint_limits)
     if on_singular == "raise" and joint_limits == "warn":
         if fast is not None:
-            return fast(arm, q, True)
+            return fast(arm, q, True)  # a checked q: never None
         warn_outside_limits(arm, q, "kinetics()")
         return _kinetics_one(arm, q)
     _check_on_singular(on_singular, joint_limits)

@@ -3,10 +3,11 @@
 :func:`~selfmotion.pointwise.evaluate.kinetics` asks :func:`fast_path` for the arm's type: a registered
 ``one(arm, q, check_limits)`` computes one configuration (it must give the general path's values to
 round-off, raise its :class:`~selfmotion.errors.SingularConfigurationError` and, with ``check_limits``,
-warn as :func:`~selfmotion.joint_coordinates.warn_outside_limits` does). Its ``q`` is a float64 array of
-shape (n,) whose values nobody checked: ``one`` refuses what :func:`~selfmotion.validation.as_configuration`
-refuses (NaN, infinite, beyond :data:`~selfmotion.validation.MAX_JOINT_VALUE`) with its error, so that the
-hot path checks ``q`` once, in compiled code. A registered ``batch(arm, q)``
+warn as :func:`~selfmotion.joint_coordinates.warn_outside_limits` does). Its ``q`` is a float64 array that
+nobody checked, so that the hot path checks it once, in compiled code: ``one`` returns None for a ``q``
+of another shape than (n,) or an arm without exactly one degree of redundancy (:func:`kinetics` then
+checks them and raises, as for any arm), and refuses what :func:`~selfmotion.validation.as_configuration`
+refuses (NaN, infinite, beyond :data:`~selfmotion.validation.MAX_JOINT_VALUE`) with its error. A registered ``batch(arm, q)``
 computes a stack (B, n) and returns singular rows as NaN, flagged. An arm type with neither takes the
 general path (J, Jdot, H, c, g), which is the check.
 
@@ -34,13 +35,13 @@ class FastPath:
     """The registered fast paths of one arm type (either may be None: the general path).
 
     Attributes:
-        one: ``one(arm, q, check_limits) -> Kinetics`` for one validated ``q`` (n,).
+        one: ``one(arm, q, check_limits) -> Kinetics | None`` for one float64 array ``q`` (module doc).
         batch: ``batch(arm, q) -> KineticsBatch`` for validated ``q`` (B, n).
         block: rows per call of ``batch`` (None: the whole stack at once, for a compiled closed form
             that makes no temporaries, where blocks would only add a concatenation).
     """
 
-    one: Callable[[Any, Any, bool], Any] | None = None  # its q: a float64 array (n,), values unchecked
+    one: Callable[[Any, Any, bool], Any] | None = None  # its q: a float64 array, shape and values unchecked
     batch: Callable[[Any, Any], Any] | None = None
     block: int | None = BLOCK
 

@@ -79,6 +79,7 @@ class _Workspace:
 
     data: object
     limits: JointLimits
+    shape: tuple[int]
     inertia: Array
     nonlinear: Array
     gravity: Array
@@ -87,6 +88,7 @@ class _Workspace:
     rows: int
     effort: bool
     velocity: bool
+    redundant: bool
 
 
 def _workspace(arm: UrdfArm) -> _Workspace:
@@ -95,14 +97,16 @@ def _workspace(arm: UrdfArm) -> _Workspace:
     work: _Workspace | None = arm.__dict__.get("_one_kinetics_workspace")
     if work is None or work.data is not arm._data or work.limits is not arm._limits:
         data, limits = arm._data, arm._limits
-        work = _Workspace(data, limits, data.M, data.nle, data.g, arm._kernel_work[0], limit_rows(arm),
-                          values_rows(arm.n), limits.effort is not None, limits.velocity is not None)
+        work = _Workspace(data, limits, (arm.n,), data.M, data.nle, data.g, arm._kernel_work[0], limit_rows(arm),
+                          values_rows(arm.n), limits.effort is not None, limits.velocity is not None,
+                          arm.n - arm.m == 1)
         arm._one_kinetics_workspace = work  # type: ignore[attr-defined]
     return work
 
 
-def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics:
-    """:class:`~selfmotion.pointwise.result.Kinetics` of ``arm`` at one ``q`` (n,) float64 array.
+def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics | None:
+    """:class:`~selfmotion.pointwise.result.Kinetics` of ``arm`` at one ``q`` (n,) float64 array; None for
+    another shape or an arm without one degree of redundancy (the caller's checks then raise).
 
     Three Pinocchio calls (the Jacobian; the terms at ``qd = u``; the tip's acceleration) and two compiled
     ones (:func:`~.kinetic_kernels.factor_configuration`; :func:`~.kinetic_kernels.one_configuration_terms`,
@@ -118,6 +122,8 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
     """
     model, data, tip = arm._model, arm._data, arm._tip_id
     work = _workspace(arm)
+    if q.shape != work.shape or not work.redundant:
+        return None
     # Pinocchio copies a strided q itself; only a configuration map (cos, sin of continuous joints) is built.
     configuration = q if arm._identity_map else arm._configuration(q)
     J = pin.computeFrameJacobian(model, data, configuration, tip, _WORLD)
