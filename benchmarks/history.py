@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import datetime
 import json
+import os
 import subprocess
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,7 @@ from typing import Any
 from harness import Row
 
 RESULTS = Path(__file__).resolve().parent / "results" / "history.jsonl"
+README = Path(__file__).resolve().parent.parent / "README.md"
 
 #: Issue 23's table: key, what is measured, unit, target, and whether the target is a floor or a ceiling;
 #: then the key of the same number against computeAllTerms and its target there (at the issue's 4.6 us).
@@ -78,19 +80,23 @@ def _commit() -> str:
     return head.stdout.strip() + ("-dirty" if dirty else "")
 
 
-def record(info: dict[str, Any], rows: list[Row], quick: bool, label: str = "", path: Path = RESULTS) -> dict[str, Any]:
-    """Append this run to the history (one JSON line, written whole) and return it."""
-    entry = {
+def new_entry(info: dict[str, Any], rows: list[Row], quick: bool, label: str = "", sections: str = "all") -> dict[str, Any]:
+    """One run as a history line: date, commit, machine, every row and the headline numbers."""
+    return {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "commit": _commit(), "label": label, "selfmotion_path": _selfmotion_path(), "quick": quick, "machine": info, "headline": headline(rows),
+        "commit": _commit(), "label": label, "sections": sections, "selfmotion_path": _selfmotion_path(),
+        "quick": quick, "machine": info, "headline": headline(rows),
         "rows": {f"{r.section} | {r.implementation}": {"seconds": r.seconds, "per_item_us": r.per_item_us,
                                                           "ratio": r.ratio} for r in rows},
     }
+
+
+def record(entry: dict[str, Any], path: Path = RESULTS) -> None:
+    """Append ``entry`` (:func:`new_entry`) to the history: one JSON line, written whole."""
     path.parent.mkdir(parents=True, exist_ok=True)
     line = json.dumps(entry, default=str) + "\n"
     with open(path, "a", encoding="utf-8") as stream:
         stream.write(line)
-    return entry
 
 
 def _selfmotion_path() -> str:
@@ -157,8 +163,95 @@ def _fmt(value: float | None) -> str:
     return "-" if value is None else f"{value:.4g}"
 
 
+#: The row names of the README's table (:func:`markdown`), in order; a row is printed when its run measured it.
+README_ROWS = (
+    "paper's arm, batched kinetics (10^5 configurations)",
+    "trace the x = 2.00 m curve, self-check included",
+    "trace the Panda ready-pose loop",
+    "single Panda kinetics / `computeAllTerms`",
+    "single Panda kinetics / the same Pinocchio calls with NumPy glue",
+    "single Panda kinetics / rtb fastest (its own Panda model)",
+    "trace a Panda loop from `q0`",
+    "`selfmotion paper` (all figures, in a subprocess)",
+    "atlas of 200 planar targets, 1 vs 2 workers",
+)
+#: Where :func:`markdown` puts its table in README.md: between these lines, replaced whole by ``run.py --readme``.
+BEGIN, END = "<!-- benchmarks/run.py --readme: begin -->", "<!-- benchmarks/run.py --readme: end -->"
+
+
+def _find(rows: dict[str, dict[str, Any]], section: str, implementation: str) -> dict[str, Any] | None:
+    return next((value for name, value in rows.items()
+                 if name.split(" | ")[0].startswith(section) and name.split(" | ", 1)[1].startswith(implementation)),
+                None)
+
+
+def _lines(entry: dict[str, Any]) -> list[tuple[str, str, str, str, str, str]]:
+    """(measurement, selfmotion, peer in the same run, ratio, target, met) of every README row the run measured."""
+    numbers, rows = entry["headline"], entry["rows"]
+    lines = []
+    targets = {label: (target, kind, unit) for _, label, unit, target, kind, _, _ in TARGETS}
+
+    def met(label: str, value: float) -> tuple[str, str]:
+        target, kind, unit = targets[label]
+        ok = value >= target if kind == "at least" else value <= target
+        return f"{'>=' if kind == 'at least' else '<='} {target:g} {unit}".replace(" x", "x"), "yes" if ok else "no"
+
+    all_terms = numbers.get("computeAllTerms_us")
+    planar, pinocchio = (_find(rows, "planar3 kinetics", "selfmotion batched (1e+05"),
+                         _find(rows, "planar3 kinetics", "bare Pinocchio"))
+    if planar is not None:
+        label = README_ROWS[0]
+        peer = f"bare Pinocchio loop {pinocchio['per_item_us']:.3g} us" if pinocchio else ""
+        ratio = f"{pinocchio['per_item_us'] / planar['per_item_us']:.0f}x faster" if pinocchio else ""
+        lines.append((label, f"{1 / planar['per_item_us']:.3g} M/s ({planar['per_item_us']:.3g} us each)", peer, ratio,
+                      *met(label, 1 / planar["per_item_us"])))
+    for label, key in ((README_ROWS[1], "trace_planar_seconds"), (README_ROWS[2], "trace_ready_seconds")):
+        if key in numbers:
+            calls = numbers.get(key.replace("_seconds", "_over_all_terms"))
+            lines.append((label, f"{numbers[key]:.3g} s", f"`computeAllTerms` {all_terms:.3g} us" if all_terms else "",
+                          f"{calls:,.0f} `computeAllTerms` calls" if calls else "", *met(label, numbers[key])))
+    single = _find(rows, "panda kinetics", "selfmotion.kinetics(panda, q)")
+    if single is not None:
+        peers = ((README_ROWS[3], ALL_TERMS, "`computeAllTerms`"),
+                 (README_ROWS[4], "bare Pinocchio calls + NumPy glue", "the same Pinocchio calls + NumPy glue"),
+                 (README_ROWS[5], "rtb fastest", "rtb fastest"))
+        for label, name, shown in peers:
+            peer = _find(rows, "panda kinetics", name)
+            if peer is None:
+                continue
+            ratio = single["per_item_us"] / peer["per_item_us"]
+            target, ok = met(label, ratio) if label in targets else ("", "")
+            lines.append((label, f"{single['per_item_us']:.3g} us", f"{shown} {peer['per_item_us']:.3g} us",
+                          f"{ratio:.3g}x" if ratio >= 1 else f"{1 / ratio:.3g}x faster", target, ok))
+    loop = _find(rows, "tracing", "selfmotion.trace(panda, q0)")
+    if loop is not None:
+        lines.append((README_ROWS[6], f"{loop['seconds']:.3g} s", "", "", "", ""))
+    paper = _find(rows, "selfmotion paper", "python -m selfmotion paper")
+    if paper is not None:
+        lines.append((README_ROWS[7], f"{paper['seconds']:.3g} s", "", "", "", ""))
+    one, two = _find(rows, "planar3 atlas", "process pool, 1 worker"), _find(rows, "planar3 atlas", "process pool, 2")
+    if one is not None and two is not None:
+        lines.append((README_ROWS[8], f"{one['seconds']:.3g} s / {two['seconds']:.3g} s", "",
+                      f"{one['seconds'] / two['seconds']:.2f}x", "", ""))
+    return lines
+
+
 def markdown(entry: dict[str, Any]) -> str:
-    """Issue 23's table for one run, in Markdown (for benchmarks/README.md)."""
+    """The README's benchmark table of one run, in Markdown: issue 23's rows with their targets, then the other
+    rows of ``run.py``; the run's date, commit and kind above it (``run.py --readme`` puts it in README.md)."""
+    kind = "quick run" if entry.get("quick") else "full run" if entry.get("sections") in (None, "all") else \
+        f"run of {entry['sections']}"
+    lines = [f"`python benchmarks/run.py` ({kind}) of {entry['date'][:16].replace('T', ' ')} UTC, commit "
+             f"{entry['commit']}, on this project's 2-core machine (CPU time; medians of the repeats; every ratio "
+             "against its peer measured in the same run):", "",
+             "| measurement | selfmotion | peer in the same run | ratio | target | met |",
+             "|---|---|---|---|---|---|"]
+    lines += ["| " + " | ".join(cells) + " |" for cells in _lines(entry)]
+    return "\n".join(lines)
+
+
+def issue_table(entry: dict[str, Any]) -> str:
+    """Issue 23's table for one run, in Markdown, each number also in ``computeAllTerms`` calls of the same run."""
     numbers = entry["headline"]
     lines = [f"Run of {entry['date'][:10]}, commit {entry['commit']}"
              + (f"; `computeAllTerms` {numbers['computeAllTerms_us']:.2f} us in the same run" if
@@ -178,3 +271,27 @@ def markdown(entry: dict[str, Any]) -> str:
     lines += ["", f"(`computeAllTerms` calls: the time over one `computeAllTerms` of the same run; the targets there "
               f"are issue 23's at its {ISSUE_ALL_TERMS_US} us.)"]
     return "\n".join(lines)
+
+
+def replace_block(text: str, table: str) -> str:
+    """``text`` with the lines between :data:`BEGIN` and :data:`END` replaced by ``table``."""
+    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
+        raise SystemExit(f"README.md needs exactly one {BEGIN!r} line and, after it, one {END!r} line")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    return f"{head}{BEGIN}\n{table}\n{END}{tail}"
+
+
+def table_rows(text: str) -> list[str]:
+    """The measurement names (first column) of the table between :data:`BEGIN` and :data:`END` of ``text``."""
+    block = text.split(BEGIN, 1)[1].split(END, 1)[0]
+    return [line.split("|")[1].strip() for line in block.splitlines()
+            if line.startswith("|") and not line.startswith("|---") and "| measurement |" not in line]
+
+
+def write_readme(entry: dict[str, Any], path: Path = README) -> None:
+    """Put :func:`markdown` of ``entry`` between the markers of README.md (written whole: a temporary file, renamed)."""
+    text = replace_block(path.read_text(encoding="utf-8"), markdown(entry))
+    temporary = path.with_name(path.name + ".tmp")
+    temporary.write_text(text, encoding="utf-8")
+    os.replace(temporary, path)

@@ -5,6 +5,7 @@
     python benchmarks/run.py --quick    # smaller sizes, one atlas repeat (about a minute)
     python benchmarks/run.py --only planar panda tracing --compare      # and the change from the previous run
     python benchmarks/run.py --no-run --compare 3f2a1b0 --markdown       # the last run against a named one
+    python benchmarks/run.py --readme   # full run, its table into README.md (tests/test_benchmarks_history.py checks the rows)
 
 Every run appends one line (date, commit, machine, every row and ratio, issue 23's
 headline numbers) to benchmarks/results/history.jsonl, which git ignores (history.py).
@@ -74,7 +75,11 @@ def main(argv: list[str] | None = None) -> int:
                         help="print the change of every ratio from the previous run (or RUN: an index into the "
                              "history, a commit or a date prefix)")
     parser.add_argument("--no-run", action="store_true", help="measure nothing: use the last recorded run")
-    parser.add_argument("--markdown", action="store_true", help="print issue 23's table of the run in Markdown")
+    parser.add_argument("--markdown", action="store_true",
+                        help="print the README's table of the run and issue 23's table, in Markdown")
+    parser.add_argument("--readme", action="store_true",
+                        help="put the README's table of this full run (or, with --no-run, of the last one) into "
+                             "README.md, between its markers")
     parser.add_argument("--wall", action="store_true",
                         help="time on the wall clock (default: this process's CPU time, robust on a shared machine)")
     parser.add_argument("--label", default="", help="a name for this run in the history (--compare LABEL finds it)")
@@ -118,15 +123,14 @@ def main(argv: list[str] | None = None) -> int:
             json.dump({"machine": info, "quick": args.quick, "notes": notes,
                        "rows": [asdict(row) | {"per_item_us": row.per_item_us, "rate": row.rate} for row in rows]},
                       stream, indent=2, default=str)
+    entry = history.new_entry(info, rows, args.quick, args.label, " ".join(args.only) if args.only else "all")
     if args.no_record:
-        entry = {"date": "now", "commit": "this run", "headline": history.headline(rows), "rows": {
-            f"{r.section} | {r.implementation}": {"ratio": r.ratio} for r in rows}}
         runs = history.load() + [entry]
     else:
-        entry = history.record(info, rows, args.quick, args.label)
+        history.record(entry)
         runs = history.load()
         print(f"recorded in {history.RESULTS} (run {len(runs) - 1})")
-    _report(runs, entry, args)
+    _report(runs, runs[-1], args)
     return 0
 
 
@@ -139,8 +143,15 @@ def _report(runs: list[dict], entry: dict, args: argparse.Namespace) -> None:
         print()
         print(history.compare(entry, history.select(runs, args.compare or None, before=runs.index(entry))))
     if args.markdown:
-        print()
+        print("\n## the README's table (run.py --readme puts it there)\n")
         print(history.markdown(entry))
+        print("\n## issue 23's table, in computeAllTerms calls\n")
+        print(history.issue_table(entry))
+    if args.readme:
+        if entry.get("quick") or entry.get("sections", "all") != "all":
+            raise SystemExit("--readme takes a full run (no --quick, no --only): the README's table is of one full run")
+        history.write_readme(entry)
+        print(f"\nwrote the table of run {entry['date']} ({entry['commit']}) into {history.README}")
 
 
 if __name__ == "__main__":
