@@ -25,6 +25,20 @@ PANDA_READY = np.array([0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np
 COMPUTE_ALL_TERMS = "bare Pinocchio computeAllTerms(q, u), loop"
 
 
+#: The Panda row that reads every field of each result (the views a result makes on first read included).
+READ_EVERY_FIELD = "selfmotion.kinetics(panda, q), every field read"
+_FIELDS = ("q", "null_vector", "curvature", "radius_of_curvature", "torque_inertial", "torque_coriolis",
+           "torque_gravity", "sustaining_torque", "indicator", "speed_decay_rate", "gravity_coefficient",
+           "homogeneous_acceleration", "slowed_direction", "singularity")
+
+
+def read_every_field(result: Any) -> None:
+    for name in _FIELDS:
+        getattr(result, name)
+    speeds = result.max_speed
+    speeds.torque, speeds.torque_without_gravity, speeds.velocity, speeds.overall  # noqa: B018
+
+
 def all_terms_loop(arm: Any, configurations: np.ndarray) -> Callable[[], None]:
     """A bare loop of ``pinocchio.computeAllTerms(q, u)`` (the least a model-based step needs)."""
     import pinocchio as pin
@@ -98,6 +112,9 @@ def bench_panda(sizes: Sizes, notes: list[str]) -> list[Row]:
     meta: dict[str, tuple[int, float | None, str]] = {}
     cases["selfmotion.kinetics(panda, q), loop"] = loop(lambda q: sm.kinetics(arm, q), configurations)
     meta["selfmotion.kinetics(panda, q), loop"] = (len(configurations), 0.0, "validation, u, kappa, t, k, g, max speed")
+    cases[READ_EVERY_FIELD] = loop(lambda q: read_every_field(sm.kinetics(arm, q)), configurations)
+    meta[READ_EVERY_FIELD] = (len(configurations), 0.0, "the same, then every field and max-speed field read "
+                              "(a result makes its vector views on first read)")
     cases[COMPUTE_ALL_TERMS] = all_terms_loop(arm, configurations)
     meta[COMPUTE_ALL_TERMS] = (len(configurations), None, "H, nonlinear effects, Jacobians: the peer of issue 23's ratio")
     bare = panda_pinocchio(arm)

@@ -56,7 +56,8 @@ def headline(rows: list[Row]) -> dict[str, float]:
         row = _row(rows, "tracing", name)
         if row is not None:
             out[key] = row.seconds
-    single, peer = _row(rows, "panda kinetics", "selfmotion.kinetics(panda, q)"), _row(rows, "panda kinetics", ALL_TERMS)
+    single = _row(rows, "panda kinetics", "selfmotion.kinetics(panda, q), loop")
+    peer = _row(rows, "panda kinetics", ALL_TERMS)
     if single is not None and peer is not None:
         out["panda_single_over_all_terms"] = single.per_item_us / peer.per_item_us
     if all_terms is not None:
@@ -169,6 +170,7 @@ README_ROWS = (
     "trace the x = 2.00 m curve, self-check included",
     "trace the Panda ready-pose loop",
     "single Panda kinetics / `computeAllTerms`",
+    "single Panda kinetics, every field read / `computeAllTerms`",
     "single Panda kinetics / the same Pinocchio calls with NumPy glue",
     "single Panda kinetics / rtb fastest (its own Panda model)",
     "trace a Panda loop from `q0`",
@@ -210,28 +212,30 @@ def _lines(entry: dict[str, Any]) -> list[tuple[str, str, str, str, str, str]]:
             calls = numbers.get(key.replace("_seconds", "_over_all_terms"))
             lines.append((label, f"{numbers[key]:.3g} s", f"`computeAllTerms` {all_terms:.3g} us" if all_terms else "",
                           f"{calls:,.0f} `computeAllTerms` calls" if calls else "", *met(label, numbers[key])))
-    single = _find(rows, "panda kinetics", "selfmotion.kinetics(panda, q)")
+    single = _find(rows, "panda kinetics", "selfmotion.kinetics(panda, q), loop")
+    read = _find(rows, "panda kinetics", "selfmotion.kinetics(panda, q), every field read")
     if single is not None:
-        peers = ((README_ROWS[3], ALL_TERMS, "`computeAllTerms`"),
-                 (README_ROWS[4], "bare Pinocchio calls + NumPy glue", "the same Pinocchio calls + NumPy glue"),
-                 (README_ROWS[5], "rtb fastest", "rtb fastest"))
-        for label, name, shown in peers:
+        peers = ((README_ROWS[3], single, ALL_TERMS, "`computeAllTerms`"),
+                 (README_ROWS[4], read, ALL_TERMS, "`computeAllTerms`"),
+                 (README_ROWS[5], single, "bare Pinocchio calls + NumPy glue", "the same Pinocchio calls + NumPy glue"),
+                 (README_ROWS[6], single, "rtb fastest", "rtb fastest"))
+        for label, mine, name, shown in peers:
             peer = _find(rows, "panda kinetics", name)
-            if peer is None:
+            if peer is None or mine is None:
                 continue
-            ratio = single["per_item_us"] / peer["per_item_us"]
+            ratio = mine["per_item_us"] / peer["per_item_us"]
             target, ok = met(label, ratio) if label in targets else ("", "")
-            lines.append((label, f"{single['per_item_us']:.3g} us", f"{shown} {peer['per_item_us']:.3g} us",
+            lines.append((label, f"{mine['per_item_us']:.3g} us", f"{shown} {peer['per_item_us']:.3g} us",
                           f"{ratio:.3g}x" if ratio >= 1 else f"{1 / ratio:.3g}x faster", target, ok))
     loop = _find(rows, "tracing", "selfmotion.trace(panda, q0)")
     if loop is not None:
-        lines.append((README_ROWS[6], f"{loop['seconds']:.3g} s", "", "", "", ""))
+        lines.append((README_ROWS[7], f"{loop['seconds']:.3g} s", "", "", "", ""))
     paper = _find(rows, "selfmotion paper", "python -m selfmotion paper")
     if paper is not None:
-        lines.append((README_ROWS[7], f"{paper['seconds']:.3g} s", "", "", "", ""))
+        lines.append((README_ROWS[8], f"{paper['seconds']:.3g} s", "", "", "", ""))
     one, two = _find(rows, "planar3 atlas", "process pool, 1 worker"), _find(rows, "planar3 atlas", "process pool, 2")
     if one is not None and two is not None:
-        lines.append((README_ROWS[8], f"{one['seconds']:.3g} s / {two['seconds']:.3g} s", "",
+        lines.append((README_ROWS[9], f"{one['seconds']:.3g} s / {two['seconds']:.3g} s", "",
                       f"{one['seconds'] / two['seconds']:.2f}x", "", ""))
     return lines
 

@@ -21,6 +21,7 @@ def full_run_rows() -> list[Row]:
         Row("planar3 kinetics (paper's arm)", "selfmotion batched (1e+05 configurations)", 100_000, 0.02),
         Row("planar3 kinetics (paper's arm)", "bare Pinocchio, loop over configurations", 20_000, 0.2),
         Row("panda kinetics (per configuration)", "selfmotion.kinetics(panda, q), loop", 2000, 0.032),
+        Row("panda kinetics (per configuration)", "selfmotion.kinetics(panda, q), every field read", 2000, 0.036),
         Row("panda kinetics (per configuration)", history.ALL_TERMS, 2000, 0.0085),
         Row("panda kinetics (per configuration)", "bare Pinocchio calls + NumPy glue, loop", 2000, 0.064),
         Row("panda kinetics (per configuration)", "rtb fastest: URDF Panda jacob0/jacob0_dot + DH inertia/rne", 500,

@@ -462,6 +462,8 @@ def test_urdf_single_result_is_a_value_though_its_views_are_made_on_first_read()
         fresh[0].curvature = np.zeros(7)
     with pytest.raises(AttributeError, match="no attribute 'curvatur'"):
         fresh[0].curvatur  # noqa: B018
+    incomplete = object.__new__(Kinetics)
+    assert not hasattr(incomplete, "curvature") and not hasattr(incomplete, "max_speed")
 
 
 def test_urdf_single_path_follows_copies_new_limits_and_gravity():

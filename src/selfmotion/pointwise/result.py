@@ -7,7 +7,7 @@ The quantities, equations and signs are those of :mod:`selfmotion.pointwise.eval
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
-from typing import TYPE_CHECKING, Any, Callable, Literal
+from typing import Any, Callable, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,21 +75,6 @@ class Kinetics:
         """Plain dict with the JSON field names (arrays kept as arrays)."""
         return _as_dict(self)
 
-    if not TYPE_CHECKING:  # hidden from type checkers: a misspelt attribute must stay a type error
-
-        def __getattr__(self, name: str) -> Any:
-            """Only reached for an attribute not in the instance: a field of :func:`fast_kinetics` not read yet."""
-            state = self.__dict__
-            row = _ROW_OF.get(name)
-            if row is not None and "_rows" in state:
-                value = state["_rows"][row]
-            elif name == "max_speed" and "_speeds" in state:
-                value = _speeds(*state["_speeds"])
-            else:
-                raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-            state[name] = value  # made once: the same object on every later read, as a stored field
-            return value
-
 
 #: The rows of the (rows, n) array of :func:`fast_kinetics` that hold a result's vector fields (the compiled
 #: kernel of the URDF path writes them there: :func:`selfmotion.pointwise.kinetic_kernels.one_configuration_terms`).
@@ -97,6 +82,47 @@ NULL_VECTOR, CURVATURE, TORQUE_INERTIAL, SUSTAINING_TORQUE, TORQUE_CORIOLIS, HOM
 _ROW_OF = {"curvature": CURVATURE, "torque_inertial": TORQUE_INERTIAL, "sustaining_torque": SUSTAINING_TORQUE,
            "torque_coriolis": TORQUE_CORIOLIS, "homogeneous_acceleration": HOMOGENEOUS,
            "torque_gravity": TORQUE_GRAVITY}
+
+
+class _RowField:
+    """The field of a :func:`fast_kinetics` result that is row ``row`` of its ``_rows``: the view is made on the
+    first read and stored in the instance, whose dict Python reads first from then on (a non-data descriptor,
+    set on :class:`Kinetics` after the dataclass is made: results made by ``Kinetics(...)`` store every field)."""
+
+    def __init__(self, row: int) -> None:
+        self.row = row
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, result: Kinetics | None, owner: type | None = None) -> Any:
+        if result is None:
+            return self
+        state = result.__dict__
+        if "_rows" not in state:  # not a fast_kinetics result, nor a complete one
+            raise AttributeError(f"'Kinetics' object has no attribute {self.name!r}")
+        value = state[self.name] = state["_rows"][self.row]
+        return value
+
+
+class _SpeedsField:
+    """``max_speed`` of a :func:`fast_kinetics` result: its :class:`MaxSpeed` made on first read from ``_speeds``."""
+
+    def __get__(self, result: Kinetics | None, owner: type | None = None) -> Any:
+        if result is None:
+            return self
+        state = result.__dict__
+        if "_speeds" not in state:
+            raise AttributeError("'Kinetics' object has no attribute 'max_speed'")
+        value = state["max_speed"] = _speeds(*state["_speeds"])
+        return value
+
+
+for _name, _row in _ROW_OF.items():
+    _field = _RowField(_row)
+    _field.__set_name__(Kinetics, _name)
+    setattr(Kinetics, _name, _field)
+setattr(Kinetics, "max_speed", _SpeedsField())
 
 
 def _speeds(torque: float | None, torque_without_gravity: float | None, velocity: float | None,
@@ -114,9 +140,9 @@ def fast_kinetics(q: Array, rows: Array, radius_of_curvature: float, indicator: 
     :data:`TORQUE_GRAVITY`, every value already computed) and whose ``max_speed`` is ``speeds``
     (``torque``, ``torque_without_gravity``, ``velocity``, ``overall``): for a compiled fast path.
 
-    The view of a row (and the :class:`MaxSpeed`) is made on the first read of its field, then kept
-    (:meth:`Kinetics.__getattr__`): about 0.15 us per field that a caller never reads, of a result
-    that costs a few microseconds in all. Nothing is computed then, so the result is a value as any
+    The view of a row (and the :class:`MaxSpeed`) is made on the first read of its field, then kept in
+    the instance (:class:`_RowField`, :class:`_SpeedsField`): about 0.15 us per field that a caller never
+    reads, of a result that costs a few microseconds in all. Nothing is computed then, so the result is a value as any
     other: equal, printed, copied, pickled and converted (:meth:`~Kinetics.to_dict`) the same, its
     fields the same objects on every read. ``rows`` belongs to the result (no other result or arm
     writes it); ``vars(result)`` shows ``_rows`` and the fields read so far.

@@ -85,7 +85,7 @@ class _Workspace:
     gravity: Array
     factors: Array
     limit_rows: Array
-    rows: int
+    values_shape: tuple[int, int]
     effort: bool
     velocity: bool
     redundant: bool
@@ -98,7 +98,7 @@ def _workspace(arm: UrdfArm) -> _Workspace:
     if work is None or work.data is not arm._data or work.limits is not arm._limits:
         data, limits = arm._data, arm._limits
         work = _Workspace(data, limits, (arm.n,), data.M, data.nle, data.g, arm._kernel_work[0], limit_rows(arm),
-                          values_rows(arm.n), limits.effort is not None, limits.velocity is not None,
+                          (values_rows(arm.n), arm.n), limits.effort is not None, limits.velocity is not None,
                           arm.n - arm.m == 1)
         arm._one_kinetics_workspace = work  # type: ignore[attr-defined]
     return work
@@ -121,7 +121,9 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
     of ``J`` is at or below :data:`~selfmotion.linalg.SINGULARITY_TOLERANCE`.
     """
     model, data, tip = arm._model, arm._data, arm._tip_id
-    work = _workspace(arm)
+    work = arm.__dict__.get("_one_kinetics_workspace")
+    if work is None or work.data is not data or work.limits is not arm._limits:
+        work = _workspace(arm)
     if q.shape != work.shape or not work.redundant:
         return None
     # Pinocchio copies a strided q itself; only a configuration map (cos, sin of continuous joints) is built.
@@ -129,7 +131,7 @@ def one_kinetics(arm: UrdfArm, q: Array, check_limits: bool = False) -> Kinetics
     J = pin.computeFrameJacobian(model, data, configuration, tip, _WORLD)
     if not arm._pose:
         J = J[:3]
-    values = np.empty((work.rows, q.shape[0]))
+    values = np.empty(work.values_shape)
     u = values[NULL_VECTOR]
     measure = factor_configuration(J, q, work.factors, u)
     if not measure > SINGULARITY_TOLERANCE:
