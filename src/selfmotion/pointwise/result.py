@@ -148,11 +148,11 @@ def fast_kinetics(q: Array, rows: Array, radius_of_curvature: float, indicator: 
     writes it); ``vars(result)`` shows ``_rows`` and the fields read so far.
     """
     result = object.__new__(Kinetics)
-    result.__dict__.update(
-        q=q, null_vector=rows[NULL_VECTOR], radius_of_curvature=radius_of_curvature, indicator=indicator,
-        speed_decay_rate=speed_decay_rate, gravity_coefficient=gravity_coefficient,
-        slowed_direction="+" if speed_decay_rate >= 0 else "-", singularity=singularity, _rows=rows, _speeds=speeds,
-    )
+    object.__setattr__(result, "__dict__", {  # a dict display: faster than keyword arguments to update
+        "q": q, "null_vector": rows[NULL_VECTOR], "radius_of_curvature": radius_of_curvature, "indicator": indicator,
+        "speed_decay_rate": speed_decay_rate, "gravity_coefficient": gravity_coefficient,
+        "slowed_direction": "+" if speed_decay_rate >= 0 else "-", "singularity": singularity, "_rows": rows,
+        "_speeds": speeds})
     return result
 
 
