@@ -164,7 +164,7 @@ def _fmt(value: float | None) -> str:
     return "-" if value is None else f"{value:.4g}"
 
 
-#: The row names of the README's table (:func:`markdown`), in order; a row is printed when its run measured it.
+#: The row names of the README's table (:func:`markdown`), in order (each printed, measured in the run or not).
 README_ROWS = (
     "paper's arm, batched kinetics (10^5 configurations)",
     "trace the x = 2.00 m curve, self-check included",
@@ -250,7 +250,10 @@ def markdown(entry: dict[str, Any]) -> str:
              "against its peer measured in the same run):", "",
              "| measurement | selfmotion | peer in the same run | ratio | target | met |",
              "|---|---|---|---|---|---|"]
-    lines += ["| " + " | ".join(cells) + " |" for cells in _lines(entry)]
+    measured = {cells[0]: cells for cells in _lines(entry)}
+    # Every row, in order: one the run did not measure (a section left out, rtb not installed) says so.
+    lines += ["| " + " | ".join(measured.get(name, (name, "not measured in this run", "", "", "", ""))) + " |"
+              for name in README_ROWS]
     return "\n".join(lines)
 
 

@@ -43,6 +43,14 @@ def test_the_readme_table_has_exactly_the_rows_markdown_prints_for_a_full_run():
     assert history.table_rows((ROOT / "README.md").read_text(encoding="utf-8")) == printed
 
 
+def test_a_row_the_run_did_not_measure_says_so():
+    rows = [row for row in full_run_rows() if not row.implementation.startswith("rtb")]
+    table = history.markdown(history.new_entry({}, rows, quick=False))
+    assert history.table_rows(history.BEGIN + "\n" + table + "\n" + history.END) == list(history.README_ROWS)
+    rtb = next(line for line in table.splitlines() if "rtb fastest" in line)
+    assert "not measured in this run" in rtb
+
+
 def test_the_table_names_its_run_and_checks_the_targets():
     entry = history.new_entry({}, full_run_rows(), quick=False)
     table = history.markdown(entry)
