@@ -245,9 +245,12 @@ def markdown(entry: dict[str, Any]) -> str:
     rows of ``run.py``; the run's date, commit and kind above it (``run.py --readme`` puts it in README.md)."""
     kind = "quick run" if entry.get("quick") else "full run" if entry.get("sections") in (None, "all") else \
         f"run of {entry['sections']}"
+    info = entry.get("machine", {})
+    load = (f"; load average {info['load_average_before']} before and {info['load_average_after']} after it "
+            "(other jobs on the shared cores)") if info.get("load_average_before") is not None else ""
     lines = [f"`python benchmarks/run.py` ({kind}) of {entry['date'][:16].replace('T', ' ')} UTC, commit "
-             f"{entry['commit']}, on this project's 2-core machine (CPU time; medians of the repeats; every ratio "
-             "against its peer measured in the same run):", "",
+             f"{entry['commit']}, on this project's 2-core machine{load} (CPU time; medians of the repeats; every "
+             "ratio against its peer measured in the same run):", "",
              "| measurement | selfmotion | peer in the same run | ratio | target | met |",
              "|---|---|---|---|---|---|"]
     measured = {cells[0]: cells for cells in _lines(entry)}

@@ -95,6 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.wall:
         harness.CLOCK = time.perf_counter
     info = machine(_REMOVED_ENVIRONMENT, _THREAD_VARIABLES)
+    info["load_average_before"] = _load_average()
     info["clock"] = "wall" if args.wall else "CPU time of this process (atlas and paper: wall)"
     print("# selfmotion benchmarks" + (" (--quick)" if args.quick else ""))
     for key, value in info.items():
@@ -116,6 +117,8 @@ def main(argv: list[str] | None = None) -> int:
             rows += section_rows
             print(format_table(section_rows), flush=True)
     print(f"\ntotal benchmark time {time.perf_counter() - started:.0f} s")
+    info["load_average_after"] = _load_average()
+    print(f"load average (1 min) before / after the run: {info['load_average_before']} / {info['load_average_after']}")
     for note in notes:
         print(f"note: {note}")
     if args.json:
@@ -132,6 +135,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"recorded in {history.RESULTS} (run {len(runs) - 1})")
     _report(runs, runs[-1], args)
     return 0
+
+
+def _load_average() -> float | None:
+    """The machine's 1-minute load average (other engineers' jobs on the shared cores show here)."""
+    try:
+        return round(os.getloadavg()[0], 1)
+    except OSError:
+        return None
 
 
 def _report(runs: list[dict], entry: dict, args: argparse.Namespace) -> None:

@@ -55,6 +55,8 @@ def test_the_table_names_its_run_and_checks_the_targets():
     entry = history.new_entry({}, full_run_rows(), quick=False)
     table = history.markdown(entry)
     assert entry["date"][:10] in table and entry["commit"] in table and "full run" in table
+    loaded = history.new_entry({"load_average_before": 7.5, "load_average_after": 9.0}, full_run_rows(), quick=False)
+    assert "load average 7.5 before and 9.0 after" in history.markdown(loaded)
     single = next(line for line in table.splitlines() if line.startswith("| single Panda kinetics / `computeAll"))
     assert single.split("|")[4].strip() == "3.76x" and single.split("|")[6].strip() == "yes"  # 16 us / 4.25 us
     planar = next(line for line in table.splitlines() if line.startswith("| paper's arm"))
