@@ -1,10 +1,12 @@
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
 from selfmotion import kinetics, kinetics_batch
 from selfmotion.errors import InvalidInputError, JointLimitWarning, RedundancyError, SingularConfigurationError
-from selfmotion.kinematics.linalg import null_space, torque_minimizing_inverse
+from selfmotion.linalg import null_space, torque_minimizing_inverse
 from selfmotion.robots.planar import PlanarArm, paper_arm, uniform_planar_arm
 
 from helpers import regular_configurations
@@ -345,7 +347,8 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
     """Jacobi rotations that fail to converge (forced) never give a wrong measure: LAPACK's SVD gives it."""
     import sys
 
-    from selfmotion.kinematics import linalg_kernels as kernels
+    from selfmotion import kernels
+    from selfmotion.pointwise import kinetic_kernels
     from selfmotion.robots.catalog import load
 
     arm = load("panda")
@@ -353,15 +356,15 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
     normal_single, normal_batch = [kinetics(arm, q) for q in Q], kinetics(arm, Q)
     module = sys.modules["selfmotion.pointwise.urdf"]
 
-    def failing(J, factors, u):
-        smallest, largest, _ = kernels.factor_jacobian(J, factors, u)
-        return smallest, largest, -1
+    def failing(J, q, factors, u):  # the single path's kernel: factors and u right, the measure not converged
+        kinetic_kernels.factor_configuration(J, q, factors, u)
+        return math.nan
 
     def failing_batch(J):
         factors, u, measure = kernels.factor_jacobians(J)
         return factors, u, np.full_like(measure, np.nan)
 
-    monkeypatch.setattr(module, "factor_jacobian", failing)
+    monkeypatch.setattr(module, "factor_configuration", failing)
     monkeypatch.setattr(module, "factor_jacobians", failing_batch)
     batch = kinetics(arm, Q)
     for i, q in enumerate(Q):
@@ -369,6 +372,130 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
         assert_same(single, normal_single[i], 1e-12)
         assert_same(batch.at(i), normal_batch.at(i), 1e-12)
         assert single.singularity == pytest.approx(normal_single[i].singularity, rel=1e-12)
+
+
+def test_urdf_single_path_refuses_an_array_q_as_a_list_q():
+    """A float64 array goes to the fast path unchecked in Python: the compiled check refuses what
+    as_configuration refuses (an array with a 1e12 entry was computed silently before)."""
+    from selfmotion.robots.catalog import load
+    from selfmotion.validation import MAX_JOINT_VALUE
+
+    arm = load("panda")
+    q = urdf_configurations(arm, 1, seed=4)[0]
+    for bad, message in ((1e12, "beyond"), (-np.inf, "NaN or infinite"), (np.nan, "NaN or infinite")):
+        wrong = q.copy()
+        wrong[3] = bad
+        for given in (wrong, wrong.tolist(), wrong[::-1][::-1]):
+            with pytest.raises(InvalidInputError, match=message):
+                kinetics(arm, given)
+    edge = q.copy()
+    edge[0] = MAX_JOINT_VALUE  # accepted (outside the limits: warned)
+    with pytest.warns(JointLimitWarning):
+        assert np.isfinite(kinetics(arm, edge).speed_decay_rate)
+
+
+def test_urdf_single_path_leaves_other_shapes_and_redundancies_to_the_checks():
+    """The fast path takes a float64 array unchecked in Python; shapes and redundancies it does not take
+    get kinetics()' errors (or its batch), as for any arm."""
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    Q = urdf_configurations(arm, 2, seed=4)
+    with pytest.raises(InvalidInputError, match=r"shape \(7,\)"):
+        kinetics(arm, Q[0][:6].copy())
+    with pytest.raises(InvalidInputError, match=r"shape \(7,\)"):
+        kinetics(arm, np.zeros((2, 3, 7)))
+    with pytest.warns(DeprecationWarning):
+        assert len(kinetics(arm, Q)) == 2
+    with pytest.raises(RedundancyError):
+        kinetics(load("panda", task="position"), Q[0])
+
+
+def test_urdf_single_results_own_their_values():
+    """Each result's arrays are its own (views of one array per call, never of Pinocchio's data or the arm's
+    scratch): a later call changes no earlier result."""
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    Q = urdf_configurations(arm, 3, seed=6)
+    q0 = Q[0]
+    first = kinetics(arm, q0)
+    saved = {name: np.array(getattr(first, name), copy=True) for name in FIELDS}
+    later = [kinetics(arm, q) for q in Q[1:]]
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(first, name), saved[name], err_msg=name)
+        for other in later:
+            assert not np.shares_memory(np.asarray(getattr(first, name)), np.asarray(getattr(other, name))), name
+    assert first.q is q0  # the given array, as before (validated, not copied)
+
+
+def test_urdf_single_result_is_a_value_though_its_views_are_made_on_first_read():
+    """fast_kinetics makes a vector field's view (and max_speed) when first read: the result still behaves as
+    the dataclass value it is (equal, printed, copied, pickled, converted, replaced; the same object per read)."""
+    import copy
+    import dataclasses
+    import pickle
+
+    from selfmotion.pointwise.result import Kinetics, MaxSpeed
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    q = urdf_configurations(arm, 1, seed=7)[0]
+    fresh = [kinetics(arm, q) for _ in range(3)]
+    for result in fresh[:2]:
+        assert "curvature" not in vars(result) and "max_speed" not in vars(result)  # not made yet
+    copied, pickled = copy.copy(fresh[0]), pickle.loads(pickle.dumps(fresh[1]))
+    eager = Kinetics(**{f.name: getattr(fresh[2], f.name) for f in dataclasses.fields(Kinetics)})
+    for result in (copied, pickled, eager, copy.deepcopy(fresh[0])):
+        assert_same(result, fresh[2], 0.0)
+        assert repr(result) == repr(fresh[2])
+    assert fresh[0].curvature is fresh[0].curvature and fresh[0].max_speed is fresh[0].max_speed
+    assert type(fresh[0].max_speed) is MaxSpeed and fresh[0].curvature.base is vars(fresh[0])["_rows"]
+    converted = fresh[0].to_dict()
+    assert set(converted) == {f.name for f in dataclasses.fields(Kinetics)}
+    np.testing.assert_array_equal(converted["torque_gravity"], eager.torque_gravity)
+    assert converted["max_speed"]["overall"] == eager.max_speed.overall
+    np.testing.assert_array_equal(fresh[0].torque_at(2.0), 4.0 * eager.sustaining_torque + eager.torque_gravity)
+    changed = dataclasses.replace(fresh[1], indicator=0.0)
+    assert changed.indicator == 0.0 and changed.curvature is fresh[1].curvature
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fresh[0].curvature = np.zeros(7)
+    with pytest.raises(AttributeError, match="no attribute 'curvatur'"):
+        fresh[0].curvatur  # noqa: B018
+    incomplete = object.__new__(Kinetics)
+    assert not hasattr(incomplete, "curvature") and not hasattr(incomplete, "max_speed")
+
+
+def test_urdf_single_path_follows_copies_new_limits_and_gravity():
+    """The fast path's cached views of Pinocchio's data and its limit rows follow the arm: a copy (new
+    pin.Data), with_limits, with_gravity, a pickled arm, an arm without some or all limits."""
+    import copy
+    import pickle
+
+    from selfmotion.pointwise.evaluate import _kinetics_one
+    from selfmotion.robots.base import JointLimits
+    from selfmotion.robots.catalog import load
+
+    arm = load("panda")
+    Q = urdf_configurations(arm, 4, seed=9)
+    for q in Q:
+        kinetics(arm, q)  # the workspace of arm exists
+    bare = copy.copy(arm)
+    bare._limits = JointLimits(lower=arm.limits.lower, upper=arm.limits.upper)
+    only_velocity, only_effort = copy.copy(arm), copy.copy(arm)
+    only_velocity._limits = JointLimits(lower=arm.limits.lower, upper=arm.limits.upper, velocity=arm.limits.velocity)
+    only_effort._limits = JointLimits(lower=arm.limits.lower, upper=arm.limits.upper, effort=arm.limits.effort)
+    variants = [arm.with_limits(effort=25.0, velocity=0.5), arm.with_gravity(3.0), pickle.loads(pickle.dumps(arm)),
+                copy.copy(arm), bare, only_velocity, only_effort]
+    for variant in variants:
+        for q in Q:
+            assert_same(kinetics(variant, q), _kinetics_one(GeneralPathOnly(variant), q), 1e-10)
+    speeds = kinetics(bare, Q[0]).max_speed
+    assert (speeds.torque, speeds.torque_without_gravity, speeds.velocity, speeds.overall) == (None,) * 4
+    assert kinetics(only_velocity, Q[0]).max_speed.torque is None
+    assert kinetics(only_effort, Q[0]).max_speed.velocity is None
+    np.testing.assert_allclose(kinetics(arm.with_gravity(3.0), Q[0]).torque_gravity,
+                               kinetics(arm, Q[0]).torque_gravity * 3.0 / 9.81, rtol=1e-12)
 
 
 def test_urdf_single_path_keeps_the_tip_still_to_second_order():

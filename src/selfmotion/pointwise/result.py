@@ -76,6 +76,86 @@ class Kinetics:
         return _as_dict(self)
 
 
+#: The rows of the (rows, n) array of :func:`fast_kinetics` that hold a result's vector fields (the compiled
+#: kernel of the URDF path writes them there: :func:`selfmotion.pointwise.kinetic_kernels.one_configuration_terms`).
+NULL_VECTOR, CURVATURE, TORQUE_INERTIAL, SUSTAINING_TORQUE, TORQUE_CORIOLIS, HOMOGENEOUS, TORQUE_GRAVITY = range(7)
+_ROW_OF = {"curvature": CURVATURE, "torque_inertial": TORQUE_INERTIAL, "sustaining_torque": SUSTAINING_TORQUE,
+           "torque_coriolis": TORQUE_CORIOLIS, "homogeneous_acceleration": HOMOGENEOUS,
+           "torque_gravity": TORQUE_GRAVITY}
+
+
+class _RowField:
+    """The field of a :func:`fast_kinetics` result that is row ``row`` of its ``_rows``: the view is made on the
+    first read and stored in the instance, whose dict Python reads first from then on (a non-data descriptor,
+    set on :class:`Kinetics` after the dataclass is made: results made by ``Kinetics(...)`` store every field)."""
+
+    def __init__(self, row: int) -> None:
+        self.row = row
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, result: Kinetics | None, owner: type | None = None) -> Any:
+        if result is None:
+            return self
+        state = result.__dict__
+        if "_rows" not in state:  # not a fast_kinetics result, nor a complete one
+            raise AttributeError(f"'Kinetics' object has no attribute {self.name!r}")
+        value = state[self.name] = state["_rows"][self.row]
+        return value
+
+
+class _SpeedsField:
+    """``max_speed`` of a :func:`fast_kinetics` result: its :class:`MaxSpeed` made on first read from ``_speeds``."""
+
+    def __get__(self, result: Kinetics | None, owner: type | None = None) -> Any:
+        if result is None:
+            return self
+        state = result.__dict__
+        if "_speeds" not in state:
+            raise AttributeError("'Kinetics' object has no attribute 'max_speed'")
+        value = state["max_speed"] = _speeds(*state["_speeds"])
+        return value
+
+
+for _name, _row in _ROW_OF.items():
+    _field = _RowField(_row)
+    _field.__set_name__(Kinetics, _name)
+    setattr(Kinetics, _name, _field)
+setattr(Kinetics, "max_speed", _SpeedsField())
+
+
+def _speeds(torque: float | None, torque_without_gravity: float | None, velocity: float | None,
+            overall: float | None) -> MaxSpeed:
+    result = object.__new__(MaxSpeed)
+    result.__dict__.update(torque=torque, torque_without_gravity=torque_without_gravity, velocity=velocity,
+                           overall=overall)
+    return result
+
+
+def fast_kinetics(q: Array, rows: Array, radius_of_curvature: float, indicator: float, speed_decay_rate: float,
+                  gravity_coefficient: float, singularity: float,
+                  speeds: tuple[float | None, float | None, float | None, float | None]) -> Kinetics:
+    """A :class:`Kinetics` whose vector fields are the rows of ``rows`` (:data:`NULL_VECTOR` ...
+    :data:`TORQUE_GRAVITY`, every value already computed) and whose ``max_speed`` is ``speeds``
+    (``torque``, ``torque_without_gravity``, ``velocity``, ``overall``): for a compiled fast path.
+
+    The view of a row (and the :class:`MaxSpeed`) is made on the first read of its field, then kept in
+    the instance (:class:`_RowField`, :class:`_SpeedsField`): about 0.15 us per field that a caller never
+    reads, of a result that costs a few microseconds in all. Nothing is computed then, so the result is a value as any
+    other: equal, printed, copied, pickled and converted (:meth:`~Kinetics.to_dict`) the same, its
+    fields the same objects on every read. ``rows`` belongs to the result (no other result or arm
+    writes it); ``vars(result)`` shows ``_rows`` and the fields read so far.
+    """
+    result = object.__new__(Kinetics)
+    object.__setattr__(result, "__dict__", {  # a dict display: faster than keyword arguments to update
+        "q": q, "null_vector": rows[NULL_VECTOR], "radius_of_curvature": radius_of_curvature, "indicator": indicator,
+        "speed_decay_rate": speed_decay_rate, "gravity_coefficient": gravity_coefficient,
+        "slowed_direction": "+" if speed_decay_rate >= 0 else "-", "singularity": singularity, "_rows": rows,
+        "_speeds": speeds})
+    return result
+
+
 @dataclass(frozen=True)
 class KineticsBatch:
     """:class:`Kinetics` of a batch of configurations: the same fields, meanings and units,
