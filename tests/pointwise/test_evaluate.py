@@ -6,7 +6,7 @@ from hypothesis import given, strategies as st
 
 from selfmotion import kinetics, kinetics_batch
 from selfmotion.errors import InvalidInputError, JointLimitWarning, RedundancyError, SingularConfigurationError
-from selfmotion.linalg import null_space, torque_minimizing_inverse
+from selfmotion.kinematics.linalg import null_space, torque_minimizing_inverse
 from selfmotion.robots.planar import PlanarArm, paper_arm, uniform_planar_arm
 
 from helpers import regular_configurations
