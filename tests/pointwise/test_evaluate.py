@@ -347,7 +347,7 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
     """Jacobi rotations that fail to converge (forced) never give a wrong measure: LAPACK's SVD gives it."""
     import sys
 
-    from selfmotion import kernels
+    from selfmotion.kinematics import linalg_kernels as kernels
     from selfmotion.pointwise import kinetic_kernels
     from selfmotion.robots.catalog import load
 
