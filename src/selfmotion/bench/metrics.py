@@ -4,7 +4,9 @@ Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the
 
 * ``drift``: ``|qd|`` after ``drift_time`` s from ``qd0 = s0 u`` with the posture spring off, against the
   controller speed law ``ds/dt = a0 + a1 s + a2 s^2`` integrated from ``s0`` (with the hold term of a
-  sampled controller, ``control_period = 1 / rate``; :mod:`selfmotion.controller_speed_law`), rad/s;
+  sampled controller, ``control_period = 1 / rate``; :mod:`selfmotion.controller_speed_law`), rad/s; a law
+  whose per-cycle filter moves its gains (franka-ros, as on the robot) against the linearized sampled loop
+  with the filter's gains (:mod:`selfmotion.bench.filtered_loop`);
 * ``settle``: the 2 % settle time after a ``push`` along the curve with the preset's posture gains, against
   the mode's ``settle_time`` of the mode whose basin holds the push, s;
   (the exact 2 % time of its linear response, :func:`linear_settle_time`; ``settle-envelope`` the same
@@ -39,12 +41,10 @@ from .laws import control_rate, drift_options, settle_options
 from .options import BenchOptions
 from ..controllers import PAPER_SCHEMES, sampled_options
 from ..simulation import build_controller, default_sampled_feedback
-from ..controllers import PAPER_SCHEMES
-from ..simulation import build_controller
+from .filtered_loop import LINEAR_REACH, FilteredSchedule, filter_schedule, filtered_drift
 from ..controller_speed_law import predict_speed, speed_law_coefficients
 from ..tracing import trace
 from ..nullspace.mode import settle_time
-from ..controllers import sampled_options
 from ..linalg import oriented_null_vector
 from ..nullspace import nullspace_mode
 
@@ -159,6 +159,42 @@ def _predict_drift(arm: Arm, q: Array, curve: Any, law: str, rate: float,
     return path.final_speed, note, path.arc_length, whole
 
 
+def predict_drift(arm: Arm, q: Array, curve: Any, law: str, rate: float,
+                  settings: BenchOptions) -> tuple[float, str, Array, bool]:
+    """The drift test's prediction from ``q`` along ``+u`` of ``curve``: ``|qd|`` after ``drift_time`` (NaN with
+    the reason in the note), the arc path, and whether it needed the whole curve. A law whose per-cycle filter
+    moves its gains (franka-ros) is predicted by the linearized sampled loop with the filter's gains
+    (:mod:`selfmotion.bench.filtered_loop`); every other law by the 1-D speed law."""
+    schedule = filter_schedule(law, drift_options(law))
+    if schedule is not None:
+        u: Array = np.array(curve.kinetics.null_vector[0], dtype=float)
+        pred, note, path = _predict_filtered_drift(arm, q, u, float(curve.arc_length[0]), law, rate, schedule,
+                                                   settings)
+        return pred, note, path, False
+    try:
+        return _predict_drift(arm, q, curve, law, rate, settings)
+    except SelfMotionError as exc:
+        return NAN, f"no speed law: {exc}", np.zeros(2), False
+
+
+def _predict_filtered_drift(arm: Arm, q: Array, u: Array, start: float, law: str, rate: float,
+                            schedule: FilteredSchedule, settings: BenchOptions) -> tuple[float, str, Array]:
+    """The drift of a law whose per-cycle filter moves its gains (:mod:`selfmotion.bench.filtered_loop`), the
+    note saying so (and where the linear model stops applying), and the arc path (start and end)."""
+    run = filtered_drift(arm, law, q, settings.drift_speed * u, settings.drift_time, rate, schedule, samples=2)
+    notes = [f"the per-cycle filter in the prediction (linearized sampled loop, filter_params {schedule.fraction:g}:"
+             f" the arm moves {run.reach:.2g} rad)"]
+    bound = sampled_options(law).get("delta_tau_max")
+    if bound is not None and run.command_step > bound:
+        notes.append(f"the linear command changes by {run.command_step:.3g} N m in a cycle, more than delta_tau_max "
+                     f"{bound:g}: the saturation binds")
+    if run.reach > LINEAR_REACH:
+        notes.append(f"no prediction: the arm moves {run.reach:.2g} rad, beyond the linear model's reach "
+                     f"({LINEAR_REACH:g} rad)")
+        return NAN, "; ".join(notes), np.array([start, start])
+    return run.final_speed, "; ".join(notes), np.array([start, start + float(u @ run.displacement)])
+
+
 def linear_settle_time(omega: float, zeta: float, band: float = 0.02) -> float:
     """The exact 2 % settle time of ``x'' + 2 zeta omega x' + omega^2 x = 0`` from ``x(0) = 1, x'(0) = 0``, s.
 
@@ -206,10 +242,9 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
 
     # drift: posture spring off, nudged along +u
     clock = time.perf_counter()
-    try:
-        drift_pred, drift_note, drift_path, whole = _predict_drift(arm, q, curve, law, rate, settings)
-    except SelfMotionError as exc:
-        drift_pred, drift_note, drift_path, whole = NAN, f"no speed law: {exc}", np.zeros(2), False
+    drift_pred, drift_note, drift_path, whole = predict_drift(arm, q, curve, law, rate, settings)
+    schedule = filter_schedule(law, drift_options(law))
+    left_out = [name for name in sampled_options(law) if schedule is None or name != "filter_params"]
     drift_pred_s = (trace_s if whole else 0.0) + time.perf_counter() - clock  # the whole trace only if it needed it
     clock = time.perf_counter()
     # the controller's own null-space damping only: the URDF's joint damping off (the speed law has none)
@@ -217,10 +252,9 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
                           settings, joint_damping=False)
     drift_sim_s = time.perf_counter() - clock
     drift_sim = float(drift_run.speed[-1]) if drift_run.status == "completed" else NAN
-    per_cycle = sampled_options(law)
-    if per_cycle:
+    if left_out:
         drift_note = "; ".join(filter(None, [drift_note, f"MuJoCo runs the preset's per-cycle options "
-                                                         f"({', '.join(per_cycle)}), which the law leaves out"]))
+                                                         f"({', '.join(left_out)}), which the prediction leaves out"]))
     if np.isfinite(drift_pred) and drift_pred > 2.0 * settings.drift_speed:
         drift_note = "; ".join(filter(None, [drift_note, "the law speeds the elbow up (unstable self-motion): a "
                                                          "small model error grows with it"]))
