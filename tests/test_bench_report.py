@@ -54,3 +54,43 @@ def test_summary_figures_and_page(tmp_path):
     page = (tmp_path / "index.html").read_text()
     assert page.startswith("<!DOCTYPE html>") and "<table>" in page and 'src="bench_boxes.png"' in page
     assert html_page(summary_markdown(result)).count("<table>") == 4  # targets, per law and arm, per law, per arm
+
+
+def test_diverged_as_predicted_and_censored_runs_are_counted_apart():
+    result = _result(0.01, 0.05, 10)
+    rows = [dict(r) for r in result.rows]
+    end0 = next(r for r in rows if r["test"] == "end" and r["pose"] == 0)
+    end0.update(met=False, simulated=float("nan"), note="MuJoCo run diverged: |qd| reached the cap")
+    end1 = next(r for r in rows if r["test"] == "end" and r["pose"] == 1)
+    end1.update(met=None, note="not judged: the predicted settle time 40 s is longer than the 30 s run")
+    rows += [dict(law=r["law"], arm="panda", pose=r["pose"], test="rate", predicted=0.0 if r["pose"] == 0 else 1.0,
+                  simulated=0.0 if r["pose"] == 0 else 1.0, met=True, note="", control_rate=1e3, sim_seconds=2.0,
+                  predict_seconds=0.01) for r in rows if r["test"] == "end"]
+    cases = [("panda", "a" if i % 2 else "b", i, [0.0] * 7) for i in range(10)]
+    spec = {"laws": ["a", "b"], "arms": ["panda"], "seed": 0, "options": {}, "versions": versions()}
+    result = BenchResult.from_rows(rows, cases, spec, resumed=0, wall_seconds=1.0, engine="serial")
+    measured = {target.split(":")[0]: (text, ok) for target, text, ok, _ in targets(result)}
+    text, ok = measured["final equilibrium predicted in >= 98 % of runs"]
+    assert ok and "9 of 9" in text and "1 diverged, as predicted" in text and "1 not judged" in text
+    # the same divergence with the check saying "stable" is a miss
+    for r in rows:
+        if r["test"] == "rate" and r["pose"] == 0:
+            r["predicted"] = 1.0
+    result = BenchResult.from_rows(rows, cases, spec, resumed=0, wall_seconds=1.0, engine="serial")
+    text, ok = {t.split(":")[0]: (m, k) for t, m, k, _ in targets(result)}["final equilibrium predicted in >= 98 % of runs"]
+    assert not ok and "8 of 9" in text and "0 diverged, as predicted" in text
+
+
+def test_drift_exclusions_are_counted_by_reason():
+    result = _result(0.01, 0.05, 10)
+    rows = [dict(r) for r in result.rows]
+    drift = [r for r in rows if r["test"] == "drift"]
+    drift[0].update(predicted=float("nan"), note="a's acceleration is not quadratic in the speed (check 0.1)")
+    drift[1].update(simulated=float("nan"), note="MuJoCo run diverged: cap")
+    cases = [("panda", "a" if i % 2 else "b", i, [0.0] * 7) for i in range(10)]
+    spec = {"laws": ["a", "b"], "arms": ["panda"], "seed": 0, "options": {}, "versions": versions()}
+    result = BenchResult.from_rows(rows, cases, spec, resumed=0, wall_seconds=1.0, engine="serial")
+    text = {t.split(":")[0]: m for t, m, _, _ in targets(result)}["drift"]
+    assert "8 runs with both" in text and "2 excluded" in text
+    assert "1 b, no prediction: a's acceleration is not quadratic in the speed" in text
+    assert "1 a, no simulated value: MuJoCo run diverged" in text

@@ -13,6 +13,10 @@ Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the
   run against the envelope formula ``4 / (zeta omega)``);
 * ``end``: the arc length where that run ends against the mode's equilibrium ``sigma*`` (met: within the
   settle band, ``settle_band * push``), rad;
+* ``end-static``: MuJoCo's last configuration projected on the curve (arc length) against the rest of the full
+  static model, ``tau(q, 0) = g(q)`` solved from ``sigma*`` with the tip free to sag
+  (:mod:`selfmotion.bench.static_end`), rad, met within the settle band; ``end-tip``: the tip's offset from
+  its target there, m, MuJoCo against the static model (the 1-D law says 0);
 * ``coupling-position`` / ``coupling-orientation``: the largest tip error per rad of self-motion travelled,
   m/rad and rad/rad, against 0 (the 1-D law holds the tip exactly);
 * ``effort``: ``integral |tau|^2 dt``, N^2 m^2 s, against the controller's torque at rest at the predicted end
@@ -42,6 +46,7 @@ from .options import BenchOptions
 from ..controllers import PAPER_SCHEMES, sampled_options
 from ..simulation import build_controller, default_sampled_feedback
 from .filtered_loop import LINEAR_REACH, FilteredSchedule, filter_schedule, filtered_drift
+from .static_end import project, static_end
 from ..controller_speed_law import predict_speed, speed_law_coefficients
 from ..tracing import trace
 from ..nullspace.mode import settle_time
@@ -49,7 +54,7 @@ from ..linalg import oriented_null_vector
 from ..nullspace import nullspace_mode
 
 #: The tests of a case, in the order of its rows.
-TESTS = ("drift", "settle", "settle-envelope", "end", "coupling-position", "coupling-orientation", "effort",
+TESTS = ("drift", "settle", "settle-envelope", "end", "end-static", "end-tip", "coupling-position", "coupling-orientation", "effort",
          "peak-torque", "margin", "rate", "min-rate")
 NAN = float("nan")
 
@@ -283,6 +288,8 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
         add("settle", NAN, NAN, None, why, NAN, mode_s)
         add("settle-envelope", NAN, NAN, None, why, NAN, mode_s)
         add("end", NAN, NAN, None, why, NAN, mode_s)
+        add("end-static", NAN, NAN, None, why, NAN, mode_s)
+        add("end-tip", NAN, NAN, None, why, NAN, mode_s)
     else:
         stable = mode.mode_at(settings.push)
         q0 = curve.configuration_at(settings.push)
@@ -304,6 +311,8 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
             add("settle", predicted_settle, NAN, None, note, settle_sim_s, mode_s)
             add("settle-envelope", envelope, NAN, None, note, settle_sim_s, mode_s)
             add("end", star, NAN, False, note, settle_sim_s, mode_s)
+            add("end-static", NAN, NAN, False, note, settle_sim_s, mode_s)
+            add("end-tip", NAN, NAN, None, note, settle_sim_s, mode_s)
         else:
             x = _arc_gap(curve, settings.push + sign * settle_run.arc_length - (0.0 if stable is None else star))
             settled = measured_settle(settle_run.t, x, band)
@@ -323,6 +332,8 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
                             f"{duration:g} s run (settle_cap); " + settle_note)
             add("end", star, star + float(x[-1]) if stable is not None else NAN, ended, end_note,
                 settle_sim_s, mode_s)
+            _add_static_end(add, arm, curve, law, q, q0, gains, star, settle_run, band, ended, end_note,
+                            settle_sim_s, mode_s)
         used, used_options = settle_run, {"posture": q, **gains}
         end_pred = settings.push if stable is None else star
         arc_range = (min(settings.push, end_pred), max(settings.push, end_pred))
@@ -366,6 +377,35 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
             f"largest H^-1 G eigenvalue {sampled.controller_eigenvalue:.4g} 1/s at {rate:g} Hz")
         add("min-rate", sampled.min_rate, NAN, None, "the slowest stable control rate predicted")
     return tuple(rows)
+
+
+def _add_static_end(add: Any, arm: Arm, curve: Any, law: str, q: Array, q0: Array, gains: dict[str, Any],
+                    star: float, run: Any, band: float, ended: bool | None, end_note: str, sim_s: float,
+                    mode_s: float) -> None:
+    """``end-static`` and ``end-tip``: the rest of the full static model (:mod:`selfmotion.bench.static_end`)
+    against MuJoCo's last configuration, both as arc position on the curve and tip offset."""
+    if not np.isfinite(star):
+        add("end-static", NAN, NAN, None, end_note, sim_s, mode_s)
+        add("end-tip", NAN, NAN, None, end_note, sim_s, mode_s)
+        return
+    clock = time.perf_counter()
+    ctl = build_controller(arm, q0, law, None, None, 1.0, {"posture": q, **gains})  # no per-cycle option: at rest
+    target = np.asarray(arm.task(q0))[:3, 3]
+    rest = static_end(arm, ctl, curve, curve.configuration_at(star), target)
+    solve_s = mode_s + time.perf_counter() - clock
+    final = project(arm, curve, np.asarray(run.q[-1], dtype=float), target)
+    gap = float(_arc_gap(curve, np.array([final.arc_length - rest.arc_length]))[0])
+    notes = [f"the static rest {rest.off_curve:.2g} rad off the curve (MuJoCo's end {final.off_curve:.2g} rad)"]
+    if not rest.converged:
+        notes.append(f"the static solve did not converge (residual {rest.residual:.2g} N m)")
+    met: bool | None = bool(rest.converged and abs(gap) <= band)
+    if not met and ended is None:
+        met = None
+        notes.append("not judged: the predicted settle time is longer than the run (settle_cap)")
+    arc = rest.arc_length if rest.converged else NAN
+    add("end-static", arc, rest.arc_length + gap, met, "; ".join(notes), sim_s, solve_s)
+    add("end-tip", rest.tip_offset if rest.converged else NAN, final.tip_offset, None,
+        "tip offset from the target, m: the static model's rest against MuJoCo's end", sim_s, solve_s)
 
 
 def _tangent(curve: Any, sigma: float, step: float = 1e-4) -> Array:

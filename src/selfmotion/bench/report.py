@@ -22,7 +22,8 @@ from ..io import save_figure
 from ..io import write_text
 
 SUMMARY_TESTS = TESTS
-UNITS = {"drift": "rad/s", "settle": "s", "settle-envelope": "s", "end": "rad", "coupling-position": "m/rad",
+UNITS = {"drift": "rad/s", "settle": "s", "settle-envelope": "s", "end": "rad", "end-static": "rad", "end-tip": "m",
+         "coupling-position": "m/rad",
          "coupling-orientation": "rad/rad", "effort": "N^2 m^2 s", "peak-torque": "of limit", "margin": "rad",
          "rate": "1 = stable", "min-rate": "Hz"}
 
@@ -42,26 +43,25 @@ def targets(result: BenchResult) -> list[tuple[str, str, bool, str]]:
     drift = _pooled(result, "drift")
     worst = _misses(result, "drift", 0.02)
     out.append(("drift: median relative error <= 2 % and R^2 >= 0.99",
-                f"{_pct(drift.median_relative_error)}, R^2 {_g(drift.r_squared, 4)} ({drift.pairs} runs)",
+                f"{_pct(drift.median_relative_error)}, R^2 {_g(drift.r_squared, 4)} ({drift.pairs} runs with both; "
+                f"{excluded_runs(result, 'drift')})",
                 bool(drift.median_relative_error <= 0.02 and drift.r_squared >= 0.99), worst))
     settle = _pooled(result, "settle")
     out.append(("settle time: median relative error <= 10 %",
                 f"{_pct(settle.median_relative_error)} ({settle.pairs} of {settle.runs} runs with both)",
                 bool(settle.median_relative_error <= 0.10), _misses(result, "settle", 0.10)))
-    predicted_ends = [r for r in result.rows if r["test"] == "end" and np.isfinite(r["predicted"])]
-    end = [r for r in predicted_ends if r["met"] is not None]
-    censored = len(predicted_ends) - len(end)
-    met = sum(bool(r["met"]) for r in end)
-    share = met / len(end) if end else float("nan")
-    missed = [r for r in end if not r["met"]]
-    stable = _stable_cases(result)
-    calm = [r for r in end if (r["law"], r["arm"], r["pose"]) in stable]
-    calm_met = sum(bool(r["met"]) for r in calm)
-    out.append(("final equilibrium predicted in >= 98 % of runs",
-                f"{met} of {len(end)} ({_pct(share)}); of the runs the sampled-control check calls stable "
-                f"{calm_met} of {len(calm)}" + (f"; {censored} not judged (predicted settle longer than the run)"
-                                               if censored else ""),
-                bool(share >= 0.98), _examples(missed)))
+    for test, model in (("end", ""), ("end-static", " (the full static model)")):
+        ends = end_accounting(result, test)
+        judged = ends["predicted"] + ends["diverged, as predicted"] + len(ends["missed"])
+        share = (ends["predicted"] + ends["diverged, as predicted"]) / judged if judged else float("nan")
+        if test != "end" and not any(r["test"] == test for r in result.rows):
+            continue  # a table from before the static model
+        out.append((f"final equilibrium predicted in >= 98 % of runs{model}",
+                    f"{ends['predicted'] + ends['diverged, as predicted']} of {judged} ({_pct(share)}): "
+                    f"{ends['predicted']} ended where predicted, {ends['diverged, as predicted']} diverged, as "
+                    f"predicted; {ends['not judged']} not judged (predicted settle longer than the run); "
+                    f"{ends['no prediction']} with no prediction",
+                    bool(share >= 0.98), _examples(ends["missed"])))
     rate = [r for r in result.rows if r["test"] == "rate" and r["met"] is not None]
     agree = sum(bool(r["met"]) for r in rate)
     out.append(("rate: the sampled-control check agrees with MuJoCo", f"{agree} of {len(rate)}",
@@ -82,9 +82,40 @@ def targets(result: BenchResult) -> list[tuple[str, str, bool, str]]:
     return out
 
 
-def _stable_cases(result: BenchResult) -> set[tuple[str, str, int]]:
-    """The cases whose sampled-control check predicts a stable loop at the preset's rate."""
-    return {(r["law"], r["arm"], r["pose"]) for r in result.rows if r["test"] == "rate" and r["predicted"] == 1.0}
+def excluded_runs(result: BenchResult, test: str) -> str:
+    """Every run of ``test`` left out of its error statistics, counted by why (the first clause of its note)."""
+    why: dict[str, int] = {}
+    for r in result.rows:
+        if r["test"] != test or (np.isfinite(r["predicted"]) and np.isfinite(r["simulated"])):
+            continue
+        side = "no prediction" if not np.isfinite(r["predicted"]) else "no simulated value"
+        reason = f"{r['law']}, {side}: " + (r["note"].split(";")[0].split(" (")[0] or "no reason given")
+        why[reason] = why.get(reason, 0) + 1
+    if not why:
+        return "none excluded"
+    return f"{sum(why.values())} excluded: " + "; ".join(f"{n} {reason}" for reason, n in sorted(why.items()))
+
+
+def end_accounting(result: BenchResult, test: str = "end") -> dict[str, Any]:
+    """The ``end`` (or ``end-static``) runs by outcome: ended where predicted; diverged where the sampled-control
+    check said the loop is unstable at its rate (a correct prediction of no equilibrium); not judged (the run
+    shorter than its predicted settle time); no prediction; and the rows of the runs that missed."""
+    unstable = {(r["law"], r["arm"], r["pose"]) for r in result.rows if r["test"] == "rate" and r["predicted"] == 0.0}
+    out: dict[str, Any] = {"predicted": 0, "diverged, as predicted": 0, "not judged": 0, "no prediction": 0,
+                           "missed": []}
+    for r in result.rows:
+        if r["test"] != test:
+            continue
+        diverged = "MuJoCo run diverged" in r["note"]
+        if diverged and (r["law"], r["arm"], r["pose"]) in unstable:
+            out["diverged, as predicted"] += 1
+        elif r["met"] is None:
+            out["not judged" if np.isfinite(r["predicted"]) else "no prediction"] += 1
+        elif r["met"]:
+            out["predicted"] += 1
+        else:
+            out["missed"].append(r)
+    return out
 
 
 def _pooled(result: BenchResult, test: str) -> Statistic:
@@ -143,7 +174,7 @@ def summary_markdown(result: BenchResult, figures: dict[str, str] | None = None)
               "|---|---|---|---|---|---|---|---|---|"]
     for law in result.laws:
         for arm in result.arms:
-            for test in ("drift", "settle", "end"):
+            for test in ("drift", "settle", "end", "end-static", "end-tip"):
                 s = result.statistic(law, arm, test)
                 lines.append(f"| {law} | {arm} | {test} | {s.runs} | {_g(s.median)} | {_g(s.p90)} | "
                              f"{_pct(s.median_relative_error)} | {_g(s.r_squared, 4)} | "
@@ -171,7 +202,9 @@ def _target_row(result: BenchResult, key: str, value: str) -> str:
     drift_r2 = r_squared(p[both], s[both])
     settle_error = float(np.median(errors("settle"))) if errors("settle").size else float("nan")
     ends = [r for r in rows("end") if np.isfinite(r["predicted"]) and r["met"] is not None]
-    met = sum(bool(r["met"]) for r in ends)
+    unstable = {(r["law"], r["arm"], r["pose"]) for r in rows("rate") if r["predicted"] == 0.0}
+    met = sum(bool(r["met"]) or ("MuJoCo run diverged" in r["note"] and (r["law"], r["arm"], r["pose"]) in unstable)
+              for r in ends)
     rate = [r for r in rows("rate") if r["met"] is not None]
     agreed = sum(bool(r["met"]) for r in rate)
     verdict = []
@@ -196,9 +229,9 @@ def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
     from matplotlib.figure import Figure  # no pyplot: the library never picks a backend
 
 
-    tests = ("drift", "settle", "end", "effort", "peak-torque", "margin")
-    figure = Figure(figsize=(13, 8))
-    axes = figure.subplots(2, 3)
+    tests = ("drift", "settle", "end", "end-static", "effort", "peak-torque", "margin", "end-tip")
+    figure = Figure(figsize=(17, 8))
+    axes = figure.subplots(2, 4)
     for axis, test in zip(axes.flat, tests):
         for index, law in enumerate(result.laws):
             p, s = result.column("predicted", law=law, test=test), result.column("simulated", law=law, test=test)
