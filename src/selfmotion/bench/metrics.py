@@ -46,7 +46,7 @@ from .options import BenchOptions
 from ..controllers import PAPER_SCHEMES, sampled_options
 from ..simulation import build_controller, default_sampled_feedback
 from .filtered_loop import LINEAR_REACH, FilteredSchedule, filter_schedule, filtered_drift
-from .static_end import project, static_end
+from .ends import arc_gap as _arc_gap, static_end_rows
 from ..controller_speed_law import predict_speed, speed_law_coefficients
 from ..tracing import trace
 from ..nullspace.mode import settle_time
@@ -114,13 +114,6 @@ def _curve_slack(arm: Arm, curve: Any, a: float, b: float) -> float:
     """Smallest joint-limit distance on the curve between arc lengths ``a`` and ``b``."""
     grid = np.linspace(min(a, b), max(a, b), 16)
     return min(_slack(arm, curve.configuration_at(float(s))) for s in grid)
-
-
-def _arc_gap(curve: Any, x: Array) -> Array:
-    """Arc differences ``x`` folded to ``[-L/2, L/2)`` on a closed curve of length ``L``."""
-    if not curve.closed:
-        return x
-    return (x + 0.5 * curve.length) % curve.length - 0.5 * curve.length
 
 
 def measured_settle(t: Array, x: Array, band: float) -> float:
@@ -332,8 +325,9 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
                             f"{duration:g} s run (settle_cap); " + settle_note)
             add("end", star, star + float(x[-1]) if stable is not None else NAN, ended, end_note,
                 settle_sim_s, mode_s)
-            _add_static_end(add, arm, curve, law, q, q0, gains, star, settle_run, band, ended, end_note,
-                            settle_sim_s, mode_s)
+            for test, predicted, simulated, met, why, solve_s in static_end_rows(
+                    arm, curve, law, q, q0, gains, star, settle_run, band, ended, end_note):
+                add(test, predicted, simulated, met, why, settle_sim_s, mode_s + solve_s)
         used, used_options = settle_run, {"posture": q, **gains}
         end_pred = settings.push if stable is None else star
         arc_range = (min(settings.push, end_pred), max(settings.push, end_pred))
@@ -377,35 +371,6 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
             f"largest H^-1 G eigenvalue {sampled.controller_eigenvalue:.4g} 1/s at {rate:g} Hz")
         add("min-rate", sampled.min_rate, NAN, None, "the slowest stable control rate predicted")
     return tuple(rows)
-
-
-def _add_static_end(add: Any, arm: Arm, curve: Any, law: str, q: Array, q0: Array, gains: dict[str, Any],
-                    star: float, run: Any, band: float, ended: bool | None, end_note: str, sim_s: float,
-                    mode_s: float) -> None:
-    """``end-static`` and ``end-tip``: the rest of the full static model (:mod:`selfmotion.bench.static_end`)
-    against MuJoCo's last configuration, both as arc position on the curve and tip offset."""
-    if not np.isfinite(star):
-        add("end-static", NAN, NAN, None, end_note, sim_s, mode_s)
-        add("end-tip", NAN, NAN, None, end_note, sim_s, mode_s)
-        return
-    clock = time.perf_counter()
-    ctl = build_controller(arm, q0, law, None, None, 1.0, {"posture": q, **gains})  # no per-cycle option: at rest
-    target = np.asarray(arm.task(q0))[:3, 3]
-    rest = static_end(arm, ctl, curve, curve.configuration_at(star), target)
-    solve_s = mode_s + time.perf_counter() - clock
-    final = project(arm, curve, np.asarray(run.q[-1], dtype=float), target)
-    gap = float(_arc_gap(curve, np.array([final.arc_length - rest.arc_length]))[0])
-    notes = [f"the static rest {rest.off_curve:.2g} rad off the curve (MuJoCo's end {final.off_curve:.2g} rad)"]
-    if not rest.converged:
-        notes.append(f"the static solve did not converge (residual {rest.residual:.2g} N m)")
-    met: bool | None = bool(rest.converged and abs(gap) <= band)
-    if not met and ended is None:
-        met = None
-        notes.append("not judged: the predicted settle time is longer than the run (settle_cap)")
-    arc = rest.arc_length if rest.converged else NAN
-    add("end-static", arc, rest.arc_length + gap, met, "; ".join(notes), sim_s, solve_s)
-    add("end-tip", rest.tip_offset if rest.converged else NAN, final.tip_offset, None,
-        "tip offset from the target, m: the static model's rest against MuJoCo's end", sim_s, solve_s)
 
 
 def _tangent(curve: Any, sigma: float, step: float = 1e-4) -> Array:

@@ -190,6 +190,8 @@ def _print(mode: Any, summary: dict[str, Any]) -> None:
         print(f"  margins to the joint limits: {start.margin_minus.arc:.4g} rad (joint {start.margin_minus.joint}) /"
               f" {start.margin_plus.arc:.4g} rad (joint {start.margin_plus.joint}); absorbs"
               f" {start.margin_minus.capacity:.4g} / {start.margin_plus.capacity:.4g} N m")
+        if start.task_warning:
+            print(f"  warning: {start.task_warning}")
     s = mode.start_sampled
     print(f"  sampled at {s.control_rate:g} Hz: controller {'stable' if s.controller_stable else 'UNSTABLE'} "
           f"(stable above {s.controller_min_rate:.4g} Hz), null space {'stable' if s.nullspace_stable else 'UNSTABLE'}")

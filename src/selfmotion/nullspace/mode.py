@@ -21,9 +21,11 @@ from ..validation import as_arm, as_configuration, as_positive, as_vector
 from .along import along_curve, force_function
 from .equilibria import basins, find_equilibria, in_basin
 from .joint_dynamics import JointDynamics, declared_joint_dynamics
-from .law import resolve_law
+from .law import PostureTorqueController, resolve_law
 from .margins import limit_margins
 from .results import FreeMode, NullspaceMode, StableMode
+from .static_rest import static_rest
+from ..simulation_result import DEFAULT_TASK_TOLERANCE
 from .sampled import feedback_matrix, largest_rate, sampled_limits
 
 METHODS = ("auto", "analytic", "probe")
@@ -168,11 +170,36 @@ def _stable_mode(curve: SelfMotionCurve, along: Any, resolved: Any, dynamics: Jo
     zeta = float(damping / (2.0 * np.sqrt(k * mass)))
     minus, plus = limit_margins(arm, along, curve.closed, equilibrium.arc_length, q, k)
     eigenvalue = largest_rate(H, feedback_matrix(resolved.controller, q))
+    position, orientation, warning = _rest_offsets(curve, resolved, q)
     return StableMode(equilibrium=equilibrium, mass=mass, damping=damping, controller_damping=controller_damping,
                       arm_damping=arm_damping, omega=omega, damping_ratio=zeta, settle_time=settle_time(omega, zeta),
                       deflection_per_torque=u / k, friction_band=float(np.abs(u) @ dynamics.friction / k),
                       margin_minus=minus, margin_plus=plus, basin=basin,
-                      sampled=sampled_limits(rate, k, damping, controller_damping, mass, eigenvalue))
+                      sampled=sampled_limits(rate, k, damping, controller_damping, mass, eigenvalue),
+                      rest_tip_offset=position, rest_orientation_offset=orientation, task_warning=warning)
+
+
+def _rest_offsets(curve: SelfMotionCurve, resolved: Any, q: np.ndarray) -> tuple[float, float, str | None]:
+    """The static model's tip offsets at the rest near ``q`` and the warning where they exceed the task
+    tolerance (:class:`StableMode`); NaN and no warning for a posture callable (no task to sag)."""
+    if isinstance(resolved.controller, PostureTorqueController):
+        return float("nan"), float("nan"), None
+    arm = curve.arm
+    rest = static_rest(arm, resolved.controller, curve, q, arm.task(curve.q[0]), locate=False)
+    if not rest.converged:
+        return float("nan"), float("nan"), (f"the full static model found no rest near this equilibrium (residual "
+                                            f"{rest.residual:.2g} N m): the tip may not be held")
+    position_tol, orientation_tol = DEFAULT_TASK_TOLERANCE
+    over = []
+    if rest.tip_offset > position_tol:
+        over.append(f"the tip sags {rest.tip_offset:.3g} m > {position_tol:g} m")
+    if np.isfinite(rest.orientation_offset) and rest.orientation_offset > orientation_tol:
+        over.append(f"it turns {rest.orientation_offset:.3g} rad > {orientation_tol:g} rad")
+    warning = None if not over else (
+        f"at rest the soft task lets the tip move ({', '.join(over)}, full static model): the rest lies "
+        f"{rest.off_curve:.2g} rad (joint space) from sigma* on the curve, so sigma* and the settle time are "
+        f"approximate")
+    return rest.tip_offset, rest.orientation_offset, warning
 
 
 def _sampled_at(resolved: Any, arm: Arm, q: np.ndarray, along: Any, index: int, rate: float,

@@ -35,6 +35,13 @@ class StableMode:
         margin_minus, margin_plus: :class:`LimitMargin` against / along the travel.
         basin: ``(lo, hi)`` arc interval between the maxima around it (wrapping on a closed curve if ``hi < lo``).
         sampled: :class:`SampledLimits` at the control rate, here.
+        rest_tip_offset, rest_orientation_offset: the tip's offset from its target (m; rad, NaN for a position
+            task) at the rest of the full static model ``tau(q, 0) = g(q)`` solved from this equilibrium
+            (:mod:`.static_rest`): what the 1-D mode, which holds the tip exactly, leaves out; NaN where there is
+            no task to sag (a posture callable) or the solve did not converge.
+        task_warning: a sentence where that offset exceeds the task tolerance
+            (:data:`selfmotion.simulation_result.DEFAULT_TASK_TOLERANCE`) or the solve failed: the equilibrium
+            is then not on the curve, and the mode's ``sigma*`` and settle time are approximate.
     """
 
     equilibrium: Equilibrium
@@ -51,6 +58,9 @@ class StableMode:
     margin_plus: LimitMargin
     basin: tuple[float, float]
     sampled: SampledLimits
+    rest_tip_offset: float = float("nan")
+    rest_orientation_offset: float = float("nan")
+    task_warning: str | None = None
 
 
 @dataclass(frozen=True)

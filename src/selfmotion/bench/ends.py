@@ -1,0 +1,56 @@
+"""The bench's ``end-static`` and ``end-tip`` rows: where a settle run ends, from the full static model.
+
+``end-static``: MuJoCo's last configuration projected on the curve (arc length, rad) against the rest of the
+full static model ``tau(q, 0) = g(q)`` solved from the 1-D mode's ``sigma*`` with the tip free to sag
+(:mod:`selfmotion.nullspace.static_rest`), met within the settle band; ``end-tip``: the tip's position offset
+from its target at those two configurations, m (the 1-D law says 0).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from ..nullspace.static_rest import project, static_rest
+from ..robots.base import Arm
+from ..simulation import build_controller
+from ..typing import Array
+
+NAN = float("nan")
+#: One row: (test, predicted, simulated, met, note, prediction seconds).
+Row = tuple[str, float, float, "bool | None", str, float]
+
+
+def arc_gap(curve: Any, x: Array) -> Array:
+    """Arc differences ``x`` folded to ``[-L/2, L/2)`` on a closed curve of length ``L``."""
+    if not curve.closed:
+        return x
+    return np.asarray((x + 0.5 * curve.length) % curve.length - 0.5 * curve.length)
+
+
+def static_end_rows(arm: Arm, curve: Any, law: str, posture: Array, q0: Array, gains: dict[str, Any], star: float,
+                    run: Any, band: float, ended: bool | None, end_note: str) -> tuple[Row, Row]:
+    """The two rows of a completed settle run from ``q0`` with posture ``posture`` (module docstring); ``ended``
+    is the 1-D ``end`` row's verdict (None: censored by the settle cap, and so is a miss here)."""
+    if not np.isfinite(star):
+        return ("end-static", NAN, NAN, None, end_note, 0.0), ("end-tip", NAN, NAN, None, end_note, 0.0)
+    clock = time.perf_counter()
+    ctl = build_controller(arm, q0, law, None, None, 1.0, {"posture": posture, **gains})  # no per-cycle option
+    target = arm.task(q0)
+    rest = static_rest(arm, ctl, curve, curve.configuration_at(star), target)
+    solve_s = time.perf_counter() - clock
+    final = project(arm, curve, np.asarray(run.q[-1], dtype=float), target)
+    gap = float(arc_gap(curve, np.array([final.arc_length - rest.arc_length]))[0])
+    notes = [f"the static rest {rest.off_curve:.2g} rad off the curve (MuJoCo's end {final.off_curve:.2g} rad)"]
+    if not rest.converged:
+        notes.append(f"the static solve did not converge (residual {rest.residual:.2g} N m)")
+    met: bool | None = bool(rest.converged and abs(gap) <= band)
+    if not met and ended is None:
+        met = None
+        notes.append("not judged: the predicted settle time is longer than the run (settle_cap)")
+    return (("end-static", rest.arc_length if rest.converged else NAN, rest.arc_length + gap, met, "; ".join(notes),
+             solve_s),
+            ("end-tip", rest.tip_offset if rest.converged else NAN, final.tip_offset, None,
+             "tip offset from the target, m: the static model's rest against MuJoCo's end", solve_s))
