@@ -98,3 +98,19 @@ def test_the_filtered_loop_refuses_bad_timing(panda):
     schedule = filter_schedule("franka-ros", {"nullspace_stiffness": 0.0})
     with pytest.raises(sm.errors.InvalidInputError):
         filtered_drift(arm, "franka-ros", q, np.zeros(arm.n), 0.0, 1000.0, schedule)
+
+
+def test_the_loop_diverges_where_the_sampled_control_check_says_unstable(panda):
+    """At 100 Hz Franka's task damping on the Panda's wrist is past the sampled-control limit ``2 / T``: the
+    linearized sampled loop grows without bound (no drift number), as the mode's check predicts; at 1 kHz it
+    does not."""
+    arm, q = panda
+    from selfmotion.nullspace import nullspace_mode
+
+    schedule = filter_schedule("franka-ros", {"nullspace_stiffness": 0.0})
+    u = trace(arm, q, max_length=0.05).kinetics.null_vector[0]
+    slow = filtered_drift(arm, "franka-ros", q, 0.1 * u, 2.0, 100.0, schedule)
+    fast = filtered_drift(arm, "franka-ros", q, 0.1 * u, 2.0, 1000.0, schedule)
+    assert slow.diverged and np.isnan(slow.final_speed) and not fast.diverged
+    assert not nullspace_mode(arm, q, "franka-ros", control_rate=100.0).start_sampled.controller_stable
+    assert nullspace_mode(arm, q, "franka-ros", control_rate=1000.0).start_sampled.controller_stable

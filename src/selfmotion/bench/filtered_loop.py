@@ -83,22 +83,29 @@ def filter_schedule(law: str, options: dict[str, Any]) -> FilteredSchedule | Non
 
 
 @dataclass(frozen=True)
-class FilteredDrift:
-    """The linearized sampled loop's run.
+class FilteredRun:
+    """The linearized sampled loop's run, one sample per control cycle.
 
     Attributes:
-        t: times of the samples, s.  speed: ``|dq'|`` at each, rad/s.  final_speed: the last, rad/s.
-        reach: the largest joint displacement from the pose over the run, rad.
+        t: times, s.  speed: ``|dq'|``, rad/s.  arc: ``u^T dq`` along the given direction ``u``, rad.
+        final_speed: the last speed, rad/s.  reach: the largest joint displacement from the pose, rad.
         displacement: ``dq`` at the end (n,), rad.
         command_step: the largest change of the (linear) command between two cycles, N m.
+        diverged: the loop grew without bound (unstable at this rate): the run stops there.
     """
 
     t: Array
     speed: Array
+    arc: Array
     final_speed: float
     reach: float
     displacement: Array
     command_step: float
+    diverged: bool
+
+
+#: The loop counts as diverged past this joint displacement, rad (far outside the linear model's reach).
+DIVERGED = 1e3
 
 
 def _net(ctl: Any, arm: Arm, q: Array, qd: Array) -> Array:
@@ -130,10 +137,10 @@ def _gravity_gradient(arm: Arm, q0: Array) -> Array:
     return out
 
 
-def filtered_drift(arm: Arm, law: str, q0: Array, qd0: Array, duration: float, control_rate: float,
-                   schedule: FilteredSchedule, *, samples: int = 51) -> FilteredDrift:
-    """``|qd|`` of ``law`` from ``(q0, qd0)`` over ``duration`` s at ``control_rate`` Hz with the filter's gains
-    (module docstring): the tip's target and the posture are ``x(q0)`` and ``q0``, as in the bench's drift run."""
+def filtered_loop(arm: Arm, law: str, q0: Array, dq0: Array, qd0: Array, duration: float, control_rate: float,
+                  schedule: FilteredSchedule, direction: Array | None = None) -> FilteredRun:
+    """``law`` linearized at ``q0`` (its posture and tip target there) from ``(q0 + dq0, qd0)`` over ``duration`` s at
+    ``control_rate`` Hz with the filter's gains (module docstring); ``arc`` is ``direction^T dq`` (default 0)."""
     if not (duration > 0 and control_rate > 0):
         raise InvalidInputError(f"duration and control_rate must be positive, got {duration!r}, {control_rate!r}")
     n = arm.n
@@ -154,10 +161,12 @@ def filtered_drift(arm: Arm, law: str, q0: Array, qd0: Array, duration: float, c
     phi, gamma = held[:2 * n, :2 * n], held[:2 * n, 2 * n:]
     cycles = int(round(duration * control_rate))
     ramp, k_ns = schedule.at(np.arange(cycles, dtype=float))
-    x = np.concatenate([np.zeros(n), np.asarray(qd0, dtype=float)])
-    every = max(1, cycles // max(1, samples - 1))
-    t, speed = [0.0], [float(np.linalg.norm(x[n:]))]
-    reach, step, last = 0.0, 0.0, np.zeros(n)
+    along = np.zeros(n) if direction is None else np.asarray(direction, dtype=float)
+    x = np.concatenate([np.asarray(dq0, dtype=float), np.asarray(qd0, dtype=float)])
+    speed, arc = np.full(cycles + 1, np.nan), np.full(cycles + 1, np.nan)
+    speed[0], arc[0] = float(np.linalg.norm(x[n:])), float(along @ x[:n])
+    reach, step, last, diverged = float(np.max(np.abs(x[:n]))), 0.0, np.zeros(n), False
+    end = cycles
     for j in range(cycles):
         stiff = gravity + rest_q + ramp[j] * task_q + k_ns[j] * null_q
         damp = rest_qd + ramp[j] * task_qd + np.sqrt(k_ns[j]) * null_qd
@@ -167,8 +176,16 @@ def filtered_drift(arm: Arm, law: str, q0: Array, qd0: Array, duration: float, c
         last = command
         x = phi @ x + gamma @ u
         reach = max(reach, float(np.max(np.abs(x[:n]))))
-        if (j + 1) % every == 0 or j + 1 == cycles:
-            t.append((j + 1) * period)
-            speed.append(float(np.linalg.norm(x[n:])))
-    return FilteredDrift(t=np.array(t), speed=np.array(speed), final_speed=speed[-1], reach=reach,
-                         displacement=x[:n].copy(), command_step=step)
+        speed[j + 1], arc[j + 1] = float(np.linalg.norm(x[n:])), float(along @ x[:n])
+        if not reach < DIVERGED:
+            diverged, end = True, j + 1
+            break
+    return FilteredRun(t=np.arange(end + 1, dtype=float) * period, speed=speed[:end + 1], arc=arc[:end + 1],
+                       final_speed=float(speed[end]) if not diverged else float("nan"), reach=reach,
+                       displacement=x[:n].copy(), command_step=step, diverged=diverged)
+
+
+def filtered_drift(arm: Arm, law: str, q0: Array, qd0: Array, duration: float, control_rate: float,
+                   schedule: FilteredSchedule) -> FilteredRun:
+    """The drift run: from ``q0`` at rest in position with ``qd0`` (the posture and target at ``q0``)."""
+    return filtered_loop(arm, law, q0, np.zeros(arm.n), qd0, duration, control_rate, schedule)

@@ -179,7 +179,10 @@ def _predict_filtered_drift(arm: Arm, q: Array, u: Array, start: float, law: str
                             schedule: FilteredSchedule, settings: BenchOptions) -> tuple[float, str, Array]:
     """The drift of a law whose per-cycle filter moves its gains (:mod:`selfmotion.bench.filtered_loop`), the
     note saying so (and where the linear model stops applying), and the arc path (start and end)."""
-    run = filtered_drift(arm, law, q, settings.drift_speed * u, settings.drift_time, rate, schedule, samples=2)
+    run = filtered_drift(arm, law, q, settings.drift_speed * u, settings.drift_time, rate, schedule)
+    if run.diverged:
+        return NAN, (f"the per-cycle filter in the prediction: the linearized sampled loop diverges at {rate:g} Hz "
+                     f"(t = {run.t[-1]:.3g} s, filter_params {schedule.fraction:g})"), np.array([start, start])
     notes = [f"the per-cycle filter in the prediction (linearized sampled loop, filter_params {schedule.fraction:g}:"
              f" the arm moves {run.reach:.2g} rad)"]
     bound = sampled_options(law).get("delta_tau_max")
