@@ -10,7 +10,8 @@ as the median and the range over the cases, as a Markdown table.
 
 Run: python docs/scripts/nullspace_laws.py benchmarks/results/nullspace-bench-3/table.csv
      python docs/scripts/nullspace_laws.py --franka-filter   (franka-ros's drift with and without its per-cycle
-     options, Panda pose 0 of seed 0: the page's check of why franka-ros misses the drift target)
+     options, Panda pose 0 of seed 0, and the bench's prediction of it with the filter: the linearized sampled
+     loop with the filter's gains)
 """
 
 from __future__ import annotations
@@ -64,6 +65,11 @@ def franka_filter() -> None:
         ctl = build_controller(arm, q, "franka-ros", None, None, 1.0, options)
         run = simulate_mujoco(arm, q, 0.1 * u, ctl, 5.0, control_rate=1000.0, keep_damping=False, samples=6)
         print(f"{', '.join(names) or 'no per-cycle option'}: {run.status}, |qd| = {np.round(run.speed, 4).tolist()}")
+    from selfmotion.bench.filtered_loop import filter_schedule, filtered_drift
+
+    schedule = filter_schedule("franka-ros", {"nullspace_stiffness": 0.0})
+    model = filtered_drift(arm, "franka-ros", q, 0.1 * u, 5.0, 1000.0, schedule)
+    print(f"the linearized sampled loop with the filter's gains: |qd| = {np.round(model.speed[::1000], 4).tolist()}")
 
 
 if __name__ == "__main__":
