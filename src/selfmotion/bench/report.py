@@ -89,11 +89,25 @@ def excluded_runs(result: BenchResult, test: str) -> str:
         if r["test"] != test or (np.isfinite(r["predicted"]) and np.isfinite(r["simulated"])):
             continue
         side = "no prediction" if not np.isfinite(r["predicted"]) else "no simulated value"
-        reason = f"{r['law']}, {side}: " + (r["note"].split(";")[0].split(" (")[0] or "no reason given")
+        reason = f"{r['law']}, {side}: " + _reason(r["note"], _PREDICTION_WORDS if side == "no prediction"
+                                                   else _SIMULATION_WORDS)
         why[reason] = why.get(reason, 0) + 1
     if not why:
         return "none excluded"
     return f"{sum(why.values())} excluded: " + "; ".join(f"{n} {reason}" for reason, n in sorted(why.items()))
+
+
+#: Words of the note's clause that says why a value is missing, by side (the first clause otherwise).
+_PREDICTION_WORDS = ("no prediction", "diverges", "not quadratic", "no speed law", "blow-up", "left the curve")
+_SIMULATION_WORDS = ("MuJoCo run ",)
+
+
+def _reason(note: str, words: tuple[str, ...]) -> str:
+    """The clause of ``note`` (``;``-separated) that names one of ``words``, cut before its details."""
+    clauses = [c.strip() for c in note.split(";") if c.strip()]
+    chosen = next((c for c in clauses if any(w in c for w in words)), clauses[0] if clauses else "no reason given")
+    chosen = chosen.removeprefix("no prediction: ")
+    return chosen.split(" (")[0].split(": speed cap")[0]
 
 
 def end_accounting(result: BenchResult, test: str = "end") -> dict[str, Any]:
