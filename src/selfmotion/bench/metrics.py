@@ -15,7 +15,7 @@ Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the
   settle band, ``settle_band * push``), rad;
 * ``end-static``: MuJoCo's last configuration projected on the curve (arc length) against the rest of the full
   static model, ``tau(q, 0) = g(q)`` solved from ``sigma*`` with the tip free to sag
-  (:mod:`selfmotion.bench.static_end`), rad, met within the settle band; ``end-tip``: the tip's offset from
+  (:mod:`selfmotion.bench.ends`, :mod:`selfmotion.nullspace.static_rest`), rad, met within the settle band; ``end-tip``: the tip's offset from
   its target there, m, MuJoCo against the static model (the 1-D law says 0);
 * ``coupling-position`` / ``coupling-orientation``: the largest tip error per rad of self-motion travelled,
   m/rad and rad/rad, against 0 (the 1-D law holds the tip exactly);
