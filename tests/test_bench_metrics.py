@@ -75,3 +75,12 @@ def test_coupling_effort_and_margin_are_physical(isaaclab_case):
     assert effort.simulated > 0 and effort.predicted == pytest.approx(effort.simulated, rel=0.1)
     margin = isaaclab_case["margin"]
     assert 0 < margin.simulated <= margin.predicted + 0.01
+
+
+def test_the_static_end_rows_at_the_ready_pose(isaaclab_case):
+    """The posture is the pose: the static rest is the pose itself (tip on target), and MuJoCo's last
+    configuration, projected on the curve, is within the settle band of it."""
+    static, tip = isaaclab_case["end-static"], isaaclab_case["end-tip"]
+    assert static.predicted == pytest.approx(0.0, abs=1e-8) and static.met
+    assert abs(static.simulated - static.predicted) <= 0.02 * 0.2
+    assert tip.predicted < 1e-12 and 0.0 <= tip.simulated < 1e-3
