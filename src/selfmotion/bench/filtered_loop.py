@@ -9,7 +9,9 @@ from ``K = D = 0`` and ``k_ns = 20`` N m/rad (:mod:`selfmotion.controllers.frank
 
     K_j = r_j K*,  D_j = r_j D*,  k_j = k* + (k_0 - k*) (1 - f)^j,  r_j = 1 - (1 - f)^j
 
-(``r_j = 1`` where the gains start at their targets, franka_ros2). The 1-D speed law
+(``r_j = 1`` where the gains start at their targets, franka_ros2). The filtered equilibrium pose starts at the
+tip where the run starts and is filtered toward the target, which the bench sets to that same tip: it stays,
+and is not modelled (a moving target would need it). The 1-D speed law
 (:mod:`selfmotion.controller_speed_law`) cannot carry this: its coefficients are affine in ``k_ns`` and
 ``sqrt(k_ns)`` (checked in the tests), but its premise, the tip held on the curve, fails while ``K`` is still
 near zero, and the first 0.2 s (``1 / f`` cycles) decide the drift: the null-space damping ``2 sqrt(k_ns)``
