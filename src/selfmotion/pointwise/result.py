@@ -76,9 +76,22 @@ class Kinetics:
         return _as_dict(self)
 
 
-#: The rows of the (rows, n) array of :func:`fast_kinetics` that hold a result's vector fields (the compiled
-#: kernel of the URDF path writes them there: :func:`selfmotion.pointwise.kinetic_kernels.one_configuration_terms`).
-NULL_VECTOR, CURVATURE, TORQUE_INERTIAL, SUSTAINING_TORQUE, TORQUE_CORIOLIS, HOMOGENEOUS, TORQUE_GRAVITY = range(7)
+# The rows of the (rows, n) array of :func:`fast_kinetics` that hold a result's vector fields (the compiled
+# kernel of the URDF path writes them there: :func:`selfmotion.pointwise.kinetic_kernels.one_configuration_terms`).
+#: Row of the unit null vector ``u``.
+NULL_VECTOR = 0
+#: Row of the curvature ``kappa = -J+ Jdot(q, u) u`` (eq 12/13), 1/rad.
+CURVATURE = 1
+#: Row of the inertial part ``H kappa`` of the sustaining torque, N m at 1 rad/s.
+TORQUE_INERTIAL = 2
+#: Row of the sustaining torque ``t = H kappa + c(q, u)`` (eq 15-17), N m at 1 rad/s.
+SUSTAINING_TORQUE = 3
+#: Row of the Coriolis/centrifugal part ``c(q, u)``, N m at 1 rad/s.
+TORQUE_CORIOLIS = 4
+#: Row of the torque-minimizing homogeneous acceleration ``-k u``, 1/rad.
+HOMOGENEOUS = 5
+#: Row of the gravity torque ``g(q)``, N m.
+TORQUE_GRAVITY = 6
 _ROW_OF = {"curvature": CURVATURE, "torque_inertial": TORQUE_INERTIAL, "sustaining_torque": SUSTAINING_TORQUE,
            "torque_coriolis": TORQUE_CORIOLIS, "homogeneous_acceleration": HOMOGENEOUS,
            "torque_gravity": TORQUE_GRAVITY}
