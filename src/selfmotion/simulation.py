@@ -35,8 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import integrate
 
-from .controllers import (CONTROLLERS, PAPER_SCHEMES, Controller, controller, controller_class, default_control_rate,
-                          sampled_options)
+from .controllers import PAPER_SCHEMES, Controller, controller_class, default_control_rate, sampled_options
 from .engines._builtin import ClosedLoop, integrate_loop, Sample
 from .engines.choice import ENGINES as ENGINE_TYPES
 from .engines.choice import MAX_TOLERANCE, BuiltinEngine, Engine, MujocoEngine, as_engine  # noqa: F401 - re-exported
@@ -45,6 +44,7 @@ from .joint_coordinates import warn_outside_limits
 from .linalg import decompose, oriented_null_vector_and_measure, require_nonsingular
 from .robots.base import Arm
 from .simulation_result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
+from .simulation_setup import TaskTrajectory, build_controller, commanded_task, feedback_gain_pair, given_controller
 from .travel import direction_sign
 from .typing import Array
 from .validation import as_arm, as_configuration, as_positive, as_vector, renamed_keyword
@@ -82,8 +82,6 @@ METHODS = {
     "Radau": integrate.Radau, "BDF": integrate.BDF, "LSODA": integrate.LSODA,
 }
 
-TaskTrajectory = Callable[[float], tuple[Any, ArrayLike, ArrayLike]]
-
 #: Simulation engines: selfmotion's own ODE integration, or MuJoCo with a sampled torque controller.
 ENGINES = tuple(ENGINE_TYPES)  # the engine names (shorthands of BuiltinEngine(), MujocoEngine())
 
@@ -117,26 +115,11 @@ def initial_self_motion(arm: Arm, q0: ArrayLike, speed: float, direction: str | 
     return speed * homogeneous / norm
 
 
-def _feedback(gains: Sequence[ArrayLike] | None, m: int) -> tuple[Array, Array] | None:
-    if gains is None:
-        return None
-    if len(gains) != 2:
-        raise InvalidInputError("feedback_gains must be a pair (Kp in 1/s^2, Kd in 1/s), scalars or one per task row")
-    result = []
-    for value, name in zip(gains, ("Kp", "Kd")):
-        array = np.asarray(value, dtype=float)
-        array = np.full(m, float(array)) if array.ndim == 0 else array
-        if array.shape != (m,) or not np.all(np.isfinite(array)) or np.any(array < 0):
-            raise InvalidInputError(f"feedback gain {name} must be a non-negative scalar or {m} values")
-        result.append(array)
-    return result[0], result[1]
-
-
 def simulate(
     arm: Arm,
     q0: ArrayLike,
     qd0: ArrayLike,
-    scheme: str = "torque-min",
+    scheme: str | Controller = "torque-min",
     duration: float = 5.0,
     *,
     task: TaskTrajectory | None = None,
@@ -164,7 +147,11 @@ def simulate(
         qd0: initial joint velocities (n,), rad/s (see :func:`initial_self_motion`).
         scheme: one of :data:`selfmotion.controllers.CONTROLLERS`: the paper's
             schemes (computed torque, task feedback ``feedback_gains``) or the torque
-            controllers ``cartesian-impedance`` and ``operational-space``.
+            controllers ``cartesian-impedance`` and ``operational-space``; or a controller object
+            (``selfmotion.controller(arm, name, **options)``) built for ``arm``, stepped as given (it carries
+            its own task, gains and options, so ``task``, ``feedback_gains`` and ``**controller_options`` must
+            not be given too; it is ``reset()`` first). The name and the object built with the same options
+            give identical runs; the MuJoCo engine adds a preset's per-cycle options only to a name.
         duration: simulated time, s.
         task: ``t -> (x, xd, xdd)``, the commanded task trajectory (``x`` in the
             arm's task representation, for ``task_error``); default: the tip
@@ -232,10 +219,17 @@ def simulate(
     check_simulable = getattr(arm, "check_simulable", None)  # an MJCF servo: neither engine may run it as a torque arm
     if check_simulable is not None:
         check_simulable()
-    run = Run(arm, q0, qd0, scheme, duration, task, feedback_gains, nullspace_velocity_damping, speed_cap,
-              torque_cap, samples, progress, tolerance, controller_options)
+    given = None if isinstance(scheme, str) else given_controller(arm, scheme, task, feedback_gains, controller_options)
+    name = scheme if isinstance(scheme, str) else scheme.name
+    if given is not None and name == "null-space-damping":
+        nullspace_velocity_damping = float(getattr(given, "damping", nullspace_velocity_damping))
+    run = Run(arm, q0, qd0, name, duration, task, feedback_gains, nullspace_velocity_damping, speed_cap,
+              torque_cap, samples, progress, tolerance, controller_options, given)
     result = _RUNNERS[type(chosen)](run, chosen)
-    return replace(result, engine_settings=chosen, nullspace_velocity_damping=nullspace_velocity_damping)
+    # What the run was, recorded with it: its speed-law prediction (and summary) need nothing else.
+    return replace(result, engine_settings=chosen, nullspace_velocity_damping=nullspace_velocity_damping, arm=arm,
+                   q0=q0, qd0=qd0, duration=duration, task=task, speed_cap=speed_cap, torque_cap=torque_cap,
+                   controller_options=None if given is not None else dict(controller_options))
 
 
 @dataclass(frozen=True)
@@ -256,6 +250,7 @@ class Run:
     progress: bool | None
     task_tolerance: tuple[float, float]
     controller_options: dict[str, Any]
+    given: Controller | None = None  # a controller object given to simulate(), stepped as it is
 
 
 def _run_mujoco(run: Run, engine: MujocoEngine) -> SimulationResult:
@@ -264,18 +259,23 @@ def _run_mujoco(run: Run, engine: MujocoEngine) -> SimulationResult:
     from .engines.mujoco import simulate_mujoco  # MuJoCo: imported when a run asks for it (start-up time)
 
     arm, scheme, feedback_gains = run.arm, run.scheme, run.feedback_gains
-    options = {**sampled_options(scheme), **run.controller_options}
-    rate = as_positive(default_control_rate(controller_class(scheme)) if engine.control_rate is None
-                       else engine.control_rate, "control_rate")
-    if scheme in PAPER_SCHEMES and feedback_gains is None:
-        feedback_gains = default_sampled_feedback(rate)
-    ctl = build_controller(arm, run.q0, scheme, run.task, feedback_gains, run.nullspace_velocity_damping, options)
-    gains = _feedback(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
-    return simulate_mujoco(arm, run.q0, run.qd0, ctl, run.duration, control_rate=rate, speed_cap=run.speed_cap,
-                           torque_cap=run.torque_cap, samples=run.samples, progress=run.progress,
-                           commanded=_commanded_task(arm, run.q0, run.task), keep_damping=engine.keep_joint_damping,
-                           physics_substeps=engine.physics_substeps, feedback_gains=gains,
-                           task_tolerance=run.task_tolerance)
+    default_rate = default_control_rate(controller_class(scheme) if run.given is None else run.given)
+    rate = as_positive(default_rate if engine.control_rate is None else engine.control_rate, "control_rate")
+    if run.given is not None:  # stepped as given: no preset per-cycle options, no default feedback added
+        ctl = run.given
+        gains = _given_gains(ctl)
+    else:
+        options = {**sampled_options(scheme), **run.controller_options}
+        if scheme in PAPER_SCHEMES and feedback_gains is None:
+            feedback_gains = default_sampled_feedback(rate)
+        ctl = build_controller(arm, run.q0, scheme, run.task, feedback_gains, run.nullspace_velocity_damping, options)
+        gains = feedback_gain_pair(feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
+    result = simulate_mujoco(arm, run.q0, run.qd0, ctl, run.duration, control_rate=rate, speed_cap=run.speed_cap,
+                             torque_cap=run.torque_cap, samples=run.samples, progress=run.progress,
+                             commanded=commanded_task(arm, run.q0, run.task, run.given),
+                             keep_damping=engine.keep_joint_damping, physics_substeps=engine.physics_substeps,
+                             feedback_gains=gains, task_tolerance=run.task_tolerance)
+    return replace(result, control_rate=rate)
 
 
 def _run_builtin(run: Run, engine: BuiltinEngine) -> SimulationResult:
@@ -284,10 +284,13 @@ def _run_builtin(run: Run, engine: BuiltinEngine) -> SimulationResult:
     duration, speed_cap, torque_cap, samples, progress = (run.duration, run.speed_cap, run.torque_cap, run.samples,
                                                            run.progress)
     tolerance = run.task_tolerance
-    ctl = build_controller(arm, q0, scheme, task, run.feedback_gains, run.nullspace_velocity_damping,
-                           run.controller_options)
-    gains = _feedback(run.feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
-    loop = ClosedLoop(arm, ctl, _commanded_task(arm, q0, task), speed_cap, torque_cap)
+    if run.given is not None:
+        ctl, gains = run.given, _given_gains(run.given)
+    else:
+        ctl = build_controller(arm, q0, scheme, task, run.feedback_gains, run.nullspace_velocity_damping,
+                               run.controller_options)
+        gains = feedback_gain_pair(run.feedback_gains, arm.m) if scheme in PAPER_SCHEMES else None
+    loop = ClosedLoop(arm, ctl, commanded_task(arm, q0, task, run.given), speed_cap, torque_cap)
     # The start is the user's input: a singular start or an over-cap start raises.
     y0 = np.concatenate([q0, qd0, [0.0]])
     with np.errstate(over="ignore", invalid="ignore"):
@@ -347,6 +350,13 @@ def _run_builtin(run: Run, engine: BuiltinEngine) -> SimulationResult:
     )
 
 
+def _given_gains(ctl: Controller) -> tuple[Array, Array] | None:
+    """The task feedback ``(Kp, Kd)`` a given paper-scheme controller runs with (``None``: none, or a torque law)."""
+    if ctl.name not in PAPER_SCHEMES:
+        return None
+    return getattr(ctl, "gains", None)
+
+
 #: The registry of engine runners: engine type -> the function that runs it.
 _RUNNERS: dict[type, Callable[[Run, Any], SimulationResult]] = {BuiltinEngine: _run_builtin, MujocoEngine: _run_mujoco}
 
@@ -360,33 +370,3 @@ def _task_tolerance(value: Sequence[float]) -> tuple[float, float]:
     if not (position > 0.0 and orientation > 0.0):
         raise InvalidInputError(f"task_tolerance must be positive (m, rad), got {value!r}")
     return position, orientation
-
-
-def build_controller(arm: Arm, q0: Array, scheme: str, task: TaskTrajectory | None,
-                     feedback_gains: Sequence[ArrayLike] | None, damping: float,
-                     options: dict[str, Any]) -> Controller:
-    """The step object of ``scheme`` for a run from ``q0`` (tip held at ``x(q0)``, posture ``q0``, unless given)."""
-    if scheme not in CONTROLLERS:
-        raise InvalidInputError(f"unknown scheme {scheme!r}; choose one of: {', '.join(CONTROLLERS)}")
-    reference: dict[str, Any] = {"task": task} if task is not None else {"target": arm.task(q0)}
-    if scheme in PAPER_SCHEMES:
-        _feedback(feedback_gains, arm.m)  # same messages as before
-        return controller(arm, scheme, feedback_gains=feedback_gains, damping=damping, **reference, **options)
-    if feedback_gains is not None:
-        raise InvalidInputError(f"{scheme} has its own task gains (stiffness, task_damping), not feedback_gains")
-    options = {"posture": q0, **options}
-    return controller(arm, scheme, **reference, **options)
-
-
-def _commanded_task(arm: Arm, q0: Array, task: TaskTrajectory | None) -> Callable[[float], tuple[Any, Array, Array]]:
-    """``t -> (x, xd, xdd)``: the user's trajectory (checked), or the tip held at ``x(q0)``."""
-    m = arm.m
-    if task is None:
-        hold, still = arm.task(q0), np.zeros(m)
-        return lambda t: (hold, still, still)
-
-    def commanded(t: float) -> tuple[Any, Array, Array]:
-        x, xd, xdd = task(t)
-        return x, as_vector(xd, m, "task velocity xd"), as_vector(xdd, m, "task acceleration xdd")
-
-    return commanded

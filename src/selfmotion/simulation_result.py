@@ -7,6 +7,7 @@ integration) and :mod:`selfmotion.engines.mujoco`. Importable from
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -14,6 +15,7 @@ import numpy as np
 
 from .typing import Array
 from .controllers import TORQUE_CONTROLLERS
+from .result_table import Table, series_columns
 from .robots.base import Arm
 
 __all__ = ["SimulationResult", "TorqueLimitViolation", "DEFAULT_TASK_TOLERANCE", "task_error_parts"]
@@ -86,6 +88,17 @@ class SimulationResult:
         controller: the controller object the run stepped (its options are its attributes), as
             :func:`simulate` records it; ``None`` for a result built by hand.
         nullspace_velocity_damping: the gain of the ``null-space-damping`` scheme the run had, 1/s.
+        arm: the arm model the run simulated, as :func:`simulate` records it (``None`` for a result built
+            by hand).
+        q0, qd0: the start (n,), rad and rad/s, as given to :func:`simulate`.
+        duration: the simulated time asked for, s (``final_time`` is where the run stopped).
+        speed_cap, torque_cap: the divergence caps of the run, rad/s and N m.
+        control_rate: the MuJoCo engine's control updates per second, Hz (``None`` for the built-in engine).
+        controller_options: the keywords the controller was built with from ``scheme`` (beyond the scheme's
+            feedback gains and damping, recorded above); ``None`` when ``simulate`` was given a controller object
+            (its options are its attributes).
+        task: the commanded task trajectory ``t -> (x, xd, xdd)`` given to :func:`simulate`, ``None`` for the
+            tip held still at ``x(q0)``.
     """
 
     scheme: str
@@ -111,6 +124,15 @@ class SimulationResult:
     engine_settings: Any = field(default=None, repr=False, compare=False)
     controller: Any = field(default=None, repr=False, compare=False)
     nullspace_velocity_damping: float | None = None
+    arm: Arm | None = field(default=None, repr=False, compare=False)
+    q0: Array | None = field(default=None, repr=False, compare=False)
+    qd0: Array | None = field(default=None, repr=False, compare=False)
+    duration: float | None = None
+    speed_cap: float | None = None
+    torque_cap: float | None = None
+    control_rate: float | None = None
+    controller_options: Mapping[str, Any] | None = field(default=None, repr=False, compare=False)
+    task: Any = field(default=None, repr=False, compare=False)
 
     @property
     def diverged(self) -> bool:
@@ -160,3 +182,58 @@ class SimulationResult:
         if self.engine == "mujoco":
             remedy += " or a higher control rate"
         return f"the tip drifted from its command: max {' and '.join(parts)}; try {remedy}"
+
+    def table(self) -> Table:
+        """The series as rows (the CSV of ``selfmotion simulate --csv``): ``t`` (s), ``q1..qn`` (rad),
+        ``qd1..qdn`` (rad/s), ``tau1..taun`` (N m), ``speed`` (rad/s), ``torque_norm`` (N m), ``task_error``
+        (m; m and rad combined for poses); pose tasks also ``position_error`` (m) and ``orientation_error`` (rad)."""
+        parts: list[tuple[str, str, Any]] = [
+            ("t", "s", self.t), ("q", "rad", self.q), ("qd", "rad/s", self.qd), ("tau", "N m", self.torque),
+            ("speed", "rad/s", self.speed), ("torque_norm", "N m", self.torque_norm),
+            ("task_error", "m" if self.orientation_error is None else "m and rad", self.task_error)]
+        if self.orientation_error is not None:  # a pose task: task_error mixes m and rad, so also each alone
+            parts += [("position_error", "m", self.position_error), ("orientation_error", "rad", self.orientation_error)]
+        return series_columns(parts)
+
+    def summary(self, arm: Arm | None = None) -> dict[str, Any]:
+        """The JSON summary of the run (the per-run object of ``selfmotion simulate --json``).
+
+        Units: ``t``, ``final.t`` s; ``speed``, ``max_speed``, ``final.speed`` rad/s; ``torque_norm``,
+        ``max_torque_norm`` N m; ``*position_error`` m, ``*orientation_error`` rad, ``task_error`` m (m and rad
+        combined for poses); ``feedback_gains`` kp 1/s^2, kd 1/s; ``final.q`` rad, ``final.qd`` rad/s;
+        ``torque_limit_violations[].time`` s, ``.limit`` N m. ``arm`` (default the recorded one) names the
+        joints of the torque-limit violations.
+        """
+        arm = self.arm if arm is None else arm
+        effort = None if arm is None else arm.limits.effort
+        violations = [  # violations exist only under effort limits
+            {"time": time, "joint": joint, "name": arm.joint_names[joint], "limit": float(effort[joint])}
+            if arm is not None and effort is not None else {"time": time, "joint": joint}
+            for time, joint in self.torque_limit_violations]
+        return {
+            "scheme": self.scheme,
+            "engine": self.engine,
+            "status": self.status,
+            "reason": self.reason,
+            "t": self.t,
+            "speed": self.speed,
+            "torque_norm": self.torque_norm,
+            "task_error": self.task_error,
+            "max_task_error": self.max_task_error,
+            "position_error": self.position_error,
+            "orientation_error": self.orientation_error,
+            "max_position_error": self.max_position_error,
+            "max_orientation_error": self.max_orientation_error,
+            "task_tolerance": {"position": self.task_tolerance[0], "orientation": self.task_tolerance[1]},
+            "tip_held": self.tip_held,
+            "warnings": [] if self.task_warning is None else [self.task_warning],
+            "feedback_gains": None if self.feedback_gains is None else {
+                "kp": self.feedback_gains[0], "kd": self.feedback_gains[1]},
+            "max_speed": float(self.speed.max()),
+            "max_torque_norm": float(self.torque_norm.max()),
+            "final": {"t": self.final_time, "q": self.q[-1], "qd": self.qd[-1],
+                      "speed": float(self.speed[-1]), "torque_norm": float(self.torque_norm[-1])},
+            "torque_limit_violations": violations,
+            "steps": self.steps,
+            "evaluations": self.evaluations,
+        }

@@ -1,4 +1,5 @@
-"""The outputs of ``selfmotion simulate``: the JSON summary of a run, its text lines and its CSV table."""
+"""The text outputs of ``selfmotion simulate``: a run's lines (the JSON summary and the CSV table are
+:meth:`SimulationResult.summary` and :meth:`SimulationResult.table`)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..robots.base import Arm
 from ..typing import Array
 
 if TYPE_CHECKING:
@@ -30,53 +30,6 @@ def feedback_line(args: argparse.Namespace, names: list[str], results: list[Simu
 def gain_text(values: Array) -> str:
     values = np.asarray(values, dtype=float)
     return f"{values[0]:g}" if np.all(values == values[0]) else str([float(f"{v:g}") for v in values])
-
-
-def table(arm: Arm, result: SimulationResult) -> tuple[list[str], list[list[float]]]:
-    n = arm.n
-    header = (["t"] + [f"q{i + 1}" for i in range(n)] + [f"qd{i + 1}" for i in range(n)]
-              + [f"tau{i + 1}" for i in range(n)] + ["speed", "torque_norm", "task_error"])
-    parts = [result.t, result.q, result.qd, result.torque, result.speed, result.torque_norm, result.task_error]
-    if result.orientation_error is not None:  # a pose task: task_error mixes m and rad, so also each alone
-        header += ["position_error", "orientation_error"]
-        parts += [result.position_error, result.orientation_error]
-    columns = np.column_stack(parts)
-    return header, columns.tolist()
-
-
-def run_summary(arm: Arm, result: SimulationResult) -> dict[str, Any]:
-    effort = arm.limits.effort
-    violations = [  # violations exist only under effort limits
-        {"time": time, "joint": joint, "name": arm.joint_names[joint], "limit": float(effort[joint])}
-        for time, joint in result.torque_limit_violations
-    ] if effort is not None else []
-    return {
-        "scheme": result.scheme,
-        "engine": result.engine,
-        "status": result.status,
-        "reason": result.reason,
-        "t": result.t,
-        "speed": result.speed,
-        "torque_norm": result.torque_norm,
-        "task_error": result.task_error,
-        "max_task_error": result.max_task_error,
-        "position_error": result.position_error,
-        "orientation_error": result.orientation_error,
-        "max_position_error": result.max_position_error,
-        "max_orientation_error": result.max_orientation_error,
-        "task_tolerance": {"position": result.task_tolerance[0], "orientation": result.task_tolerance[1]},
-        "tip_held": result.tip_held,
-        "warnings": [] if result.task_warning is None else [result.task_warning],
-        "feedback_gains": None if result.feedback_gains is None else {
-            "kp": result.feedback_gains[0], "kd": result.feedback_gains[1]},
-        "max_speed": float(result.speed.max()),
-        "max_torque_norm": float(result.torque_norm.max()),
-        "final": {"t": result.final_time, "q": result.q[-1], "qd": result.qd[-1],
-                  "speed": float(result.speed[-1]), "torque_norm": float(result.torque_norm[-1])},
-        "torque_limit_violations": violations,
-        "steps": result.steps,
-        "evaluations": result.evaluations,
-    }
 
 
 def print_run(summary: dict[str, Any]) -> None:

@@ -12,7 +12,7 @@ from ..errors import InvalidInputError
 from ..robots.base import Arm
 from ..typing import Array
 from ._animation import add_animation_arguments, check_animation, write_animation
-from ._simulate_output import feedback_line, print_run, run_summary, table
+from ._simulate_output import feedback_line, print_run
 from .common import (HelpFormatter, add_allow_long_argument, add_configuration_argument, add_quiet_argument,
                      add_robot_arguments, configuration, load_robot, print_json, progress_enabled)
 
@@ -154,7 +154,7 @@ def _initial_velocity(args: argparse.Namespace, arm: Arm, q0: Array) -> Array:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io import FIGURE_SUFFIXES, check_output_paths, save_figure, write_csv
+    from ..io import FIGURE_SUFFIXES, check_output_paths, save_figure
     from ..simulation import simulate
 
     check_output_paths([("--csv", args.csv, (".csv",)), ("--plot", args.plot, FIGURE_SUFFIXES)])
@@ -180,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
     if args.csv:
         for result in results:
             path = args.csv if args.compare is None else _suffixed(args.csv, result.scheme)
-            write_csv(path, *table(arm, result))
+            result.table().to_csv(path)
     if args.plot:
         import matplotlib.pyplot as plt
 
@@ -194,21 +194,12 @@ def run(args: argparse.Namespace) -> int:
         for result in results:
             path = args.animation if args.compare is None else _suffixed(args.animation, result.scheme)
             write_animation(args, path, arm, result.q, times=result.t)
-    runs = [run_summary(arm, result) for result in results]
+    runs = [result.summary() for result in results]
     if args.json:
-        from ..controller_speed_law import final_speed_prediction
+        from ..simulation_speed_law import run_speed_law_prediction
 
-        for summary, name, result in zip(runs, names, results):
-            options = _engine_options(args, arm, name)
-            controller_options = {key: value for key, value in options.items()
-                                  if key not in ("engine", "control_rate", "keep_joint_damping")}
-            if result.feedback_gains is not None:
-                controller_options["feedback_gains"] = result.feedback_gains
-            if name == "null-space-damping":
-                controller_options["damping"] = args.damping
-            period = 1.0 / _control_rate(args, name) if args.engine == "mujoco" else None
-            law = final_speed_prediction(arm, q0, qd0, name, result.final_time, speed_cap=args.speed_cap,
-                                         control_period=period, run=result, **controller_options)
+        for summary, result in zip(runs, results):
+            law = run_speed_law_prediction(result)
             summary["speed_law_final_speed"], summary["speed_law_reason"] = law.final_speed, law.reason
     start = {"robot": arm.name, "q0": q0, "qd0": qd0, "initial_speed": float(np.linalg.norm(qd0)),
              "duration": args.duration}
