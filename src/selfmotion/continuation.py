@@ -33,6 +33,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .result_table import Table, record_table
 from .errors import InvalidInputError
 from .continuation_step import Stepper, stepper
 from .linalg import SINGULARITY_TOLERANCE
@@ -170,6 +171,11 @@ class TracingCheck:
         return {"length": self.length, "check_length": self.check_length, "check_closed": self.check_closed,
                 "difference": self.difference, "tolerance": self.tolerance, "passed": self.passed,
                 "segments": self.segments, "first_return": self.first_return}
+
+    def table(self) -> Table:
+        """One row: the lengths and difference (rad), ``check_closed``/``passed``/``first_return`` (0/1), ``segments``."""
+        return record_table(self, {"length": "rad", "check_length": "rad", "check_closed": "1", "difference": "rad",
+                                   "tolerance": "rad", "passed": "1", "segments": "1", "first_return": "1"})
 
 
 def follow_curve(arm: Arm, q0: Array, target: Any, options: TraceOptions = TraceOptions(),

@@ -58,6 +58,7 @@ from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
 from .errors import InvalidInputError, RedundancyError, SelfMotionError
+from .result_table import Table, fields_summary, series_columns
 from .simulation_result import SimulationResult
 from .tracing import SelfMotionCurve, trace
 from .typing import Array
@@ -106,10 +107,14 @@ class SpeedLawCoefficients:
         """Whether ``u^T qdd`` is a quadratic in ``s`` on each side (the law's premise; to :data:`QUADRATIC_TOLERANCE`)."""
         return self.check_residual <= QUADRATIC_TOLERANCE
 
-    def table(self) -> tuple[list[str], Array]:
-        """Per-sample table: header and rows (sigma, a0, a1, a2 along +u, then along -u)."""
-        header = ["arc_length", "a0_plus", "a1_plus", "a2_plus", "a0_minus", "a1_minus", "a2_minus"]
-        return header, np.column_stack([self.arc_length, *self.plus, *self.minus])
+    def table(self) -> Table:
+        """Per-sample table (unpacks as ``header, values``): ``arc_length`` (rad), then ``a0`` (rad/s^2), ``a1``
+        (1/s), ``a2`` (1/rad) along +u (``_plus``), then along -u (``_minus``)."""
+        units = ("rad/s^2", "1/s", "1/rad")
+        return series_columns([("arc_length", "rad", self.arc_length)]
+                              + [(f"{name}_{side}", unit, values) for side, coefficients in
+                                 (("plus", self.plus), ("minus", self.minus))
+                                 for name, unit, values in zip(("a0", "a1", "a2"), units, coefficients)])
 
     def summary(self) -> dict[str, Any]:
         """Ranges of the coefficients (JSON-ready)."""
@@ -226,6 +231,15 @@ class SpeedPrediction:
         """``|s|`` at the last time, rad/s."""
         return float(abs(self.speed[-1]))
 
+    def summary(self) -> dict[str, Any]:
+        """``status``, ``final_speed`` (rad/s), ``final_arc_length`` (rad), ``final_time`` (s), ``samples``."""
+        return {"status": self.status, "final_speed": self.final_speed, "final_arc_length": float(self.arc_length[-1]),
+                "final_time": float(self.t[-1]), "samples": int(self.t.size)}
+
+    def table(self) -> Table:
+        """``t`` (s), ``arc_length`` (rad), signed ``speed`` (rad/s), one row per time."""
+        return series_columns([("t", "s", self.t), ("arc_length", "rad", self.arc_length), ("speed", "rad/s", self.speed)])
+
 
 def _splines(law: SpeedLawCoefficients) -> dict[float, list[CubicSpline]]:
     kind = "periodic" if law.closed else "not-a-knot"
@@ -303,6 +317,15 @@ class FinalSpeedPrediction:
 
     final_speed: float | None
     reason: str | None
+
+    def summary(self) -> dict[str, Any]:
+        """``final_speed`` (rad/s, ``None`` where the law does not apply) and ``reason``."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``final_speed``, rad/s (NaN where the law does not apply)."""
+        return series_columns([("final_speed", "rad/s", np.nan if self.final_speed is None else self.final_speed)],
+                              rows=1)
 
 
 def predicted_final_speed(arm: Arm, q0: Array, qd0: Array, scheme: str, time: float, *,

@@ -25,6 +25,7 @@ from .continuation import TracingCheck
 from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from .pointwise import KineticsBatch, kinetics
+from .result_table import Table
 from .robots.base import Arm
 from .typing import Array
 from .curve_summary import curve_summary, unstable_fraction, curve_table, limit_crossings
@@ -381,8 +382,9 @@ class SelfMotionCurve:
         """Fraction of arc length where travel along ``+u`` (resp. ``-u``) is unstable under torque minimization."""
         return unstable_fraction(self)
 
-    def table(self) -> tuple[list[str], Array]:
-        """Per-sample columns for CSV: arc length, q, and every kinetics quantity."""
+    def table(self) -> Table:
+        """Per-sample columns for CSV, with units: arc length, q, and every kinetics quantity (a :class:`Table`,
+        which unpacks as ``header, values``)."""
         return curve_table(self)
 
     def limit_crossings(self) -> list[float]:

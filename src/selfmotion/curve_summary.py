@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .typing import Array
+from .pointwise.tables import kinetics_parts
+from .result_table import Table, series_columns
 
 if TYPE_CHECKING:
     from .curve import Landmark, SelfMotionCurve
@@ -75,23 +76,18 @@ def unstable_fraction(curve: SelfMotionCurve) -> tuple[float, float]:
     return float(np.sum(weights[decay < 0]) / total), float(np.sum(weights[decay > 0]) / total)
 
 
-def curve_table(curve: SelfMotionCurve) -> tuple[list[str], Array]:
-    """Per-sample columns for CSV: arc length, q, and every kinetics quantity."""
-    n = curve.q.shape[1]
-    header = ["arc_length"] + [f"q{i + 1}" for i in range(n)]
-    columns = [curve.arc_length[:, None], curve.q]
+def curve_table(curve: SelfMotionCurve) -> Table:
+    """Per-sample columns for CSV: ``arc_length`` (rad), ``q1..qn`` (rad) and every kinetics quantity with its unit
+    (:mod:`selfmotion.pointwise.tables`), then ``speed_decay_potential`` (1) and ``task_error`` (m; m and rad
+    combined for poses)."""
+    parts: list[tuple[str, str, Any]] = [("arc_length", "rad", curve.arc_length), ("q", "rad", curve.q)]
     kin = curve.kinetics
     if kin is not None:
-        for name in ("null_vector", "curvature", "torque_inertial", "torque_coriolis", "torque_gravity",
-                     "sustaining_torque", "homogeneous_acceleration"):
-            header += [f"{name}_{i + 1}" for i in range(n)]
-            columns.append(getattr(kin, name))
-        for name in ("radius_of_curvature", "indicator", "speed_decay_rate", "gravity_coefficient", "singularity"):
-            header.append(name)
-            columns.append(np.asarray(getattr(kin, name), dtype=float)[:, None])
-        header += ["speed_decay_potential", "task_error"]
-        columns += [curve.speed_decay_potential[:, None], curve.task_error[:, None]]
-    return header, np.hstack(columns)
+        parts += kinetics_parts(kin)
+        pose = np.shape(curve.target) == (4, 4)  # a pose task's error stacks metres and radians
+        parts += [("speed_decay_potential", "1", curve.speed_decay_potential),
+                  ("task_error", "m and rad" if pose else "m", curve.task_error)]
+    return series_columns(parts, rows=curve.q.shape[0])
 
 
 def limit_crossings(curve: SelfMotionCurve) -> list[float]:

@@ -39,9 +39,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import permutations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .result_table import Table, fields_summary, record_table
 from .errors import InvalidInputError, require_redundancy
 from .linalg import decompose, oriented_null_vector, require_nonsingular, torque_minimizing_inverse
 from .robots.base import Arm
@@ -89,6 +92,18 @@ class DirectionalKinetics:
         """``rate(a) = -speed_decay_rate`` (1/rad), the value of :func:`growth_rate_form` at ``a``."""
         return -self.speed_decay_rate
 
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes) and ``growth_rate`` (1/rad)."""
+        return {**fields_summary(self), "growth_rate": self.growth_rate}
+
+    def table(self) -> Table:
+        """One row: the direction (1), the joint vectors (``velocity_i`` 1, ``acceleration_i`` 1/rad, torques N m
+        per (rad/s)^2, gravity N m, ``homogeneous_acceleration_i`` 1/rad) and ``speed_decay_rate`` (1/rad)."""
+        return record_table(self, {"direction": "1", "velocity": "1", "acceleration": "1/rad",
+                                   "torque_inertial": "N m at 1 rad/s", "torque_coriolis": "N m at 1 rad/s",
+                                   "torque_gravity": "N m", "sustaining_torque": "N m at 1 rad/s",
+                                   "homogeneous_acceleration": "1/rad", "speed_decay_rate": "1/rad"})
+
 
 @dataclass(frozen=True)
 class CubicForm:
@@ -108,6 +123,19 @@ class CubicForm:
     def redundancy(self) -> int:
         """Degree of redundancy ``r``."""
         return int(self.coefficients.shape[0])
+
+    def summary(self) -> dict[str, Any]:
+        """``redundancy``, ``coefficients`` (r, r, r; 1/rad), ``torque_tensor`` (r, r, n; N m per (rad/s)^2) and
+        ``null_basis`` (n, r)."""
+        return {"redundancy": self.redundancy, **fields_summary(self)}
+
+    def table(self) -> Table:
+        """One row per coefficient ``F_ijk`` (i <= j <= k, the distinct ones of the symmetric tensor): the indices
+        ``i``, ``j``, ``k`` (from 1) and ``coefficient`` (1/rad)."""
+        r = self.redundancy
+        rows = [(i + 1, j + 1, k + 1, self.coefficients[i, j, k])
+                for i in range(r) for j in range(i, r) for k in range(j, r)]
+        return Table(("i", "j", "k", "coefficient"), ("1", "1", "1", "1/rad"), np.array(rows, dtype=float))
 
     def __call__(self, direction: ArrayLike) -> Array | float:
         """``rate(a)`` for ``a`` of shape (r,) (a float) or (k, r) (an array (k,)); ``a`` is not normalized."""
@@ -162,6 +190,15 @@ class UnstableDirection:
     def stable_speed_decay_rate(self) -> float:
         """``k(-a*) = rate >= 0`` (1/rad), along the most stable direction."""
         return self.rate
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``direction_i``, ``velocity_i`` (1), ``rate`` (1/rad), the stable ones, ``kkt_residual`` (1/rad)."""
+        return record_table(self, {"direction": "1", "velocity": "1", "rate": "1/rad", "stable_direction": "1",
+                                   "stable_velocity": "1", "stable_rate": "1/rad", "kkt_residual": "1/rad"})
 
 
 # -- configuration and null basis ----------------------------------------------------------------

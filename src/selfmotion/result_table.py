@@ -18,8 +18,9 @@ A :class:`Table` still unpacks as the old ``(header, values)`` pair
 
 from __future__ import annotations
 
+import dataclasses
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,7 +31,7 @@ from .errors import InvalidInputError
 from .io import write_csv
 from .typing import Array
 
-__all__ = ["Table", "series_columns"]
+__all__ = ["Table", "series_columns", "fields_summary", "record_table"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,3 +125,50 @@ def series_columns(parts: Sequence[tuple[str, str, Any]], rows: int | None = Non
         blocks.append(array)
     values = np.hstack(blocks) if blocks else np.empty((rows, 0))
     return Table(tuple(names), tuple(units), values)
+
+
+def fields_summary(record: Any, skip: Sequence[str] = ()) -> dict[str, Any]:
+    """The summary of a result dataclass: its fields by name (units: the class's Attributes), minus ``skip``.
+
+    A field that has its own ``summary()`` gives that; a nested dataclass its fields; a path its text; a
+    callable is left out (not data). Arrays stay arrays (:func:`selfmotion.io.dumps_json` makes them lists).
+    """
+    out: dict[str, Any] = {}
+    for item in dataclasses.fields(record):
+        if item.name in skip:
+            continue
+        value = getattr(record, item.name)
+        if callable(value) and not hasattr(value, "summary"):
+            continue
+        out[item.name] = _summary_value(value)
+    return out
+
+
+def _summary_value(value: Any) -> Any:
+    if hasattr(value, "summary") and callable(value.summary):
+        return value.summary()
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return fields_summary(value)
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    if isinstance(value, Mapping):
+        return {str(key): _summary_value(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_summary_value(item) for item in value]
+    return value
+
+
+def record_table(record: Any, units: Mapping[str, str]) -> Table:
+    """One row of the fields ``units`` names (field -> unit) of a point result: a scalar (``None`` as NaN,
+    a bool as 0/1) gives one column, a vector (k,) the columns ``<field>_1 .. <field>_k``."""
+    parts: list[tuple[str, str, Any]] = []
+    for name, unit in units.items():
+        value = getattr(record, name)
+        array = np.asarray(np.nan if value is None else value, dtype=float)
+        if array.ndim == 0:
+            parts.append((name, unit, array))
+        elif array.ndim == 1:
+            parts.append((f"{name}_", unit, array.reshape(1, -1)))
+        else:
+            raise InvalidInputError(f"field {name!r} of shape {array.shape} is no column of a one-row table")
+    return series_columns(parts, rows=1)

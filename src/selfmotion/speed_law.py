@@ -21,9 +21,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .result_table import Table, fields_summary, record_table, series_columns
 from .errors import InvalidInputError
 from .curve import SelfMotionCurve
 from .travel import direction_sign
@@ -74,6 +77,16 @@ class SpeedProfile:
     speed: Array
     time: Array
     direction: str
+
+    def summary(self) -> dict[str, Any]:
+        """``direction``, ``samples``, the end ``final_speed`` (rad/s) and ``final_time`` (s; inf if stopped)."""
+        return {"direction": self.direction, "samples": int(self.arc_length.size),
+                "final_speed": float(self.speed[-1]), "final_time": float(self.time[-1])}
+
+    def table(self) -> Table:
+        """``arc_length`` (rad), ``speed`` (rad/s), ``time`` (s), in order of travel."""
+        return series_columns([("arc_length", "rad", self.arc_length), ("speed", "rad/s", self.speed),
+                               ("time", "s", self.time)])
 
 
 def speed_profile(curve: SelfMotionCurve, start_arc: float, speed: float, direction: str, distance: float,
@@ -136,6 +149,14 @@ class ReduceAdvice:
     distance_to_stable: float | None
     arc_length: float | None
     q: Array | None
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name: ``distance_to_stable`` and ``arc_length`` rad, ``q`` rad (``None``: never)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``reduce_now`` (0/1), ``distance_to_stable`` (rad), ``arc_length`` (rad); NaN for never."""
+        return record_table(self, {"reduce_now": "1", "distance_to_stable": "rad", "arc_length": "rad"})
 
 
 def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> ReduceAdvice:

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InfeasibleMotionError  # noqa: F401 - re-exported: the error of this result
+from ..result_table import Table, fields_summary, series_columns
 from .path import SelfMotionPath
 from ..typing import Array
 
@@ -50,8 +51,15 @@ class Baselines:
     pseudoinverse_torque_ratio: float | None
 
     def summary(self) -> dict[str, Any]:
-        """The JSON record (the same keys as in :meth:`FastestSelfMotion.summary`)."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """The JSON record (the same keys as in :meth:`FastestSelfMotion.summary`; units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: the speeds (rad/s), times (s) and the torque ratio (1); NaN where a baseline is ``None``."""
+        units = {"constant_speed": "rad/s", "cruise_time": "s", "constant_speed_time": "s",
+                 "pseudoinverse_speed": "rad/s", "pseudoinverse_time": "s", "pseudoinverse_torque_ratio": "1"}
+        return series_columns([(name, unit, np.nan if getattr(self, name) is None else getattr(self, name))
+                               for name, unit in units.items()], rows=1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -202,15 +210,14 @@ class FastestSelfMotion:
                               "max_speed": self.max_speed_curve, "torque": self.torque}
         return out
 
-    def table(self) -> tuple[list[str], Array]:
-        """Per-sample columns for CSV: t, arc, speed, acceleration, the maximum-velocity curve, q, qd, qdd, torque."""
-        n = self.q.shape[1]
-        header = ["t", "arc", "speed", "acceleration", "max_speed"]
-        for name in ("q", "qd", "qdd", "torque"):
-            header += [f"{name}{j + 1}" for j in range(n)]
-        columns = [self.t[:, None], self.arc[:, None], self.speed[:, None], self.acceleration[:, None],
-                   self.max_speed_curve[:, None], self.q, self.qd, self.qdd, self.torque]
-        return header, np.hstack(columns)
+    def table(self) -> Table:
+        """Per-sample columns for CSV: ``t`` (s), ``arc`` (rad), ``speed`` (rad/s), ``acceleration`` (rad/s^2),
+        ``max_speed`` (the maximum-velocity curve, rad/s), ``q1..`` (rad), ``qd1..`` (rad/s), ``qdd1..``
+        (rad/s^2), ``torque1..`` (N m): a :class:`~selfmotion.result_table.Table` (unpacks as ``header, values``)."""
+        return series_columns([("t", "s", self.t), ("arc", "rad", self.arc), ("speed", "rad/s", self.speed),
+                               ("acceleration", "rad/s^2", self.acceleration),
+                               ("max_speed", "rad/s", self.max_speed_curve), ("q", "rad", self.q),
+                               ("qd", "rad/s", self.qd), ("qdd", "rad/s^2", self.qdd), ("torque", "N m", self.torque)])
 
 
 def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:

@@ -12,7 +12,9 @@ from typing import Any, Callable, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ..result_table import Table
 from .speed_limits import MaxSpeed, MaxSpeedBatch
+from .tables import kinetics_table
 
 Array = NDArray[np.float64]
 
@@ -75,6 +77,14 @@ class Kinetics:
         """Plain dict with the JSON field names (arrays kept as arrays)."""
         return _as_dict(self)
 
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (``to_dict``, units in the Attributes), for JSON."""
+        return _as_dict(self)
+
+    def table(self) -> Table:
+        """One row per configuration (:func:`~selfmotion.pointwise.tables.kinetics_table`, with units)."""
+        return kinetics_table(self)
+
 
 @dataclass(frozen=True)
 class KineticsBatch:
@@ -116,6 +126,14 @@ class KineticsBatch:
     def to_dict(self) -> dict[str, Any]:
         """Plain dict with the JSON field names (arrays kept as arrays)."""
         return _as_dict(self)
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (``to_dict``, units in the Attributes), for JSON."""
+        return _as_dict(self)
+
+    def table(self) -> Table:
+        """One row per configuration (:func:`~selfmotion.pointwise.tables.kinetics_table`, with units)."""
+        return kinetics_table(self)
 
     def __len__(self) -> int:
         return int(self.q.shape[0])

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..result_table import Table, fields_summary, series_columns
 from ..robots.base import JointLimits
 from ..typing import Array
 
@@ -39,6 +41,14 @@ class MaxSpeed:
     velocity: float | None
     overall: float | None
 
+    def summary(self) -> dict[str, Any]:
+        """The four speeds by name, rad/s (``None``: no such limit)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row of the four speeds, rad/s (NaN: no such limit)."""
+        return _speeds_table(self, 1)
+
 
 @dataclass(frozen=True)
 class MaxSpeedBatch:
@@ -48,6 +58,23 @@ class MaxSpeedBatch:
     torque_without_gravity: Array | None
     velocity: Array | None
     overall: Array | None
+
+    def summary(self) -> dict[str, Any]:
+        """The four speed arrays by name, rad/s (``None``: no such limit)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row per configuration of the four speeds, rad/s (NaN: no such limit)."""
+        present = next((value for value in (self.torque, self.torque_without_gravity, self.velocity, self.overall)
+                        if value is not None), None)
+        return _speeds_table(self, 0 if present is None else len(present))
+
+
+def _speeds_table(speeds: MaxSpeed | MaxSpeedBatch, rows: int) -> Table:
+    names = ("torque", "torque_without_gravity", "velocity", "overall")
+    return series_columns([(name, "rad/s", np.full(rows, np.nan) if getattr(speeds, name) is None
+                            else np.atleast_1d(np.asarray(getattr(speeds, name), dtype=float))) for name in names],
+                          rows=rows)
 
 
 def max_speed_batch(
