@@ -13,11 +13,12 @@ fall of ``f`` from below to above zero is a cusp maximum of ``V`` (kind ``"cusp"
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 from scipy.optimize import brentq
 
+from ..result_table import Table, fields_summary, record_table
 from ..curve import SelfMotionCurve
 from ..pointwise import kinetics
 from ..typing import Array
@@ -58,6 +59,18 @@ class Equilibrium:
     stiffness_other: float | None
     tangent: Array
     curvature: Array
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``arc_length`` (rad), ``q_i`` (rad), ``stable``/``within_limits`` (0/1), ``potential`` (J),
+        the stiffnesses (N m/rad, NaN where unknown), ``tangent_i`` (1), ``curvature_i`` (1/rad)."""
+        return record_table(self, {"arc_length": "rad", "q": "rad", "stable": "1", "within_limits": "1",
+                                   "potential": "J", "stiffness": "N m/rad", "stiffness_spring": "N m/rad",
+                                   "stiffness_curvature": "N m/rad", "stiffness_other": "N m/rad",
+                                   "tangent": "1", "curvature": "1/rad"})
 
 
 #: Forces below this fraction of the largest ``|f|`` along the curve count as zero (probe round-off).

@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
+from ..result_table import Table, fields_summary, record_table
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from .mode import nullspace_mode, settle_time as settle_formula
@@ -68,6 +69,20 @@ class GainAdvice:
     flags: tuple[str, ...]
     mode: NullspaceMode = field(repr=False)
     tied: dict[str, float] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes), ``mode`` as its own summary."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``stiffness`` (N m/rad), ``damping`` (N m s/rad), ``damping_ratio`` (1), ``settle_time`` (s),
+        ``omega`` (rad/s), then each recommended gain ``gain_<option>`` (the preset's own unit, see ``gains``)."""
+        table = record_table(self, {"stiffness": "N m/rad", "damping": "N m s/rad", "damping_ratio": "1",
+                                    "settle_time": "s", "omega": "rad/s"})
+        names = tuple(f"gain_{name}" for name in self.gains)
+        values = np.array([[float(value) for value in self.gains.values()]])
+        return Table(table.columns + names, table.units + tuple("option" for _ in names),
+                     np.hstack([table.values, values.reshape(1, -1)]))
 
 
 def gain_flags(mode: NullspaceMode) -> tuple[str, ...]:

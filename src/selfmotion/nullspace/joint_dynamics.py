@@ -22,8 +22,11 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
 
+from ..result_table import Table, fields_summary, series_columns
 from ..robots.base import Arm
 from ..typing import Array
 
@@ -36,6 +39,16 @@ class JointDynamics:
     armature: Array
     friction: Array
     source: str
+
+    def summary(self) -> dict[str, Any]:
+        """``damping`` (N m s/rad), ``armature`` (kg m^2), ``friction`` (N m), each (n,), and ``source``."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row per joint: ``joint`` (from 1), ``damping`` (N m s/rad), ``armature`` (kg m^2), ``friction`` (N m)."""
+        joints = np.arange(1, len(self.damping) + 1)
+        return series_columns([("joint", "1", joints), ("damping", "N m s/rad", self.damping),
+                               ("armature", "kg m^2", self.armature), ("friction", "N m", self.friction)])
 
     @classmethod
     def none(cls, n: int) -> "JointDynamics":

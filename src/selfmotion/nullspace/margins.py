@@ -12,8 +12,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
 
+from ..result_table import Table, fields_summary, record_table
 from ..robots.base import Arm
 from ..typing import Array
 from .along import AlongCurve
@@ -36,6 +39,15 @@ class LimitMargin:
     joint: int | None
     capacity: float
     linear_capacity: float
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``direction`` (+1/-1), ``arc`` (rad), ``joint`` (index, NaN if none), capacities (N m)."""
+        return record_table(self, {"direction": "1", "arc": "rad", "joint": "1", "capacity": "N m",
+                                   "linear_capacity": "N m"})
 
 
 def _slack(arm: Arm, q: Array) -> Array:

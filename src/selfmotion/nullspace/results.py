@@ -10,6 +10,7 @@ import numpy as np
 from ..controllers.nullspace_law import NullspaceLaw
 from ..curve import SelfMotionCurve
 from ..errors import InvalidInputError
+from ..result_table import Table, fields_summary, record_table, series_columns
 from ..typing import Array
 from ..validation import as_vector
 from .disturbance import disturbed_equilibrium
@@ -52,6 +53,21 @@ class StableMode:
     basin: tuple[float, float]
     sampled: SampledLimits
 
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes), each nested result as its own summary."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: the equilibrium's ``arc_length`` (rad), ``mass`` (kg m^2), the dampings (N m s/rad), ``omega``
+        (rad/s), ``damping_ratio`` (1), ``settle_time`` (s), ``deflection_per_torque_i`` (rad/(N m)),
+        ``friction_band`` (rad), ``basin_1``/``basin_2`` (rad)."""
+        row = record_table(self, {"mass": "kg m^2", "damping": "N m s/rad", "controller_damping": "N m s/rad",
+                                  "arm_damping": "N m s/rad", "omega": "rad/s", "damping_ratio": "1",
+                                  "settle_time": "s", "deflection_per_torque": "rad/(N m)", "friction_band": "rad",
+                                  "basin": "rad"})
+        return Table(("arc_length",) + row.columns, ("rad",) + row.units,
+                     np.hstack([[[self.equilibrium.arc_length]], row.values]))
+
 
 @dataclass(frozen=True)
 class FreeMode:
@@ -73,6 +89,16 @@ class FreeMode:
     arm_damping: float
     decay_time: float
     drift_per_torque: Array
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``mass`` (kg m^2), ``arm_damping`` (N m s/rad), ``decay_time`` (s), ``drift_per_torque_i``
+        (rad/s per N m)."""
+        return record_table(self, {"mass": "kg m^2", "arm_damping": "N m s/rad", "decay_time": "s",
+                                   "drift_per_torque": "rad/s per N m"})
 
 
 @dataclass(frozen=True, eq=False)
@@ -139,6 +165,18 @@ class NullspaceMode:
             if in_basin(sigma, mode.basin, self.curve.closed):
                 return mode
         return None
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON summary (:meth:`to_dict`, the ``selfmotion nullspace --json`` record)."""
+        return self.to_dict()
+
+    def table(self) -> Table:
+        """Along the curve: ``arc_length`` (rad), ``q_i`` (rad), ``force`` (N m), ``potential`` (J),
+        ``gravity_potential`` (J; NaN where gravity is compensated), ``mass`` (kg m^2), ``damping`` (N m s/rad)."""
+        gravity = np.full(self.arc_length.shape, np.nan) if self.gravity_potential is None else self.gravity_potential
+        return series_columns([("arc_length", "rad", self.arc_length), ("q", "rad", self.q), ("force", "N m", self.force),
+                               ("potential", "J", self.potential), ("gravity_potential", "J", gravity),
+                               ("mass", "kg m^2", self.mass), ("damping", "N m s/rad", self.damping)])
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready summary (arrays as lists)."""

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ..result_table import Table, fields_summary, record_table
 from ..typing import Array
 
 #: Velocity step of the feedback-matrix probe, rad/s.
@@ -52,6 +53,17 @@ class SampledLimits:
     controller_min_rate: float
     stable: bool
     min_rate: float
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row of the fields (booleans as 0/1; rates Hz, period s, damping N m s/rad, eigenvalue 1/s)."""
+        return record_table(self, {"control_rate": "Hz", "period": "s", "delay_damping": "N m s/rad",
+                                   "discrete_number": "1", "nullspace_stable": "1", "nullspace_min_rate": "Hz",
+                                   "controller_eigenvalue": "1/s", "controller_stable": "1",
+                                   "controller_min_rate": "Hz", "stable": "1", "min_rate": "Hz"})
 
 
 def feedback_matrix(controller: Any, q: Array) -> Array:
