@@ -20,6 +20,7 @@ from ..continuation import TraceOptions
 from .._version import __version__
 from ..errors import InvalidInputError, MissingDependencyError
 from ..io import OutputError, to_jsonable, write_bytes, write_csv, write_json
+from ..result_table import Table
 from ..typing import Array
 from .layout import MANIFEST_NAME, METADATA_KEY, file_digest
 from .lock import locked_folder
@@ -152,6 +153,35 @@ def column_dtype(name: str) -> Any:
     return np.float64
 
 
+#: Units of the numeric atlas columns (``closed`` and ``ok`` are 0/1; "at 1 rad/s": per unit speed squared).
+COLUMN_UNITS = {
+    "index": "1", "x": "m", "y": "m", "z": "m", "roll": "rad", "pitch": "rad", "yaw": "rad", "ok": "1",
+    "curves": "1", "closed": "1", "samples": "1", "length": "rad", "curvature_min": "1/rad", "curvature_max": "1/rad",
+    "sustaining_torque_max": "N m at 1 rad/s", "stable_points": "1", "unstable_points": "1", "singular_points": "1",
+    "unstable_fraction_plus": "1", "unstable_fraction_minus": "1", "lap_factor_plus": "1", "lap_factor_minus": "1",
+    "max_speed": "rad/s", "within_limits_fraction": "1", "length_min": "rad", "length_max": "rad",
+    "within_limits_fraction_min": "1", "max_speed_median": "rad/s", "loop_integral_min": "1",
+    "loop_integral_max": "1",
+}
+
+
+class AtlasColumns(dict[str, np.ndarray]):  # name -> column array, as Atlas.table always was
+    """:attr:`Atlas.table`: a dict name -> column; called, the :class:`Table` of the numeric columns, with units.
+
+    The text columns ``status`` and ``reason`` are no float column: the table has ``ok`` (1 where the status is
+    "ok") after ``index`` and the target coordinates instead.
+    """
+
+    def __call__(self) -> Table:
+        names = [name for name in self if name not in STRING_COLUMNS]
+        names.insert(names.index("curves"), "ok")
+        values = [np.asarray(self["status"] == "ok", dtype=float) if name == "ok" else
+                  np.asarray(self[name], dtype=float) for name in names]
+        rows = len(self["index"])
+        return Table(tuple(names), tuple(COLUMN_UNITS[name] for name in names),
+                     np.column_stack(values) if values else np.empty((rows, 0)))
+
+
 @dataclass(frozen=True)
 class AtlasFiles:
     """Files written by :meth:`Atlas.write`.
@@ -214,15 +244,28 @@ class Atlas:
         return ("index",) + self.target_columns + RESULT_COLUMNS[1:]
 
     @property
-    def table(self) -> dict[str, np.ndarray]:
-        """The table column by column: name -> array of length T (see :attr:`columns`)."""
+    def table(self) -> AtlasColumns:
+        """The table column by column: name -> array of length T (see :attr:`columns`).
+
+        Called, ``atlas.table()`` is the :class:`~selfmotion.result_table.Table` of the numeric columns with
+        their units (the result contract); ``atlas.table["status"]`` and the other columns stay as they were.
+        """
         out: dict[str, np.ndarray] = {"index": np.arange(len(self.results), dtype=np.int64)}
         coordinates = target_coordinates(self.targets, self.task_kind)
         for position, name in enumerate(self.target_columns):
             out[name] = coordinates[:, position]
         for name in RESULT_COLUMNS[1:]:
             out[name] = np.array([getattr(row, name) for row in self.results], dtype=column_dtype(name))
-        return out
+        return AtlasColumns(out)
+
+    def summary(self) -> dict[str, Any]:
+        """``arm``, ``task_kind``, ``targets`` (a count), ``status_counts``, ``resumed``, ``fingerprint``, ``options``
+        and the written ``files`` (paths, ``None`` without); per-target numbers: :attr:`table`."""
+        files = None if self.files is None else {"csv": str(self.files.csv), "table": str(self.files.table),
+                                                 "manifest": str(self.files.manifest)}
+        return {"arm": self.arm_name, "task_kind": self.task_kind, "targets": len(self.targets),
+                "status_counts": self.status_counts(), "resumed": self.resumed, "fingerprint": self.fingerprint,
+                "options": dataclasses.asdict(self.options), "files": files}
 
     def column(self, name: str) -> np.ndarray:
         """One column of :attr:`table`."""

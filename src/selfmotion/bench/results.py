@@ -16,6 +16,7 @@ from typing import Any, Sequence
 import numpy as np
 from .._version import __version__
 from ..io import write_csv
+from ..result_table import Table, fields_summary
 from ..errors import MissingDependencyError
 from ..io import write_bytes
 
@@ -135,6 +136,36 @@ class BenchResult:
                          median_relative_error=float(np.median(errors)) if errors.size else float("nan"),
                          r_squared=r_squared(p[both], s[both]), met=int(sum(bool(m) for m in judged)),
                          judged=len(judged))
+
+    @property
+    def tests(self) -> tuple[str, ...]:
+        """The tests of the rows, in order of first appearance."""
+        return tuple(dict.fromkeys(row["test"] for row in self.rows))
+
+    def summary(self) -> dict[str, Any]:
+        """How the bench ran (``wall_seconds`` s; ``options`` as given), ``rows`` (a count), ``tests`` and
+        the :class:`Statistic` of every law and test over all arms (``median``/``p90`` in the test's unit)."""
+        statistics = [fields_summary(self.statistic(law, "all", test)) for law in self.laws for test in self.tests]
+        return {**fields_summary(self, skip=("rows",)), "rows": len(self.rows), "tests": list(self.tests),
+                "statistics": statistics}
+
+    def table(self) -> Table:
+        """The numeric columns, one row per row of :attr:`rows`: ``law_index``/``arm_index``/``test_index`` (into
+        ``laws``, ``arms``, :attr:`tests`), ``pose``, ``predicted`` and ``simulated`` (the test's own unit,
+        docs/benchmarks.md), ``relative_error`` (1), ``met`` (0/1, NaN: not judged), ``control_rate`` (Hz),
+        ``sim_seconds``/``predict_seconds`` (s), ``seed``. The full table with the text columns: :meth:`write_csv`."""
+        tests = self.tests
+        names = ("law_index", "arm_index", "test_index", "pose", "predicted", "simulated", "relative_error", "met",
+                 "control_rate", "sim_seconds", "predict_seconds", "seed")
+        units = ("1", "1", "1", "1", "test unit", "test unit", "1", "1", "Hz", "s", "s", "1")
+
+        def number(value: Any) -> float:
+            return float("nan") if value is None else float(value)
+
+        values = [[self.laws.index(row["law"]) if row["law"] in self.laws else float("nan"),
+                   self.arms.index(row["arm"]) if row["arm"] in self.arms else float("nan"), tests.index(row["test"]),
+                   *(number(row[name]) for name in names[3:])] for row in self.rows]
+        return Table(names, units, np.array(values, dtype=float).reshape(len(self.rows), len(names)))
 
     def write_csv(self, path: str | Path) -> Path:
         """The table as CSV (written whole or not at all)."""

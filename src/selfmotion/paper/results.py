@@ -6,6 +6,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
+
+from ..result_table import Table
 from ..simulation import SimulationResult
 from ..curve import SelfMotionCurve
 from ..typing import Array
@@ -134,3 +137,28 @@ class PaperReport:
     claims: tuple[Claim, ...]
     data: dict[str, Any] = field(repr=False)
     elapsed: float = 0.0
+
+    @property
+    def schemes(self) -> tuple[str, ...]:
+        """The simulated schemes, in order of first run (``scheme_index`` of :meth:`table`)."""
+        return tuple(dict.fromkeys(outcome.scheme for outcome in self.simulations))
+
+    def summary(self) -> dict[str, Any]:
+        """The content of ``report.json`` (:attr:`data`; its units are those of the records), with ``schemes``."""
+        return {**self.data, "schemes": list(self.schemes)}
+
+    def table(self) -> Table:
+        """One row per simulated run (:attr:`simulations`): ``figure`` (6: from E, 7: from F), ``direction``
+        (+1/-1), ``scheme_index`` (into :attr:`schemes`), ``completed`` (0/1), the times (s), speeds (rad/s),
+        torques (N m), ``max_task_error`` (m) and the speed law's ``speed_law_final_speed`` (rad/s; NaN if none)."""
+        names = ("duration", "final_time", "initial_speed", "final_speed", "peak_speed", "peak_speed_time",
+                 "initial_torque", "final_torque", "peak_torque", "peak_torque_time", "min_torque", "divergence_time",
+                 "max_task_error", "speed_law_final_speed")
+        units = ("s", "s", "rad/s", "rad/s", "rad/s", "s", "N m", "N m", "N m", "s", "N m", "s", "m", "rad/s")
+        schemes = self.schemes
+        rows = [[6.0 if outcome.point == "E" else 7.0, 1.0 if outcome.direction == "+" else -1.0,
+                 float(schemes.index(outcome.scheme)), float(outcome.status == "completed"),
+                 *(float("nan") if getattr(outcome, name) is None else float(getattr(outcome, name)) for name in names)]
+                for outcome in self.simulations]
+        columns = ("figure", "direction", "scheme_index", "completed") + names
+        return Table(columns, ("1", "1", "1", "1") + units, np.array(rows, dtype=float).reshape(len(rows), len(columns)))
