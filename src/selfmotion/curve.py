@@ -25,7 +25,7 @@ from .continuation import TracingCheck
 from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from .pointwise import KineticsBatch, kinetics
-from .result_table import Table
+from .result_table import Table, fields_summary, record_table
 from .robots.base import Arm
 from .typing import Array
 from .curve_summary import curve_summary, unstable_fraction, curve_table, limit_crossings
@@ -49,6 +49,14 @@ class SingularPoint:
     q: Array
     singularity: float
 
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``arc_length`` (rad), ``q_i`` (rad), ``singularity`` (1)."""
+        return record_table(self, {"arc_length": "rad", "q": "rad", "singularity": "1"})
+
 
 @dataclass(frozen=True)
 class Landmark:
@@ -69,6 +77,15 @@ class Landmark:
     arc_length: float
     q: Array
     value: float
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``arc_length`` (rad), ``q_i`` (rad), ``value`` (1/rad for extremes, 1/rad^2 for E/F points)."""
+        return record_table(self, {"arc_length": "rad", "q": "rad",
+                                   "value": "1/rad" if self.kind.startswith("curvature") else "1/rad^2"})
 
 
 @dataclass(frozen=True)

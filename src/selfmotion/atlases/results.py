@@ -20,7 +20,7 @@ from ..continuation import TraceOptions
 from .._version import __version__
 from ..errors import InvalidInputError, MissingDependencyError
 from ..io import OutputError, to_jsonable, write_bytes, write_csv, write_json
-from ..result_table import Table
+from ..result_table import Table, fields_summary, record_table
 from ..typing import Array
 from .layout import MANIFEST_NAME, METADATA_KEY, file_digest
 from .lock import locked_folder
@@ -133,6 +133,14 @@ class TargetResult:
     max_speed_median: float = math.nan
     loop_integral_min: float = math.nan
     loop_integral_max: float = math.nan
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row of the numeric fields (the atlas's columns, :data:`COLUMN_UNITS`; ``closed`` 0/1)."""
+        return record_table(self, {name: COLUMN_UNITS[name] for name in RESULT_COLUMNS if name not in STRING_COLUMNS})
 
 
 RESULT_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(TargetResult))

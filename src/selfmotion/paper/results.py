@@ -8,7 +8,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..result_table import Table
+from ..result_table import Table, fields_summary, record_table
 from ..simulation import SimulationResult
 from ..curve import SelfMotionCurve
 from ..typing import Array
@@ -41,6 +41,21 @@ class ChosenPoint:
     scores: dict[str, float | None]
     duration: float
     predicted_divergence: dict[str, float | None]
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``target_x`` (m), ``arc_length`` (rad), ``q_i`` (rad), ``duration`` (s)."""
+        return record_table(self, {"target_x": "m", "arc_length": "rad", "q": "rad", "duration": "s"})
+
+
+#: The numeric fields of :class:`SimulationOutcome` and their units.
+OUTCOME_UNITS = {"duration": "s", "final_time": "s", "initial_speed": "rad/s", "final_speed": "rad/s",
+                 "peak_speed": "rad/s", "peak_speed_time": "s", "initial_torque": "N m", "final_torque": "N m",
+                 "peak_torque": "N m", "peak_torque_time": "s", "min_torque": "N m", "divergence_time": "s",
+                 "max_task_error": "m", "speed_law_final_speed": "rad/s"}
 
 
 @dataclass(frozen=True)
@@ -86,6 +101,14 @@ class SimulationOutcome:
     divergence_time: float | None
     max_task_error: float
     speed_law_final_speed: float | None
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row of the numbers: times (s), speeds (rad/s), torques (N m), ``max_task_error`` (m); NaN for None."""
+        return record_table(self, OUTCOME_UNITS)
 
 
 @dataclass(frozen=True)
@@ -151,10 +174,7 @@ class PaperReport:
         """One row per simulated run (:attr:`simulations`): ``figure`` (6: from E, 7: from F), ``direction``
         (+1/-1), ``scheme_index`` (into :attr:`schemes`), ``completed`` (0/1), the times (s), speeds (rad/s),
         torques (N m), ``max_task_error`` (m) and the speed law's ``speed_law_final_speed`` (rad/s; NaN if none)."""
-        names = ("duration", "final_time", "initial_speed", "final_speed", "peak_speed", "peak_speed_time",
-                 "initial_torque", "final_torque", "peak_torque", "peak_torque_time", "min_torque", "divergence_time",
-                 "max_task_error", "speed_law_final_speed")
-        units = ("s", "s", "rad/s", "rad/s", "rad/s", "s", "N m", "N m", "N m", "s", "N m", "s", "m", "rad/s")
+        names, units = tuple(OUTCOME_UNITS), tuple(OUTCOME_UNITS.values())
         schemes = self.schemes
         rows = [[6.0 if outcome.point == "E" else 7.0, 1.0 if outcome.direction == "+" else -1.0,
                  float(schemes.index(outcome.scheme)), float(outcome.status == "completed"),
