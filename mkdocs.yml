@@ -73,6 +73,7 @@ markdown_extensions:
 
 hooks:
   - docs/hooks/cli_help.py
+  - docs/hooks/figures.py   # draws the pages' figures (none is committed)
 
 plugins:
   - search

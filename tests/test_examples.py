@@ -1,27 +1,127 @@
-"""Every script in examples/ runs and says what it promises."""
+"""Every script in examples/ runs and does what its docstring promises: the files it writes are there and
+readable, and the numbers it prints are in the ranges the docstring (or the paper) states."""
 
+import re
 import runpy
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("*.py"))
+PNG = b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.stem)
-def test_example_runs(script, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(sys, "argv", [str(script), str(tmp_path)])
-    runpy.run_path(str(script), run_name="__main__")
+def _run(name: str, folder: Path, capsys, monkeypatch) -> tuple[str, dict]:
+    script = next(p for p in EXAMPLES if p.stem == name)
+    monkeypatch.setattr(sys, "argv", [str(script), str(folder)])
+    namespace = runpy.run_path(str(script), run_name="__main__")
     out = capsys.readouterr().out
-    assert out.strip(), "an example prints what it found"
     assert "nan" not in out.lower().split()
+    return out, namespace
+
+
+def _png(path: Path) -> None:
+    assert path.read_bytes()[:8] == PNG, f"{path.name} is not a PNG"
+    assert path.stat().st_size > 5000, f"{path.name} is nearly empty"
+
+
+def _numbers(pattern: str, text: str) -> list[tuple[float, ...]]:
+    found = [tuple(float(v) for v in match) if isinstance(match, tuple) else (float(match),)
+             for match in re.findall(pattern, text)]
+    assert found, f"no line matches {pattern!r} in:\n{text}"
+    return found
+
+
+def test_every_example_has_a_check_here():
+    checked = {name[len("test_"):] for name in globals() if name.startswith("test_") and name != "test_every_example_has_a_check_here"}
+    assert {p.stem for p in EXAMPLES} <= checked, "add a test_<example> that checks what the new example promises"
 
 
 @pytest.mark.slow
-def test_fig4_example_writes_its_figure(tmp_path, monkeypatch, capsys):
-    script = next(p for p in EXAMPLES if p.stem == "reproduce_fig4")
-    monkeypatch.setattr(sys, "argv", [str(script), str(tmp_path)])
-    runpy.run_path(str(script), run_name="__main__")
-    assert (tmp_path / "fig4.png").read_bytes()[:4] == b"\x89PNG"
+def test_compare_schemes(tmp_path, capsys, monkeypatch):
+    out, _ = _run("compare_schemes", tmp_path, capsys, monkeypatch)
+    lines = {(direction, scheme): line for direction, block in re.findall(r"moving ([+-]) at 1 rad/s\n((?:  .*\n)+)", out)
+             for line in block.splitlines() for scheme in [line.split()[0]]}
+    for direction in "+-":
+        # F is a ridge: torque minimization speeds the self-motion up leaving it either way (the paper's Fig. 7)
+        torque_min = lines[(direction, "torque-min")]
+        speed = float(re.search(r"speed +([-\d.]+) rad/s", torque_min).group(1))
+        assert "diverged" in torque_min or speed > 1.05, torque_min
+        # the pseudoinverse keeps |qd| (12): 1 rad/s at the end; every scheme holds the tip
+        pseudo = lines[(direction, "pseudoinverse")]
+        assert float(re.search(r"speed +([-\d.]+) rad/s", pseudo).group(1)) == pytest.approx(1.0, abs=2e-3)
+        for line in (lines[(direction, s)] for s in ("pseudoinverse", "torque-min", "stabilized", "null-space-damping")):
+            assert float(re.search(r"tip error ([-\d.e+]+)", line).group(1)) < 1e-6, line
+
+
+@pytest.mark.slow
+def test_elbow_drift(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("mujoco")
+    out, _ = _run("elbow_drift", tmp_path, capsys, monkeypatch)
+    rows = _numbers(r"MuJoCo ([\d.e+-]+) rad/s, speed law ([\d.e+-]+) rad/s", out)
+    assert len(rows) == 3
+    (none, law_none), (little, law_little), (enough, law_enough) = rows
+    # no damping: it keeps going; a little: slower; enough: it stops (well below the start's 0.1 rad/s)
+    assert none > little > enough and none > 0.05 and enough < 0.01
+    for simulated, predicted in rows:  # the speed law predicts the MuJoCo speed
+        assert predicted == pytest.approx(simulated, rel=0.1, abs=2e-3)
+    _png(tmp_path / "elbow_drift.png")
+
+
+@pytest.mark.slow
+def test_fastest_self_motion(tmp_path, capsys, monkeypatch):
+    out, namespace = _run("fastest_self_motion", tmp_path, capsys, monkeypatch)
+    for ratio in _numbers(r"largest \|value\| / limit: torque ([\d.]+)", out):
+        assert 0.99 <= ratio[0] <= 1.0 + 1e-3  # time-optimal: a limit is active, none is passed
+    for motion in (namespace["swing"], namespace["half"]):
+        assert motion.time > 0 and motion.constant_speed_time >= motion.time  # nothing beats the optimum
+        assert motion.max_task_error < 1e-6
+    _png(tmp_path / "fastest_paper.png")
+    _png(tmp_path / "fastest_panda.png")
+
+
+@pytest.mark.slow
+def test_panda_atlas(tmp_path, capsys, monkeypatch):
+    out, namespace = _run("panda_atlas", tmp_path, capsys, monkeypatch)
+    result, table = namespace["result"], namespace["table"]
+    assert len(result) == 36 and sum(result.status_counts().values()) == 36
+    ok = table["status"] == "ok"
+    assert ok.sum() >= 10, result.status_counts()  # most of the slice is reachable tool-down
+    assert np.all(table["max_speed"][ok] > 0) and np.all(table["max_speed"][ok] <= table["max_speed_median"][ok])
+    assert f"map written to {tmp_path / 'panda_atlas.png'}" in out
+    _png(tmp_path / "panda_atlas.png")
+
+
+@pytest.mark.slow
+def test_panda_self_motion(tmp_path, capsys, monkeypatch):
+    out, namespace = _run("panda_self_motion", tmp_path, capsys, monkeypatch)
+    k = namespace["k"]
+    assert "n = 7, task m = 6, redundancy r = 1" in out
+    assert f"slows travel along '{k.slowed_direction}'" in out and k.slowed_direction in "+-"
+    speeds = k.max_speed
+    assert 0 < speeds.overall == min(speeds.torque, speeds.velocity)  # "the smaller of the two"
+
+
+@pytest.mark.slow
+def test_planar4_redundancy_two(tmp_path, capsys, monkeypatch):
+    out, namespace = _run("planar4_redundancy_two", tmp_path, capsys, monkeypatch)
+    worst, rates, run = namespace["worst"], namespace["rates"], namespace["run"]
+    assert "n = 4, m = 2, r = 2" in out
+    # the dense check finds the optimizer's maximum, and the odd form its mirror: min = -max
+    assert rates.max() == pytest.approx(worst.rate, rel=1e-4, abs=1e-6)
+    assert rates.min() == pytest.approx(-worst.rate, rel=1e-4, abs=1e-6)
+    assert worst.rate > 0 and run.speed[-1] > run.speed[0]  # torque minimization speeds it up along a*
+
+
+@pytest.mark.slow
+def test_reproduce_fig4(tmp_path, capsys, monkeypatch):
+    out, namespace = _run("reproduce_fig4", tmp_path, capsys, monkeypatch)
+    curve, torque, inertial = namespace["curve"], namespace["torque"], namespace["inertial"]
+    assert "closed: True" in out and curve.max_task_error < 1e-9
+    assert [mark.label for mark in curve.curvature_extrema[:4]] == ["A", "B", "C", "D"]  # the paper's A..D
+    low, high = _numbers(r"torque at 1 rad/s: ([\d.]+) \.\. ([\d.]+) N m", out)[0]
+    assert 0 < low < high and high < inertial.max()  # "Coriolis terms partly cancel it"
+    assert high == pytest.approx(torque.max(), abs=1e-3)
+    _png(tmp_path / "fig4.png")

@@ -150,7 +150,7 @@ class BenchResult:
                 "statistics": statistics}
 
     def table(self) -> Table:
-        """The numeric columns, one row per row of :attr:`rows`: ``law_index``/``arm_index``/``test_index`` (into
+        """The numeric columns, one row per row of ``rows``: ``law_index``/``arm_index``/``test_index`` (into
         ``laws``, ``arms``, :attr:`tests`), ``pose``, ``predicted`` and ``simulated`` (the test's own unit,
         docs/benchmarks.md), ``relative_error`` (1), ``met`` (0/1, NaN: not judged), ``control_rate`` (Hz),
         ``sim_seconds``/``predict_seconds`` (s), ``seed``. The full table with the text columns: :meth:`write_csv`."""

@@ -167,11 +167,11 @@ class PaperReport:
         return tuple(dict.fromkeys(outcome.scheme for outcome in self.simulations))
 
     def summary(self) -> dict[str, Any]:
-        """The content of ``report.json`` (:attr:`data`; its units are those of the records), with ``schemes``."""
+        """The content of ``report.json`` (``data``; its units are those of the records), with ``schemes``."""
         return {**self.data, "schemes": list(self.schemes)}
 
     def table(self) -> Table:
-        """One row per simulated run (:attr:`simulations`): ``figure`` (6: from E, 7: from F), ``direction``
+        """One row per simulated run (``simulations``): ``figure`` (6: from E, 7: from F), ``direction``
         (+1/-1), ``scheme_index`` (into :attr:`schemes`), ``completed`` (0/1), the times (s), speeds (rad/s),
         torques (N m), ``max_task_error`` (m) and the speed law's ``speed_law_final_speed`` (rad/s; NaN if none)."""
         names, units = tuple(OUTCOME_UNITS), tuple(OUTCOME_UNITS.values())
