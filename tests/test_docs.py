@@ -241,8 +241,10 @@ ELBOW_SCRIPT = DOCS / "scripts" / "elbow_drift.py"
 
 @pytest.mark.slow
 def test_elbow_drift_page_states_what_its_script_prints() -> None:
-    """docs/elbow-drift.md: its three tables are what docs/scripts/elbow_drift.py prints (MuJoCo and built-in)."""
-    run = subprocess.run([sys.executable, str(ELBOW_SCRIPT)], cwd=ROOT, capture_output=True, text=True, timeout=1200)
+    """docs/elbow-drift.md: its panda, sources and paper tables are what docs/scripts/elbow_drift.py prints (MuJoCo
+    and built-in). The presets table (ten 5 s Panda runs in MuJoCo, the most of the script's time) is not run here."""
+    run = subprocess.run([sys.executable, str(ELBOW_SCRIPT), "--only", "panda,sources,paper"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=1200)
     assert run.returncode == 0, run.stderr
     printed_tables = [[line for line in block.splitlines() if line.startswith("|")]
                       for block in run.stdout.strip().split("\n\n")]

@@ -16,7 +16,7 @@ Table 2: the paper's arm under torque minimization from the E and F points of
 the x = 2 m curve that Figs. 6 and 7 use (``selfmotion.paper``), 1 rad/s either
 way, in both engines (MuJoCo with task feedback Kp = 100 1/s^2, Kd = 20 1/s).
 
-Run: python docs/scripts/elbow_drift.py   (prints the Markdown tables of the page)
+Run: python docs/scripts/elbow_drift.py [--only panda,sources,paper,presets]   (prints the page's Markdown tables)
 """
 
 from __future__ import annotations
@@ -143,11 +143,22 @@ def paper_table() -> list[str]:
     return rows
 
 
+#: The page's tables by name (the names of its ``<!-- elbow-drift-NAME:start -->`` markers), in print order.
+TABLES = {"panda": panda_table, "sources": sources_table, "paper": paper_table, "presets": presets_table}
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Print the Markdown tables of docs/elbow-drift.md.")
+    parser.add_argument("--only", default=",".join(TABLES),
+                        help=f"comma-separated tables to print, in this order (default all: {','.join(TABLES)})")
+    names = parser.parse_args(argv).only.split(",")
+    unknown = [name for name in names if name not in TABLES]
+    if unknown:
+        parser.error(f"unknown table(s) {', '.join(unknown)}; choose from {', '.join(TABLES)}")
+    print("\n\n".join("\n".join(TABLES[name]()) for name in names))
+
+
 if __name__ == "__main__":
-    print("\n".join(panda_table()))
-    print()
-    print("\n".join(sources_table()))
-    print()
-    print("\n".join(paper_table()))
-    print()
-    print("\n".join(presets_table()))  # last: the page's tables in the order tests/test_docs.py reads them
+    main()
