@@ -44,16 +44,18 @@ def test_compare_schemes(tmp_path, capsys, monkeypatch):
     out, _ = _run("compare_schemes", tmp_path, capsys, monkeypatch)
     lines = {(direction, scheme): line for direction, block in re.findall(r"moving ([+-]) at 1 rad/s\n((?:  .*\n)+)", out)
              for line in block.splitlines() for scheme in [line.split()[0]]}
+    def final_speed(direction: str, scheme: str) -> float:
+        return float(re.search(r"speed +([-\d.]+) rad/s", lines[(direction, scheme)]).group(1))
+
+    # from F torque minimization diverges one way (README, the paper's Fig. 7): faster than the start's 1 rad/s
+    assert max(final_speed(d, "torque-min") for d in "+-") > 1.05
     for direction in "+-":
-        # F is a ridge: torque minimization speeds the self-motion up leaving it either way (the paper's Fig. 7)
-        torque_min = lines[(direction, "torque-min")]
-        speed = float(re.search(r"speed +([-\d.]+) rad/s", torque_min).group(1))
-        assert "diverged" in torque_min or speed > 1.05, torque_min
-        # the pseudoinverse keeps |qd| (12): 1 rad/s at the end; every scheme holds the tip
-        pseudo = lines[(direction, "pseudoinverse")]
-        assert float(re.search(r"speed +([-\d.]+) rad/s", pseudo).group(1)) == pytest.approx(1.0, abs=2e-3)
-        for line in (lines[(direction, s)] for s in ("pseudoinverse", "torque-min", "stabilized", "null-space-damping")):
-            assert float(re.search(r"tip error ([-\d.e+]+)", line).group(1)) < 1e-6, line
+        assert final_speed(direction, "pseudoinverse") == pytest.approx(1.0, abs=2e-3)  # it keeps |qd| (12)
+        assert final_speed(direction, "stabilized") <= 1.0  # the paper's fix never speeds it up
+        assert final_speed(direction, "null-space-damping") < 0.1  # damped out in 4 s
+        for scheme in ("pseudoinverse", "torque-min", "stabilized", "null-space-damping"):
+            line = lines[(direction, scheme)]
+            assert float(re.search(r"tip error ([-\d.e+]+)", line).group(1)) < 1e-6, line  # the tip held
 
 
 @pytest.mark.slow
@@ -112,7 +114,9 @@ def test_planar4_redundancy_two(tmp_path, capsys, monkeypatch):
     # the dense check finds the optimizer's maximum, and the odd form its mirror: min = -max
     assert rates.max() == pytest.approx(worst.rate, rel=1e-4, abs=1e-6)
     assert rates.min() == pytest.approx(-worst.rate, rel=1e-4, abs=1e-6)
-    assert worst.rate > 0 and run.speed[-1] > run.speed[0]  # torque minimization speeds it up along a*
+    # along a* torque minimization speeds the self-motion up at d|s|/dt = rate s^2 (s = 1 rad/s at the start)
+    dt = run.t[1] - run.t[0]
+    assert worst.rate > 0 and (run.speed[1] - run.speed[0]) / dt == pytest.approx(worst.rate, rel=2e-2)
 
 
 @pytest.mark.slow
