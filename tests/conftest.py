@@ -22,6 +22,15 @@ settings.register_profile("ci", parent=settings.get_profile("selfmotion"), deran
 settings.load_profile(os.environ.get("SELFMOTION_HYPOTHESIS_PROFILE", "selfmotion"))
 
 
+@pytest.hookimpl(tryfirst=True)  # before -m "not slow" deselects
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Every browser test is slow: a headless Chromium page takes 3-35 s (measured: about a third of the quick
+    check's time before they were marked), so ``-m "not slow"`` leaves them out."""
+    for item in items:
+        if "chromium" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)
+
+
 @pytest.fixture(scope="session")
 def arm():
     return paper_arm()

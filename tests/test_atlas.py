@@ -280,6 +280,7 @@ def test_panda_pose_atlas():
     assert result.columns[1:7] == ("x", "y", "z", "roll", "pitch", "yaw")
 
 
+@pytest.mark.slow
 def test_cli_writes_table_and_map(tmp_path, capsys):
     from selfmotion.cli import main
 

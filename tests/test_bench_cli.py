@@ -11,6 +11,7 @@ from selfmotion.bench.metrics import TESTS
 from selfmotion.cli import main
 
 
+@pytest.mark.slow
 def test_bench_smoke_from_the_command_line(tmp_path, capsys):
     assert main(["bench", "--smoke", "--out", str(tmp_path), "--workers", "2", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)

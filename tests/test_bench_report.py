@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from selfmotion.bench.report import html_page, summary_markdown, targets, write_report
 from selfmotion.bench.results import BenchResult, versions
@@ -45,6 +46,7 @@ def test_targets_missed_say_which_runs():
     assert "1 runs outside" in reasons["final equilibrium predicted in >= 98 % of runs"]
 
 
+@pytest.mark.slow
 def test_summary_figures_and_page(tmp_path):
     result = _result(0.05, 0.2, 9)
     write_report(result, tmp_path, parquet=False)

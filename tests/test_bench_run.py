@@ -21,6 +21,7 @@ SMALL = dict(laws=("isaaclab-osc",), arms=("panda",), poses=3, options=SMOKE_OPT
              progress=False)
 
 
+@pytest.mark.slow
 def test_a_finished_run_is_read_back_whole(tmp_path):
     # (the smoke bench itself, 2 laws x 2 arms x 2 poses, runs in tests/test_bench_cli.py through `--smoke`)
     result = nullspace_bench(out=tmp_path, **{**SMALL, "poses": 2})
@@ -33,6 +34,7 @@ def test_a_finished_run_is_read_back_whole(tmp_path):
     assert json.dumps(again.rows) == json.dumps(result.rows)
 
 
+@pytest.mark.slow
 def test_a_killed_run_resumes_where_it_stopped(tmp_path):
     src = str(Path(selfmotion.__file__).resolve().parents[1])
     code = ("from selfmotion.bench import SMOKE_OPTIONS, nullspace_bench\n"
@@ -61,6 +63,7 @@ def test_a_killed_run_resumes_where_it_stopped(tmp_path):
     assert [r["simulated"] for r in result.rows[:len(TESTS)]] == [r["simulated"] for r in rows]
 
 
+@pytest.mark.slow
 def test_another_seed_recomputes(tmp_path):
     first = nullspace_bench(out=tmp_path, **{**SMALL, "poses": 1})
     other = nullspace_bench(out=tmp_path, seed=1, **{**SMALL, "poses": 1})
@@ -76,6 +79,7 @@ def test_bad_input_is_refused(kwargs, message):
         nullspace_bench(**{"laws": ("isaaclab-osc",), "arms": ("panda",), "poses": 1, **kwargs})
 
 
+@pytest.mark.slow
 def test_a_changed_test_definition_recomputes(tmp_path, monkeypatch):
     from selfmotion.bench import run as run_module
 

@@ -40,6 +40,7 @@ def test_json_run(capsys):
     assert np.dot(data["qd0"], u) > 0
 
 
+@pytest.mark.slow
 def test_direction_minus_reverses_the_start(capsys):
     plus = run_json(capsys, *START, "--direction", "+", "--duration", "0.1", "--samples", "3")
     minus = run_json(capsys, *START, "--direction", "-", "--duration", "0.1", "--samples", "3")
@@ -69,6 +70,7 @@ def test_diverged_run_writes_partial_outputs_and_exits_0(capsys, tmp_path):
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_compare_overlays_the_default_schemes(capsys, tmp_path):
     figure = tmp_path / "compare.png"
     data = run_json(capsys, *START, "--duration", "1", "--samples", "21", "--compare", "--plot", str(figure),
@@ -84,6 +86,7 @@ def test_compare_overlays_the_default_schemes(capsys, tmp_path):
         assert (tmp_path / f"series-{name}.csv").exists()
 
 
+@pytest.mark.slow
 def test_compare_chosen_schemes_with_damping(capsys):
     data = run_json(capsys, *START, "--duration", "1", "--samples", "11", "--compare", "pseudoinverse",
                     "null-space-damping", "--damping", "4")
@@ -128,6 +131,7 @@ def test_help_says_what_units_and_example(capsys):
     assert "rad/s" in text and "N m" in text and "Example: selfmotion simulate" in text
 
 
+@pytest.mark.slow
 def test_plot_is_the_plotting_modules_comparison_figure(capsys, tmp_path, monkeypatch):
     import selfmotion.plotting.simulation as plotting
 
@@ -148,6 +152,7 @@ def test_plot_is_the_plotting_modules_comparison_figure(capsys, tmp_path, monkey
 
 
 # -- engines, torque controllers and the speed law (issue 10) ------------------------
+@pytest.mark.slow
 def test_mujoco_engine_json_has_the_same_keys_plus_engine(capsys):
     builtin = run_json(capsys, *START, "--scheme", "torque-min", "--duration", "0.5", "--samples", "11",
                        "--feedback", "100", "20")
@@ -161,6 +166,7 @@ def test_mujoco_engine_json_has_the_same_keys_plus_engine(capsys):
         assert data["speed_law_final_speed"] == pytest.approx(data["final"]["speed"], rel=2e-3)
 
 
+@pytest.mark.slow
 def test_torque_controller_flags(capsys):
     data = run_json(capsys, *START, "--scheme", "cartesian-impedance", "--stiffness", "20000", "--nullspace-damping",
                     "2", "--duration", "0.5", "--samples", "11")
@@ -335,6 +341,7 @@ def test_long_mujoco_runs_are_refused_before_anything_runs(capsys, monkeypatch, 
     assert message in err and len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_the_mujoco_budget_is_lifted_by_allow_long(capsys, monkeypatch):
     import selfmotion.cli.simulate as command
 
@@ -345,6 +352,7 @@ def test_the_mujoco_budget_is_lifted_by_allow_long(capsys, monkeypatch):
     assert run_json(capsys, *argv, "--allow-long")["evaluations"] == 101
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_the_mujoco_engine_writes_the_partial_series_and_exits_130(capsys, tmp_path, monkeypatch):
     import mujoco
 

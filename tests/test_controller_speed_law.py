@@ -91,6 +91,7 @@ def test_gravity_compensation_alone_conserves_kinetic_energy(panda, panda_curve,
     np.testing.assert_allclose(kinetic, kinetic[0], rtol=1e-4)
 
 
+@pytest.mark.slow
 def test_blow_up_time_matches_the_builtin_divergence(paper_curve):
     unstable = choose_unstable_point(paper_curve, 1.0, PaperSettings())
     law = speed_law_coefficients(ARM, paper_curve, "torque-min")
@@ -107,6 +108,7 @@ def _relative_error_where_tip_is_still(prediction, run):
     return float(np.max(np.abs(np.abs(prediction.speed[ok]) - run.speed[ok]) / run.speed[ok]))
 
 
+@pytest.mark.slow
 def test_prediction_matches_builtin_panda_impedance(panda, panda_curve):
     """Franka's gains, a little null-space damping, 0.1 rad/s: within 1 % where the tip error is < 1e-4 m."""
     options = {"nullspace_damping": 0.02}
@@ -167,6 +169,7 @@ def test_the_hold_term_predicts_the_sampled_loop_with_gravity(panda, panda_curve
     assert abs(predict_speed(continuous, 0.0, 0.1, 3.0).final_speed / run.speed[-1] - 1) > 0.02
 
 
+@pytest.mark.slow
 def test_the_hold_term_vanishes_without_a_torque_at_rest(paper_curve):
     """The paper's arm has no gravity: torque minimization needs no torque at rest, so the hold adds nothing."""
     held = speed_law_coefficients(ARM, paper_curve, "torque-min", control_period=1e-3)
@@ -216,6 +219,7 @@ def test_stabilized_with_gravity_is_not_quadratic_so_it_has_no_law(gravity_law, 
         assert verdict.final_speed is None and "not quadratic in the speed" in verdict.reason
 
 
+@pytest.mark.slow
 def test_a_run_whose_tip_drifted_gets_no_law():
     from selfmotion.controller_speed_law import final_speed_prediction, predicted_final_speed
 

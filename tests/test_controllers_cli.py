@@ -74,6 +74,7 @@ def test_the_mujoco_engine_runs_franka_ros_with_its_per_cycle_options():
     assert runs[0].max_task_error > 2 * runs[1].max_task_error
 
 
+@pytest.mark.slow
 def test_the_speed_law_of_every_preset_along_the_panda_curve():
     panda = sm.load("panda")
     curve = sm.trace(panda, np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]))

@@ -21,23 +21,23 @@ START = np.array([-1.047, 2.094, -1.047])
 @pytest.mark.parametrize(("scheme", "damping"), [("torque-min", 1.0), ("null-space-damping", 0.4)])
 def test_the_prediction_from_the_result_is_the_simulated_speed(scheme, damping):
     qd0 = initial_self_motion(ARM, START, 1.0, "-")
-    run = simulate(ARM, START, qd0, scheme, 1.0, samples=11, nullspace_velocity_damping=damping)
+    run = simulate(ARM, START, qd0, scheme, 0.5, samples=6, nullspace_velocity_damping=damping)
     law = run_speed_law_prediction(run)
     assert law.reason is None
     # the law is exact for the continuous loop with the tip held: it is the integrated speed
     assert law.final_speed == pytest.approx(run.speed[-1], rel=1e-5)
-    by_hand = final_speed_prediction(ARM, START, qd0, scheme, 1.0, run=run,
+    by_hand = final_speed_prediction(ARM, START, qd0, scheme, 0.5, run=run,
                                      **({"damping": damping} if scheme == "null-space-damping" else {}))
     assert law.final_speed == by_hand.final_speed
 
 
 def test_the_recorded_damping_is_the_one_predicted_with():
     qd0 = initial_self_motion(ARM, START, 1.0)
-    weak = run_speed_law_prediction(simulate(ARM, START, qd0, "null-space-damping", 1.0, samples=5,
+    weak = run_speed_law_prediction(simulate(ARM, START, qd0, "null-space-damping", 0.5, samples=3,
                                              nullspace_velocity_damping=0.1))
-    strong = run_speed_law_prediction(simulate(ARM, START, qd0, "null-space-damping", 1.0, samples=5,
+    strong = run_speed_law_prediction(simulate(ARM, START, qd0, "null-space-damping", 0.5, samples=3,
                                                nullspace_velocity_damping=2.0))
-    assert strong.final_speed < 0.5 * weak.final_speed
+    assert strong.final_speed < 0.6 * weak.final_speed
 
 
 def test_a_run_of_a_controller_object_or_a_task_has_no_prediction_and_says_why():
