@@ -62,6 +62,8 @@ def test_a_controller_object_refuses_options_given_beside_it():
         simulate(ARM, START, qd0, built, 0.1, nullspace_stiffness=1.0)
     with pytest.raises(InvalidInputError, match="feedback_gains given with a controller object"):
         simulate(ARM, START, qd0, controller(ARM, "torque-min"), 0.1, feedback_gains=(1.0, 1.0))
+    with pytest.raises(InvalidInputError, match="nullspace_velocity_damping given with a controller object"):
+        simulate(ARM, START, qd0, controller(ARM, "null-space-damping"), 0.1, nullspace_velocity_damping=0.3)
     with pytest.raises(InvalidInputError, match="built for another arm"):
         simulate(ARM, START, qd0, controller(paper_arm(), "torque-min"), 0.1)
     with pytest.raises(InvalidInputError, match="a controller object"):

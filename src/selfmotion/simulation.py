@@ -221,8 +221,12 @@ def simulate(
         check_simulable()
     given = None if isinstance(scheme, str) else given_controller(arm, scheme, task, feedback_gains, controller_options)
     name = scheme if isinstance(scheme, str) else scheme.name
-    if given is not None and name == "null-space-damping":
-        nullspace_velocity_damping = float(getattr(given, "damping", nullspace_velocity_damping))
+    if given is not None:  # its damping is its own (a value given here too would be ignored: refused instead)
+        if nullspace_velocity_damping != 1.0:
+            raise InvalidInputError("nullspace_velocity_damping given with a controller object: give it as "
+                                    f"selfmotion.controller(arm, {name!r}, damping=...) instead")
+        if name in PAPER_SCHEMES:  # the scheme's gain c of -c P qd (a torque controller's damping is another one)
+            nullspace_velocity_damping = float(getattr(given, "damping", nullspace_velocity_damping))
     run = Run(arm, q0, qd0, name, duration, task, feedback_gains, nullspace_velocity_damping, speed_cap,
               torque_cap, samples, progress, tolerance, controller_options, given)
     result = _RUNNERS[type(chosen)](run, chosen)
