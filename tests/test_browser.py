@@ -26,6 +26,10 @@ from selfmotion import simulate, trace, trace_all
 from selfmotion.styles import DIRECTION_COLORS
 from selfmotion.simulation import initial_self_motion
 
+# A real browser per page (3-35 s each, some fixtures chosen at run time, so the conftest's marking by the
+# chromium fixture does not see them all): the whole module is slow.
+pytestmark = pytest.mark.slow
+
 # Screen position (viewport px) of a joint-space point (deg), from Plotly's gl3d camera: the same
 # projection Plotly uses to place its hover labels (model, view, projection matrices; data scaled by dataScale).
 PROJECT = """(point) => {
