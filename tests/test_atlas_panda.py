@@ -247,6 +247,7 @@ def test_panda_atlas_on_dask_is_the_serial_table_and_resumes(panda, tmp_path):
     assert_same_table(serial, fresh)
 
 
+@pytest.mark.slow
 def test_cli_panda_atlas_with_an_orientation_file(panda, tmp_path, capsys):
     from selfmotion.cli import main
 

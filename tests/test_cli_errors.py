@@ -160,6 +160,7 @@ def test_robot_suggestions_name_each_robot_once(capsys):
     assert len(suggestions) == len(set(suggestions)) and suggestions[0] == "planar3"
 
 
+@pytest.mark.slow
 def test_a_full_disk_on_stdout_is_one_line_and_exit_2():
     if not Path("/dev/full").exists():
         pytest.skip("no /dev/full")

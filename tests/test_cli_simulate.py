@@ -48,6 +48,7 @@ def test_direction_minus_reverses_the_start(capsys):
     assert plus["scheme"] == "torque-min"  # the default scheme
 
 
+@pytest.mark.slow
 def test_diverged_run_writes_partial_outputs_and_exits_0(capsys, tmp_path):
     table, figure = tmp_path / "run.csv", tmp_path / "run.png"
     data = run_json(capsys, *UNSTABLE, "--scheme", "torque-min", "--duration", "5", "--speed-cap", "3",
@@ -205,6 +206,7 @@ def test_bad_controller_flags_exit_2(capsys, argv, message):
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path, monkeypatch):
     from selfmotion import simulation
 
@@ -232,6 +234,7 @@ def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path,
     assert not (tmp_path / "run-torque-min.csv").exists()
 
 
+@pytest.mark.slow
 def test_the_samples_budget_names_the_option_that_lifts_it(capsys, monkeypatch):
     import selfmotion.cli.simulate as command
 
@@ -276,6 +279,7 @@ def test_sigint_during_a_long_simulation_writes_the_partial_csv(tmp_path):
 
 
 # -- issue 18 item 2: runs that say what happened ------------------------------------
+@pytest.mark.slow
 def test_the_feedback_is_shown_and_a_drifting_tip_is_flagged_in_text_json_and_stderr(capsys):
     assert main(["simulate", *START, "--scheme", "pseudoinverse", "--duration", "0.1", "--samples", "3",
                  "--engine", "mujoco"]) == 0

@@ -48,6 +48,7 @@ def test_an_unknown_option_lists_that_presets_options():
         sm.controller(sm.load("panda"), "robosuite-osc", stiffness=100.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme,rate", [("robosuite-osc", 500.0), ("isaaclab-osc", 120.0)])
 def test_simulate_runs_a_preset_at_its_own_control_rate(capsys, scheme, rate):
     assert main(["simulate", *READY, "--speed", "0.1", "--scheme", scheme, "--engine", "mujoco",

@@ -124,6 +124,7 @@ def _python_blocks(page: Path) -> list[str]:
     return re.findall(r"```python\n(.*?)```", page.read_text(), re.DOTALL)
 
 
+@pytest.mark.slow
 def test_python_examples_of_the_pages_run() -> None:
     # Their asserts check what the pages say; index.md has its own test below.
     blocks = [(page.name, code) for page in sorted(DOCS.rglob("*.md")) if page.name != "index.md"

@@ -93,6 +93,7 @@ def colour_pixels(frame, colour: str, tolerance: int = 30):
     return np.max(np.abs(frame.astype(int) - rgb), axis=-1) < tolerance
 
 
+@pytest.mark.slow
 def test_planar_frames_are_redrawn_not_stacked(arm, curve, tmp_path):
     """Blitting: each frame shows the arm once (no ghosts of earlier frames), the tip on the same pixel."""
     from selfmotion.robot_view.figure import TIP_COLOR
@@ -116,6 +117,7 @@ def test_cli_trace_writes_the_gif_asked_for(tmp_path):
     assert count == 15 and set(durations) == {100} and sum(durations) == 1500
 
 
+@pytest.mark.slow
 def test_cli_simulate_writes_one_gif_per_scheme_in_simulated_time(tmp_path):
     from selfmotion.cli import main
 

@@ -18,7 +18,8 @@ ARM = paper_arm()
 START = np.array([-1.047, 2.094, -1.047])
 
 
-@pytest.mark.parametrize(("scheme", "damping"), [("torque-min", 1.0), ("null-space-damping", 0.4)])
+@pytest.mark.parametrize(("scheme", "damping"), [("torque-min", 1.0),
+                                                 pytest.param("null-space-damping", 0.4, marks=pytest.mark.slow)])
 def test_the_prediction_from_the_result_is_the_simulated_speed(scheme, damping):
     qd0 = initial_self_motion(ARM, START, 1.0, "-")
     run = simulate(ARM, START, qd0, scheme, 0.5, samples=6, nullspace_velocity_damping=damping)
