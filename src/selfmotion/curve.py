@@ -25,7 +25,7 @@ from .continuation import TracingCheck
 from .errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from .pointwise import KineticsBatch, kinetics
-from .result_table import Table, fields_summary, record_table
+from .result_table import FieldsSummary, Table, record_table
 from .robots.base import Arm
 from .typing import Array
 from .curve_summary import curve_summary, unstable_fraction, curve_table, limit_crossings
@@ -36,7 +36,7 @@ from .curve_summary import curve_summary, unstable_fraction, curve_table, limit_
 SINGULAR_EXCLUSION = 0.05
 
 @dataclass(frozen=True)
-class SingularPoint:
+class SingularPoint(FieldsSummary):
     """A singular configuration the curve passes through (rank of J drops, rho -> 0).
 
     Attributes:
@@ -49,17 +49,13 @@ class SingularPoint:
     q: Array
     singularity: float
 
-    def summary(self) -> dict[str, Any]:
-        """The fields by name (units in the Attributes)."""
-        return fields_summary(self)
-
     def table(self) -> Table:
         """One row: ``arc_length`` (rad), ``q_i`` (rad), ``singularity`` (1)."""
         return record_table(self, {"arc_length": "rad", "q": "rad", "singularity": "1"})
 
 
 @dataclass(frozen=True)
-class Landmark:
+class Landmark(FieldsSummary):
     """A marked point of a curve.
 
     Attributes:
@@ -77,10 +73,6 @@ class Landmark:
     arc_length: float
     q: Array
     value: float
-
-    def summary(self) -> dict[str, Any]:
-        """The fields by name (units in the Attributes)."""
-        return fields_summary(self)
 
     def table(self) -> Table:
         """One row: ``arc_length`` (rad), ``q_i`` (rad), ``value`` (1/rad for extremes, 1/rad^2 for E/F points)."""
@@ -400,8 +392,7 @@ class SelfMotionCurve:
         return unstable_fraction(self)
 
     def table(self) -> Table:
-        """Per-sample columns for CSV, with units: arc length, q, and every kinetics quantity (a :class:`Table`,
-        which unpacks as ``header, values``)."""
+        """Per-sample columns with units: arc length, q, every kinetics quantity (unpacks as ``header, values``)."""
         return curve_table(self)
 
     def limit_crossings(self) -> list[float]:

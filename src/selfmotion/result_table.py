@@ -31,7 +31,7 @@ from .errors import InvalidInputError
 from .io import write_csv
 from .typing import Array
 
-__all__ = ["Table", "series_columns", "fields_summary", "record_table"]
+__all__ = ["Table", "series_columns", "fields_summary", "record_table", "FieldsSummary"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -172,3 +172,12 @@ def record_table(record: Any, units: Mapping[str, str]) -> Table:
         else:
             raise InvalidInputError(f"field {name!r} of shape {array.shape} is no column of a one-row table")
     return series_columns(parts, rows=1)
+
+
+class FieldsSummary:
+    """Mixin of a result dataclass whose summary is its fields by name (:func:`fields_summary`; units in its
+    Attributes)."""
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
