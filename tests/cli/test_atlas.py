@@ -19,6 +19,7 @@ from selfmotion.robots.planar import paper_arm
 from atlases.support import CLI_FAST, FAST, TORQUE, child_pids, is_running, run_cli, wait_for
 
 
+@pytest.mark.slow
 def test_cli_writes_table_and_map(tmp_path, capsys):
     from selfmotion.cli import main
 

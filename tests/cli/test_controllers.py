@@ -48,6 +48,7 @@ def test_an_unknown_option_lists_that_presets_options():
         sm.controller(sm.load("panda"), "robosuite-osc", stiffness=100.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme,rate", [("robosuite-osc", 500.0), ("isaaclab-osc", 120.0)])
 def test_simulate_runs_a_preset_at_its_own_control_rate(capsys, scheme, rate):
     assert main(["simulate", *READY, "--speed", "0.1", "--scheme", scheme, "--engine", "mujoco",
@@ -74,6 +75,7 @@ def test_the_mujoco_engine_runs_franka_ros_with_its_per_cycle_options():
     assert runs[0].max_task_error > 2 * runs[1].max_task_error
 
 
+@pytest.mark.slow
 def test_the_speed_law_of_every_preset_along_the_panda_curve():
     panda = sm.load("panda")
     curve = sm.trace(panda, np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]))

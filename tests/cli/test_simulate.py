@@ -40,6 +40,7 @@ def test_json_run(capsys):
     assert np.dot(data["qd0"], u) > 0
 
 
+@pytest.mark.slow
 def test_direction_minus_reverses_the_start(capsys):
     plus = run_json(capsys, *START, "--direction", "+", "--duration", "0.1", "--samples", "3")
     minus = run_json(capsys, *START, "--direction", "-", "--duration", "0.1", "--samples", "3")
@@ -47,6 +48,7 @@ def test_direction_minus_reverses_the_start(capsys):
     assert plus["scheme"] == "torque-min"  # the default scheme
 
 
+@pytest.mark.slow
 def test_diverged_run_writes_partial_outputs_and_exits_0(capsys, tmp_path):
     table, figure = tmp_path / "run.csv", tmp_path / "run.png"
     data = run_json(capsys, *UNSTABLE, "--scheme", "torque-min", "--duration", "5", "--speed-cap", "3",
@@ -69,6 +71,7 @@ def test_diverged_run_writes_partial_outputs_and_exits_0(capsys, tmp_path):
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_compare_overlays_the_default_schemes(capsys, tmp_path):
     figure = tmp_path / "compare.png"
     data = run_json(capsys, *START, "--duration", "1", "--samples", "21", "--compare", "--plot", str(figure),
@@ -84,6 +87,7 @@ def test_compare_overlays_the_default_schemes(capsys, tmp_path):
         assert (tmp_path / f"series-{name}.csv").exists()
 
 
+@pytest.mark.slow
 def test_compare_chosen_schemes_with_damping(capsys):
     data = run_json(capsys, *START, "--duration", "1", "--samples", "11", "--compare", "pseudoinverse",
                     "null-space-damping", "--damping", "4")
@@ -128,6 +132,7 @@ def test_help_says_what_units_and_example(capsys):
     assert "rad/s" in text and "N m" in text and "Example: selfmotion simulate" in text
 
 
+@pytest.mark.slow
 def test_plot_is_the_plotting_modules_comparison_figure(capsys, tmp_path, monkeypatch):
     import selfmotion.plotting.simulation as plotting
 
@@ -148,6 +153,7 @@ def test_plot_is_the_plotting_modules_comparison_figure(capsys, tmp_path, monkey
 
 
 # -- engines, torque controllers and the speed law (issue 10) ------------------------
+@pytest.mark.slow
 def test_mujoco_engine_json_has_the_same_keys_plus_engine(capsys):
     builtin = run_json(capsys, *START, "--scheme", "torque-min", "--duration", "0.5", "--samples", "11",
                        "--feedback", "100", "20")
@@ -161,6 +167,7 @@ def test_mujoco_engine_json_has_the_same_keys_plus_engine(capsys):
         assert data["speed_law_final_speed"] == pytest.approx(data["final"]["speed"], rel=2e-3)
 
 
+@pytest.mark.slow
 def test_torque_controller_flags(capsys):
     data = run_json(capsys, *START, "--scheme", "cartesian-impedance", "--stiffness", "20000", "--nullspace-damping",
                     "2", "--duration", "0.5", "--samples", "11")
@@ -199,6 +206,7 @@ def test_bad_controller_flags_exit_2(capsys, argv, message):
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path, monkeypatch):
     from selfmotion.simulation import run as simulation
 
@@ -226,6 +234,7 @@ def test_ctrl_c_writes_what_was_computed_says_so_and_exits_130(capsys, tmp_path,
     assert not (tmp_path / "run-torque-min.csv").exists()
 
 
+@pytest.mark.slow
 def test_the_samples_budget_names_the_option_that_lifts_it(capsys, monkeypatch):
     import selfmotion.cli.simulate as command
 
@@ -270,6 +279,7 @@ def test_sigint_during_a_long_simulation_writes_the_partial_csv(tmp_path):
 
 
 # -- issue 18 item 2: runs that say what happened ------------------------------------
+@pytest.mark.slow
 def test_the_feedback_is_shown_and_a_drifting_tip_is_flagged_in_text_json_and_stderr(capsys):
     assert main(["simulate", *START, "--scheme", "pseudoinverse", "--duration", "0.1", "--samples", "3",
                  "--engine", "mujoco"]) == 0
@@ -335,6 +345,7 @@ def test_long_mujoco_runs_are_refused_before_anything_runs(capsys, monkeypatch, 
     assert message in err and len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_the_mujoco_budget_is_lifted_by_allow_long(capsys, monkeypatch):
     import selfmotion.cli.simulate as command
 
@@ -345,6 +356,7 @@ def test_the_mujoco_budget_is_lifted_by_allow_long(capsys, monkeypatch):
     assert run_json(capsys, *argv, "--allow-long")["evaluations"] == 101
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_the_mujoco_engine_writes_the_partial_series_and_exits_130(capsys, tmp_path, monkeypatch):
     import mujoco
 

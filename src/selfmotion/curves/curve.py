@@ -25,6 +25,7 @@ from .continuation import TracingCheck
 from ..errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from ..pointwise import KineticsBatch, kinetics
+from ..result_table import FieldsSummary, Table, record_table
 from ..robots.base import Arm
 from ..typing import Array
 from .summary import curve_summary, unstable_fraction, curve_table, limit_crossings
@@ -35,7 +36,7 @@ from .summary import curve_summary, unstable_fraction, curve_table, limit_crossi
 SINGULAR_EXCLUSION = 0.05
 
 @dataclass(frozen=True)
-class SingularPoint:
+class SingularPoint(FieldsSummary):
     """A singular configuration the curve passes through (rank of J drops, rho -> 0).
 
     Attributes:
@@ -48,9 +49,13 @@ class SingularPoint:
     q: Array
     singularity: float
 
+    def table(self) -> Table:
+        """One row: ``arc_length`` (rad), ``q_i`` (rad), ``singularity`` (1)."""
+        return record_table(self, {"arc_length": "rad", "q": "rad", "singularity": "1"})
+
 
 @dataclass(frozen=True)
-class Landmark:
+class Landmark(FieldsSummary):
     """A marked point of a curve.
 
     Attributes:
@@ -68,6 +73,11 @@ class Landmark:
     arc_length: float
     q: Array
     value: float
+
+    def table(self) -> Table:
+        """One row: ``arc_length`` (rad), ``q_i`` (rad), ``value`` (1/rad for extremes, 1/rad^2 for E/F points)."""
+        return record_table(self, {"arc_length": "rad", "q": "rad",
+                                   "value": "1/rad" if self.kind.startswith("curvature") else "1/rad^2"})
 
 
 @dataclass(frozen=True)
@@ -381,8 +391,8 @@ class SelfMotionCurve:
         """Fraction of arc length where travel along ``+u`` (resp. ``-u``) is unstable under torque minimization."""
         return unstable_fraction(self)
 
-    def table(self) -> tuple[list[str], Array]:
-        """Per-sample columns for CSV: arc length, q, and every kinetics quantity."""
+    def table(self) -> Table:
+        """Per-sample columns with units: arc length, q, every kinetics quantity (unpacks as ``header, values``)."""
         return curve_table(self)
 
     def limit_crossings(self) -> list[float]:

@@ -6,6 +6,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
+
+from ..result_table import Table, fields_summary, record_table
 from ..simulation.run import SimulationResult
 from ..curves.curve import SelfMotionCurve
 from ..typing import Array
@@ -38,6 +41,21 @@ class ChosenPoint:
     scores: dict[str, float | None]
     duration: float
     predicted_divergence: dict[str, float | None]
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row: ``target_x`` (m), ``arc_length`` (rad), ``q_i`` (rad), ``duration`` (s)."""
+        return record_table(self, {"target_x": "m", "arc_length": "rad", "q": "rad", "duration": "s"})
+
+
+#: The numeric fields of :class:`SimulationOutcome` and their units.
+OUTCOME_UNITS = {"duration": "s", "final_time": "s", "initial_speed": "rad/s", "final_speed": "rad/s",
+                 "peak_speed": "rad/s", "peak_speed_time": "s", "initial_torque": "N m", "final_torque": "N m",
+                 "peak_torque": "N m", "peak_torque_time": "s", "min_torque": "N m", "divergence_time": "s",
+                 "max_task_error": "m", "speed_law_final_speed": "rad/s"}
 
 
 @dataclass(frozen=True)
@@ -83,6 +101,14 @@ class SimulationOutcome:
     divergence_time: float | None
     max_task_error: float
     speed_law_final_speed: float | None
+
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row of the numbers: times (s), speeds (rad/s), torques (N m), ``max_task_error`` (m); NaN for None."""
+        return record_table(self, OUTCOME_UNITS)
 
 
 @dataclass(frozen=True)
@@ -134,3 +160,25 @@ class PaperReport:
     claims: tuple[Claim, ...]
     data: dict[str, Any] = field(repr=False)
     elapsed: float = 0.0
+
+    @property
+    def schemes(self) -> tuple[str, ...]:
+        """The simulated schemes, in order of first run (``scheme_index`` of :meth:`table`)."""
+        return tuple(dict.fromkeys(outcome.scheme for outcome in self.simulations))
+
+    def summary(self) -> dict[str, Any]:
+        """The content of ``report.json`` (``data``; its units are those of the records), with ``schemes``."""
+        return {**self.data, "schemes": list(self.schemes)}
+
+    def table(self) -> Table:
+        """One row per simulated run (``simulations``): ``figure`` (6: from E, 7: from F), ``direction``
+        (+1/-1), ``scheme_index`` (into :attr:`schemes`), ``completed`` (0/1), the times (s), speeds (rad/s),
+        torques (N m), ``max_task_error`` (m) and the speed law's ``speed_law_final_speed`` (rad/s; NaN if none)."""
+        names, units = tuple(OUTCOME_UNITS), tuple(OUTCOME_UNITS.values())
+        schemes = self.schemes
+        rows = [[6.0 if outcome.point == "E" else 7.0, 1.0 if outcome.direction == "+" else -1.0,
+                 float(schemes.index(outcome.scheme)), float(outcome.status == "completed"),
+                 *(float("nan") if getattr(outcome, name) is None else float(getattr(outcome, name)) for name in names)]
+                for outcome in self.simulations]
+        columns = ("figure", "direction", "scheme_index", "completed") + names
+        return Table(columns, ("1", "1", "1", "1") + units, np.array(rows, dtype=float).reshape(len(rows), len(columns)))
