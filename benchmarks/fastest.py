@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, function in cases:
         times, motion = timed(function, args.repeats)
         print(f"{name:62s} {statistics.median(times):9.4f} {min(times):8.4f} {max(times):8.4f}  "
-              f"time {motion.time:.6f} s, {motion.samples} samples")  # type: ignore[attr-defined]
+              f"time {motion.duration:.6f} s, {motion.samples} samples")  # type: ignore[attr-defined]
     return 0
 
 

@@ -19,13 +19,13 @@ import selfmotion as sm
 
 
 def report(name: str, motion: sm.FastestSelfMotion) -> None:
-    print(f"{name}: {motion.distance:.4f} rad of self-motion in {motion.time:.4f} s "
+    print(f"{name}: {motion.distance:.4f} rad of self-motion in {motion.duration:.4f} s "
           f"(peak speed {motion.speed.max():.3f} rad/s, tip error {motion.max_task_error:.1e})")
-    print(f"  best constant speed {motion.constant_speed:.4f} rad/s: {motion.cruise_time:.4f} s if it could start "
-          f"at that speed, {motion.constant_speed_time:.4f} s with the same time-optimal ramps")
-    if motion.pseudoinverse_time is not None:
+    print(f"  best constant speed {motion.constant_speed:.4f} rad/s: {motion.cruise_duration:.4f} s if it could start "
+          f"at that speed, {motion.constant_speed_duration:.4f} s with the same time-optimal ramps")
+    if motion.pseudoinverse_duration is not None:
         print(f"  pseudoinverse at the velocity limits alone: {motion.pseudoinverse_speed:.4f} rad/s, "
-              f"{motion.pseudoinverse_time:.4f} s, needing {motion.pseudoinverse_torque_ratio:.3f} x the torque limit")
+              f"{motion.pseudoinverse_duration:.4f} s, needing {motion.pseudoinverse_torque_ratio:.3f} x the torque limit")
     ratios = [f"torque {motion.max_torque_ratio:.6f}"]
     if motion.max_velocity_ratio is not None:
         ratios.append(f"velocity {motion.max_velocity_ratio:.6f}")

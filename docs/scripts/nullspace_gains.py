@@ -158,7 +158,7 @@ def checks_table() -> list[str]:
     for start in (1.2, 0.8):
         target = mode.mode_at(start)
         result = run(panda, curve.configuration_at(start), preset(panda, star, "operational-space", **gains), 2.5)
-        end = float(curve.wrap_arc(start + result.arc_length[-1]))
+        end = float(curve.wrap_arc_length(start + result.arc_length[-1]))
         rows.append(f"| start at sigma = {start} (nearest equilibrium: the maximum at 1) | ends at the minimum"
                     f" {target.equilibrium.arc_length:.4f} of its basin | ends at {end:.4f} |")
     ready = dict(nullspace_stiffness=20.0, nullspace_damping=2.5, posture=READY, **STIFF_TASK)
@@ -190,7 +190,7 @@ def checks_table() -> list[str]:
         seen = (f"joint {joint + 1} {'passes' if crossed else 'stays inside'} its limit"
                 + ("" if crossed else f", moves {result.arc_length[-1]:.5f} rad"))
         rows.append(f"| {bias[j]:.3g} N m on joint {j + 1}, {factor} x the margin's capacity"
-                    f" ({margin.arc:.3f} rad of arc to joint {joint + 1}'s limit) | {said} | {seen} |")
+                    f" ({margin.distance:.3f} rad of arc to joint {joint + 1}'s limit) | {said} | {seen} |")
     for robot, q, law, task in (("panda", READY, "operational-space", {}), ("panda", READY, "cartesian-impedance", {}),
                                 ("baxter", BAXTER, "operational-space", STIFF_TASK)):
         arm = sm.load(robot)
@@ -230,7 +230,7 @@ def isaac_table() -> list[str]:
     centre = 0.5 * (panda.limits.lower + panda.limits.upper)
     task = dict(stiffness=500.0, task_damping=2.0 * np.sqrt(500.0))
     first = nullspace_mode(panda, ISAAC, "operational-space", nullspace_stiffness=1.0, posture=centre, **task)
-    near = min(first.modes, key=lambda m: m.margin_minus.arc).equilibrium
+    near = min(first.modes, key=lambda m: m.margin_minus.distance).equilibrium
     curve = sm.trace(panda, near.q)  # traced from that equilibrium: it is the start's
     bias = np.zeros(7)
     bias[0] = -0.2
@@ -240,7 +240,7 @@ def isaac_table() -> list[str]:
     start = advice.mode.start_mode
     rows = [f"Posture q_n = the joint-range centres (off the curve), tip held at its pose at q ="
             f" {np.round(ISAAC, 3).tolist()}; the equilibrium q* = {np.round(near.q, 3).tolist()} is"
-            f" {start.margin_minus.arc:.3f} rad of arc from joint {start.margin_minus.joint + 1}'s limit. A -0.2 N m"
+            f" {start.margin_minus.distance:.3f} rad of arc from joint {start.margin_minus.joint + 1}'s limit. A -0.2 N m"
             " bias on joint 1 (friction, a cable, a model error); operational-space control, task stiffness 500"
             f" 1/s^2, D_n for zeta = 0.7. The linear rule `K_n >= |u^T tau_d| / (k1 margin)` asks K_n >= {needed:.3g}"
             " N m/rad.", "", "| K_n (N m/rad) | D_n (N m s/rad) | predicted | MuJoCo, 6 s | max tip error (mm) |",

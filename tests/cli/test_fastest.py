@@ -41,7 +41,7 @@ def test_json_contract_from_one_e_point_to_the_next(capsys, e_points, tmp_path):
     assert data["time"] < data["constant_speed_time"]
     api = sm.fastest_self_motion(sm.load("planar3"), np.array(e_points[0], dtype=float),
                                  end=np.array(e_points[1], dtype=float), torque_limit=[30, 20, 10], grid_points=300)
-    assert data["time"] == pytest.approx(api.time, rel=1e-9)
+    assert data["time"] == pytest.approx(api.duration, rel=1e-9)
     rows = csv_file.read_text().splitlines()
     assert len(rows) == 302 and rows[0].startswith("t,arc,speed,acceleration,max_speed,q1,q2,q3")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

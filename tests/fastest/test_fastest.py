@@ -103,7 +103,7 @@ def test_panda_torques_by_pinocchio_rnea_meet_the_urdf_limits(panda, panda_half)
 
 def test_the_path_derivatives_are_the_curve_tangent_and_curvature(paper, e_to_e):
     """qd = u s_dot and qdd = u s_ddot + kappa s_dot^2 with u = dq/ds, kappa = du/ds (finite differences)."""
-    q, s = e_to_e.q, e_to_e.arc
+    q, s = e_to_e.q, e_to_e.travelled
     slope = (q[2:] - q[:-2]) / (s[2:] - s[:-2])[:, None]
     interior = e_to_e.speed[1:-1] > 0.1
     tangent = e_to_e.qd[1:-1][interior] / e_to_e.speed[1:-1][interior, None]
@@ -132,13 +132,13 @@ def test_acceleration_and_velocity_limits(paper, curve):
     # the acceleration at a sample on both sides (the path acceleration jumps there)
     before = np.insert(motion.acceleration[:-1], 0, motion.acceleration[0])
     for path_acceleration in (motion.acceleration, before):
-        qdd = motion.qd / np.maximum(motion.speed, 1e-300)[:, None] * 0.0 + motion.path(motion.arc, 1) * path_acceleration[:, None] \
-            + motion.path(motion.arc, 2) * motion.speed[:, None] ** 2
+        qdd = motion.qd / np.maximum(motion.speed, 1e-300)[:, None] * 0.0 + motion.path(motion.travelled, 1) * path_acceleration[:, None] \
+            + motion.path(motion.travelled, 2) * motion.speed[:, None] ** 2
         assert np.all(np.abs(qdd) <= accel * (1 + RELATIVE))
     assert motion.max_acceleration_ratio <= 1 + RELATIVE
     assert np.any(motion.acceleration_active)
     slower = fastest_self_motion(paper, curve, e1.arc_length, e2.arc_length, torque_limit=PAPER_LIMITS, grid_points=300)
-    assert motion.time > slower.time
+    assert motion.duration > slower.duration
 
 
 # -- the execution ----------------------------------------------------------------
@@ -157,7 +157,7 @@ def test_executing_the_profile_keeps_the_tip_still_and_arrives_on_time(which, pa
     run = execute_computed_torque(arm, motion)
     assert run.max_task_error < 1e-5
     assert run.arrival_error < 1e-3
-    assert run.arrival_time == pytest.approx(motion.time, rel=1e-12)
+    assert run.arrival_time == pytest.approx(motion.duration, rel=1e-12)
     assert np.allclose(run.torque, motion.torque, rtol=0.0, atol=1e-6 * np.max(np.abs(motion.torque)))
     # the end of the motion is the end of the requested stretch of curve, at rest
     assert np.linalg.norm(run.qd[-1]) < 1e-3
@@ -171,7 +171,7 @@ def test_time_scales_like_one_over_sqrt_of_the_torque_scale(paper, curve, e_to_e
     e1, e2 = curve.stable_points[:2]
     scaled = fastest_self_motion(paper, curve, e1.arc_length, e2.arc_length, torque_limit=scale * PAPER_LIMITS,
                                  grid_points=400)
-    assert scaled.time == pytest.approx(e_to_e.time / np.sqrt(scale), rel=1e-6)
+    assert scaled.duration == pytest.approx(e_to_e.duration / np.sqrt(scale), rel=1e-6)
     assert np.allclose(scaled.speed, np.sqrt(scale) * e_to_e.speed, rtol=0.0, atol=1e-6 * e_to_e.speed.max() * np.sqrt(scale))
 
 
@@ -189,23 +189,23 @@ def test_constant_speed_is_the_papers_kinetic_limit_along_the_path(paper, curve,
     limited = paper.with_limits(effort=PAPER_LIMITS)
     along = sm.kinetics_batch(limited, e_to_e.q).max_speed.overall
     assert e_to_e.constant_speed == pytest.approx(float(np.min(along)), rel=1e-9)
-    assert e_to_e.cruise_time == pytest.approx(e_to_e.distance / e_to_e.constant_speed)
-    assert e_to_e.time < e_to_e.constant_speed_time
-    assert e_to_e.cruise_time < e_to_e.constant_speed_time
+    assert e_to_e.cruise_duration == pytest.approx(e_to_e.distance / e_to_e.constant_speed)
+    assert e_to_e.duration < e_to_e.constant_speed_duration
+    assert e_to_e.cruise_duration < e_to_e.constant_speed_duration
     # the constant-speed motion with ramps never exceeds the constant speed
-    assert e_to_e.pseudoinverse_time is None and e_to_e.velocity_limit is None
+    assert e_to_e.pseudoinverse_duration is None and e_to_e.velocity_limit is None
 
 
 def test_velocity_only_times_on_the_panda(panda, panda_half):
-    u = panda_half.path(panda_half.arc, 1)
+    u = panda_half.path(panda_half.travelled, 1)
     with np.errstate(divide="ignore"):
         cap = np.min(panda.limits.velocity / np.abs(u), axis=1)
     assert panda_half.pseudoinverse_speed == pytest.approx(float(np.min(cap)), rel=1e-12)
-    assert panda_half.pseudoinverse_time == pytest.approx(panda_half.distance / panda_half.pseudoinverse_speed)
+    assert panda_half.pseudoinverse_duration == pytest.approx(panda_half.distance / panda_half.pseudoinverse_speed)
     # no motion under the velocity limits is faster than the pointwise velocity cap allows
-    lower_bound = float(np.sum(np.diff(panda_half.arc) / np.minimum(cap[1:], cap[:-1])))
-    assert panda_half.time > lower_bound
-    assert panda_half.time <= panda_half.constant_speed_time
+    lower_bound = float(np.sum(np.diff(panda_half.travelled) / np.minimum(cap[1:], cap[:-1])))
+    assert panda_half.duration > lower_bound
+    assert panda_half.duration <= panda_half.constant_speed_duration
 
 
 def test_start_and_end_speeds(paper, curve, e_to_e):
@@ -214,7 +214,7 @@ def test_start_and_end_speeds(paper, curve, e_to_e):
                                  start_speed=1.0, end_speed=0.5, grid_points=400)
     assert moving.speed[0] == pytest.approx(1.0, rel=1e-9)
     assert moving.speed[-1] == pytest.approx(0.5, rel=1e-6)
-    assert moving.time < e_to_e.time
+    assert moving.duration < e_to_e.duration
 
 
 # -- where to go ---------------------------------------------------------------------
@@ -224,7 +224,7 @@ def test_end_by_configuration_direction_and_shorter(paper, curve, e_to_e):
     e1, e2 = curve.stable_points[:2]
     by_q = fastest_self_motion(paper, e1.q, end=e2.q, torque_limit=PAPER_LIMITS, grid_points=400)
     assert by_q.distance == pytest.approx(e_to_e.distance, abs=1e-5)
-    assert by_q.time == pytest.approx(e_to_e.time, rel=1e-4)
+    assert by_q.duration == pytest.approx(e_to_e.duration, rel=1e-4)
     shorter = fastest_self_motion(paper, curve, e1.q, e2.q, "shorter", torque_limit=PAPER_LIMITS, grid_points=100)
     back = fastest_self_motion(paper, curve, e1.q, e2.q, "-", torque_limit=PAPER_LIMITS, grid_points=100)
     assert shorter.direction == "+" and back.direction == "-"
@@ -240,7 +240,7 @@ def test_loop_and_distance(paper, curve):
     assert np.linalg.norm(wrap_angles(loop.q[-1] - loop.q[0], paper.revolute)) < 1e-9
     part = fastest_self_motion(paper, curve, distance=1.0, direction="-", torque_limit=PAPER_LIMITS, grid_points=100)
     assert part.distance == pytest.approx(1.0, rel=1e-6)
-    assert part.end_arc == pytest.approx(curve.length - 1.0, abs=1e-6)
+    assert part.end_arc_length == pytest.approx(curve.length - 1.0, abs=1e-6)
 
 
 def test_json_summary(e_to_e):
@@ -337,14 +337,14 @@ def test_reversal_and_scaling_invariants(paper, curve, start, distance, limits, 
     limits = np.array(limits)
     there = fastest_self_motion(paper, curve, start, distance=distance, direction="+", torque_limit=limits,
                                 grid_points=200)
-    back = fastest_self_motion(paper, curve, there.end_arc, distance=there.distance, direction="-",
+    back = fastest_self_motion(paper, curve, there.end_arc_length, distance=there.distance, direction="-",
                                torque_limit=limits, grid_points=200)
-    assert back.time == pytest.approx(there.time, rel=1e-5)  # the same grid points, in reverse order
+    assert back.duration == pytest.approx(there.duration, rel=1e-5)  # the same grid points, in reverse order
     assert np.linalg.norm(wrap_angles(back.q[-1] - there.q[0], paper.revolute)) < 1e-6
     faster = fastest_self_motion(paper, curve, start, distance=distance, direction="+", torque_limit=scale * limits,
                                  grid_points=200)
     # toppra's absolute round-off guard (1e-8 on s_dot^2) is not scale-free: 1e-5 for slow, short stretches
-    assert faster.time == pytest.approx(there.time / np.sqrt(scale), rel=1e-5)
+    assert faster.duration == pytest.approx(there.duration / np.sqrt(scale), rel=1e-5)
     assert there.max_torque_ratio <= 1 + RELATIVE and faster.max_torque_ratio <= 1 + RELATIVE
 
 
@@ -353,7 +353,7 @@ def test_an_open_curve_is_travelled_only_where_it_was_traced(paper, curve):
     assert not stub.closed
     ahead = fastest_self_motion(paper, stub, distance=2.0, torque_limit=PAPER_LIMITS, grid_points=100)
     whole = fastest_self_motion(paper, curve, distance=2.0, torque_limit=PAPER_LIMITS, grid_points=100)
-    assert ahead.time == pytest.approx(whole.time, rel=1e-5)
+    assert ahead.duration == pytest.approx(whole.duration, rel=1e-5)
     back = fastest_self_motion(paper, stub, 2.5, 0.5, "-", torque_limit=PAPER_LIMITS, grid_points=100)
     assert back.distance == pytest.approx(2.0, abs=1e-6) and back.direction == "-"
     with pytest.raises(InvalidInputError, match="open"):
@@ -380,8 +380,8 @@ def test_many_laps_get_a_grid_sized_to_the_distance(paper, curve):
     for laps in (2, 3, 4):
         motion = fastest_self_motion(paper, curve, distance=laps * curve.length, torque_limit=PAPER_LIMITS)
         assert motion.distance == pytest.approx(laps * curve.length, rel=1e-8)
-        assert np.max(np.diff(motion.arc)) <= GRID_STEP * (1 + 1e-6)
-        times[laps] = motion.time
+        assert np.max(np.diff(motion.travelled)) <= GRID_STEP * (1 + 1e-6)
+        times[laps] = motion.duration
     assert times[4] - times[3] == pytest.approx(times[3] - times[2], rel=1e-5)
 
 
@@ -396,11 +396,11 @@ def test_huge_velocity_limits_scale_the_time_exactly(paper, curve):
     """Velocity limits only: times scale as 1 / k, bounded by the pointwise cap and the pseudoinverse."""
     unit = fastest_self_motion(paper, curve, distance=5.0, velocity_limit=1.0, grid_points=200)
     huge = fastest_self_motion(paper, curve, distance=5.0, velocity_limit=1e9, grid_points=200)
-    assert huge.time == pytest.approx(unit.time / 1e9, rel=1e-9)
-    u = huge.path(huge.arc, 1)
+    assert huge.duration == pytest.approx(unit.duration / 1e9, rel=1e-9)
+    u = huge.path(huge.travelled, 1)
     cap = np.min(1e9 / np.abs(u), axis=1)  # the largest speed each grid point allows
     assert np.allclose(huge.max_speed_curve, cap, rtol=1e-9, atol=0.0)
-    assert float(np.sum(np.diff(huge.arc) / np.maximum(cap[1:], cap[:-1]))) < huge.time <= huge.pseudoinverse_time
+    assert float(np.sum(np.diff(huge.travelled) / np.maximum(cap[1:], cap[:-1]))) < huge.duration <= huge.pseudoinverse_duration
     assert huge.max_velocity_ratio == pytest.approx(1.0, abs=1e-6)
 
 
@@ -408,8 +408,8 @@ def test_huge_torque_limits_follow_the_scaling_law(paper, curve, e_to_e):
     e1, e2 = curve.stable_points[:2]
     huge = fastest_self_motion(paper, curve, e1.arc_length, e2.arc_length, torque_limit=1e12 * PAPER_LIMITS,
                                grid_points=400)
-    assert huge.time == pytest.approx(e_to_e.time / 1e6, rel=1e-6)
-    assert huge.constant_speed_time == pytest.approx(e_to_e.constant_speed_time / 1e6, rel=1e-6)
+    assert huge.duration == pytest.approx(e_to_e.duration / 1e6, rel=1e-6)
+    assert huge.constant_speed_duration == pytest.approx(e_to_e.constant_speed_duration / 1e6, rel=1e-6)
 
 
 def test_toppra_caps_the_squared_speed_where_the_module_says():
@@ -440,8 +440,43 @@ def test_the_baselines_are_a_sub_record_and_the_json_keeps_its_flat_keys(e_to_e)
     assert type(e_to_e.baselines) is Baselines
     assert len(fields(FastestSelfMotion)) == 31  # 36 before, six baselines in one record
     summary = e_to_e.summary(profile=False)
-    for name in ("constant_speed", "cruise_time", "constant_speed_time", "pseudoinverse_speed", "pseudoinverse_time",
+    for name in ("constant_speed", "cruise_duration", "constant_speed_duration", "pseudoinverse_speed", "pseudoinverse_duration",
                  "pseudoinverse_torque_ratio"):
         assert getattr(e_to_e, name) == getattr(e_to_e.baselines, name)
         assert summary[name] == summary["baselines"][name] == getattr(e_to_e.baselines, name)
-    assert e_to_e.baselines.cruise_time == pytest.approx(e_to_e.distance / e_to_e.baselines.constant_speed)
+    assert e_to_e.baselines.cruise_duration == pytest.approx(e_to_e.distance / e_to_e.baselines.constant_speed)
+
+
+def test_renamed_fields_read_the_new_ones_with_a_warning_and_the_json_keeps_both_keys(e_to_e):
+    # docs/conventions.md: a point of the curve is an arc_length, a distance from the start is travelled,
+    # a total time is a duration; the old names still work (DeprecationWarning), the JSON has both keys.
+    renamed = {"start_arc": "start_arc_length", "end_arc": "end_arc_length", "time": "duration", "arc": "travelled",
+               "cruise_time": "cruise_duration", "constant_speed_time": "constant_speed_duration",
+               "pseudoinverse_time": "pseudoinverse_duration"}
+    summary = e_to_e.summary()
+    for old, new in renamed.items():
+        with pytest.warns(DeprecationWarning, match=f"FastestSelfMotion.{old} is deprecated: use .{new}"):
+            assert np.array_equal(getattr(e_to_e, old), getattr(e_to_e, new))
+        if new != "travelled":
+            assert summary[old] == summary[new] == getattr(e_to_e, new)
+    assert e_to_e.duration == pytest.approx(float(np.sum(2.0 * np.diff(e_to_e.travelled)
+                                                         / (e_to_e.speed[1:] + e_to_e.speed[:-1]))), rel=1e-9)
+    assert e_to_e.travelled[0] == 0.0 and e_to_e.travelled[-1] == pytest.approx(e_to_e.distance, rel=1e-12)
+    assert np.array_equal(summary["profile"]["arc"], summary["profile"]["travelled"])
+    with pytest.warns(DeprecationWarning, match="Baselines.cruise_time is deprecated"):
+        assert e_to_e.baselines.cruise_time == e_to_e.baselines.cruise_duration
+    baselines = e_to_e.baselines.summary()
+    assert baselines["pseudoinverse_time"] is baselines["pseudoinverse_duration"] is None
+
+
+def test_the_path_grid_names_the_travelled_distance_and_the_curves_arc_length(paper, curve):
+    from selfmotion.fastest.path import CurveSpline, build_grid
+
+    spline = CurveSpline(curve)
+    grid = build_grid(paper, curve, spline, 0.5, -1.0, 1.0, 20, None, None)
+    assert grid.arc_length == pytest.approx(0.5 - np.linspace(0.0, 1.0, 21), abs=1e-15)
+    assert grid.travelled[0] == 0.0 and grid.travelled[-1] == pytest.approx(1.0, rel=1e-6)
+    with pytest.warns(DeprecationWarning, match="PathGrid.sigma is deprecated: use .arc_length"):
+        assert grid.sigma is grid.arc_length
+    with pytest.warns(DeprecationWarning, match="PathGrid.arc is deprecated: use .travelled"):
+        assert grid.arc is grid.travelled

@@ -39,7 +39,7 @@ def test_disturbance_sets_the_smallest_stiffness(panda, curve):
     start = advice.mode.start_mode
     push = start.equilibrium.tangent @ tau
     margin = start.margin_plus if push > 0 else start.margin_minus
-    assert abs(push) / start.equilibrium.stiffness == pytest.approx(margin.arc, rel=1e-9)
+    assert abs(push) / start.equilibrium.stiffness == pytest.approx(margin.distance, rel=1e-9)
     slow = nullspace_gains(panda, curve, "operational-space", settle_time=20.0, disturbance=tau)
     assert slow.unmet and "disturbance needs" in slow.unmet[0]
     assert slow.gains["nullspace_stiffness"] == pytest.approx(advice.gains["nullspace_stiffness"], rel=1e-9)

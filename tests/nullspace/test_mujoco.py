@@ -104,7 +104,7 @@ def test_disturbance_past_the_margin_drives_the_predicted_joint_to_its_limit(pan
     mode = nullspace_mode(panda, curve, "operational-space", **gains)
     near = mode.mode_at(3.2)
     margin = near.margin_plus
-    assert margin.arc < 0.2 and margin.joint is not None
+    assert margin.distance < 0.2 and margin.joint is not None
     u = near.equilibrium.tangent
     j = int(np.argmax(np.abs(u)))
     joint, lower, upper = margin.joint, panda.limits.lower[margin.joint], panda.limits.upper[margin.joint]

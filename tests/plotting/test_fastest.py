@@ -20,7 +20,7 @@ def test_speed_panel_has_the_profile_and_the_maximum_velocity_curve_and_torque_p
     assert np.allclose(lines["maximum-velocity curve"].get_ydata(),
                        np.minimum(motion.max_speed_curve, top.get_ylim()[1]))
     profile = next(line for label, line in lines.items() if label.startswith("time-optimal"))
-    assert np.array_equal(profile.get_xdata(), motion.arc) and np.array_equal(profile.get_ydata(), motion.speed)
+    assert np.array_equal(profile.get_xdata(), motion.travelled) and np.array_equal(profile.get_ydata(), motion.speed)
     levels = sorted({float(line.get_ydata()[0]) for line in bottom.get_lines() if line.get_linestyle() == "--"})
     assert levels == [-30.0, -20.0, -10.0, 10.0, 20.0, 30.0]
     torques = [line for line in bottom.get_lines() if line.get_label().startswith("joint")]

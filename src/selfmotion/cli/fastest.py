@@ -114,11 +114,11 @@ def _print_summary(summary: dict) -> None:
 
     print(f"fastest self-motion of {summary['arm']}: {summary['distance']:.6g} rad along the curve "
           f"(direction {summary['direction']}), from {summary['start_speed']:g} to {summary['end_speed']:g} rad/s")
-    print(f"  minimum time                     {summary['time']:.6g} s (peak speed {summary['peak_speed']:.4g} rad/s)")
-    constant = summary["constant_speed_time"]
-    print(f"  best constant speed              {summary['constant_speed']:.6g} rad/s: {summary['cruise_time']:.6g} s "
+    print(f"  minimum time                     {summary['duration']:.6g} s (peak speed {summary['peak_speed']:.4g} rad/s)")
+    constant = summary["constant_speed_duration"]
+    print(f"  best constant speed              {summary['constant_speed']:.6g} rad/s: {summary['cruise_duration']:.6g} s "
           "without ramps, " + ("n/a" if constant is None else f"{constant:.6g} s") + " with the same ramps")
-    line = f"  pseudoinverse at velocity limits {seconds(summary['pseudoinverse_time'])}"
+    line = f"  pseudoinverse at velocity limits {seconds(summary['pseudoinverse_duration'])}"
     if summary["pseudoinverse_torque_ratio"] is not None:
         line += f" (needs {summary['pseudoinverse_torque_ratio']:.3g} x the torque limit)"
     print(line)

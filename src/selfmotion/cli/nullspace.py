@@ -187,8 +187,8 @@ def _print(mode: Any, summary: dict[str, Any]) -> None:
         print(f"  the start settles at arc {e.arc_length:.4f} rad: m {start.mass:.4g} kg m^2, d {start.damping:.4g}"
               f" N m s/rad (joints' own {start.arm_damping:.3g}), omega {start.omega:.4g} rad/s, zeta"
               f" {start.damping_ratio:.3g}, settle {start.settle_time:.3g} s")
-        print(f"  margins to the joint limits: {start.margin_minus.arc:.4g} rad (joint {start.margin_minus.joint}) /"
-              f" {start.margin_plus.arc:.4g} rad (joint {start.margin_plus.joint}); absorbs"
+        print(f"  margins to the joint limits: {start.margin_minus.distance:.4g} rad (joint {start.margin_minus.joint}) /"
+              f" {start.margin_plus.distance:.4g} rad (joint {start.margin_plus.joint}); absorbs"
               f" {start.margin_minus.capacity:.4g} / {start.margin_plus.capacity:.4g} N m")
     s = mode.start_sampled
     print(f"  sampled at {s.control_rate:g} Hz: controller {'stable' if s.controller_stable else 'UNSTABLE'} "

@@ -1,7 +1,7 @@
 """A traced self-motion curve (r = 1): its samples, kinetics, landmarks and splines.
 
 :class:`SelfMotionCurve` is what :func:`selfmotion.curves.tracing.trace` returns. It
-owns one cubic spline per quantity it interpolates over arc length ``sigma``
+owns one cubic spline per quantity it interpolates over ``arc_length`` (``sigma``)
 (periodic on a closed curve): ``k(sigma)`` (the speed decay rate), ``k_g(sigma)``
 and ``q(sigma)``, each built once on first use. Everything that integrates
 ``k`` (the potential ``Phi``, the loop integral, the lap speed factors and
@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
+from .._deprecation import renamed_keywords, renamed_method
 from .arc_splines import arc_spline, refined_extremum
 from .continuation import TracingCheck
 from ..errors import InvalidInputError, SingularConfigurationError
@@ -191,30 +192,34 @@ class SelfMotionCurve:
         offset = (self.arc_length - self.arc_length[0]) / max(self.length, 1e-300)
         return arc_spline(self.arc_length, self.q - offset[:, None] * self._drift[None, :], self.closed)
 
-    def wrap_arc(self, sigma: ArrayLike) -> Array:
-        """``sigma`` moved into the traced lap ``[sigma_0, sigma_0 + length)`` of a closed curve (unchanged if open)."""
-        sigma = np.asarray(sigma, dtype=float)
+    @renamed_keywords(sigma="arc_length")
+    def wrap_arc_length(self, arc_length: ArrayLike) -> Array:
+        """``arc_length`` (rad) moved into the traced lap ``[sigma_0, sigma_0 + length)`` of a closed curve (unchanged if open)."""
+        sigma = np.asarray(arc_length, dtype=float)
         if not self.closed or self.length <= 0:
             return sigma
         start = float(self.arc_length[0])
         return start + np.mod(sigma - start, self.length)
 
-    def configuration_at(self, sigma: float) -> Array:
-        """The configuration at arc length ``sigma`` (rad): the spline of ``q``, Newton-projected onto the task.
+    wrap_arc = renamed_method("wrap_arc_length", "wrap_arc")
 
-        On a closed curve ``sigma`` may lie outside the traced lap; the angles
+    @renamed_keywords(sigma="arc_length")
+    def configuration_at(self, arc_length: float) -> Array:
+        """The configuration at ``arc_length`` (rad): the spline of ``q``, Newton-projected onto the task.
+
+        On a closed curve ``arc_length`` may lie outside the traced lap; the angles
         then continue (one lap on adds the curve's 2 pi drift).
 
         Raises:
-            InvalidInputError: ``sigma`` is off the ends of an open curve.
+            InvalidInputError: ``arc_length`` is off the ends of an open curve.
             SingularConfigurationError: Newton did not reach the task (next to a singular point).
         """
-        sigma = float(sigma)
+        sigma = float(arc_length)
         start = float(self.arc_length[0])
         if not self.closed and not start - 1e-12 <= sigma <= float(self.arc_length[-1]) + 1e-12:
             raise InvalidInputError(f"arc length {sigma:g} is outside the traced (open) curve "
                                     f"[{start:g}, {float(self.arc_length[-1]):g}] rad")
-        base = self.position_spline(float(self.wrap_arc(sigma))) + self._drift * ((sigma - start) / self.length)
+        base = self.position_spline(float(self.wrap_arc_length(sigma))) + self._drift * ((sigma - start) / self.length)
         projected = project_to_task(self.arm, base, self.target)
         if projected.error > 1e-9:  # Newton cannot fail this close to a regular curve
             raise SingularConfigurationError(f"the point at arc length {sigma:g} rad did not project onto the task "
@@ -223,12 +228,13 @@ class SelfMotionCurve:
 
     # -- the integral of k --------------------------------------------------------
 
-    def potential_at(self, sigma: ArrayLike) -> Array:
+    @renamed_keywords(sigma="arc_length")
+    def potential_at(self, arc_length: ArrayLike) -> Array:
         """``Phi(sigma) = integral_0^sigma k`` at any arc length (laps add the loop integral on a closed curve).
 
         Under torque minimization ``|s|(sigma) = |s0| exp(-(Phi(sigma) - Phi(sigma0)))``.
         """
-        sigma = np.asarray(sigma, dtype=float)
+        sigma = np.asarray(arc_length, dtype=float)
         spline = self._potential_spline
         origin = self._potential_origin
         if not self.closed:
@@ -285,11 +291,12 @@ class SelfMotionCurve:
 
     # -- refined extremes of the kinetics -------------------------------------------
 
-    def near_singular_point(self, sigma: float) -> bool:
-        """Whether ``sigma`` is within :data:`SINGULAR_EXCLUSION` of a singular point (periodically if closed)."""
+    @renamed_keywords(sigma="arc_length")
+    def near_singular_point(self, arc_length: float) -> bool:
+        """Whether ``arc_length`` (rad) is within :data:`SINGULAR_EXCLUSION` of a singular point (periodically if closed)."""
         if not self.singular_points:
             return False
-        gap = np.abs(np.array([p.arc_length for p in self.singular_points]) - float(self.wrap_arc(sigma)))
+        gap = np.abs(np.array([p.arc_length for p in self.singular_points]) - float(self.wrap_arc_length(arc_length)))
         if self.closed:
             gap = np.minimum(gap, self.length - gap)
         return bool(np.min(gap) < SINGULAR_EXCLUSION)
@@ -312,9 +319,10 @@ class SelfMotionCurve:
     def _norm_splines(self) -> dict[str, CubicSpline]:
         return {}
 
-    def norm_at(self, field_name: str, sigma: float) -> float:
-        """The norm of a kinetics field at ``sigma``, evaluated exactly at :meth:`configuration_at`."""
-        exact = kinetics(self.arm, self.configuration_at(sigma), joint_limits="ignore")
+    @renamed_keywords(sigma="arc_length")
+    def norm_at(self, field_name: str, arc_length: float) -> float:
+        """The norm of a kinetics field at ``arc_length`` (rad), evaluated exactly at :meth:`configuration_at`."""
+        exact = kinetics(self.arm, self.configuration_at(arc_length), joint_limits="ignore")
         return float(np.linalg.norm(getattr(exact, field_name)))
 
     def norm_range(self, field_name: str) -> KineticsRange | None:

@@ -79,7 +79,7 @@ def execute_computed_torque(arm: Arm, motion: FastestSelfMotion, feedback_gains:
 
     def reference(i: int, tau: float) -> tuple[Array, Array, Array]:
         speed = motion.speed[i] + motion.acceleration[i] * tau
-        s = motion.arc[i] + motion.speed[i] * tau + 0.5 * motion.acceleration[i] * tau**2
+        s = motion.travelled[i] + motion.speed[i] * tau + 0.5 * motion.acceleration[i] * tau**2
         tangent, curvature = path(s, 1), path(s, 2)
         return path(s), tangent * speed, tangent * motion.acceleration[i] + curvature * speed**2
 

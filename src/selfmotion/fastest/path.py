@@ -37,17 +37,18 @@ from ..errors import SingularConfigurationError
 from ..curves.ik import project_to_task
 from ..pointwise import kinetics_batch
 from ..robots.planar import PlanarArm
+from .._deprecation import renamed_field
 from ..typing import Array
 from ..robots.base import Arm
 
 
 
 class CurveSpline:
-    """``q(sigma)`` of a traced curve for any arc-length coordinate ``sigma`` of it (rad).
+    """``q(arc_length)`` of a traced curve for any arc-length coordinate of it (rad).
 
     For a closed curve of length ``P`` with unwrapped joints drifting by ``D``
-    per lap, ``q(sigma) = q~(sigma mod P) + D sigma / P`` with ``q~`` periodic,
-    so ``sigma`` may run past either end (more laps, or backwards).
+    per lap, ``q(sigma) = q~(sigma mod P) + D sigma / P`` with ``q~`` periodic
+    (``sigma`` the arc length), so it may run past either end (more laps, or backwards).
     """
 
     def __init__(self, curve: SelfMotionCurve) -> None:
@@ -62,8 +63,8 @@ class CurveSpline:
         else:
             self._spline = CubicSpline(arcs, q)
 
-    def __call__(self, sigma: Any, order: int = 0) -> Array:
-        sigma = np.asarray(sigma, dtype=float)
+    def __call__(self, arc_length: Any, order: int = 0) -> Array:
+        sigma = np.asarray(arc_length, dtype=float)
         if not self.closed:
             return self._spline(sigma, order)
         value = self._spline(np.mod(sigma, self.length), order)
@@ -79,8 +80,8 @@ class PathGrid:
     """The grid of a path: arc length, configurations and kinetics at every point.
 
     Attributes:
-        arc: arc length travelled from the start, rad (N+1,), ``arc[0] = 0``.
-        sigma: the curve's own arc-length coordinate at each point (N+1,).
+        travelled: arc length travelled from the start, rad (N+1,), ``travelled[0] = 0`` (``arc``: deprecated).
+        arc_length: the curve's own arc-length coordinate at each point (N+1,), rad (``sigma``: deprecated).
         q: configurations on the curve (N+1, n), rad.
         task_error: ``|task_error(q, target)|`` at each point (N+1,), m (m and rad for poses).
         tangent: ``u = dq/ds`` along the travel (N+1, n).
@@ -90,8 +91,8 @@ class PathGrid:
         gravity_torque: ``g(q)`` (N+1, n), N m.
     """
 
-    arc: Array
-    sigma: Array
+    travelled: Array
+    arc_length: Array
     q: Array
     task_error: Array
     tangent: Array
@@ -100,16 +101,19 @@ class PathGrid:
     sustaining_torque: Array
     gravity_torque: Array
 
+    arc = renamed_field("travelled", "arc")
+    sigma = renamed_field("arc_length", "sigma")
+
     @property
     def inertial_coefficient(self) -> Array:
         """``a = H u`` (N+1, n): the torque per unit path acceleration, N m per rad/s^2."""
         return np.einsum("kij,kj->ki", self.inertia, self.tangent)
 
 
-def build_grid(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, start_sigma: float, sign: float, distance: float,
+def build_grid(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, start_arc_length: float, sign: float, distance: float,
                points: int, start_q: Array | None, end_q: Array | None) -> PathGrid:
     """Project ``points + 1`` equally spaced curve points onto the task and take the kinetics there."""
-    sigma = start_sigma + sign * distance * np.linspace(0.0, 1.0, points + 1)
+    sigma = start_arc_length + sign * distance * np.linspace(0.0, 1.0, points + 1)
     target = curve.target
     projected = [project_to_task(arm, row, target, max_iterations=8) for row in spline(sigma)]
     q = np.array([solution.q for solution in projected])
@@ -132,7 +136,7 @@ def build_grid(arm: Arm, curve: SelfMotionCurve, spline: CurveSpline, start_sigm
     curvature_squared = 0.5 * (np.sum(curvature[1:] ** 2, axis=1) + np.sum(curvature[:-1] ** 2, axis=1))
     arc = np.concatenate([[0.0], np.cumsum(chord * (1.0 + curvature_squared * chord**2 / 24.0))])
     inertia = np.asarray(arm.inertia(q)) if _batched(arm) else np.array([arm.inertia(row) for row in q])
-    return PathGrid(arc=arc, sigma=sigma, q=q, task_error=task_error, tangent=tangent, curvature=curvature,
+    return PathGrid(travelled=arc, arc_length=sigma, q=q, task_error=task_error, tangent=tangent, curvature=curvature,
                     inertia=inertia,
                     sustaining_torque=np.asarray(kin.sustaining_torque, dtype=float),
                     gravity_torque=np.asarray(kin.torque_gravity, dtype=float))
@@ -151,7 +155,7 @@ class SelfMotionPath(AbstractGeometricPath):
     """
 
     def __init__(self, grid: PathGrid) -> None:
-        s, q, u, k = grid.arc, grid.q, grid.tangent, grid.curvature
+        s, q, u, k = grid.travelled, grid.q, grid.tangent, grid.curvature
         h = np.diff(s)[:, None]
         # Bernstein coefficients of the quintic on each interval with the given value, slope and curvature at both ends.
         coefficients = np.stack([

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._deprecation import renamed_field
 from ..errors import InfeasibleMotionError  # noqa: F401 - re-exported: the error of this result
 from .path import SelfMotionPath
 from ..typing import Array
@@ -26,9 +27,9 @@ class Baselines:
             (``s_ddot = 0`` and every speed up to ``v`` meet the limits at every point):
             the smallest :class:`~selfmotion.pointwise.speed_limits.MaxSpeed` ``overall`` along the path
             (with the acceleration limit ``|kappa_j| v^2 <= qdd_max_j`` too), rad/s.
-        cruise_time: ``distance / constant_speed``, s: the travel at that constant speed if the
+        cruise_duration: ``distance / constant_speed``, s: the travel at that constant speed if the
             arm could be at it from the first instant (it cannot from rest).
-        constant_speed_time: the time of the best constant-speed motion with the same ramps:
+        constant_speed_duration: the duration of the best constant-speed motion with the same ramps:
             time-optimal acceleration from ``start_speed`` up to ``constant_speed`` under the same
             limits, cruising at ``constant_speed``, and time-optimal deceleration to ``end_speed``
             (the same toppra problem with the cap ``s_dot <= constant_speed``), s. ``None`` when a
@@ -36,22 +37,35 @@ class Baselines:
         pseudoinverse_speed: the constant speed of the pseudoinverse self-motion (12) (it keeps
             ``|qd|`` constant) at the joint velocity limits alone: ``min over the path of
             min_j qd_max_j / |u_j|``, rad/s; ``None`` without velocity limits.
-        pseudoinverse_time: ``distance / pseudoinverse_speed``, s: a planner's time that ignores
+        pseudoinverse_duration: ``distance / pseudoinverse_speed``, s: a planner's time that ignores
             torque (and ramps); ``None`` without velocity limits.
         pseudoinverse_torque_ratio: ``max |v^2 t_j + g_j| / tau_max_j`` along the path at that speed:
             above 1 where the velocity-only plan asks for more torque than the arm has.
     """
 
     constant_speed: float
-    cruise_time: float
-    constant_speed_time: float | None
+    cruise_duration: float
+    constant_speed_duration: float | None
     pseudoinverse_speed: float | None
-    pseudoinverse_time: float | None
+    pseudoinverse_duration: float | None
     pseudoinverse_torque_ratio: float | None
 
+    # Old names (a total time is a ``duration``, docs/conventions.md).
+    cruise_time = renamed_field("cruise_duration", "cruise_time")
+    constant_speed_time = renamed_field("constant_speed_duration", "constant_speed_time")
+    pseudoinverse_time = renamed_field("pseudoinverse_duration", "pseudoinverse_time")
+
     def summary(self) -> dict[str, Any]:
-        """The JSON record (the same keys as in :meth:`FastestSelfMotion.summary`)."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """The JSON record (the same keys as in :meth:`FastestSelfMotion.summary`; the old ``*_time`` keys too)."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        for old, new in _OLD_BASELINE_KEYS.items():
+            out[old] = out[new]
+        return out
+
+
+#: The JSON keys the baselines had before the ``*_duration`` names (kept beside them).
+_OLD_BASELINE_KEYS = {"cruise_time": "cruise_duration", "constant_speed_time": "constant_speed_duration",
+                      "pseudoinverse_time": "pseudoinverse_duration"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,7 +74,7 @@ class FastestSelfMotion:
 
     The profile is sampled at the ``N + 1`` grid points of the path; between two
     of them the path acceleration ``s_ddot`` is constant (toppra's discretization),
-    so ``acceleration[i]`` is the one on ``[arc[i], arc[i+1]]`` (the last sample repeats
+    so ``acceleration[i]`` is the one on ``[travelled[i], travelled[i+1]]`` (the last sample repeats
     the last interval's). At every sample ``qd = u speed`` and
     ``qdd = u acceleration + kappa speed^2``, and the torque is
     ``tau = a acceleration + t speed^2 + g`` (7), ``a = H u``, ``t = H kappa + c(q, u)`` (15).
@@ -70,17 +84,18 @@ class FastestSelfMotion:
         target: the task value held (the tip's position or pose).
         direction: "+" or "-": the travel along or against the oriented null vector ``u`` at the start.
         closed_curve: whether the curve is a closed loop.
-        start_arc: the curve's arc-length coordinate of the start (its ``arc_length`` axis), rad.
-        end_arc: the same for the end (modulo the curve's length when closed), rad.
+        start_arc_length: the curve's arc-length coordinate of the start (its ``arc_length`` axis), rad
+            (``start_arc``: its deprecated name).
+        end_arc_length: the same for the end (modulo the curve's length when closed), rad (``end_arc``).
         distance: arc length travelled, rad (joint space).
         start_speed: path speed at the start, rad/s (``|qd|``).
         end_speed: path speed at the end, rad/s.
         torque_limit: ``tau_max`` (n,), N m, or ``None``.
         velocity_limit: ``qd_max`` (n,), rad/s, or ``None``.
         acceleration_limit: ``qdd_max`` (n,), rad/s^2, or ``None``.
-        time: the minimum travel time, s.
+        duration: the minimum travel time, s (``time``: its deprecated name).
         t: time at each sample (N+1,), s.
-        arc: arc length travelled at each sample (N+1,), rad.
+        travelled: arc length travelled from the start at each sample (N+1,), rad (``arc``: its deprecated name).
         speed: path speed ``s_dot = |qd|`` (N+1,), rad/s.
         acceleration: path acceleration ``s_ddot`` (N+1,), rad/s^2.
         q: configurations (N+1, n), rad.
@@ -101,7 +116,7 @@ class FastestSelfMotion:
         max_acceleration_ratio: ``max |qdd_j| / qdd_max_j``; ``None`` without acceleration limits.
         max_task_error: the path's largest task error, at the samples and midway between them (m).
         baselines: what slower plans take for the same travel (:class:`Baselines`; the old attribute names,
-            ``constant_speed``, ``cruise_time``, ... read it).
+            ``constant_speed``, ``cruise_time``, ... read it; the ``*_time`` ones are deprecated).
         path: the geometric path ``q(s)`` (for :func:`execute_computed_torque`).
     """
 
@@ -109,17 +124,17 @@ class FastestSelfMotion:
     target: Any
     direction: str
     closed_curve: bool
-    start_arc: float
-    end_arc: float
+    start_arc_length: float
+    end_arc_length: float
     distance: float
     start_speed: float
     end_speed: float
     torque_limit: Array | None
     velocity_limit: Array | None
     acceleration_limit: Array | None
-    time: float
+    duration: float
     t: Array
-    arc: Array
+    travelled: Array
     speed: Array
     acceleration: Array
     q: Array
@@ -137,15 +152,24 @@ class FastestSelfMotion:
     baselines: Baselines
     path: SelfMotionPath
 
+    # Renamed fields (docs/conventions.md: a point of the curve is an ``arc_length``, a total time a ``duration``).
+    start_arc = renamed_field("start_arc_length", "start_arc")
+    end_arc = renamed_field("end_arc_length", "end_arc")
+    time = renamed_field("duration", "time")
+    arc = renamed_field("travelled", "arc")
+
     # The baselines under their old names (FastestSelfMotion had them as fields).
     constant_speed = property(lambda self: self.baselines.constant_speed, doc="``baselines.constant_speed``, rad/s.")
-    cruise_time = property(lambda self: self.baselines.cruise_time, doc="``baselines.cruise_time``, s.")
-    constant_speed_time = property(lambda self: self.baselines.constant_speed_time,
-                                   doc="``baselines.constant_speed_time``, s.")
+    cruise_duration = property(lambda self: self.baselines.cruise_duration, doc="``baselines.cruise_duration``, s.")
+    constant_speed_duration = property(lambda self: self.baselines.constant_speed_duration,
+                                       doc="``baselines.constant_speed_duration``, s.")
     pseudoinverse_speed = property(lambda self: self.baselines.pseudoinverse_speed,
                                    doc="``baselines.pseudoinverse_speed``, rad/s.")
-    pseudoinverse_time = property(lambda self: self.baselines.pseudoinverse_time,
-                                  doc="``baselines.pseudoinverse_time``, s.")
+    pseudoinverse_duration = property(lambda self: self.baselines.pseudoinverse_duration,
+                                      doc="``baselines.pseudoinverse_duration``, s.")
+    cruise_time = renamed_field("cruise_duration", "cruise_time")
+    constant_speed_time = renamed_field("constant_speed_duration", "constant_speed_time")
+    pseudoinverse_time = renamed_field("pseudoinverse_duration", "pseudoinverse_time")
     pseudoinverse_torque_ratio = property(lambda self: self.baselines.pseudoinverse_torque_ratio,
                                           doc="``baselines.pseudoinverse_torque_ratio``.")
 
@@ -164,7 +188,7 @@ class FastestSelfMotion:
                 if runs:
                     out.append({
                         "limit": name, "joint": joint + 1,
-                        "arc": [[float(self.arc[i]), float(self.arc[j])] for i, j in runs],
+                        "arc": [[float(self.travelled[i]), float(self.travelled[j])] for i, j in runs],
                         "time": [[float(self.t[i]), float(self.t[j])] for i, j in runs],
                     })
         return out
@@ -176,8 +200,10 @@ class FastestSelfMotion:
             "target": self.target,
             "direction": self.direction,
             "closed_curve": self.closed_curve,
-            "start_arc": self.start_arc,
-            "end_arc": self.end_arc,
+            "start_arc": self.start_arc_length,  # the old keys, beside the new names
+            "end_arc": self.end_arc_length,
+            "start_arc_length": self.start_arc_length,
+            "end_arc_length": self.end_arc_length,
             "distance": self.distance,
             "start": self.q[0],
             "end": self.q[-1],
@@ -186,7 +212,8 @@ class FastestSelfMotion:
             "torque_limit": self.torque_limit,
             "velocity_limit": self.velocity_limit,
             "acceleration_limit": self.acceleration_limit,
-            "time": self.time,
+            "time": self.duration,
+            "duration": self.duration,
             **self.baselines.summary(),  # flat, as the JSON always had them
             "baselines": self.baselines.summary(),
             "max_torque_ratio": self.max_torque_ratio,
@@ -198,7 +225,7 @@ class FastestSelfMotion:
             "active_constraints": self.active_constraints(),
         }
         if profile:
-            out["profile"] = {"t": self.t, "arc": self.arc, "speed": self.speed, "acceleration": self.acceleration,
+            out["profile"] = {"t": self.t, "arc": self.travelled, "travelled": self.travelled, "speed": self.speed, "acceleration": self.acceleration,
                               "max_speed": self.max_speed_curve, "torque": self.torque}
         return out
 
@@ -208,7 +235,7 @@ class FastestSelfMotion:
         header = ["t", "arc", "speed", "acceleration", "max_speed"]
         for name in ("q", "qd", "qdd", "torque"):
             header += [f"{name}{j + 1}" for j in range(n)]
-        columns = [self.t[:, None], self.arc[:, None], self.speed[:, None], self.acceleration[:, None],
+        columns = [self.t[:, None], self.travelled[:, None], self.speed[:, None], self.acceleration[:, None],
                    self.max_speed_curve[:, None], self.q, self.qd, self.qdd, self.torque]
         return header, np.hstack(columns)
 

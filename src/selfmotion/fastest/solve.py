@@ -174,7 +174,7 @@ def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, A
     import toppra.algorithm
 
     torque_limit, velocity_limit, acceleration_limit = limits["torque"], limits["velocity"], limits["acceleration"]
-    arc, n = grid.arc, arm.n
+    arc, n = grid.travelled, arm.n
     a, t, g = grid.inertial_coefficient, grid.sustaining_torque, grid.gravity_torque
     if torque_limit is not None:
         _refuse_gravity_overload(grid, torque_limit)
@@ -225,14 +225,14 @@ def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, A
     middle = path(0.5 * (arc[1:] + arc[:-1]))
     task_errors = [float(np.linalg.norm(arm.task_error(row, target))) for row in middle]
     task_errors.append(float(np.max(grid.task_error)))
-    end_sigma = grid.sigma[-1]
+    end_sigma = grid.arc_length[-1]
     return FastestSelfMotion(
         arm_name=arm.name, target=curve.target, direction=direction, closed_curve=bool(curve.closed),
-        start_arc=float(start_sigma),
-        end_arc=float(np.mod(end_sigma, curve.length) if curve.closed else end_sigma),
+        start_arc_length=float(start_sigma),
+        end_arc_length=float(np.mod(end_sigma, curve.length) if curve.closed else end_sigma),
         distance=float(arc[-1]), start_speed=speeds[0], end_speed=speeds[1],
         torque_limit=torque_limit, velocity_limit=velocity_limit, acceleration_limit=acceleration_limit,
-        time=float(profile["t"][-1]), t=profile["t"], arc=arc, speed=profile["speed"],
+        duration=float(profile["t"][-1]), t=profile["t"], travelled=arc, speed=profile["speed"],
         acceleration=profile["acceleration"], q=grid.q, qd=profile["qd"], qdd=profile["qdd"], torque=profile["torque"],
         max_speed_curve=np.sqrt(np.maximum(feasible[:, 1], 0.0)),
         torque_active=profile["active"]["torque"], velocity_active=_velocity_active(profile["qd"], velocity_limit),
@@ -240,9 +240,9 @@ def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, A
         max_torque_ratio=profile["ratio"]["torque"],
         max_velocity_ratio=None if velocity_limit is None else float(np.max(np.abs(profile["qd"]) / velocity_limit)),
         max_acceleration_ratio=profile["ratio"]["acceleration"], max_task_error=float(np.max(task_errors)),
-        baselines=Baselines(constant_speed=constant_speed, cruise_time=float(arc[-1] / constant_speed),
-                            constant_speed_time=constant_time, pseudoinverse_speed=pinv_speed,
-                            pseudoinverse_time=pinv_time, pseudoinverse_torque_ratio=pinv_ratio),
+        baselines=Baselines(constant_speed=constant_speed, cruise_duration=float(arc[-1] / constant_speed),
+                            constant_speed_duration=constant_time, pseudoinverse_speed=pinv_speed,
+                            pseudoinverse_duration=pinv_time, pseudoinverse_torque_ratio=pinv_ratio),
         path=path,
     )
 
@@ -274,7 +274,7 @@ def _duration(arc: Array, sd: Array) -> float:
 
 def _profile(grid: PathGrid, sd: Array, linear: list[tuple[Array, Array, Array, Array, str]]) -> dict[str, Any]:
     """Times, accelerations, joint motion, torques and limit ratios at the samples of toppra's speeds ``sd``."""
-    arc = grid.arc
+    arc = grid.travelled
     x = sd**2
     step = np.diff(arc)
     # s_ddot from the squared speeds (toppra shaves x by up to 0.01 % per step against round-off; this keeps
@@ -309,7 +309,7 @@ def _velocity_active(qd: Array, limit: Array | None) -> NDArray[np.bool_]:
 
 
 def _where(grid: PathGrid, index: int) -> str:
-    return f"at arc {grid.arc[index]:.6g} rad from the start (q = {np.round(grid.q[index], 6).tolist()})"
+    return f"at arc {grid.travelled[index]:.6g} rad from the start (q = {np.round(grid.q[index], 6).tolist()})"
 
 
 def _refuse_gravity_overload(grid: PathGrid, torque_limit: Array) -> None:

@@ -156,13 +156,13 @@ def along_curve(curve: SelfMotionCurve, resolved: ResolvedLaw, dynamics: JointDy
                       jumps=jumps, inertia=H, gravity=gravity)
 
 
-def exact_point(curve: SelfMotionCurve, sigma: float, posture: Array) -> tuple[Array, Array]:
-    """The physical configuration at ``sigma`` (Newton-projected) and its unit tangent along the travel."""
+def exact_point(curve: SelfMotionCurve, arc_length: float, posture: Array) -> tuple[Array, Array]:
+    """The physical configuration at ``arc_length`` (Newton-projected) and its unit tangent along the travel."""
     arm = curve.arm
-    q = curve.configuration_at(sigma)
+    q = curve.configuration_at(arc_length)
     u = oriented_null_vector(arm.jacobian(q))
     drift = (curve.q[-1] - curve.q[0]) / curve.length if curve.closed else 0.0
-    tangent = curve.position_spline(float(curve.wrap_arc(sigma)), 1) + drift
+    tangent = curve.position_spline(float(curve.wrap_arc_length(arc_length)), 1) + drift
     if float(u @ tangent) < 0:
         u = -u
     return physical_angles(arm, q, posture), u

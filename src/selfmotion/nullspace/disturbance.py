@@ -63,12 +63,12 @@ def disturbed_equilibrium(curve: SelfMotionCurve, along: AlongCurve, force: Call
 
     previous = 0.0
     for i, a in zip(order, arcs):
-        if a > margin.arc:
+        if a > margin.distance:
             break
         if direction * total[i] < 0:  # the law now pulls back harder than the push: the zero is before i
             lo, hi = sorted((star + direction * previous, star + direction * a))
             root = brentq(pushed, lo, hi, xtol=1e-10) if np.sign(pushed(lo)) != np.sign(pushed(hi)) else (lo + hi) / 2
-            return DisturbedEquilibrium(torque, generalized, linear, float(curve.wrap_arc(root)),
+            return DisturbedEquilibrium(torque, generalized, linear, float(curve.wrap_arc_length(root)),
                                         float(direction * abs(root - star)), False, None)
         previous = a
     return DisturbedEquilibrium(torque, generalized, linear, None, None, margin.joint is not None, margin.joint)

@@ -167,13 +167,13 @@ def basins(curve: SelfMotionCurve, equilibria: list[Equilibrium]) -> list[tuple[
     return out
 
 
-def in_basin(sigma: float, basin: tuple[float, float], closed: bool) -> bool:
-    """Whether ``sigma`` lies inside ``basin`` (a wrapping interval on a closed curve, see :func:`basins`).
+def in_basin(arc_length: float, basin: tuple[float, float], closed: bool) -> bool:
+    """Whether ``arc_length`` lies inside ``basin`` (a wrapping interval on a closed curve, see :func:`basins`).
 
     The bounding maxima themselves belong to no basin (a start there is an unstable equilibrium); an open
     curve's ends do.
     """
     lo, hi = basin
     if closed and hi <= lo:
-        return sigma > lo or sigma < hi
-    return lo < sigma < hi
+        return arc_length > lo or arc_length < hi
+    return lo < arc_length < hi

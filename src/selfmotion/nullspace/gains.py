@@ -78,7 +78,7 @@ def gain_flags(mode: NullspaceMode) -> tuple[str, ...]:
         return (f"{mode.free.reason}: nothing holds it (decay time of a push m/d_arm = {mode.free.decay_time:.3g}"
                 " s; a constant torque drifts it without bound)",)
     if start is None:
-        near = min(mode.equilibria, key=lambda e: abs(e.arc_length - mode.start_arc), default=None)
+        near = min(mode.equilibria, key=lambda e: abs(e.arc_length - mode.start_arc_length), default=None)
         if near is not None and near.kind == "maximum":
             flags.append(f"the start's nearest equilibrium (arc {near.arc_length:.4g} rad) has k = "
                          f"{near.stiffness:.4g} N m/rad < 0: unstable (the posture lies beyond the centre of curvature)")
@@ -184,8 +184,8 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
         torque = np.asarray(disturbance, dtype=float)
         push = float(start.equilibrium.tangent @ torque)
         margin = start.margin_plus if push > 0 else start.margin_minus
-        need = abs(push) / (k1 * margin.arc) if np.isfinite(margin.arc) and margin.arc > 0 else 0.0
-        if margin.arc == 0:
+        need = abs(push) / (k1 * margin.distance) if np.isfinite(margin.distance) and margin.distance > 0 else 0.0
+        if margin.distance == 0:
             unmet.append("disturbance: the equilibrium is at a joint limit already")
     zeta = DEFAULT_DAMPING_RATIO if damping_ratio is None else float(damping_ratio)
     if names.damping_form == "tied":  # one gain, damping tied to it

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._deprecation import renamed_field
 from ..robots.base import Arm
 from ..typing import Array
 from .along import AlongCurve
@@ -25,17 +26,22 @@ class LimitMargin:
 
     Attributes:
         direction: +1 or -1.
-        arc: arc length to the first limit crossing, rad (inf: none within a lap / before the curve's end).
+        distance: arc length travelled to the first limit crossing, rad (inf: none within a lap / before the
+            curve's end; ``arc``: its deprecated name, also the old JSON key).
         joint: index of the joint that crosses (None if none).
         capacity: largest restoring generalized force on the way, N m (exact, from the samples of ``f``).
-        linear_capacity: ``k * arc``, N m.
+        linear_capacity: ``k * distance``, N m.
     """
 
     direction: int
-    arc: float
+    distance: float
     joint: int | None
     capacity: float
     linear_capacity: float
+
+    arc = renamed_field("distance", "arc")
+    #: Old JSON keys written beside the renamed fields (old: new).
+    OLD_JSON_KEYS = {"arc": "distance"}  # unannotated: not a dataclass field
 
 
 def _slack(arm: Arm, q: Array) -> Array:

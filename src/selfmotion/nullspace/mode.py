@@ -123,7 +123,7 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
                          posture=resolved.posture, arc_length=along.arc_length, q=along.q, force=along.force,
                          potential=along.potential, gravity_potential=along.gravity_potential, mass=along.mass,
                          damping=along.damping + along.arm_damping, equilibria=tuple(equilibria), modes=tuple(modes),
-                         start_arc=start_arc, start_mode=start_mode, start_sampled=start_sampled,
+                         start_arc_length=start_arc, start_mode=start_mode, start_sampled=start_sampled,
                          loop_work=loop_work, joint_dynamics=dynamics, along=along, exact_force=force, free=free)
 
 

@@ -7,6 +7,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .._deprecation import renamed_field, renamed_keywords
 from ..controllers.nullspace_law import NullspaceLaw
 from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError
@@ -87,7 +88,7 @@ class NullspaceMode:
         arc_length, q, force, potential, gravity_potential, mass, damping: along the curve (S,), see
             :class:`~selfmotion.nullspace.along.AlongCurve`; ``q`` the physical angles.
         equilibria: every :class:`Equilibrium`, by arc length.  modes: a :class:`StableMode` per stable one.
-        start_arc: the start's arc length.  start_mode: the stable mode whose basin holds the start (or None).
+        start_arc_length: the start's arc length, rad (``start_arc``: deprecated).  start_mode: the stable mode whose basin holds the start (or None).
         start_sampled: :class:`SampledLimits` at the start configuration.
         loop_work: ``closed integral of f`` over a lap, J (0 for a conservative law; None if open or the angle wraps).
         joint_dynamics: the joints' own damping, armature, friction used.
@@ -108,7 +109,7 @@ class NullspaceMode:
     damping: Array
     equilibria: tuple[Equilibrium, ...]
     modes: tuple[StableMode, ...]
-    start_arc: float
+    start_arc_length: float
     start_mode: StableMode | None
     start_sampled: SampledLimits
     loop_work: float | None
@@ -132,9 +133,12 @@ class NullspaceMode:
         return disturbed_equilibrium(self.curve, self.along, self.exact_force, posture, chosen,
                                      as_vector(torque, self.curve.arm.n, "disturbance torque"))
 
-    def mode_at(self, sigma: float) -> StableMode | None:
-        """The stable mode whose basin holds ``sigma`` (a start at rest there ends at its minimum, with damping)."""
-        sigma = float(self.curve.wrap_arc(sigma))
+    start_arc = renamed_field("start_arc_length", "start_arc")
+
+    @renamed_keywords(sigma="arc_length")
+    def mode_at(self, arc_length: float) -> StableMode | None:
+        """The stable mode whose basin holds ``arc_length`` (rad; a start at rest there ends at its minimum, with damping)."""
+        sigma = float(self.curve.wrap_arc_length(arc_length))
         for mode in self.modes:
             if in_basin(sigma, mode.basin, self.curve.closed):
                 return mode
@@ -153,14 +157,15 @@ class NullspaceMode:
             if isinstance(value, tuple):
                 return [plain(v) for v in value]
             if hasattr(value, "__dataclass_fields__"):
-                return {name: plain(getattr(value, name)) for name in value.__dataclass_fields__}
+                record = {name: plain(getattr(value, name)) for name in value.__dataclass_fields__}
+                return record | {old: record[new] for old, new in getattr(value, "OLD_JSON_KEYS", {}).items()}
             return value
 
         start = None if self.start_mode is None else self.modes.index(self.start_mode)
         return {
             "robot": self.curve.arm_name, "controller": self.controller, "method": self.method,
             "posture": plain(self.posture), "closed": self.curve.closed, "length": self.curve.length,
-            "start_arc": self.start_arc, "start_mode": start, "loop_work": plain(self.loop_work),
+            "start_arc": self.start_arc_length, "start_arc_length": self.start_arc_length, "start_mode": start, "loop_work": plain(self.loop_work),
             "equilibria": [plain(e) for e in self.equilibria],
             "modes": [{name: plain(getattr(m, name)) for name in m.__dataclass_fields__ if name != "equilibrium"}
                       | {"arc_length": m.equilibrium.arc_length} for m in self.modes],

@@ -72,18 +72,18 @@ def _take(value: Any, order: NDArray[np.intp], size: int) -> Any:
     return value
 
 
-def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
-    """The closed ``curve`` restarted at its sample nearest ``start_arc``, arc length measured from ``start_arc``.
+def rolled_curve(curve: SelfMotionCurve, start_arc_length: float) -> SelfMotionCurve:
+    """The closed ``curve`` restarted at its sample nearest ``start_arc_length``, arc length measured from ``start_arc_length``.
 
     Nothing is interpolated: the samples are reordered (the last one repeats
     the first, one lap on), arc lengths and landmark positions shifted by
-    ``start_arc`` (so the first sample is within half a step of 0), and the
-    speed-decay potential (from the curve's spline) is 0 at ``start_arc``.
+    ``start_arc_length`` (so the first sample is within half a step of 0), and the
+    speed-decay potential (from the curve's spline) is 0 at ``start_arc_length``.
     """
     if not curve.closed or curve.is_point or curve.kinetics is None:
         raise InvalidInputError("only a traced closed curve can be restarted elsewhere")
     size, length = curve.samples, curve.length
-    start = int(np.argmin(np.abs(curve.arc_length[:-1] - start_arc)))
+    start = int(np.argmin(np.abs(curve.arc_length[:-1] - start_arc_length)))
     order = np.r_[np.arange(start, size - 1), np.arange(0, start), start]
     lap = np.r_[np.zeros(size - 1 - start), np.ones(start), 1.0]
     q = curve.q[order] + lap[:, None] * (curve.q[-1] - curve.q[0])
@@ -94,16 +94,16 @@ def rolled_curve(curve: SelfMotionCurve, start_arc: float) -> SelfMotionCurve:
     moved["q"] = q
 
     def shift(marks: list[Landmark]) -> list[Landmark]:
-        return sorted((replace(m, arc_length=float(np.mod(m.arc_length - start_arc, length))) for m in marks),
+        return sorted((replace(m, arc_length=float(np.mod(m.arc_length - start_arc_length, length))) for m in marks),
                       key=lambda m: m.arc_length)
 
     return replace(
-        curve, q=q, arc_length=curve.arc_length[order] + lap * length - start_arc,
+        curve, q=q, arc_length=curve.arc_length[order] + lap * length - start_arc_length,
         task_error=curve.task_error[order], within_limits=curve.within_limits[order],
         kinetics=KineticsBatch(**moved, max_speed=speeds),
         curvature_extrema=shift(curve.curvature_extrema), stable_points=shift(curve.stable_points),
         unstable_points=shift(curve.unstable_points),
-        singular_points=[replace(p, arc_length=float(np.mod(p.arc_length - start_arc, length)))
+        singular_points=[replace(p, arc_length=float(np.mod(p.arc_length - start_arc_length, length)))
                          for p in curve.singular_points],
     )
 

@@ -19,7 +19,7 @@ from .settings import DIRECTIONS, PaperSettings
 
 def _first_time(profile: Any, condition: NDArray[np.bool_]) -> float | None:
     hits = np.nonzero(condition)[0]
-    return float(profile.time[hits[0]]) if hits.size else None
+    return float(profile.t[hits[0]]) if hits.size else None
 
 
 def _time_to_cap(curve: SelfMotionCurve, arc: float, direction: str, speed: float, cap: float) -> float | None:
@@ -91,7 +91,7 @@ def choose_unstable_point(curve: SelfMotionCurve, speed: float, settings: PaperS
             peak = []
             for direction in DIRECTIONS:
                 profile = speed_profile(curve, mark.arc_length, speed, direction, curve.length, 4001)
-                peak.append(float(np.max(profile.speed[profile.time <= settings.unstable_duration])))
+                peak.append(float(np.max(profile.speed[profile.t <= settings.unstable_duration])))
             peaks[mark.label] = min(peak)
         best = max(curve.unstable_points, key=lambda m: peaks[m.label])
         scores = {label: peak for label, peak in peaks.items()}

@@ -17,14 +17,14 @@ def plot_fastest(motion: FastestSelfMotion, title: str | None = None) -> Any:
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 6.5), constrained_layout=True)
     ceiling = float(np.max(motion.speed)) * 1.6
     # Wide and light, under the profile: where the profile rides on it, both stay visible.
-    top.plot(motion.arc, np.minimum(motion.max_speed_curve, ceiling), color="0.75", linewidth=4.0,
+    top.plot(motion.travelled, np.minimum(motion.max_speed_curve, ceiling), color="0.75", linewidth=4.0,
              solid_capstyle="butt", label="maximum-velocity curve")
-    top.plot(motion.arc, motion.speed, color="black", linewidth=1.6, label=f"time-optimal ({motion.time:.4g} s)")
+    top.plot(motion.travelled, motion.speed, color="black", linewidth=1.6, label=f"time-optimal ({motion.duration:.4g} s)")
     top.axhline(motion.constant_speed, color="tab:blue", linewidth=1.0, linestyle=":",
                 label=f"best constant speed {motion.constant_speed:.3g} rad/s")
     top.set_xlabel("arc length along the self-motion curve (rad)")
     top.set_ylabel("path speed |qd| (rad/s)")
-    top.set_xlim(motion.arc[0], motion.arc[-1])
+    top.set_xlim(motion.travelled[0], motion.travelled[-1])
     top.set_ylim(0.0, ceiling)
     top.grid(True, alpha=0.3)
     top.legend(loc="upper right", fontsize=8, frameon=False)
@@ -40,5 +40,5 @@ def plot_fastest(motion: FastestSelfMotion, title: str | None = None) -> Any:
     bottom.set_xlim(motion.t[0], motion.t[-1])
     bottom.grid(True, alpha=0.3)
     bottom.legend(loc="best", fontsize=8, framealpha=0.8, ncol=2)
-    figure.suptitle(title or f"Fastest self-motion of {motion.arm_name}: {motion.distance:.3g} rad in {motion.time:.4g} s")
+    figure.suptitle(title or f"Fastest self-motion of {motion.arm_name}: {motion.distance:.3g} rad in {motion.duration:.4g} s")
     return figure

@@ -61,7 +61,7 @@ def plot_nullspace_mode(mode: NullspaceMode, *, title: str | None = None) -> Any
                   markeredgecolor="C3", zorder=5)
     axes.plot([], [], "o", color="C3", label="stable equilibrium (min)")
     axes.plot([], [], "o", color="white", markeredgecolor="C3", label="unstable (max / wrap)")
-    axes.axvline(mode.start_arc, color="k", linestyle=":", linewidth=1.0, label="start")
+    axes.axvline(mode.start_arc_length, color="k", linestyle=":", linewidth=1.0, label="start")
     axes.set_xlabel("arc length $\\sigma$ (rad)")
     axes.set_ylabel("$V$ (J)")
     axes.set_xlim(low, high)

@@ -97,8 +97,8 @@ def curve_norms(curve: SelfMotionCurve) -> dict[str, Array]:
     }
 
 
-def series_at(curve: SelfMotionCurve, values: Array, sigma: float | Array) -> Array:
-    """A series sampled along ``curve`` (S,), at arc lengths ``sigma`` (rad): its cubic spline in arc length.
+def series_at(curve: SelfMotionCurve, values: Array, arc_length: float | Array) -> Array:
+    """A series sampled along ``curve`` (S,), at arc lengths ``arc_length`` (rad): its cubic spline in arc length.
 
     Periodic (first sample's value closes the loop) on a closed curve, not-a-knot
     on an open one: the interpolant the tracer locates its landmarks on, so a
@@ -108,14 +108,14 @@ def series_at(curve: SelfMotionCurve, values: Array, sigma: float | Array) -> Ar
     arcs = curve.arc_length
     samples = np.asarray(values, dtype=float)
     if arcs.size < 4:
-        return np.asarray(np.interp(sigma, arcs, samples), dtype=float)
+        return np.asarray(np.interp(arc_length, arcs, samples), dtype=float)
     if curve.closed:
         samples = samples.copy()
         samples[-1] = samples[0]
         spline = CubicSpline(arcs, samples, bc_type="periodic")
     else:
         spline = CubicSpline(arcs, samples)
-    return np.asarray(spline(sigma), dtype=float)
+    return np.asarray(spline(arc_length), dtype=float)
 
 
 def _curve_markers(curve: SelfMotionCurve, index: int) -> list[ReportMarker]:

@@ -57,6 +57,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
+from .._deprecation import renamed_keywords
 from ..errors import InvalidInputError, RedundancyError, SelfMotionError
 from ..simulation.result import SimulationResult
 from ..curves.tracing import SelfMotionCurve, trace
@@ -241,9 +242,10 @@ def _splines(law: SpeedLawCoefficients) -> dict[float, list[CubicSpline]]:
     return out
 
 
-def predict_speed(law: SpeedLawCoefficients, start_arc: float, speed: float, duration: float,
+@renamed_keywords(start_arc="start_arc_length")
+def predict_speed(law: SpeedLawCoefficients, start_arc_length: float, speed: float, duration: float,
                   speed_cap: float = 100.0, samples: int = 501) -> SpeedPrediction:
-    """Integrate ``ds/dt = a0 + a1 s + a2 s^2``, ``dsigma/dt = s`` from ``(start_arc, speed)`` for ``duration`` s.
+    """Integrate ``ds/dt = a0 + a1 s + a2 s^2``, ``dsigma/dt = s`` from ``(start_arc_length, speed)`` for ``duration`` s.
 
     ``speed`` is signed (``+`` along ``+u``). Stops early at ``|s| = speed_cap``
     (a blow-up) or, on an open curve, at its ends.
@@ -272,7 +274,7 @@ def predict_speed(law: SpeedLawCoefficients, start_arc: float, speed: float, dur
         ends.terminal = True  # type: ignore[attr-defined]
         events.append(ends)
     grid = np.linspace(0.0, float(duration), int(samples))
-    solution = solve_ivp(rate, (0.0, float(duration)), [float(start_arc), float(speed)], method="DOP853",
+    solution = solve_ivp(rate, (0.0, float(duration)), [float(start_arc_length), float(speed)], method="DOP853",
                          t_eval=grid, events=events, rtol=1e-10, atol=1e-12, dense_output=True)
     t, y = solution.t, solution.y
     status = "completed"

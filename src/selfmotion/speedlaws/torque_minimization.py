@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._deprecation import renamed_field, renamed_keywords
 from ..errors import InvalidInputError
 from ..curves.curve import SelfMotionCurve
 from ..curves.travel import direction_sign
@@ -40,15 +41,17 @@ def _require_traced(curve: SelfMotionCurve, what: str = "the speed law") -> None
         raise InvalidInputError(f"{what} needs a traced curve, not a single point")
 
 
-def speed_along(curve: SelfMotionCurve, start_arc: float, speed: float, arc: ArrayLike) -> Array:
-    """Speed |s| (rad/s) at arc positions ``arc`` under torque minimization (no gravity).
+@renamed_keywords(start_arc="start_arc_length", arc="arc_length")
+def speed_along(curve: SelfMotionCurve, start_arc_length: float, speed: float, arc_length: ArrayLike) -> Array:
+    """Speed |s| (rad/s) at the curve's ``arc_length`` positions (rad) under torque minimization (no gravity).
 
-    ``arc`` may run beyond one lap on a closed curve (sigma grows along +u,
-    decreases along -u); the direction of travel is implied by where ``arc`` lies.
+    ``arc_length`` may run beyond one lap on a closed curve (it grows along +u,
+    decreases along -u); the direction of travel is implied by where it lies.
     """
     _require_traced(curve)
     phi = curve.potential_at
-    return abs(float(speed)) * np.exp(-(phi(np.asarray(arc, dtype=float)) - phi(np.asarray(start_arc, dtype=float))))
+    return abs(float(speed)) * np.exp(-(phi(np.asarray(arc_length, dtype=float))
+                                        - phi(np.asarray(start_arc_length, dtype=float))))
 
 
 def lap_speed_factors(curve: SelfMotionCurve) -> tuple[float, float]:
@@ -66,35 +69,39 @@ class SpeedProfile:
     Attributes:
         arc_length: positions sigma visited, in order of travel, rad.
         speed: |s| at each, rad/s.
-        time: time of arrival, s (inf where the speed has decayed to 0).
+        t: time of arrival, s (inf where the speed has decayed to 0; ``time``: its deprecated name).
         direction: "+" or "-".
     """
 
     arc_length: Array
     speed: Array
-    time: Array
+    t: Array
     direction: str
 
+    time = renamed_field("t", "time")
 
-def speed_profile(curve: SelfMotionCurve, start_arc: float, speed: float, direction: str, distance: float,
+
+@renamed_keywords(start_arc="start_arc_length")
+def speed_profile(curve: SelfMotionCurve, start_arc_length: float, speed: float, direction: str, distance: float,
                   samples: int = 2001) -> SpeedProfile:
-    """Speed and arrival time over ``distance`` rad of travel from ``start_arc`` (``dt = dsigma / |s|``)."""
+    """Speed and arrival time over ``distance`` rad of travel from ``start_arc_length`` (``dt = dsigma / |s|``)."""
     from scipy.integrate import cumulative_trapezoid
 
     sign = _sign(direction)
     travelled = np.linspace(0.0, float(distance), samples)
-    arcs = start_arc + sign * travelled
-    speeds = speed_along(curve, start_arc, speed, arcs)
+    arcs = start_arc_length + sign * travelled
+    speeds = speed_along(curve, start_arc_length, speed, arcs)
     with np.errstate(divide="ignore"):
         times = cumulative_trapezoid(1.0 / speeds, travelled, initial=0.0)
     return SpeedProfile(arcs, speeds, times, direction)
 
 
-def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float, direction: str,
+@renamed_keywords(start_arc="start_arc_length")
+def gravity_speed_squared(curve: SelfMotionCurve, start_arc_length: float, speed: float, direction: str,
                           distance: float, samples: int = 2001) -> tuple[Array, Array]:
     """``w = s^2`` along the curve with gravity: ``dw/dsigma = -2 k w - 2 k_g`` (linear ODE).
 
-    Returns ``(arc positions, w)`` in order of travel; integration stops
+    Returns ``(arc_length positions, w)`` in order of travel from ``start_arc_length`` (rad); integration stops
     where ``w`` reaches 0 (the self-motion halts and gravity reverses it).
     """
     from scipy.integrate import solve_ivp
@@ -104,7 +111,7 @@ def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float
     k, kg = curve.decay_rate_spline, curve.gravity_coefficient_spline
 
     def rhs(travelled: float, w: Array) -> Array:
-        sigma = float(curve.wrap_arc(start_arc + sign * travelled))
+        sigma = float(curve.wrap_arc_length(start_arc_length + sign * travelled))
         # travelled distance grows as sign * sigma does: dw/dtravelled = sign * dw/dsigma.
         return np.array([sign * (-2.0 * k(sigma) * w[0] - 2.0 * kg(sigma))])
 
@@ -115,7 +122,7 @@ def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float
     grid = np.linspace(0.0, float(distance), samples)
     solution = solve_ivp(rhs, (0.0, float(distance)), [float(speed) ** 2], t_eval=grid, events=stop,
                          rtol=1e-10, atol=1e-12, method="DOP853")
-    return start_arc + sign * solution.t, np.clip(solution.y[0], 0.0, None)
+    return start_arc_length + sign * solution.t, np.clip(solution.y[0], 0.0, None)
 
 
 @dataclass(frozen=True)
@@ -138,8 +145,9 @@ class ReduceAdvice:
     q: Array | None
 
 
-def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> ReduceAdvice:
-    """Whether torque minimization reduces a self-motion at ``arc`` moving ``direction``, or how far to wait.
+@renamed_keywords(arc="arc_length")
+def reduce_or_wait(curve: SelfMotionCurve, arc_length: float, direction: str) -> ReduceAdvice:
+    """Whether torque minimization reduces a self-motion at ``arc_length`` (rad) moving ``direction``, or how far to wait.
 
     Moving along ``+u`` the motion slows where ``k > 0``; along ``-u`` where ``k < 0``.
     """
@@ -147,7 +155,7 @@ def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> Reduce
     _require_traced(curve, "advice")
     k = curve.decay_rate_spline
     span = curve.length
-    here = float(curve.wrap_arc(arc))
+    here = float(curve.wrap_arc_length(arc_length))
     if sign * float(k(here)) > 0:
         return ReduceAdvice(True, 0.0, float(here), curve.configuration_at(here))
     # Next point ahead, in the direction of travel, where sign * k turns positive.
@@ -156,9 +164,9 @@ def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> Reduce
         roots = np.concatenate([roots - span, roots, roots + span])
     ahead = roots[roots > here + 1e-12] if sign > 0 else roots[roots < here - 1e-12][::-1]
     for root in ahead:
-        probe = float(curve.wrap_arc(root + sign * 1e-6))
+        probe = float(curve.wrap_arc_length(root + sign * 1e-6))
         if sign * float(k(probe)) > 0:
-            at = float(curve.wrap_arc(root))
+            at = float(curve.wrap_arc_length(root))
             return ReduceAdvice(False, float(abs(root - here)), float(at), curve.configuration_at(at))
     return ReduceAdvice(False, None, None, None)
 
