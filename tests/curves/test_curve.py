@@ -159,3 +159,19 @@ def test_the_potential_of_a_curve_whose_lap_starts_after_zero_is_continued_by_la
     assert float(shifted.potential_at(shift)) == pytest.approx(expected, rel=1e-9, abs=1e-12)
     np.testing.assert_allclose(shifted.speed_decay_potential - shifted.speed_decay_potential[0],
                                curve.speed_decay_potential, atol=1e-10)
+
+
+def test_the_arc_length_methods_keep_their_old_names_with_a_warning(curve):
+    at = 0.7 + curve.length  # one lap on: wraps back to 0.7
+    assert curve.wrap_arc_length(arc_length=at) == pytest.approx(0.7, abs=1e-12)
+    with pytest.warns(DeprecationWarning, match="SelfMotionCurve.wrap_arc is deprecated: use .wrap_arc_length"):
+        assert curve.wrap_arc(at) == curve.wrap_arc_length(at)
+    q = curve.configuration_at(arc_length=0.7)
+    with pytest.warns(DeprecationWarning, match=r"configuration_at\(sigma=\) is deprecated: use arc_length="):
+        assert np.array_equal(curve.configuration_at(sigma=0.7), q)
+    with pytest.warns(DeprecationWarning, match=r"potential_at\(sigma=\)"):
+        assert curve.potential_at(sigma=0.7) == curve.potential_at(arc_length=0.7)
+    with pytest.warns(DeprecationWarning, match=r"near_singular_point\(sigma=\)"):
+        assert curve.near_singular_point(sigma=0.7) == curve.near_singular_point(arc_length=0.7)
+    with pytest.warns(DeprecationWarning, match=r"norm_at\(sigma=\)"):
+        assert curve.norm_at("curvature", sigma=0.7) == curve.norm_at("curvature", arc_length=0.7)

@@ -227,3 +227,23 @@ def test_analytic_and_probed_modes_agree_for_any_posture(planar, planar_curve, o
         if j < 2 or j + 2 >= analytic.arc_length.size or analytic.along.jumps[j - 2:j + 2].any():
             continue  # next to the curve's end or to a wrap of a posture angle (a cusp): V jumps there
         assert here <= min(analytic.potential[j - 2], analytic.potential[j + 2]) + 1e-9
+
+
+def test_renamed_fields_keep_their_old_names_and_json_keys(planar, planar_curve):
+    posture = planar_curve.q[40]
+    mode = nullspace_mode(planar, planar_curve, "cartesian-impedance", nullspace_stiffness=5.0, posture=posture)
+    assert mode.start_arc_length == planar_curve.arc_length[0]
+    with pytest.warns(DeprecationWarning, match="NullspaceMode.start_arc is deprecated: use .start_arc_length"):
+        assert mode.start_arc == mode.start_arc_length
+    stable = mode.modes[0]
+    star = stable.equilibrium.arc_length
+    assert mode.mode_at(arc_length=star) is stable
+    with pytest.warns(DeprecationWarning, match=r"mode_at\(sigma=\) is deprecated: use arc_length="):
+        assert mode.mode_at(sigma=star) is stable
+    margin = stable.margin_plus
+    with pytest.warns(DeprecationWarning, match="LimitMargin.arc is deprecated: use .distance"):
+        assert margin.arc == margin.distance
+    record = mode.to_dict()
+    assert record["start_arc"] == record["start_arc_length"] == mode.start_arc_length
+    written = record["modes"][0]["margin_plus"]
+    assert written["arc"] == written["distance"] == (margin.distance if np.isfinite(margin.distance) else "inf")

@@ -229,3 +229,12 @@ def test_a_run_whose_tip_drifted_gets_no_law():
     assert verdict.final_speed is None and "position error" in verdict.reason
     held = final_speed_prediction(ARM, START, qd0, "cartesian-impedance", 0.5, run=stiff, stiffness=1e5)
     assert held.reason is None and held.final_speed == pytest.approx(stiff.speed[-1], rel=2e-3)
+
+
+def test_predict_speed_takes_start_arc_length_and_warns_on_the_old_keyword(paper_curve):
+    law = speed_law_coefficients(ARM, paper_curve, "torque-min")
+    new = predict_speed(law, start_arc_length=0.3, speed=0.2, duration=1.0, samples=11)
+    assert new.arc_length[0] == 0.3
+    with pytest.warns(DeprecationWarning, match=r"predict_speed\(start_arc=\) is deprecated: use start_arc_length="):
+        old = predict_speed(law, start_arc=0.3, speed=0.2, duration=1.0, samples=11)
+    assert np.array_equal(old.arc_length, new.arc_length)

@@ -97,3 +97,30 @@ def test_the_law_uses_the_curves_own_spline_of_k(curve):
     expected = 1.5 * np.exp(-(curve.potential_at(arcs) - curve.potential_at(0.0)))
     np.testing.assert_allclose(speed_along(curve, 0.0, 1.5, arcs), expected, rtol=1e-13)
     assert curve.decay_rate_spline is curve.decay_rate_spline
+
+
+def test_renamed_parameters_and_the_profiles_t_keep_the_old_names_with_a_warning(curve):
+    from selfmotion.speedlaws.torque_minimization import speed_profile
+
+    at = np.array([0.4, 1.3])
+    expected = speed_along(curve, 0.2, 0.5, at)
+    assert np.array_equal(speed_along(curve, start_arc_length=0.2, speed=0.5, arc_length=at), expected)
+    with pytest.warns(DeprecationWarning, match=r"speed_along\(start_arc=\) is deprecated: use start_arc_length="):
+        assert np.array_equal(speed_along(curve, start_arc=0.2, speed=0.5, arc_length=at), expected)
+    with pytest.warns(DeprecationWarning, match=r"speed_along\(arc=\) is deprecated: use arc_length="):
+        assert np.array_equal(speed_along(curve, 0.2, 0.5, arc=at), expected)
+    profile = speed_profile(curve, 0.2, 0.5, "+", 1.0, samples=11)
+    with pytest.warns(DeprecationWarning, match=r"speed_profile\(start_arc=\)"):
+        old = speed_profile(curve, start_arc=0.2, speed=0.5, direction="+", distance=1.0, samples=11)
+    assert np.array_equal(old.t, profile.t)
+    with pytest.warns(DeprecationWarning, match="SpeedProfile.time is deprecated: use .t"):
+        assert profile.time is profile.t
+    # t is the arrival time: dt = dsigma / |s|, so the last sample agrees with a finer quadrature
+    fine = speed_profile(curve, 0.2, 0.5, "+", 1.0, samples=4001)
+    assert profile.t[-1] == pytest.approx(fine.t[-1], rel=1e-3) and fine.t[0] == 0.0
+    with pytest.warns(DeprecationWarning, match=r"reduce_or_wait\(arc=\)"):
+        old_advice = reduce_or_wait(curve, arc=1.0, direction="+")
+    advice = reduce_or_wait(curve, arc_length=1.0, direction="+")
+    assert (old_advice.reduce_now, old_advice.arc_length) == (advice.reduce_now, advice.arc_length)
+    with pytest.warns(DeprecationWarning, match=r"gravity_speed_squared\(start_arc=\)"):
+        gravity_speed_squared(curve, start_arc=0.2, speed=0.5, direction="+", distance=0.1, samples=3)
