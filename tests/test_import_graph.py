@@ -32,9 +32,6 @@ LAZY_FOR_START_UP = {
     "selfmotion.paper.mujoco_claims": "MuJoCo",
 }
 
-# Modules whose own local imports belong to another work area (see the module); kept as they are for now.
-LOCAL_IMPORTS_ELSEWHERE = {"selfmotion.nullspace"}
-
 
 def _modules() -> dict[str, tuple[Path, bool]]:
     modules = {}
@@ -156,7 +153,7 @@ def test_the_import_graph_has_no_cycle():
 def test_every_function_local_import_is_for_start_up_time():
     offenders = [f"{importer} -> {target}" for importer, edges in sorted(import_graph().items())
                  for target, local in sorted(edges.items())
-                 if local and not _under(importer, {"selfmotion.cli"} | LOCAL_IMPORTS_ELSEWHERE)
+                 if local and not _under(importer, {"selfmotion.cli"})
                  and not _under(target, LAZY_FOR_START_UP) and not _above(target, LAZY_FOR_START_UP)]
     assert not offenders, "move these imports to module level, or say in LAZY_FOR_START_UP why they wait:\n" + \
         "\n".join(offenders)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from selfmotion import kinetics, kinetics_batch, trace
+from selfmotion import kinetics, kinetics_batch, lap_speed_factors, trace
 from selfmotion.curves.curve import KineticsRange, SelfMotionCurve
 from selfmotion.errors import InvalidInputError
 from selfmotion.robots.base import wrap_angles
@@ -123,14 +123,15 @@ def test_potential_is_the_integral_of_k_and_laps_add_the_loop(curve):
     assert curve.loop_integral == pytest.approx(float(curve.speed_decay_potential[-1]), abs=1e-14)
     assert float(curve.potential_at(0.4 + 2 * curve.length) - curve.potential_at(0.4)) == pytest.approx(
         2 * curve.loop_integral, abs=1e-12)
-    plus, minus = curve.lap_speed_factors
+    plus, minus = lap_speed_factors(curve)
     assert plus == pytest.approx(np.exp(-curve.loop_integral)) and plus * minus == pytest.approx(1.0)
 
 
 def test_a_single_point_has_no_splines_and_says_so():
     point = trace(ARM, target=[3.0, 0.0])
     assert point.is_point and point.curvature_range is None and point.loop_integral == 0.0
-    assert point.lap_speed_factors is None
+    with pytest.raises(InvalidInputError, match="lap speed factors need a closed curve"):
+        lap_speed_factors(point)
     with pytest.raises(InvalidInputError):
         point.decay_rate_spline
     assert "curvature_max" not in point.summary()
@@ -138,7 +139,12 @@ def test_a_single_point_has_no_splines_and_says_so():
 
 def test_an_open_curve_refuses_points_off_its_ends(curve):
     open_curve = trace(ARM, curve.q[0], max_length=1.0)
-    assert not open_curve.closed and open_curve.loop_integral is None and open_curve.lap_speed_factors is None
+    assert not open_curve.closed and open_curve.loop_integral is None
+    with pytest.raises(InvalidInputError, match="lap speed factors need a closed curve"):
+        lap_speed_factors(open_curve)
+    with pytest.warns(DeprecationWarning, match="SelfMotionCurve.lap_speed_factors is deprecated"):
+        assert open_curve.lap_speed_factors is None  # the deprecated property keeps its old answer
+    assert open_curve.summary()["lap_speed_factors"] is None
     with pytest.raises(InvalidInputError):
         open_curve.configuration_at(open_curve.length + 0.1)
     extent = open_curve.curvature_range
@@ -175,3 +181,9 @@ def test_the_arc_length_methods_keep_their_old_names_with_a_warning(curve):
         assert curve.near_singular_point(sigma=0.7) == curve.near_singular_point(arc_length=0.7)
     with pytest.warns(DeprecationWarning, match=r"norm_at\(sigma=\)"):
         assert curve.norm_at("curvature", sigma=0.7) == curve.norm_at("curvature", arc_length=0.7)
+
+
+def test_the_deprecated_lap_speed_factors_property_warns_and_agrees_with_the_function(curve):
+    with pytest.warns(DeprecationWarning, match=r"use selfmotion.lap_speed_factors\(curve\)"):
+        assert curve.lap_speed_factors == lap_speed_factors(curve)
+    assert curve.summary()["lap_speed_factors"] == dict(zip("+-", lap_speed_factors(curve)))

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..curves.curve import KineticsRange, SelfMotionCurve
+from ..curves.summary import lap_speed_factors_or_none
 from ..errors import SingularConfigurationError, UnreachableTargetError
 from ..robots.base import Arm
 from ..curves.tracing import trace_all
@@ -43,7 +44,8 @@ def _summarize(curves: list[SelfMotionCurve], index: int) -> TargetResult:
     fractions = np.array([curve.unstable_fraction() for curve in traced])
     # Plain sums, no BLAS call: the same bits whatever the BLAS build or thread count.
     weighted = np.sum(lengths[:, None] * fractions, axis=0) / total if total > 0 else np.full(2, math.nan)
-    laps = np.array([curve.lap_speed_factors for curve in traced if curve.lap_speed_factors is not None]).reshape(-1, 2)
+    lap_factors = [lap_speed_factors_or_none(curve) for curve in traced]
+    laps = np.array([factors for factors in lap_factors if factors is not None]).reshape(-1, 2)
     lap_plus, lap_minus = (float(v) for v in laps.max(axis=0)) if laps.size else (math.nan, math.nan)
     curvature = [_range(curve.curvature_range) for curve in traced]
     sustaining = [_range(curve.sustaining_torque_range) for curve in traced]

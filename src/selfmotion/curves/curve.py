@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
-from .._deprecation import renamed_keywords, renamed_method
+from .._deprecation import renamed_keywords, renamed_method, warn_renamed
 from .arc_splines import arc_spline, refined_extremum
 from .continuation import TracingCheck
 from ..errors import InvalidInputError, SingularConfigurationError
@@ -28,7 +28,7 @@ from .ik import project_to_task
 from ..pointwise import KineticsBatch, kinetics
 from ..robots.base import Arm
 from ..typing import Array
-from .summary import curve_summary, unstable_fraction, curve_table, limit_crossings
+from .summary import curve_summary, unstable_fraction, curve_table, limit_crossings, lap_speed_factors_or_none
 
 
 #: Points closer than this (rad of arc) to a singular point are not refined or
@@ -281,13 +281,11 @@ class SelfMotionCurve:
             return None
         return self._loop
 
-    @cached_property
+    @property
     def lap_speed_factors(self) -> tuple[float, float] | None:
-        """Speed factor per lap travelling along ``+u`` and along ``-u``: ``(exp(-loop), exp(+loop))``, or None."""
-        loop = self.loop_integral
-        if not self.closed or loop is None or self.kinetics is None:
-            return None
-        return float(np.exp(-loop)), float(np.exp(loop))
+        """Deprecated (a DeprecationWarning): :func:`selfmotion.lap_speed_factors`, which refuses an open curve."""
+        warn_renamed("SelfMotionCurve.lap_speed_factors", "selfmotion.lap_speed_factors(curve)")
+        return lap_speed_factors_or_none(self)
 
     # -- refined extremes of the kinetics -------------------------------------------
 

@@ -59,10 +59,22 @@ def curve_summary(curve: SelfMotionCurve) -> dict[str, Any]:
             out[f"{name}_min"], out[f"{name}_max"] = extent.minimum, extent.maximum
         fraction = unstable_fraction(curve)
         out["unstable_fraction"] = {"+": fraction[0], "-": fraction[1]}
-        factors = curve.lap_speed_factors
+        factors = lap_speed_factors_or_none(curve)
         if factors is not None:
             out["lap_speed_factors"] = {"+": factors[0], "-": factors[1]}
     return out
+
+
+def lap_speed_factors_or_none(curve: SelfMotionCurve) -> tuple[float, float] | None:
+    """``(exp(-loop), exp(+loop))``, the speed factor per lap along ``+u`` and ``-u``, or None without a lap.
+
+    The one home of the formula; the public accessor is :func:`selfmotion.lap_speed_factors`, which refuses
+    a curve without a lap instead (this form is for summaries, where an open curve is a ``null``).
+    """
+    loop = curve.loop_integral
+    if not curve.closed or loop is None or curve.kinetics is None:
+        return None
+    return float(np.exp(-loop)), float(np.exp(loop))
 
 
 def unstable_fraction(curve: SelfMotionCurve) -> tuple[float, float]:

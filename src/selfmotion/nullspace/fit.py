@@ -15,6 +15,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..typing import Array
+from .mode import settle_time
 
 
 @dataclass(frozen=True)
@@ -41,8 +42,6 @@ def free_response(t: Array, omega: float, zeta: float, x0: float, v0: float) -> 
 
 def fit_mode(t: Array, x: Array, omega_guess: float, zeta_guess: float) -> FittedMode:
     """Least-squares ``(omega, zeta, x0, v0)`` of the free response to the samples ``x(t)`` (rad)."""
-    from .mode import settle_time
-
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
     v_guess = float((x[1] - x[0]) / (t[1] - t[0])) if t.size > 1 else 0.0
 

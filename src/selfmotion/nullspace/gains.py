@@ -31,8 +31,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
+from ..controllers import controller as build
+from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError
 from ..robots.base import Arm
+from .law import accepted_options
 from .mode import nullspace_mode, settle_time as settle_formula
 from .parameterization import GainParameterization, parameterization
 from .results import NullspaceMode
@@ -105,8 +108,6 @@ def gain_flags(mode: NullspaceMode) -> tuple[str, ...]:
 
 def _checked_parameterization(arm: Arm, controller: str) -> GainParameterization:
     """The controller's :class:`GainParameterization`, its option names checked against the controller's own."""
-    from .law import accepted_options
-
     names = parameterization(controller)
     accepted = accepted_options(arm, controller)
     missing = [n for n in (names.stiffness, names.damping) if n is not None and n not in accepted]
@@ -118,8 +119,6 @@ def _checked_parameterization(arm: Arm, controller: str) -> GainParameterization
 
 def _default_stiffness(arm: Arm, controller: str, fixed: dict[str, Any]) -> float:
     """The preset's own posture stiffness ``s`` (its default), from the law it reports."""
-    from ..controllers import controller as build
-
     options = {k: v for k, v in fixed.items() if k not in ("target", "task", "posture")}
     law = getattr(build(arm, controller, **options), "nullspace_law", None)
     return 0.0 if law is None else float(np.max(law.stiffness))
@@ -135,7 +134,7 @@ def _free_advice(mode: NullspaceMode, names: GainParameterization, requests: lis
                       settle_time=float("inf"), omega=0.0, unmet=unmet, flags=gain_flags(mode), mode=mode)
 
 
-def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impedance", *,
+def nullspace_gains(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller: str = "cartesian-impedance", *,
                     settle_time: float | None = None, damping_ratio: float | None = None,
                     disturbance: ArrayLike | None = None, posture: ArrayLike | None = None,
                     control_rate: float | None = None, joint_dynamics: Any = True, **fixed: Any) -> GainAdvice:

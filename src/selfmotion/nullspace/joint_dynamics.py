@@ -54,12 +54,14 @@ def _number(text: str | None) -> float:
 
 def declared_joint_dynamics(arm: Arm) -> JointDynamics:
     """The damping, armature and friction the arm's URDF or MJCF declares (zeros where it declares none)."""
+    # Lazy for start-up time (LAZY_FOR_START_UP in tests/test_import_graph.py): the URDF and MJCF arms pull in
+    # Pinocchio (and MuJoCo), which a planar arm's analysis never needs.
     from ..robots.mjcf import MjcfArm
     from ..robots.urdf import UrdfArm
 
     n, names = arm.n, list(arm.joint_names)
     if isinstance(arm, MjcfArm):
-        from ..engines.mujoco_model import compile_mjcf
+        from ..engines.mujoco_model import compile_mjcf  # MuJoCo: only an MJCF arm gets here
 
         model = compile_mjcf(arm.__getstate__()["origin"])
         found = {model.joint(i).name: int(model.jnt_dofadr[i]) for i in range(model.njnt)}

@@ -18,7 +18,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..controllers import CONTROLLERS, PAPER_SCHEMES, controller
+from ..controllers import CONTROLLERS, PAPER_SCHEMES, controller, sampled_options
 from ..controllers.base import Controller
 from ..controllers.nullspace_law import NullspaceLaw
 from ..errors import InvalidInputError
@@ -108,8 +108,6 @@ def resolve_law(arm: Arm, target: Any, start: Array, given: Any, posture: Array 
 def _refuse_per_cycle(name: str, given: list[str]) -> None:
     """A preset's per-cycle options (franka-ros's ``delta_tau_max``, ``filter_params``) make ``step`` depend on
     the previous calls: the analysis is of the law they converge to, so they are refused, not probed."""
-    from ..controllers import sampled_options
-
     stateful = sorted(set(sampled_options(name)) & set(given))
     if stateful:
         raise InvalidInputError(f"{name}'s {', '.join(stateful)} act per cycle on the last command: the mode "

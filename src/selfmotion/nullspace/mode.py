@@ -15,10 +15,11 @@ from numpy.typing import ArrayLike
 
 from ..controllers import default_control_rate
 from ..curves.curve import SelfMotionCurve
+from ..curves.tracing import trace
 from ..errors import InvalidInputError, RedundancyError
 from ..robots.base import Arm
 from ..validation import as_arm, as_configuration, as_positive, as_vector
-from .along import along_curve, force_function
+from .along import along_curve, analytic_damping, force_function, probe_damping
 from .equilibria import basins, find_equilibria, in_basin
 from .joint_dynamics import JointDynamics, declared_joint_dynamics
 from .law import resolve_law
@@ -40,11 +41,9 @@ def settle_time(omega: float, zeta: float) -> float:
     return 4.0 / (omega * (zeta - np.sqrt(zeta * zeta - 1.0)))
 
 
-def _curve(arm: Arm, q_or_curve: Any) -> SelfMotionCurve:
+def _curve(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve) -> SelfMotionCurve:
     if isinstance(q_or_curve, SelfMotionCurve):
         return q_or_curve
-    from ..curves.tracing import trace
-
     return trace(arm, as_configuration(q_or_curve, arm.n, "q"))
 
 
@@ -148,8 +147,6 @@ def _free_mode(resolved: Any, along: Any) -> FreeMode | None:
 
 
 def _mode_damping(resolved: Any, arm: Arm, q: np.ndarray, u: np.ndarray, method: str) -> float:
-    from .along import analytic_damping, probe_damping
-
     if method == "analytic" and resolved.law is not None:
         return float(analytic_damping(resolved.law, u, arm.inertia(q)))
     return probe_damping(resolved, q, u)

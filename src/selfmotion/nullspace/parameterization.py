@@ -23,6 +23,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ..controllers import CONTROLLERS, PAPER_SCHEMES
 from ..errors import InvalidInputError
 
 DampingForm = Literal["gain", "ratio", "tied", "none"]
@@ -115,8 +116,6 @@ PARAMETERIZATIONS: dict[str, GainParameterization] = {
 
 def parameterization(controller: str) -> GainParameterization:
     """The :class:`GainParameterization` of the torque controller ``controller``."""
-    from ..controllers import CONTROLLERS, PAPER_SCHEMES
-
     if controller in PARAMETERIZATIONS:
         return PARAMETERIZATIONS[controller]
     torque = ", ".join(c for c in CONTROLLERS if c not in PAPER_SCHEMES)

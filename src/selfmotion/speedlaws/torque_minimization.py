@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike
 from .._deprecation import renamed_field, renamed_keywords
 from ..errors import InvalidInputError
 from ..curves.curve import SelfMotionCurve
+from ..curves.summary import lap_speed_factors_or_none
 from ..curves.travel import direction_sign
 from ..typing import Array
 
@@ -55,10 +56,17 @@ def speed_along(curve: SelfMotionCurve, start_arc_length: float, speed: float, a
 
 
 def lap_speed_factors(curve: SelfMotionCurve) -> tuple[float, float]:
-    """Speed factor per lap travelling along ``+u`` and along ``-u``: ``(exp(-loop), exp(+loop))``."""
-    factors = curve.lap_speed_factors
+    """Speed factor per lap travelling along ``+u`` and along ``-u``: ``(exp(-loop), exp(+loop))``.
+
+    The one public accessor (``SelfMotionCurve.lap_speed_factors``, which returned ``None``, is deprecated).
+    A curve without a lap (open, or a single point) is refused with an :class:`InvalidInputError` rather
+    than answered with ``None``: there is no per-lap factor to give, and a ``None`` would surface later as
+    an unrelated ``TypeError`` in the caller's arithmetic. Summaries write ``null`` for it instead.
+    """
+    factors = lap_speed_factors_or_none(curve)
     if factors is None:
-        raise InvalidInputError("lap factors need a closed curve")
+        raise InvalidInputError("lap speed factors need a closed curve (this one is open or a single point); "
+                                "use speed_along between two arc lengths instead")
     return factors
 
 
