@@ -480,3 +480,16 @@ def test_the_path_grid_names_the_travelled_distance_and_the_curves_arc_length(pa
         assert grid.sigma is grid.arc_length
     with pytest.warns(DeprecationWarning, match="PathGrid.arc is deprecated: use .travelled"):
         assert grid.arc is grid.travelled
+
+
+def test_tracing_options_reach_the_curve_traced_from_a_configuration(paper, curve):
+    options = sm.TraceOptions(max_step=0.02, max_turn=0.02)
+    q = curve.q[5]
+    motion = fastest_self_motion(paper, q, distance=1.0, torque_limit=PAPER_LIMITS, grid_points=100, options=options)
+    same = fastest_self_motion(paper, sm.trace(paper, q, options=options), distance=1.0, torque_limit=PAPER_LIMITS,
+                               grid_points=100)
+    assert motion.duration == same.duration and np.array_equal(motion.q, same.q)
+    coarse = fastest_self_motion(paper, q, distance=1.0, torque_limit=PAPER_LIMITS, grid_points=100)
+    assert not np.array_equal(coarse.q, motion.q)  # the default tracer samples another spline
+    with pytest.raises(InvalidInputError, match="this curve is already traced"):
+        fastest_self_motion(paper, curve, distance=1.0, torque_limit=PAPER_LIMITS, options=options)

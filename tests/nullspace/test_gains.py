@@ -68,3 +68,14 @@ def test_refusals(panda, curve):
         nullspace_gains(panda, curve, settle_time=-1.0)
     with pytest.raises(InvalidInputError, match="not a torque controller with a posture spring"):
         nullspace_gains(panda, curve, "torque-min", settle_time=1.0)
+
+
+def test_tracing_options_trace_the_curve_once_for_every_trial():
+    planar = sm.load("planar3")
+    q = np.array([0.3, 1.2, 1.0])
+    options = sm.TraceOptions(max_step=0.02, max_turn=0.02)
+    advice = nullspace_gains(planar, q, "cartesian-impedance", settle_time=2.0, options=options)
+    assert np.array_equal(advice.mode.curve.arc_length, sm.trace(planar, q, options=options).arc_length)
+    assert advice.settle_time == pytest.approx(2.0, rel=1e-9)
+    with pytest.raises(InvalidInputError, match="this curve is already traced"):
+        nullspace_gains(planar, advice.mode.curve, "cartesian-impedance", settle_time=2.0, options=options)

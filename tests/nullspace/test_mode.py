@@ -247,3 +247,13 @@ def test_renamed_fields_keep_their_old_names_and_json_keys(planar, planar_curve)
     assert record["start_arc"] == record["start_arc_length"] == mode.start_arc_length
     written = record["modes"][0]["margin_plus"]
     assert written["arc"] == written["distance"] == (margin.distance if np.isfinite(margin.distance) else "inf")
+
+
+def test_tracing_options_reach_the_curve_traced_from_a_configuration(planar, planar_curve):
+    options = sm.TraceOptions(max_step=0.02, max_turn=0.02)
+    q = planar_curve.q[0]
+    mode = nullspace_mode(planar, q, "cartesian-impedance", nullspace_stiffness=5.0, options=options)
+    assert np.array_equal(mode.curve.arc_length, sm.trace(planar, q, options=options).arc_length)
+    assert mode.curve.samples > sm.trace(planar, q).samples  # finer than the default tracer
+    with pytest.raises(InvalidInputError, match="this curve is already traced"):
+        nullspace_mode(planar, planar_curve, "cartesian-impedance", options=options)

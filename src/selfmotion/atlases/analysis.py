@@ -20,7 +20,7 @@ from .results import AtlasOptions, TargetResult
 def analyze_target(arm: Arm, target: Any, options: AtlasOptions = AtlasOptions(), index: int = 0) -> TargetResult:
     """Trace every self-motion curve reaching ``target`` and summarize them (never raises for a bad target)."""
     try:
-        curves = trace_all(arm, target, options=options.trace_options())
+        curves = trace_all(arm, target, options=options.trace)
         return _summarize(curves, index)
     except UnreachableTargetError as exc:
         return TargetResult(index, "unreachable", str(exc))

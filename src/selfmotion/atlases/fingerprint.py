@@ -12,7 +12,8 @@ import numpy as np
 
 from .._version import __version__
 from ..robots.base import Arm
-from .results import FORMAT_VERSION, AtlasOptions
+from ..curves.continuation import TraceOptions
+from .results import FORMAT_VERSION, LEGACY_TRACE_FIELDS, AtlasOptions
 
 
 def _digest(value: Any, sink: Any, depth: int = 0) -> None:
@@ -49,11 +50,30 @@ def _digest(value: Any, sink: Any, depth: int = 0) -> None:
 def fingerprint(arm: Arm, options: AtlasOptions) -> str:
     """SHA-256 (hex) of what every chunk's results depend on besides its targets: code version, arm, options.
 
-    Each chunk file also stores its own targets, so a run over more (or other)
-    targets still reuses the chunks whose targets are unchanged.
+    The options enter whole: the chunk size and every :class:`~selfmotion.curves.continuation.TraceOptions`
+    field. Each chunk file also stores its own targets, so a run over more
+    (or other) targets still reuses the chunks whose targets are unchanged.
     """
+    return _hash(arm, {**options.record(), "trace": dataclasses.asdict(options.trace)})
+
+
+def legacy_fingerprint(arm: Arm, options: AtlasOptions) -> str | None:
+    """The fingerprint the same run had in the old layout (AtlasOptions with four tracer fields of its own).
+
+    That layout traced with the :class:`TraceOptions` defaults for every other field, so a chunk written
+    under it holds this run's results exactly when those fields are at their defaults here: then this is
+    its key (a resume reuses it); otherwise ``None`` (no old chunk can match, they are recomputed).
+    """
+    default = TraceOptions()
+    if any(getattr(options.trace, f.name) != getattr(default, f.name) for f in dataclasses.fields(TraceOptions)
+           if f.name not in LEGACY_TRACE_FIELDS):
+        return None
+    old = {name: getattr(options.trace, name) for name in LEGACY_TRACE_FIELDS}
+    return _hash(arm, {**old, "chunk_size": options.chunk_size})
+
+
+def _hash(arm: Arm, options: Mapping[str, Any]) -> str:
     sink = hashlib.sha256()
     _digest({"format": FORMAT_VERSION, "selfmotion": __version__, "arm_type": type(arm).__qualname__,
-             "arm": arm, "options": dataclasses.asdict(options)}, sink)
+             "arm": arm, "options": options}, sink)
     return sink.hexdigest()
-

@@ -86,7 +86,7 @@ def run_metadata(arm: Arm, task_kind: str, count: int, options: AtlasOptions, fi
         "format_version": FORMAT_VERSION, "selfmotion_version": __version__, "numpy_version": np.__version__,
         "python_version": platform.python_version(), "fingerprint": fingerprint, "arm": arm.name,
         "task_kind": task_kind, "targets": int(count), "robot": robot_metadata(arm),
-        "options": dataclasses.asdict(options), "trace_options": dataclasses.asdict(options.trace_options()),
+        "options": options.record(), "trace_options": dataclasses.asdict(options.trace),
         "provenance": dict(provenance or {}),
     })
 

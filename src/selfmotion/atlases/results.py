@@ -34,38 +34,55 @@ CHUNK_DIRECTORY = "chunks"
 CHUNK_NAME = re.compile(r"chunk-(\d{5,})\.npz")
 
 
-@dataclass(frozen=True)
+#: The tracer settings that AtlasOptions had as its own fields before it held a TraceOptions (the old layout).
+LEGACY_TRACE_FIELDS = ("seeds", "max_step", "max_turn", "max_length")
+
+
+@dataclass(frozen=True, init=False)
 class AtlasOptions:
     """How each target is analysed (part of the fingerprint that resuming checks).
 
     Attributes:
-        seeds: inverse-kinematics starts per target (deterministic, see :func:`selfmotion.curves.ik.seeds`).
-        max_step: largest arc-length step of the tracer, rad.
-        max_turn: largest turn of the tangent per step, rad.
-        max_length: stop tracing a curve after this arc length, rad.
+        trace: the tracer's settings (:class:`~selfmotion.curves.continuation.TraceOptions`, validated there;
+            ``seeds`` is the inverse-kinematics starts per target, see :func:`selfmotion.curves.ik.seeds`).
         chunk_size: targets per chunk (per submitted job and per chunk file).
+
+    ``AtlasOptions(seeds=12, max_step=0.02)`` (the old fields ``seeds``, ``max_step``, ``max_turn``,
+    ``max_length``) still builds one: a convenience for ``trace=dataclasses.replace(trace, ...)``; the same
+    four names read ``trace``'s values.
     """
 
-    seeds: int = TraceOptions.seeds
-    max_step: float = TraceOptions.max_step
-    max_turn: float = TraceOptions.max_turn
-    max_length: float = TraceOptions.max_length
-    chunk_size: int = DEFAULT_CHUNK_SIZE
+    trace: TraceOptions
+    chunk_size: int
 
-    def __post_init__(self) -> None:
-        if not (isinstance(self.seeds, (int, np.integer)) and self.seeds >= 1):
-            raise InvalidInputError(f"seeds must be a positive integer, got {self.seeds!r}")
-        if not (isinstance(self.chunk_size, (int, np.integer)) and self.chunk_size >= 1):
-            raise InvalidInputError(f"chunk_size must be a positive integer, got {self.chunk_size!r}")
-        for name in ("max_step", "max_turn", "max_length"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value) and value > 0):
-                raise InvalidInputError(f"{name} must be a finite positive number, got {value!r}")
+    def __init__(self, trace: TraceOptions | None = None, chunk_size: int = DEFAULT_CHUNK_SIZE, *,
+                 seeds: int | None = None, max_step: float | None = None, max_turn: float | None = None,
+                 max_length: float | None = None) -> None:
+        if trace is None:
+            trace = TraceOptions()
+        if not isinstance(trace, TraceOptions):
+            raise InvalidInputError(f"trace must be a TraceOptions, got {type(trace).__name__}")
+        given: dict[str, Any] = {name: value for name, value in (("seeds", seeds), ("max_step", max_step), ("max_turn", max_turn),
+                                                 ("max_length", max_length)) if value is not None}
+        if not (isinstance(chunk_size, (int, np.integer)) and not isinstance(chunk_size, bool) and chunk_size >= 1):
+            raise InvalidInputError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+        object.__setattr__(self, "trace", dataclasses.replace(trace, **given) if given else trace)
+        object.__setattr__(self, "chunk_size", chunk_size)
+
+    seeds = property(lambda self: self.trace.seeds, doc="``trace.seeds``.")
+    max_step = property(lambda self: self.trace.max_step, doc="``trace.max_step``, rad.")
+    max_turn = property(lambda self: self.trace.max_turn, doc="``trace.max_turn``, rad.")
+    max_length = property(lambda self: self.trace.max_length, doc="``trace.max_length``, rad.")
 
     def trace_options(self) -> TraceOptions:
-        """The tracer's settings for :func:`selfmotion.curves.tracing.trace_all` (its other defaults kept)."""
-        return TraceOptions(max_step=float(self.max_step), max_turn=float(self.max_turn),
-                            max_length=float(self.max_length), seeds=int(self.seeds))
+        """The tracer's settings for :func:`selfmotion.curves.tracing.trace_all`: :attr:`trace`."""
+        return self.trace
+
+    def record(self) -> dict[str, Any]:
+        """The JSON record's ``options``, its keys as they always were: ``seeds``, ``max_step``, ``max_turn``,
+        ``max_length``, ``chunk_size`` (every :class:`TraceOptions` field is written beside it, as
+        ``trace_options``)."""
+        return {**{name: getattr(self.trace, name) for name in LEGACY_TRACE_FIELDS}, "chunk_size": self.chunk_size}
 
 
 @dataclass(frozen=True)
@@ -242,8 +259,8 @@ class Atlas:
         """
         basic = {"format_version": FORMAT_VERSION, "selfmotion_version": __version__,
                  "fingerprint": self.fingerprint, "arm": self.arm_name, "task_kind": self.task_kind,
-                 "targets": len(self.targets), "options": dataclasses.asdict(self.options),
-                 "trace_options": dataclasses.asdict(self.options.trace_options())}
+                 "targets": len(self.targets), "options": self.options.record(),
+                 "trace_options": dataclasses.asdict(self.options.trace)}
         return dict(to_jsonable({**basic, **self.metadata}))
 
     def write(self, out_dir: str | os.PathLike[str], table_format: str = "auto") -> AtlasFiles:

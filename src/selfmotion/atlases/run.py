@@ -26,7 +26,7 @@ from .chunks import (
     write_chunk,
 )
 from .engines import WorkerLostError, is_lost_worker, open_engine
-from .fingerprint import fingerprint
+from .fingerprint import fingerprint, legacy_fingerprint
 from .lock import locked_folder
 from .metadata import run_metadata
 from .results import (
@@ -66,10 +66,11 @@ def atlas(
     scheduler: Any = None,
     workers: int | None = None,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
-    seeds: int = TraceOptions.seeds,
-    max_step: float = TraceOptions.max_step,
-    max_turn: float = TraceOptions.max_turn,
-    max_length: float = TraceOptions.max_length,
+    options: TraceOptions | None = None,
+    seeds: int | None = None,
+    max_step: float | None = None,
+    max_turn: float | None = None,
+    max_length: float | None = None,
     out_dir: str | os.PathLike[str] | None = None,
     resume: bool = True,
     progress: bool = True,
@@ -93,13 +94,18 @@ def atlas(
             ``Client``; the work goes through ``Client.get_executor()``.
         workers: processes of the local pool (default: every core).
         chunk_size: targets per submitted job and per chunk file.
-        seeds: inverse-kinematics starts per target (see :class:`AtlasOptions`).
-        max_step: largest arc-length step of the tracer, rad.
-        max_turn: largest turn of the tangent per step, rad.
-        max_length: stop tracing a curve after this arc length, rad.
+        options: the tracer's settings (:class:`~selfmotion.curves.continuation.TraceOptions`, its defaults if
+            omitted; ``options.seeds`` is the inverse-kinematics starts per target). Every field is part of
+            the fingerprint that resuming checks.
+        seeds, max_step, max_turn, max_length: conveniences overriding those fields of ``options``
+            (``dataclasses.replace``, validated by :class:`TraceOptions`): starts per target; the tracer's
+            largest arc-length step, rad; its largest turn of the tangent per step, rad; the arc length
+            after which a curve is left open, rad.
         out_dir: folder for chunk files and the final table (``None``: keep in memory).
         resume: reuse chunk files in ``out_dir`` written by a run with the same arm,
-            targets and options.
+            targets and options (also those an older selfmotion wrote, before :class:`AtlasOptions` held a
+            :class:`TraceOptions`, when the run is the same: see
+            :func:`~selfmotion.atlases.fingerprint.legacy_fingerprint`).
         progress: show a tqdm progress bar (stderr).
         table_format: of the table written to ``out_dir``: "auto", "parquet" or "npz".
         on_chunk: called as ``on_chunk(chunk_index, results)`` in this process after each
@@ -131,12 +137,16 @@ def atlas(
         arm = arm.with_limits(effort=torque_limit, velocity=velocity_limit)
     kind = task_kind(arm)
     targets = as_targets(arm, targets)
-    options = AtlasOptions(seeds=seeds, max_step=max_step, max_turn=max_turn, max_length=max_length,
-                           chunk_size=chunk_size)
+    overrides: dict[str, Any] = {name: value for name, value in (
+        ("seeds", seeds), ("max_step", max_step), ("max_turn", max_turn), ("max_length", max_length)) if value is not None}
+    if options is not None and not isinstance(options, TraceOptions):
+        raise InvalidInputError(f"options must be a TraceOptions, got {type(options).__name__}")
+    settings = AtlasOptions(dataclasses.replace(options or TraceOptions(), **overrides), chunk_size=chunk_size)
     resolve_table_format(table_format)  # fail before the work, not after it
-    key = fingerprint(arm, options)
-    metadata = run_metadata(arm, kind, len(targets), options, key, provenance)
-    size = int(options.chunk_size)
+    key = fingerprint(arm, settings)
+    keys = (key, legacy_fingerprint(arm, settings))
+    metadata = run_metadata(arm, kind, len(targets), settings, key, provenance)
+    size = int(settings.chunk_size)
     chunks = [Chunk(i, start, targets[start:start + size]) for i, start in enumerate(range(0, len(targets), size))]
     folder = Path(out_dir) if out_dir is not None else None
 
@@ -144,14 +154,14 @@ def atlas(
         if folder is not None:
             _make_folder(folder / CHUNK_DIRECTORY)
             stack.enter_context(locked_folder(folder))
-        done = _resumed_chunks(folder, chunks, key) if resume else {}
+        done = _resumed_chunks(folder, chunks, keys) if resume else {}
         if folder is not None:
             _remove_stale_chunks(folder, len(chunks))
         resumed = sum(len(rows) for rows in done.values())
-        _compute(arm, chunks, done, key, options, folder, executor, scheduler, workers, progress, on_chunk,
+        _compute(arm, chunks, done, key, settings, folder, executor, scheduler, workers, progress, on_chunk,
                  resumed)
         results = tuple(row for index in range(len(chunks)) for row in done[index])
-        result = Atlas(arm_name=arm.name, task_kind=kind, targets=targets, results=results, options=options,
+        result = Atlas(arm_name=arm.name, task_kind=kind, targets=targets, results=results, options=settings,
                        fingerprint=key, resumed=resumed, metadata=metadata)
         if folder is not None:
             result = dataclasses.replace(result, files=result.write(folder, table_format))
@@ -168,17 +178,20 @@ def _make_folder(chunks: Path) -> None:
                           "choose a writable folder whose parent exists") from exc
 
 
-def _resumed_chunks(folder: Path | None, chunks: list[Chunk], key: str) -> dict[int, tuple[TargetResult, ...]]:
-    """Chunks already in ``folder`` from a run with the same fingerprint and targets."""
+def _resumed_chunks(folder: Path | None, chunks: list[Chunk],
+                    keys: tuple[str, str | None]) -> dict[int, tuple[TargetResult, ...]]:
+    """Chunks already in ``folder`` from a run with the same fingerprint (or its old-layout one) and targets."""
     done: dict[int, tuple[TargetResult, ...]] = {}
     if folder is None:
         return done
     for chunk in chunks:
         path = chunk_path(folder, chunk.index)
         if path.is_file():
-            rows = read_chunk(path, key, chunk)
-            if rows is not None:
-                done[chunk.index] = rows
+            for key in keys:
+                rows = None if key is None else read_chunk(path, key, chunk)
+                if rows is not None:
+                    done[chunk.index] = rows
+                    break
     return done
 
 

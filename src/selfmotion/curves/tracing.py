@@ -74,6 +74,20 @@ def _options(options: TraceOptions | None, overrides: dict[str, Any]) -> TraceOp
     return replace(base, **overrides) if overrides else base
 
 
+def traced_curve(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, options: TraceOptions | None = None,
+                 what: str = "the start configuration") -> SelfMotionCurve:
+    """``q_or_curve`` if it is a traced curve, else the curve traced through that configuration with ``options``.
+
+    ``options`` with an already traced curve is refused (it would be ignored): trace the curve with them.
+    """
+    if isinstance(q_or_curve, SelfMotionCurve):
+        if options is not None:
+            raise InvalidInputError("options= sets how a curve is traced, and this curve is already traced: "
+                                    "give a configuration instead, or trace the curve with these options")
+        return q_or_curve
+    return trace(arm, as_vector(q_or_curve, arm.n, what), options=options)
+
+
 def trace(
     arm: Arm,
     q0: ArrayLike | None = None,

@@ -37,7 +37,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError, RedundancyError, SolverRangeError
-from ..curves.tracing import trace
+from ..curves.continuation import TraceOptions
+from ..curves.tracing import traced_curve
 from ..curves.travel import DIRECTIONS
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
@@ -77,6 +78,7 @@ def fastest_self_motion(
     end_speed: float = 0.0,
     grid_points: int | None = None,
     allow_long: bool = False,
+    options: TraceOptions | None = None,
 ) -> FastestSelfMotion:
     """The fastest motion along a self-motion curve between two of its points (tip held still).
 
@@ -101,6 +103,8 @@ def fastest_self_motion(
             sized to the distance (:func:`~selfmotion.fastest.sizing.grid_intervals`: 1000, or at most
             0.02 rad per interval); an explicit N coarser than 0.1 rad per interval is refused.
         allow_long: accept a grid of more than 100000 intervals (a travel of many laps).
+        options: how the curve is traced from a configuration ``curve_or_q``
+            (:class:`~selfmotion.curves.continuation.TraceOptions`; refused with a traced curve).
 
     Returns:
         a :class:`FastestSelfMotion`: the minimum time, the profile, the active limits and the comparisons.
@@ -135,9 +139,10 @@ def fastest_self_motion(
                                 f"{option('torque_limit')}, {option('velocity_limit')} or {option('acceleration_limit')}")
     if isinstance(curve_or_q, (list, tuple, np.ndarray)):
         q_first = as_vector(curve_or_q, arm.n, "the start configuration")
-        curve = trace(arm, q_first)
+        curve = traced_curve(arm, q_first, options)
     else:
-        curve, q_first = curve_or_q, np.asarray(curve_or_q.q[0], dtype=float)
+        curve = traced_curve(arm, curve_or_q, options)  # a traced curve (options refused)
+        q_first = np.asarray(curve.q[0], dtype=float)
     if curve.is_point or curve.kinetics is None or curve.samples < 4:
         raise InvalidInputError("the curve is a single point (a target on the workspace boundary): no self-motion")
     spline = CurveSpline(curve)

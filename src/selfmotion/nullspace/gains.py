@@ -32,7 +32,9 @@ from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from ..controllers import controller as build
+from ..curves.continuation import TraceOptions
 from ..curves.curve import SelfMotionCurve
+from ..curves.tracing import traced_curve
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from .law import accepted_options
@@ -137,10 +139,11 @@ def _free_advice(mode: NullspaceMode, names: GainParameterization, requests: lis
 def nullspace_gains(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller: str = "cartesian-impedance", *,
                     settle_time: float | None = None, damping_ratio: float | None = None,
                     disturbance: ArrayLike | None = None, posture: ArrayLike | None = None,
-                    control_rate: float | None = None, joint_dynamics: Any = True, **fixed: Any) -> GainAdvice:
+                    control_rate: float | None = None, joint_dynamics: Any = True, options: TraceOptions | None = None,
+                    **fixed: Any) -> GainAdvice:
     """The gains of ``controller``'s parameterization that meet the requests at the start's equilibrium.
 
-    ``arm``, ``q_or_curve``, ``posture``, ``control_rate``, ``joint_dynamics``: as
+    ``arm``, ``q_or_curve``, ``posture``, ``control_rate``, ``joint_dynamics``, ``options`` (the tracer's): as
     :func:`~selfmotion.nullspace.mode.nullspace_mode`.
 
     Args:
@@ -159,6 +162,7 @@ def nullspace_gains(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controlle
         if value is not None and not (np.isfinite(value) and value > 0):
             raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
     names = _checked_parameterization(arm, controller)
+    q_or_curve = traced_curve(arm, q_or_curve, options, "q")  # traced once, for every trial below
     common: dict[str, Any] = dict(posture=posture, control_rate=control_rate, joint_dynamics=joint_dynamics)
     requests = [name for name, value in (("settle_time", settle_time), ("damping_ratio", damping_ratio),
                                          ("disturbance", disturbance)) if value is not None]

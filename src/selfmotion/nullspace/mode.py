@@ -15,10 +15,11 @@ from numpy.typing import ArrayLike
 
 from ..controllers import default_control_rate
 from ..curves.curve import SelfMotionCurve
-from ..curves.tracing import trace
+from ..curves.continuation import TraceOptions
+from ..curves.tracing import traced_curve
 from ..errors import InvalidInputError, RedundancyError
 from ..robots.base import Arm
-from ..validation import as_arm, as_configuration, as_positive, as_vector
+from ..validation import as_arm, as_positive, as_vector
 from .along import along_curve, analytic_damping, force_function, probe_damping
 from .equilibria import basins, find_equilibria, in_basin
 from .joint_dynamics import JointDynamics, declared_joint_dynamics
@@ -41,16 +42,10 @@ def settle_time(omega: float, zeta: float) -> float:
     return 4.0 / (omega * (zeta - np.sqrt(zeta * zeta - 1.0)))
 
 
-def _curve(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve) -> SelfMotionCurve:
-    if isinstance(q_or_curve, SelfMotionCurve):
-        return q_or_curve
-    return trace(arm, as_configuration(q_or_curve, arm.n, "q"))
-
-
 def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller: Any = "cartesian-impedance", *,
                    posture: ArrayLike | None = None, control_rate: float | None = None, method: str = "auto",
                    joint_dynamics: bool | JointDynamics = True, compensate_gravity: bool | None = None,
-                   **gains: Any) -> NullspaceMode:
+                   options: TraceOptions | None = None, **gains: Any) -> NullspaceMode:
     """The self-motion mode of ``controller`` along the curve through ``q`` (or a traced ``curve``).
 
     Args:
@@ -70,6 +65,8 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
             or a :class:`JointDynamics`.
         compensate_gravity: the torque includes ``+g``: a preset's option of that name; for a posture callable,
             default True (the usual robot-side compensation).
+        options: how the curve is traced from a configuration
+            (:class:`~selfmotion.curves.continuation.TraceOptions`; refused with a traced curve).
         **gains: the preset's keywords (``nullspace_stiffness=...``, ...).
 
     Raises:
@@ -83,7 +80,7 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
         raise InvalidInputError(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
     if control_rate is not None:
         as_positive(control_rate, "control_rate")
-    curve = _curve(arm, q_or_curve)
+    curve = traced_curve(arm, q_or_curve, options, "q")
     if curve.arm is not arm and curve.arm_name != arm.name:
         raise InvalidInputError(f"the curve is of {curve.arm_name}, not of {arm.name}")
     if not curve.has_splines:

@@ -13,6 +13,7 @@ from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError
 from ..typing import Array
 from ..validation import as_vector
+from .along import AlongCurve
 from .disturbance import disturbed_equilibrium
 from .equilibria import Equilibrium, in_basin
 from .joint_dynamics import JointDynamics
@@ -114,7 +115,7 @@ class NullspaceMode:
     start_sampled: SampledLimits
     loop_work: float | None
     joint_dynamics: JointDynamics
-    along: Any = field(repr=False, default=None)
+    along: AlongCurve | None = field(repr=False, default=None)
     exact_force: Callable[[float], float] | None = field(repr=False, default=None)
     free: FreeMode | None = None
 
@@ -128,7 +129,7 @@ class NullspaceMode:
                                     " bound; there is no equilibrium to move")
         if chosen is None:
             raise InvalidInputError("the start lies in no stable equilibrium's basin: give the mode to disturb")
-        assert self.exact_force is not None
+        assert self.exact_force is not None and self.along is not None
         posture = self.posture if self.posture is not None else self.curve.q[0]
         return disturbed_equilibrium(self.curve, self.along, self.exact_force, posture, chosen,
                                      as_vector(torque, self.curve.arm.n, "disturbance torque"))
