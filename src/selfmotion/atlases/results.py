@@ -75,7 +75,7 @@ class AtlasOptions:
     max_length = property(lambda self: self.trace.max_length, doc="``trace.max_length``, rad.")
 
     def trace_options(self) -> TraceOptions:
-        """The tracer's settings for :func:`selfmotion.curves.tracing.trace_all`: :attr:`trace`."""
+        """The tracer's settings for :func:`selfmotion.curves.tracing.trace_all`: ``trace``."""
         return self.trace
 
     def record(self) -> dict[str, Any]:

@@ -97,10 +97,11 @@ def atlas(
         options: the tracer's settings (:class:`~selfmotion.curves.continuation.TraceOptions`, its defaults if
             omitted; ``options.seeds`` is the inverse-kinematics starts per target). Every field is part of
             the fingerprint that resuming checks.
-        seeds, max_step, max_turn, max_length: conveniences overriding those fields of ``options``
-            (``dataclasses.replace``, validated by :class:`TraceOptions`): starts per target; the tracer's
-            largest arc-length step, rad; its largest turn of the tangent per step, rad; the arc length
-            after which a curve is left open, rad.
+        seeds: a convenience overriding ``options.seeds`` (``dataclasses.replace``, validated by
+            :class:`TraceOptions`, like the next three): inverse-kinematics starts per target.
+        max_step: overrides ``options.max_step``: the tracer's largest arc-length step, rad.
+        max_turn: overrides ``options.max_turn``: its largest turn of the tangent per step, rad.
+        max_length: overrides ``options.max_length``: the arc length after which a curve is left open, rad.
         out_dir: folder for chunk files and the final table (``None``: keep in memory).
         resume: reuse chunk files in ``out_dir`` written by a run with the same arm,
             targets and options (also those an older selfmotion wrote, before :class:`AtlasOptions` held a
