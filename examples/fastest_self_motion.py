@@ -31,7 +31,7 @@ def report(name: str, motion: sm.FastestSelfMotion) -> None:
         ratios.append(f"velocity {motion.max_velocity_ratio:.6f}")
     print("  largest |value| / limit: " + ", ".join(ratios))
     for item in motion.active_constraints():
-        spans = ", ".join(f"{a:.2f}..{b:.2f}" for a, b in item["arc"])
+        spans = ", ".join(f"{a:.2f}..{b:.2f}" for a, b in item["travelled"])
         print(f"  {item['limit']} limit of joint {item['joint']} active at arc {spans} rad")
 
 

@@ -463,6 +463,7 @@ def test_renamed_fields_read_the_new_ones_with_a_warning_and_the_json_keeps_both
                                                          / (e_to_e.speed[1:] + e_to_e.speed[:-1]))), rel=1e-9)
     assert e_to_e.travelled[0] == 0.0 and e_to_e.travelled[-1] == pytest.approx(e_to_e.distance, rel=1e-12)
     assert np.array_equal(summary["profile"]["arc"], summary["profile"]["travelled"])
+    assert summary["active_constraints"] and all(item["arc"] == item["travelled"] for item in summary["active_constraints"])
     with pytest.warns(DeprecationWarning, match="Baselines.cruise_time is deprecated"):
         assert e_to_e.baselines.cruise_time == e_to_e.baselines.cruise_duration
     baselines = e_to_e.baselines.summary()

@@ -8,7 +8,7 @@ from scipy.interpolate import CubicSpline
 
 import selfmotion
 from selfmotion import trace
-from selfmotion.speedlaws.controller_law import nearest_arc, predict_speed, speed_law_coefficients
+from selfmotion.speedlaws.controller_law import nearest_arc, nearest_arc_length, predict_speed, speed_law_coefficients
 from selfmotion.errors import InvalidInputError, RedundancyError
 from selfmotion.paper.points import choose_stable_point, choose_unstable_point
 from selfmotion.paper.settings import PaperSettings
@@ -149,7 +149,9 @@ def test_bad_input(paper_curve):
         speed_law_coefficients(uniform_planar_arm(4), paper_curve, "torque-min")
     with pytest.raises(InvalidInputError, match="target"):
         speed_law_coefficients(ARM, paper_curve, "torque-min", target=np.zeros(2))
-    assert nearest_arc(paper_curve, paper_curve.q[5]) == (pytest.approx(paper_curve.arc_length[5]), 0.0)
+    assert nearest_arc_length(paper_curve, paper_curve.q[5]) == (pytest.approx(paper_curve.arc_length[5]), 0.0)
+    with pytest.warns(DeprecationWarning, match="nearest_arc is deprecated: use nearest_arc_length"):
+        assert nearest_arc(paper_curve, paper_curve.q[5]) == nearest_arc_length(paper_curve, paper_curve.q[5])
     header, table = speed_law_coefficients(ARM, paper_curve, "pseudoinverse").table()
     assert header[0] == "arc_length" and table.shape == (paper_curve.samples, 7)
 
@@ -207,7 +209,7 @@ def test_stabilized_with_gravity_is_not_quadratic_so_it_has_no_law(gravity_law, 
     assert not law.quadratic_in_speed and law.check_residual > 0.01
     qd0 = initial_self_motion(arm, START, speed, direction)
     run = simulate(arm, START, qd0, "stabilized", 3.0, samples=3)
-    start, _ = nearest_arc(curve, START)
+    start, _ = nearest_arc_length(curve, START)
     sign = 1.0 if float(curve.kinetics.null_vector[0] @ qd0) > 0 else -1.0
     unchecked = predict_speed(law, start, sign * speed, 3.0, samples=2).final_speed
     assert abs(unchecked - run.speed[-1]) > 0.15  # what the unchecked fit would have reported

@@ -128,5 +128,5 @@ def _print_summary(summary: dict) -> None:
             print(f"  {label:32s} {summary[key]:.9f}")
     print(f"  largest tip error                {summary['max_task_error']:.2g}")
     for item in summary["active_constraints"]:
-        spans = ", ".join(f"{a:.3f}..{b:.3f}" for a, b in item["arc"])
+        spans = ", ".join(f"{a:.3f}..{b:.3f}" for a, b in item["travelled"])
         print(f"  {item['limit']} limit of joint {item['joint']} active at arc {spans} rad")

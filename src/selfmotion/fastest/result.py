@@ -179,7 +179,9 @@ class FastestSelfMotion:
         return int(self.t.size)
 
     def active_constraints(self) -> list[dict[str, Any]]:
-        """Where each limit is active: ``{"limit", "joint" (from 1), "arc": [[from, to], ...] (rad), "time": [[from, to], ...] (s)}``."""
+        """Where each limit is active: ``{"limit", "joint" (from 1), "travelled": [[from, to], ...] (rad), "time": [[from, to], ...] (s)}``
+
+        (``"arc"``: the old key of ``"travelled"``, kept beside it)."""
         out: list[dict[str, Any]] = []
         for name, active in (("torque", self.torque_active), ("velocity", self.velocity_active),
                              ("acceleration", self.acceleration_active)):
@@ -188,7 +190,8 @@ class FastestSelfMotion:
                 if runs:
                     out.append({
                         "limit": name, "joint": joint + 1,
-                        "arc": [[float(self.travelled[i]), float(self.travelled[j])] for i, j in runs],
+                        "travelled": [[float(self.travelled[i]), float(self.travelled[j])] for i, j in runs],
+                        "arc": [[float(self.travelled[i]), float(self.travelled[j])] for i, j in runs],  # old key
                         "time": [[float(self.t[i]), float(self.t[j])] for i, j in runs],
                     })
         return out

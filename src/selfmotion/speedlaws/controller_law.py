@@ -57,7 +57,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
-from .._deprecation import renamed_keywords
+from .._deprecation import renamed_keywords, warn_renamed
 from ..errors import InvalidInputError, RedundancyError, SelfMotionError
 from ..simulation.result import SimulationResult
 from ..curves.tracing import SelfMotionCurve, trace
@@ -287,11 +287,17 @@ def predict_speed(law: SpeedLawCoefficients, start_arc_length: float, speed: flo
     return SpeedPrediction(t=np.asarray(t), arc_length=np.asarray(y[0]), speed=np.asarray(y[1]), status=status)
 
 
-def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
+def nearest_arc_length(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
     """The arc length of the sample nearest to ``q`` and that distance (rad), for starting a prediction."""
     distances = np.linalg.norm(wrap_angles(curve.q - q, np.ones(q.size, dtype=bool)), axis=1)
     index = int(np.argmin(distances))
     return float(curve.arc_length[index]), float(distances[index])
+
+
+def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
+    """Deprecated name of :func:`nearest_arc_length` (a DeprecationWarning)."""
+    warn_renamed("nearest_arc", "nearest_arc_length")
+    return nearest_arc_length(curve, q)
 
 
 @dataclass(frozen=True)
@@ -357,7 +363,7 @@ def final_speed_prediction(arm: Arm, q0: Array, qd0: Array, scheme: str, time: f
         if not law.quadratic_in_speed:
             return none(f"{scheme}'s acceleration along the curve is not quadratic in the speed (the check at "
                         f"s = +-{_CHECK_PROBE:g} rad/s is {law.check_residual:.2g} off, relative)")
-        start, _ = nearest_arc(curve, q0)
+        start, _ = nearest_arc_length(curve, q0)
         sign = 1.0 if float(curve.kinetics.null_vector[0] @ u) > 0 else -1.0
         return FinalSpeedPrediction(predict_speed(law, start, sign * s0, time, speed_cap=speed_cap,
                                                   samples=2).final_speed, None)
