@@ -114,7 +114,7 @@ def examples():
              sm.directional_kinetics(planar4, q4, [1.0, 0.0]), best, sm.growth_rate_form(planar4, q4),
              sm.reduce_or_wait(curve, float(curve.arc_length[3]), "+"), speed_profile(curve, 0.0, 1.0, "+", 1.0, 5),
              mode, mode.modes[0], mode.equilibria[0], mode.modes[0].margin_plus, mode.start_sampled,
-             mode.joint_dynamics, advice, bench, atlas, atlas.results[0], report, outcome, point,
+             mode.joint_dynamics, mode.along, advice, bench, atlas, atlas.results[0], report, outcome, point,
              curve.stable_points[0], curve.curvature_extrema[0], SingularPoint(0.5, q, 0.0),
              FreeMode("no null-space term", 1.2, 0.0, np.inf, np.full(3, np.inf))]
     by_type: dict[type, list] = {}

@@ -37,7 +37,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..curves.curve import SelfMotionCurve
 from ..errors import InvalidInputError, RedundancyError, SolverRangeError
-from ..curves.tracing import trace
+from ..curves.continuation import TraceOptions
+from ..curves.tracing import traced_curve
 from ..curves.travel import DIRECTIONS
 from ..validation import as_vector
 from .constraints import (PathLinearConstraint, SquaredSpeedBound, constant_speed_bound, joint_limit,
@@ -77,6 +78,7 @@ def fastest_self_motion(
     end_speed: float = 0.0,
     grid_points: int | None = None,
     allow_long: bool = False,
+    options: TraceOptions | None = None,
 ) -> FastestSelfMotion:
     """The fastest motion along a self-motion curve between two of its points (tip held still).
 
@@ -101,6 +103,8 @@ def fastest_self_motion(
             sized to the distance (:func:`~selfmotion.fastest.sizing.grid_intervals`: 1000, or at most
             0.02 rad per interval); an explicit N coarser than 0.1 rad per interval is refused.
         allow_long: accept a grid of more than 100000 intervals (a travel of many laps).
+        options: how the curve is traced from a configuration ``curve_or_q``
+            (:class:`~selfmotion.curves.continuation.TraceOptions`; refused with a traced curve).
 
     Returns:
         a :class:`FastestSelfMotion`: the minimum time, the profile, the active limits and the comparisons.
@@ -135,9 +139,10 @@ def fastest_self_motion(
                                 f"{option('torque_limit')}, {option('velocity_limit')} or {option('acceleration_limit')}")
     if isinstance(curve_or_q, (list, tuple, np.ndarray)):
         q_first = as_vector(curve_or_q, arm.n, "the start configuration")
-        curve = trace(arm, q_first)
+        curve = traced_curve(arm, q_first, options)
     else:
-        curve, q_first = curve_or_q, np.asarray(curve_or_q.q[0], dtype=float)
+        curve = traced_curve(arm, curve_or_q, options)  # a traced curve (options refused)
+        q_first = np.asarray(curve.q[0], dtype=float)
     if curve.is_point or curve.kinetics is None or curve.samples < 4:
         raise InvalidInputError("the curve is a single point (a target on the workspace boundary): no self-motion")
     spline = CurveSpline(curve)
@@ -174,7 +179,7 @@ def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, A
     import toppra.algorithm
 
     torque_limit, velocity_limit, acceleration_limit = limits["torque"], limits["velocity"], limits["acceleration"]
-    arc, n = grid.arc, arm.n
+    arc, n = grid.travelled, arm.n
     a, t, g = grid.inertial_coefficient, grid.sustaining_torque, grid.gravity_torque
     if torque_limit is not None:
         _refuse_gravity_overload(grid, torque_limit)
@@ -225,14 +230,14 @@ def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, A
     middle = path(0.5 * (arc[1:] + arc[:-1]))
     task_errors = [float(np.linalg.norm(arm.task_error(row, target))) for row in middle]
     task_errors.append(float(np.max(grid.task_error)))
-    end_sigma = grid.sigma[-1]
+    end_sigma = grid.arc_length[-1]
     return FastestSelfMotion(
         arm_name=arm.name, target=curve.target, direction=direction, closed_curve=bool(curve.closed),
-        start_arc=float(start_sigma),
-        end_arc=float(np.mod(end_sigma, curve.length) if curve.closed else end_sigma),
+        start_arc_length=float(start_sigma),
+        end_arc_length=float(np.mod(end_sigma, curve.length) if curve.closed else end_sigma),
         distance=float(arc[-1]), start_speed=speeds[0], end_speed=speeds[1],
         torque_limit=torque_limit, velocity_limit=velocity_limit, acceleration_limit=acceleration_limit,
-        time=float(profile["t"][-1]), t=profile["t"], arc=arc, speed=profile["speed"],
+        duration=float(profile["t"][-1]), t=profile["t"], travelled=arc, speed=profile["speed"],
         acceleration=profile["acceleration"], q=grid.q, qd=profile["qd"], qdd=profile["qdd"], torque=profile["torque"],
         max_speed_curve=np.sqrt(np.maximum(feasible[:, 1], 0.0)),
         torque_active=profile["active"]["torque"], velocity_active=_velocity_active(profile["qd"], velocity_limit),
@@ -240,9 +245,9 @@ def _solve(arm: Arm, curve: SelfMotionCurve, grid: PathGrid, limits: dict[str, A
         max_torque_ratio=profile["ratio"]["torque"],
         max_velocity_ratio=None if velocity_limit is None else float(np.max(np.abs(profile["qd"]) / velocity_limit)),
         max_acceleration_ratio=profile["ratio"]["acceleration"], max_task_error=float(np.max(task_errors)),
-        baselines=Baselines(constant_speed=constant_speed, cruise_time=float(arc[-1] / constant_speed),
-                            constant_speed_time=constant_time, pseudoinverse_speed=pinv_speed,
-                            pseudoinverse_time=pinv_time, pseudoinverse_torque_ratio=pinv_ratio),
+        baselines=Baselines(constant_speed=constant_speed, cruise_duration=float(arc[-1] / constant_speed),
+                            constant_speed_duration=constant_time, pseudoinverse_speed=pinv_speed,
+                            pseudoinverse_duration=pinv_time, pseudoinverse_torque_ratio=pinv_ratio),
         path=path,
     )
 
@@ -274,7 +279,7 @@ def _duration(arc: Array, sd: Array) -> float:
 
 def _profile(grid: PathGrid, sd: Array, linear: list[tuple[Array, Array, Array, Array, str]]) -> dict[str, Any]:
     """Times, accelerations, joint motion, torques and limit ratios at the samples of toppra's speeds ``sd``."""
-    arc = grid.arc
+    arc = grid.travelled
     x = sd**2
     step = np.diff(arc)
     # s_ddot from the squared speeds (toppra shaves x by up to 0.01 % per step against round-off; this keeps
@@ -309,7 +314,7 @@ def _velocity_active(qd: Array, limit: Array | None) -> NDArray[np.bool_]:
 
 
 def _where(grid: PathGrid, index: int) -> str:
-    return f"at arc {grid.arc[index]:.6g} rad from the start (q = {np.round(grid.q[index], 6).tolist()})"
+    return f"at arc {grid.travelled[index]:.6g} rad from the start (q = {np.round(grid.q[index], 6).tolist()})"
 
 
 def _refuse_gravity_overload(grid: PathGrid, torque_limit: Array) -> None:

@@ -27,7 +27,7 @@ marked (``AlongCurve.jumps``).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
@@ -36,6 +36,7 @@ from ..controllers.nullspace_law import NullspaceLaw
 from ..curves.curve import SelfMotionCurve
 from ..kinematics.linalg import oriented_null_vector
 from ..robots.base import Arm
+from ..result_table import Table, fields_summary, series_columns
 from ..typing import Array
 from .joint_dynamics import JointDynamics
 from .law import ResolvedLaw
@@ -120,6 +121,23 @@ class AlongCurve:
     inertia: Array
     gravity: Array
 
+    def summary(self) -> dict[str, Any]:
+        """The fields by name (units in the Attributes; arrays as lists in JSON)."""
+        return fields_summary(self)
+
+    def table(self) -> Table:
+        """One row per sample: ``arc_length`` (rad), ``q1..`` (rad), ``u1..`` (1), ``force`` (N m),
+        ``potential`` (J), ``gravity_potential`` (J, NaN where gravity is compensated), ``mass`` (kg m^2),
+        ``damping`` and ``arm_damping`` (N m s/rad), ``gravity1..`` (N m); the inertia matrices and jumps
+        are in :meth:`summary`."""
+        gravity_potential = np.full(self.arc_length.shape, np.nan) if self.gravity_potential is None \
+            else self.gravity_potential
+        return series_columns([("arc_length", "rad", self.arc_length), ("q", "rad", self.q), ("u", "1", self.u),
+                               ("force", "N m", self.force), ("potential", "J", self.potential),
+                               ("gravity_potential", "J", gravity_potential), ("mass", "kg m^2", self.mass),
+                               ("damping", "N m s/rad", self.damping),
+                               ("arm_damping", "N m s/rad", self.arm_damping), ("gravity", "N m", self.gravity)])
+
 
 def along_curve(curve: SelfMotionCurve, resolved: ResolvedLaw, dynamics: JointDynamics, method: str) -> AlongCurve:
     """:class:`AlongCurve` of ``curve`` under ``resolved`` (``method`` "analytic" or "probe")."""
@@ -156,13 +174,13 @@ def along_curve(curve: SelfMotionCurve, resolved: ResolvedLaw, dynamics: JointDy
                       jumps=jumps, inertia=H, gravity=gravity)
 
 
-def exact_point(curve: SelfMotionCurve, sigma: float, posture: Array) -> tuple[Array, Array]:
-    """The physical configuration at ``sigma`` (Newton-projected) and its unit tangent along the travel."""
+def exact_point(curve: SelfMotionCurve, arc_length: float, posture: Array) -> tuple[Array, Array]:
+    """The physical configuration at ``arc_length`` (Newton-projected) and its unit tangent along the travel."""
     arm = curve.arm
-    q = curve.configuration_at(sigma)
+    q = curve.configuration_at(arc_length)
     u = oriented_null_vector(arm.jacobian(q))
     drift = (curve.q[-1] - curve.q[0]) / curve.length if curve.closed else 0.0
-    tangent = curve.position_spline(float(curve.wrap_arc(sigma)), 1) + drift
+    tangent = curve.position_spline(float(curve.wrap_arc_length(arc_length)), 1) + drift
     if float(u @ tangent) < 0:
         u = -u
     return physical_angles(arm, q, posture), u

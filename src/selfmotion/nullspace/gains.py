@@ -32,8 +32,13 @@ from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from ..result_table import Table, fields_summary, record_table
+from ..controllers import controller as build
+from ..curves.continuation import TraceOptions
+from ..curves.curve import SelfMotionCurve
+from ..curves.tracing import traced_curve
 from ..errors import InvalidInputError
 from ..robots.base import Arm
+from .law import accepted_options
 from .mode import nullspace_mode, settle_time as settle_formula
 from .parameterization import GainParameterization, parameterization
 from .results import NullspaceMode
@@ -93,7 +98,7 @@ def gain_flags(mode: NullspaceMode) -> tuple[str, ...]:
         return (f"{mode.free.reason}: nothing holds it (decay time of a push m/d_arm = {mode.free.decay_time:.3g}"
                 " s; a constant torque drifts it without bound)",)
     if start is None:
-        near = min(mode.equilibria, key=lambda e: abs(e.arc_length - mode.start_arc), default=None)
+        near = min(mode.equilibria, key=lambda e: abs(e.arc_length - mode.start_arc_length), default=None)
         if near is not None and near.kind == "maximum":
             flags.append(f"the start's nearest equilibrium (arc {near.arc_length:.4g} rad) has k = "
                          f"{near.stiffness:.4g} N m/rad < 0: unstable (the posture lies beyond the centre of curvature)")
@@ -120,8 +125,6 @@ def gain_flags(mode: NullspaceMode) -> tuple[str, ...]:
 
 def _checked_parameterization(arm: Arm, controller: str) -> GainParameterization:
     """The controller's :class:`GainParameterization`, its option names checked against the controller's own."""
-    from .law import accepted_options
-
     names = parameterization(controller)
     accepted = accepted_options(arm, controller)
     missing = [n for n in (names.stiffness, names.damping) if n is not None and n not in accepted]
@@ -133,8 +136,6 @@ def _checked_parameterization(arm: Arm, controller: str) -> GainParameterization
 
 def _default_stiffness(arm: Arm, controller: str, fixed: dict[str, Any]) -> float:
     """The preset's own posture stiffness ``s`` (its default), from the law it reports."""
-    from ..controllers import controller as build
-
     options = {k: v for k, v in fixed.items() if k not in ("target", "task", "posture")}
     law = getattr(build(arm, controller, **options), "nullspace_law", None)
     return 0.0 if law is None else float(np.max(law.stiffness))
@@ -150,13 +151,14 @@ def _free_advice(mode: NullspaceMode, names: GainParameterization, requests: lis
                       settle_time=float("inf"), omega=0.0, unmet=unmet, flags=gain_flags(mode), mode=mode)
 
 
-def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impedance", *,
+def nullspace_gains(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller: str = "cartesian-impedance", *,
                     settle_time: float | None = None, damping_ratio: float | None = None,
                     disturbance: ArrayLike | None = None, posture: ArrayLike | None = None,
-                    control_rate: float | None = None, joint_dynamics: Any = True, **fixed: Any) -> GainAdvice:
+                    control_rate: float | None = None, joint_dynamics: Any = True, options: TraceOptions | None = None,
+                    **fixed: Any) -> GainAdvice:
     """The gains of ``controller``'s parameterization that meet the requests at the start's equilibrium.
 
-    ``arm``, ``q_or_curve``, ``posture``, ``control_rate``, ``joint_dynamics``: as
+    ``arm``, ``q_or_curve``, ``posture``, ``control_rate``, ``joint_dynamics``, ``options`` (the tracer's): as
     :func:`~selfmotion.nullspace.mode.nullspace_mode`.
 
     Args:
@@ -175,6 +177,7 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
         if value is not None and not (np.isfinite(value) and value > 0):
             raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
     names = _checked_parameterization(arm, controller)
+    q_or_curve = traced_curve(arm, q_or_curve, options, "q")  # traced once, for every trial below
     common: dict[str, Any] = dict(posture=posture, control_rate=control_rate, joint_dynamics=joint_dynamics)
     requests = [name for name, value in (("settle_time", settle_time), ("damping_ratio", damping_ratio),
                                          ("disturbance", disturbance)) if value is not None]
@@ -199,8 +202,8 @@ def nullspace_gains(arm: Arm, q_or_curve: Any, controller: str = "cartesian-impe
         torque = np.asarray(disturbance, dtype=float)
         push = float(start.equilibrium.tangent @ torque)
         margin = start.margin_plus if push > 0 else start.margin_minus
-        need = abs(push) / (k1 * margin.arc) if np.isfinite(margin.arc) and margin.arc > 0 else 0.0
-        if margin.arc == 0:
+        need = abs(push) / (k1 * margin.distance) if np.isfinite(margin.distance) and margin.distance > 0 else 0.0
+        if margin.distance == 0:
             unmet.append("disturbance: the equilibrium is at a joint limit already")
     zeta = DEFAULT_DAMPING_RATIO if damping_ratio is None else float(damping_ratio)
     if names.damping_form == "tied":  # one gain, damping tied to it

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..result_table import Table, fields_summary, record_table
+from .._deprecation import renamed_field
 from ..robots.base import Arm
 from ..typing import Array
 from .along import AlongCurve
@@ -28,25 +29,33 @@ class LimitMargin:
 
     Attributes:
         direction: +1 or -1.
-        arc: arc length to the first limit crossing, rad (inf: none within a lap / before the curve's end).
+        distance: arc length travelled to the first limit crossing, rad (inf: none within a lap / before the
+            curve's end; ``arc``: its deprecated name, also the old JSON key).
         joint: index of the joint that crosses (None if none).
         capacity: largest restoring generalized force on the way, N m (exact, from the samples of ``f``).
-        linear_capacity: ``k * arc``, N m.
+        linear_capacity: ``k * distance``, N m.
     """
 
     direction: int
-    arc: float
+    distance: float
     joint: int | None
     capacity: float
     linear_capacity: float
 
+    arc = renamed_field("distance", "arc")
+    #: Old JSON keys written beside the renamed fields (old: new).
+    OLD_JSON_KEYS = {"arc": "distance"}  # unannotated: not a dataclass field
+
     def summary(self) -> dict[str, Any]:
-        """The fields by name (units in the Attributes)."""
-        return fields_summary(self)
+        """The fields by name (units in the Attributes), the old key ``arc`` beside ``distance``."""
+        out = fields_summary(self)
+        for old, new in self.OLD_JSON_KEYS.items():
+            out[old] = out[new]
+        return out
 
     def table(self) -> Table:
-        """One row: ``direction`` (+1/-1), ``arc`` (rad), ``joint`` (index, NaN if none), capacities (N m)."""
-        return record_table(self, {"direction": "1", "arc": "rad", "joint": "1", "capacity": "N m",
+        """One row: ``direction`` (+1/-1), ``distance`` (rad), ``joint`` (index, NaN if none), capacities (N m)."""
+        return record_table(self, {"direction": "1", "distance": "rad", "joint": "1", "capacity": "N m",
                                    "linear_capacity": "N m"})
 
 

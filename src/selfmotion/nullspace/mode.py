@@ -15,10 +15,12 @@ from numpy.typing import ArrayLike
 
 from ..controllers import default_control_rate
 from ..curves.curve import SelfMotionCurve
+from ..curves.continuation import TraceOptions
+from ..curves.tracing import traced_curve
 from ..errors import InvalidInputError, RedundancyError
 from ..robots.base import Arm
-from ..validation import as_arm, as_configuration, as_positive, as_vector
-from .along import along_curve, force_function
+from ..validation import as_arm, as_positive, as_vector
+from .along import along_curve, analytic_damping, force_function, probe_damping
 from .equilibria import basins, find_equilibria, in_basin
 from .joint_dynamics import JointDynamics, declared_joint_dynamics
 from .law import PostureTorqueController, resolve_law
@@ -42,18 +44,10 @@ def settle_time(omega: float, zeta: float) -> float:
     return 4.0 / (omega * (zeta - np.sqrt(zeta * zeta - 1.0)))
 
 
-def _curve(arm: Arm, q_or_curve: Any) -> SelfMotionCurve:
-    if isinstance(q_or_curve, SelfMotionCurve):
-        return q_or_curve
-    from ..curves.tracing import trace
-
-    return trace(arm, as_configuration(q_or_curve, arm.n, "q"))
-
-
 def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller: Any = "cartesian-impedance", *,
                    posture: ArrayLike | None = None, control_rate: float | None = None, method: str = "auto",
                    joint_dynamics: bool | JointDynamics = True, compensate_gravity: bool | None = None,
-                   **gains: Any) -> NullspaceMode:
+                   options: TraceOptions | None = None, **gains: Any) -> NullspaceMode:
     """The self-motion mode of ``controller`` along the curve through ``q`` (or a traced ``curve``).
 
     Args:
@@ -73,6 +67,8 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
             or a :class:`JointDynamics`.
         compensate_gravity: the torque includes ``+g``: a preset's option of that name; for a posture callable,
             default True (the usual robot-side compensation).
+        options: how the curve is traced from a configuration
+            (:class:`~selfmotion.curves.continuation.TraceOptions`; refused with a traced curve).
         **gains: the preset's keywords (``nullspace_stiffness=...``, ...).
 
     Raises:
@@ -86,7 +82,7 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
         raise InvalidInputError(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
     if control_rate is not None:
         as_positive(control_rate, "control_rate")
-    curve = _curve(arm, q_or_curve)
+    curve = traced_curve(arm, q_or_curve, options, "q")
     if curve.arm is not arm and curve.arm_name != arm.name:
         raise InvalidInputError(f"the curve is of {curve.arm_name}, not of {arm.name}")
     if not curve.has_splines:
@@ -125,7 +121,7 @@ def nullspace_mode(arm: Arm, q_or_curve: ArrayLike | SelfMotionCurve, controller
                          posture=resolved.posture, arc_length=along.arc_length, q=along.q, force=along.force,
                          potential=along.potential, gravity_potential=along.gravity_potential, mass=along.mass,
                          damping=along.damping + along.arm_damping, equilibria=tuple(equilibria), modes=tuple(modes),
-                         start_arc=start_arc, start_mode=start_mode, start_sampled=start_sampled,
+                         start_arc_length=start_arc, start_mode=start_mode, start_sampled=start_sampled,
                          loop_work=loop_work, joint_dynamics=dynamics, along=along, exact_force=force, free=free)
 
 
@@ -150,8 +146,6 @@ def _free_mode(resolved: Any, along: Any) -> FreeMode | None:
 
 
 def _mode_damping(resolved: Any, arm: Arm, q: np.ndarray, u: np.ndarray, method: str) -> float:
-    from .along import analytic_damping, probe_damping
-
     if method == "analytic" and resolved.law is not None:
         return float(analytic_damping(resolved.law, u, arm.inertia(q)))
     return probe_damping(resolved, q, u)

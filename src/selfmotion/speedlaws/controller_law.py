@@ -57,6 +57,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
+from .._deprecation import renamed_keywords, warn_renamed
 from ..errors import InvalidInputError, RedundancyError, SelfMotionError
 from ..result_table import Table, fields_summary, series_columns
 from ..simulation.result import SimulationResult
@@ -255,9 +256,10 @@ def _splines(law: SpeedLawCoefficients) -> dict[float, list[CubicSpline]]:
     return out
 
 
-def predict_speed(law: SpeedLawCoefficients, start_arc: float, speed: float, duration: float,
+@renamed_keywords(start_arc="start_arc_length")
+def predict_speed(law: SpeedLawCoefficients, start_arc_length: float, speed: float, duration: float,
                   speed_cap: float = 100.0, samples: int = 501) -> SpeedPrediction:
-    """Integrate ``ds/dt = a0 + a1 s + a2 s^2``, ``dsigma/dt = s`` from ``(start_arc, speed)`` for ``duration`` s.
+    """Integrate ``ds/dt = a0 + a1 s + a2 s^2``, ``dsigma/dt = s`` from ``(start_arc_length, speed)`` for ``duration`` s.
 
     ``speed`` is signed (``+`` along ``+u``). Stops early at ``|s| = speed_cap``
     (a blow-up) or, on an open curve, at its ends.
@@ -286,7 +288,7 @@ def predict_speed(law: SpeedLawCoefficients, start_arc: float, speed: float, dur
         ends.terminal = True  # type: ignore[attr-defined]
         events.append(ends)
     grid = np.linspace(0.0, float(duration), int(samples))
-    solution = solve_ivp(rate, (0.0, float(duration)), [float(start_arc), float(speed)], method="DOP853",
+    solution = solve_ivp(rate, (0.0, float(duration)), [float(start_arc_length), float(speed)], method="DOP853",
                          t_eval=grid, events=events, rtol=1e-10, atol=1e-12, dense_output=True)
     t, y = solution.t, solution.y
     status = "completed"
@@ -299,11 +301,17 @@ def predict_speed(law: SpeedLawCoefficients, start_arc: float, speed: float, dur
     return SpeedPrediction(t=np.asarray(t), arc_length=np.asarray(y[0]), speed=np.asarray(y[1]), status=status)
 
 
-def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
+def nearest_arc_length(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
     """The arc length of the sample nearest to ``q`` and that distance (rad), for starting a prediction."""
     distances = np.linalg.norm(wrap_angles(curve.q - q, np.ones(q.size, dtype=bool)), axis=1)
     index = int(np.argmin(distances))
     return float(curve.arc_length[index]), float(distances[index])
+
+
+def nearest_arc(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
+    """Deprecated name of :func:`nearest_arc_length` (a DeprecationWarning)."""
+    warn_renamed("nearest_arc", "nearest_arc_length")
+    return nearest_arc_length(curve, q)
 
 
 @dataclass(frozen=True)
@@ -378,7 +386,7 @@ def final_speed_prediction(arm: Arm, q0: Array, qd0: Array, scheme: str, time: f
         if not law.quadratic_in_speed:
             return none(f"{scheme}'s acceleration along the curve is not quadratic in the speed (the check at "
                         f"s = +-{_CHECK_PROBE:g} rad/s is {law.check_residual:.2g} off, relative)")
-        start, _ = nearest_arc(curve, q0)
+        start, _ = nearest_arc_length(curve, q0)
         sign = 1.0 if float(curve.kinetics.null_vector[0] @ u) > 0 else -1.0
         return FinalSpeedPrediction(predict_speed(law, start, sign * s0, time, speed_cap=speed_cap,
                                                   samples=2).final_speed, None)

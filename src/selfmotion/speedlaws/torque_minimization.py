@@ -27,8 +27,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..result_table import Table, fields_summary, record_table, series_columns
+from .._deprecation import renamed_field, renamed_keywords
 from ..errors import InvalidInputError
 from ..curves.curve import SelfMotionCurve
+from ..curves.summary import lap_speed_factors_or_none
 from ..curves.travel import direction_sign
 from ..typing import Array
 
@@ -43,22 +45,31 @@ def _require_traced(curve: SelfMotionCurve, what: str = "the speed law") -> None
         raise InvalidInputError(f"{what} needs a traced curve, not a single point")
 
 
-def speed_along(curve: SelfMotionCurve, start_arc: float, speed: float, arc: ArrayLike) -> Array:
-    """Speed |s| (rad/s) at arc positions ``arc`` under torque minimization (no gravity).
+@renamed_keywords(start_arc="start_arc_length", arc="arc_length")
+def speed_along(curve: SelfMotionCurve, start_arc_length: float, speed: float, arc_length: ArrayLike) -> Array:
+    """Speed |s| (rad/s) at the curve's ``arc_length`` positions (rad) under torque minimization (no gravity).
 
-    ``arc`` may run beyond one lap on a closed curve (sigma grows along +u,
-    decreases along -u); the direction of travel is implied by where ``arc`` lies.
+    ``arc_length`` may run beyond one lap on a closed curve (it grows along +u,
+    decreases along -u); the direction of travel is implied by where it lies.
     """
     _require_traced(curve)
     phi = curve.potential_at
-    return abs(float(speed)) * np.exp(-(phi(np.asarray(arc, dtype=float)) - phi(np.asarray(start_arc, dtype=float))))
+    return abs(float(speed)) * np.exp(-(phi(np.asarray(arc_length, dtype=float))
+                                        - phi(np.asarray(start_arc_length, dtype=float))))
 
 
 def lap_speed_factors(curve: SelfMotionCurve) -> tuple[float, float]:
-    """Speed factor per lap travelling along ``+u`` and along ``-u``: ``(exp(-loop), exp(+loop))``."""
-    factors = curve.lap_speed_factors
+    """Speed factor per lap travelling along ``+u`` and along ``-u``: ``(exp(-loop), exp(+loop))``.
+
+    The one public accessor (``SelfMotionCurve.lap_speed_factors``, which returned ``None``, is deprecated).
+    A curve without a lap (open, or a single point) is refused with an :class:`InvalidInputError` rather
+    than answered with ``None``: there is no per-lap factor to give, and a ``None`` would surface later as
+    an unrelated ``TypeError`` in the caller's arithmetic. Summaries write ``null`` for it instead.
+    """
+    factors = lap_speed_factors_or_none(curve)
     if factors is None:
-        raise InvalidInputError("lap factors need a closed curve")
+        raise InvalidInputError("lap speed factors need a closed curve (this one is open or a single point); "
+                                "use speed_along between two arc lengths instead")
     return factors
 
 
@@ -69,45 +80,50 @@ class SpeedProfile:
     Attributes:
         arc_length: positions sigma visited, in order of travel, rad.
         speed: |s| at each, rad/s.
-        time: time of arrival, s (inf where the speed has decayed to 0).
+        t: time of arrival, s (inf where the speed has decayed to 0; ``time``: its deprecated name).
         direction: "+" or "-".
     """
 
     arc_length: Array
     speed: Array
-    time: Array
+    t: Array
     direction: str
+
+    time = renamed_field("t", "time")
 
     def summary(self) -> dict[str, Any]:
         """``direction``, ``samples``, the end ``final_speed`` (rad/s) and ``final_time`` (s; inf if stopped)."""
         return {"direction": self.direction, "samples": int(self.arc_length.size),
-                "final_speed": float(self.speed[-1]), "final_time": float(self.time[-1])}
+                "final_speed": float(self.speed[-1]), "final_time": float(self.t[-1])}
 
     def table(self) -> Table:
-        """``arc_length`` (rad), ``speed`` (rad/s), ``time`` (s), in order of travel."""
+        """``arc_length`` (rad), ``speed`` (rad/s), ``t`` (arrival time, s), in order of travel."""
         return series_columns([("arc_length", "rad", self.arc_length), ("speed", "rad/s", self.speed),
-                               ("time", "s", self.time)])
+                               ("t", "s", self.t)])
 
 
-def speed_profile(curve: SelfMotionCurve, start_arc: float, speed: float, direction: str, distance: float,
+
+@renamed_keywords(start_arc="start_arc_length")
+def speed_profile(curve: SelfMotionCurve, start_arc_length: float, speed: float, direction: str, distance: float,
                   samples: int = 2001) -> SpeedProfile:
-    """Speed and arrival time over ``distance`` rad of travel from ``start_arc`` (``dt = dsigma / |s|``)."""
+    """Speed and arrival time over ``distance`` rad of travel from ``start_arc_length`` (``dt = dsigma / |s|``)."""
     from scipy.integrate import cumulative_trapezoid
 
     sign = _sign(direction)
     travelled = np.linspace(0.0, float(distance), samples)
-    arcs = start_arc + sign * travelled
-    speeds = speed_along(curve, start_arc, speed, arcs)
+    arcs = start_arc_length + sign * travelled
+    speeds = speed_along(curve, start_arc_length, speed, arcs)
     with np.errstate(divide="ignore"):
         times = cumulative_trapezoid(1.0 / speeds, travelled, initial=0.0)
     return SpeedProfile(arcs, speeds, times, direction)
 
 
-def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float, direction: str,
+@renamed_keywords(start_arc="start_arc_length")
+def gravity_speed_squared(curve: SelfMotionCurve, start_arc_length: float, speed: float, direction: str,
                           distance: float, samples: int = 2001) -> tuple[Array, Array]:
     """``w = s^2`` along the curve with gravity: ``dw/dsigma = -2 k w - 2 k_g`` (linear ODE).
 
-    Returns ``(arc positions, w)`` in order of travel; integration stops
+    Returns ``(arc_length positions, w)`` in order of travel from ``start_arc_length`` (rad); integration stops
     where ``w`` reaches 0 (the self-motion halts and gravity reverses it).
     """
     from scipy.integrate import solve_ivp
@@ -117,7 +133,7 @@ def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float
     k, kg = curve.decay_rate_spline, curve.gravity_coefficient_spline
 
     def rhs(travelled: float, w: Array) -> Array:
-        sigma = float(curve.wrap_arc(start_arc + sign * travelled))
+        sigma = float(curve.wrap_arc_length(start_arc_length + sign * travelled))
         # travelled distance grows as sign * sigma does: dw/dtravelled = sign * dw/dsigma.
         return np.array([sign * (-2.0 * k(sigma) * w[0] - 2.0 * kg(sigma))])
 
@@ -128,7 +144,7 @@ def gravity_speed_squared(curve: SelfMotionCurve, start_arc: float, speed: float
     grid = np.linspace(0.0, float(distance), samples)
     solution = solve_ivp(rhs, (0.0, float(distance)), [float(speed) ** 2], t_eval=grid, events=stop,
                          rtol=1e-10, atol=1e-12, method="DOP853")
-    return start_arc + sign * solution.t, np.clip(solution.y[0], 0.0, None)
+    return start_arc_length + sign * solution.t, np.clip(solution.y[0], 0.0, None)
 
 
 @dataclass(frozen=True)
@@ -159,8 +175,9 @@ class ReduceAdvice:
         return record_table(self, {"reduce_now": "1", "distance_to_stable": "rad", "arc_length": "rad"})
 
 
-def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> ReduceAdvice:
-    """Whether torque minimization reduces a self-motion at ``arc`` moving ``direction``, or how far to wait.
+@renamed_keywords(arc="arc_length")
+def reduce_or_wait(curve: SelfMotionCurve, arc_length: float, direction: str) -> ReduceAdvice:
+    """Whether torque minimization reduces a self-motion at ``arc_length`` (rad) moving ``direction``, or how far to wait.
 
     Moving along ``+u`` the motion slows where ``k > 0``; along ``-u`` where ``k < 0``.
     """
@@ -168,7 +185,7 @@ def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> Reduce
     _require_traced(curve, "advice")
     k = curve.decay_rate_spline
     span = curve.length
-    here = float(curve.wrap_arc(arc))
+    here = float(curve.wrap_arc_length(arc_length))
     if sign * float(k(here)) > 0:
         return ReduceAdvice(True, 0.0, float(here), curve.configuration_at(here))
     # Next point ahead, in the direction of travel, where sign * k turns positive.
@@ -177,9 +194,9 @@ def reduce_or_wait(curve: SelfMotionCurve, arc: float, direction: str) -> Reduce
         roots = np.concatenate([roots - span, roots, roots + span])
     ahead = roots[roots > here + 1e-12] if sign > 0 else roots[roots < here - 1e-12][::-1]
     for root in ahead:
-        probe = float(curve.wrap_arc(root + sign * 1e-6))
+        probe = float(curve.wrap_arc_length(root + sign * 1e-6))
         if sign * float(k(probe)) > 0:
-            at = float(curve.wrap_arc(root))
+            at = float(curve.wrap_arc_length(root))
             return ReduceAdvice(False, float(abs(root - here)), float(at), curve.configuration_at(at))
     return ReduceAdvice(False, None, None, None)
 
