@@ -26,72 +26,16 @@ from .continuation import TracingCheck
 from ..errors import InvalidInputError, SingularConfigurationError
 from .ik import project_to_task
 from ..pointwise import KineticsBatch, kinetics
-from ..result_table import FieldsSummary, Table, record_table
+from ..result_table import Table
 from ..robots.base import Arm
 from ..typing import Array
+from .points import KineticsRange, Landmark, SingularPoint  # noqa: F401 (re-exported: the curve's records)
 from .summary import curve_summary, unstable_fraction, curve_table, limit_crossings, lap_speed_factors_or_none
 
 
 #: Points closer than this (rad of arc) to a singular point are not refined or
 #: reported as landmarks: the kinetics are undefined there and round-off near it.
 SINGULAR_EXCLUSION = 0.05
-
-@dataclass(frozen=True)
-class SingularPoint(FieldsSummary):
-    """A singular configuration the curve passes through (rank of J drops, rho -> 0).
-
-    Attributes:
-        arc_length: where along the curve, rad.
-        q: the configuration (rad), Newton-projected onto the task.
-        singularity: singularity measure of J there (0 = exactly singular).
-    """
-
-    arc_length: float
-    q: Array
-    singularity: float
-
-    def table(self) -> Table:
-        """One row: ``arc_length`` (rad), ``q_i`` (rad), ``singularity`` (1)."""
-        return record_table(self, {"arc_length": "rad", "q": "rad", "singularity": "1"})
-
-
-@dataclass(frozen=True)
-class Landmark(FieldsSummary):
-    """A marked point of a curve.
-
-    Attributes:
-        label: "A", "B", ... for curvature extremes; "E1", "F1", ... for the
-            zero crossings of ``k``.
-        kind: "curvature-max", "curvature-min", "stable" (E) or "unstable" (F).
-        arc_length: position along the curve, rad.
-        q: configuration, rad.
-        value: curvature norm ``|kappa|`` (1/rad) for extremes; slope ``dk/dsigma``
-            (1/rad^2) for E/F points.
-    """
-
-    label: str
-    kind: str
-    arc_length: float
-    q: Array
-    value: float
-
-    def table(self) -> Table:
-        """One row: ``arc_length`` (rad), ``q_i`` (rad), ``value`` (1/rad for extremes, 1/rad^2 for E/F points)."""
-        return record_table(self, {"arc_length": "rad", "q": "rad",
-                                   "value": "1/rad" if self.kind.startswith("curvature") else "1/rad^2"})
-
-
-@dataclass(frozen=True)
-class KineticsRange:
-    """Smallest and largest value of a norm along a curve, refined between the samples.
-
-    Attributes:
-        minimum: the smallest value (units of the quantity at 1 rad/s).
-        maximum: the largest value.
-    """
-
-    minimum: float
-    maximum: float
 
 
 @dataclass(frozen=True)
