@@ -141,11 +141,14 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     status, reason, steps, evaluations = "completed", None, 0, 0
     bar = time_progress_bar(float(duration), progress)
     stop_time: float | None = None
+    warnings = _warning_stats(mujoco, data)  # live views: read every cycle without a lookup
+    caps = _Caps(speed_cap, torque_cap)
     try:
         for k in range(total + 1):
             t = k * period if k < total else duration  # the time MuJoCo has reached
-            q, qd = data.qpos[qpos_index].copy(), data.qvel[dof_index].copy()
-            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+            q, qd = data.qpos[qpos_index], data.qvel[dof_index]  # fancy indexing: fresh copies
+            # a sum is finite iff every term is (short of an overflow past 1e307, far beyond any cap)
+            if not (math.isfinite(q.sum()) and math.isfinite(qd.sum())):
                 reason = f"non-finite state at t={t:.6g} s"
                 break
             try:
@@ -158,14 +161,14 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
             evaluations += 1
             if k == 0:
                 _check_start(qd, tau, speed_cap, torque_cap)
-            if not np.all(np.isfinite(tau)):
+            if not math.isfinite(tau.sum()):
                 reason = f"non-finite torque at t={t:.6g} s"
                 break
-            series.add(t, q, qd, tau, np.array(ctl.last_qdd, dtype=float))
-            if effort is not None:
+            series.add(t, q, qd, tau, ctl.last_qdd)
+            if effort is not None and (np.abs(tau) > effort).any():
                 for joint in map(int, np.flatnonzero(np.abs(tau) > effort)):
                     violations.setdefault(joint, t)
-            crossing = _cap_crossing(series, speed_cap, torque_cap)
+            crossing = caps.crossing(t, qd, tau)
             if crossing is not None:
                 stop_time, reason = crossing
                 break
@@ -178,7 +181,7 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
             for _ in range(substeps):
                 mujoco.mj_step(model, data)
             steps += substeps
-            bad = _warning(mujoco, data)
+            bad = _warning(warnings)
             if bad is not None:
                 reason = f"MuJoCo reported {bad} near t={t + span:.6g} s"
                 break
@@ -231,25 +234,43 @@ def _check_start(qd: Array, tau: Array, speed_cap: float, torque_cap: float) -> 
             f"the initial torque norm {np.linalg.norm(tau):.6g} N m is above torque_cap={torque_cap:g}; raise the cap")
 
 
-def _cap_crossing(series: _Series, speed_cap: float, torque_cap: float) -> tuple[float, str] | None:
-    """The earliest cap crossing between the last two control samples (linear interpolation), if any."""
-    if series.size < 2:
-        return None
-    t0, t1 = float(series.t[-2]), float(series.t[-1])
-    found = []
-    for values, cap, what, unit in ((series.qd, speed_cap, "speed", "rad/s"), (series.tau, torque_cap, "torque", "N m")):
-        before, after = float(np.linalg.norm(values[-2])), float(np.linalg.norm(values[-1]))
-        if after > cap:
-            when = t0 + (t1 - t0) * (cap - before) / (after - before) if after > before else t1
-            found.append((when, f"{what} cap {cap:g} {unit} passed at t={when:.6g} s"))
-    return min(found) if found else None
+class _Caps:
+    """The earliest cap crossing between the last two control samples (linear interpolation), if any.
+
+    Keeps the norms of the previous sample, so each cycle computes two norms (``sqrt(v . v)``, as
+    ``numpy.linalg.norm`` of a vector does).
+    """
+
+    def __init__(self, speed_cap: float, torque_cap: float) -> None:
+        self.caps = ((speed_cap, "speed", "rad/s"), (torque_cap, "torque", "N m"))
+        self.previous: tuple[float, float, float] | None = None
+
+    def crossing(self, t: float, qd: Array, tau: Array) -> tuple[float, str] | None:
+        now = (t, math.sqrt(float(qd.dot(qd))), math.sqrt(float(tau.dot(tau))))
+        previous, self.previous = self.previous, now
+        if previous is None:
+            return None
+        t0, t1 = previous[0], t
+        found = []
+        for (cap, what, unit), before, after in zip(self.caps, previous[1:], now[1:]):
+            if after > cap:
+                when = t0 + (t1 - t0) * (cap - before) / (after - before) if after > before else t1
+                found.append((when, f"{what} cap {cap:g} {unit} passed at t={when:.6g} s"))
+        return min(found) if found else None
 
 
-def _warning(mujoco: Any, data: Any) -> str | None:
-    for kind, text in ((mujoco.mjtWarning.mjWARN_BADQACC, "a bad acceleration"),
-                       (mujoco.mjtWarning.mjWARN_BADQVEL, "a bad velocity"),
-                       (mujoco.mjtWarning.mjWARN_BADQPOS, "a bad position")):
-        if data.warning[int(kind)].number > 0:
+_WARNINGS = (("mjWARN_BADQACC", "a bad acceleration"), ("mjWARN_BADQVEL", "a bad velocity"),
+             ("mjWARN_BADQPOS", "a bad position"))
+
+
+def _warning_stats(mujoco: Any, data: Any) -> list[tuple[Any, str]]:
+    """MuJoCo's warning counters of a bad state, as live views into ``data`` with their description."""
+    return [(data.warning[int(getattr(mujoco.mjtWarning, kind))], text) for kind, text in _WARNINGS]
+
+
+def _warning(stats: list[tuple[Any, str]]) -> str | None:
+    for stat, text in stats:
+        if stat.number > 0:
             return text
     return None
 
@@ -263,8 +284,9 @@ def _interpolate(grid: Array, t: Array, values: Array) -> Array:
 def _arc_length(arm: Arm, t: Array, q: Array, qd: Array) -> Array:
     """``sigma(t)``: trapezoid of ``u(q) . qd`` (r = 1) or of ``|qd|``, over the control samples, rad."""
     if arm.n - arm.m == 1:
-        try:
-            rate = np.array([oriented_null_vector(arm.jacobian(qi)) @ vi for qi, vi in zip(q, qd)])
+        try:  # one batched SVD over the samples' Jacobians (a loop of single SVDs costs more than the run)
+            jacobians = np.array([arm.jacobian(qi) for qi in q]).reshape(len(q), arm.m, arm.n)
+            rate = np.einsum("kn,kn->k", oriented_null_vector(jacobians), qd)
         except SelfMotionError:  # a singular sample: fall back to the path length
             rate = np.linalg.norm(qd, axis=1)
     else:
