@@ -44,6 +44,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from scipy.linalg.lapack import dgesv as _dgesv
+
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from .base import (Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative,
@@ -57,6 +59,19 @@ from .terms import model_terms
 FRANKA_LAMBDA = 0.2
 #: ``saturateTorqueRate``'s ``delta_tau_max_`` (N m per cycle) and the filter's ``filter_params_`` (per cycle).
 FRANKA_DELTA_TAU_MAX, FRANKA_FILTER = 1.0, 0.005
+
+#: ``lambda^2 I`` of the damped pseudoinverse's ``(J J^T + lambda^2 I)^-1`` (built once, added every cycle).
+_GRAM_DAMPING = FRANKA_LAMBDA ** 2 * np.eye(6)
+
+
+def _solve(matrix: Array, rhs: Array) -> Array:
+    """``matrix^-1 rhs`` by LAPACK's ``dgesv`` (what ``numpy.linalg.solve`` calls, without its wrapper's cost);
+    a singular matrix raises ``numpy.linalg.LinAlgError`` as NumPy's does."""
+    _, _, solution, info = _dgesv(matrix, rhs)
+    if info != 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return np.asarray(solution, dtype=float)
+
 
 _COMMON = dict(gravity_by="robot", control_rate=1000.0,
                orientation_error="quaternion vector part, -R vec(q^-1 q_d) = -sin(theta/2) a",
@@ -162,7 +177,7 @@ class _FrankaImpedance:
         """Joint torque the arm feels (n,), N m, ``tau_d + g``; ``command_torque()`` is ``tau_d``; sets ``last_qdd``."""
         J, _, H, nonlinear = self._terms.update(q, qd)
         gravity = self._terms.gravity(q)
-        pose = self.arm.task(q)
+        pose = self._terms.tip_pose(q)  # the arm's task(q), from this update's placements
         rotation, position = pose[:3, :3], pose[:3, 3]
         goal = self._goal(q, t, position, rotation)
         if self._pose_d is None:  # starting(): the equilibrium is the tip where the controller starts
@@ -176,8 +191,8 @@ class _FrankaImpedance:
             if self.posture is None:
                 self.posture = q.copy()
             posture_torque = self._k_ns * (self.posture - q) - 2.0 * np.sqrt(self._k_ns) * qd
-            gram = J @ J.T + FRANKA_LAMBDA ** 2 * np.eye(6)
-            command = command + posture_torque - J.T @ np.linalg.solve(gram, J @ posture_torque)
+            gram = J @ J.T + _GRAM_DAMPING
+            command = command + posture_torque - J.T @ _solve(gram, J @ posture_torque)
         if self.delta_tau_max is not None:
             last = self.last_command
             command = last + np.clip(command - last, -self.delta_tau_max, self.delta_tau_max)

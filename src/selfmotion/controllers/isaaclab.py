@@ -181,7 +181,7 @@ class IsaacLabOscController:
         """Joint torque the arm feels (n,), N m; ``command_torque()`` is IsaacLab's ``joint_efforts``."""
         J, _, H, nonlinear = self._terms.update(q, qd)
         gravity = self._terms.gravity(q)
-        pose = self.arm.task(q)
+        pose = self._terms.tip_pose(q)  # the arm's task(q), from this update's placements
         x, _, _ = self.reference(q, t)
         if self.posture is None:
             self.posture = q.copy()

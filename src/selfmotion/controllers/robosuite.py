@@ -121,7 +121,7 @@ class RobosuiteOscController:
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
         J, _, H, nonlinear = self._terms.update(q, qd)
-        pose = self.arm.task(q)
+        pose = self._terms.tip_pose(q)  # the arm's task(q), from this update's placements
         x, _, _ = self.reference(q, t)
         if self.posture is None:
             self.posture = q.copy()

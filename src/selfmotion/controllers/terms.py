@@ -55,6 +55,11 @@ class ArmTerms:
         result: Array = self.arm.gravity(q)
         return result
 
+    def tip_pose(self, q: Array) -> Array:
+        """The arm's ``task(q)`` at the ``q`` of the last ``update``: the tip's 4x4 placement (pose task)."""
+        result: Array = self.arm.task(q)
+        return result
+
 
 class PinocchioTerms(ArmTerms):
     """The terms of a URDF arm from one ``computeAllTerms(q, qd)`` (see the module docstring)."""
@@ -117,6 +122,14 @@ class PinocchioTerms(ArmTerms):
         error[:3] = self._target_position - placement.translation
         error[3:] = pin.log3(self._target_rotation @ placement.rotation.T)
         return error
+
+    def tip_pose(self, q: Array) -> Array:
+        """The tip's 4x4 placement at ``q``: from the joint placements of the last ``update`` where that was at
+        this very ``q`` (one frame update, no second forward kinematics), else the arm's ``task(q)``."""
+        if q is not self._updated_q or not self._pose:
+            return super().tip_pose(q)
+        result: Array = pin.updateFramePlacement(self._model, self._data, self._tip).homogeneous
+        return result
 
     def gravity(self, q: Array) -> Array:
         """``g(q)``: from the last ``update`` where that was at this very ``q`` and the Pinocchio build fills
