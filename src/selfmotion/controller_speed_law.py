@@ -61,6 +61,7 @@ from .errors import InvalidInputError, RedundancyError, SelfMotionError
 from .simulation_result import SimulationResult
 from .tracing import SelfMotionCurve, trace
 from .typing import Array
+from numpy.typing import NDArray
 from .controllers import PAPER_SCHEMES, controller
 from .validation import as_positive
 from .robots.base import Arm, wrap_angles
@@ -122,37 +123,73 @@ class SpeedLawCoefficients:
         return out
 
 
-def _closed_loop_acceleration(arm: Arm, ctl: Any, q: Array, qd: Array) -> Array:
-    """The controller's ``qdd`` at ``(q, qd)`` corrected to keep the tip still (module docstring)."""
-    ctl.step(q, qd, 0.0)
-    free = np.asarray(ctl.last_qdd, dtype=float)
-    J = arm.jacobian(q)
-    factor = cho_factor(arm.inertia(q))
-    weighted = cho_solve(factor, J.T)  # H^-1 J^T
-    defect = -arm.bias_acceleration(q, qd) - J @ free
-    return free + weighted @ np.linalg.solve(J @ weighted, defect)
+class _TipHold:
+    """The correction that keeps the tip still at one ``q``: ``J``, the factor of ``H``, ``H^-1 J^T`` and
+    ``J H^-1 J^T`` formed once for every probe speed there (they depend on ``q`` alone)."""
+
+    def __init__(self, arm: Arm, q: Array) -> None:
+        self.arm, self.q = arm, q
+        self.J = arm.jacobian(q)
+        self.factor = cho_factor(arm.inertia(q))
+        self.weighted = cho_solve(self.factor, self.J.T)  # H^-1 J^T
+        self.gram = self.J @ self.weighted
+
+    def acceleration(self, ctl: Any, qd: Array) -> Array:
+        """The controller's ``qdd`` at ``(q, qd)`` corrected to keep the tip still (module docstring)."""
+        ctl.step(self.q, qd, 0.0)
+        free = np.asarray(ctl.last_qdd, dtype=float)
+        defect = -self.arm.bias_acceleration(self.q, qd) - self.J @ free
+        return free + self.weighted @ np.linalg.solve(self.gram, defect)
+
+    def held(self, joint_acceleration: Array) -> Array:
+        """``(I - Jbar J) joint_acceleration``: its part that keeps the tip still."""
+        return joint_acceleration - self.weighted @ np.linalg.solve(self.gram, self.J @ joint_acceleration)
 
 
-def _hold_correction(arm: Arm, ctl: Any, curve: SelfMotionCurve, tangents: Array, period: float) -> Array:
+def _hold_correction(arm: Arm, ctl: Any, holds: list[_TipHold], arcs: Array, closed: bool, tangents: Array,
+                     period: float) -> Array:
     """``-(T/2) u^T (I - Jbar J) H^-1 dtau_0/dsigma`` at each sample (module docstring), 1/s."""
-    rest = np.array([np.asarray(ctl.step(q, np.zeros(arm.n), 0.0), dtype=float) for q in curve.q])
-    if curve.closed:
+    rest = np.array([np.asarray(ctl.step(hold.q, np.zeros(arm.n), 0.0), dtype=float) for hold in holds])
+    if closed:
         rest[-1] = rest[0]
-    slope = CubicSpline(curve.arc_length, rest, bc_type="periodic" if curve.closed else "not-a-knot")(
-        curve.arc_length, 1)
-    out = np.empty(curve.samples)
-    for index, (q, u) in enumerate(zip(curve.q, tangents)):
-        J = arm.jacobian(q)
-        factor = cho_factor(arm.inertia(q))
-        free = cho_solve(factor, slope[index])
-        weighted = cho_solve(factor, J.T)
-        held = free - weighted @ np.linalg.solve(J @ weighted, J @ free)
-        out[index] = -0.5 * period * float(u @ held)
+    slope = CubicSpline(arcs, rest, bc_type="periodic" if closed else "not-a-knot")(arcs, 1)
+    out = np.empty(len(holds))
+    for index, (hold, u) in enumerate(zip(holds, tangents)):
+        out[index] = -0.5 * period * float(u @ hold.held(cho_solve(hold.factor, slope[index])))
     return out
 
 
+def _window(curve: SelfMotionCurve, arc_window: tuple[float, float]) -> tuple[NDArray[np.intp], Array] | None:
+    """The samples of ``curve`` in ``arc_window`` (and one beyond each end) and their arc lengths, increasing;
+    on a closed curve each sample at the copy of its arc length nearest the window (the window may cross
+    ``sigma_0``). ``None``: the window holds the whole curve."""
+    low, high = (float(value) for value in arc_window)
+    if not (np.isfinite(low) and np.isfinite(high) and low < high):
+        raise InvalidInputError(f"arc_window must be two finite arc lengths, low < high; got {arc_window!r}")
+    arcs = np.asarray(curve.arc_length, dtype=float)
+    if curve.closed:
+        if high - low >= curve.length:
+            return None
+        unique = np.arange(curve.samples - 1)  # the last sample repeats the first
+        centre, span = 0.5 * (low + high), float(curve.length)
+        shifted = centre + (arcs[unique] - centre + 0.5 * span) % span - 0.5 * span
+        order = np.argsort(shifted)
+        indices, arcs = unique[order], shifted[order]
+    else:
+        indices = np.arange(curve.samples)
+    inside = np.flatnonzero((arcs >= low) & (arcs <= high))
+    if inside.size == 0:
+        inside = np.array([int(np.argmin(np.abs(arcs - 0.5 * (low + high))))])
+    first, last = max(0, int(inside[0]) - 1), min(arcs.size - 1, int(inside[-1]) + 1)
+    if first == 0 and last == arcs.size - 1 and not curve.closed:
+        return None
+    if last - first < 3:
+        raise InvalidInputError(f"arc_window {arc_window!r} holds fewer than 4 samples of the curve: widen it")
+    return indices[first:last + 1], arcs[first:last + 1]
+
+
 def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, control_period: float | None = None,
-                           **options: Any) -> SpeedLawCoefficients:
+                           arc_window: tuple[float, float] | None = None, **options: Any) -> SpeedLawCoefficients:
     """The coefficients ``a0, a1, a2`` along ``curve`` for the controller ``scheme`` (module docstring).
 
     Args:
@@ -161,6 +198,9 @@ def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, con
         scheme: a name of :data:`selfmotion.controllers.CONTROLLERS`.
         control_period: ``T`` (s) of a sampled controller with held torque: adds the
             hold's first-order term to ``a1`` (module docstring); ``None``: continuous control.
+        arc_window: ``(low, high)`` rad: probe only the samples in it (and one beyond each end): the law of
+            that open piece of the curve (a closed curve's window may cross ``sigma_0``: its arc lengths then
+            run below ``sigma_0`` or past the length). ``None``: the whole curve.
         **options: the controller's options (:func:`selfmotion.controllers.controller`); the
             target is the curve's; ``posture`` defaults to the curve's first sample.
     """
@@ -174,24 +214,29 @@ def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, con
         options = {"posture": curve.q[0], **options}
     ctl = controller(arm, scheme, target=curve.target, **options)
     tangents = np.asarray(curve.kinetics.null_vector, dtype=float)
+    configurations, arcs, closed = curve.q, np.asarray(curve.arc_length, dtype=float), curve.closed
+    piece = None if arc_window is None else _window(curve, arc_window)
+    if piece is not None:
+        configurations, tangents, arcs, closed = curve.q[piece[0]], tangents[piece[0]], piece[1], False
     rows: dict[float, list[tuple[float, float, float]]] = {1.0: [], -1.0: []}
     misfit: list[float] = []
-    for q, u in zip(curve.q, tangents):
-        at_rest = float(u @ _closed_loop_acceleration(arm, ctl, q, 0.0 * u))
+    holds = [_TipHold(arm, q) for q in configurations]
+    for hold, u in zip(holds, tangents):
+        at_rest = float(u @ hold.acceleration(ctl, 0.0 * u))
         for sign in (1.0, -1.0):
-            f = [at_rest] + [float(u @ _closed_loop_acceleration(arm, ctl, q, sign * probe * u))
-                             for probe in _PROBES[1:]]
+            f = [at_rest] + [float(u @ hold.acceleration(ctl, sign * probe * u)) for probe in _PROBES[1:]]
             a2 = 2.0 * f[2] - 4.0 * f[1] + 2.0 * f[0]
             a1 = f[2] - f[0] - a2  # along sign * u, per unit of |s|
             rows[sign].append((f[0], sign * a1, a2))
-            checked = float(u @ _closed_loop_acceleration(arm, ctl, q, sign * _CHECK_PROBE * u))
+            checked = float(u @ hold.acceleration(ctl, sign * _CHECK_PROBE * u))
             misfit.append(abs(checked - (f[0] + a1 * _CHECK_PROBE + a2 * _CHECK_PROBE ** 2)))
     sides: dict[float, tuple[Array, Array, Array]] = {}
     for sign, values in rows.items():
         table = np.array(values)
         sides[sign] = (table[:, 0], table[:, 1], table[:, 2])
     if control_period is not None:
-        correction = _hold_correction(arm, ctl, curve, tangents, as_positive(control_period, "control_period"))
+        correction = _hold_correction(arm, ctl, holds, arcs, closed, tangents,
+                                      as_positive(control_period, "control_period"))
         for sign in (1.0, -1.0):
             constant, linear, quadratic_term = sides[sign]
             sides[sign] = (constant, linear + correction, quadratic_term)
@@ -199,9 +244,9 @@ def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, con
     scale = max(1.0, *(float(np.abs(a).max()) for a in plus))
     coefficient_scale = max(scale, *(float(np.abs(a).max()) for a in minus))
     quadratic = all(np.allclose(p, m, rtol=0, atol=1e-9 * scale) for p, m in zip(plus, minus))
-    return SpeedLawCoefficients(scheme=ctl.name, arc_length=np.asarray(curve.arc_length, dtype=float),
-                                plus=plus, minus=minus, quadratic=quadratic, closed=curve.closed,
-                                length=float(curve.length), check_residual=max(misfit) / coefficient_scale)
+    return SpeedLawCoefficients(scheme=ctl.name, arc_length=arcs, plus=plus, minus=minus, quadratic=quadratic,
+                                closed=closed, length=float(arcs[-1] - arcs[0]) if piece is not None else
+                                float(curve.length), check_residual=max(misfit) / coefficient_scale)
 
 
 @dataclass(frozen=True, eq=False)

@@ -134,29 +134,35 @@ def _coupling(run: Any) -> tuple[float, float, float]:
     return float(np.max(run.position_error)) / travelled, orientation, travelled
 
 
-#: The drift prediction first fits the law on this many times ``drift_speed * drift_time`` of arc ahead of the
-#: pose (a short trace); a path that leaves that window is predicted again on the whole curve.
-DRIFT_WINDOW = 4.0
+#: The drift prediction fits the law on the case's curve within these many times ``drift_speed * drift_time`` of
+#: arc either side of the pose (fewer probes than the whole curve), the next where the path comes within
+#: :data:`DRIFT_MARGIN` (same unit) of a window's ends, and the whole curve last.
+DRIFT_WINDOWS = (1.5, 3.0)
+DRIFT_MARGIN = 0.5
 
 
 def _predict_drift(arm: Arm, q: Array, curve: Any, law: str, rate: float,
                    settings: BenchOptions) -> tuple[float, str, Array, bool]:
     """The speed law's ``|s|`` after ``drift_time``, the reason if none, the arc path it travels, and whether it
-    needed the whole ``curve`` (the path left the window)."""
+    needed the whole ``curve`` (the path left every window)."""
 
-    window = trace(arm, q, max_length=DRIFT_WINDOW * settings.drift_speed * settings.drift_time)
-    for piece in (window, curve):
-        whole = piece is curve
-        coefficients = speed_law_coefficients(arm, piece, law, control_period=1.0 / rate, **drift_options(law))
-        start = float(piece.arc_length[0])
+    start = float(curve.arc_length[0])
+    reach = settings.drift_speed * settings.drift_time
+    for width in (*DRIFT_WINDOWS, None):
+        window = None if width is None else (start - width * reach, start + width * reach)
+        coefficients = speed_law_coefficients(arm, curve, law, control_period=1.0 / rate, arc_window=window,
+                                              **drift_options(law))
         if not coefficients.quadratic_in_speed:
             return NAN, (f"{law}'s acceleration along the curve is not quadratic in the speed (the 1-D law does not "
-                         f"apply; check residual {coefficients.check_residual:.2g})"), np.array([start, start]), whole
+                         f"apply; check residual {coefficients.check_residual:.2g})"), np.array([start, start]), \
+                window is None
         path = predict_speed(coefficients, start, settings.drift_speed, settings.drift_time, samples=51)
-        if path.status != "left the curve" or piece is curve:
+        if window is None or (path.status != "left the curve"
+                              and window[0] + DRIFT_MARGIN * reach <= float(np.min(path.arc_length))
+                              and float(np.max(path.arc_length)) <= window[1] - DRIFT_MARGIN * reach):
             break
     note = "" if path.status == "completed" else f"the law's path: {path.status}"
-    return path.final_speed, note, path.arc_length, whole
+    return path.final_speed, note, path.arc_length, window is None
 
 
 def linear_settle_time(omega: float, zeta: float, band: float = 0.02) -> float:
@@ -210,7 +216,7 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
         drift_pred, drift_note, drift_path, whole = _predict_drift(arm, q, curve, law, rate, settings)
     except SelfMotionError as exc:
         drift_pred, drift_note, drift_path, whole = NAN, f"no speed law: {exc}", np.zeros(2), False
-    drift_pred_s = (trace_s if whole else 0.0) + time.perf_counter() - clock  # the whole trace only if it needed it
+    drift_pred_s = trace_s + time.perf_counter() - clock  # the case's one trace included
     clock = time.perf_counter()
     # the controller's own null-space damping only: the URDF's joint damping off (the speed law has none)
     drift_run = _simulate(arm, q, settings.drift_speed * u, law, settings.drift_time, rate, drift_options(law),
