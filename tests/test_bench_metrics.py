@@ -75,3 +75,22 @@ def test_coupling_effort_and_margin_are_physical(isaaclab_case):
     assert effort.simulated > 0 and effort.predicted == pytest.approx(effort.simulated, rel=0.1)
     margin = isaaclab_case["margin"]
     assert 0 < margin.simulated <= margin.predicted + 0.01
+
+
+def test_the_drift_prediction_fits_a_window_of_the_case_curve():
+    """A decelerating drift stays inside the first window: the whole curve is not fitted, and the prediction is
+    the whole curve's to 1e-6 (before: the window was a second trace starting at its own open end, so its path
+    'left the curve' at t = 0 and every case fitted the whole curve as well)."""
+    from selfmotion.bench.metrics import _predict_drift
+    from selfmotion.controller_speed_law import predict_speed, speed_law_coefficients
+
+    arm = sm.load("baxter")
+    q = sm.bench.poses.sample_poses(arm, 2, 0, 3)[1]
+    settings = BenchOptions()
+    curve = sm.trace(arm, q)
+    speed, note, path, whole = _predict_drift(arm, q, curve, "libfranka", 1000.0, settings)
+    assert not whole and note == ""
+    law = speed_law_coefficients(arm, curve, "libfranka", control_period=1e-3)
+    reference = predict_speed(law, 0.0, settings.drift_speed, settings.drift_time, samples=51)
+    assert speed == pytest.approx(reference.final_speed, rel=1e-6)
+    np.testing.assert_allclose(path, reference.arc_length, rtol=0, atol=1e-6)

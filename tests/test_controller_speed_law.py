@@ -229,3 +229,51 @@ def test_a_run_whose_tip_drifted_gets_no_law():
     assert verdict.final_speed is None and "position error" in verdict.reason
     held = final_speed_prediction(ARM, START, qd0, "cartesian-impedance", 0.5, run=stiff, stiffness=1e5)
     assert held.reason is None and held.final_speed == pytest.approx(stiff.speed[-1], rel=2e-3)
+
+
+# -- the law on a window of the curve (the bench's drift prediction: fewer probes) ------------------
+@pytest.fixture(scope="module")
+def gravity_curve():
+    arm = uniform_planar_arm(3, gravity=9.81)
+    curve = _one(trace(arm, START))
+    assert curve.closed
+    return arm, curve
+
+
+def test_a_window_across_sigma_0_probes_the_same_samples_as_the_whole_curve(gravity_curve):
+    arm, curve = gravity_curve
+    whole = speed_law_coefficients(arm, curve, "torque-min")
+    piece = speed_law_coefficients(arm, curve, "torque-min", arc_window=(-0.5, 0.7))
+    assert not piece.closed and np.all(np.diff(piece.arc_length) > 0)
+    assert piece.arc_length[0] <= -0.5 < 0.7 <= piece.arc_length[-1]  # one sample beyond each end
+    assert piece.arc_length.size < curve.samples / 4
+    # each window sample is a whole-curve sample at an arc length shifted by a lap where it crossed sigma_0
+    for arc, *values in zip(piece.arc_length, *piece.plus, *piece.minus):
+        index = int(np.argmin(np.abs(curve.arc_length - arc % curve.length)))
+        assert abs(curve.arc_length[index] - arc % curve.length) < 1e-12
+        expected = [side[index] for side in (*whole.plus, *whole.minus)]
+        np.testing.assert_allclose(values, expected, rtol=1e-12, atol=1e-12)
+
+
+def test_a_window_predicts_what_the_whole_curve_predicts(gravity_curve):
+    """The hold term's slope and the coefficient splines are the window's own: interior values agree to 1e-6."""
+    arm, curve = gravity_curve
+    whole = speed_law_coefficients(arm, curve, "torque-min", control_period=1e-3)
+    piece = speed_law_coefficients(arm, curve, "torque-min", control_period=1e-3, arc_window=(-1.5, 1.5))
+    a = predict_speed(whole, 0.0, 0.1, 0.1)  # gravity speeds the elbow up: 0.1 s stays 1 rad inside the window
+    b = predict_speed(piece, 0.0, 0.1, 0.1)
+    assert a.status == b.status == "completed" and np.max(np.abs(a.arc_length)) < 0.5
+    np.testing.assert_allclose(b.speed, a.speed, rtol=1e-6, atol=1e-9)
+
+
+def test_a_window_holding_the_whole_curve_is_the_whole_curve(gravity_curve):
+    arm, curve = gravity_curve
+    piece = speed_law_coefficients(arm, curve, "torque-min", arc_window=(-curve.length, curve.length))
+    assert piece.closed and piece.arc_length.size == curve.samples
+
+
+@pytest.mark.parametrize("window", [(0.5, 0.5), (1.0, -1.0), (float("nan"), 1.0), (0.0, 1e-6)])
+def test_a_bad_window_is_refused(gravity_curve, window):
+    arm, curve = gravity_curve
+    with pytest.raises(InvalidInputError, match="arc_window"):
+        speed_law_coefficients(arm, curve, "torque-min", arc_window=window)

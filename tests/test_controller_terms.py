@@ -79,3 +79,15 @@ def test_a_singular_panda_jacobian_raises_through_the_svd_rank_check(panda, sche
     # q = 0: joints 1 and 3 share their axis, rank J = 5 < 6; the QR screen hands it to the SVD.
     with pytest.raises(SingularConfigurationError, match="rank 5 < 6"):
         controller(panda, scheme).step(np.zeros(7), np.zeros(7), 0.0)
+
+
+@pytest.mark.parametrize("task", ["pose", "position"])
+def test_tip_pose_is_the_arm_task_from_the_last_update(panda, task):
+    arm = panda if task == "pose" else selfmotion.load("panda", task="position")
+    terms = model_terms(arm)
+    states = _states(arm, count=3, seed=11)
+    for q, qd in states:
+        terms.update(q, qd)
+        np.testing.assert_allclose(terms.tip_pose(q), arm.task(q), rtol=0, atol=1e-15)
+    other = states[0][0].copy()  # not the array of the last update: the arm's own task, never a stale pose
+    np.testing.assert_allclose(terms.tip_pose(other), arm.task(other), rtol=0, atol=1e-15)

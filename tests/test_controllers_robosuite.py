@@ -138,3 +138,16 @@ def test_the_two_settings_differ_where_lambda_couples_position_and_orientation(p
     torques = [sm.controller(panda, "robosuite-osc", target=goal, uncouple_pos_ori=flag).step(q, qd, 0.0)
                for flag in (True, False)]
     assert np.abs(torques[0] - torques[1]).max() > 0.1
+
+
+def test_pinv_is_numpys_pinv():
+    from selfmotion.controllers.robosuite import pinv
+
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        a = rng.normal(size=(6, 7))
+        spd = a @ a.T
+        low_rank = spd @ np.diag([1.0, 1.0, 1.0, 1.0, 1.0, 0.0])  # a dropped singular value, as numpy drops it
+        for matrix in (spd, spd[:3, :3], low_rank, np.zeros((3, 3))):
+            expected = np.linalg.pinv(matrix)
+            np.testing.assert_allclose(pinv(matrix), expected, rtol=0, atol=1e-13 * max(1.0, np.abs(expected).max()))

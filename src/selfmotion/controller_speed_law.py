@@ -54,6 +54,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
@@ -61,7 +62,6 @@ from .errors import InvalidInputError, RedundancyError, SelfMotionError
 from .simulation_result import SimulationResult
 from .tracing import SelfMotionCurve, trace
 from .typing import Array
-from numpy.typing import NDArray
 from .controllers import PAPER_SCHEMES, controller
 from .validation import as_positive
 from .robots.base import Arm, wrap_angles

@@ -63,7 +63,11 @@ def quaternion_error(target_rotation: Array, rotation: Array) -> Array:
 
 def cross_product_error(target_rotation: Array, rotation: Array) -> Array:
     """``1/2 (r_1 x r_d1 + r_2 x r_d2 + r_3 x r_d3) = sin(theta) a`` (3,): robosuite's ``orientation_error``."""
-    return 0.5 * np.cross(rotation.T, target_rotation.T).sum(axis=0)
+    r, d = rotation, target_rotation  # column i of each: r_i, d_i; written out (np.cross costs more than this)
+    x = (r[1] * d[2] - r[2] * d[1]).sum()
+    y = (r[2] * d[0] - r[0] * d[2]).sum()
+    z = (r[0] * d[1] - r[1] * d[0]).sum()
+    return 0.5 * np.array([x, y, z])
 
 
 def slerp(start: Array, end: Array, fraction: float) -> Array:

@@ -37,6 +37,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from scipy.linalg.lapack import dgesdd as _dgesdd
+
 from ..errors import InvalidInputError
 from ..robots.base import Arm
 from .base import (Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative,
@@ -56,6 +58,17 @@ SOURCE = ControllerSource(
     projector="N^T = I - J^T Jbar^T, dynamically consistent (pinv of J H^-1 J^T)",
     posture_law="mass-weighted N^T H (kp (q0 - q) - 2 sqrt(kp) qd), kp = 10",
     compensates="qfrc_bias = c(q, qd) + g(q), joint space")
+
+
+def pinv(matrix: Array) -> Array:
+    """``numpy.linalg.pinv(matrix)`` (default ``rcond = 1e-15``) for one real matrix, without NumPy's batch wrapper:
+    LAPACK's ``dgesdd`` SVD, singular values at or below ``1e-15 s_max`` dropped, ``V diag(1/s) U^T``."""
+    u, singular, vt, info = _dgesdd(matrix, full_matrices=0)
+    if info != 0:  # LAPACK did not converge: NumPy's pinv raises its clear LinAlgError
+        return np.asarray(np.linalg.pinv(matrix), dtype=float)
+    large = singular > 1e-15 * singular.max(initial=0.0)
+    inverse = np.divide(1.0, singular, out=np.zeros_like(singular), where=large)
+    return np.asarray(vt.T @ (inverse[:, None] * u.T), dtype=float)
 
 
 class RobosuiteOscController:
@@ -131,10 +144,10 @@ class RobosuiteOscController:
         acceleration = self.kp * error - self.kd * velocity  # [F_r; Tau_r] before Lambda
         inverse = np.linalg.inv(H)
         weighted = inverse @ J.T
-        lambda_full = np.linalg.pinv(J @ weighted)
+        lambda_full = pinv(J @ weighted)
         if self.uncouple_pos_ori:
-            wrench = np.concatenate([np.linalg.pinv(J[:3] @ weighted[:, :3]) @ acceleration[:3],
-                                     np.linalg.pinv(J[3:] @ weighted[:, 3:]) @ acceleration[3:]])
+            wrench = np.concatenate([pinv(J[:3] @ weighted[:, :3]) @ acceleration[:3],
+                                     pinv(J[3:] @ weighted[:, 3:]) @ acceleration[3:]])
         else:
             wrench = lambda_full @ acceleration
         nullspace = np.eye(self.arm.n) - weighted @ lambda_full @ J
