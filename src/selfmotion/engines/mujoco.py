@@ -142,11 +142,12 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     bar = time_progress_bar(float(duration), progress)
     stop_time: float | None = None
     warnings = _warning_stats(mujoco, data)  # live views: read every cycle without a lookup
+    qpos_read, dof_read = _slice_if_contiguous(qpos_index), _slice_if_contiguous(dof_index)  # a slice is cheaper
     caps = _Caps(speed_cap, torque_cap)
     try:
         for k in range(total + 1):
             t = k * period if k < total else duration  # the time MuJoCo has reached
-            q, qd = data.qpos[qpos_index], data.qvel[dof_index]  # fancy indexing: fresh copies
+            q, qd = data.qpos[qpos_read].copy(), data.qvel[dof_read].copy()
             # a sum is finite iff every term is (short of an overflow past 1e307, far beyond any cap)
             if not (math.isfinite(q.sum()) and math.isfinite(qd.sum())):
                 reason = f"non-finite state at t={t:.6g} s"
@@ -175,9 +176,10 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
             if k == total:
                 break
             span = period if k < total - 1 else last_period
-            model.opt.timestep = span / substeps
+            if span != period:  # only the shortened last period changes the timestep set above
+                model.opt.timestep = span / substeps
             data.qfrc_applied[:] = 0.0
-            data.qfrc_applied[dof_index] = tau
+            data.qfrc_applied[dof_read] = tau
             for _ in range(substeps):
                 mujoco.mj_step(model, data)
             steps += substeps
@@ -232,6 +234,13 @@ def _check_start(qd: Array, tau: Array, speed_cap: float, torque_cap: float) -> 
     if np.linalg.norm(tau) > torque_cap:
         raise InvalidInputError(
             f"the initial torque norm {np.linalg.norm(tau):.6g} N m is above torque_cap={torque_cap:g}; raise the cap")
+
+
+def _slice_if_contiguous(index: Array) -> slice | Array:
+    """``index`` as the equal slice where it is a run of consecutive addresses (reads a view, not a gather)."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
 
 
 class _Caps:
