@@ -54,13 +54,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
 from .errors import InvalidInputError, RedundancyError, SelfMotionError
 from .simulation_result import SimulationResult
 from .tracing import SelfMotionCurve, trace
+from .curve_window import curve_window
 from .typing import Array
 from .controllers import PAPER_SCHEMES, controller
 from .validation import as_positive
@@ -159,35 +159,6 @@ def _hold_correction(arm: Arm, ctl: Any, holds: list[_TipHold], arcs: Array, clo
     return out
 
 
-def _window(curve: SelfMotionCurve, arc_window: tuple[float, float]) -> tuple[NDArray[np.intp], Array] | None:
-    """The samples of ``curve`` in ``arc_window`` (and one beyond each end) and their arc lengths, increasing;
-    on a closed curve each sample at the copy of its arc length nearest the window (the window may cross
-    ``sigma_0``). ``None``: the window holds the whole curve."""
-    low, high = (float(value) for value in arc_window)
-    if not (np.isfinite(low) and np.isfinite(high) and low < high):
-        raise InvalidInputError(f"arc_window must be two finite arc lengths, low < high; got {arc_window!r}")
-    arcs = np.asarray(curve.arc_length, dtype=float)
-    if curve.closed:
-        if high - low >= curve.length:
-            return None
-        unique = np.arange(curve.samples - 1)  # the last sample repeats the first
-        centre, span = 0.5 * (low + high), float(curve.length)
-        shifted = centre + (arcs[unique] - centre + 0.5 * span) % span - 0.5 * span
-        order = np.argsort(shifted)
-        indices, arcs = unique[order], shifted[order]
-    else:
-        indices = np.arange(curve.samples)
-    inside = np.flatnonzero((arcs >= low) & (arcs <= high))
-    if inside.size == 0:
-        inside = np.array([int(np.argmin(np.abs(arcs - 0.5 * (low + high))))])
-    first, last = max(0, int(inside[0]) - 1), min(arcs.size - 1, int(inside[-1]) + 1)
-    if first == 0 and last == arcs.size - 1 and not curve.closed:
-        return None
-    if last - first < 3:
-        raise InvalidInputError(f"arc_window {arc_window!r} holds fewer than 4 samples of the curve: widen it")
-    return indices[first:last + 1], arcs[first:last + 1]
-
-
 def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, control_period: float | None = None,
                            arc_window: tuple[float, float] | None = None, **options: Any) -> SpeedLawCoefficients:
     """The coefficients ``a0, a1, a2`` along ``curve`` for the controller ``scheme`` (module docstring).
@@ -215,7 +186,7 @@ def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, con
     ctl = controller(arm, scheme, target=curve.target, **options)
     tangents = np.asarray(curve.kinetics.null_vector, dtype=float)
     configurations, arcs, closed = curve.q, np.asarray(curve.arc_length, dtype=float), curve.closed
-    piece = None if arc_window is None else _window(curve, arc_window)
+    piece = None if arc_window is None else curve_window(curve, arc_window)
     if piece is not None:
         configurations, tangents, arcs, closed = curve.q[piece[0]], tangents[piece[0]], piece[1], False
     rows: dict[float, list[tuple[float, float, float]]] = {1.0: [], -1.0: []}

@@ -138,6 +138,8 @@ def _coupling(run: Any) -> tuple[float, float, float]:
 #: arc either side of the pose (fewer probes than the whole curve), the next where the path comes within
 #: :data:`DRIFT_MARGIN` (same unit) of a window's ends, and the whole curve last.
 DRIFT_WINDOWS = (1.5, 3.0)
+#: How near a window's ends (times ``drift_speed * drift_time``) the predicted path may come before the next
+#: window is fitted (the coefficient splines of a window's last samples are its own, not the whole curve's).
 DRIFT_MARGIN = 0.5
 
 
