@@ -78,7 +78,7 @@ def test_fastest_self_motion(tmp_path, capsys, monkeypatch):
     for ratio in _numbers(r"largest \|value\| / limit: torque ([\d.]+)", out):
         assert 0.99 <= ratio[0] <= 1.0 + 1e-3  # time-optimal: a limit is active, none is passed
     for motion in (namespace["swing"], namespace["half"]):
-        assert motion.time > 0 and motion.constant_speed_time >= motion.time  # nothing beats the optimum
+        assert motion.duration > 0 and motion.baselines.constant_speed_duration >= motion.duration  # nothing beats the optimum
         assert motion.max_task_error < 1e-6
     _png(tmp_path / "fastest_paper.png")
     _png(tmp_path / "fastest_panda.png")

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from selfmotion.pointwise import kinetics
+from selfmotion.pointwise import kinetics, kinetics_batch
 from selfmotion.pointwise.planar import planar3_kinetics, planar3_kinetics_reference
 from selfmotion.kinematics.planar_kernels import planar3_kinetics_kernel
 from selfmotion.robots.planar import PlanarArm, paper_arm
@@ -68,7 +68,7 @@ def test_the_compiled_kinetics_is_the_numpy_reference_anywhere(q):
 def test_a_large_batch_is_one_call_and_matches_the_single_configurations():
     arm = ARMS["gravity and both limits"]
     q = np.random.default_rng(2).uniform(-np.pi, np.pi, (70_000, 3))  # more than kinetics' block of 65536
-    batch = kinetics(arm, q, on_singular="nan", joint_limits="ignore")
+    batch = kinetics_batch(arm, q, on_singular="nan", joint_limits="ignore")
     for index in (0, 65_536, 69_999):
         one = kinetics(arm, q[index])
         np.testing.assert_allclose(batch.sustaining_torque[index], one.sustaining_torque, rtol=1e-9, atol=1e-9)

@@ -94,7 +94,7 @@ def test_flipping_u_keeps_torque_and_acceleration_and_flips_the_slowed_direction
 
 
 def test_batched_equals_per_configuration():
-    batch = kinetics(ARM, CONFIGS)
+    batch = kinetics_batch(ARM, CONFIGS)
     for i, q in enumerate(CONFIGS[:20]):
         single = kinetics(ARM, q)
         for name in ("null_vector", "curvature", "sustaining_torque", "torque_inertial", "torque_coriolis",
@@ -114,7 +114,7 @@ def test_single_and_batched_results_have_honest_types():
         assert type(getattr(single, name)) is float, name
     assert type(single.slowed_direction) is str and single.slowed_direction in ("+", "-")
     assert all(type(getattr(single.max_speed, name)) is float for name in ("torque", "velocity", "overall"))
-    batch = kinetics(arm, CONFIGS)
+    batch = kinetics_batch(arm, CONFIGS)
     assert type(batch) is KineticsBatch and type(batch.max_speed) is MaxSpeedBatch and len(batch) == len(CONFIGS)
     assert batch.speed_decay_rate.shape == (len(CONFIGS),) and batch.slowed_direction.dtype.kind == "U"
     one = batch.at(3)
@@ -140,8 +140,8 @@ def test_the_batched_path_is_the_one_registered_for_the_arm_type():
             return getattr(self._arm, name)
 
     arm = paper_arm()
-    fast = kinetics(arm, CONFIGS[:12])
-    general = kinetics(Wrapped(arm), CONFIGS[:12])
+    fast = kinetics_batch(arm, CONFIGS[:12])
+    general = kinetics_batch(Wrapped(arm), CONFIGS[:12])
     assert type(general) is KineticsBatch
     for name in ("null_vector", "curvature", "sustaining_torque", "speed_decay_rate", "indicator"):
         np.testing.assert_allclose(getattr(general, name), getattr(fast, name), rtol=1e-10, atol=1e-10)
@@ -156,7 +156,7 @@ def test_the_batched_path_is_the_one_registered_for_the_arm_type():
         return planar3_kinetics(arm, q)
 
     register_fast_path(Asked, batch=batch)
-    kinetics(Asked(arm), CONFIGS[:5])
+    kinetics_batch(Asked(arm), CONFIGS[:5])
     assert calls == [(5, 3)]
 
 
@@ -240,7 +240,7 @@ def test_panda_kinetics_against_direct_pinocchio_calls():
 
 def test_batched_and_single_speed_limits_agree_with_gravity():
     arm = PlanarArm([1, 1, 1], [10, 10, 10], gravity=9.81).with_limits(effort=[900, 500, 200], velocity=[2, 3, 4])
-    batch = kinetics(arm, CONFIGS)
+    batch = kinetics_batch(arm, CONFIGS)
     for i, q in enumerate(CONFIGS):
         single = kinetics(arm, q)
         for name in ("torque", "torque_without_gravity", "velocity", "overall"):
@@ -258,10 +258,10 @@ def test_large_batches_are_evaluated_in_blocks_with_the_same_result(monkeypatch)
 
     registry = sys.modules["selfmotion.pointwise.fast_paths"]._REGISTRY
     arm = paper_arm().with_limits(effort=[300, 200, 100])
-    whole = kinetics(arm, CONFIGS)
+    whole = kinetics_batch(arm, CONFIGS)
     assert fast_path(arm).block is None  # the compiled closed form takes the stack whole
     monkeypatch.setitem(registry, PlanarArm, replace(fast_path(arm), block=7))
-    blocks = kinetics(arm, CONFIGS)
+    blocks = kinetics_batch(arm, CONFIGS)
     for name in ("null_vector", "sustaining_torque", "speed_decay_rate", "slowed_direction", "singularity"):
         np.testing.assert_array_equal(getattr(blocks, name), getattr(whole, name))
     np.testing.assert_array_equal(blocks.max_speed.torque, whole.max_speed.torque)
@@ -309,7 +309,7 @@ def test_urdf_batch_equals_the_single_configuration_path(robot):
 
     arm = load(robot)
     Q = urdf_configurations(arm, 40, seed=5)
-    batch = kinetics(arm, Q)
+    batch = kinetics_batch(arm, Q)
     assert type(batch) is KineticsBatch and len(batch) == 40 and not batch.singular.any()
     general = GeneralPathOnly(arm)
     for i, q in enumerate(Q):
@@ -332,13 +332,13 @@ def test_urdf_batch_is_the_registered_path_in_blocks(monkeypatch):
     from selfmotion.pointwise import fast_path
     from selfmotion.robots.urdf import UrdfArm
 
-    whole = kinetics(arm, Q)
+    whole = kinetics_batch(arm, Q)
     registry = sys.modules["selfmotion.pointwise.fast_paths"]._REGISTRY
     monkeypatch.setitem(registry, UrdfArm, replace(fast_path(arm), block=4))
-    blocks = kinetics(arm, Q)
+    blocks = kinetics_batch(arm, Q)
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(blocks, name), getattr(whole, name))
-    general = kinetics(GeneralPathOnly(arm), Q)
+    general = kinetics_batch(GeneralPathOnly(arm), Q)
     for name in FIELDS:
         np.testing.assert_allclose(getattr(general, name), getattr(whole, name), rtol=1e-8, atol=1e-8)
 
@@ -353,7 +353,7 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
 
     arm = load("panda")
     Q = urdf_configurations(arm, 6, seed=2)
-    normal_single, normal_batch = [kinetics(arm, q) for q in Q], kinetics(arm, Q)
+    normal_single, normal_batch = [kinetics(arm, q) for q in Q], kinetics_batch(arm, Q)
     module = sys.modules["selfmotion.pointwise.urdf"]
 
     def failing(J, q, factors, u):  # the single path's kernel: factors and u right, the measure not converged
@@ -366,7 +366,7 @@ def test_urdf_fast_paths_take_the_measure_from_lapack_where_the_rotations_do_not
 
     monkeypatch.setattr(module, "factor_configuration", failing)
     monkeypatch.setattr(module, "factor_jacobians", failing_batch)
-    batch = kinetics(arm, Q)
+    batch = kinetics_batch(arm, Q)
     for i, q in enumerate(Q):
         single = kinetics(arm, q)
         assert_same(single, normal_single[i], 1e-12)
@@ -524,14 +524,14 @@ def test_planar_singular_row_beyond_the_first_block_is_named_by_its_global_index
     bad = 65_536 + 1_234
     Q[bad] = [0.25, 0.0, 0.0]  # stretched out: singular
     with pytest.raises(SingularConfigurationError, match=rf"batch index {bad} at q = \[0.25, 0.0, 0.0\]"):
-        kinetics(ARM, Q)
-    result = kinetics(ARM, Q, on_singular="nan")
+        kinetics_batch(ARM, Q)
+    result = kinetics_batch(ARM, Q, on_singular="nan")
     assert len(result) == 70_000 and np.flatnonzero(result.singular).tolist() == [bad]
     assert np.all(np.isnan(result.null_vector[bad])) and np.isnan(result.speed_decay_rate[bad])
     assert result.slowed_direction[bad] == "" and result.singularity[bad] <= 1e-9
     np.testing.assert_array_equal(result.q[bad], Q[bad])
     good = np.delete(np.arange(70_000), bad)
-    clean = kinetics(ARM, Q[good])
+    clean = kinetics_batch(ARM, Q[good])
     for name in ("null_vector", "sustaining_torque", "speed_decay_rate", "singularity"):
         np.testing.assert_array_equal(getattr(result, name)[good], getattr(clean, name))
     assert not np.isnan(result.speed_decay_rate[good]).any()
@@ -548,9 +548,9 @@ def test_panda_singular_row_is_named_and_the_good_rows_come_back(path):
     with pytest.warns(JointLimitWarning, match=r"row 4 of 6 .* panda_joint4 = 0 > upper -0.0698 rad"):
         with pytest.raises(SingularConfigurationError,
                            match=r"of panda at batch index 4 at q = \[0\.0, 0\.0, .*rank 5 < 6"):
-            kinetics(arm, Q)
+            kinetics_batch(arm, Q)
     with pytest.warns(JointLimitWarning):
-        result = kinetics(arm, Q, on_singular="nan")
+        result = kinetics_batch(arm, Q, on_singular="nan")
     assert result.singular.tolist() == [False, False, False, False, True, False]
     assert np.all(np.isnan(result.curvature[4])) and np.isnan(result.max_speed.overall[4])
     assert np.all(np.isfinite(result.curvature[[0, 1, 2, 3, 5]]))
@@ -565,7 +565,7 @@ def test_panda_singular_row_is_named_and_the_good_rows_come_back(path):
 
 def test_on_singular_is_checked():
     with pytest.raises(InvalidInputError, match="on_singular"):
-        kinetics(ARM, CONFIGS, on_singular="skip")
+        kinetics_batch(ARM, CONFIGS, on_singular="skip")
     with pytest.raises(InvalidInputError, match="on_singular"):
         kinetics(ARM, CONFIGS[0], on_singular="skip")
 
@@ -581,11 +581,11 @@ def test_configurations_outside_the_joint_limits_warn_in_kinetics_and_simulate()
     with warnings.catch_warnings():
         warnings.simplefilter("error", JointLimitWarning)
         kinetics(arm, inside)
-        kinetics(arm, np.stack([inside, inside]))
+        kinetics_batch(arm, np.stack([inside, inside]))
     with pytest.warns(JointLimitWarning, match=r"kinetics\(\): q is outside .* joint2 = 2.5 > upper 2 rad"):
         kinetics(arm, outside)
     with pytest.warns(JointLimitWarning, match=r"row 1 of 3 \(1 rows outside\)"):
-        kinetics(arm, np.stack([inside, outside, inside]))
+        kinetics_batch(arm, np.stack([inside, outside, inside]))
     with pytest.warns(JointLimitWarning, match=r"simulate\(\) start q0"):
         simulate(arm, outside, np.zeros(3), duration=0.01, samples=3)
     with warnings.catch_warnings():  # the opt-in refusal
@@ -602,7 +602,7 @@ def test_a_batch_built_without_a_singular_mask_has_none_singular():
 
     from selfmotion.pointwise import KineticsBatch
 
-    batch = kinetics(ARM, CONFIGS[:4])
+    batch = kinetics_batch(ARM, CONFIGS[:4])
     rebuilt = KineticsBatch(**{f.name: getattr(batch, f.name) for f in fields(KineticsBatch) if f.name != "singular"})
     assert rebuilt.singular.dtype == bool and rebuilt.singular.tolist() == [False] * 4
     assert "singular" in batch.to_dict() and "singular" not in batch.at(0).to_dict()
