@@ -62,3 +62,25 @@ def test_project_finds_a_point_of_the_curve(panda):
     found = project(arm, curve, curve.configuration_at(sigma), arm.task(READY))
     assert found.arc_length == pytest.approx(sigma, abs=1e-6) and found.off_curve < 1e-8
     assert found.tip_offset < 1e-8
+
+
+def test_the_mode_solves_the_static_rest_only_when_its_offsets_are_read(panda, monkeypatch):
+    """nullspace_mode leaves the full static solve to the first read of task_warning (the bench never reads
+    it): the same warning and offsets as the eager solve, solved once."""
+    from selfmotion.nullspace import mode as mode_module
+
+    arm, curve = panda
+    calls = []
+    solve = mode_module.static_rest
+    monkeypatch.setattr(mode_module, "static_rest", lambda *a, **k: calls.append(1) or solve(*a, **k))
+    mode = nullspace_mode(arm, curve, "franka-ros2", posture=POSTURE)
+    assert calls == []
+    stable = mode.modes[0]
+    assert "the tip sags" in stable.task_warning and len(calls) == 1
+    assert stable.rest_tip_offset > 0.01 and len(calls) == 1  # kept, not solved again
+    ctl = build_controller(arm, READY, "franka-ros2", None, None, 1.0, {"posture": POSTURE})
+    rest = static_rest(arm, ctl, curve, stable.equilibrium.q, arm.task(READY), locate=False)
+    assert stable.rest_tip_offset == rest.tip_offset and stable.rest_orientation_offset == rest.orientation_offset
+    summary = stable.summary()
+    assert summary["task_warning"] == stable.task_warning and summary["rest_tip_offset"] == rest.tip_offset
+    assert "rest_offsets" not in summary

@@ -8,6 +8,7 @@ the joint limits (:mod:`.margins`) and the sampled-control limits (:mod:`.sample
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -164,13 +165,15 @@ def _stable_mode(curve: SelfMotionCurve, along: Any, resolved: Any, dynamics: Jo
     zeta = float(damping / (2.0 * np.sqrt(k * mass)))
     minus, plus = limit_margins(arm, along, curve.closed, equilibrium.arc_length, q, k)
     eigenvalue = largest_rate(H, feedback_matrix(resolved.controller, q))
-    position, orientation, warning = _rest_offsets(curve, resolved, q)
+    # the full static solve only where a caller reads the rest's offsets (StableMode.task_warning)
+    rest: Any = ((float("nan"), float("nan"), None) if isinstance(resolved.controller, PostureTorqueController)
+                 else partial(_rest_offsets, curve, resolved, q))
     return StableMode(equilibrium=equilibrium, mass=mass, damping=damping, controller_damping=controller_damping,
                       arm_damping=arm_damping, omega=omega, damping_ratio=zeta, settle_time=settle_time(omega, zeta),
                       deflection_per_torque=u / k, friction_band=float(np.abs(u) @ dynamics.friction / k),
                       margin_minus=minus, margin_plus=plus, basin=basin,
                       sampled=sampled_limits(rate, k, damping, controller_damping, mass, eigenvalue),
-                      rest_tip_offset=position, rest_orientation_offset=orientation, task_warning=warning)
+                      rest_offsets=rest)
 
 
 def _rest_offsets(curve: SelfMotionCurve, resolved: Any, q: np.ndarray) -> tuple[float, float, str | None]:

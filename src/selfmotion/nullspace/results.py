@@ -22,6 +22,10 @@ from .margins import LimitMargin
 from .sampled import SampledLimits
 
 
+#: The static rest's tip offset (m), orientation offset (rad) and task warning (:class:`StableMode`).
+RestOffsets = tuple[float, float, "str | None"]
+
+
 @dataclass(frozen=True)
 class StableMode:
     """The linear mode at a stable equilibrium: ``m sigma_ddot + d sigma_dot + k sigma = 0``.
@@ -45,6 +49,7 @@ class StableMode:
         task_warning: a sentence where that offset exceeds the task tolerance
             (:data:`selfmotion.simulation.result.DEFAULT_TASK_TOLERANCE`) or the solve failed: the equilibrium
             is then not on the curve, and the mode's ``sigma*`` and settle time are approximate.
+            These three are properties, solved on first use (``rest_offsets`` holds the solve until then).
     """
 
     equilibrium: Equilibrium
@@ -61,13 +66,39 @@ class StableMode:
     margin_plus: LimitMargin
     basin: tuple[float, float]
     sampled: SampledLimits
-    rest_tip_offset: float = float("nan")
-    rest_orientation_offset: float = float("nan")
-    task_warning: str | None = None
+    #: The static rest's ``(tip offset, orientation offset, warning)``, or the callable that computes them: solved
+    #: on first use of the three properties below (the full static solve costs more than the rest of the mode)
+    #: and kept.
+    rest_offsets: RestOffsets | Callable[[], RestOffsets] = field(
+        default=(float("nan"), float("nan"), None), repr=False, compare=False)
+
+    def _rest(self) -> RestOffsets:
+        value = self.rest_offsets
+        if callable(value):
+            value = value()
+            object.__setattr__(self, "rest_offsets", value)  # a cache of a pure function of the frozen fields
+        return value
+
+    @property
+    def rest_tip_offset(self) -> float:
+        """The static rest's tip offset from its target, m (Attributes; computed on first use)."""
+        return self._rest()[0]
+
+    @property
+    def rest_orientation_offset(self) -> float:
+        """The static rest's orientation offset, rad (NaN for a position task; computed on first use)."""
+        return self._rest()[1]
+
+    @property
+    def task_warning(self) -> str | None:
+        """The sentence where the static rest's offsets pass the task tolerance (Attributes; computed on first
+        use)."""
+        return self._rest()[2]
 
     def summary(self) -> dict[str, Any]:
         """The fields by name (units in the Attributes), each nested result as its own summary."""
-        return fields_summary(self)
+        return {**fields_summary(self, skip=("rest_offsets",)), "rest_tip_offset": self.rest_tip_offset,
+                "rest_orientation_offset": self.rest_orientation_offset, "task_warning": self.task_warning}
 
     def table(self) -> Table:
         """One row: the equilibrium's ``arc_length`` (rad), ``mass`` (kg m^2), the dampings (N m s/rad), ``omega``
