@@ -292,3 +292,28 @@ def test_a_bad_window_is_refused(gravity_curve, window):
     arm, curve = gravity_curve
     with pytest.raises(InvalidInputError, match="arc_window"):
         speed_law_coefficients(arm, curve, "torque-min", arc_window=window)
+
+
+def test_a_handful_of_probes_fits_the_every_sample_law(panda, panda_curve):
+    """probe_points: the coefficient splines through 24 of a window's samples against the every-sample fit, at
+    every sample (a wrong knot or tangent shows at 1e-1), and the drift both predict (~1e-5 relative)."""
+    from selfmotion.speedlaws.controller_law import probe_subset
+    from scipy.interpolate import CubicSpline as Spline
+
+    start = float(panda_curve.arc_length[0])
+    window = (start - 0.75, start + 0.75)
+    # the drift's options (posture spring off, as the bench's drift test)
+    dense = speed_law_coefficients(panda, panda_curve, "robosuite-osc", control_period=2e-3, arc_window=window,
+                                   nullspace_kp=0.0)
+    few = speed_law_coefficients(panda, panda_curve, "robosuite-osc", control_period=2e-3, arc_window=window,
+                                 probe_points=24, nullspace_kp=0.0)
+    assert few.arc_length.size == 24 and few.arc_length[0] == dense.arc_length[0]
+    assert few.arc_length[-1] == dense.arc_length[-1]
+    for mine, every in zip(few.plus + few.minus, dense.plus + dense.minus):
+        scale = max(1e-9, float(np.max(np.abs(every))))
+        assert np.max(np.abs(Spline(few.arc_length, mine)(dense.arc_length) - every)) <= 2e-3 * scale
+    reference = predict_speed(dense, start, 0.1, 5.0, samples=2).final_speed
+    assert predict_speed(few, start, 0.1, 5.0, samples=2).final_speed == pytest.approx(reference, rel=1e-4)
+    np.testing.assert_array_equal(probe_subset(dense.arc_length, 1000), np.arange(dense.arc_length.size))
+    with pytest.raises(InvalidInputError, match="probe_points"):
+        speed_law_coefficients(panda, panda_curve, "robosuite-osc", arc_window=window, probe_points=3)

@@ -54,16 +54,18 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 from scipy.linalg import cho_factor, cho_solve
 
-from .._deprecation import renamed_keywords, warn_renamed
+from .._deprecation import warn_renamed
 from ..errors import InvalidInputError, RedundancyError, SelfMotionError
 from ..result_table import Table, fields_summary, series_columns
 from ..simulation.result import SimulationResult
 from ..curves.tracing import SelfMotionCurve, trace
 from ..typing import Array
 from ..controllers import PAPER_SCHEMES, controller
+from .integration import SpeedPrediction, predict_speed, predict_speed_scipy  # noqa: F401 - the law's public API
 from ..validation import as_positive
 from ..robots.base import Arm, wrap_angles
 from ..kinematics.linalg import oriented_null_vector
@@ -166,7 +168,8 @@ def _hold_correction(arm: Arm, ctl: Any, holds: list[_TipHold], arcs: Array, clo
 
 
 def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, control_period: float | None = None,
-                           arc_window: tuple[float, float] | None = None, **options: Any) -> SpeedLawCoefficients:
+                           arc_window: tuple[float, float] | None = None, probe_points: int | None = None,
+                           **options: Any) -> SpeedLawCoefficients:
     """The coefficients ``a0, a1, a2`` along ``curve`` for the controller ``scheme`` (module docstring).
 
     Args:
@@ -178,6 +181,9 @@ def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, con
         arc_window: ``(low, high)`` rad: probe only the samples in it (and one beyond each end): the law of
             that open piece of the curve (a closed curve's window may cross ``sigma_0``: its arc lengths then
             run below ``sigma_0`` or past the length). ``None``: the whole curve.
+        probe_points: probe only this many of those samples (at least 4), the nearest to evenly spaced arc
+            lengths, both ends included: the coefficients' splines through fewer knots (their error against the
+            every-sample fit is tested, :func:`probe_subset`). ``None``: every sample.
         **options: the controller's options (:func:`selfmotion.controllers.controller`); the
             target is the curve's; ``posture`` defaults to the curve's first sample.
     """
@@ -195,6 +201,11 @@ def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, con
     piece = None if arc_window is None else curve_window(curve, arc_window)
     if piece is not None:
         configurations, tangents, arcs, closed = curve.q[piece[0]], tangents[piece[0]], piece[1], False
+    if probe_points is not None:
+        keep = probe_subset(arcs, probe_points)
+        configurations, tangents, arcs = configurations[keep], tangents[keep], arcs[keep]
+        if closed and keep[-1] != len(curve.arc_length) - 1:  # pragma: no cover - probe_subset keeps both ends
+            raise AssertionError("a closed curve's subset must keep its last sample")
     rows: dict[float, list[tuple[float, float, float]]] = {1.0: [], -1.0: []}
     misfit: list[float] = []
     holds = [_TipHold(arm, q) for q in configurations]
@@ -226,95 +237,17 @@ def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, con
                                 float(curve.length), check_residual=max(misfit) / coefficient_scale)
 
 
-@dataclass(frozen=True, eq=False)
-class SpeedPrediction:
-    """The 1-D law integrated in time.
-
-    Attributes:
-        t: times (s).
-        arc_length: sigma(t), rad (may run over several laps of a closed curve).
-        speed: signed s(t), rad/s (``|s|`` is the joint-speed norm while on the curve).
-        status: ``"completed"``, ``"blow-up"`` (``|s|`` reached the cap), or
-            ``"left the curve"`` (the end of an open curve).
-    """
-
-    t: Array
-    arc_length: Array
-    speed: Array
-    status: str
-
-    @property
-    def final_speed(self) -> float:
-        """``|s|`` at the last time, rad/s."""
-        return float(abs(self.speed[-1]))
-
-    def summary(self) -> dict[str, Any]:
-        """``status``, ``final_speed`` (rad/s), ``final_arc_length`` (rad), ``final_time`` (s), ``samples``."""
-        return {"status": self.status, "final_speed": self.final_speed, "final_arc_length": float(self.arc_length[-1]),
-                "final_time": float(self.t[-1]), "samples": int(self.t.size)}
-
-    def table(self) -> Table:
-        """``t`` (s), ``arc_length`` (rad), signed ``speed`` (rad/s), one row per time."""
-        return series_columns([("t", "s", self.t), ("arc_length", "rad", self.arc_length), ("speed", "rad/s", self.speed)])
-
-
-def _splines(law: SpeedLawCoefficients) -> dict[float, list[CubicSpline]]:
-    kind = "periodic" if law.closed else "not-a-knot"
-    out = {}
-    for sign, values in ((1.0, law.plus), (-1.0, law.minus)):
-        splines = []
-        for array in values:
-            array = np.array(array, copy=True)
-            if law.closed:
-                array[-1] = array[0]
-            splines.append(CubicSpline(law.arc_length, array, bc_type=kind))
-        out[sign] = splines
-    return out
-
-
-@renamed_keywords(start_arc="start_arc_length")
-def predict_speed(law: SpeedLawCoefficients, start_arc_length: float, speed: float, duration: float,
-                  speed_cap: float = 100.0, samples: int = 501) -> SpeedPrediction:
-    """Integrate ``ds/dt = a0 + a1 s + a2 s^2``, ``dsigma/dt = s`` from ``(start_arc_length, speed)`` for ``duration`` s.
-
-    ``speed`` is signed (``+`` along ``+u``). Stops early at ``|s| = speed_cap``
-    (a blow-up) or, on an open curve, at its ends.
-    """
-    from scipy.integrate import solve_ivp
-
-    splines = _splines(law)
-    first, span = float(law.arc_length[0]), law.length
-
-    def rate(_: float, y: Array) -> Array:
-        sigma, s = y
-        if law.closed:
-            sigma = first + np.mod(sigma - first, span)
-        a0, a1, a2 = (float(f(sigma)) for f in splines[1.0 if s >= 0 else -1.0])
-        return np.array([s, a0 + a1 * s + a2 * s * s])
-
-    def cap(_: float, y: Array) -> float:
-        return float(speed_cap - abs(y[1]))
-
-    cap.terminal = True  # type: ignore[attr-defined]
-    events = [cap]
-    if not law.closed:
-        def ends(_: float, y: Array) -> float:
-            return float((y[0] - law.arc_length[0]) * (law.arc_length[-1] - y[0]))
-
-        ends.terminal = True  # type: ignore[attr-defined]
-        events.append(ends)
-    grid = np.linspace(0.0, float(duration), int(samples))
-    solution = solve_ivp(rate, (0.0, float(duration)), [float(start_arc_length), float(speed)], method="DOP853",
-                         t_eval=grid, events=events, rtol=1e-10, atol=1e-12, dense_output=True)
-    t, y = solution.t, solution.y
-    status = "completed"
-    for index, name in enumerate(("blow-up", "left the curve")[:len(events)]):
-        if solution.t_events[index].size:
-            status = name
-            stop = float(solution.t_events[index][0])
-            t = np.append(t[t < stop], stop)
-            y = solution.sol(t)
-    return SpeedPrediction(t=np.asarray(t), arc_length=np.asarray(y[0]), speed=np.asarray(y[1]), status=status)
+def probe_subset(arcs: Array, points: int) -> NDArray[np.intp]:
+    """Indices of ``points`` samples of the increasing arc lengths ``arcs``: the nearest to ``points`` evenly spaced
+    arc lengths from the first to the last (both kept), without repeats; every index where ``points`` covers them."""
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 4:
+        raise InvalidInputError(f"probe_points must be an integer >= 4 (the splines' knots); got {points!r}")
+    if points >= arcs.size:
+        return np.arange(arcs.size)
+    grid = np.linspace(float(arcs[0]), float(arcs[-1]), int(points))
+    right = np.clip(np.searchsorted(arcs, grid), 1, arcs.size - 1)
+    left = right - 1
+    return np.unique(np.where(grid - arcs[left] <= arcs[right] - grid, left, right)).astype(np.intp)
 
 
 def nearest_arc_length(curve: SelfMotionCurve, q: Array) -> tuple[float, float]:
