@@ -11,7 +11,7 @@ are solved by ``scipy.optimize.root`` (Powell's hybrid method) from the configur
 result is reported as its arc position (the nearest point of the curve, rad) and its tip offset
 ``|p(q) - p*|`` (m) and, for a pose task, its orientation offset (rad); :func:`project` does the same for any
 configuration (the bench: MuJoCo's last one). Used by :func:`selfmotion.nullspace.nullspace_mode` (each stable
-mode's ``rest_tip_offset`` and ``task_warning``) and the bench's ``end-static`` test.
+mode's ``rest_tip_offset`` and ``task_warning``, solved on their first read) and the bench's ``end-static`` test.
 """
 
 from __future__ import annotations
