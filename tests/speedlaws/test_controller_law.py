@@ -317,3 +317,12 @@ def test_a_handful_of_probes_fits_the_every_sample_law(panda, panda_curve):
     np.testing.assert_array_equal(probe_subset(dense.arc_length, 1000), np.arange(dense.arc_length.size))
     with pytest.raises(InvalidInputError, match="probe_points"):
         speed_law_coefficients(panda, panda_curve, "robosuite-osc", arc_window=window, probe_points=3)
+
+
+@pytest.mark.parametrize("speed", [0.25, -0.5, 1.0, 3.0])
+def test_the_bias_acceleration_is_quadratic_in_the_speed(panda, panda_curve, speed):
+    """The fit's premise for one bias per sample: ``Jdot(q, s u) s u = s^2 Jdot(q, u) u`` (Panda, paper arm)."""
+    for arm, q in ((panda, panda_curve.q[7]), (ARM, np.array([0.3, -0.7, 1.1]))):
+        u = np.linspace(-1.0, 1.0, arm.n) / np.linalg.norm(np.linspace(-1.0, 1.0, arm.n))
+        np.testing.assert_allclose(arm.bias_acceleration(q, speed * u), speed ** 2 * arm.bias_acceleration(q, u),
+                                   rtol=1e-12, atol=1e-14)

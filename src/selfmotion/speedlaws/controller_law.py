@@ -132,21 +132,26 @@ class SpeedLawCoefficients:
 
 
 class _TipHold:
-    """The correction that keeps the tip still at one ``q``: ``J``, the factor of ``H``, ``H^-1 J^T`` and
-    ``J H^-1 J^T`` formed once for every probe speed there (they depend on ``q`` alone)."""
+    """The correction that keeps the tip still at one ``q`` with ``qd = s u``: ``J``, the factor of ``H``,
+    ``H^-1 J^T``, ``J H^-1 J^T`` and ``Jdot(q, u) u`` formed once for every probe speed there (they depend on
+    ``q`` and ``u`` alone; ``Jdot(q, s u) s u = s^2 Jdot(q, u) u``, a quadratic form in the velocity)."""
 
-    def __init__(self, arm: Arm, q: Array) -> None:
-        self.arm, self.q = arm, q
+    def __init__(self, arm: Arm, q: Array, u: Array) -> None:
+        self.arm, self.q, self.u = arm, q, u
         self.J = arm.jacobian(q)
         self.factor = cho_factor(arm.inertia(q))
         self.weighted = cho_solve(self.factor, self.J.T)  # H^-1 J^T
         self.gram = self.J @ self.weighted
+        self.bias = np.asarray(arm.bias_acceleration(q, u), dtype=float)
+        self.rest_torque: Array | None = None
 
-    def acceleration(self, ctl: Any, qd: Array) -> Array:
-        """The controller's ``qdd`` at ``(q, qd)`` corrected to keep the tip still (module docstring)."""
-        ctl.step(self.q, qd, 0.0)
+    def acceleration(self, ctl: Any, s: float) -> Array:
+        """The controller's ``qdd`` at ``(q, s u)`` corrected to keep the tip still (module docstring)."""
+        torque = ctl.step(self.q, s * self.u, 0.0)
+        if s == 0.0:
+            self.rest_torque = np.asarray(torque, dtype=float)  # tau_0 of the hold term (the same step)
         free = np.asarray(ctl.last_qdd, dtype=float)
-        defect = -self.arm.bias_acceleration(self.q, qd) - self.J @ free
+        defect = -(s * s) * self.bias - self.J @ free
         return free + self.weighted @ np.linalg.solve(self.gram, defect)
 
     def held(self, joint_acceleration: Array) -> Array:
@@ -157,7 +162,8 @@ class _TipHold:
 def _hold_correction(arm: Arm, ctl: Any, holds: list[_TipHold], arcs: Array, closed: bool, tangents: Array,
                      period: float) -> Array:
     """``-(T/2) u^T (I - Jbar J) H^-1 dtau_0/dsigma`` at each sample (module docstring), 1/s."""
-    rest = np.array([np.asarray(ctl.step(hold.q, np.zeros(arm.n), 0.0), dtype=float) for hold in holds])
+    rest = np.array([np.asarray(ctl.step(hold.q, np.zeros(arm.n), 0.0), dtype=float) if hold.rest_torque is None
+                     else hold.rest_torque for hold in holds])
     if closed:
         rest[-1] = rest[0]
     slope = CubicSpline(arcs, rest, bc_type="periodic" if closed else "not-a-knot")(arcs, 1)
@@ -208,15 +214,15 @@ def speed_law_coefficients(arm: Arm, curve: SelfMotionCurve, scheme: str, *, con
             raise AssertionError("a closed curve's subset must keep its last sample")
     rows: dict[float, list[tuple[float, float, float]]] = {1.0: [], -1.0: []}
     misfit: list[float] = []
-    holds = [_TipHold(arm, q) for q in configurations]
+    holds = [_TipHold(arm, q, u) for q, u in zip(configurations, tangents)]
     for hold, u in zip(holds, tangents):
-        at_rest = float(u @ hold.acceleration(ctl, 0.0 * u))
+        at_rest = float(u @ hold.acceleration(ctl, 0.0))
         for sign in (1.0, -1.0):
-            f = [at_rest] + [float(u @ hold.acceleration(ctl, sign * probe * u)) for probe in _PROBES[1:]]
+            f = [at_rest] + [float(u @ hold.acceleration(ctl, sign * probe)) for probe in _PROBES[1:]]
             a2 = 2.0 * f[2] - 4.0 * f[1] + 2.0 * f[0]
             a1 = f[2] - f[0] - a2  # along sign * u, per unit of |s|
             rows[sign].append((f[0], sign * a1, a2))
-            checked = float(u @ hold.acceleration(ctl, sign * _CHECK_PROBE * u))
+            checked = float(u @ hold.acceleration(ctl, sign * _CHECK_PROBE))
             misfit.append(abs(checked - (f[0] + a1 * _CHECK_PROBE + a2 * _CHECK_PROBE ** 2)))
     sides: dict[float, tuple[Array, Array, Array]] = {}
     for sign, values in rows.items():
