@@ -112,6 +112,12 @@ class StableMode:
                      np.hstack([[[self.equilibrium.arc_length]], row.values]))
 
 
+#: The JSON keys of a stable mode (:meth:`NullspaceMode.to_dict`): its fields, the static rest's properties in
+#: place of the field that holds their solve (the equilibrium given by its arc length).
+_MODE_KEYS = tuple(name for name in StableMode.__dataclass_fields__ if name not in ("equilibrium", "rest_offsets")) \
+    + ("rest_tip_offset", "rest_orientation_offset", "task_warning")
+
+
 @dataclass(frozen=True)
 class FreeMode:
     """A self-motion with no restoring force: no posture spring and gravity compensated (``f = 0`` on the curve).
@@ -247,8 +253,8 @@ class NullspaceMode:
             "posture": plain(self.posture), "closed": self.curve.closed, "length": self.curve.length,
             "start_arc": self.start_arc_length, "start_arc_length": self.start_arc_length, "start_mode": start, "loop_work": plain(self.loop_work),
             "equilibria": [plain(e) for e in self.equilibria],
-            "modes": [{name: plain(getattr(m, name)) for name in m.__dataclass_fields__ if name != "equilibrium"}
-                      | {"arc_length": m.equilibrium.arc_length} for m in self.modes],
+            "modes": [{name: plain(getattr(m, name)) for name in _MODE_KEYS} | {"arc_length": m.equilibrium.arc_length}
+                      for m in self.modes],
             "start_sampled": plain(self.start_sampled),
             "free": plain(self.free),
         }

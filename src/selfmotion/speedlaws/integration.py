@@ -17,6 +17,7 @@ from scipy.interpolate import CubicSpline
 from .._deprecation import renamed_keywords
 from ..result_table import Table, series_columns
 from ..typing import Array
+from .speed_kernels import rk4_speed_law
 
 if TYPE_CHECKING:
     from .controller_law import SpeedLawCoefficients
@@ -87,8 +88,6 @@ def predict_speed(law: SpeedLawCoefficients, start_arc_length: float, speed: flo
     :mod:`.speed_kernels`, its step halved until two runs agree to :data:`RK4_AGREEMENT` (SciPy's adaptive
     DOP853, :func:`predict_speed_scipy`, where :data:`RK4_HALVINGS` halvings do not suffice).
     """
-    from .speed_kernels import rk4_speed_law
-
     duration, samples = float(duration), int(samples)
     if not (np.isfinite(duration) and duration > 0 and samples >= 2):
         return predict_speed_scipy(law, start_arc_length, speed, duration, speed_cap, samples)
