@@ -17,8 +17,6 @@ import json
 import math
 from typing import Any
 
-import numpy as np
-
 
 def case_values(arm: Any, law: str, q: Any, settings: Any) -> dict[str, Any]:
     """The predictions of one case (module docstring)."""
@@ -84,6 +82,11 @@ def main() -> None:
                     same = (math.isnan(value) and math.isnan(was)) or value == was
                     change = 0.0 if same else abs(value - was) / max(abs(was), 1e-300)
                     print(f"{key:40s} {field:16s} {was!r:>24} -> {value!r:<24} rel {change:.2g}")
+                elif isinstance(value, list) and isinstance(was, list) and len(value) == len(was) and all(
+                        isinstance(v, float) and isinstance(w, float) for v, w in zip(value, was)):
+                    change = max((abs(v - w) / max(abs(w), 1e-300) for v, w in zip(value, was)
+                                  if not (math.isnan(v) and math.isnan(w)) and v != w), default=0.0)
+                    print(f"{key:40s} {field:16s} {'(list)':>24} {'':24} rel {change:.2g}")
                 elif value != was:
                     print(f"{key:40s} {field:16s} CHANGED {was!r} -> {value!r}")
 
