@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..nullspace.static_rest import project, static_rest
+from ..curves.curve import SelfMotionCurve
 from ..robots.base import Arm
 from ..simulation.run import build_controller
 from ..typing import Array
@@ -23,14 +24,14 @@ NAN = float("nan")
 Row = tuple[str, float, float, "bool | None", str, float]
 
 
-def arc_gap(curve: Any, x: Array) -> Array:
+def arc_gap(curve: SelfMotionCurve, x: Array) -> Array:
     """Arc differences ``x`` folded to ``[-L/2, L/2)`` on a closed curve of length ``L``."""
     if not curve.closed:
         return x
     return np.asarray((x + 0.5 * curve.length) % curve.length - 0.5 * curve.length)
 
 
-def static_end_rows(arm: Arm, curve: Any, law: str, posture: Array, q0: Array, gains: dict[str, Any], star: float,
+def static_end_rows(arm: Arm, curve: SelfMotionCurve, law: str, posture: Array, q0: Array, gains: dict[str, Any], star: float,
                     run: Any, band: float, ended: bool | None, end_note: str) -> tuple[Row, Row]:
     """The two rows of a completed settle run from ``q0`` with posture ``posture`` (module docstring); ``ended``
     is the 1-D ``end`` row's verdict (None: censored by the settle cap, and so is a miss here)."""

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SelfMotionError
+from ..curves.curve import SelfMotionCurve
 from ..robots.base import Arm
 from ..typing import Array
 from .laws import control_rate, drift_options, settle_options
@@ -110,7 +111,7 @@ def _slack(arm: Arm, q: Array) -> float:
     return float(np.min(np.minimum(q - lo, hi - q)))
 
 
-def _curve_slack(arm: Arm, curve: Any, a: float, b: float) -> float:
+def _curve_slack(arm: Arm, curve: SelfMotionCurve, a: float, b: float) -> float:
     """Smallest joint-limit distance on the curve between arc lengths ``a`` and ``b``."""
     grid = np.linspace(min(a, b), max(a, b), 16)
     return min(_slack(arm, curve.configuration_at(float(s))) for s in grid)
@@ -141,7 +142,7 @@ DRIFT_WINDOWS = (1.5, 3.0)
 DRIFT_MARGIN = 0.5
 
 
-def _predict_drift(arm: Arm, q: Array, curve: Any, law: str, rate: float,
+def _predict_drift(arm: Arm, q: Array, curve: SelfMotionCurve, law: str, rate: float,
                    settings: BenchOptions) -> tuple[float, str, Array, bool]:
     """The speed law's ``|s|`` after ``drift_time``, the reason if none, the arc path it travels, and whether it
     needed the whole ``curve`` (the path left every window)."""
@@ -165,15 +166,17 @@ def _predict_drift(arm: Arm, q: Array, curve: Any, law: str, rate: float,
     return path.final_speed, note, path.arc_length, window is None
 
 
-def predict_drift(arm: Arm, q: Array, curve: Any, law: str, rate: float,
+def predict_drift(arm: Arm, q: Array, curve: SelfMotionCurve, law: str, rate: float,
                   settings: BenchOptions) -> tuple[float, str, Array, bool]:
     """The drift test's prediction from ``q`` along ``+u`` of ``curve``: ``|qd|`` after ``drift_time`` (NaN with
     the reason in the note), the arc path, and whether it needed the whole curve. A law whose per-cycle filter
     moves its gains (franka-ros) is predicted by the linearized sampled loop with the filter's gains
     (:mod:`selfmotion.bench.filtered_loop`); every other law by the 1-D speed law."""
     schedule = filter_schedule(law, drift_options(law))
+    if curve.kinetics is None:  # run_case stops before: a single-point curve has no self-motion to predict
+        return NAN, "the self-motion curve through the pose is a single point", np.zeros(2), False
     if schedule is not None:
-        u: Array = np.array(curve.kinetics.null_vector[0], dtype=float)
+        u = np.asarray(curve.kinetics.null_vector[0], dtype=np.float64)
         pred, note, path = _predict_filtered_drift(arm, q, u, float(curve.arc_length[0]), law, rate, schedule,
                                                    settings)
         return pred, note, path, False
@@ -384,7 +387,7 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
     return tuple(rows)
 
 
-def _tangent(curve: Any, sigma: float, step: float = 1e-4) -> Array:
+def _tangent(curve: SelfMotionCurve, sigma: float, step: float = 1e-4) -> Array:
     """The curve's unit tangent at ``sigma`` (+sigma direction) by a central difference."""
     ahead, behind = curve.configuration_at(sigma + step), curve.configuration_at(sigma - step)
     d = ahead - behind

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar, root
 
+from ..curves.curve import SelfMotionCurve
 from ..robots.base import Arm
 from ..typing import Array
 
@@ -55,7 +56,7 @@ def _offsets(arm: Arm, q: Array, target: Any) -> tuple[float, float]:
     return float(np.linalg.norm(x - goal)), float("nan")
 
 
-def project(arm: Arm, curve: Any, q: Array, target: Any) -> StaticRest:
+def project(arm: Arm, curve: SelfMotionCurve, q: Array, target: Any) -> StaticRest:
     """``q``'s nearest point on ``curve`` (arc length), its joint-space distance to it and its tip offsets from
     ``target`` (the curve's: a 4x4 pose for a pose task, a position otherwise)."""
     distances = np.linalg.norm(curve.q - q, axis=1)
@@ -72,7 +73,7 @@ def project(arm: Arm, curve: Any, q: Array, target: Any) -> StaticRest:
                       tip_offset=position, orientation_offset=orientation, residual=float("nan"), converged=True)
 
 
-def static_rest(arm: Arm, ctl: Any, curve: Any, start: Array, target: Any, *, locate: bool = True) -> StaticRest:
+def static_rest(arm: Arm, ctl: Any, curve: SelfMotionCurve, start: Array, target: Any, *, locate: bool = True) -> StaticRest:
     """The rest of ``ctl`` (a controller built with its target and posture, no per-cycle option) near ``start``
     (the configuration at ``sigma*``): ``tau(q, 0) = g(q)`` (module docstring); ``target`` as :func:`project`.
     ``locate=False`` skips the projection on the curve (``arc_length`` NaN, ``off_curve`` the joint-space
