@@ -34,6 +34,7 @@ def test_importing_selfmotion_imports_neither_matplotlib_nor_pinocchio():
     assert not {name for name in loaded if name.split(".")[0] in ("matplotlib", "pinocchio", "plotly", "scipy")}
 
 
+@pytest.mark.slow
 def test_importing_the_plotting_package_does_not_import_matplotlib():
     loaded = _modules_after("import selfmotion.plotting")
     assert "selfmotion.plotting" in loaded and "matplotlib" not in loaded

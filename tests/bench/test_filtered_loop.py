@@ -68,6 +68,7 @@ def test_the_torque_is_affine_in_the_filtered_gains(panda):
     assert np.abs(c[0.0] + 9 * spring + 3 * damping - c[9.0]).max() < 1e-9 * scale
 
 
+@pytest.mark.slow
 def test_filtered_drift_matches_mujoco_with_the_filter_on(panda):
     """The bench's drift prediction for franka-ros (filter on in MuJoCo, as on the robot) within 2 %, no worse than
     the 1-D law against MuJoCo with the filter off; the 1-D law alone (the bench's prediction before) misses the

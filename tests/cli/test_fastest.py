@@ -25,6 +25,7 @@ def run(capsys, *argv):
     return code, captured.out, captured.err
 
 
+@pytest.mark.slow
 def test_json_contract_from_one_e_point_to_the_next(capsys, e_points, tmp_path):
     csv_file, png = tmp_path / "profile.csv", tmp_path / "fastest.png"
     code, out, err = run(capsys, "--q", *e_points[0], "--to", *e_points[1], "--direction", "+", *LIMITS,

@@ -140,6 +140,7 @@ def test_a_urdf_without_inertias_is_refused_clearly(capsys, tmp_path):
     assert code == 2 and "inertial" in err and len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_trace_scheme_gives_the_speed_law_table_and_summary(capsys):
     """``trace --scheme``: torque minimization's a2 is -k of the curve (the paper's law)."""
     assert main(["trace", "--target", "2", "0", "--scheme", "torque-min", "--json"]) == 0

@@ -20,6 +20,7 @@ def run_json(capsys, *argv: str) -> dict:
     return json.loads(capsys.readouterr().out)
 
 
+@pytest.mark.slow
 def test_json_run(capsys):
     data = run_json(capsys, *START, "--speed", "1", "--direction", "+", "--scheme", "pseudoinverse",
                     "--duration", "1", "--samples", "51")

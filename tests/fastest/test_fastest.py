@@ -329,6 +329,7 @@ from hypothesis import strategies as st  # noqa: E402
 _limits = st.tuples(*[st.floats(5.0, 60.0) for _ in range(3)])
 
 
+@pytest.mark.slow
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(start=st.floats(0.0, 14.0), distance=st.floats(0.5, 6.0), limits=_limits, scale=st.floats(0.2, 5.0))
 def test_reversal_and_scaling_invariants(paper, curve, start, distance, limits, scale):
@@ -373,6 +374,7 @@ from selfmotion.fastest import solve as fastest_solve  # noqa: E402
 from selfmotion.fastest.sizing import GRID_STEP, MAX_GRID_STEP  # noqa: E402
 
 
+@pytest.mark.slow
 def test_many_laps_get_a_grid_sized_to_the_distance(paper, curve):
     """Rest to rest over whole laps of a closed curve, every lap after the ramps takes the same time:
     T(4) - T(3) = T(3) - T(2). A fixed grid (coarser for longer travels) breaks this by its own error."""

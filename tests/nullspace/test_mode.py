@@ -205,6 +205,7 @@ def test_refusals(panda, curve, planar):
 @settings(max_examples=12, deadline=None)
 @given(offset=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3), stiffness=st.floats(0.5, 50.0),
        damping=st.floats(0.0, 10.0))
+@pytest.mark.slow
 def test_analytic_and_probed_modes_agree_for_any_posture(planar, planar_curve, offset, stiffness, damping):
     posture = planar_curve.q[0] + np.asarray(offset)
     gains = dict(nullspace_stiffness=stiffness, nullspace_damping=damping, posture=posture)

@@ -75,6 +75,7 @@ def test_franka_ros_defaults_damping_ratio_and_settle_time():
     assert fitted.settle_time == pytest.approx(start.settle_time, rel=0.1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("robot", "per_cycle"), [("panda", False), ("panda", True), ("baxter", False)])
 def test_franka_ros_settles_where_and_as_slowly_as_predicted(robot, per_cycle):
     """franka-ros at 1 kHz, k_ns = 20 (the value its filter starts from, so the filter leaves k_ns alone), with

@@ -306,6 +306,7 @@ def test_invariants_over_configurations_r2(q, a):
     assert np.linalg.norm(best.velocity) == pytest.approx(1.0, abs=1e-12)
 
 
+@pytest.mark.slow
 @settings(max_examples=15, deadline=None)
 @given(q=st.lists(angles, min_size=5, max_size=5), seed=st.integers(0, 2**16))
 def test_basis_independence_over_configurations_r3(q, seed):

@@ -299,6 +299,7 @@ def test_series_spline_is_periodic_and_exact_for_a_periodic_series(far, where, h
                                                                       abs=1e-12)
 
 
+@pytest.mark.slow
 def test_importing_the_report_does_not_import_matplotlib():
     code = ("import sys, selfmotion.report, selfmotion.styles; "
             "assert 'matplotlib' not in sys.modules, sorted(m for m in sys.modules if m.startswith('matplotlib'))")

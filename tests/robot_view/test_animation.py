@@ -25,6 +25,7 @@ def read_gif(path):
         return image.n_frames, durations, frames
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fps, duration", [(20, 1.5), (25, 0.8)])
 def test_planar_gif_has_the_frames_and_duration_asked_for(arm, curve, tmp_path, fps, duration):
     path = save_animation(tmp_path / "planar.gif", arm, curve.q, fps=fps, duration=duration)
@@ -41,6 +42,7 @@ def test_duration_defaults_to_the_span_of_the_times(arm, curve, tmp_path):
     assert count == 10 and sum(durations) == pytest.approx(1000.0)
 
 
+@pytest.mark.slow
 def test_urdf_gif(tmp_path):
     panda = sm.load("panda")
     Q = np.linspace([0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8], [0.8, 0.2, -0.5, -1.5, 0.6, 2.0, 0.0], 7)

@@ -65,6 +65,7 @@ def test_planar_figure_traces(arm, curve):
     assert figure.layout.yaxis.scaleanchor == "x"
 
 
+@pytest.mark.slow
 def test_panda_payload_tip_pose_is_the_arms_pose(panda):
     Q = panda.limits.lower + (panda.limits.upper - panda.limits.lower) * np.random.default_rng(1).random((12, panda.n))
     view = robot_view(panda, Q, face_budget=3000)
@@ -160,6 +161,7 @@ def _lowest_corner(eye):
     return min(heights)
 
 
+@pytest.mark.slow
 def test_the_3d_axis_titles_stay_inside_the_view(panda):
     view = robot_view(panda, np.zeros((2, panda.n)), face_budget=500)
     eye = view.figure.layout.scene.camera.eye

@@ -35,6 +35,7 @@ def test_planar_links_are_segments_from_joint_to_joint(arm):
     np.testing.assert_allclose(ends, arm.link_positions(q)[0, 1:], atol=1e-12)
 
 
+@pytest.mark.slow
 def test_panda_meshes_within_the_budget(panda):
     geometry = robot_geometry(panda, face_budget=8000)
     assert not geometry.messages
@@ -43,6 +44,7 @@ def test_panda_meshes_within_the_budget(panda):
     assert 4000 < geometry.face_count <= 8000 * 1.1
 
 
+@pytest.mark.slow
 def test_panda_meshes_sit_where_pinocchio_puts_them_on_the_full_model(panda):
     """The finger meshes hang from locked joints: re-expressed through the reduced model, they must not move."""
     geometry = robot_geometry(panda, face_budget=10**7)  # no decimation: the meshes' own vertices
@@ -65,6 +67,7 @@ def test_panda_meshes_sit_where_pinocchio_puts_them_on_the_full_model(panda):
         np.testing.assert_allclose(world(frames, part), expected, atol=1e-12, err_msg=part.name)
 
 
+@pytest.mark.slow
 def test_missing_and_unreadable_meshes_become_capsules_with_a_message(tmp_path):
     path = urdf_path("panda")
     text = path.read_text().replace("package://example-robot-data/robots/", f"{path.parents[2]}/")

@@ -54,6 +54,7 @@ def test_start_points_have_the_intended_sign_of_k():
     assert speed_law_rate(UNSTABLE_FOR_PLUS) < -0.2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("q0", [STABLE_FOR_PLUS, UNSTABLE_FOR_PLUS], ids=["k>0", "k<0"])
 @pytest.mark.parametrize("direction", ["+", "-"])
 def test_torque_minimization_obeys_the_speed_law(q0, direction):
@@ -161,6 +162,7 @@ def test_torque_min_from_e_slows_down_either_way(direction):
     assert result.torque_norm[-1] < 0.5 * result.torque_norm[0]
 
 
+@pytest.mark.slow
 def test_torque_cap_and_effort_limit_violations():
     """Caps stop the run at the crossing; effort limits are reported at their first crossing, not enforced."""
     q0 = UNSTABLE_FOR_PLUS
@@ -308,6 +310,7 @@ def test_driving_the_tip_to_full_reach_is_reported_not_silent():
     assert np.all(np.isfinite(result.torque))
 
 
+@pytest.mark.slow
 def test_a_run_that_diverges_between_two_grid_times_keeps_the_solvers_steps():
     """Issue 14: a long horizon (output every duration/500 = 2 s) that diverges at about 1 s used to keep 2 samples."""
     qd0 = initial_self_motion(ARM, POINT_F, 1.0, "+")

@@ -20,6 +20,7 @@ START = np.array([-1.047, 2.094, -1.047])
 
 @pytest.mark.parametrize(("scheme", "damping"), [("torque-min", 1.0),
                                                  pytest.param("null-space-damping", 0.4, marks=pytest.mark.slow)])
+@pytest.mark.slow
 def test_the_prediction_from_the_result_is_the_simulated_speed(scheme, damping):
     qd0 = initial_self_motion(ARM, START, 1.0, "-")
     run = simulate(ARM, START, qd0, scheme, 0.5, samples=6, nullspace_velocity_damping=damping)
@@ -32,6 +33,7 @@ def test_the_prediction_from_the_result_is_the_simulated_speed(scheme, damping):
     assert law.final_speed == by_hand.final_speed
 
 
+@pytest.mark.slow
 def test_the_recorded_damping_is_the_one_predicted_with():
     qd0 = initial_self_motion(ARM, START, 1.0)
     weak = run_speed_law_prediction(simulate(ARM, START, qd0, "null-space-damping", 0.5, samples=3,

@@ -38,6 +38,7 @@ def panda_curve(panda):
     return trace(panda, PANDA_READY)
 
 
+@pytest.mark.slow
 def test_torque_minimization_is_the_papers_law_with_gravity():
     """a0 = -k_g, a1 = 0, a2 = -k (THEORY.md), k and k_g from the kinetics module."""
     arm = ARM.with_gravity(9.81)
@@ -51,6 +52,7 @@ def test_torque_minimization_is_the_papers_law_with_gravity():
     np.testing.assert_allclose(a1, 0.0, atol=1e-9 * np.abs(kg).max())
 
 
+@pytest.mark.slow
 def test_pseudoinverse_and_null_space_damping(paper_curve):
     zero = speed_law_coefficients(ARM, paper_curve, "pseudoinverse")
     for values in zero.plus:
@@ -186,6 +188,7 @@ START = np.array([-1.047, 2.094, -1.047])
 
 @pytest.mark.parametrize("scheme", ["pseudoinverse", "torque-min", "stabilized", "null-space-damping",
                                     "cartesian-impedance", "operational-space"])
+@pytest.mark.slow
 def test_the_fourth_probe_agrees_with_a_law_quadratic_in_the_speed(paper_curve, scheme):
     """Without gravity every controller is quadratic in s on each side: the check at s = 1/4 is round-off."""
     law = speed_law_coefficients(ARM, paper_curve, scheme)
@@ -199,6 +202,7 @@ def gravity_law():
     return arm, curve, speed_law_coefficients(arm, curve, "stabilized")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("speed, direction", [(0.3, "+"), (1.0, "+"), (0.3, "-"), (1.0, "-")])
 def test_stabilized_with_gravity_is_not_quadratic_so_it_has_no_law(gravity_law, speed, direction):
     """The stabilized scheme with gravity switches between (10) and qdd_H = 0 at s = 0 itself.
