@@ -50,6 +50,7 @@ from ..errors import InvalidInputError
 from ..robots.base import Arm
 from .base import (Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative,
                    posture_vector)
+from .franka_kernels import STATE_SIZE, franka_step
 from .nullspace_law import NullspaceLaw
 from .orientation import quaternion_error, slerp, target_position, target_rotation
 from .sources import ControllerSource
@@ -62,6 +63,7 @@ FRANKA_DELTA_TAU_MAX, FRANKA_FILTER = 1.0, 0.005
 
 #: ``lambda^2 I`` of the damped pseudoinverse's ``(J J^T + lambda^2 I)^-1`` (built once, added every cycle).
 _GRAM_DAMPING = FRANKA_LAMBDA ** 2 * np.eye(6)
+_LAMBDA_SQUARED = FRANKA_LAMBDA ** 2
 
 
 def _solve(matrix: Array, rhs: Array) -> Array:
@@ -172,6 +174,9 @@ class _FrankaImpedance:
             posture=None if self.posture is None else self.posture.copy(), projector="damped",
             projector_damping=FRANKA_LAMBDA, compensates_gravity=True, compensates_coriolis=True)
 
+    #: False: every step takes the NumPy path (the reference the compiled step is tested against).
+    compiled = True
+
     @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque the arm feels (n,), N m, ``tau_d + g``; ``command_torque()`` is ``tau_d``; sets ``last_qdd``."""
@@ -184,13 +189,48 @@ class _FrankaImpedance:
             self._pose_d = (position.copy(), rotation.copy()) if self.filter_params is not None else goal
         if self.filter_params is None:
             self._pose_d = goal
-        p_d, R_d = self._pose_d
+        if self._k_ns is not None and self.posture is None:
+            self.posture = q.copy()
+        if self.compiled and self._compiled_step(J, H, nonlinear, gravity, pose, q, qd, goal):
+            return self.last_tau
+        return self._numpy_step(J, H, nonlinear, gravity, position, rotation, q, qd, goal)
+
+    def _compiled_step(self, J: Array, H: Array, nonlinear: Array, gravity: Array, pose: Array, q: Array,
+                       qd: Array, goal: tuple[Array, Array]) -> bool:
+        """:func:`~selfmotion.controllers.franka_kernels.franka_step`: the step after the Pinocchio calls in one
+        compiled call; False (nothing changed) where it cannot factor a matrix (the NumPy path decides)."""
+        n = q.shape[0]
+        out = np.empty(3 * n + STATE_SIZE)  # fresh each cycle: the returned torque and the state are views of it
+        p_d, R_d = self._pose_d  # type: ignore[misc]
+        k_ns = -1.0 if self._k_ns is None else self._k_ns
+        k_ns_target = -1.0 if self.nullspace_stiffness is None else self.nullspace_stiffness
+        status = franka_step(J, H, nonlinear, gravity, pose, q, qd, q if self.posture is None else self.posture,
+                             goal[0], goal[1], p_d, R_d, self._K, self._D, k_ns, self.last_command, self.stiffness,
+                             k_ns_target, _LAMBDA_SQUARED,
+                             -1.0 if self.delta_tau_max is None else self.delta_tau_max,
+                             -1.0 if self.filter_params is None else self.filter_params, out)
+        if status != 0:
+            return False
+        state = 3 * n
+        self.last_command = out[2 * n:state]
+        if self.filter_params is not None:
+            self._K, self._D = out[state:state + 6], out[state + 6:state + 12]
+            if self._k_ns is not None:
+                self._k_ns = float(out[state + 12])
+            self._pose_d = (out[state + 13:state + 16], out[state + 16:state + 25].reshape(3, 3))
+        self.last_qdd = out[n:2 * n]
+        self.last_tau = out[:n]
+        return True
+
+    def _numpy_step(self, J: Array, H: Array, nonlinear: Array, gravity: Array, position: Array, rotation: Array,
+                    q: Array, qd: Array, goal: tuple[Array, Array]) -> Array:
+        """The step after the Pinocchio calls in NumPy: the reference of the compiled one, and its fallback."""
+        p_d, R_d = self._pose_d  # type: ignore[misc]
         error = np.concatenate([p_d - position, quaternion_error(R_d, rotation)])  # -e, Franka's e = x - x_d
         command = J.T @ (self._K * error - self._D * (J @ qd)) + (nonlinear - gravity)
         if self._k_ns is not None:
-            if self.posture is None:
-                self.posture = q.copy()
-            posture_torque = self._k_ns * (self.posture - q) - 2.0 * np.sqrt(self._k_ns) * qd
+            posture = q if self.posture is None else self.posture  # step() has set it
+            posture_torque = self._k_ns * (posture - q) - 2.0 * np.sqrt(self._k_ns) * qd
             gram = J @ J.T + _GRAM_DAMPING
             command = command + posture_torque - J.T @ _solve(gram, J @ posture_torque)
         if self.delta_tau_max is not None:
