@@ -45,6 +45,7 @@ from .base import (Array, TaskReference, TaskTrajectory, checked_step, forward_a
                    posture_vector)
 from .nullspace_law import NullspaceLaw
 from .orientation import cross_product_error, target_position, target_rotation
+from .robosuite_kernels import robosuite_step
 from .sources import ControllerSource
 from .terms import model_terms
 
@@ -130,6 +131,9 @@ class RobosuiteOscController:
             posture=None if self.posture is None else self.posture.copy(), projector="dynamically-consistent",
             projector_damping=0.0, compensates_gravity=True, compensates_coriolis=True)
 
+    #: False: every step takes the NumPy path (the reference the compiled step is tested against).
+    compiled = True
+
     @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque (n,), N m, for the measured ``q`` (rad), ``qd`` (rad/s) at ``t`` (s); sets ``last_qdd``."""
@@ -138,6 +142,18 @@ class RobosuiteOscController:
         x, _, _ = self.reference(q, t)
         if self.posture is None:
             self.posture = q.copy()
+        if self.compiled:
+            out = np.empty((2, q.shape[0]))  # fresh each cycle: the returned torque is a view of it
+            # One compiled call; the NumPy path (pinv) where J H^-1 J^T is near singular or H not positive definite.
+            if robosuite_step(J, H, nonlinear, pose, target_position(x), target_rotation(x), q, qd, self.posture,
+                              self.kp, self.kd, self.nullspace_kp, self.uncouple_pos_ori, out) == 0:
+                self.last_tau, self.last_qdd = out[0], out[1]
+                return out[0]
+        return self._numpy_step(J, H, nonlinear, pose, x, q, qd)
+
+    def _numpy_step(self, J: Array, H: Array, nonlinear: Array, pose: Array, x: Any, q: Array, qd: Array) -> Array:
+        """The step after the Pinocchio calls in NumPy (robosuite's ``pinv``): the compiled step's reference."""
+        assert self.posture is not None  # step() has set it
         velocity = J @ qd
         error = np.concatenate([target_position(x) - pose[:3, 3],
                                 cross_product_error(target_rotation(x), pose[:3, :3])])
