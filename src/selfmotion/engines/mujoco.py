@@ -38,6 +38,7 @@ from .._progress import time_progress_bar
 from ..simulation.result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from ..validation import as_positive, as_vector, check_memory
 from .choice import DEFAULT_SUBSTEPS  # noqa: F401 - default physics steps per control period, re-exported
+from .loop_kernels import ABOVE_EFFORT, NOT_FINITE, RECORDED, finite_state, record_update
 from .mujoco_model import Array, build_mujoco_arm
 from ..robots.base import Arm
 
@@ -67,6 +68,8 @@ class _Series:
         self.size = 0
         self._t = np.empty(size)
         self._rows = {name: np.empty((size, n)) for name in ("q", "qd", "tau", "qdd")}
+        self.times = self._t
+        self.rows = tuple(self._rows[name] for name in ("q", "qd", "tau", "qdd"))  # record_update's order
 
     def add(self, t: float, q: Array, qd: Array, tau: Array, qdd: Array) -> None:
         index = self.size
@@ -144,12 +147,16 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     warnings = _warning_stats(mujoco, data)  # live views: read every cycle without a lookup
     qpos_read, dof_read = _slice_if_contiguous(qpos_index), _slice_if_contiguous(dof_index)  # a slice is cheaper
     caps = _Caps(speed_cap, torque_cap)
+    # MuJoCo's arrays are fixed views into data: looked up once. qfrc_applied is only written here, so zeroed once.
+    qpos, qvel, applied, step = data.qpos, data.qvel, data.qfrc_applied, mujoco.mj_step
+    applied[:] = 0.0
+    limits = np.full(arm.n, np.inf) if effort is None else np.asarray(effort, dtype=float)
+    rows = series.rows
     try:
         for k in range(total + 1):
             t = k * period if k < total else duration  # the time MuJoCo has reached
-            q, qd = data.qpos[qpos_read].copy(), data.qvel[dof_read].copy()
-            # a sum is finite iff every term is (short of an overflow past 1e307, far beyond any cap)
-            if not (math.isfinite(q.sum()) and math.isfinite(qd.sum())):
+            q, qd = qpos[qpos_read].copy(), qvel[dof_read].copy()
+            if not finite_state(q, qd):
                 reason = f"non-finite state at t={t:.6g} s"
                 break
             try:
@@ -162,12 +169,21 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
             evaluations += 1
             if k == 0:
                 _check_start(qd, tau, speed_cap, torque_cap)
-            if not math.isfinite(tau.sum()):
-                reason = f"non-finite torque at t={t:.6g} s"
-                break
-            series.add(t, q, qd, tau, ctl.last_qdd)
-            if effort is not None and (np.abs(tau) > effort).any():
-                for joint in map(int, np.flatnonzero(np.abs(tau) > effort)):
+            qdd = ctl.last_qdd
+            if tau.shape == (arm.n,) and type(qdd) is np.ndarray and qdd.dtype == np.float64 and qdd.shape == tau.shape:
+                recorded = record_update(series.size, t, q, qd, tau, qdd, series.times, *rows, limits)
+                if recorded == NOT_FINITE:
+                    reason = f"non-finite torque at t={t:.6g} s"
+                    break
+                series.size += 1
+            else:  # a controller's torque or qdd of another type or shape: NumPy broadcasting decides, as ever
+                if not math.isfinite(tau.sum()):
+                    reason = f"non-finite torque at t={t:.6g} s"
+                    break
+                series.add(t, q, qd, tau, qdd)
+                recorded = ABOVE_EFFORT if (np.abs(tau) > limits).any() else RECORDED
+            if recorded == ABOVE_EFFORT:
+                for joint in map(int, np.flatnonzero(np.abs(tau) > limits)):
                     violations.setdefault(joint, t)
             crossing = caps.crossing(t, qd, tau)
             if crossing is not None:
@@ -178,10 +194,9 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
             span = period if k < total - 1 else last_period
             if span != period:  # only the shortened last period changes the timestep set above
                 model.opt.timestep = span / substeps
-            data.qfrc_applied[:] = 0.0
-            data.qfrc_applied[dof_read] = tau
+            applied[dof_read] = tau
             for _ in range(substeps):
-                mujoco.mj_step(model, data)
+                step(model, data)
             steps += substeps
             bad = _warning(warnings)
             if bad is not None:
