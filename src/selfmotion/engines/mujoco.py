@@ -151,7 +151,7 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     qpos, qvel, applied, step = data.qpos, data.qvel, data.qfrc_applied, mujoco.mj_step
     applied[:] = 0.0
     limits = np.full(arm.n, np.inf) if effort is None else np.asarray(effort, dtype=float)
-    rows = series.rows
+    Q, QD, TAU, QDD = series.rows
     try:
         for k in range(total + 1):
             t = k * period if k < total else duration  # the time MuJoCo has reached
@@ -171,7 +171,7 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
                 _check_start(qd, tau, speed_cap, torque_cap)
             qdd = ctl.last_qdd
             if tau.shape == (arm.n,) and type(qdd) is np.ndarray and qdd.dtype == np.float64 and qdd.shape == tau.shape:
-                recorded = record_update(series.size, t, q, qd, tau, qdd, series.times, *rows, limits)
+                recorded = record_update(series.size, t, q, qd, tau, qdd, series.times, Q, QD, TAU, QDD, limits)
                 if recorded == NOT_FINITE:
                     reason = f"non-finite torque at t={t:.6g} s"
                     break
