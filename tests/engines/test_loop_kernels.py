@@ -43,3 +43,26 @@ def test_record_update_refuses_a_row_past_the_record():
     with pytest.raises(ValueError, match="wrong size"):
         record_update(5, 0.0, *vectors[:3], vectors[3], np.zeros(5), *(np.zeros((5, N)) for _ in range(4)),
                       np.full(N, np.inf))
+
+
+def test_arc_length_is_the_svd_arc_length():
+    """The engine's arc length from the compiled QR's null vector equals the batched-SVD one it replaced."""
+    import selfmotion as sm
+    from selfmotion.engines.mujoco import _arc_length
+    from selfmotion.kinematics.linalg import oriented_null_vector
+    from scipy.integrate import cumulative_trapezoid
+
+    arm = sm.load("panda")
+    rng = np.random.default_rng(1)
+    ready = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    q = ready + np.cumsum(rng.normal(scale=0.02, size=(400, 7)), axis=0)
+    qd = rng.normal(size=(400, 7))
+    t = np.arange(400) * 1e-3
+    jacobians = np.array([arm.jacobian(qi) for qi in q])
+    expected = cumulative_trapezoid(np.einsum("kn,kn->k", oriented_null_vector(jacobians), qd), t, initial=0.0)
+    got = _arc_length(arm, t, q, qd)
+    assert np.max(np.abs(got - expected)) <= 1e-12 * np.max(np.abs(expected))
+    singular = q.copy()
+    singular[200] = 0.0  # the stretched Panda: the SVD path, which falls back to the path length
+    np.testing.assert_array_equal(_arc_length(arm, t, singular, qd),
+                                  cumulative_trapezoid(np.linalg.norm(qd, axis=1), t, initial=0.0))

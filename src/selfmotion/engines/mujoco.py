@@ -33,7 +33,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError, SelfMotionError
-from ..kinematics.linalg import oriented_null_vector
+from ..kinematics.linalg import SINGULARITY_TOLERANCE, oriented_null_vector
+from ..kinematics.linalg_kernels import factor_jacobians
 from .._progress import time_progress_bar
 from ..simulation.result import DEFAULT_TASK_TOLERANCE, SimulationResult, TorqueLimitViolation, task_error_parts
 from ..validation import as_positive, as_vector, check_memory
@@ -305,14 +306,25 @@ def _interpolate(grid: Array, t: Array, values: Array) -> Array:
     return np.column_stack([np.interp(grid, t, values[:, j]) for j in range(values.shape[1])])
 
 
+#: The compiled factorization's singularity measure above which the arc length takes its null vector (a margin
+#: over the SVD's tolerance: the two measures agree to rounding, so the SVD decides every sample near it).
+_CLEARLY_REGULAR = SINGULARITY_TOLERANCE * (1.0 + 1e-6)
+
+
 def _arc_length(arm: Arm, t: Array, q: Array, qd: Array) -> Array:
     """``sigma(t)``: trapezoid of ``u(q) . qd`` (r = 1) or of ``|qd|``, over the control samples, rad."""
     if arm.n - arm.m == 1:
-        try:  # one batched SVD over the samples' Jacobians (a loop of single SVDs costs more than the run)
-            jacobians = np.array([arm.jacobian(qi) for qi in q]).reshape(len(q), arm.m, arm.n)
-            rate = np.einsum("kn,kn->k", oriented_null_vector(jacobians), qd)
-        except SelfMotionError:  # a singular sample: fall back to the path length
-            rate = np.linalg.norm(qd, axis=1)
+        jacobians = np.array([arm.jacobian(qi) for qi in q]).reshape(len(q), arm.m, arm.n)
+        # The compiled QR's u (oriented as the SVD's, det([u^T; J]) > 0) where every sample is clearly regular;
+        # near the tolerance, or where the rotations did not converge (NaN), the SVD decides as before.
+        _, null_vectors, measure = factor_jacobians(np.ascontiguousarray(jacobians))
+        if bool(np.all(measure > _CLEARLY_REGULAR)):
+            rate = np.einsum("kn,kn->k", null_vectors, qd)
+        else:
+            try:  # one batched SVD over the samples' Jacobians
+                rate = np.einsum("kn,kn->k", oriented_null_vector(jacobians), qd)
+            except SelfMotionError:  # a singular sample: fall back to the path length
+                rate = np.linalg.norm(qd, axis=1)
     else:
         rate = np.linalg.norm(qd, axis=1)
     if t.size == 1:
