@@ -53,6 +53,41 @@ def test_task_error_takes_a_new_target_and_checks_it(panda):
     np.testing.assert_allclose(terms.task_error(q, moved), panda.task_error(q, moved), atol=1e-12)
 
 
+@pytest.mark.parametrize("task", ["pose", "position"])
+def test_an_unchanged_user_target_is_reused_and_a_changed_one_read_afresh(panda, task):
+    """A user's (not held) target that keeps its values takes the cached parts; changed in place, it is read
+    and checked again; a q other than the last update's goes through the arm."""
+    arm = panda if task == "pose" else selfmotion.load("panda", task="position")
+    terms = model_terms(arm)
+    calls = []
+    checked = arm.task_error
+    terms.arm = type("Counting", (), {"task_error": lambda self, q, x: calls.append(1) or checked(q, x)})()
+    states = _states(arm, count=8)
+    target = arm.task(states[0][0])
+    for q, qd in states:
+        terms.update(q, qd)
+        np.testing.assert_allclose(terms.task_error(q, target), checked(q, target), rtol=0, atol=1e-12)
+    assert len(calls) == 1  # checked once, then the same values reused
+    q, qd = states[1]
+    terms.update(q, qd)
+    if task == "pose":
+        target[:3, 3] += [0.05, -0.02, 0.1]
+        target[:3, :3] = target[:3, :3] @ pin.exp3(np.array([0.2, -0.1, 0.3]))
+    else:
+        target += [0.05, -0.02, 0.1]
+    np.testing.assert_allclose(terms.task_error(q, target), checked(q, target), rtol=0, atol=1e-12)
+    assert len(calls) == 2
+    np.testing.assert_allclose(terms.task_error(q.copy(), target), checked(q, target), rtol=0, atol=1e-12)
+    assert len(calls) == 3  # not the last update's q (by identity): the arm's own forward kinematics
+    if task == "pose":
+        target[:3, :3] *= 2.0  # no longer a rotation: the arm's check refuses it again
+        with pytest.raises(InvalidInputError):
+            terms.task_error(q, target)
+    target[0] = np.nan
+    with pytest.raises(InvalidInputError):
+        terms.task_error(q, target)
+
+
 def test_compensation_splits_c_and_g(panda):
     terms = model_terms(panda)
     q, qd = _states(panda)[1]

@@ -75,6 +75,7 @@ class PinocchioTerms(ArmTerms):
         self._configuration = arm._configuration
         self._identity = bool(arm._identity_map)
         self._target: Any = None
+        self._snapshot: Array | None = None  # a copy of a user's float64 array target's values, as last checked
         self._target_rotation = np.eye(3)
         self._target_position = np.zeros(3)
         self._updated_q: Any = None
@@ -97,24 +98,21 @@ class PinocchioTerms(ArmTerms):
 
         A ``held`` target (the controller's own, never changed in place) is checked by the arm's
         ``task_error`` once, then its rotation and position are reused with the last ``update``'s
-        placements; any other target (a user's, which may change in place) goes through the arm's
-        ``task_error`` every time.
+        placements. Any other target (a user's, which may change in place) goes through the arm's
+        ``task_error`` (its checks and its own forward kinematics) unless it is a float64 array whose
+        values equal the copy taken when it last went through (the same checks would pass again) and
+        ``q`` is the last ``update``'s: then the copy's parts are reused the same way.
         """
         if not held:
-            result: Array = self.arm.task_error(q, target)
-            return result
-        placement = pin.updateFramePlacement(self._model, self._data, self._tip)
-        if target is not self._target:
+            if not (target is self._target and q is self._updated_q and self._snapshot is not None
+                    and target.shape == self._snapshot.shape and (target == self._snapshot).all()):
+                result: Array = self.arm.task_error(q, target)  # the arm's checks (raises for a bad target)
+                self._remember(target)
+                return result
+        elif target is not self._target:
             self.arm.task_error(q, target)  # the arm's checks (raises for a bad target)
-            if self._pose:
-                if isinstance(target, pin.SE3):
-                    self._target_rotation, self._target_position = target.rotation.copy(), target.translation.copy()
-                else:
-                    matrix = np.asarray(target, dtype=float)
-                    self._target_rotation, self._target_position = matrix[:3, :3].copy(), matrix[:3, 3].copy()
-            else:
-                self._target_position = np.asarray(target, dtype=float).copy()
-            self._target = target
+            self._remember(target)
+        placement = pin.updateFramePlacement(self._model, self._data, self._tip)
         if not self._pose:
             position_error: Array = self._target_position - placement.translation
             return position_error
@@ -122,6 +120,20 @@ class PinocchioTerms(ArmTerms):
         error[:3] = self._target_position - placement.translation
         error[3:] = pin.log3(self._target_rotation @ placement.rotation.T)
         return error
+
+    def _remember(self, target: Any) -> None:
+        """Keep a checked target's rotation and position (copies), and a copy of a float64 array target's values."""
+        plain = type(target) is np.ndarray and target.dtype == np.float64
+        self._snapshot = target.copy() if plain else None
+        if self._pose:
+            if isinstance(target, pin.SE3):
+                self._target_rotation, self._target_position = target.rotation.copy(), target.translation.copy()
+            else:
+                matrix = np.asarray(target, dtype=float)
+                self._target_rotation, self._target_position = matrix[:3, :3].copy(), matrix[:3, 3].copy()
+        else:
+            self._target_position = np.asarray(target, dtype=float).copy()
+        self._target = target
 
     def tip_pose(self, q: Array) -> Array:
         """The tip's 4x4 placement at ``q``: from the joint placements of the last ``update`` where that was at
