@@ -43,6 +43,7 @@ from ..errors import InvalidInputError
 from ..robots.base import Arm
 from .base import (Array, TaskReference, TaskTrajectory, checked_step, forward_acceleration, gain_vector, non_negative,
                    posture_vector)
+from .isaaclab_kernels import isaaclab_step
 from .nullspace_law import NullspaceLaw
 from .orientation import log_error, target_position, target_rotation
 from .sources import ControllerSource
@@ -176,6 +177,9 @@ class IsaacLabOscController:
             projector="dynamically-consistent" if consistent else "kinematic", projector_damping=0.0,
             compensates_gravity=True, compensates_coriolis=False)
 
+    #: False: every step takes the NumPy path (the reference the compiled step is tested against).
+    compiled = True
+
     @checked_step
     def step(self, q: Array, qd: Array, t: float) -> Array:
         """Joint torque the arm feels (n,), N m; ``command_torque()`` is IsaacLab's ``joint_efforts``."""
@@ -186,6 +190,20 @@ class IsaacLabOscController:
         if self.posture is None:
             self.posture = q.copy()
         error = np.concatenate([target_position(x) - pose[:3, 3], log_error(target_rotation(x), pose[:3, :3])])
+        if self.compiled and self.decoupling and not self.partial:
+            out = np.empty((3, q.shape[0]))  # fresh each cycle: the returned torque is a view of it
+            # One compiled call; the NumPy step where IsaacLab's direct-solve test is not certain or H fails.
+            if isaaclab_step(J, H, nonlinear, gravity, error, q, qd, self.posture, self.stiffness, self.damping,
+                             self.nullspace_stiffness, self.nullspace_damping, self.nullspace_control == "position",
+                             self.thresholds[1], self.gravity_compensation, out) == 0:
+                self.last_tau, self.last_qdd, self.last_command = out[0], out[1], out[2]
+                return out[0]
+        return self._numpy_step(J, H, nonlinear, gravity, error, q, qd)
+
+    def _numpy_step(self, J: Array, H: Array, nonlinear: Array, gravity: Array, error: Array, q: Array,
+                    qd: Array) -> Array:
+        """The step after the Pinocchio calls and the task error in NumPy: the compiled step's reference."""
+        assert self.posture is not None  # step() has set it
         acceleration = self.stiffness * error - self.damping * (J @ qd)
         position_null = self.nullspace_control == "position"
         null_acceleration = (self.nullspace_stiffness * (self.posture - q) - self.nullspace_damping * qd
