@@ -39,7 +39,7 @@ def finite_state(q: Array, qd: Array) -> bool:
 def record_update(index: int, t: float, q: Array, qd: Array, tau: Array, qdd: Array, times: Array, Q: Array,
                   QD: Array, TAU: Array, QDD: Array, effort: Array) -> int:
     """Row ``index`` of the record <- ``(t, q, qd, tau, qdd)`` where ``tau`` is finite (else
-    :data:`NOT_FINITE`, nothing written); :data:`ABOVE_EFFORT` where some ``|tau_j| > effort_j``."""
+    ``NOT_FINITE``, nothing written); ``ABOVE_EFFORT`` where some ``|tau_j| > effort_j``."""
     n = tau.shape[0]
     if (index >= times.shape[0] or q.shape[0] != n or qd.shape[0] != n or qdd.shape[0] != n or Q.shape[1] != n
             or QD.shape[1] != n or TAU.shape[1] != n or QDD.shape[1] != n or effort.shape[0] != n
