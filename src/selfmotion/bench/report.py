@@ -77,8 +77,9 @@ def targets(result: BenchResult) -> list[tuple[str, str, bool, str]]:
                         f"median {ratio:.3g} x (simulation {np.median([r['sim_seconds'] for r in rows]):.3g} s, "
                         f"prediction {np.median([r['predict_seconds'] for r in rows]):.3g} s incl. the trace)",
                         bool(ratio >= 100), f"slowest ratio {slowest['sim_seconds'] / slowest['predict_seconds']:.2g}"
-                        f" x ({slowest['law']} on {slowest['arm']}): the prediction traces the curve and fits the "
-                        "law at every sample in Python"))
+                        f" x ({slowest['law']} on {slowest['arm']}): the prediction traces the curve and probes the "
+                        "controller (a Python step) at every traced sample of its window, while the simulation "
+                        "runs compiled steps"))
     return out
 
 
