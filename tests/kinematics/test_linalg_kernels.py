@@ -273,3 +273,21 @@ def test_batched_kernels_equal_the_single_ones():
         np.testing.assert_array_equal(factors[i], single_factors)
         np.testing.assert_array_equal(u[i], single_u)
         assert measure[i] == smallest / largest
+
+
+def test_task_inertia_inverse_is_h_inverse_j_transpose_and_j_h_inverse_j_transpose():
+    """W = H^-1 J^T and G = J W from the Cholesky factor of H, against NumPy's solve (random SPD H)."""
+    from selfmotion.kinematics.linalg_kernels import cholesky, task_inertia_inverse
+
+    rng = np.random.default_rng(7)
+    for n, m in ((7, 6), (6, 6), (9, 3)):
+        A = rng.normal(size=(n, n))
+        H = A @ A.T + n * np.eye(n)
+        J = rng.normal(size=(m, n))
+        L = np.empty((n, n))
+        assert cholesky(H, L)
+        W, G = np.empty((n, m)), np.empty((m, m))
+        task_inertia_inverse(L, J, W, G)
+        reference = np.linalg.solve(H, J.T)
+        np.testing.assert_allclose(W, reference, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(G, J @ reference, rtol=1e-12, atol=1e-13)

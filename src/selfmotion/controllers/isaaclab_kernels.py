@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from ..kinematics.linalg_kernels import cholesky, cholesky_solve, jit, symmetric_product
+from ..kinematics.linalg_kernels import cholesky, cholesky_solve, jit, task_inertia_inverse, symmetric_product
 from ..typing import Array
 
 #: The kernel takes the direct solve where the shift ``upper (1 + MARGIN) ||Lambda^-1||_F`` still leaves
@@ -52,20 +52,8 @@ def isaaclab_step(J: Array, H: Array, nonlinear: Array, gravity: Array, error: A
     if not cholesky(H, L):
         return 2
     W = np.empty((n, 6))  # H^-1 J^T
-    column = np.empty(n)
-    for c in range(6):
-        for r in range(n):
-            column[r] = J[c, r]
-        cholesky_solve(L, column, column)
-        for r in range(n):
-            W[r, c] = column[r]
-    G = np.empty((6, 6))
-    for i in range(6):
-        for j in range(6):
-            total = 0.0
-            for k in range(n):
-                total += J[i, k] * W[k, j]
-            G[i, j] = total
+    G = np.empty((6, 6))  # J W, the inverse task-space inertia (full, both triangles)
+    task_inertia_inverse(L, J, W, G)
     frobenius = 0.0
     for i in range(6):
         for j in range(i, 6):

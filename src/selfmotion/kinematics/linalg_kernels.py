@@ -352,10 +352,30 @@ def _upper_product(A: Array, B: Array, shift: float, G: Array) -> None:
             G[i, j] = total + (shift if i == j else 0.0)
 
 
+@jit
+def _task_inertia_inverse(L: Array, J: Array, W: Array, G: Array) -> None:
+    """``W <- H^-1 J^T`` (n x m) from the Cholesky factor ``L`` of ``H``, and ``G <- J W`` (m x m, both
+    triangles as computed): the inverse task-space inertia ``J H^-1 J^T`` of the operational-space laws."""
+    m, n = J.shape
+    column = np.empty(n)
+    for c in range(m):
+        for r in range(n):
+            column[r] = J[c, r]
+        _cholesky_solve(L, column, column)
+        for r in range(n):
+            W[r, c] = column[r]
+    for i in range(m):
+        for j in range(m):
+            total = 0.0
+            for k in range(n):
+                total += J[i, k] * W[k, j]
+            G[i, j] = total
+
+
 #: The building blocks, public for the kernels of the other layers (:mod:`selfmotion.curves.step_kernels`,
 #: :mod:`selfmotion.pointwise.kinetic_kernels`, :mod:`selfmotion.controllers.law_kernels`): the pivoted
 #: Householder QR, applying its ``Q``, the sign of a determinant, ``J+ b`` from the factors, ``H x`` from the
-#: upper triangle, and the Cholesky factorization, its solve and ``A B^T + shift I``.
+#: upper triangle, the Cholesky factorization, its solve, ``A B^T + shift I`` and ``H^-1 J^T``, ``J H^-1 J^T``.
 householder_qr = _householder_qr
 apply_q = _apply_q
 determinant_sign = _determinant_sign
@@ -364,3 +384,4 @@ symmetric_product = _symmetric_product
 cholesky = _cholesky
 cholesky_solve = _cholesky_solve
 upper_product = _upper_product
+task_inertia_inverse = _task_inertia_inverse
