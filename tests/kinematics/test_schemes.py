@@ -165,7 +165,10 @@ def test_inertia_weighted_minimizes_acceleration_energy(state):
         other = qdd + N @ rng.normal(size=N.shape[1]) * size
         assert energy <= other @ H @ other + 1e-12 * (1 + energy)
     inverse = schemes.inertia_weighted_pseudoinverse(H, J)
-    np.testing.assert_allclose(J @ inverse, np.eye(arm.m), atol=1e-12)
+    # J J_H = I to round-off, which grows with cond(J H^-1 J^T) (~1e6 where J's conditioning nears the
+    # 1e3 that states() allows, q3 near pi): 10 eps cond, not a fixed 1e-12.
+    conditioning = np.linalg.cond(J @ np.linalg.solve(H, J.T))
+    np.testing.assert_allclose(J @ inverse, np.eye(arm.m), atol=max(1e-13, 10 * np.finfo(float).eps * conditioning))
     np.testing.assert_allclose(schemes.inertia_weighted_pseudoinverse(np.eye(arm.n), J), J_plus, atol=1e-10)
 
 
