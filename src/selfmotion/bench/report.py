@@ -242,6 +242,7 @@ def _stat_row(s: Statistic, law: str, test: str) -> str:
 def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
     """Predicted vs simulated per test (coloured by law) and per-law box plots of drift and settle time."""
     from matplotlib.figure import Figure  # no pyplot: the library never picks a backend
+    from matplotlib.ticker import NullFormatter
 
 
     tests = ("drift", "settle", "end", "end-static", "effort", "peak-torque", "margin", "end-tip")
@@ -261,6 +262,8 @@ def draw_figures(result: BenchResult, folder: Path) -> dict[str, str]:
         if log and finite:
             axis.set_xscale("log")
             axis.set_yscale("log")
+            axis.xaxis.set_minor_formatter(NullFormatter())  # a span under a decade labels every minor tick: overlap
+            axis.yaxis.set_minor_formatter(NullFormatter())
         axis.set_title(f"{test} ({UNITS[test]})")
         axis.set_xlabel("predicted")
         axis.set_ylabel("MuJoCo")
