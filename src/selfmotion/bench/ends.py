@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..nullspace.static_rest import project, static_rest
+from ..nullspace.static_rest import StaticRest, project, static_rest
 from ..curves.curve import SelfMotionCurve
 from ..robots.base import Arm
 from ..simulation.run import build_controller
@@ -31,27 +31,41 @@ def arc_gap(curve: SelfMotionCurve, x: Array) -> Array:
     return np.asarray((x + 0.5 * curve.length) % curve.length - 0.5 * curve.length)
 
 
-def static_end_rows(arm: Arm, curve: SelfMotionCurve, law: str, posture: Array, q0: Array, gains: dict[str, Any], star: float,
-                    run: Any, band: float, ended: bool | None, end_note: str) -> tuple[Row, Row]:
-    """The two rows of a completed settle run from ``q0`` with posture ``posture`` (module docstring); ``ended``
-    is the 1-D ``end`` row's verdict (None: censored by the settle cap, and so is a miss here)."""
+def final_on_curve(arm: Arm, curve: SelfMotionCurve, run: Any, q0: Array, push: float) -> tuple[StaticRest, str]:
+    """A settle run's last configuration projected on ``curve`` (its target the one at ``q0``), and why it has no
+    arc position: empty, or a note where it ended farther from the curve than the ``push`` (rad) that started it.
+    Such a run left the curve (another branch, or a tip far off its target): the arc length of its nearest
+    sample, or ``integral u . qd dt``, is no place on the curve, so the ``end`` rows give no simulated value."""
+    final = project(arm, curve, np.asarray(run.q[-1], dtype=float), arm.task(q0))
+    if final.off_curve <= push:
+        return final, ""
+    return final, (f"MuJoCo's end is {final.off_curve:.2g} rad from the curve, farther than the {push:g} rad push: "
+                   f"the run left the curve (no arc position on it)")
+
+
+def static_end_rows(arm: Arm, curve: SelfMotionCurve, law: str, posture: Array, q0: Array, gains: dict[str, Any],
+                    star: float, final: StaticRest, left: str, band: float, ended: bool | None,
+                    end_note: str) -> tuple[Row, Row]:
+    """The two rows of a completed settle run from ``q0`` with posture ``posture`` (module docstring), ``final``
+    and ``left`` its end as :func:`final_on_curve` gives them; ``ended`` is the 1-D ``end`` row's verdict (None:
+    censored by the settle cap, and so is a miss here)."""
     if not np.isfinite(star):
         return ("end-static", NAN, NAN, None, end_note, 0.0), ("end-tip", NAN, NAN, None, end_note, 0.0)
     clock = time.perf_counter()
     ctl = build_controller(arm, q0, law, None, None, 1.0, {"posture": posture, **gains})  # no per-cycle option
-    target = arm.task(q0)
-    rest = static_rest(arm, ctl, curve, curve.configuration_at(star), target)
+    rest = static_rest(arm, ctl, curve, curve.configuration_at(star), arm.task(q0))
     solve_s = time.perf_counter() - clock
-    final = project(arm, curve, np.asarray(run.q[-1], dtype=float), target)
     gap = float(arc_gap(curve, np.array([final.arc_length - rest.arc_length]))[0])
     notes = [f"the static rest {rest.off_curve:.2g} rad off the curve (MuJoCo's end {final.off_curve:.2g} rad)"]
+    if left:
+        notes.append(left)
     if not rest.converged:
         notes.append(f"the static solve did not converge (residual {rest.residual:.2g} N m)")
-    met: bool | None = bool(rest.converged and abs(gap) <= band)
+    met: bool | None = bool(rest.converged and not left and abs(gap) <= band)
     if not met and ended is None:
         met = None
         notes.append("not judged: the predicted settle time is longer than the run (settle_cap)")
-    return (("end-static", rest.arc_length if rest.converged else NAN, rest.arc_length + gap, met, "; ".join(notes),
-             solve_s),
+    return (("end-static", rest.arc_length if rest.converged else NAN, NAN if left else rest.arc_length + gap, met,
+             "; ".join(notes), solve_s),
             ("end-tip", rest.tip_offset if rest.converged else NAN, final.tip_offset, None,
              "tip offset from the target, m: the static model's rest against MuJoCo's end", solve_s))

@@ -12,7 +12,8 @@ Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the
   (the exact 2 % time of its linear response, :func:`linear_settle_time`; ``settle-envelope`` the same
   run against the envelope formula ``4 / (zeta omega)``);
 * ``end``: the arc length where that run ends against the mode's equilibrium ``sigma*`` (met: within the
-  settle band, ``settle_band * push``), rad;
+  settle band, ``settle_band * push``), rad; none simulated where the run ends farther from the curve than the
+  push (it left the curve: :func:`selfmotion.bench.ends.final_on_curve`), and then neither ``settle`` nor ``end-static``;
 * ``end-static``: MuJoCo's last configuration projected on the curve (arc length) against the rest of the full
   static model, ``tau(q, 0) = g(q)`` solved from ``sigma*`` with the tip free to sag
   (:mod:`selfmotion.bench.ends`, :mod:`selfmotion.nullspace.static_rest`), rad, met within the settle band; ``end-tip``: the tip's offset from
@@ -47,7 +48,7 @@ from .options import BenchOptions
 from ..controllers import PAPER_SCHEMES, sampled_options
 from ..simulation.run import build_controller, default_sampled_feedback
 from .filtered_loop import LINEAR_REACH, FilteredSchedule, filter_schedule, filtered_drift
-from .ends import arc_gap as _arc_gap, static_end_rows
+from .ends import arc_gap as _arc_gap, final_on_curve, static_end_rows
 from ..speedlaws.controller_law import predict_speed, speed_law_coefficients
 from ..curves.tracing import trace
 from ..nullspace.mode import settle_time
@@ -322,25 +323,26 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
             add("end-tip", NAN, NAN, None, note, settle_sim_s, mode_s)
         else:
             x = _arc_gap(curve, settings.push + sign * settle_run.arc_length - (0.0 if stable is None else star))
-            settled = measured_settle(settle_run.t, x, band)
-            settle_note = note or ("" if np.isfinite(settled) else
-                                   f"not within {band:g} rad of sigma* after {duration:g} s (run length)")
+            final, left = final_on_curve(arm, curve, settle_run, q0, settings.push)
+            settled = NAN if left else measured_settle(settle_run.t, x, band)
+            settle_note = note or left or ("" if np.isfinite(settled) else
+                                           f"not within {band:g} rad of sigma* after {duration:g} s (run length)")
             if settle_run.task_warning:
                 settle_note = "; ".join(filter(None, [settle_note, "task error too large for the 1-D law: "
                                                       + settle_run.task_warning.split(";")[0]]))
             add("settle", predicted_settle, settled, None, settle_note, settle_sim_s, mode_s)
             add("settle-envelope", envelope, settled, None, "the envelope formula 4 / (zeta omega) (THEORY.md)",
                 settle_sim_s, mode_s)
-            ended: bool | None = bool(stable is not None and abs(x[-1]) <= band)
+            ended: bool | None = bool(stable is not None and not left and abs(x[-1]) <= band)
             end_note = settle_note
             if not ended and predicted_settle > duration:  # the run is shorter than the predicted settle: censored
                 ended = None
                 end_note = (f"not judged: the predicted settle time {predicted_settle:.3g} s is longer than the "
                             f"{duration:g} s run (settle_cap); " + settle_note)
-            add("end", star, star + float(x[-1]) if stable is not None else NAN, ended, end_note,
+            add("end", star, star + float(x[-1]) if stable is not None and not left else NAN, ended, end_note,
                 settle_sim_s, mode_s)
             for test, predicted, simulated, met, why, solve_s in static_end_rows(
-                    arm, curve, law, q, q0, gains, star, settle_run, band, ended, end_note):
+                    arm, curve, law, q, q0, gains, star, final, left, band, ended, end_note):
                 add(test, predicted, simulated, met, why, settle_sim_s, mode_s + solve_s)
         used, used_options = settle_run, {"posture": q, **gains}
         end_pred = settings.push if stable is None else star
