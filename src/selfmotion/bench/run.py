@@ -40,7 +40,7 @@ SMOKE_LAWS = ("isaaclab-osc", "robosuite-osc")
 SMOKE_ARMS = ("panda", "baxter")
 CHUNKS = "chunks"
 #: The tests' definition, in every chunk's fingerprint: bump it when a test changes, so that a rerun recomputes.
-BENCH_FORMAT = 3
+BENCH_FORMAT = 4
 
 _WORKER_ARMS: dict[str, Arm] = {}
 
