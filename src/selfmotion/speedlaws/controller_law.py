@@ -133,7 +133,7 @@ class SpeedLawCoefficients:
 
 class _TipHold:
     """The correction that keeps the tip still at one ``q`` with ``qd = s u``: ``J``, the factor of ``H``,
-    ``H^-1 J^T``, ``J H^-1 J^T`` and ``Jdot(q, u) u`` formed once for every probe speed there (they depend on
+    ``H^-1 J^T``, ``Jbar`` and ``Jdot(q, u) u`` formed once for every probe speed there (they depend on
     ``q`` and ``u`` alone; ``Jdot(q, s u) s u = s^2 Jdot(q, u) u``, a quadratic form in the velocity)."""
 
     def __init__(self, arm: Arm, q: Array, u: Array) -> None:
@@ -141,7 +141,9 @@ class _TipHold:
         self.J = arm.jacobian(q)
         self.factor = cho_factor(arm.inertia(q))
         self.weighted = cho_solve(self.factor, self.J.T)  # H^-1 J^T
-        self.gram = self.J @ self.weighted
+        # Jbar = H^-1 J^T (J H^-1 J^T)^-1, formed once: every probe applies it (J H^-1 J^T is SPD away from
+        # singularities, where the bench's poses are)
+        self.lift = cho_solve(cho_factor(self.J @ self.weighted), self.weighted.T).T
         self.bias = np.asarray(arm.bias_acceleration(q, u), dtype=float)
         self.rest_torque: Array | None = None
 
@@ -152,11 +154,11 @@ class _TipHold:
             self.rest_torque = np.asarray(torque, dtype=float)  # tau_0 of the hold term (the same step)
         free = np.asarray(ctl.last_qdd, dtype=float)
         defect = -(s * s) * self.bias - self.J @ free
-        return free + self.weighted @ np.linalg.solve(self.gram, defect)
+        return free + self.lift @ defect
 
     def held(self, joint_acceleration: Array) -> Array:
         """``(I - Jbar J) joint_acceleration``: its part that keeps the tip still."""
-        return joint_acceleration - self.weighted @ np.linalg.solve(self.gram, self.J @ joint_acceleration)
+        return joint_acceleration - self.lift @ (self.J @ joint_acceleration)
 
 
 def _hold_correction(arm: Arm, ctl: Any, holds: list[_TipHold], arcs: Array, closed: bool, tangents: Array,
