@@ -101,7 +101,8 @@ def examples():
                             data={"claims": []})
     row = {"law": "franka-ros", "arm": "panda", "pose": 0, "test": "drift", "predicted": 1.0, "simulated": 1.1,
            "relative_error": 0.1, "met": True, "note": "", "control_rate": 1000.0, "sim_seconds": 0.1,
-           "predict_seconds": 0.01, "seed": 0, "q": "[0]", "selfmotion_version": "x", "mujoco_version": "x",
+           "predict_seconds": 0.01, "trace_seconds": 0.05, "seed": 0, "q": "[0]", "selfmotion_version": "x",
+           "mujoco_version": "x",
            "pinocchio_version": "x"}
     bench = BenchResult(rows=(row,), laws=("franka-ros",), arms=("panda",), poses=1, seed=0, options={},
                         versions={}, resumed=0, wall_seconds=1.0, engine="mujoco")

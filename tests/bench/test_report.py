@@ -96,3 +96,17 @@ def test_drift_exclusions_are_counted_by_reason():
     assert "8 runs with both" in text and "2 excluded" in text
     assert "1 b, no prediction: a's acceleration is not quadratic in the speed" in text
     assert "1 a, no simulated value: MuJoCo run diverged" in text
+
+
+def test_the_speed_target_counts_the_trace():
+    """Judged with the trace in full (2 s against 0.01 s + 0.01 s: 100 x, met; + 0.02 s: 67 x, missed); the
+    law's own share is quoted beside it (200 x)."""
+    for trace, met in ((0.01, True), (0.02, False)):
+        result = _result(0.01, 0.05, 10)
+        rows = tuple({**r, "trace_seconds": trace} for r in result.rows)
+        result = BenchResult(rows=rows, laws=result.laws, arms=result.arms, poses=result.poses, seed=0,
+                             options={}, versions=result.versions, resumed=0, wall_seconds=1.0, engine="serial")
+        row = next(t for t in targets(result) if t[0] == "drift prediction >= 100 x faster than its simulation")
+        assert row[2] is met
+        assert f"median {2.0 / (0.01 + trace):.3g} x with its trace" in row[1]
+        assert "the law's own prediction alone (the trace shared by a pose's laws): median 200 x" in row[1]

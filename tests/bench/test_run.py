@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import selfmotion
@@ -86,3 +87,25 @@ def test_a_changed_test_definition_recomputes(tmp_path, monkeypatch):
     nullspace_bench(out=tmp_path, **{**SMALL, "poses": 1})
     monkeypatch.setattr(run_module, "BENCH_FORMAT", run_module.BENCH_FORMAT + 1)
     assert nullspace_bench(out=tmp_path, **{**SMALL, "poses": 1}).resumed == 0
+
+
+def test_a_worker_traces_each_pose_once(monkeypatch):
+    """The laws of one pose share its curve: traced once per worker, its wall time in every row that predicts."""
+    from selfmotion.bench import run as run_module
+
+    calls = []
+    real = run_module.trace
+
+    def counted(arm, q):
+        calls.append(np.array(q))
+        return real(arm, q)
+
+    monkeypatch.setattr(run_module, "trace", counted)
+    monkeypatch.setattr(run_module, "_WORKER_CURVES", type(run_module._WORKER_CURVES)())
+    q = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+    first = run_module.compute_case("panda", "robosuite-osc", 0, q, SMOKE_OPTIONS)
+    second = run_module.compute_case("panda", "isaaclab-osc", 0, q, SMOKE_OPTIONS)
+    assert len(calls) == 1
+    traced = {row["trace_seconds"] for row in first + second if np.isfinite(row["predict_seconds"])}
+    assert len(traced) == 1 and next(iter(traced)) > 0
+    assert all(np.isnan(row["trace_seconds"]) for row in first if np.isnan(row["predict_seconds"]))

@@ -66,8 +66,9 @@ class BenchRow:
     """One test of one case: ``predicted`` and ``simulated`` in the test's unit (module docstring).
 
     ``met``: for ``end`` and ``rate``, whether the prediction held (None elsewhere: judged in the summary);
-    ``note``: why a value is missing, or what the run showed; ``*_seconds``: wall time of the simulation and
-    of the prediction (the trace it needs included) behind this test, NaN where the test has no own run.
+    ``note``: why a value is missing, or what the run showed; ``sim_seconds``/``predict_seconds``: wall time of
+    the simulation and of the law's own prediction behind this test (NaN where the test has no own run);
+    ``trace_seconds``: the trace of the pose's curve that the prediction needs (one per pose, shared by its laws).
     """
 
     law: str
@@ -81,6 +82,7 @@ class BenchRow:
     control_rate: float
     sim_seconds: float
     predict_seconds: float
+    trace_seconds: float = NAN
 
 
 def _simulate(arm: Arm, q0: Array, qd0: Array, law: str, duration: float, rate: float, options: dict[str, Any],
@@ -98,7 +100,6 @@ def _simulate(arm: Arm, q0: Array, qd0: Array, law: str, duration: float, rate: 
 
 def _rest_torque(arm: Arm, q: Array, law: str, start: Array, options: dict[str, Any]) -> Array:
     """The controller's torque at rest at ``q`` (no per-cycle filter), tip held at ``x(start)``."""
-
     opts = dict(options) if law in PAPER_SCHEMES else {"posture": start, **options}
     ctl = build_controller(arm, start, law, None, None, 1.0, opts)
     return np.asarray(ctl.step(q, np.zeros(arm.n), 0.0), dtype=float)
@@ -233,8 +234,10 @@ def linear_settle_time(omega: float, zeta: float, band: float = 0.02) -> float:
     return float(t[outside[-1] + 1]) if outside.size else 0.0
 
 
-def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) -> tuple[BenchRow, ...]:
-    """Every test of ``TESTS`` for ``law`` on ``arm`` from the pose ``q`` (module docstring)."""
+def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions,
+             traced: tuple[SelfMotionCurve, float] | None = None) -> tuple[BenchRow, ...]:
+    """Every test of ``TESTS`` for ``law`` on ``arm`` from the pose ``q`` (module docstring); ``traced``: the
+    curve through ``q`` and its trace's wall time (s), if already traced for another law (None: traced here)."""
 
     rate = control_rate(law)
     rows: list[BenchRow] = []
@@ -242,11 +245,12 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
     def add(test: str, predicted: float, simulated: float, met: bool | None = None, note: str = "",
             sim_s: float = NAN, pred_s: float = NAN) -> None:
         rows.append(BenchRow(law, arm.name, pose, test, float(predicted), float(simulated), met, note, rate,
-                             float(sim_s), float(pred_s)))
+                             float(sim_s), float(pred_s), trace_s if np.isfinite(pred_s) else NAN))
 
-    clock = time.perf_counter()
-    curve = trace(arm, q)
-    trace_s = time.perf_counter() - clock
+    if traced is None:
+        clock = time.perf_counter()
+        traced = trace(arm, q), time.perf_counter() - clock
+    curve, trace_s = traced
     if curve.kinetics is None or not curve.has_splines:
         for test in TESTS:
             add(test, NAN, NAN, None, "the self-motion curve through the pose is a single point: nothing to test")
@@ -258,7 +262,7 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
     drift_pred, drift_note, drift_path, whole = predict_drift(arm, q, curve, law, rate, settings)
     schedule = filter_schedule(law, drift_options(law))
     left_out = [name for name in sampled_options(law) if schedule is None or name != "filter_params"]
-    drift_pred_s = trace_s + time.perf_counter() - clock  # the case's one trace included
+    drift_pred_s = time.perf_counter() - clock
     clock = time.perf_counter()
     # the controller's own null-space damping only: the URDF's joint damping off (the speed law has none)
     drift_run = _simulate(arm, q, settings.drift_speed * u, law, settings.drift_time, rate, drift_options(law),
@@ -286,7 +290,7 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions) ->
         mode_note = ""
     except SelfMotionError as exc:
         mode, mode_note = None, f"no null-space mode: {exc}"
-    mode_s = trace_s + time.perf_counter() - clock
+    mode_s = time.perf_counter() - clock
 
     runs = [drift_run]
     used, used_options, end_pred = drift_run, drift_options(law), float(drift_path[-1])

@@ -71,15 +71,33 @@ def targets(result: BenchResult) -> list[tuple[str, str, bool, str]]:
         rows = [r for r in result.rows if r["test"] == test and np.isfinite(r["sim_seconds"])
                 and np.isfinite(r["predict_seconds"]) and np.isfinite(r["simulated"]) and r["law"] in laws]
         if rows:
-            ratio = float(np.median([r["sim_seconds"] / r["predict_seconds"] for r in rows]))
-            slowest = min(rows, key=lambda r: r["sim_seconds"] / r["predict_seconds"])
-            out.append((f"{test} prediction >= 100 x faster than its simulation",
-                        f"median {ratio:.3g} x (simulation {np.median([r['sim_seconds'] for r in rows]):.3g} s, "
-                        f"prediction {np.median([r['predict_seconds'] for r in rows]):.3g} s incl. the trace)",
-                        bool(ratio >= 100), f"slowest ratio {slowest['sim_seconds'] / slowest['predict_seconds']:.2g}"
-                        f" x ({slowest['law']} on {slowest['arm']}): the prediction traces the curve and probes the "
-                        "controller (a Python step) at every traced sample of its window, while the simulation "
-                        "runs compiled steps"))
+            out.append(_speed_row(test, rows))
+    return out
+
+
+def _speed_row(test: str, rows: list[dict[str, Any]]) -> tuple[str, str, bool, str]:
+    """The speed target's row: judged with the prediction's trace counted in full (a question about one law at
+    one pose traces its curve), beside the law's own share (the bench traces a pose once for all its laws)."""
+
+    def trace(r: dict[str, Any]) -> float:
+        value = r.get("trace_seconds")
+        return 0.0 if value is None or not np.isfinite(value) else float(value)
+
+    whole = [r["sim_seconds"] / (r["predict_seconds"] + trace(r)) for r in rows]
+    own = [r["sim_seconds"] / r["predict_seconds"] for r in rows]
+    ratio = float(np.median(whole))
+    slowest = rows[int(np.argmin(whole))]
+    traced = [trace(r) for r in rows]
+    return (f"{test} prediction >= 100 x faster than its simulation",
+            f"median {ratio:.3g} x with its trace (simulation {np.median([r['sim_seconds'] for r in rows]):.3g} s, "
+            f"prediction {np.median([r['predict_seconds'] for r in rows]):.3g} s + trace "
+            f"{np.median(traced):.3g} s); the law's own prediction alone (the trace shared by a pose's laws): "
+            f"median {float(np.median(own)):.3g} x", bool(ratio >= 100),
+            f"slowest ratio {min(whole):.2g} x ({slowest['law']} on {slowest['arm']}): the prediction traces the "
+            "curve (Pinocchio calls from Python at every step) and probes the controller (a Python step) at every "
+            "traced sample of its window, while the simulation runs compiled steps")
+
+
     return out
 
 

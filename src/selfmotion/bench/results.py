@@ -22,7 +22,7 @@ from ..io import write_bytes
 
 #: The table's columns, in order.
 COLUMNS = ("law", "arm", "pose", "test", "predicted", "simulated", "relative_error", "met", "note", "control_rate",
-           "sim_seconds", "predict_seconds", "seed", "q", "selfmotion_version", "mujoco_version",
+           "sim_seconds", "predict_seconds", "trace_seconds", "seed", "q", "selfmotion_version", "mujoco_version",
            "pinocchio_version")
 
 
@@ -102,6 +102,7 @@ class BenchResult:
         for row in rows:
             full = dict(row)
             full["relative_error"] = relative_error(row["predicted"], row["simulated"])
+            full.setdefault("trace_seconds", float("nan"))  # a chunk written before the column
             full["seed"] = spec["seed"]
             full["q"] = json.dumps([round(v, 12) for v in poses[(row["arm"], row["pose"])]])
             full["selfmotion_version"], full["mujoco_version"] = seen["selfmotion"], seen["mujoco"]
@@ -153,11 +154,11 @@ class BenchResult:
         """The numeric columns, one row per row of ``rows``: ``law_index``/``arm_index``/``test_index`` (into
         ``laws``, ``arms``, :attr:`tests`), ``pose``, ``predicted`` and ``simulated`` (the test's own unit,
         docs/benchmarks.md), ``relative_error`` (1), ``met`` (0/1, NaN: not judged), ``control_rate`` (Hz),
-        ``sim_seconds``/``predict_seconds`` (s), ``seed``. The full table with the text columns: :meth:`write_csv`."""
+        ``sim_seconds``/``predict_seconds``/``trace_seconds`` (s), ``seed``. The full table with the text columns: :meth:`write_csv`."""
         tests = self.tests
         names = ("law_index", "arm_index", "test_index", "pose", "predicted", "simulated", "relative_error", "met",
-                 "control_rate", "sim_seconds", "predict_seconds", "seed")
-        units = ("1", "1", "1", "1", "test unit", "test unit", "1", "1", "Hz", "s", "s", "1")
+                 "control_rate", "sim_seconds", "predict_seconds", "trace_seconds", "seed")
+        units = ("1", "1", "1", "1", "test unit", "test unit", "1", "1", "Hz", "s", "s", "s", "1")
 
         def number(value: Any) -> float:
             return float("nan") if value is None else float(value)

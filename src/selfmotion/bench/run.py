@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+from collections import OrderedDict
 from concurrent.futures import as_completed
 from dataclasses import asdict
 from pathlib import Path
@@ -22,6 +23,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..curves.curve import SelfMotionCurve
+from ..curves.tracing import trace
 from ..robots.base import Arm
 from .laws import DEFAULT_LAWS, check_laws, control_rate
 from .options import SMOKE_OPTIONS, BenchOptions
@@ -43,6 +46,10 @@ CHUNKS = "chunks"
 BENCH_FORMAT = 4
 
 _WORKER_ARMS: dict[str, Arm] = {}
+#: This worker's latest traces, keyed by arm and pose: the cases come pose by pose (every law of a pose in a
+#: row), so a worker traces each pose's curve once, not once per law; each keeps its trace's wall time.
+_WORKER_CURVES: OrderedDict[tuple[str, tuple[float, ...]], tuple[SelfMotionCurve, float]] = OrderedDict()
+WORKER_CURVES = 4
 
 
 def _arm(name: str) -> Arm:
@@ -57,7 +64,14 @@ def _arm(name: str) -> Arm:
 def compute_case(arm_name: str, law: str, pose: int, q: list[float], options: BenchOptions) -> list[dict[str, Any]]:
     """One case in this (worker) process: its rows as dictionaries."""
 
-    return [asdict(row) for row in run_case(_arm(arm_name), law, pose, np.asarray(q, dtype=float), options)]
+    arm, key = _arm(arm_name), (arm_name, tuple(q))
+    traced = _WORKER_CURVES.get(key)
+    if traced is None:
+        clock = time.perf_counter()
+        traced = _WORKER_CURVES[key] = trace(arm, np.asarray(q, dtype=float)), time.perf_counter() - clock
+        while len(_WORKER_CURVES) > WORKER_CURVES:
+            _WORKER_CURVES.popitem(last=False)
+    return [asdict(row) for row in run_case(arm, law, pose, np.asarray(q, dtype=float), options, traced)]
 
 
 def _fingerprint(spec: dict[str, Any]) -> str:
