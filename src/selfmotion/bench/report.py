@@ -98,9 +98,6 @@ def _speed_row(test: str, rows: list[dict[str, Any]]) -> tuple[str, str, bool, s
             "traced sample of its window, while the simulation runs compiled steps")
 
 
-    return out
-
-
 def excluded_runs(result: BenchResult, test: str) -> str:
     """Every run of ``test`` left out of its error statistics, counted by why (the first clause of its note)."""
     why: dict[str, int] = {}
