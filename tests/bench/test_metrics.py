@@ -1,43 +1,15 @@
-"""Bench metrics: the exact linear settle time against an ODE solver; one case's tests against their premises."""
+"""Bench metrics: one case's tests against their premises."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 import selfmotion as sm
-from selfmotion.bench.metrics import TESTS, linear_settle_time, measured_settle, run_case
+from selfmotion.bench.metrics import TESTS, run_case
 from selfmotion.bench.options import BenchOptions
-from selfmotion.nullspace.mode import settle_time
 
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
-
-
-@pytest.mark.parametrize("zeta", [0.3, 0.7, 1.0, 1.5, 4.0])
-def test_linear_settle_time_matches_an_integrated_response(zeta):
-    omega = 3.0
-
-    def rate(_, y):
-        return [y[1], -2 * zeta * omega * y[1] - omega ** 2 * y[0]]
-
-    t = np.linspace(0.0, 40.0, 400_001)
-    x = solve_ivp(rate, (0, 40), [1.0, 0.0], t_eval=t, rtol=1e-11, atol=1e-13).y[0]
-    expected = measured_settle(t, x, 0.02)
-    assert linear_settle_time(omega, zeta) == pytest.approx(expected, abs=2e-4)
-
-
-def test_the_envelope_formula_is_short_at_critical_damping():
-    omega = 2.0  # (1 + w t) e^(-w t) = 0.02 at w t = 5.83, against the envelope's 4
-    assert linear_settle_time(omega, 1.0) * omega == pytest.approx(5.834, abs=2e-3)
-    assert settle_time(omega, 1.0) * omega == pytest.approx(4.0)
-
-
-def test_measured_settle():
-    t = np.linspace(0, 1, 11)
-    x = np.array([1, 0.5, 0.1, 0.03, 0.01, 0.0, 0, 0, 0, 0, 0])
-    assert measured_settle(t, x, 0.02) == pytest.approx(0.3)
-    assert np.isnan(measured_settle(t, np.ones(11), 0.02))  # still outside at the end: not settled
 
 
 @pytest.fixture(scope="module")

@@ -2,26 +2,25 @@
 
 ``end-static``: MuJoCo's last configuration projected on the curve (arc length, rad) against the rest of the
 full static model ``tau(q, 0) = g(q)`` solved from the 1-D mode's ``sigma*`` with the tip free to sag
-(:mod:`selfmotion.nullspace.static_rest`), met within the settle band; ``end-tip``: the tip's position offset
+(:mod:`selfmotion.nullspace.static_rest`; solved by :func:`selfmotion.bench.settle.predict_settle`, which
+linearizes the loop there), met within the settle band; ``end-tip``: the tip's position offset
 from its target at those two configurations, m (the 1-D law says 0).
 """
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import numpy as np
 
-from ..nullspace.static_rest import StaticRest, project, static_rest
+from ..nullspace.static_rest import StaticRest, project
 from ..curves.curve import SelfMotionCurve
 from ..robots.base import Arm
-from ..simulation.run import build_controller
 from ..typing import Array
 
 NAN = float("nan")
-#: One row: (test, predicted, simulated, met, note, prediction seconds).
-Row = tuple[str, float, float, "bool | None", str, float]
+#: One row: (test, predicted, simulated, met, note).
+Row = tuple[str, float, float, "bool | None", str]
 
 
 def arc_gap(curve: SelfMotionCurve, x: Array) -> Array:
@@ -43,20 +42,18 @@ def final_on_curve(arm: Arm, curve: SelfMotionCurve, run: Any, q0: Array, push: 
                    f"the run left the curve (no arc position on it)")
 
 
-def static_end_rows(arm: Arm, curve: SelfMotionCurve, law: str, posture: Array, q0: Array, gains: dict[str, Any],
-                    star: float, final: StaticRest, left: str, band: float, ended: bool | None,
-                    end_note: str) -> tuple[Row, Row]:
-    """The two rows of a completed settle run from ``q0`` with posture ``posture`` (module docstring), ``final``
-    and ``left`` its end as :func:`final_on_curve` gives them; ``ended`` is the 1-D ``end`` row's verdict (None:
-    censored by the settle cap, and so is a miss here)."""
-    if not np.isfinite(star):
-        return ("end-static", NAN, NAN, None, end_note, 0.0), ("end-tip", NAN, NAN, None, end_note, 0.0)
-    clock = time.perf_counter()
-    ctl = build_controller(arm, q0, law, None, None, 1.0, {"posture": posture, **gains})  # no per-cycle option
-    rest = static_rest(arm, ctl, curve, curve.configuration_at(star), arm.task(q0))
-    solve_s = time.perf_counter() - clock
+def static_end_rows(curve: SelfMotionCurve, rest: StaticRest | None, star: float, final: StaticRest, left: str,
+                    band: float, ended: bool | None, end_note: str) -> tuple[Row, Row]:
+    """The two rows of a completed settle run (module docstring): ``rest`` the full static model's (None without a
+    1-D ``sigma*`` to start it from), ``final`` and ``left`` the run's end as :func:`final_on_curve` gives them;
+    ``ended`` is the 1-D ``end`` row's verdict (None: censored by the settle cap, and so is a miss here)."""
+    if rest is None or not np.isfinite(star):
+        return ("end-static", NAN, NAN, None, end_note), ("end-tip", NAN, NAN, None, end_note)
     gap = float(arc_gap(curve, np.array([final.arc_length - rest.arc_length]))[0])
     notes = [f"the static rest {rest.off_curve:.2g} rad off the curve (MuJoCo's end {final.off_curve:.2g} rad)"]
+    along = float(arc_gap(curve, np.array([rest.arc_length - star]))[0])
+    if abs(along) > band:  # the 1-D minimum needs the tip held rigidly: the soft task's rest is elsewhere
+        notes.append(f"the full static rest is {along:.3g} rad along the curve from the 1-D sigma*")
     if left:
         notes.append(left)
     if not rest.converged:
@@ -66,6 +63,6 @@ def static_end_rows(arm: Arm, curve: SelfMotionCurve, law: str, posture: Array, 
         met = None
         notes.append("not judged: the predicted settle time is longer than the run (settle_cap)")
     return (("end-static", rest.arc_length if rest.converged else NAN, NAN if left else rest.arc_length + gap, met,
-             "; ".join(notes), solve_s),
+             "; ".join(notes)),
             ("end-tip", rest.tip_offset if rest.converged else NAN, final.tip_offset, None,
-             "tip offset from the target, m: the static model's rest against MuJoCo's end", solve_s))
+             "tip offset from the target, m: the static model's rest against MuJoCo's end"))

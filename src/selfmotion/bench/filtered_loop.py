@@ -129,7 +129,8 @@ def _derivatives(arm: Arm, law: str, q0: Array, stiffness: Any, k_ns: float) -> 
     return dq, dqd
 
 
-def _gravity_gradient(arm: Arm, q0: Array) -> Array:
+def gravity_gradient(arm: Arm, q0: Array) -> Array:
+    """``G = dg/dq`` (n, n) at ``q0`` by central differences, N m/rad."""
     n = arm.n
     out = np.empty((n, n))
     for i in range(n):
@@ -137,6 +138,20 @@ def _gravity_gradient(arm: Arm, q0: Array) -> Array:
         e[i] = _STEP
         out[:, i] = (arm.gravity(q0 + e) - arm.gravity(q0 - e)) / (2 * _STEP)
     return out
+
+
+def hold_discretization(inertia: Array, gravity: Array, damping: Array, period: float) -> tuple[Array, Array]:
+    """``Phi``, ``Gamma`` of the plant ``H dq'' = u - G dq - B dq'`` (``x = (dq, dq')``) under a zero-order hold
+    of ``u`` over ``period`` s: ``x_{j+1} = Phi x_j + Gamma u_j`` exactly (one augmented matrix exponential)."""
+    n = inertia.shape[0]
+    inverse = np.linalg.inv(inertia)
+    plant = np.zeros((3 * n, 3 * n))
+    plant[:n, n:2 * n] = np.eye(n)
+    plant[n:2 * n, :n] = -inverse @ gravity
+    plant[n:2 * n, n:2 * n] = -inverse @ damping
+    plant[n:2 * n, 2 * n:] = inverse
+    held = expm(plant * float(period))
+    return held[:2 * n, :2 * n], held[:2 * n, 2 * n:]
 
 
 def filtered_loop(arm: Arm, law: str, q0: Array, dq0: Array, qd0: Array, duration: float, control_rate: float,
@@ -151,16 +166,9 @@ def filtered_loop(arm: Arm, law: str, q0: Array, dq0: Array, qd0: Array, duratio
     rest_q, rest_qd = _derivatives(arm, law, q0, zero_task, 0.0)  # no gain: the compensations alone (0 for Franka)
     task_q, task_qd = (a - b for a, b in zip(_derivatives(arm, law, q0, stiffness, 0.0), (rest_q, rest_qd)))
     null_q, null_qd = (a - b for a, b in zip(_derivatives(arm, law, q0, zero_task, 1.0), (rest_q, rest_qd)))
-    gravity = _gravity_gradient(arm, q0)
-    inverse = np.linalg.inv(arm.inertia(q0))
+    gravity = gravity_gradient(arm, q0)
     period = 1.0 / float(control_rate)
-    # the plant x' = A x + B u and its exact zero-order hold over one period (augmented exponential)
-    plant = np.zeros((3 * n, 3 * n))
-    plant[:n, n:2 * n] = np.eye(n)
-    plant[n:2 * n, :n] = -inverse @ gravity
-    plant[n:2 * n, 2 * n:] = inverse
-    held = expm(plant * period)
-    phi, gamma = held[:2 * n, :2 * n], held[:2 * n, 2 * n:]
+    phi, gamma = hold_discretization(arm.inertia(q0), gravity, np.zeros((n, n)), period)
     cycles = int(round(duration * control_rate))
     ramp, k_ns = schedule.at(np.arange(cycles, dtype=float))
     along = np.zeros(n) if direction is None else np.asarray(direction, dtype=float)

@@ -7,13 +7,17 @@ Issue 22 item 1. Every test gives a :class:`BenchRow` with the predicted and the
   sampled controller, ``control_period = 1 / rate``; :mod:`selfmotion.speedlaws.controller_law`), rad/s; a law
   whose per-cycle filter moves its gains (franka-ros, as on the robot) against the linearized sampled loop
   with the filter's gains (:mod:`selfmotion.bench.filtered_loop`);
-* ``settle``: the 2 % settle time after a ``push`` along the curve with the preset's posture gains, against
-  the mode's ``settle_time`` of the mode whose basin holds the push, s;
-  (the exact 2 % time of its linear response, :func:`linear_settle_time`; ``settle-envelope`` the same
-  run against the envelope formula ``4 / (zeta omega)``);
-* ``end``: the arc length where that run ends against the mode's equilibrium ``sigma*`` (met: within the
-  settle band, ``settle_band * push``), rad; none simulated where the run ends farther from the curve than the
-  push (it left the curve: :func:`selfmotion.bench.ends.final_on_curve`), and then neither ``settle`` nor ``end-static``;
+* ``settle``: the 2 % settle time after a ``push`` along the curve with the preset's posture gains (the last
+  time the run's arc position, its configurations projected on the curve, is more than ``settle_band * push``
+  from ``sigma*``), against the 1-D mode whose basin holds the push, s (the exact time of its linear response,
+  :func:`~selfmotion.bench.settle.linear_settle_time`; ``settle-envelope`` the same run against the envelope
+  formula ``4 / (zeta omega)``; ``settle-full`` against the whole loop linearized at the static rest,
+  :mod:`selfmotion.bench.full_loop`); the run lasts ``1.5`` times the longer prediction plus 0.5 s
+  (at least 2 s, at most ``settle_cap``) (:mod:`selfmotion.bench.settle`);
+* ``end``: the arc position where that run ends against the mode's equilibrium ``sigma*`` (met: within the
+  settle band), rad; not judged where the longer prediction of the settle time exceeds the run; none
+  simulated where the run ends farther from the curve than the push (it left the curve:
+  :func:`selfmotion.bench.ends.final_on_curve`), and then neither ``settle`` nor ``end-static``;
 * ``end-static``: MuJoCo's last configuration projected on the curve (arc length) against the rest of the full
   static model, ``tau(q, 0) = g(q)`` solved from ``sigma*`` with the tip free to sag
   (:mod:`selfmotion.bench.ends`, :mod:`selfmotion.nullspace.static_rest`), rad, met within the settle band; ``end-tip``: the tip's offset from
@@ -49,15 +53,17 @@ from ..controllers import PAPER_SCHEMES, sampled_options
 from ..simulation.run import build_controller, default_sampled_feedback
 from .filtered_loop import LINEAR_REACH, FilteredSchedule, filter_schedule, filtered_drift
 from .ends import arc_gap as _arc_gap, final_on_curve, static_end_rows
+from .settle import (arc_positions, linear_settle_time, measured_settle,  # noqa: F401 (the last two re-exported)
+                     predict_settle)
 from ..speedlaws.controller_law import predict_speed, speed_law_coefficients
 from ..curves.tracing import trace
-from ..nullspace.mode import settle_time
-from ..kinematics.linalg import oriented_null_vector
 from ..nullspace import nullspace_mode
 
 #: The tests of a case, in the order of its rows.
-TESTS = ("drift", "settle", "settle-envelope", "end", "end-static", "end-tip", "coupling-position", "coupling-orientation", "effort",
-         "peak-torque", "margin", "rate", "min-rate")
+TESTS = ("drift", "settle", "settle-envelope", "settle-full", "end", "end-static", "end-tip", "coupling-position",
+         "coupling-orientation", "effort", "peak-torque", "margin", "rate", "min-rate")
+#: The tests of the settle run.
+SETTLE_TESTS = ("settle", "settle-envelope", "settle-full", "end", "end-static", "end-tip")
 NAN = float("nan")
 
 
@@ -117,14 +123,6 @@ def _curve_slack(arm: Arm, curve: SelfMotionCurve, a: float, b: float) -> float:
     """Smallest joint-limit distance on the curve between arc lengths ``a`` and ``b``."""
     grid = np.linspace(min(a, b), max(a, b), 16)
     return min(_slack(arm, curve.configuration_at(float(s))) for s in grid)
-
-
-def measured_settle(t: Array, x: Array, band: float) -> float:
-    """The last time ``|x| > band`` (s); NaN if the run ends outside the band (not settled within the run)."""
-    outside = np.flatnonzero(np.abs(x) > band)
-    if not outside.size:
-        return 0.0
-    return float(t[outside[-1]]) if outside[-1] + 1 < t.size else NAN
 
 
 def _coupling(run: Any) -> tuple[float, float, float]:
@@ -209,31 +207,6 @@ def _predict_filtered_drift(arm: Arm, q: Array, u: Array, start: float, law: str
     return run.final_speed, "; ".join(notes), np.array([start, start + float(u @ run.displacement)])
 
 
-def linear_settle_time(omega: float, zeta: float, band: float = 0.02) -> float:
-    """The exact 2 % settle time of ``x'' + 2 zeta omega x' + omega^2 x = 0`` from ``x(0) = 1, x'(0) = 0``, s.
-
-    The last time ``|x(t)| > band``, from the closed-form response on a fine grid (the envelope formula
-    ``4 / (zeta omega)`` of :func:`selfmotion.nullspace.mode.settle_time` bounds it, and is 30 % short at
-    ``zeta = 1``, where the response is ``(1 + omega t) e^(-omega t)``).
-    """
-    if not (omega > 0 and zeta > 0):
-        return float("inf")
-
-    horizon = 3.0 * settle_time(omega, zeta) + 10.0 / omega
-    t = np.linspace(0.0, horizon, 200_001)
-    if abs(zeta - 1.0) < 1e-9:
-        x = (1.0 + omega * t) * np.exp(-omega * t)
-    elif zeta < 1.0:
-        wd = omega * np.sqrt(1.0 - zeta * zeta)
-        x = np.exp(-zeta * omega * t) * (np.cos(wd * t) + zeta * omega / wd * np.sin(wd * t))
-    else:
-        root = omega * np.sqrt(zeta * zeta - 1.0)
-        fast, slow = -zeta * omega - root, -zeta * omega + root
-        x = (fast * np.exp(slow * t) - slow * np.exp(fast * t)) / (fast - slow)
-    outside = np.flatnonzero(np.abs(x) > band)
-    return float(t[outside[-1] + 1]) if outside.size else 0.0
-
-
 def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions,
              traced: tuple[SelfMotionCurve, float] | None = None) -> tuple[BenchRow, ...]:
     """Every test of ``TESTS`` for ``law`` on ``arm`` from the pose ``q`` (module docstring); ``traced``: the
@@ -297,57 +270,61 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions,
     arc_range = (float(np.min(drift_path)), float(np.max(drift_path)))
     if gains is None or mode is None:
         why = mode_note or f"{law} has no posture law: nothing pulls the elbow back"
-        add("settle", NAN, NAN, None, why, NAN, mode_s)
-        add("settle-envelope", NAN, NAN, None, why, NAN, mode_s)
-        add("end", NAN, NAN, None, why, NAN, mode_s)
-        add("end-static", NAN, NAN, None, why, NAN, mode_s)
-        add("end-tip", NAN, NAN, None, why, NAN, mode_s)
+        for test in SETTLE_TESTS:
+            add(test, NAN, NAN, None, why, NAN, mode_s)
     else:
         stable = mode.mode_at(settings.push)
         q0 = curve.configuration_at(settings.push)
-        predicted_settle = NAN if stable is None else linear_settle_time(stable.omega, stable.damping_ratio,
-                                                                          settings.settle_band)
-        envelope = NAN if stable is None else stable.settle_time
-        duration = settings.settle_cap if not np.isfinite(predicted_settle) else float(
-            min(settings.settle_cap, max(2.0, 1.5 * predicted_settle + 0.5)))
+        band = settings.settle_band * settings.push
+        prediction = predict_settle(arm, curve, law, q, settings.push, gains, stable, rate, band)
+        full_s = mode_s + prediction.seconds
+        longest = prediction.longest
+        duration = settings.settle_cap if not np.isfinite(longest) else float(
+            min(settings.settle_cap, max(2.0, 1.5 * longest + 0.5)))
         clock = time.perf_counter()
         settle_run = _simulate(arm, q0, np.zeros(arm.n), law, duration, rate, {"posture": q, **gains}, settings)
         settle_sim_s = time.perf_counter() - clock
         runs.append(settle_run)
-        sign = 1.0 if float(oriented_null_vector(arm.jacobian(q0)) @ _tangent(curve, settings.push)) > 0 else -1.0
         star = NAN if stable is None else float(stable.equilibrium.arc_length)
-        band = settings.settle_band * settings.push
         note = "" if stable is not None else "the push lies in no stable equilibrium's basin"
+        slowest = ("" if prediction.loop is None else
+                   f"the whole loop linearized at the static rest: slowest mode {-prediction.loop.slowest_decay:.3g} 1/s")
         if settle_run.status != "completed":
             note = f"MuJoCo run {settle_run.status}: {settle_run.reason}"
-            add("settle", predicted_settle, NAN, None, note, settle_sim_s, mode_s)
-            add("settle-envelope", envelope, NAN, None, note, settle_sim_s, mode_s)
-            add("end", star, NAN, False, note, settle_sim_s, mode_s)
-            add("end-static", NAN, NAN, False, note, settle_sim_s, mode_s)
-            add("end-tip", NAN, NAN, None, note, settle_sim_s, mode_s)
+            for test, predicted, met in (("settle", prediction.one_d, None), ("settle-envelope", prediction.envelope,
+                                         None), ("settle-full", prediction.full, None), ("end", star, False),
+                                         ("end-static", NAN, False), ("end-tip", NAN, None)):
+                add(test, predicted, NAN, met, note, settle_sim_s, full_s if test == "settle-full" else mode_s)
         else:
-            x = _arc_gap(curve, settings.push + sign * settle_run.arc_length - (0.0 if stable is None else star))
+            arcs = arc_positions(curve, settle_run.q)[0]
+            x = _arc_gap(curve, arcs - (0.0 if stable is None else star))
             final, left = final_on_curve(arm, curve, settle_run, q0, settings.push)
             settled = NAN if left else measured_settle(settle_run.t, x, band)
+            full_rest = prediction.rest  # the full model settles to its static rest, the 1-D one to sigma*
+            settled_full = (NAN if left or full_rest is None or not full_rest.converged else
+                            measured_settle(settle_run.t, _arc_gap(curve, arcs - full_rest.arc_length), band))
             settle_note = note or left or ("" if np.isfinite(settled) else
                                            f"not within {band:g} rad of sigma* after {duration:g} s (run length)")
-            if settle_run.task_warning:
-                settle_note = "; ".join(filter(None, [settle_note, "task error too large for the 1-D law: "
-                                                      + settle_run.task_warning.split(";")[0]]))
-            add("settle", predicted_settle, settled, None, settle_note, settle_sim_s, mode_s)
-            add("settle-envelope", envelope, settled, None, "the envelope formula 4 / (zeta omega) (THEORY.md)",
-                settle_sim_s, mode_s)
+            task = ("task error too large for the 1-D law: " + settle_run.task_warning.split(";")[0]
+                    if settle_run.task_warning else "")
+            settle_note = "; ".join(filter(None, [settle_note, task]))
+            full_note = "; ".join(filter(None, [slowest, left or ("" if np.isfinite(settled_full) else (
+                f"not within {band:g} rad of the static rest after {duration:g} s (run length)")), task]))
+            add("settle", prediction.one_d, settled, None, settle_note, settle_sim_s, mode_s)
+            add("settle-envelope", prediction.envelope, settled, None,
+                "the envelope formula 4 / (zeta omega) (THEORY.md)", settle_sim_s, mode_s)
+            add("settle-full", prediction.full, settled_full, None, full_note, settle_sim_s, full_s)
             ended: bool | None = bool(stable is not None and not left and abs(x[-1]) <= band)
             end_note = settle_note
-            if not ended and predicted_settle > duration:  # the run is shorter than the predicted settle: censored
+            if not ended and longest > duration:  # the run is shorter than the predicted settle: censored
                 ended = None
-                end_note = (f"not judged: the predicted settle time {predicted_settle:.3g} s is longer than the "
-                            f"{duration:g} s run (settle_cap); " + settle_note)
+                end_note = (f"not judged: the predicted settle time {longest:.3g} s ({prediction.longest_source()}) "
+                            f"is longer than the {duration:g} s run (settle_cap); " + settle_note)
             add("end", star, star + float(x[-1]) if stable is not None and not left else NAN, ended, end_note,
                 settle_sim_s, mode_s)
-            for test, predicted, simulated, met, why, solve_s in static_end_rows(
-                    arm, curve, law, q, q0, gains, star, final, left, band, ended, end_note):
-                add(test, predicted, simulated, met, why, settle_sim_s, mode_s + solve_s)
+            for test, predicted, simulated, met, why in static_end_rows(curve, prediction.rest, star, final, left,
+                                                                        band, ended, end_note):
+                add(test, predicted, simulated, met, why, settle_sim_s, full_s)
         used, used_options = settle_run, {"posture": q, **gains}
         end_pred = settings.push if stable is None else star
         arc_range = (min(settings.push, end_pred), max(settings.push, end_pred))
@@ -391,10 +368,3 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions,
             f"largest H^-1 G eigenvalue {sampled.controller_eigenvalue:.4g} 1/s at {rate:g} Hz")
         add("min-rate", sampled.min_rate, NAN, None, "the slowest stable control rate predicted")
     return tuple(rows)
-
-
-def _tangent(curve: SelfMotionCurve, sigma: float, step: float = 1e-4) -> Array:
-    """The curve's unit tangent at ``sigma`` (+sigma direction) by a central difference."""
-    ahead, behind = curve.configuration_at(sigma + step), curve.configuration_at(sigma - step)
-    d = ahead - behind
-    return np.asarray(d / np.linalg.norm(d), dtype=float)

@@ -22,7 +22,7 @@ from ..io import save_figure
 from ..io import write_text
 
 SUMMARY_TESTS = TESTS
-UNITS = {"drift": "rad/s", "settle": "s", "settle-envelope": "s", "end": "rad", "end-static": "rad", "end-tip": "m",
+UNITS = {"drift": "rad/s", "settle": "s", "settle-envelope": "s", "settle-full": "s", "end": "rad", "end-static": "rad", "end-tip": "m",
          "coupling-position": "m/rad",
          "coupling-orientation": "rad/rad", "effort": "N^2 m^2 s", "peak-torque": "of limit", "margin": "rad",
          "rate": "1 = stable", "min-rate": "Hz"}
@@ -46,10 +46,13 @@ def targets(result: BenchResult) -> list[tuple[str, str, bool, str]]:
                 f"{_pct(drift.median_relative_error)}, R^2 {_g(drift.r_squared, 4)} ({drift.pairs} runs with both; "
                 f"{excluded_runs(result, 'drift')})",
                 bool(drift.median_relative_error <= 0.02 and drift.r_squared >= 0.99), worst))
-    settle = _pooled(result, "settle")
-    out.append(("settle time: median relative error <= 10 %",
-                f"{_pct(settle.median_relative_error)} ({settle.pairs} of {settle.runs} runs with both)",
-                bool(settle.median_relative_error <= 0.10), _misses(result, "settle", 0.10)))
+    for test, model in (("settle", ""), ("settle-full", " (the full linear loop)")):
+        if test != "settle" and not any(r["test"] == test for r in result.rows):
+            continue  # a table from before the full loop
+        settle = _pooled(result, test)
+        out.append((f"settle time: median relative error <= 10 %{model}",
+                    f"{_pct(settle.median_relative_error)} ({settle.pairs} of {settle.runs} runs with both)",
+                    bool(settle.median_relative_error <= 0.10), _misses(result, test, 0.10)))
     for test, model in (("end", ""), ("end-static", " (the full static model)")):
         ends = end_accounting(result, test)
         judged = ends["predicted"] + ends["diverged, as predicted"] + len(ends["missed"])
@@ -204,7 +207,7 @@ def summary_markdown(result: BenchResult, figures: dict[str, str] | None = None)
               "|---|---|---|---|---|---|---|---|---|"]
     for law in result.laws:
         for arm in result.arms:
-            for test in ("drift", "settle", "end", "end-static", "end-tip"):
+            for test in ("drift", "settle", "settle-full", "end", "end-static", "end-tip"):
                 s = result.statistic(law, arm, test)
                 lines.append(f"| {law} | {arm} | {test} | {s.runs} | {_g(s.median)} | {_g(s.p90)} | "
                              f"{_pct(s.median_relative_error)} | {_g(s.r_squared, 4)} | "
