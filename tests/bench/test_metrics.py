@@ -75,3 +75,19 @@ def test_the_drift_prediction_fits_a_window_of_the_case_curve():
     reference = predict_speed(law, 0.0, settings.drift_speed, settings.drift_time, samples=51)
     assert speed == pytest.approx(reference.final_speed, rel=1e-6)
     np.testing.assert_allclose(path, reference.arc_length, rtol=0, atol=1e-6)
+
+
+def test_path_singularity_covers_the_arc_travelled():
+    """The smallest singularity measure over the samples a drift path covers: across sigma_0 of a closed curve
+    (the samples just below its length included), over a lap every sample."""
+    from selfmotion.bench.metrics import path_singularity
+
+    arm = sm.load("panda")
+    curve = sm.trace(arm, READY)
+    measure, arcs = np.asarray(curve.kinetics.singularity), np.asarray(curve.arc_length)
+    assert path_singularity(curve, np.array([0.0, 2 * curve.length])) == pytest.approx(measure.min())
+    window = (arcs <= 0.1) | (arcs >= curve.length - 0.1)
+    assert path_singularity(curve, np.array([-0.1, 0.1])) == pytest.approx(measure[window].min())
+    middle = (arcs >= 1.0) & (arcs <= 1.5)
+    assert path_singularity(curve, np.array([1.0, 1.5])) == pytest.approx(measure[middle].min())
+    assert np.isnan(path_singularity(curve, np.array([np.nan, 1.0])))

@@ -186,6 +186,25 @@ def predict_drift(arm: Arm, q: Array, curve: SelfMotionCurve, law: str, rate: fl
         return NAN, f"no speed law: {exc}", np.zeros(2), False
 
 
+#: A drift path whose smallest singularity measure ``s_min / s_max`` is below this is said to pass near a
+#: singularity (the J^T laws' drift errors grow there: Panda poses 17 and 21 of the default bench, 1e-3 and 9e-3).
+NEAR_SINGULAR = 1e-2
+
+
+def path_singularity(curve: SelfMotionCurve, path: Array) -> float:
+    """The smallest singularity measure of ``curve``'s samples over the arc ``path`` covers (every sample where it
+    covers a lap of a closed curve); NaN without kinetics."""
+    if curve.kinetics is None or not np.all(np.isfinite(path)):
+        return NAN
+    measure, arcs = np.asarray(curve.kinetics.singularity), np.asarray(curve.arc_length)
+    low, high = float(np.min(path)), float(np.max(path))
+    if curve.closed and high - low < curve.length:
+        inside = (arcs - low) % curve.length <= high - low
+    else:
+        inside = (arcs >= low) & (arcs <= high)
+    return float(np.min(measure[inside])) if np.any(inside) else float(np.min(measure[[np.argmin(np.abs(arcs - low))]]))
+
+
 def _predict_filtered_drift(arm: Arm, q: Array, u: Array, start: float, law: str, rate: float,
                             schedule: FilteredSchedule, settings: BenchOptions) -> tuple[float, str, Array]:
     """The drift of a law whose per-cycle filter moves its gains (:mod:`selfmotion.bench.filtered_loop`), the
@@ -253,6 +272,11 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions,
     elif drift_run.task_warning:
         drift_note = "; ".join(filter(None, [drift_note, f"task error too large for the 1-D law: "
                                                          f"{drift_run.task_warning.split(';')[0]}"]))
+    nearest = path_singularity(curve, drift_path)
+    if nearest < NEAR_SINGULAR:
+        drift_note = "; ".join(filter(None, [drift_note, f"the path passes near a singularity (measure {nearest:.2g}"
+                                                         f" < {NEAR_SINGULAR:g}): holding the tip there takes task "
+                                                         "forces a soft task spring does not give"]))
     add("drift", drift_pred, drift_sim, None, drift_note, drift_sim_s, drift_pred_s)
 
     # the mode at the preset's posture gains (also the rate check); the paper's schemes have none
