@@ -253,3 +253,37 @@ def test_a_mujoco_engine_object_carries_its_rate_and_physics_substeps():
                      samples=5)
     assert not np.array_equal(finer.q, engine.q)  # the substeps reach MuJoCo's timestep
     np.testing.assert_allclose(finer.q, engine.q, atol=1e-4)  # and converge to the same motion
+
+
+def test_rk4_real_limit_is_the_edge_of_stability():
+    """``|1 + z + z^2/2 + z^3/6 + z^4/24|`` crosses 1 at ``z = -2.785`` (to 1e-3): the constant is RK4's."""
+    from selfmotion.engines.mujoco import RK4_REAL_LIMIT, damping_substeps
+
+    def gain(z):
+        return abs(1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24)
+
+    assert gain(-RK4_REAL_LIMIT * 0.9995) < 1.0 < gain(-RK4_REAL_LIMIT * 1.0005)
+    assert damping_substeps(1600.0, 120.0) == 5 and 1600.0 / (120.0 * 5) <= RK4_REAL_LIMIT < 1600.0 / (120.0 * 4)
+    assert damping_substeps(0.0, 1000.0) == 1 and damping_substeps(1600.0, 120.0, margin=2.0) == 10
+
+
+def test_a_timestep_too_coarse_for_the_arms_own_damping_is_refused():
+    """TIAGo's URDF: 1 N m s/rad on every joint, a 0.04 kg m^2 wrist (decay up to ~1600 1/s). At IsaacLab's 120 Hz
+    with 2 substeps (4.2 ms) MuJoCo's RK4 'diverged' in 8 ms from the integrator alone (the bench's TIAGo poses
+    4 and 5): refused, naming the substeps that work; with them, and with the damping off, the run completes."""
+    from selfmotion.bench.poses import sample_poses
+    from selfmotion.controllers import controller
+    from selfmotion.engines.mujoco import simulate_mujoco
+
+    arm = selfmotion.load("tiago")
+    q = sample_poses(arm, 5, 0, 2)[4]
+    ctl = controller(arm, "isaaclab-osc", target=arm.task(q), posture=q)
+    with pytest.raises(InvalidInputError, match=r"physics_substeps 2 .* use physics_substeps >= (\d+)") as error:
+        simulate_mujoco(arm, q, np.zeros(arm.n), ctl, 0.1, control_rate=120.0, physics_substeps=2)
+    needed = int(str(error.value).rsplit(">= ", 1)[1].split()[0])
+    assert 3 <= needed <= 8
+    run = simulate_mujoco(arm, q, np.zeros(arm.n), ctl, 0.5, control_rate=120.0, physics_substeps=needed)
+    assert run.status == "completed" and float(np.max(run.speed)) < 1.0
+    undamped = simulate_mujoco(arm, q, np.zeros(arm.n), ctl, 0.1, control_rate=120.0, physics_substeps=2,
+                               keep_damping=False)
+    assert undamped.status == "completed"

@@ -58,6 +58,7 @@ from .settle import (arc_positions, linear_settle_time, measured_settle,  # noqa
 from ..speedlaws.controller_law import predict_speed, speed_law_coefficients
 from ..curves.tracing import trace
 from ..nullspace import nullspace_mode
+from ..nullspace.joint_dynamics import declared_joint_dynamics
 
 #: The tests of a case, in the order of its rows.
 TESTS = ("drift", "settle", "settle-envelope", "settle-full", "end", "end-static", "end-tip", "coupling-position",
@@ -95,12 +96,13 @@ def _simulate(arm: Arm, q0: Array, qd0: Array, law: str, duration: float, rate: 
               settings: BenchOptions, joint_damping: bool = True) -> Any:
     """MuJoCo at the preset's rate with its per-cycle options, as ``simulate(engine="mujoco")`` runs it
     (``joint_damping``: keep the damping the arm's URDF declares)."""
-    from ..engines.mujoco import simulate_mujoco
+    from ..engines.mujoco import damping_rate, simulate_mujoco
 
     feedback = default_sampled_feedback(rate) if law in PAPER_SCHEMES else None
     ctl = build_controller(arm, q0, law, None, feedback, 1.0, {**sampled_options(law), **options})
+    own = damping_rate(arm.inertia(q0), declared_joint_dynamics(arm).damping) if joint_damping else 0.0
     return simulate_mujoco(arm, q0, qd0, ctl, duration, control_rate=rate,
-                           physics_substeps=settings.substeps(arm.name, rate), keep_damping=joint_damping,
+                           physics_substeps=settings.substeps(arm.name, rate, own), keep_damping=joint_damping,
                            samples=max(2, int(duration * settings.output_rate) + 1))
 
 

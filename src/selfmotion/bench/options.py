@@ -44,11 +44,16 @@ class BenchOptions:
         if not isinstance(self.physics_substeps, int) or self.physics_substeps < 1:
             raise InvalidInputError(f"physics_substeps must be a positive integer, got {self.physics_substeps!r}")
 
-    def substeps(self, arm_name: str, control_rate: float) -> int:
-        """MuJoCo steps per control period for ``arm_name`` at ``control_rate`` (Hz)."""
+    def substeps(self, arm_name: str, control_rate: float, damping_rate: float = 0.0) -> int:
+        """MuJoCo steps per control period for ``arm_name`` at ``control_rate`` (Hz); ``damping_rate``: the plant's
+        own joint damping's fastest decay at the run's start (1/s, :func:`selfmotion.engines.mujoco.damping_rate`),
+        integrated by RK4 at half its stability limit (TIAGo's 1 N m s/rad wrist at IsaacLab's 120 Hz: 2 steps of
+        4.2 ms 'diverge' in 8 ms from the integrator alone)."""
+        from ..engines.mujoco import damping_substeps
+
         longest = ARM_TIMESTEP.get(arm_name)
         needed = 1 if longest is None else math.ceil(1.0 / (control_rate * longest) - 1e-9)
-        return max(self.physics_substeps, needed)
+        return max(self.physics_substeps, needed, damping_substeps(damping_rate, control_rate, margin=2.0))
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

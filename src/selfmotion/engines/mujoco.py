@@ -92,6 +92,43 @@ class _Series:
     qdd = property(lambda self: self._kept("qdd"))
 
 
+#: RK4's stability limit on the negative real axis: ``|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1`` for ``z`` in
+#: ``[-2.785, 0]``. A joint's own viscous damping decays at a rate up to ``max eig(H^-1 diag(b))`` (1/s): a
+#: light link with a URDF's damping (TIAGo's wrist: 1 N m s/rad on 0.04 kg m^2) needs ``timestep <= 2.785 / rate``.
+RK4_REAL_LIMIT = 2.785
+
+
+def damping_rate(inertia: Array, damping: Array) -> float:
+    """The fastest decay rate of the joints' own damping ``b`` (n,) with inertia ``H`` (n, n): ``max eig(H^-1 diag(b))``,
+    1/s (0 without damping)."""
+    b = np.asarray(damping, dtype=float)
+    if not np.any(b > 0):
+        return 0.0
+    return float(np.max(np.linalg.eigvals(np.linalg.solve(np.asarray(inertia, dtype=float), np.diag(b))).real))
+
+
+def damping_substeps(rate_of_damping: float, control_rate: float, margin: float = 1.0) -> int:
+    """The fewest physics steps per control period at which RK4 integrates a damping decaying at
+    ``rate_of_damping`` (1/s) stably, with ``rate * timestep <= RK4_REAL_LIMIT / margin``."""
+    return max(1, math.ceil(rate_of_damping * margin / (RK4_REAL_LIMIT * float(control_rate)) - 1e-12))
+
+
+def _check_damping_step(name: str, model: Any, data: Any, dofs: Any, substeps: int, control_rate: float) -> None:
+    """Refuse a timestep at which MuJoCo's RK4 cannot integrate the plant's own joint damping at the start: the
+    run would 'diverge' in a few steps from the integrator alone, which would read as an unstable controller."""
+    import mujoco
+
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)  # MuJoCo 4: (model, data, dst)
+    rate = damping_rate(full[np.ix_(dofs, dofs)], model.dof_damping[dofs])
+    needed = damping_substeps(rate, control_rate)
+    if substeps < needed:
+        raise InvalidInputError(
+            f"physics_substeps {substeps} (timestep {1.0 / (control_rate * substeps):.3g} s) is too coarse for MuJoCo's "
+            f"RK4 to integrate {name}'s own joint damping at q0 (decay rate {rate:.4g} 1/s: stable below "
+            f"{RK4_REAL_LIMIT / rate:.3g} s); use physics_substeps >= {needed} (or keep_damping=False)")
+
+
 def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration: float, *,
                     control_rate: float = 1000.0, physics_substeps: int = DEFAULT_SUBSTEPS,
                     speed_cap: float = 100.0, torque_cap: float = 1e6, samples: int = 501,
@@ -134,6 +171,7 @@ def simulate_mujoco(arm: Arm, q0: ArrayLike, qd0: ArrayLike, ctl: Any, duration:
     data = mujoco.MjData(model)
     data.qpos[qpos_index], data.qvel[dof_index] = q0, qd0
     mujoco.mj_forward(model, data)
+    _check_damping_step(arm.name, model, data, dof_index, substeps, rate)
     if commanded is None:
         hold, still = arm.task(q0), np.zeros(arm.m)
         commanded = lambda t: (hold, still, still)  # noqa: E731
