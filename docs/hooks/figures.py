@@ -4,9 +4,9 @@
   :func:`franka_atlas` (2000 seeded Panda poses, a few seconds) at every build; the quantile rows it prints
   must be the page's (a page that no longer states what its figure shows is a warning: the strict build fails).
 * ``bench_scatter.png`` and ``bench_boxes.png`` (docs/nullspace-laws.md): drawn by
-  :func:`selfmotion.bench.report.draw_figures` from the medium bench's table, ``table.csv`` in
-  ``$SELFMOTION_BENCH_DIR`` or ``benchmarks/results/nullspace-bench-3`` (``python
-  benchmarks/nullspace_bench.py --poses 3`` writes it; hours of MuJoCo runs, so not at build time). Without
+  :func:`selfmotion.bench.report.draw_figures` from the default bench's table, ``table.csv`` in
+  ``$SELFMOTION_BENCH_DIR`` or ``benchmarks/results/nullspace-bench`` (``python
+  benchmarks/nullspace_bench.py`` writes it; 11 minutes of MuJoCo runs, so not at build time). Without
   the table (a clean clone) each is a labelled stand-in saying how to draw it, never a figure of other data.
 
 A figure already in ``docs/`` (written there by a script's ``--out docs`` / ``--docs docs``) is kept as it is.
@@ -30,7 +30,7 @@ log = logging.getLogger("mkdocs.plugins.selfmotion_figures")
 
 DOCS = Path(__file__).resolve().parent.parent
 ROOT = DOCS.parent
-BENCH_DIR = ROOT / "benchmarks" / "results" / "nullspace-bench-3"
+BENCH_DIR = ROOT / "benchmarks" / "results" / "nullspace-bench"
 BENCH_FIGURES = ("bench_scatter.png", "bench_boxes.png")
 ATLAS_FIGURE = "franka_zeta_atlas.png"
 ATLAS_PAGE = "nullspace-gains.md"
@@ -92,8 +92,8 @@ def bench_figures(folder: Path) -> dict[str, bytes]:
             draw_figures(read_bench_table(table), Path(out))
             return {name: (Path(out) / name).read_bytes() for name in BENCH_FIGURES}
     log.info("selfmotion figures: no bench table at %s; the bench figures are stand-ins", table)
-    return {name: stand_in(f"{name}: drawn from the medium bench's table.\n"
-                           "Run  python benchmarks/nullspace_bench.py --poses 3  (it writes\n"
+    return {name: stand_in(f"{name}: drawn from the default bench's table.\n"
+                           "Run  python benchmarks/nullspace_bench.py  (it writes\n"
                            f"{table.relative_to(ROOT) if table.is_relative_to(ROOT) else table}),\n"
                            "then build the docs again.") for name in BENCH_FIGURES}
 
