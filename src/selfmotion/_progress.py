@@ -23,10 +23,27 @@ def progress_bar(total: float, enabled: bool | None, *, desc: str, unit: str, **
     """
     if enabled is False:
         return _NoBar()
-    from tqdm.auto import tqdm
+    return _bar_class()(total=total, desc=desc, unit=unit, disable=None if enabled is None else False,
+                        delay=0.0 if enabled else 2.0, **options)
 
-    return tqdm(total=total, desc=desc, unit=unit, disable=None if enabled is None else False,
-                delay=0.0 if enabled else 2.0, **options)
+
+_BAR: Any = None
+
+
+def _bar_class() -> Any:
+    """tqdm's bar without its monitor thread (``monitor_interval = 0``). A Ctrl-C that lands inside the bar's
+    lock (between its two locks' acquires) leaves one held: the monitor then waits on it for ever, and
+    ``close()``, joining the monitor, hangs with it (tqdm issues #469, #1751; seen once as a CLI run that never
+    ended after SIGINT). The monitor only tunes ``miniters`` for bars updated rarely: ours are not."""
+    global _BAR
+    if _BAR is None:
+        from tqdm.auto import tqdm
+
+        class Bar(tqdm):
+            monitor_interval = 0
+
+        _BAR = Bar
+    return _BAR
 
 
 def time_progress_bar(duration: float, enabled: bool | None) -> Any:

@@ -110,23 +110,25 @@ class FilteredRun:
 DIVERGED = 1e3
 
 
-def _net(ctl: Any, arm: Arm, q: Array, qd: Array) -> Array:
-    return np.asarray(ctl.step(q, qd, 0.0), dtype=float) - arm.gravity(q)
+def net_torque_derivatives(arm: Arm, ctl: Any, q: Array) -> tuple[Array, Array]:
+    """``dtau/dq`` and ``dtau/dqd`` (n, n) of the controller ``ctl`` at ``(q, 0)``, by central differences."""
+    n = arm.n
+    stiffness, damping = np.empty((n, n)), np.empty((n, n))
+    zero = np.zeros(n)
+    for i in range(n):
+        e = np.zeros(n)
+        e[i] = _STEP
+        stiffness[:, i] = (np.asarray(ctl.step(q + e, zero, 0.0)) - np.asarray(ctl.step(q - e, zero, 0.0))) / (2 * _STEP)
+        damping[:, i] = (np.asarray(ctl.step(q, e, 0.0)) - np.asarray(ctl.step(q, -e, 0.0))) / (2 * _STEP)
+    return stiffness, damping
 
 
 def _derivatives(arm: Arm, law: str, q0: Array, stiffness: Any, k_ns: float) -> tuple[Array, Array]:
     """``d(tau - g)/dq`` and ``d(tau - g)/dqd`` at ``(q0, 0)`` of ``law`` with fixed gains (filter off)."""
     base = {key: value for key, value in sampled_options(law).items() if key not in ("filter_params", "delta_tau_max")}
     ctl = controller(arm, law, target=arm.task(q0), posture=q0, stiffness=stiffness, nullspace_stiffness=k_ns, **base)
-    n = arm.n
-    dq, dqd = np.empty((n, n)), np.empty((n, n))
-    zero = np.zeros(n)
-    for i in range(n):
-        e = np.zeros(n)
-        e[i] = _STEP
-        dq[:, i] = (_net(ctl, arm, q0 + e, zero) - _net(ctl, arm, q0 - e, zero)) / (2 * _STEP)
-        dqd[:, i] = (_net(ctl, arm, q0, e) - _net(ctl, arm, q0, -e)) / (2 * _STEP)
-    return dq, dqd
+    dq, dqd = net_torque_derivatives(arm, ctl, q0)
+    return dq - gravity_gradient(arm, q0), dqd
 
 
 def gravity_gradient(arm: Arm, q0: Array) -> Array:

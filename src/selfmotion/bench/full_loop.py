@@ -33,9 +33,8 @@ from ..kinematics.linalg import oriented_null_vector
 from ..nullspace.joint_dynamics import declared_joint_dynamics
 from ..robots.base import Arm
 from ..typing import Array
-from .filtered_loop import gravity_gradient, hold_discretization
+from .filtered_loop import gravity_gradient, hold_discretization, net_torque_derivatives
 
-_STEP = 1e-6  # central-difference step, rad and rad/s (the torque is smooth: O(step^2) error)
 #: Cycles evaluated per block when scanning the response for its last exit from the band.
 _BLOCK = 65_536
 
@@ -104,19 +103,6 @@ class LinearLoop:
                 return (float(cycles[outside[-1]]) + 1.0) / self.control_rate
             high = low
         return 0.0
-
-
-def net_torque_derivatives(arm: Arm, ctl: Any, q: Array) -> tuple[Array, Array]:
-    """``dtau/dq`` and ``dtau/dqd`` (n, n) of the controller ``ctl`` at ``(q, 0)``, by central differences."""
-    n = arm.n
-    stiffness, damping = np.empty((n, n)), np.empty((n, n))
-    zero = np.zeros(n)
-    for i in range(n):
-        e = np.zeros(n)
-        e[i] = _STEP
-        stiffness[:, i] = (np.asarray(ctl.step(q + e, zero, 0.0)) - np.asarray(ctl.step(q - e, zero, 0.0))) / (2 * _STEP)
-        damping[:, i] = (np.asarray(ctl.step(q, e, 0.0)) - np.asarray(ctl.step(q, -e, 0.0))) / (2 * _STEP)
-    return stiffness, damping
 
 
 def linear_loop(arm: Arm, ctl: Any, rest: Array, control_rate: float, *, joint_damping: bool = True) -> LinearLoop:
