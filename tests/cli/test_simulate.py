@@ -260,9 +260,12 @@ def test_sigint_during_a_long_simulation_writes_the_partial_csv(tmp_path):
 
     table = tmp_path / "long.csv"
     env = {**os.environ, "PYTHONPATH": str(Path(selfmotion.__file__).parents[1])}
+    # Ctrl-C's default disposition in the child: a pytest started in the background of a non-interactive shell
+    # (`pytest &`) ignores SIGINT, and a child inherits that, so it would never see the signal (a 120 s hang)
     process = subprocess.Popen([sys.executable, "-m", "selfmotion", "simulate", *START, "--scheme", "pseudoinverse",
                                 "--duration", "100000", "--csv", str(table), "--progress"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert process.stderr is not None
     seen = ""
     while "simulating" not in seen:  # the progress bar appears once the integration runs
