@@ -91,16 +91,17 @@ def test_a_changed_test_definition_recomputes(tmp_path, monkeypatch):
 
 def test_a_worker_traces_each_pose_once(monkeypatch):
     """The laws of one pose share its curve: traced once per worker, its wall time in every row that predicts."""
+    from selfmotion.bench import metrics
     from selfmotion.bench import run as run_module
 
     calls = []
-    real = run_module.trace
+    real = metrics.trace
 
     def counted(arm, q):
         calls.append(np.array(q))
         return real(arm, q)
 
-    monkeypatch.setattr(run_module, "trace", counted)
+    monkeypatch.setattr(metrics, "trace", counted)
     monkeypatch.setattr(run_module, "_WORKER_CURVES", type(run_module._WORKER_CURVES)())
     q = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
     first = run_module.compute_case("panda", "robosuite-osc", 0, q, SMOKE_OPTIONS)

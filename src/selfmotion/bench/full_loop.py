@@ -92,7 +92,7 @@ class LinearLoop:
         if envelope <= band:
             return 0.0
         # past cycle `last` every term's envelope sum is inside the band: the exit is at or before it
-        slowest = float(np.max(magnitudes[np.abs(weights) > 0])) if np.any(np.abs(weights) > 0) else 0.0
+        slowest = float(np.max(magnitudes[np.abs(weights) > 0]))  # some weight is: their sum passes the band
         last = int(np.ceil(np.log(band / envelope) / np.log(slowest))) if 0.0 < slowest < 1.0 else 1
         high = last + 1
         while high > 0:

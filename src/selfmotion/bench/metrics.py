@@ -228,6 +228,12 @@ def _predict_filtered_drift(arm: Arm, q: Array, u: Array, start: float, law: str
     return run.final_speed, "; ".join(notes), np.array([start, start + float(u @ run.displacement)])
 
 
+def timed_trace(arm: Arm, q: Array) -> tuple[SelfMotionCurve, float]:
+    """The curve through ``q`` and the trace's wall time, s."""
+    clock = time.perf_counter()
+    return trace(arm, q), time.perf_counter() - clock
+
+
 def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions,
              traced: tuple[SelfMotionCurve, float] | None = None) -> tuple[BenchRow, ...]:
     """Every test of ``TESTS`` for ``law`` on ``arm`` from the pose ``q`` (module docstring); ``traced``: the
@@ -241,10 +247,7 @@ def run_case(arm: Arm, law: str, pose: int, q: Array, settings: BenchOptions,
         rows.append(BenchRow(law, arm.name, pose, test, float(predicted), float(simulated), met, note, rate,
                              float(sim_s), float(pred_s), trace_s if np.isfinite(pred_s) else NAN))
 
-    if traced is None:
-        clock = time.perf_counter()
-        traced = trace(arm, q), time.perf_counter() - clock
-    curve, trace_s = traced
+    curve, trace_s = traced if traced is not None else timed_trace(arm, q)
     if curve.kinetics is None or not curve.has_splines:
         for test in TESTS:
             add(test, NAN, NAN, None, "the self-motion curve through the pose is a single point: nothing to test")

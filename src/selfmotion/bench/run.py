@@ -24,13 +24,12 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..curves.curve import SelfMotionCurve
-from ..curves.tracing import trace
 from ..robots.base import Arm
 from .laws import DEFAULT_LAWS, check_laws, control_rate
 from .options import SMOKE_OPTIONS, BenchOptions
 from .poses import sample_poses
 from .results import BenchResult, versions
-from .metrics import run_case
+from .metrics import run_case, timed_trace
 from ..io import write_bytes
 from ..atlases.lock import locked_folder
 from .._progress import progress_bar
@@ -67,8 +66,7 @@ def compute_case(arm_name: str, law: str, pose: int, q: list[float], options: Be
     arm, key = _arm(arm_name), (arm_name, tuple(q))
     traced = _WORKER_CURVES.get(key)
     if traced is None:
-        clock = time.perf_counter()
-        traced = _WORKER_CURVES[key] = trace(arm, np.asarray(q, dtype=float)), time.perf_counter() - clock
+        traced = _WORKER_CURVES[key] = timed_trace(arm, np.asarray(q, dtype=float))
         while len(_WORKER_CURVES) > WORKER_CURVES:
             _WORKER_CURVES.popitem(last=False)
     return [asdict(row) for row in run_case(arm, law, pose, np.asarray(q, dtype=float), options, traced)]

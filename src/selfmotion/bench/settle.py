@@ -27,6 +27,7 @@ from ..nullspace.static_rest import StaticRest, static_rest
 from ..robots.base import Arm
 from ..simulation.run import build_controller
 from ..typing import Array
+from .ends import arc_gap
 from .full_loop import LinearLoop, linear_loop
 
 NAN = float("nan")
@@ -128,9 +129,7 @@ def predict_settle(arm: Arm, curve: SelfMotionCurve, law: str, posture: Array, p
     if stable is None:
         return SettlePrediction(NAN, NAN, NAN, None, None, 0.0)
     star = float(stable.equilibrium.arc_length)
-    start = float(push) - star
-    if curve.closed:
-        start = (start + 0.5 * curve.length) % curve.length - 0.5 * curve.length
+    start = float(arc_gap(curve, np.array([float(push) - star]))[0])
     one_d = 0.0 if abs(start) <= band else linear_settle_time(stable.omega, stable.damping_ratio, band / abs(start))
     clock = time.perf_counter()
     q0 = curve.configuration_at(float(push))
