@@ -85,3 +85,17 @@ def test_a_slow_coupled_mode_is_what_mujoco_shows():
     assert full.simulated == pytest.approx(full.predicted, rel=0.10)
     assert one_d.predicted < 0.3 * one_d.simulated  # the 1-D mode cannot see it
     assert rows["end"].met and "slowest mode -0.081" in full.note
+
+
+def test_a_slow_mode_of_tiny_weight_does_not_stall_the_settle_scan():
+    """Two decoupled joints: 0.99 per cycle carrying the push, 1 - 1e-12 per cycle with 1e-6 rad of it (under the
+    band from the start). The exit is the fast joint's (iterated: cycle 390), found at once; before, the scan
+    started back from the slow mode's envelope bound, 3.9e12 cycles."""
+    multipliers = np.array([0.99, 1.0 - 1e-12, 0.5, 0.5])
+    loop = LinearLoop(np.zeros(2), 1000.0, multipliers, np.eye(4), np.ones(2))
+    start = np.array([0.2, 1e-6])
+    j = np.arange(2000.0)
+    arcs = 0.2 * 0.99 ** j + 1e-6 * (1.0 - 1e-12) ** j
+    last = int(np.flatnonzero(np.abs(arcs) > 0.004)[-1])
+    assert loop.settle_time(start, 0.004) == pytest.approx((last + 1) / 1000.0)
+    assert loop.settle_time(start, 0.3) == 0.0

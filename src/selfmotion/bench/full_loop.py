@@ -86,15 +86,10 @@ class LinearLoop:
         """The last time the arc deviation from ``start`` is outside ``band`` (rad), s; ``inf`` if a mode grows."""
         if not self.stable:
             return float("inf")
-        weights = self._weights(start)
-        magnitudes = np.abs(self.multipliers)
-        envelope = float(np.sum(np.abs(weights)))
-        if envelope <= band:
+        weights, magnitudes = np.abs(self._weights(start)), np.abs(self.multipliers)
+        if float(np.sum(weights)) <= band:
             return 0.0
-        # past cycle `last` every term's envelope sum is inside the band: the exit is at or before it
-        slowest = float(np.max(magnitudes[np.abs(weights) > 0]))  # some weight is: their sum passes the band
-        last = int(np.ceil(np.log(band / envelope) / np.log(slowest))) if 0.0 < slowest < 1.0 else 1
-        high = last + 1
+        high = self._envelope_exit(weights, magnitudes, band) + 1
         while high > 0:
             low = max(0, high - _BLOCK)
             cycles = np.arange(low, high, dtype=float)
@@ -103,6 +98,24 @@ class LinearLoop:
                 return (float(cycles[outside[-1]]) + 1.0) / self.control_rate
             high = low
         return 0.0
+
+
+    @staticmethod
+    def _envelope_exit(weights: Array, magnitudes: Array, band: float) -> int:
+        """The first cycle ``j`` with ``sum_k |w_k| |mu_k|^j <= band`` (the envelope decreases in ``j``): the arc's
+        last exit from the band is before it. Bisection, so that a slow mode of tiny weight (decaying at 1e-9 1/s
+        but below the band from the start) does not send the scan back from 1e12 cycles."""
+        def inside(j: float) -> bool:
+            return float(np.sum(weights * magnitudes ** j)) <= band
+
+        high = 1.0
+        while not inside(high):
+            high *= 2.0
+        low = high / 2.0 if high > 1.0 else 0.0
+        while high - low > 1.0:
+            middle = np.floor(0.5 * (low + high))
+            low, high = (low, middle) if inside(middle) else (middle, high)
+        return int(high)
 
 
 def linear_loop(arm: Arm, ctl: Any, rest: Array, control_rate: float, *, joint_damping: bool = True) -> LinearLoop:
