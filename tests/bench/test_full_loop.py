@@ -99,3 +99,14 @@ def test_a_slow_mode_of_tiny_weight_does_not_stall_the_settle_scan():
     last = int(np.flatnonzero(np.abs(arcs) > 0.004)[-1])
     assert loop.settle_time(start, 0.004) == pytest.approx((last + 1) / 1000.0)
     assert loop.settle_time(start, 0.3) == 0.0
+
+
+@pytest.mark.parametrize("start, band", [([np.nan], 0.004), ([0.2], 0.0), ([0.2], -1.0), ([0.2], np.inf),
+                                         ([0.2, 0.1], 0.004)])
+def test_a_settle_time_of_a_bad_start_or_band_is_refused(start, band):
+    """A NaN start or a band that is not positive would never let the envelope scan end: refused in one line."""
+    from selfmotion.errors import InvalidInputError
+
+    loop, _ = _oscillator(1000.0, 3.0, 0.7)
+    with pytest.raises(InvalidInputError):
+        loop.settle_time(np.array(start), band)

@@ -33,6 +33,7 @@ from ..kinematics.linalg import oriented_null_vector
 from ..nullspace.joint_dynamics import declared_joint_dynamics
 from ..robots.base import Arm
 from ..typing import Array
+from ..validation import as_positive, as_vector
 from .filtered_loop import gravity_gradient, hold_discretization, net_torque_derivatives
 
 #: Cycles evaluated per block when scanning the response for its last exit from the band.
@@ -84,6 +85,7 @@ class LinearLoop:
 
     def settle_time(self, start: Array, band: float) -> float:
         """The last time the arc deviation from ``start`` is outside ``band`` (rad), s; ``inf`` if a mode grows."""
+        start, band = as_vector(start, self.rest.size, "start"), as_positive(band, "band")  # else the scans never end
         if not self.stable:
             return float("inf")
         weights, magnitudes = np.abs(self._weights(start)), np.abs(self.multipliers)
